@@ -1,0 +1,1 @@
+"""Table-tennis humanoid arm on Drake, driven by style-adaptive DMPs."""

@@ -1,0 +1,1 @@
+"""Style-adaptive Dynamic Movement Primitives (Zhao et al. 2014)."""
