@@ -112,6 +112,7 @@ class BallEvent:
             blade plane, shape (2,), m, frame P (x, y); otherwise None.
         face: For "paddle": "forehand" (+z side of P) or "backhand"; otherwise None.
         row: Index of the ball in a batched simulation (0 for a single ball).
+
     """
 
     kind: str
@@ -131,6 +132,7 @@ class PaddleMotion:
         R_WP: Rotation matrix of P in W, shape (3, 3); column 2 is the forehand normal.
         v_WP_W: Translational velocity of P's origin, shape (3,), m/s.
         w_WP_W: Angular velocity of P, shape (3,), rad/s.
+
     """
 
     p_WP: np.ndarray
@@ -146,6 +148,7 @@ class RolloutResult(NamedTuple):
         t: Time stamps t_i = i dt, shape (T,), s.
         p: Ball positions p_WB, shape (T, 3), m, frame W.
         bounces: Table bounces as a list of (time s, position (3,) m).
+
     """
 
     t: np.ndarray
@@ -171,6 +174,7 @@ def flight_derivative(X: np.ndarray, params: BallParams) -> np.ndarray:
 
     Returns:
         dX/dt, shape (N, 9): [v, g - k_d |v| v + k_m w x v, 0].
+
     """
     v = X[:, 3:6]
     speed = np.sqrt(np.einsum("ij,ij->i", v, v))[:, None]
@@ -190,6 +194,7 @@ def flight_jacobian(x: np.ndarray, params: BallParams) -> np.ndarray:
 
     Returns:
         d(dx/dt)/dx, shape (9, 9).
+
     """
     v = x[3:6]
     w = x[6:9]
@@ -208,8 +213,23 @@ def _skew(a: np.ndarray) -> np.ndarray:
     return np.array([[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]])
 
 
+def _skew_batch(w: np.ndarray) -> np.ndarray:
+    """Skew matrices of rows, shape (N, 3, 3), from vectors of shape (N, 3)."""
+    K = np.zeros((w.shape[0], 3, 3))
+    K[:, 0, 1] = -w[:, 2]
+    K[:, 0, 2] = w[:, 1]
+    K[:, 1, 0] = w[:, 2]
+    K[:, 1, 2] = -w[:, 0]
+    K[:, 2, 0] = -w[:, 1]
+    K[:, 2, 1] = w[:, 0]
+    return K
+
+
 def rk4_step(X: np.ndarray, h: float | np.ndarray, params: BallParams) -> np.ndarray:
     """One classical Runge-Kutta step of the flight dynamics.
+
+    The spin is constant in flight, so only [p, v] are integrated (same result as RK4 on the
+    full state, fewer operations).
 
     Args:
         X: States, shape (N, 9).
@@ -218,12 +238,28 @@ def rk4_step(X: np.ndarray, h: float | np.ndarray, params: BallParams) -> np.nda
 
     Returns:
         States after the step, shape (N, 9).
+
     """
-    k1 = flight_derivative(X, params)
-    k2 = flight_derivative(X + 0.5 * h * k1, params)
-    k3 = flight_derivative(X + 0.5 * h * k2, params)
-    k4 = flight_derivative(X + h * k3, params)
-    return X + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+    v1 = X[:, 3:6]
+    K = _skew_batch(params.k_magnus * X[:, 6:9])
+    kd = params.k_drag
+    g = np.array([0.0, 0.0, -params.gravity])
+
+    def acc(v: np.ndarray) -> np.ndarray:
+        speed = np.sqrt(np.einsum("ij,ij->i", v, v))[:, None]
+        return g - kd * speed * v + np.matmul(K, v[:, :, None])[:, :, 0]
+
+    a1 = acc(v1)
+    v2 = v1 + (0.5 * h) * a1
+    a2 = acc(v2)
+    v3 = v1 + (0.5 * h) * a2
+    a3 = acc(v3)
+    v4 = v1 + h * a3
+    a4 = acc(v4)
+    out = X.copy()
+    out[:, 0:3] += (h / 6.0) * (v1 + 2.0 * (v2 + v3) + v4)
+    out[:, 3:6] += (h / 6.0) * (a1 + 2.0 * (a2 + a3) + a4)
+    return out
 
 
 def impulse_rebound(
@@ -252,6 +288,7 @@ def impulse_rebound(
 
     Returns:
         (v', w'), each shape (N, 3).
+
     """
     v_rel = v - v_surface
     r = -radius * n  # contact point relative to the ball centre
@@ -281,6 +318,7 @@ def table_rebound(
 
     Returns:
         (v', w'), each shape (N, 3).
+
     """
     n = np.zeros_like(v)
     n[:, 2] = 1.0
@@ -307,6 +345,7 @@ def paddle_rebound(
 
     Returns:
         (v', w'), each shape (3,).
+
     """
     v_new, w_new = impulse_rebound(
         np.asarray(v, float)[None],
@@ -330,6 +369,7 @@ def kinetic_energy(x: np.ndarray, params: BallParams, v_frame: np.ndarray | None
 
     Returns:
         1/2 m |v - v_frame|^2 + 1/2 (2/3 m r^2) |w|^2.
+
     """
     v = x[3:6] - (0.0 if v_frame is None else v_frame)
     inertia = 2.0 / 3.0 * params.mass * params.radius**2
@@ -351,6 +391,7 @@ def _locate(
 
     Returns:
         (tau (M, 1) s, states at tau (M, 9)).
+
     """
     tau = np.clip(h * g0 / (g0 - g1), 0.0, h)[:, None]
     Xc = rk4_step(X0, tau, params)
@@ -392,6 +433,7 @@ def advance(
 
     Returns:
         States after the step, shape (N, 9).
+
     """
     R = params.radius
     Xn = rk4_step(X, h, params)
@@ -417,8 +459,10 @@ def advance(
     cross = alive & (np.sign(X[:, 1]) != np.sign(Xn[:, 1])) & (X[:, 1] != 0.0)
     if np.any(cross):
         idx = np.flatnonzero(cross)
-        frac = (X[idx, 1] / (X[idx, 1] - Xn[idx, 1]))[:, None]
-        pc = X[idx, 0:3] + frac * (Xn[idx, 0:3] - X[idx, 0:3])
+        tau_net, Xnet = _locate(X[idx], h, X[idx, 1], Xn[idx, 1],
+                                lambda Y: (Y[:, 1], Y[:, 4]), params)
+        frac = tau_net / h
+        pc = Xnet[:, 0:3]
         in_net = (np.abs(pc[:, 0]) <= NET_HALF_LENGTH) & (pc[:, 2] < NET_HEIGHT + R) & (
             pc[:, 2] > -R
         )
@@ -523,6 +567,7 @@ def state_from_record(state: dict) -> np.ndarray:
 
     Raises:
         BallModelError: A key is missing or a value is not a finite number.
+
     """
     x = np.empty(9)
     for i, key in enumerate(STATE_KEYS):
@@ -558,6 +603,7 @@ def simulate(
 
     Raises:
         BallModelError: Invalid duration, dt or coefficients.
+
     """
     params = params or BallParams()
     params.validate()
@@ -594,6 +640,7 @@ def rollout(
 
     Returns:
         `RolloutResult` (t (T,), p (T, 3) m in W, bounces [(t, p (3,))]); unpacks as a tuple.
+
     """
     t, states, events = simulate(state_from_record(state), duration, dt, params)
     bounces = [(e.t, e.p_WB) for e in events if e.kind == "table"]

@@ -36,6 +36,7 @@ def load_ball_states(path: str | Path) -> list[dict]:
         BallDataError: The file is not a JSON list, or a record lacks a field or has a
             non-finite value (message names the record id/index and the field).
         FileNotFoundError: The file does not exist.
+
     """
     path = Path(path)
     with path.open(encoding="utf-8") as f:

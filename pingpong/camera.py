@@ -1,0 +1,105 @@
+"""A simulated ball-tracking camera: rate, noise, latency, dropouts and outliers."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["CameraError", "CameraMeasurements", "CameraParams", "measure"]
+
+
+class CameraError(ValueError):
+    """A camera parameter or input is invalid (the message names the field and value)."""
+
+
+@dataclass
+class CameraParams:
+    """Parameters of the simulated 3-D ball tracker (each a scenario parameter)."""
+
+    rate_hz: float = 150.0  # Hz; DESIGN.md (a four-camera real system)
+    sigma: float = 0.002  # m, standard deviation of the position noise per axis; DESIGN.md
+    latency: float = 0.01  # s, from capture to availability; assumption (typical vision pipeline)
+    dropout_prob: float = 0.02  # -, probability a sample fails (reported as NaN); assumption
+    outlier_prob: float = 0.005  # -, probability a sample is a gross outlier; assumption
+    outlier_sigma: float = 0.1  # m, per-axis standard deviation of an outlier's error
+
+    def validate(self) -> None:
+        """Raise `CameraError` naming the first out-of-range parameter."""
+        for name in ("rate_hz", "outlier_sigma"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0.0):
+                raise CameraError(f"CameraParams.{name} must be finite and > 0, got {value!r}")
+        for name in ("sigma", "latency"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value >= 0.0):
+                raise CameraError(f"CameraParams.{name} must be finite and >= 0, got {value!r}")
+        for name in ("dropout_prob", "outlier_prob"):
+            value = getattr(self, name)
+            if not (0.0 <= value <= 1.0):
+                raise CameraError(f"CameraParams.{name} must be in [0, 1], got {value!r}")
+
+
+@dataclass(frozen=True)
+class CameraMeasurements:
+    """Timestamped camera samples.
+
+    Attributes:
+        t_capture: Capture times, shape (K,), s.
+        t_available: Times the samples reach the estimator (capture + latency), shape (K,), s.
+        p_meas: Measured ball positions, shape (K, 3), m, frame W; NaN rows are failed samples.
+        is_outlier: Ground-truth flags of the injected outliers, shape (K,) bool.
+
+    """
+
+    t_capture: np.ndarray
+    t_available: np.ndarray
+    p_meas: np.ndarray
+    is_outlier: np.ndarray
+
+
+def measure(
+    t_true: np.ndarray,
+    p_true: np.ndarray,
+    rng: np.random.Generator,
+    params: CameraParams | None = None,
+    phase: float | None = None,
+) -> CameraMeasurements:
+    """Sample a true trajectory like the camera would.
+
+    Args:
+        t_true: Increasing time stamps of the true trajectory, shape (T,), s.
+        p_true: True ball positions, shape (T, 3), m, frame W (linearly interpolated).
+        rng: Seeded generator for the phase, noise, dropouts and outliers.
+        params: Camera parameters (defaults if None).
+        phase: First capture time after t_true[0], s; drawn in [0, 1/rate) if None.
+
+    Returns:
+        The `CameraMeasurements` inside [t_true[0], t_true[-1]].
+
+    Raises:
+        CameraError: Invalid parameters or mismatched input shapes.
+
+    """
+    params = params or CameraParams()
+    params.validate()
+    t_true = np.asarray(t_true, float)
+    p_true = np.asarray(p_true, float)
+    if t_true.ndim != 1 or p_true.shape != (t_true.size, 3):
+        raise CameraError(
+            f"p_true must have shape (T, 3) with T = len(t_true) = {t_true.size}, "
+            f"got {p_true.shape}"
+        )
+    period = 1.0 / params.rate_hz
+    if phase is None:
+        phase = float(rng.uniform(0.0, period))
+    n = int(math.floor((t_true[-1] - t_true[0] - phase) / period + 1e-9)) + 1
+    t_cap = t_true[0] + phase + period * np.arange(max(n, 0))
+    p = np.column_stack([np.interp(t_cap, t_true, p_true[:, k]) for k in range(3)])
+    p = p + rng.normal(0.0, params.sigma, p.shape)
+    outlier = rng.random(t_cap.size) < params.outlier_prob
+    p[outlier] += rng.normal(0.0, params.outlier_sigma, (int(outlier.sum()), 3))
+    dropped = rng.random(t_cap.size) < params.dropout_prob
+    p[dropped] = np.nan
+    return CameraMeasurements(t_cap, t_cap + params.latency, p, outlier & ~dropped)
