@@ -1,0 +1,328 @@
+<?xml version="1.0"?>
+<!--
+  Humanoid torso (welded to the world by the code, at X_WR) with a seven-DoF right arm holding a
+  table-tennis paddle.
+
+  Frames:
+    base  = R, the robot base frame: x forward (toward the opponent), y to the robot's left,
+            z up. Its origin lies 0.45 m to the robot's right of the torso mid-plane, 0.1 m
+            behind the torso, at the torso's waist height (see pingpong/arm_model.py for X_WR).
+    paddle = P: origin at the blade centre, +z the normal of the forehand (red) face, +x from
+            the handle toward the blade tip, y = z cross x.
+  At q = 0 the arm hangs straight down, the forehand face looks forward (+x of R) and the
+  handle is tilted 45 deg toward the robot's left (+y of R), in the blade plane.
+
+  Link lengths: shoulder to elbow 0.30 m, elbow to wrist 0.28 m, wrist centre to blade centre
+  0.20 m (hand 0.1 m, handle 0.1 m, blade radius 0.075 m). Masses and inertias are those of
+  solid cylinders, spheres and boxes of the drawn sizes (a 165 cm, 58 kg humanoid).
+-->
+<robot name="humanoid_arm" xmlns:drake="http://drake.mit.edu">
+  <material name="body_grey"><color rgba="0.72 0.72 0.75 1"/></material>
+  <material name="arm_white"><color rgba="0.88 0.88 0.88 1"/></material>
+  <material name="joint_grey"><color rgba="0.35 0.35 0.38 1"/></material>
+  <material name="skin"><color rgba="0.85 0.74 0.62 1"/></material>
+  <material name="wood"><color rgba="0.80 0.64 0.40 1"/></material>
+  <material name="rubber_red"><color rgba="0.85 0.05 0.05 1"/></material>
+  <material name="rubber_black"><color rgba="0.02 0.02 0.02 1"/></material>
+
+  <link name="base">
+    <inertial>
+      <mass value="1.0"/>
+      <inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/>
+    </inertial>
+  </link>
+
+  <!-- Torso frame: on the mid-plane, at waist height; legs below, trunk above. -->
+  <link name="torso">
+    <inertial>
+      <origin xyz="0 0 0.0"/>
+      <mass value="40.0"/>
+      <inertia ixx="3.0" ixy="0" ixz="0" iyy="2.8" iyz="0" izz="0.6"/>
+    </inertial>
+    <visual name="legs">
+      <origin xyz="0 0 -0.305"/>
+      <geometry><box size="0.16 0.30 0.61"/></geometry>
+      <material name="body_grey"/>
+    </visual>
+    <collision name="legs">
+      <origin xyz="0 0 -0.305"/>
+      <geometry><box size="0.16 0.30 0.61"/></geometry>
+    </collision>
+    <visual name="trunk">
+      <origin xyz="0 0 0.29"/>
+      <geometry><box size="0.20 0.34 0.58"/></geometry>
+      <material name="body_grey"/>
+    </visual>
+    <collision name="trunk">
+      <origin xyz="0 0 0.29"/>
+      <geometry><box size="0.20 0.34 0.58"/></geometry>
+    </collision>
+    <visual name="head">
+      <origin xyz="0 0 0.72"/>
+      <geometry><sphere radius="0.10"/></geometry>
+      <material name="body_grey"/>
+    </visual>
+    <collision name="head">
+      <origin xyz="0 0 0.72"/>
+      <geometry><sphere radius="0.10"/></geometry>
+    </collision>
+    <visual name="left_shoulder">
+      <origin xyz="0 0.22 0.58"/>
+      <geometry><sphere radius="0.055"/></geometry>
+      <material name="joint_grey"/>
+    </visual>
+  </link>
+  <joint name="base_to_torso" type="fixed">
+    <parent link="base"/>
+    <child link="torso"/>
+    <origin xyz="0.10 0.45 0" rpy="0 0 0"/>
+  </joint>
+
+  <!-- Shoulder: pitch (y), roll (x), yaw (z) about one point. -->
+  <link name="shoulder_pitch_link">
+    <inertial>
+      <mass value="0.5"/>
+      <inertia ixx="0.0005" ixy="0" ixz="0" iyy="0.0005" iyz="0" izz="0.0005"/>
+    </inertial>
+    <visual>
+      <geometry><sphere radius="0.055"/></geometry>
+      <material name="joint_grey"/>
+    </visual>
+  </link>
+  <joint name="shoulder_pitch" type="revolute">
+    <parent link="torso"/>
+    <child link="shoulder_pitch_link"/>
+    <origin xyz="0 -0.22 0.58" rpy="0 0 0"/>
+    <axis xyz="0 1 0"/>
+    <limit lower="-3.0" upper="1.0" velocity="12.0" effort="120.0"/>
+    <dynamics damping="0.1"/>
+  </joint>
+
+  <link name="shoulder_roll_link">
+    <inertial>
+      <mass value="0.5"/>
+      <inertia ixx="0.0005" ixy="0" ixz="0" iyy="0.0005" iyz="0" izz="0.0005"/>
+    </inertial>
+  </link>
+  <joint name="shoulder_roll" type="revolute">
+    <parent link="shoulder_pitch_link"/>
+    <child link="shoulder_roll_link"/>
+    <origin xyz="0 0 0" rpy="0 0 0"/>
+    <axis xyz="1 0 0"/>
+    <limit lower="-2.2" upper="1.2" velocity="12.0" effort="120.0"/>
+    <dynamics damping="0.1"/>
+  </joint>
+
+  <link name="upper_arm">
+    <inertial>
+      <origin xyz="0 0 -0.15"/>
+      <mass value="2.0"/>
+      <inertia ixx="0.01601" ixy="0" ixz="0" iyy="0.01601" iyz="0" izz="0.002025"/>
+    </inertial>
+    <visual>
+      <origin xyz="0 0 -0.15"/>
+      <geometry><cylinder radius="0.045" length="0.30"/></geometry>
+      <material name="arm_white"/>
+    </visual>
+    <collision>
+      <origin xyz="0 0 -0.15"/>
+      <geometry><cylinder radius="0.045" length="0.22"/></geometry>
+    </collision>
+    <visual>
+      <origin xyz="0 0 -0.30"/>
+      <geometry><sphere radius="0.045"/></geometry>
+      <material name="joint_grey"/>
+    </visual>
+  </link>
+  <joint name="shoulder_yaw" type="revolute">
+    <parent link="shoulder_roll_link"/>
+    <child link="upper_arm"/>
+    <origin xyz="0 0 0" rpy="0 0 0"/>
+    <axis xyz="0 0 1"/>
+    <limit lower="-2.0" upper="2.0" velocity="12.0" effort="60.0"/>
+    <dynamics damping="0.1"/>
+  </joint>
+
+  <!-- Elbow (y): negative angles flex the forearm forward. -->
+  <link name="forearm">
+    <inertial>
+      <origin xyz="0 0 -0.14"/>
+      <mass value="1.2"/>
+      <inertia ixx="0.00832" ixy="0" ixz="0" iyy="0.00832" iyz="0" izz="0.00096"/>
+    </inertial>
+    <visual>
+      <origin xyz="0 0 -0.14"/>
+      <geometry><cylinder radius="0.04" length="0.28"/></geometry>
+      <material name="arm_white"/>
+    </visual>
+    <collision>
+      <origin xyz="0 0 -0.14"/>
+      <geometry><cylinder radius="0.04" length="0.20"/></geometry>
+    </collision>
+  </link>
+  <joint name="elbow" type="revolute">
+    <parent link="upper_arm"/>
+    <child link="forearm"/>
+    <origin xyz="0 0 -0.30" rpy="0 0 0"/>
+    <axis xyz="0 1 0"/>
+    <limit lower="-2.6" upper="0.1" velocity="15.0" effort="80.0"/>
+    <dynamics damping="0.05"/>
+  </joint>
+
+  <!-- Spherical wrist: yaw (z, forearm rotation), pitch (y), roll (x). -->
+  <link name="wrist_yaw_link">
+    <inertial>
+      <mass value="0.2"/>
+      <inertia ixx="0.000098" ixy="0" ixz="0" iyy="0.000098" iyz="0" izz="0.000098"/>
+    </inertial>
+    <visual>
+      <geometry><sphere radius="0.035"/></geometry>
+      <material name="joint_grey"/>
+    </visual>
+  </link>
+  <joint name="wrist_yaw" type="revolute">
+    <parent link="forearm"/>
+    <child link="wrist_yaw_link"/>
+    <origin xyz="0 0 -0.28" rpy="0 0 0"/>
+    <axis xyz="0 0 1"/>
+    <limit lower="-2.8" upper="2.8" velocity="20.0" effort="20.0"/>
+    <dynamics damping="0.02"/>
+  </joint>
+
+  <link name="wrist_pitch_link">
+    <inertial>
+      <mass value="0.2"/>
+      <inertia ixx="0.000098" ixy="0" ixz="0" iyy="0.000098" iyz="0" izz="0.000098"/>
+    </inertial>
+  </link>
+  <joint name="wrist_pitch" type="revolute">
+    <parent link="wrist_yaw_link"/>
+    <child link="wrist_pitch_link"/>
+    <origin xyz="0 0 0" rpy="0 0 0"/>
+    <axis xyz="0 1 0"/>
+    <limit lower="-1.8" upper="1.8" velocity="20.0" effort="15.0"/>
+    <dynamics damping="0.02"/>
+  </joint>
+
+  <link name="hand">
+    <inertial>
+      <origin xyz="0 0 -0.07"/>
+      <mass value="0.35"/>
+      <inertia ixx="0.000478" ixy="0" ixz="0" iyy="0.000365" iyz="0" izz="0.00026"/>
+    </inertial>
+    <visual>
+      <origin xyz="0 0 -0.07"/>
+      <geometry><box size="0.05 0.08 0.10"/></geometry>
+      <material name="skin"/>
+    </visual>
+  </link>
+  <joint name="wrist_roll" type="revolute">
+    <parent link="wrist_pitch_link"/>
+    <child link="hand"/>
+    <origin xyz="0 0 0" rpy="0 0 0"/>
+    <axis xyz="1 0 0"/>
+    <limit lower="-1.6" upper="1.6" velocity="20.0" effort="15.0"/>
+    <dynamics damping="0.02"/>
+  </joint>
+
+  <!-- Paddle P (shakehand grip): R_HP = Rx(45 deg) * Ry(90 deg), p_HP = Rx(45 deg) [0, 0, -0.20].
+       The face normal +z_P is +x of the hand (the forehand face looks forward at q = 0); the
+       handle axis -x_P is tilted 45 deg from the forearm toward +y of the hand, in the blade
+       plane, as a shakehand grip holds it. The blade centre is 0.20 m from the wrist centre. -->
+  <link name="paddle">
+    <inertial>
+      <origin xyz="-0.0294 0 0"/>
+      <mass value="0.17"/>
+      <inertia ixx="0.000180" ixy="0" ixz="0" iyy="0.000564" iyz="0" izz="0.000735"/>
+    </inertial>
+    <visual name="blade_core">
+      <geometry><cylinder radius="0.075" length="0.006"/></geometry>
+      <material name="wood"/>
+    </visual>
+    <visual name="forehand_face">
+      <origin xyz="0 0 0.004"/>
+      <geometry><cylinder radius="0.075" length="0.002"/></geometry>
+      <material name="rubber_red"/>
+    </visual>
+    <visual name="backhand_face">
+      <origin xyz="0 0 -0.004"/>
+      <geometry><cylinder radius="0.075" length="0.002"/></geometry>
+      <material name="rubber_black"/>
+    </visual>
+    <visual name="handle">
+      <origin xyz="-0.125 0 0"/>
+      <geometry><box size="0.10 0.026 0.022"/></geometry>
+      <material name="wood"/>
+    </visual>
+    <collision name="blade">
+      <geometry><cylinder radius="0.075" length="0.010"/></geometry>
+    </collision>
+  </link>
+  <joint name="paddle_grip" type="fixed">
+    <parent link="hand"/>
+    <child link="paddle"/>
+    <origin xyz="0.000000 0.141421 -0.141421" rpy="1.570796326795 0.785398163397 1.570796326795"/>
+  </joint>
+
+  <transmission type="SimpleTransmission" name="shoulder_pitch_trans">
+    <actuator name="shoulder_pitch_motor"/>
+    <joint name="shoulder_pitch"/>
+    <mechanicalReduction>1</mechanicalReduction>
+  </transmission>
+  <transmission type="SimpleTransmission" name="shoulder_roll_trans">
+    <actuator name="shoulder_roll_motor"/>
+    <joint name="shoulder_roll"/>
+    <mechanicalReduction>1</mechanicalReduction>
+  </transmission>
+  <transmission type="SimpleTransmission" name="shoulder_yaw_trans">
+    <actuator name="shoulder_yaw_motor"/>
+    <joint name="shoulder_yaw"/>
+    <mechanicalReduction>1</mechanicalReduction>
+  </transmission>
+  <transmission type="SimpleTransmission" name="elbow_trans">
+    <actuator name="elbow_motor"/>
+    <joint name="elbow"/>
+    <mechanicalReduction>1</mechanicalReduction>
+  </transmission>
+  <transmission type="SimpleTransmission" name="wrist_yaw_trans">
+    <actuator name="wrist_yaw_motor"/>
+    <joint name="wrist_yaw"/>
+    <mechanicalReduction>1</mechanicalReduction>
+  </transmission>
+  <transmission type="SimpleTransmission" name="wrist_pitch_trans">
+    <actuator name="wrist_pitch_motor"/>
+    <joint name="wrist_pitch"/>
+    <mechanicalReduction>1</mechanicalReduction>
+  </transmission>
+  <transmission type="SimpleTransmission" name="wrist_roll_trans">
+    <actuator name="wrist_roll_motor"/>
+    <joint name="wrist_roll"/>
+    <mechanicalReduction>1</mechanicalReduction>
+  </transmission>
+
+  <!-- Collisions: the arm never checks against itself, and the shoulder and upper arm (which
+       start inside the trunk's outline) never against the torso. The forearm, hand and paddle
+       do check against the torso, so IK keeps the stroke clear of the robot's own body. -->
+  <drake:collision_filter_group name="arm">
+    <drake:member link="shoulder_pitch_link"/>
+    <drake:member link="shoulder_roll_link"/>
+    <drake:member link="upper_arm"/>
+    <drake:member link="forearm"/>
+    <drake:member link="wrist_yaw_link"/>
+    <drake:member link="wrist_pitch_link"/>
+    <drake:member link="hand"/>
+    <drake:member link="paddle"/>
+    <drake:ignored_collision_filter_group name="arm"/>
+  </drake:collision_filter_group>
+  <drake:collision_filter_group name="body">
+    <drake:member link="base"/>
+    <drake:member link="torso"/>
+    <drake:ignored_collision_filter_group name="body"/>
+    <drake:ignored_collision_filter_group name="upper"/>
+  </drake:collision_filter_group>
+  <drake:collision_filter_group name="upper">
+    <drake:member link="shoulder_pitch_link"/>
+    <drake:member link="shoulder_roll_link"/>
+    <drake:member link="upper_arm"/>
+  </drake:collision_filter_group>
+</robot>
