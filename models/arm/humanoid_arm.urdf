@@ -9,8 +9,8 @@
             behind the torso, at the torso's waist height (see pingpong/arm_model.py for X_WR).
     paddle = P: origin at the blade centre, +z the normal of the forehand (red) face, +x from
             the handle toward the blade tip, y = z cross x.
-  At q = 0 the arm hangs straight down, the forehand face looks forward (+x of R) and the
-  handle is tilted 45 deg toward the robot's left (+y of R), in the blade plane.
+  At q = 0 the arm hangs straight down, the forehand face looks to the robot's right (-y of R)
+  and the handle is tilted 45 deg forward (+x of R), in the blade plane.
 
   Link lengths: shoulder to elbow 0.30 m, elbow to wrist 0.28 m, wrist centre to blade centre
   0.20 m (hand 0.1 m, handle 0.1 m, blade radius 0.075 m). Masses and inertias are those of
@@ -183,7 +183,9 @@
   <joint name="wrist_yaw" type="revolute">
     <parent link="forearm"/>
     <child link="wrist_yaw_link"/>
-    <origin xyz="0 0 -0.28" rpy="0 0 0"/>
+    <!-- Zero of the forearm rotation: palm (forehand face) turned outward, so that forehand and
+         backhand strokes both sit inside the joint range. -->
+    <origin xyz="0 0 -0.28" rpy="0 0 -1.5707963267948966"/>
     <axis xyz="0 0 1"/>
     <limit lower="-2.8" upper="2.8" velocity="20.0" effort="20.0"/>
     <dynamics damping="0.02"/>
@@ -226,7 +228,7 @@
   </joint>
 
   <!-- Paddle P (shakehand grip): R_HP = Rx(45 deg) * Ry(90 deg), p_HP = Rx(45 deg) [0, 0, -0.20].
-       The face normal +z_P is +x of the hand (the forehand face looks forward at q = 0); the
+       The face normal +z_P is +x of the hand ; the
        handle axis -x_P is tilted 45 deg from the forearm toward +y of the hand, in the blade
        plane, as a shakehand grip holds it. The blade centre is 0.20 m from the wrist centre. -->
   <link name="paddle">

@@ -1,0 +1,451 @@
+"""Paddle kinematics of the arm: forward kinematics, Drake IK, trajectory IK, DLS refinement.
+
+Notation: q the seven joint angles in ``ARM_JOINT_NAMES`` order [rad]; ``X_WP`` the paddle pose
+in W; ``n_W`` the requested outward normal of the striking face in W (unit); the face is
+``Face.FOREHAND`` (red, +z of P) or ``Face.BACKHAND`` (black, -z of P). The roll of the paddle
+about its normal is left free: only the blade centre and the face normal are constrained.
+
+Solvers: the full problem (position and normal constraints, joint limits, minimum distance to
+the table and the robot's own torso, a posture cost and a continuity cost to the previous knot)
+is solved by Drake's ``InverseKinematics`` with SNOPT when the pydrake build has it, else IPOPT.
+Along a trajectory, each knot is first refined from the previous knot by damped least squares
+(numpy, with the plant's Jacobian); the full solver is called only for the first knot and for a
+knot where the refinement does not converge, leaves the joint limits or violates the minimum
+distance.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import logging
+
+import numpy as np
+from pydrake.math import RigidTransform
+from pydrake.multibody.inverse_kinematics import InverseKinematics
+from pydrake.multibody.tree import JacobianWrtVariable
+from pydrake.solvers import IpoptSolver, SnoptSolver, SolverInterface
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.trajectories import PiecewisePolynomial
+
+from pingpong.arm_model import Face, add_arm_and_table, face_normal_sign, joint_limits
+from pingpong.exceptions import UnreachablePoseError
+
+__all__ = [
+    "Q_READY",
+    "ArmKinematics",
+    "IkOptions",
+    "JointTrajectory",
+    "select_solver",
+]
+
+_LOGGER = logging.getLogger(__name__)
+
+Q_READY: np.ndarray = np.array([-0.9, -0.2, 0.6, -1.1, -0.3, 1.0, 0.3])
+"""A ready posture (upper arm forward and out, elbow bent): the IK posture cost's target [rad]."""
+
+
+def select_solver() -> SolverInterface:
+    """Return SNOPT if this pydrake build has it, else IPOPT.
+
+    Returns:
+        A solver instance; ``.solver_id().name()`` tells which.
+
+    """
+    snopt = SnoptSolver()
+    if snopt.available() and snopt.enabled():
+        return snopt
+    ipopt = IpoptSolver()
+    if ipopt.available():
+        return ipopt
+    raise RuntimeError("neither SNOPT nor IPOPT is available in this pydrake build")
+
+
+@dataclasses.dataclass(frozen=True)
+class IkOptions:
+    """Tolerances and weights of the paddle IK.
+
+    Attributes:
+        position_tolerance: Half-width of the box around the blade-centre target [m].
+        angle_tolerance: Largest angle between the face normal and its target [rad].
+        min_distance: Smallest signed distance between the arm and the table or torso [m].
+        influence_distance_offset: Drake's influence offset of the distance constraint [m].
+        posture_weight: Weight of the quadratic cost to ``Q_READY`` [1/rad^2].
+        continuity_weight: Weight of the quadratic cost to the previous knot [1/rad^2].
+        dls_damping: Damping lambda of the damped least squares step [-].
+        dls_max_iterations: Iteration cap of one refinement.
+        dls_rotation_length: Length scaling rotation errors against position errors [m].
+        dls_posture_gain: Fraction of the way to ``Q_READY`` moved in the null space per
+            iteration [-].
+        dls_polish: The refinement iterates until the residuals are this fraction of the
+            tolerances (smooth knot sequences) [-].
+        dls_limit_margin: A refined knot closer than this to a joint limit is re-solved by the
+            full solver [rad].
+
+    """
+
+    position_tolerance: float = 2e-4
+    angle_tolerance: float = 1e-3
+    min_distance: float = 0.01
+    influence_distance_offset: float = 0.05
+    posture_weight: float = 0.01
+    continuity_weight: float = 1.0
+    dls_damping: float = 1e-3
+    dls_max_iterations: int = 12
+    dls_rotation_length: float = 0.1
+    dls_posture_gain: float = 0.05
+    dls_polish: float = 0.02
+    dls_limit_margin: float = 0.05
+
+
+@dataclasses.dataclass
+class JointTrajectory:
+    """A joint trajectory from trajectory IK: knots and a C2 cubic spline through them.
+
+    Attributes:
+        times: Knot times, shape (K,) [s].
+        q_knots: Joint angles at the knots, shape (K, 7) [rad].
+        spline: ``PiecewisePolynomial`` of q(t) (7 rows), continuous up to q-double-dot.
+        full_solves: How many knots needed the full nonlinear solver.
+
+    """
+
+    times: np.ndarray
+    q_knots: np.ndarray
+    spline: PiecewisePolynomial
+    full_solves: int = 0
+
+    def q(self, t: float) -> np.ndarray:
+        """Joint angles at time t, shape (7,) [rad]."""
+        return self.spline.value(t).ravel()
+
+    def qd(self, t: float) -> np.ndarray:
+        """Joint velocities at time t, shape (7,) [rad/s]."""
+        return self.spline.EvalDerivative(t, 1).ravel()
+
+    def qdd(self, t: float) -> np.ndarray:
+        """Joint accelerations at time t, shape (7,) [rad/s^2]."""
+        return self.spline.EvalDerivative(t, 2).ravel()
+
+    @property
+    def duration(self) -> float:
+        """Duration of the trajectory [s]."""
+        return float(self.times[-1] - self.times[0])
+
+
+def _angle_between(a: np.ndarray, b: np.ndarray) -> float:
+    return float(np.arctan2(np.linalg.norm(np.cross(a, b)), np.dot(a, b)))
+
+
+def _unit(v: np.ndarray, name: str) -> np.ndarray:
+    v = np.asarray(v, dtype=float)
+    norm = np.linalg.norm(v)
+    if v.shape != (3,) or not np.isfinite(norm) or norm < 1e-9:
+        raise ValueError(f"{name} must be a nonzero 3-vector, got {v!r}")
+    return v / norm
+
+
+class ArmKinematics:
+    """Kinematics of the arm in its scene (table and torso for the distance constraints).
+
+    Args:
+        options: IK tolerances and weights.
+
+    """
+
+    def __init__(self, options: IkOptions | None = None) -> None:
+        self.options = options or IkOptions()
+        builder = DiagramBuilder()
+        self.scene = add_arm_and_table(builder, time_step=0.0)
+        self.plant = self.scene.plant
+        self._diagram = builder.Build()
+        self._context = self._diagram.CreateDefaultContext()
+        self._plant_context = self.plant.GetMyMutableContextFromRoot(self._context)
+        self._sg_context = self.scene.scene_graph.GetMyContextFromRoot(self._context)
+        self.paddle_frame = self.scene.paddle.body_frame()
+        self.world_frame = self.plant.world_frame()
+        self.limits = joint_limits(self.plant, self.scene.arm)
+        self.solver = select_solver()
+        _LOGGER.info("arm IK solver: %s", self.solver.solver_id().name())
+
+    @property
+    def solver_name(self) -> str:
+        """Name of the nonlinear solver in use ("SNOPT" or "IPOPT")."""
+        return self.solver.solver_id().name()
+
+    def _set_q(self, q: np.ndarray) -> None:
+        q = np.asarray(q, dtype=float)
+        if q.shape != (7,):
+            raise ValueError(f"q must have shape (7,), got {q.shape}")
+        self.plant.SetPositions(self._plant_context, q)
+
+    def forward_kinematics(self, q: np.ndarray) -> RigidTransform:
+        """Paddle pose X_WP for joint angles q.
+
+        Args:
+            q: Joint angles, shape (7,) [rad].
+
+        Returns:
+            X_WP.
+
+        """
+        self._set_q(q)
+        return self.plant.CalcRelativeTransform(
+            self._plant_context, self.world_frame, self.paddle_frame
+        )
+
+    def paddle_jacobian(self, q: np.ndarray) -> np.ndarray:
+        """Spatial-velocity Jacobian of the blade centre in W.
+
+        Args:
+            q: Joint angles, shape (7,) [rad].
+
+        Returns:
+            J, shape (6, 7): rows 0-2 map q-dot to w_WP_W [rad/s], rows 3-5 to v_WP_W [m/s].
+
+        """
+        self._set_q(q)
+        return self.plant.CalcJacobianSpatialVelocity(
+            self._plant_context,
+            JacobianWrtVariable.kV,
+            self.paddle_frame,
+            np.zeros(3),
+            self.world_frame,
+            self.world_frame,
+        )
+
+    def min_distance(self, q: np.ndarray, max_distance: float = 0.2) -> float:
+        """Smallest signed distance between the arm and the table, net or torso.
+
+        Args:
+            q: Joint angles, shape (7,) [rad].
+            max_distance: Pairs farther apart than this are not reported [m].
+
+        Returns:
+            The smallest distance [m], or ``max_distance`` if no pair is closer.
+
+        """
+        self._set_q(q)
+        query = self.scene.scene_graph.get_query_output_port().Eval(self._sg_context)
+        pairs = query.ComputeSignedDistancePairwiseClosestPoints(max_distance)
+        return min([max_distance] + [pair.distance for pair in pairs])
+
+    def residuals(
+        self, q: np.ndarray, p_WP: np.ndarray, n_W: np.ndarray, face: Face
+    ) -> tuple[float, float]:
+        """Position and normal-angle residuals of q against a paddle target.
+
+        Args:
+            q: Joint angles, shape (7,) [rad].
+            p_WP: Target blade centre in W, shape (3,) [m].
+            n_W: Target outward normal of ``face`` in W, shape (3,).
+            face: The striking face.
+
+        Returns:
+            (distance of the blade centre from the target [m], angle of the normal [rad]).
+
+        """
+        X_WP = self.forward_kinematics(q)
+        n_face_W = face_normal_sign(face) * X_WP.rotation().col(2)
+        return (
+            float(np.linalg.norm(X_WP.translation() - p_WP)),
+            _angle_between(n_face_W, _unit(n_W, "n_W")),
+        )
+
+    def solve_pose(
+        self,
+        p_WP: np.ndarray,
+        n_W: np.ndarray,
+        face: Face,
+        q_seed: np.ndarray | None = None,
+        q_previous: np.ndarray | None = None,
+        knot_index: int = 0,
+    ) -> np.ndarray:
+        """Solve the full IK for one paddle pose.
+
+        Args:
+            p_WP: Target blade centre in W, shape (3,) [m].
+            n_W: Target outward normal of the striking face in W, shape (3,) (normalised here).
+            face: The striking face.
+            q_seed: Initial guess, shape (7,) [rad]; ``Q_READY`` if None.
+            q_previous: If given, a continuity cost pulls q toward it, shape (7,) [rad].
+            knot_index: Reported in the exception if the pose is unreachable.
+
+        Returns:
+            q, shape (7,) [rad].
+
+        Raises:
+            UnreachablePoseError: If no seed gives a feasible solution.
+
+        """
+        opts = self.options
+        p_WP = np.asarray(p_WP, dtype=float)
+        n_W = _unit(n_W, "n_W")
+        seeds = [Q_READY if q_seed is None else np.asarray(q_seed, dtype=float)]
+        seeds += [Q_READY, np.array([-1.5, 0.0, 1.2, -0.3, 1.5, -1.3, 0.0])]
+        best: tuple[float, float] = (np.inf, np.inf)
+        for seed in seeds:
+            ik = InverseKinematics(self.plant, self._plant_context, with_joint_limits=True)
+            q_var = ik.q()
+            tol = opts.position_tolerance
+            ik.AddPositionConstraint(
+                self.paddle_frame, np.zeros(3), self.world_frame, p_WP - tol, p_WP + tol
+            )
+            ik.AddAngleBetweenVectorsConstraint(
+                self.world_frame,
+                n_W,
+                self.paddle_frame,
+                np.array([0.0, 0.0, face_normal_sign(face)]),
+                0.0,
+                opts.angle_tolerance,
+            )
+            ik.AddMinimumDistanceLowerBoundConstraint(
+                opts.min_distance, opts.influence_distance_offset
+            )
+            prog = ik.get_mutable_prog()
+            prog.AddQuadraticErrorCost(opts.posture_weight * np.eye(7), Q_READY, q_var)
+            if q_previous is not None:
+                prog.AddQuadraticErrorCost(
+                    opts.continuity_weight * np.eye(7), np.asarray(q_previous), q_var
+                )
+            result = self.solver.Solve(prog, seed, None)
+            q = np.clip(result.GetSolution(q_var), self.limits.lower, self.limits.upper)
+            res = self.residuals(q, p_WP, n_W, face)
+            if result.is_success():
+                # Polish to the tight DLS tolerance, so that consecutive knots (some from the
+                # full solver, most from DLS) carry no tolerance-sized jitter.
+                q_polished, ok = self.refine_dls(q, p_WP, n_W, face)
+                return q_polished if ok else q
+            if res[0] + res[1] * opts.dls_rotation_length < best[0] + best[1] * 0.1:
+                best = res
+        raise UnreachablePoseError(knot_index, best[0], best[1], f"solver {self.solver_name}")
+
+    def refine_dls(
+        self, q: np.ndarray, p_WP: np.ndarray, n_W: np.ndarray, face: Face
+    ) -> tuple[np.ndarray, bool]:
+        """Refine q toward a paddle target by damped least squares (no collision check).
+
+        The rotation rows of the Jacobian are projected onto the plane normal to the current
+        face normal, so the roll about the normal stays free.
+
+        Args:
+            q: Initial joint angles, shape (7,) [rad].
+            p_WP: Target blade centre in W, shape (3,) [m].
+            n_W: Target outward normal of the striking face in W, shape (3,).
+            face: The striking face.
+
+        Returns:
+            (q, shape (7,) [rad], whether both tolerances were met within the joint limits).
+
+        """
+        opts = self.options
+        n_W = _unit(n_W, "n_W")
+        sign = face_normal_sign(face)
+        q = np.clip(np.asarray(q, dtype=float), self.limits.lower, self.limits.upper)
+        scale = opts.dls_rotation_length
+        lam2 = opts.dls_damping**2
+        for _ in range(opts.dls_max_iterations + 1):
+            self._set_q(q)
+            X_WP = self.plant.CalcRelativeTransform(
+                self._plant_context, self.world_frame, self.paddle_frame
+            )
+            n_now = sign * X_WP.rotation().col(2)
+            e_p = p_WP - X_WP.translation()
+            axis = np.cross(n_now, n_W)
+            sin_a = np.linalg.norm(axis)
+            angle = float(np.arctan2(sin_a, np.dot(n_now, n_W)))
+            if (
+                np.max(np.abs(e_p)) <= opts.dls_polish * opts.position_tolerance
+                and angle <= opts.dls_polish * opts.angle_tolerance
+            ):
+                return q, True
+            e_w = axis * (angle / sin_a) if sin_a > 1e-12 else np.zeros(3)
+            J = self.plant.CalcJacobianSpatialVelocity(
+                self._plant_context,
+                JacobianWrtVariable.kV,
+                self.paddle_frame,
+                np.zeros(3),
+                self.world_frame,
+                self.world_frame,
+            )
+            P = np.eye(3) - np.outer(n_now, n_now)
+            A = np.vstack((scale * (P @ J[:3]), J[3:]))
+            e = np.concatenate((scale * e_w, e_p))
+            A_pinv = A.T @ np.linalg.inv(A @ A.T + lam2 * np.eye(6))
+            # Task step plus a null-space pull toward the ready posture (the counterpart of
+            # the full IK's posture cost), which keeps the redundant DoF from drifting.
+            dq = A_pinv @ e + (np.eye(7) - A_pinv @ A) @ (opts.dls_posture_gain * (Q_READY - q))
+            q = np.clip(q + dq, self.limits.lower, self.limits.upper)
+        return q, bool(
+            np.max(np.abs(e_p)) <= opts.position_tolerance and angle <= opts.angle_tolerance
+        )
+
+    def solve_trajectory(
+        self,
+        times: np.ndarray,
+        p_WP: np.ndarray,
+        n_W: np.ndarray,
+        face: Face,
+        q_seed: np.ndarray | None = None,
+        use_dls: bool = True,
+        qd_start: np.ndarray | None = None,
+        qd_end: np.ndarray | None = None,
+    ) -> JointTrajectory:
+        """Solve IK knot by knot along a Cartesian paddle path and fit a C2 spline.
+
+        Args:
+            times: Knot times, strictly increasing, shape (K,) [s], K >= 2.
+            p_WP: Blade-centre targets in W, shape (K, 3) [m].
+            n_W: Outward normals of the striking face in W, shape (K, 3) or (3,).
+            face: The striking face.
+            q_seed: Initial guess of the first knot, shape (7,) [rad].
+            use_dls: Refine each knot from the previous one by damped least squares and call
+                the full solver only when that fails; False calls the full solver at every knot
+                (warm-started from the previous knot, with the continuity cost).
+            qd_start: Joint velocity at the first knot, shape (7,) [rad/s]; zero if None.
+            qd_end: Joint velocity at the last knot, shape (7,) [rad/s]; zero if None.
+
+        Returns:
+            The knots and a ``CubicWithContinuousSecondDerivatives`` spline through them.
+
+        Raises:
+            UnreachablePoseError: Naming the first knot that cannot be reached.
+
+        """
+        times = np.asarray(times, dtype=float)
+        p_WP = np.asarray(p_WP, dtype=float)
+        K = times.shape[0]
+        if times.ndim != 1 or K < 2 or np.any(np.diff(times) <= 0.0):
+            raise ValueError(f"times must be strictly increasing with >= 2 knots, got {times}")
+        if p_WP.shape != (K, 3):
+            raise ValueError(f"p_WP must have shape ({K}, 3), got {p_WP.shape}")
+        n_all = np.broadcast_to(np.asarray(n_W, dtype=float), (K, 3))
+        q_knots = np.zeros((K, 7))
+        full = 0
+        q_knots[0] = self.solve_pose(p_WP[0], n_all[0], face, q_seed=q_seed, knot_index=0)
+        full += 1
+        for k in range(1, K):
+            q_prev = q_knots[k - 1]
+            ok = False
+            if use_dls:
+                q_guess = q_prev if k < 2 else 2.0 * q_prev - q_knots[k - 2]
+                q, ok = self.refine_dls(q_guess, p_WP[k], n_all[k], face)
+                margin = self.options.dls_limit_margin
+                ok = (
+                    ok
+                    and bool(np.all(q >= self.limits.lower + margin))
+                    and bool(np.all(q <= self.limits.upper - margin))
+                    and self.min_distance(q) >= self.options.min_distance
+                )
+            if not ok:
+                q = self.solve_pose(
+                    p_WP[k], n_all[k], face, q_seed=q_prev, q_previous=q_prev, knot_index=k
+                )
+                full += 1
+            q_knots[k] = q
+        qd0 = np.zeros(7) if qd_start is None else np.asarray(qd_start, dtype=float)
+        qd1 = np.zeros(7) if qd_end is None else np.asarray(qd_end, dtype=float)
+        spline = PiecewisePolynomial.CubicWithContinuousSecondDerivatives(
+            times, q_knots.T, qd0.reshape(7, 1), qd1.reshape(7, 1)
+        )
+        _LOGGER.debug("trajectory IK: %d knots, %d full solves", K, full)
+        return JointTrajectory(times, q_knots, spline, full)
