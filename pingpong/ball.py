@@ -18,6 +18,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+from pingpong.exceptions import PingpongError
+
 __all__ = [
     "BallEvent",
     "BallModelError",
@@ -60,7 +62,7 @@ _SLIP_GAIN: float = 2.5
 _SPIN_GAIN: float = 1.5  # m r^2 / I for the thin shell
 
 
-class BallModelError(ValueError):
+class BallModelError(PingpongError, ValueError):
     """A ball-model input is invalid (the message names the field and its value)."""
 
 

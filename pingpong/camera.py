@@ -7,10 +7,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from pingpong.exceptions import PingpongError
+
 __all__ = ["CameraError", "CameraMeasurements", "CameraParams", "measure"]
 
 
-class CameraError(ValueError):
+class CameraError(PingpongError, ValueError):
     """A camera parameter or input is invalid (the message names the field and value)."""
 
 

@@ -1,0 +1,259 @@
+"""Extended Kalman filter of the ball state [p, v, w] with the drag/Magnus model and bounces.
+
+Built on `filterpy.kalman.ExtendedKalmanFilter`: the filter object holds x, P, F, Q, R and
+performs the covariance algebra; the state prediction is supplied here (RK4 flight with the
+table rebound located inside the step, `pingpong.ball.advance`) together with a numpy Jacobian
+(analytic in flight, finite differences across a bounce). Measurements are positions; NaN samples
+are rejected with a logged warning and outliers are gated by their Mahalanobis distance.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from filterpy.kalman import ExtendedKalmanFilter
+
+from pingpong.ball import BallEvent, BallModelError, BallParams, advance, flight_jacobian
+
+__all__ = ["BallEstimator", "EstimatorParams", "propagate_state"]
+
+_LOG = logging.getLogger(__name__)
+_H = np.hstack([np.eye(3), np.zeros((3, 6))])
+
+
+@dataclass
+class EstimatorParams:
+    """Tuning of the ball filter (each a scenario parameter)."""
+
+    meas_sigma: float = 0.002  # m, per-axis measurement noise assumed by the filter (camera)
+    accel_noise: float = 0.05  # m/s^2/sqrt(Hz), white-acceleration noise density (model error)
+    spin_noise: float = 0.5  # rad/s/sqrt(s), random-walk density of the spin
+    init_spin_sigma: float = 60.0  # rad/s, prior of each spin component (rally spin <= ~100)
+    bounce_vel_sigma: float = 0.02  # m/s, extra velocity uncertainty added at a bounce
+    bounce_spin_sigma: float = 5.0  # rad/s, extra spin uncertainty added at a bounce
+    gate_chi2: float = 16.27  # -, Mahalanobis gate: chi-square(3) at p = 0.999
+    max_rejections: int = 8  # consecutive gated samples before the filter restarts
+    max_step: float = 0.01  # s, longest RK4 step of the prediction
+    max_init_speed: float = 30.0  # m/s, a faster two-sample start is taken as an outlier
+
+
+def propagate_state(
+    x: np.ndarray, duration: float, ball_params: BallParams, max_step: float = 0.01
+) -> tuple[np.ndarray, bool]:
+    """Propagate one state through flight and table bounces.
+
+    Args:
+        x: State [p, v, w], shape (9,).
+        duration: Time, s (>= 0).
+        ball_params: Ball coefficients.
+        max_step: Longest RK4 step, s.
+
+    Returns:
+        (state after ``duration`` shape (9,), whether it bounced on the table).
+    """
+    X, bounced = _propagate_batch(np.asarray(x, float)[None], duration, ball_params, max_step)
+    return X[0], bool(bounced)
+
+
+def _propagate_batch(
+    X: np.ndarray, duration: float, ball_params: BallParams, max_step: float
+) -> tuple[np.ndarray, bool]:
+    """Propagate states of shape (N, 9); returns them and whether any row bounced."""
+    n = max(1, int(math.ceil(duration / max_step - 1e-9)))
+    h = duration / n
+    alive = np.ones(X.shape[0], dtype=bool)
+    events: list[BallEvent] = []
+    for _ in range(n):
+        X = advance(X, h, ball_params, alive, events=events)
+    return X, any(e.kind == "table" for e in events)
+
+
+class BallEstimator:
+    """Ball EKF with bounce propagation, Mahalanobis gating and NaN rejection.
+
+    Call `update(t, z)` with each camera sample (capture time, position); `x` and `P` are the
+    estimate at `t`. `predict_to(t)` returns the propagated estimate without changing the filter.
+    """
+
+    def __init__(
+        self, ball_params: BallParams | None = None, params: EstimatorParams | None = None
+    ) -> None:
+        self.ball_params = ball_params or BallParams()
+        self.params = params or EstimatorParams()
+        self.ekf = ExtendedKalmanFilter(dim_x=9, dim_z=3)
+        self.ekf.R = np.eye(3) * self.params.meas_sigma**2
+        self.t: float | None = None
+        self.initialized = False
+        self.n_rejected = 0
+        self.n_nan = 0
+        self.n_bounces = 0
+        self._consecutive_rejections = 0
+        self._first: tuple[float, np.ndarray] | None = None
+
+    @property
+    def x(self) -> np.ndarray:
+        """Estimated state [p, v, w] at `t`, shape (9,)."""
+        return self.ekf.x[:, 0].copy()
+
+    @property
+    def P(self) -> np.ndarray:
+        """Covariance of `x`, shape (9, 9)."""
+        return self.ekf.P.copy()
+
+    def reset(self) -> None:
+        """Forget the estimate; the next two valid samples start the filter again."""
+        self.initialized = False
+        self._first = None
+        self._consecutive_rejections = 0
+
+    def _start(self, t: float, z: np.ndarray) -> None:
+        """Start from two samples: position from the second, velocity from the difference."""
+        if self._first is None:
+            self._first = (t, z)
+            return
+        t1, z1 = self._first
+        dt = t - t1
+        if dt <= 0.0:
+            self._first = (t, z)
+            return
+        v = (z - z1) / dt
+        v[2] -= 0.5 * self.ball_params.gravity * dt  # velocity at t, not at the mid-point
+        if np.linalg.norm(v) > self.params.max_init_speed:
+            self._first = (t, z)
+            return
+        s2 = self.params.meas_sigma**2
+        P = np.zeros((9, 9))
+        P[0:3, 0:3] = np.eye(3) * s2
+        P[0:3, 3:6] = P[3:6, 0:3] = np.eye(3) * s2 / dt
+        # Velocity variance of the difference plus the unmodelled drag/Magnus over dt.
+        P[3:6, 3:6] = np.eye(3) * (2.0 * s2 / dt**2 + (8.0 * dt) ** 2)
+        P[6:9, 6:9] = np.eye(3) * self.params.init_spin_sigma**2
+        self.ekf.x = np.concatenate([z, v, np.zeros(3)])[:, None]
+        self.ekf.P = P
+        self.t = t
+        self.initialized = True
+        self._consecutive_rejections = 0
+
+    def _transition(self, x: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray, bool]:
+        """Propagated state, its Jacobian F (9, 9) and the bounce flag over dt."""
+        bp = self.ball_params
+        x_new, bounced = propagate_state(x, dt, bp, self.params.max_step)
+        if not bounced:
+            n = max(1, int(math.ceil(dt / self.params.max_step - 1e-9)))
+            h = dt / n
+            A = flight_jacobian(x, bp)
+            step = np.eye(9) + A * h + (A @ A) * (0.5 * h * h)
+            F = np.linalg.matrix_power(step, n) if n > 1 else step
+            return x_new, F, False
+        eps = np.array([1e-6] * 3 + [1e-6] * 3 + [1e-4] * 3)
+        X = np.tile(x, (10, 1))
+        X[1:] += np.diag(eps)
+        Xn, _ = _propagate_batch(X, dt, bp, self.params.max_step)
+        F = ((Xn[1:] - Xn[0]) / eps[:, None]).T
+        return x_new, F, True
+
+    def _process_noise(self, dt: float, bounced: bool) -> np.ndarray:
+        """Discrete process noise Q over dt, shape (9, 9)."""
+        qa = self.params.accel_noise**2
+        Q = np.zeros((9, 9))
+        i3 = np.eye(3)
+        Q[0:3, 0:3] = i3 * qa * dt**3 / 3.0
+        Q[0:3, 3:6] = Q[3:6, 0:3] = i3 * qa * dt**2 / 2.0
+        Q[3:6, 3:6] = i3 * qa * dt
+        Q[6:9, 6:9] = i3 * self.params.spin_noise**2 * dt
+        if bounced:
+            Q[3:6, 3:6] += i3 * self.params.bounce_vel_sigma**2
+            Q[6:9, 6:9] += i3 * self.params.bounce_spin_sigma**2
+        return Q
+
+    def predict_to(self, t: float) -> tuple[np.ndarray, np.ndarray]:
+        """Estimate propagated to time t without changing the filter.
+
+        Args:
+            t: Time, s (>= `t`).
+
+        Returns:
+            (x (9,), P (9, 9)) at t.
+
+        Raises:
+            BallModelError: The filter has not started or t is before its time.
+        """
+        if not self.initialized or self.t is None:
+            raise BallModelError("BallEstimator.predict_to: the filter has not started")
+        dt = t - self.t
+        if dt < 0.0:
+            raise BallModelError(f"predict_to: t={t!r} is before the estimate time {self.t!r}")
+        if dt == 0.0:
+            return self.x, self.P
+        x_new, F, bounced = self._transition(self.x, dt)
+        return x_new, F @ self.ekf.P @ F.T + self._process_noise(dt, bounced)
+
+    def update(self, t: float, z: np.ndarray) -> bool:
+        """Process one camera sample.
+
+        Args:
+            t: Capture time, s (non-decreasing).
+            z: Measured position p_WB, shape (3,), m; NaN entries mark a failed sample.
+
+        Returns:
+            True if the sample was used, False if rejected (NaN, gated, or out of order).
+        """
+        z = np.asarray(z, float).reshape(3)
+        if not np.all(np.isfinite(z)):
+            self.n_nan += 1
+            _LOG.warning("BallEstimator: rejected non-finite measurement z=%s at t=%.4f s", z, t)
+            return False
+        if not self.initialized:
+            self._start(t, z)
+            return True
+        assert self.t is not None
+        dt = t - self.t
+        if dt < 0.0:
+            _LOG.warning("BallEstimator: out-of-order sample at t=%.4f s (< %.4f s)", t, self.t)
+            return False
+        ekf = self.ekf
+        x_prior_saved, P_saved, t_saved = ekf.x.copy(), ekf.P.copy(), self.t
+        if dt > 0.0:
+            x_new, F, bounced = self._transition(ekf.x[:, 0], dt)
+            ekf.F = F
+            ekf.Q = self._process_noise(dt, bounced)
+            ekf.P = F @ ekf.P @ F.T + ekf.Q
+            ekf.x = x_new[:, None]
+            self.t = t
+        else:
+            bounced = False
+        y = z - ekf.x[0:3, 0]
+        S = ekf.P[0:3, 0:3] + ekf.R
+        d2 = float(y @ np.linalg.solve(S, y))
+        if d2 > self.params.gate_chi2:
+            self.n_rejected += 1
+            self._consecutive_rejections += 1
+            _LOG.debug("BallEstimator: gated sample at t=%.4f s (d2=%.1f)", t, d2)
+            if self._consecutive_rejections >= self.params.max_rejections:
+                _LOG.warning("BallEstimator: %d samples gated in a row; restarting",
+                             self._consecutive_rejections)
+                self.reset()
+                self._start(t, z)
+            else:
+                # Keep the prediction (the state is now at t) but not the rejected sample.
+                pass
+            return False
+        if bounced:
+            self.n_bounces += 1
+        del x_prior_saved, P_saved, t_saved
+        ekf.update(z[:, None], _h_jacobian, _hx)
+        self._consecutive_rejections = 0
+        return True
+
+
+def _h_jacobian(x: np.ndarray) -> np.ndarray:
+    """Measurement Jacobian (positions), shape (3, 9)."""
+    return _H
+
+
+def _hx(x: np.ndarray) -> np.ndarray:
+    """Measurement function: the position part of x, shape (3, 1)."""
+    return x[0:3]
