@@ -1,0 +1,83 @@
+"""Input validation shared by the :mod:`sadmp` modules (private)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .exceptions import InvalidDemonstrationError, InvalidParameterError
+
+__all__ = ["as_demo", "as_vector", "positive", "finite_vector"]
+
+
+def as_demo(t: object, x: object, name: str = "demonstration") -> tuple[np.ndarray, np.ndarray]:
+    """Validate one demonstration and return it as float arrays.
+
+    Args:
+        t: Time stamps, shape (T,), in seconds, strictly increasing.
+        x: Samples, shape (T,) or (T, D).
+        name: How to call the demonstration in error messages.
+
+    Returns:
+        ``(t, x)`` with ``t`` shape (T,) and ``x`` shape (T, D).
+
+    Raises:
+        InvalidDemonstrationError: on NaN/inf, fewer than two samples, mismatched
+            lengths or non-increasing times.
+    """
+    t_arr = np.asarray(t, dtype=float)
+    x_arr = np.asarray(x, dtype=float)
+    if t_arr.ndim != 1:
+        raise InvalidDemonstrationError(f"{name}: t must have shape (T,), got {t_arr.shape}")
+    if x_arr.ndim == 1:
+        x_arr = x_arr[:, None]
+    if x_arr.ndim != 2:
+        raise InvalidDemonstrationError(f"{name}: x must have shape (T, D), got {x_arr.shape}")
+    if t_arr.shape[0] != x_arr.shape[0]:
+        raise InvalidDemonstrationError(
+            f"{name}: t has {t_arr.shape[0]} samples but x has {x_arr.shape[0]}"
+        )
+    if t_arr.shape[0] < 2:
+        raise InvalidDemonstrationError(
+            f"{name}: needs at least two samples, got {t_arr.shape[0]}"
+        )
+    if not np.all(np.isfinite(t_arr)):
+        i = int(np.flatnonzero(~np.isfinite(t_arr))[0])
+        raise InvalidDemonstrationError(f"{name}: t[{i}] is {t_arr[i]} (not finite)")
+    if not np.all(np.isfinite(x_arr)):
+        i, d = (int(v) for v in np.argwhere(~np.isfinite(x_arr))[0])
+        raise InvalidDemonstrationError(f"{name}: x[{i}, {d}] is {x_arr[i, d]} (not finite)")
+    dt = np.diff(t_arr)
+    if np.any(dt <= 0.0):
+        i = int(np.flatnonzero(dt <= 0.0)[0])
+        raise InvalidDemonstrationError(
+            f"{name}: times must increase strictly, but t[{i}]={t_arr[i]!r} "
+            f"and t[{i + 1}]={t_arr[i + 1]!r}"
+        )
+    return t_arr, x_arr
+
+
+def as_vector(value: object, n_dims: int, name: str) -> np.ndarray:
+    """Return ``value`` as a finite float vector of shape (n_dims,) (scalars broadcast)."""
+    arr = np.asarray(value, dtype=float)
+    if arr.ndim == 0:
+        arr = np.full(n_dims, float(arr))
+    arr = arr.reshape(-1) if arr.ndim == 2 and 1 in arr.shape else arr
+    if arr.shape != (n_dims,):
+        raise InvalidParameterError(f"{name} must have shape ({n_dims},), got {arr.shape}")
+    return finite_vector(arr, name)
+
+
+def finite_vector(arr: np.ndarray, name: str) -> np.ndarray:
+    """Raise if ``arr`` holds NaN or inf, naming the first bad entry."""
+    if not np.all(np.isfinite(arr)):
+        i = int(np.flatnonzero(~np.isfinite(arr.reshape(-1)))[0])
+        raise InvalidParameterError(f"{name}[{i}] is {arr.reshape(-1)[i]} (not finite)")
+    return arr
+
+
+def positive(value: float, name: str) -> float:
+    """Return ``value`` as float if it is finite and > 0, else raise."""
+    v = float(value)
+    if not np.isfinite(v) or v <= 0.0:
+        raise InvalidParameterError(f"{name} must be a finite number > 0, got {value!r}")
+    return v

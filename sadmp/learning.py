@@ -1,0 +1,103 @@
+"""Learning the kernel weights w from f_target (paper §4.2.1, eq. 7–8).
+
+Both learners minimise J = Σ_t (f_target(u_t) − f(u_t))² per DoF with the design matrix
+Φ_ti = ψ_i(u_t) u_t / Σ_j ψ_j(u_t) of eq. 4:
+
+* :func:`least_squares` — the closed form (ΦᵀΦ + λI) w = Φᵀ f_target, batched over DoFs.
+* :func:`batch_lms` — the paper's batch gradient descent, eq. 8:
+  w_i ← w_i + α_r Σ_t (f_target − f) ψ_i u / Σ_j ψ_j. It converges to the least-squares
+  solution; the sum over t is formed once as a Gram matrix so an iteration costs O(N²).
+"""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass
+
+import numpy as np
+
+from .exceptions import InvalidParameterError
+
+__all__ = ["least_squares", "batch_lms", "LMSReport"]
+
+_log = logging.getLogger(__name__)
+
+
+def least_squares(basis: np.ndarray, f_target: np.ndarray, regularization: float) -> np.ndarray:
+    """Regularised least squares weights.
+
+    Args:
+        basis: Φ, shape (D, T, N) (padded slots all zero).
+        f_target: Shape (T, D).
+        regularization: λ ≥ 0 (ridge term, relative to the mean diagonal of ΦᵀΦ).
+
+    Returns:
+        Weights, shape (D, N); padded slots are 0.
+    """
+    if regularization < 0 or not np.isfinite(regularization):
+        raise InvalidParameterError(f"regularization must be >= 0, got {regularization!r}")
+    G = np.einsum("dtn,dtm->dnm", basis, basis)
+    b = np.einsum("dtn,td->dn", basis, f_target)
+    n = G.shape[-1]
+    scale = np.trace(G, axis1=1, axis2=2) / n
+    active = np.any(basis != 0.0, axis=1)  # (D, N): padded slots are inactive
+    ridge = regularization * scale[:, None, None] * np.eye(n)[None] + np.einsum(
+        "dn,nm->dnm", ~active, np.eye(n)
+    )
+    w = np.linalg.solve(G + ridge, b[..., None])[..., 0]
+    return np.where(active, w, 0.0)
+
+
+@dataclass(frozen=True)
+class LMSReport:
+    """How batch LMS ended: iterations run, final relative weight change, converged or not."""
+
+    iterations: int
+    relative_change: float
+    converged: bool
+
+
+def batch_lms(
+    basis: np.ndarray,
+    f_target: np.ndarray,
+    learning_rate: float | None = None,
+    max_iterations: int = 200_000,
+    tolerance: float = 1e-10,
+) -> tuple[np.ndarray, LMSReport]:
+    """The paper's batch LMS (eq. 8), from w = 0.
+
+    Args:
+        basis: Φ, shape (D, T, N).
+        f_target: Shape (T, D).
+        learning_rate: α_r; by default 1/λ_max(ΦᵀΦ) per DoF (the largest step that is
+            guaranteed to converge, halved for margin).
+        max_iterations: Stop after this many sweeps over the data.
+        tolerance: Stop when ‖Δw‖/‖w‖ falls below this.
+
+    Returns:
+        Weights (D, N) and an :class:`LMSReport`.
+    """
+    G = np.einsum("dtn,dtm->dnm", basis, basis)
+    b = np.einsum("dtn,td->dn", basis, f_target)
+    if learning_rate is None:
+        lam_max = np.linalg.eigvalsh(G)[:, -1]
+        rate = 1.0 / np.maximum(lam_max, 1e-300)
+    else:
+        if not learning_rate > 0:
+            raise InvalidParameterError(f"learning_rate must be > 0, got {learning_rate!r}")
+        rate = np.full(G.shape[0], float(learning_rate))
+    w = np.zeros_like(b)
+    change = np.inf
+    it = 0
+    for it in range(1, max_iterations + 1):  # noqa: B007 - the count is reported
+        grad = b - np.einsum("dnm,dm->dn", G, w)  # Σ_t (f_target − f) ψ u / Σψ  (eq. 8)
+        dw = rate[:, None] * grad
+        w = w + dw
+        if it % 50 == 0 or it == 1:
+            change = float(np.linalg.norm(dw) / max(np.linalg.norm(w), 1e-300))
+            if change < tolerance:
+                break
+    converged = change < tolerance
+    if not converged:
+        _log.warning("batch LMS stopped after %d iterations (relative change %.2e)", it, change)
+    return w, LMSReport(it, change, converged)

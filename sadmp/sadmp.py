@@ -1,0 +1,260 @@
+"""Style-Adaptive DMP (the paper's SADMP, §4): PDM → shared-kernel DMPs → goal-to-style."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from ._checks import as_vector, positive
+from .canonical import DEFAULT_ALPHA
+from .dmp import check_not_degenerate
+from .exceptions import InvalidParameterError, NotFittedError
+from .learning import batch_lms, least_squares
+from .pdm import PointDistributionModel
+from .style import blend, style_coefficients
+from .system import DEFAULT_K, DMPSystem, Rollout
+
+__all__ = ["StyleAdaptiveDMP", "METHODS"]
+
+#: Ways to choose the weights for a new goal: the paper's eq. 13 blend, or the paper's
+#: baseline, the weights of the principal trajectory whose goal is nearest to the new goal.
+METHODS = ("sadmp", "nearest")
+
+
+class StyleAdaptiveDMP:
+    """Learn M styles from many demonstrations and blend them by the goal (eq. 13).
+
+    Args:
+        n_styles: M ≥ 2, number of styles (clusters) (default 2).
+        n_kernels: N per DoF: an int, or one int per DoF (§4.2.1: DoFs may differ; every
+            style of a DoF shares its kernels) (default 30).
+        K: Spring constant (default 156.25).
+        D: Damping (default ``None``: critical, 2√K).
+        alpha: α of u(t) = exp(−α t/τ), τ the duration (default −ln 0.01).
+        overlap: Kernel value at the neighbouring centre (default 0.8).
+        final_velocity: Moving-target form arriving with a given velocity (default False).
+        learning: ``"lstsq"`` (default) or ``"lms"`` (the paper's eq. 8).
+        regularization: Ridge λ, relative (default 1e-8).
+        n_points: PDM resampling points per trajectory (default 200).
+        onset_fraction: PDM crop threshold (default 0.02).
+        seed: Seed of the PDM's k-means (default 0).
+
+    Attributes (after :meth:`fit`):
+        pdm_: The fitted :class:`~sadmp.pdm.PointDistributionModel`.
+        principal_goals: g_k, shape (M, D).
+        principal_weights_: w_k, shape (M, D, N).
+        principal_durations_: shape (M,), seconds.
+        principal_goal_velocities_: final velocities of the principal trajectories (M, D).
+        start_: the common start x₀, shape (D,).
+    """
+
+    def __init__(
+        self,
+        n_styles: int = 2,
+        n_kernels: int | Sequence[int] = 30,
+        K: float = DEFAULT_K,
+        D: float | None = None,
+        alpha: float = DEFAULT_ALPHA,
+        *,
+        overlap: float = 0.8,
+        final_velocity: bool = False,
+        learning: str = "lstsq",
+        regularization: float = 1e-8,
+        n_points: int = 200,
+        onset_fraction: float = 0.02,
+        seed: int = 0,
+    ) -> None:
+        if int(n_styles) != n_styles or n_styles < 2:
+            raise InvalidParameterError(f"n_styles must be an integer >= 2, got {n_styles!r}")
+        if learning not in ("lstsq", "lms"):
+            raise InvalidParameterError(f"learning must be 'lstsq' or 'lms', got {learning!r}")
+        self.n_styles = int(n_styles)
+        self.n_kernels = n_kernels
+        self.K = positive(K, "K")
+        self.D = None if D is None else positive(D, "D")
+        self.alpha = positive(alpha, "alpha")
+        self.overlap = overlap
+        self.final_velocity = bool(final_velocity)
+        self.learning = learning
+        self.regularization = regularization
+        self.n_points = n_points
+        self.onset_fraction = onset_fraction
+        self.seed = seed
+        self.system_: DMPSystem | None = None
+
+    # -- learning ---------------------------------------------------------------------------
+    def fit(self, demos: Sequence[tuple[object, object]]) -> StyleAdaptiveDMP:
+        """PDM-cluster ``demos`` (list of ``(t, x)``, t (T,), x (T, D)) and learn each style.
+
+        Returns:
+            ``self``.
+        """
+        self.pdm_ = PointDistributionModel(self.n_styles, self.n_points, 2,
+                                           self.onset_fraction, self.seed).fit(demos)
+        n_dims = self.pdm_.common_start_.shape[0]
+        self.system_ = DMPSystem.create(n_dims, self.n_kernels, self.K, self.D, self.alpha,
+                                        self.overlap, self.final_velocity)
+        weights, goals, durations, goal_vel = [], [], [], []
+        for t, x in self.pdm_.principal_trajectories_:
+            f, u = self.system_.forcing_target(t, x)
+            basis = self.system_.kernels.basis(u)
+            if self.learning == "lstsq":
+                w = least_squares(basis, f, self.regularization)
+            else:
+                w, _ = batch_lms(basis, f)
+            weights.append(w)
+            goals.append(x[-1])
+            durations.append(t[-1])
+            goal_vel.append(np.gradient(x, t, axis=0, edge_order=2)[-1])
+        self.principal_weights_ = np.stack(weights)
+        self.principal_goals_ = np.stack(goals)
+        self.principal_durations_ = np.array(durations)
+        self.principal_goal_velocities_ = np.stack(goal_vel)
+        self.start_ = self.pdm_.common_start_.copy()
+        return self
+
+    def _fitted(self) -> DMPSystem:
+        if self.system_ is None:
+            raise NotFittedError("StyleAdaptiveDMP is not fitted: call fit(demos) first")
+        return self.system_
+
+    @property
+    def principal_goals(self) -> np.ndarray:
+        """Goals g_k of the principal trajectories, shape (M, D)."""
+        self._fitted()
+        return self.principal_goals_
+
+    @property
+    def n_dims(self) -> int:
+        """D, the number of DoFs."""
+        return self._fitted().n_dims
+
+    # -- goal to style ----------------------------------------------------------------------
+    def style_coefficients(self, goal: object) -> np.ndarray:
+        """Eq. 13 coefficients per DoF, shape (D, M) (or (B, D, M) for goals (B, D))."""
+        self._fitted()
+        return style_coefficients(self.principal_goals_, np.asarray(goal, dtype=float))
+
+    def blend_weights(self, goal: object) -> np.ndarray:
+        """w_new of eq. 13, shape (D, N) (or (B, D, N) for goals (B, D))."""
+        return blend(self.style_coefficients(goal), self.principal_weights_)
+
+    def nearest_style(self, goal: object) -> np.ndarray:
+        """Index of the principal goal nearest (Euclidean) to ``goal`` (D,) or goals (B, D)."""
+        self._fitted()
+        g = np.atleast_2d(np.asarray(goal, dtype=float))
+        dist = np.linalg.norm(g[:, None, :] - self.principal_goals_[None], axis=2)
+        k = np.argmin(dist, axis=1)
+        return k[0] if np.ndim(goal) == 1 else k
+
+    def nearest_weights(self, goal: object) -> np.ndarray:
+        """The paper's baseline: w_k of the nearest principal goal, (D, N) or (B, D, N)."""
+        return self.principal_weights_[self.nearest_style(goal)]
+
+    def weights_for(self, goal: object, method: str = "sadmp") -> np.ndarray:
+        """Weights for ``goal`` by ``method`` (one of :data:`METHODS`)."""
+        if method == "sadmp":
+            return self.blend_weights(goal)
+        if method == "nearest":
+            return self.nearest_weights(goal)
+        raise InvalidParameterError(f"method must be one of {METHODS}, got {method!r}")
+
+    def _coefficient_blend(self, goal: np.ndarray, values: np.ndarray, method: str) -> np.ndarray:
+        """Blend per-style values (M, D) with the same per-DoF rule as the weights."""
+        if method == "nearest":
+            return values[self.nearest_style(goal)]
+        return np.einsum("...dm,md->...d", self.style_coefficients(goal), values)
+
+    # -- generation -------------------------------------------------------------------------
+    def rollout(
+        self,
+        goal: object,
+        x0: object | None = None,
+        duration: float | None = None,
+        dt: float = 0.002,
+        *,
+        method: str = "sadmp",
+        v0: object | None = None,
+        goal_velocity: object | None = None,
+        extra_time: float = 0.0,
+    ) -> Rollout:
+        """A trajectory to ``goal`` (D,) in the blended style (or a batch for goals (B, D)).
+
+        Args:
+            goal: New goal g_new, shape (D,), or a batch (B, D).
+            x0: Start (D,), default the common start of the demonstrations.
+            duration: τ in seconds, default the mean principal duration.
+            dt: Grid step in seconds.
+            method: ``"sadmp"`` (eq. 13) or ``"nearest"`` (the paper's baseline).
+            v0: Start velocity in units/s (default 0).
+            goal_velocity: Final-velocity form: velocity at τ, (D,) or (B, D); default the
+                principal final velocities blended by the same coefficients.
+            extra_time: Integrate this much longer after τ, in seconds.
+
+        Returns:
+            :class:`~sadmp.system.Rollout`, arrays (T, D) or (B, T, D).
+        """
+        system = self._fitted()
+        d = system.n_dims
+        g = np.asarray(goal, dtype=float)
+        if g.ndim not in (1, 2) or g.shape[-1] != d or not np.all(np.isfinite(g)):
+            raise InvalidParameterError(f"goal must be finite with shape ({d},) or (B, {d}), "
+                                        f"got shape {g.shape}")
+        x0 = self.start_ if x0 is None else as_vector(x0, d, "x0")
+        tau = (float(self.principal_durations_.mean()) if duration is None
+               else positive(duration, "duration"))
+        w = self.weights_for(g, method)
+        if system.final_velocity:
+            gd = (self._coefficient_blend(g, self.principal_goal_velocities_, method)
+                  if goal_velocity is None else np.asarray(goal_velocity, dtype=float))
+        else:
+            if goal_velocity is not None:
+                raise InvalidParameterError("goal_velocity needs final_velocity=True")
+            for row in np.atleast_2d(g):
+                check_not_degenerate(x0, row, "rollout")
+            gd = None
+        v0 = None if v0 is None else as_vector(v0, d, "v0")
+        return system.rollout(w, x0, g, tau, dt, v0=v0, goal_velocity=gd,
+                              extra_time=extra_time)
+
+    # -- persistence ------------------------------------------------------------------------
+    def to_dict(self) -> dict:
+        """Plain-data form of the fitted model."""
+        system = self._fitted()
+        return {
+            "system": system.to_dict(),
+            "n_styles": self.n_styles,
+            "n_kernels": list(system.kernels.n_kernels),
+            "overlap": self.overlap,
+            "learning": self.learning,
+            "regularization": self.regularization,
+            "n_points": self.n_points,
+            "onset_fraction": self.onset_fraction,
+            "seed": self.seed,
+            "pdm": self.pdm_.to_dict(),
+            "principal_weights": self.principal_weights_.tolist(),
+            "principal_goals": self.principal_goals_.tolist(),
+            "principal_durations": self.principal_durations_.tolist(),
+            "principal_goal_velocities": self.principal_goal_velocities_.tolist(),
+            "start": self.start_.tolist(),
+        }
+
+    @classmethod
+    def from_dict(cls, data: dict) -> StyleAdaptiveDMP:
+        """Inverse of :meth:`to_dict`."""
+        system = DMPSystem.from_dict(data["system"])
+        model = cls(data["n_styles"], data["n_kernels"], system.K, system.D,
+                    system.canonical.alpha, overlap=data["overlap"],
+                    final_velocity=system.final_velocity, learning=data["learning"],
+                    regularization=data["regularization"], n_points=data["n_points"],
+                    onset_fraction=data["onset_fraction"], seed=data["seed"])
+        model.system_ = system
+        model.pdm_ = PointDistributionModel.from_dict(data["pdm"])
+        model.principal_weights_ = np.array(data["principal_weights"], dtype=float)
+        model.principal_goals_ = np.array(data["principal_goals"], dtype=float)
+        model.principal_durations_ = np.array(data["principal_durations"], dtype=float)
+        model.principal_goal_velocities_ = np.array(data["principal_goal_velocities"],
+                                                    dtype=float)
+        model.start_ = np.array(data["start"], dtype=float)
+        return model

@@ -1,0 +1,73 @@
+"""The adaptive goal-to-style mechanism (paper §4.2.2, eq. 9–13), per DoF.
+
+For one DoF with principal goals sorted g_1 < … < g_M (each DoF has its own sort order) and a
+new goal g_new:
+
+* if g_k ≤ g_new ≤ g_{k+1}: with d(g) = |g_new − g| (eq. 9),
+  w_new = (d(g_k) w_{k+1} + d(g_{k+1}) w_k) / (d(g_k) + d(g_{k+1}))   (eq. 13, first case);
+* if g_new < g_1: w_new = w_1; if g_new > g_M: w_new = w_M              (eq. 13, other cases).
+
+The blend is linear in the weights, so the same convex coefficients also blend the forcing
+terms (eq. 10–12). The coefficients are continuous in g_new.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .exceptions import InvalidParameterError
+
+__all__ = ["style_coefficients", "blend"]
+
+
+def style_coefficients(principal_goals: np.ndarray, goals: np.ndarray) -> np.ndarray:
+    """Convex coefficients of eq. 13 for every DoF and every new goal.
+
+    Args:
+        principal_goals: g_k, shape (M, D), M ≥ 2 styles.
+        goals: New goals, shape (D,) or (B, D).
+
+    Returns:
+        Coefficients c, shape (D, M) or (B, D, M): w_new[d] = Σ_k c[d, k] w_k[d].
+    """
+    G = np.asarray(principal_goals, dtype=float)
+    if G.ndim != 2 or G.shape[0] < 2:
+        raise InvalidParameterError(f"principal_goals must be (M >= 2, D), got {G.shape}")
+    g = np.asarray(goals, dtype=float)
+    single = g.ndim == 1
+    g = np.atleast_2d(g)
+    if g.shape[1] != G.shape[1]:
+        raise InvalidParameterError(f"goal has {g.shape[1]} DoFs, the model has {G.shape[1]}")
+    if not np.all(np.isfinite(g)):
+        raise InvalidParameterError(f"goal must be finite, got {g.tolist()}")
+    n_b, n_d = g.shape
+    M = G.shape[0]
+    coeff = np.zeros((n_b, n_d, M))
+    rows = np.arange(n_b)
+    for d in range(n_d):
+        order = np.argsort(G[:, d], kind="stable")  # this DoF's own sort order
+        gs = G[order, d]
+        gn = g[:, d]
+        below, above = gn <= gs[0], gn >= gs[-1]
+        k = np.clip(np.searchsorted(gs, gn, side="right") - 1, 0, M - 2)
+        d_lo = np.abs(gn - gs[k])  # d(g_k), eq. 9
+        d_hi = np.abs(gn - gs[k + 1])  # d(g_{k+1})
+        total = d_lo + d_hi
+        same = total == 0.0  # g_k = g_{k+1} = g_new: both styles equally
+        safe = np.where(same, 1.0, total)
+        c_hi = np.where(same, 0.5, d_lo / safe)  # weight of w_{k+1}
+        c_lo = np.where(same, 0.5, d_hi / safe)  # weight of w_k
+        c = np.zeros((n_b, M))
+        c[rows, order[k]] += c_lo
+        c[rows, order[k + 1]] += c_hi
+        c[below] = 0.0
+        c[below, order[0]] = 1.0  # eq. 13: g_new < g_1 → w_1
+        c[above & ~below] = 0.0
+        c[above & ~below, order[-1]] = 1.0  # eq. 13: g_new > g_M → w_M
+        coeff[:, d, :] = c
+    return coeff[0] if single else coeff
+
+
+def blend(coefficients: np.ndarray, principal_weights: np.ndarray) -> np.ndarray:
+    """w_new (eq. 13) from coefficients (D, M) or (B, D, M) and weights (M, D, N)."""
+    return np.einsum("...dm,mdn->...dn", coefficients, principal_weights)
