@@ -94,7 +94,7 @@
     <child link="shoulder_pitch_link"/>
     <origin xyz="0 -0.22 0.58" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-3.0" upper="1.0" velocity="12.0" effort="120.0"/>
+    <limit lower="-3.0" upper="1.0" velocity="12.0" effort="160.0"/>
     <dynamics damping="0.1"/>
   </joint>
 
@@ -109,7 +109,7 @@
     <child link="shoulder_roll_link"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="1 0 0"/>
-    <limit lower="-2.2" upper="1.2" velocity="12.0" effort="120.0"/>
+    <limit lower="-2.2" upper="1.2" velocity="12.0" effort="160.0"/>
     <dynamics damping="0.1"/>
   </joint>
 
@@ -263,7 +263,7 @@
   <joint name="paddle_grip" type="fixed">
     <parent link="hand"/>
     <child link="paddle"/>
-    <origin xyz="0.000000 0.141421 -0.141421" rpy="1.570796326795 0.785398163397 1.570796326795"/>
+    <origin xyz="0 0.141421356237 -0.141421356237" rpy="1.570796326795 0.785398163397 1.570796326795"/>
   </joint>
 
   <transmission type="SimpleTransmission" name="shoulder_pitch_trans">

@@ -1,0 +1,260 @@
+"""Simulation of the arm: a 1 ms discrete plant tracking a joint spline by inverse dynamics.
+
+Diagram: ``TrajectorySource`` (q, q-dot, q-double-dot of the spline) ->
+``InverseDynamicsController`` (reference acceleration fed forward) -> ``Saturation`` at the URDF
+effort limits -> the plant's arm actuation. Logged every step: the arm's state (q, v) and the
+applied (saturated) torques; the paddle pose follows from q by forward kinematics (exact, as
+the base is welded).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.controllers import InverseDynamicsController
+from pydrake.systems.framework import Diagram, DiagramBuilder
+from pydrake.systems.primitives import (
+    Demultiplexer,
+    LogVectorOutput,
+    Saturation,
+    TrajectorySource,
+    VectorLogSink,
+)
+
+from pingpong.arm_model import (
+    ArmScene,
+    Face,
+    add_arm,
+    add_arm_and_table,
+    joint_limits,
+    make_parser,
+    paper_striking_points_W,
+)
+from pingpong.kinematics import JointTrajectory
+
+__all__ = [
+    "ArmSimDiagram",
+    "ArmSimResult",
+    "TrackingGains",
+    "add_arm_and_table",
+    "build_arm_diagram",
+    "forehand_swing_targets",
+    "simulate_arm",
+]
+
+
+@dataclasses.dataclass(frozen=True)
+class TrackingGains:
+    """Gains of the inverse-dynamics controller (acceleration units, so mass independent).
+
+    Attributes:
+        kp: Position gain [1/s^2] (natural frequency sqrt(kp) = 30 rad/s by default).
+        kd: Velocity gain [1/s] (critically damped: 2 sqrt(kp)).
+        ki: Integral gain [1/s^3].
+    """
+
+    kp: float = 900.0
+    kd: float = 60.0
+    ki: float = 0.0
+
+
+@dataclasses.dataclass
+class ArmSimDiagram:
+    """A built arm diagram and the handles needed to run and read it.
+
+    Attributes:
+        diagram: The diagram.
+        scene: Plant, scene graph, model instances, paddle body.
+        trajectory: The joint trajectory it tracks.
+        state_log: Logger of the arm state [q; v], 14 rows.
+        torque_log: Logger of the applied (saturated) torques, 7 rows.
+    """
+
+    diagram: Diagram
+    scene: ArmScene
+    trajectory: JointTrajectory
+    state_log: VectorLogSink
+    torque_log: VectorLogSink
+
+
+@dataclasses.dataclass
+class ArmSimResult:
+    """Logs of one arm simulation, sampled every plant step.
+
+    Attributes:
+        t: Times, shape (N,) [s].
+        q: Joint angles, shape (N, 7) [rad].
+        v: Joint velocities, shape (N, 7) [rad/s].
+        tau: Applied (saturated) joint torques, shape (N, 7) [N m].
+        q_ref: Reference joint angles, shape (N, 7) [rad].
+        p_WP: Blade-centre positions in W, shape (N, 3) [m].
+        R_WP: Paddle orientations in W, shape (N, 3, 3).
+        effort_limit: Effort limits, shape (7,) [N m].
+    """
+
+    t: np.ndarray
+    q: np.ndarray
+    v: np.ndarray
+    tau: np.ndarray
+    q_ref: np.ndarray
+    p_WP: np.ndarray
+    R_WP: np.ndarray
+    effort_limit: np.ndarray
+
+
+def _controller_plant() -> tuple[MultibodyPlant, object]:
+    plant = MultibodyPlant(time_step=0.0)
+    arm = add_arm(plant, make_parser(plant))
+    plant.Finalize()
+    return plant, arm
+
+
+def build_arm_diagram(
+    trajectory: JointTrajectory,
+    time_step: float = 1e-3,
+    gains: TrackingGains | None = None,
+    builder: DiagramBuilder | None = None,
+    scene: ArmScene | None = None,
+) -> ArmSimDiagram:
+    """Build the tracking diagram for a joint trajectory.
+
+    Args:
+        trajectory: The joint spline to track (q, q-dot, q-double-dot are fed to the controller).
+        time_step: Discrete time step of the plant and logging period [s].
+        gains: Controller gains; defaults if None.
+        builder: A builder to add to (e.g. with a visualiser already planned); new if None.
+        scene: The arm scene already in ``builder`` (from ``add_arm_and_table``); added if None.
+
+    Returns:
+        The built diagram and its handles.
+    """
+    if time_step <= 0.0:
+        raise ValueError(f"time_step must be > 0 for the discrete plant, got {time_step}")
+    gains = gains or TrackingGains()
+    builder = builder or DiagramBuilder()
+    scene = scene or add_arm_and_table(builder, time_step=time_step)
+    plant = scene.plant
+    limits = joint_limits(plant, scene.arm)
+
+    ctrl_plant, _ = _controller_plant()
+    n = ctrl_plant.num_positions()
+    controller = builder.AddNamedSystem(
+        "inverse_dynamics_controller",
+        InverseDynamicsController(
+            ctrl_plant,
+            kp=np.full(n, gains.kp),
+            ki=np.full(n, gains.ki),
+            kd=np.full(n, gains.kd),
+            has_reference_acceleration=True,
+        ),
+    )
+    source = builder.AddNamedSystem(
+        "joint_trajectory", TrajectorySource(trajectory.spline, output_derivative_order=2)
+    )
+    demux = builder.AddSystem(Demultiplexer([2 * n, n]))
+    saturation = builder.AddNamedSystem(
+        "effort_saturation", Saturation(-limits.effort, limits.effort)
+    )
+    builder.Connect(source.get_output_port(), demux.get_input_port())
+    builder.Connect(demux.get_output_port(0), controller.get_input_port_desired_state())
+    builder.Connect(demux.get_output_port(1), controller.get_input_port_desired_acceleration())
+    builder.Connect(
+        plant.get_state_output_port(scene.arm), controller.get_input_port_estimated_state()
+    )
+    builder.Connect(controller.get_output_port_control(), saturation.get_input_port())
+    builder.Connect(saturation.get_output_port(), plant.get_actuation_input_port(scene.arm))
+    state_log = LogVectorOutput(plant.get_state_output_port(scene.arm), builder, time_step)
+    torque_log = LogVectorOutput(saturation.get_output_port(), builder, time_step)
+    diagram = builder.Build()
+    return ArmSimDiagram(diagram, scene, trajectory, state_log, torque_log)
+
+
+def simulate_arm(
+    trajectory: JointTrajectory,
+    duration: float | None = None,
+    time_step: float = 1e-3,
+    gains: TrackingGains | None = None,
+    built: ArmSimDiagram | None = None,
+    simulator: Simulator | None = None,
+) -> ArmSimResult:
+    """Simulate the arm tracking ``trajectory`` from rest at its first knot.
+
+    Args:
+        trajectory: The joint spline.
+        duration: Simulated time [s]; the trajectory's duration if None.
+        time_step: Plant step [s] (ignored if ``built`` is given).
+        gains: Controller gains (ignored if ``built`` is given).
+        built: A diagram from :func:`build_arm_diagram` (e.g. with Meshcat attached).
+        simulator: A simulator of ``built.diagram`` to reuse; new if None.
+
+    Returns:
+        The logs.
+    """
+    built = built or build_arm_diagram(trajectory, time_step, gains)
+    duration = trajectory.duration if duration is None else duration
+    if duration <= 0.0:
+        raise ValueError(f"duration must be > 0, got {duration}")
+    simulator = simulator or Simulator(built.diagram)
+    context = simulator.get_mutable_context()
+    t0 = float(trajectory.times[0])
+    context.SetTime(t0)
+    plant = built.scene.plant
+    plant_context = plant.GetMyMutableContextFromRoot(context)
+    plant.SetPositions(plant_context, built.scene.arm, trajectory.q(t0))
+    plant.SetVelocities(plant_context, built.scene.arm, trajectory.qd(t0))
+    simulator.Initialize()
+    simulator.AdvanceTo(t0 + duration)
+
+    state = built.state_log.FindLog(context)
+    torque = built.torque_log.FindLog(context)
+    t = state.sample_times()
+    x = state.data().T
+    q, v = x[:, :7], x[:, 7:]
+    tau = torque.data().T
+    n = min(len(t), len(tau))
+    t, q, v, tau = t[:n], q[:n], v[:n], tau[:n]
+    fk_context = plant.CreateDefaultContext()
+    paddle_frame = built.scene.paddle.body_frame()
+    p_WP = np.zeros((n, 3))
+    R_WP = np.zeros((n, 3, 3))
+    for i in range(n):
+        plant.SetPositions(fk_context, built.scene.arm, q[i])
+        X_WP = plant.CalcRelativeTransform(fk_context, plant.world_frame(), paddle_frame)
+        p_WP[i] = X_WP.translation()
+        R_WP[i] = X_WP.rotation().matrix()
+    q_ref = np.array([trajectory.q(ti) for ti in t])
+    limits = joint_limits(plant, built.scene.arm)
+    return ArmSimResult(t, q, v, tau, q_ref, p_WP, R_WP, limits.effort)
+
+
+def forehand_swing_targets(
+    duration: float = 0.3, num_knots: int = 100
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, Face]:
+    """A forehand-like paddle path through the paper's forehand point, for tests and demos.
+
+    The blade centre moves on a straight line from back-right-low to front-left-high
+    (displacement [-0.50, 0.10, 0.15] m in W) with a minimum-jerk timing, passing the forehand
+    point at half time at the peak speed 1.875 * 0.532 / duration (3.3 m/s for 0.3 s); the
+    forehand face's normal turns about z of W from 25 deg right of +y to 25 deg left of it.
+
+    Args:
+        duration: Swing duration [s].
+        num_knots: Number of knots K.
+
+    Returns:
+        (times (K,) [s], p_WP (K, 3) [m], n_W (K, 3) unit normals, Face.FOREHAND).
+    """
+    if duration <= 0.0 or num_knots < 2:
+        raise ValueError(f"need duration > 0 and num_knots >= 2, got {duration}, {num_knots}")
+    p_center = paper_striking_points_W()["forehand"]
+    d = np.array([-0.50, 0.10, 0.15])
+    times = np.linspace(0.0, duration, num_knots)
+    s = times / duration
+    s_mj = 10.0 * s**3 - 15.0 * s**4 + 6.0 * s**5
+    p_WP = p_center - 0.5 * d + np.outer(s_mj, d)
+    theta = np.deg2rad(-25.0 + 50.0 * s_mj)
+    n_W = np.stack([-np.sin(theta), np.cos(theta), np.zeros_like(theta)], axis=1)
+    return times, p_WP, n_W, Face.FOREHAND
