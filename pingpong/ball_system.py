@@ -1,0 +1,213 @@
+"""The ball as an analytic Drake LeafSystem, with SceneGraph geometry and paddle contact.
+
+The ball state [p_WB, v_WB_W, w_WB] (9,) is discrete and updated every ``time_step`` (the
+plant's step, e.g. 1 ms) with RK4 sub-steps of `pingpong.ball.advance`, which locates table
+bounces, stops the ball at the net or floor, and sweeps the ball against the paddle's blade plane
+(moving with the sampled spatial velocity over the step), so a fast stroke cannot pass through.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.geometry import (
+    FramePoseVector,
+    GeometryFrame,
+    GeometryInstance,
+    MakePhongIllustrationProperties,
+    SceneGraph,
+    Sphere,
+)
+from pydrake.math import RigidTransform
+from pydrake.multibody.math import SpatialVelocity
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.multibody.tree import BodyIndex
+from pydrake.systems.framework import Context, DiagramBuilder, LeafSystem, State
+
+from pingpong.ball import BallEvent, BallModelError, BallParams, PaddleMotion, advance
+
+__all__ = ["BallSystem", "PaddleSelector", "connect_paddle"]
+
+
+class BallSystem(LeafSystem):
+    """Analytic ping-pong ball.
+
+    Input ports: ``X_WP`` (abstract RigidTransform) and ``V_WP`` (abstract SpatialVelocity) of
+    the paddle frame P (origin at the blade centre, +z the forehand normal); both optional.
+    Output ports: ``ball_state`` (9,) [p_WB m, v_WB_W m/s, w_WB rad/s] and ``geometry_pose``
+    (FramePoseVector for SceneGraph). `get_events(context)` returns the recorded events.
+    """
+
+    def __init__(
+        self,
+        x0: np.ndarray,
+        params: BallParams | None = None,
+        time_step: float = 0.001,
+        scene_graph: SceneGraph | None = None,
+    ) -> None:
+        """Create the system.
+
+        Args:
+            x0: Default initial state, shape (9,).
+            params: Ball coefficients (defaults if None).
+            time_step: Discrete update period, s.
+            scene_graph: If given, the ball sphere is registered for illustration.
+
+        Raises:
+            BallModelError: Invalid time_step or x0.
+        """
+        super().__init__()
+        self.params = params or BallParams()
+        self.params.validate()
+        if not (math.isfinite(time_step) and time_step > 0.0):
+            raise BallModelError(f"time_step must be finite and > 0, got {time_step!r}")
+        x0 = np.asarray(x0, float).ravel()
+        if x0.shape != (9,) or not np.all(np.isfinite(x0)):
+            raise BallModelError(f"x0 must be 9 finite numbers, got {x0!r}")
+        self.time_step = time_step
+        self._n_sub = max(1, int(math.ceil(time_step / self.params.max_substep - 1e-9)))
+        self._state_index = self.DeclareDiscreteState(np.concatenate([x0, [1.0]]))
+        self._events_index = self.DeclareAbstractState(AbstractValue.Make(()))
+        self._X_WP_port = self.DeclareAbstractInputPort(
+            "X_WP", AbstractValue.Make(RigidTransform())
+        )
+        self._V_WP_port = self.DeclareAbstractInputPort(
+            "V_WP", AbstractValue.Make(SpatialVelocity())
+        )
+        self.DeclarePeriodicUnrestrictedUpdateEvent(time_step, 0.0, self._update)
+        self.DeclareVectorOutputPort("ball_state", 9, self._calc_state,
+                                     {self.xd_ticket()})
+        self.source_id = None
+        self.frame_id = None
+        if scene_graph is not None:
+            self.source_id = scene_graph.RegisterSource("pingpong_ball")
+            self.frame_id = scene_graph.RegisterFrame(self.source_id, GeometryFrame("ball"))
+            geometry_id = scene_graph.RegisterGeometry(
+                self.source_id, self.frame_id,
+                GeometryInstance(RigidTransform(), Sphere(self.params.radius), "ball"),
+            )
+            scene_graph.AssignRole(
+                self.source_id, geometry_id,
+                MakePhongIllustrationProperties(np.array([1.0, 0.55, 0.1, 1.0])),
+            )
+            self.DeclareAbstractOutputPort(
+                "geometry_pose", lambda: AbstractValue.Make(FramePoseVector()), self._calc_pose,
+                {self.xd_ticket()},
+            )
+
+    def set_ball_state(self, context: Context, x: np.ndarray) -> None:
+        """Set the ball state [p, v, w] (9,) in a context (and mark the ball moving)."""
+        context.SetDiscreteState(self._state_index, np.concatenate([np.asarray(x, float), [1.0]]))
+
+    def get_ball_state(self, context: Context) -> np.ndarray:
+        """Ball state [p, v, w] (9,) in a context."""
+        return context.get_discrete_state(self._state_index).get_value()[0:9].copy()
+
+    def get_events(self, context: Context) -> list[BallEvent]:
+        """Events recorded so far (table, net, floor, paddle) in a context."""
+        return list(context.get_abstract_state(self._events_index).get_value())
+
+    def _paddle(self, context: Context) -> PaddleMotion | None:
+        """Paddle motion from the input ports, or None if they are not connected."""
+        if not self._X_WP_port.HasValue(context):
+            return None
+        X_WP: RigidTransform = self._X_WP_port.Eval(context)
+        if self._V_WP_port.HasValue(context):
+            V_WP: SpatialVelocity = self._V_WP_port.Eval(context)
+            v, w = np.array(V_WP.translational()), np.array(V_WP.rotational())
+        else:
+            v, w = np.zeros(3), np.zeros(3)
+        return PaddleMotion(np.array(X_WP.translation()), np.array(X_WP.rotation().matrix()),
+                            v, w)
+
+    def _update(self, context: Context, state: State) -> None:
+        """Advance the ball by one period with sub-steps and record events."""
+        xd = context.get_discrete_state(self._state_index).get_value()
+        X = xd[0:9].reshape(1, 9).copy()
+        alive = np.array([xd[9] > 0.5])
+        events: list[BallEvent] = []
+        paddle = self._paddle(context) if alive[0] else None
+        h = self.time_step / self._n_sub
+        t = context.get_time()
+        for j in range(self._n_sub):
+            if not alive[0]:
+                break
+            X = advance(X, h, self.params, alive, t0=t + j * h, events=events, paddle=paddle,
+                        paddle_dt0=j * h)
+        state.get_mutable_discrete_state(self._state_index).set_value(
+            np.concatenate([X[0], [1.0 if alive[0] else 0.0]])
+        )
+        if events:
+            old = context.get_abstract_state(self._events_index).get_value()
+            state.get_mutable_abstract_state(self._events_index).set_value(
+                tuple(old) + tuple(events)
+            )
+
+    def _calc_state(self, context: Context, output) -> None:
+        output.SetFromVector(context.get_discrete_state(self._state_index).get_value()[0:9])
+
+    def _calc_pose(self, context: Context, output) -> None:
+        p = context.get_discrete_state(self._state_index).get_value()[0:3]
+        poses = FramePoseVector()
+        poses.set_value(self.frame_id, RigidTransform(p))
+        output.set_value(poses)
+
+
+class PaddleSelector(LeafSystem):
+    """Select one body's pose X_WP and spatial velocity V_WP from a MultibodyPlant's outputs."""
+
+    def __init__(self, plant: MultibodyPlant, body_index: BodyIndex) -> None:
+        """Create the selector.
+
+        Args:
+            plant: The finalized plant (its output ports give the model values).
+            body_index: Index of the paddle body.
+        """
+        super().__init__()
+        self._index = int(body_index)
+        self._poses = self.DeclareAbstractInputPort(
+            "body_poses", plant.get_body_poses_output_port().Allocate())
+        self._velocities = self.DeclareAbstractInputPort(
+            "body_spatial_velocities", plant.get_body_spatial_velocities_output_port().Allocate())
+        self.DeclareAbstractOutputPort("X_WP", lambda: AbstractValue.Make(RigidTransform()),
+                                       self._calc_pose)
+        self.DeclareAbstractOutputPort("V_WP", lambda: AbstractValue.Make(SpatialVelocity()),
+                                       self._calc_velocity)
+
+    def _calc_pose(self, context: Context, output) -> None:
+        output.set_value(self._poses.Eval(context)[self._index])
+
+    def _calc_velocity(self, context: Context, output) -> None:
+        output.set_value(self._velocities.Eval(context)[self._index])
+
+
+def connect_paddle(
+    builder: DiagramBuilder,
+    plant: MultibodyPlant,
+    ball: BallSystem,
+    body_index: BodyIndex,
+    scene_graph: SceneGraph | None = None,
+) -> PaddleSelector:
+    """Wire the paddle body's pose/velocity into the ball (and the ball's pose to SceneGraph).
+
+    Args:
+        builder: The diagram builder holding plant and ball.
+        plant: The finalized MultibodyPlant.
+        ball: The `BallSystem` (already added to the builder).
+        body_index: Index of the paddle body (e.g. ``plant.GetBodyByName("paddle").index()``).
+        scene_graph: If given and the ball registered geometry, connect its pose port.
+
+    Returns:
+        The added `PaddleSelector`.
+    """
+    selector = builder.AddSystem(PaddleSelector(plant, body_index))
+    builder.Connect(plant.get_body_poses_output_port(), selector.get_input_port(0))
+    builder.Connect(plant.get_body_spatial_velocities_output_port(), selector.get_input_port(1))
+    builder.Connect(selector.GetOutputPort("X_WP"), ball.GetInputPort("X_WP"))
+    builder.Connect(selector.GetOutputPort("V_WP"), ball.GetInputPort("V_WP"))
+    if scene_graph is not None and ball.source_id is not None:
+        builder.Connect(ball.GetOutputPort("geometry_pose"),
+                        scene_graph.get_source_pose_port(ball.source_id))
+    return selector
