@@ -23,7 +23,7 @@ def scene():
 
 
 def test_seven_actuated_revolute_joints(scene):
-    """The arm has exactly 7 DoF, each a revolute joint with one actuator, in the documented order."""
+    """The arm has 7 DoF, each a revolute joint with one actuator, in the documented order."""
     plant = scene.plant
     assert plant.num_positions() == 7
     assert plant.num_actuators() == 7
@@ -43,7 +43,7 @@ def test_joint_limits_are_finite_and_ordered(scene):
 
 
 def test_inertias_physically_valid(scene):
-    """Every arm body has positive mass and a positive-definite inertia obeying the triangle rule."""
+    """Every arm body has positive mass and a positive-definite inertia (triangle rule)."""
     plant = scene.plant
     context = plant.CreateDefaultContext()
     for index in plant.GetBodyIndices(scene.arm):
@@ -66,8 +66,12 @@ def test_human_sized_links(scene):
     context = plant.CreateDefaultContext()
 
     def p_W(name):
-        return plant.GetJointByName(name, scene.arm).frame_on_child().CalcPoseInWorld(
-            context).translation()
+        return (
+            plant.GetJointByName(name, scene.arm)
+            .frame_on_child()
+            .CalcPoseInWorld(context)
+            .translation()
+        )
 
     assert np.linalg.norm(p_W("elbow") - p_W("shoulder_pitch")) == pytest.approx(0.30)
     assert np.linalg.norm(p_W("wrist_yaw") - p_W("elbow")) == pytest.approx(0.28)

@@ -1,0 +1,59 @@
+import numpy as np
+import pytest
+from pydrake.systems.framework import DiagramBuilder
+
+from pingpong.arm_sim import add_arm_and_table, forehand_swing_targets, simulate_arm
+from pingpong.kinematics import ArmKinematics
+
+
+@pytest.fixture(scope="module")
+def swing():
+    times, p_WP, n_W, face = forehand_swing_targets(duration=0.3, num_knots=16)
+    traj = ArmKinematics().solve_trajectory(times, p_WP, n_W, face)
+    return times, p_WP, traj
+
+
+@pytest.fixture(scope="module")
+def result(swing):
+    return simulate_arm(swing[2])
+
+
+def test_swing_is_fast(result):
+    """The tracked forehand swing reaches a peak paddle speed of at least 3 m/s."""
+    speed = np.linalg.norm(np.diff(result.p_WP, axis=0), axis=1) / np.diff(result.t)
+    assert speed.max() >= 3.0
+
+
+def test_final_paddle_error_below_5mm(swing, result):
+    """At the end of the 0.3 s swing the blade centre is within 5 mm of the planned end point."""
+    _, p_WP, _ = swing
+    assert result.t[-1] == pytest.approx(0.3)
+    assert np.linalg.norm(result.p_WP[-1] - p_WP[-1]) < 5e-3
+
+
+def test_torques_within_limits_without_saturating(result):
+    """Applied torques never reach the effort limits (the swing is feasible, not clipped)."""
+    assert np.all(np.abs(result.tau) < result.effort_limit)
+    assert np.abs(result.tau).max() > 1.0  # the log really holds the applied torques
+
+
+def test_joint_tracking_error_small(result):
+    """Joint angles stay within 0.02 rad of the reference throughout the swing."""
+    assert np.abs(result.q - result.q_ref).max() < 0.02
+
+
+def test_simulation_is_deterministic(swing, result):
+    """Two simulations of the same trajectory give identical logs."""
+    again = simulate_arm(swing[2])
+    np.testing.assert_array_equal(again.q, result.q)
+    np.testing.assert_array_equal(again.tau, result.tau)
+
+
+def test_scene_hooks_for_a_ball_system():
+    """add_arm_and_table exposes the plant ports and the paddle body a ball system needs."""
+    scene = add_arm_and_table(DiagramBuilder(), time_step=1e-3)
+    assert scene.plant.time_step() == pytest.approx(1e-3)
+    assert scene.paddle.name() == "paddle"
+    assert scene.plant.get_body(scene.paddle.index()).name() == "paddle"
+    assert scene.plant.get_body_poses_output_port().size() == 0  # abstract port
+    assert scene.plant.get_body_spatial_velocities_output_port() is not None

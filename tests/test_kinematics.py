@@ -1,0 +1,109 @@
+import numpy as np
+import pytest
+
+from pingpong.arm_model import PAPER_STRIKING_FACES, Face, face_normal_sign, paper_striking_points_W
+from pingpong.exceptions import PingpongError, UnreachablePoseError
+from pingpong.kinematics import Q_READY, ArmKinematics
+
+N_FORWARD_W = np.array([0.0, 1.0, 0.0])
+
+
+@pytest.fixture(scope="module")
+def kin():
+    return ArmKinematics()
+
+
+def test_solver_is_snopt_or_ipopt(kin):
+    """The nonlinear solver is SNOPT when available, otherwise IPOPT."""
+    assert kin.solver_name in ("SNOPT", "IPOPT")
+
+
+@pytest.mark.parametrize("name", sorted(PAPER_STRIKING_FACES))
+def test_fk_of_ik_at_paper_points(kin, name):
+    """FK(IK(X)) is within 1 mm and 0.5 deg at each paper point, with the point's face forward."""
+    p_WS = paper_striking_points_W()[name]
+    face = PAPER_STRIKING_FACES[name]
+    q = kin.solve_pose(p_WS, N_FORWARD_W, face)
+    X_WP = kin.forward_kinematics(q)
+    assert np.linalg.norm(X_WP.translation() - p_WS) < 1e-3
+    n_face_W = face_normal_sign(face) * X_WP.rotation().col(2)
+    angle_deg = np.degrees(np.arccos(np.clip(n_face_W @ N_FORWARD_W, -1, 1)))
+    assert angle_deg < 0.5
+    assert np.all(q >= kin.limits.lower) and np.all(q <= kin.limits.upper)
+    assert kin.min_distance(q) >= kin.options.min_distance - 1e-4
+
+
+def test_faces_differ(kin):
+    """Forehand and backhand solutions at one point put opposite faces of the paddle forward."""
+    p_WS = paper_striking_points_W()["new_1"]
+    z_fore = kin.forward_kinematics(kin.solve_pose(p_WS, N_FORWARD_W, Face.FOREHAND)).rotation()
+    z_back = kin.forward_kinematics(kin.solve_pose(p_WS, N_FORWARD_W, Face.BACKHAND)).rotation()
+    assert z_fore.col(2) @ N_FORWARD_W > 0.99
+    assert z_back.col(2) @ N_FORWARD_W < -0.99
+
+
+def test_jacobian_matches_finite_differences(kin):
+    """The paddle Jacobian's translational rows equal central differences of FK."""
+    q = Q_READY + 0.1
+    J = kin.paddle_jacobian(q)
+    h = 1e-6
+    J_fd = np.zeros((3, 7))
+    for i in range(7):
+        dq = np.zeros(7)
+        dq[i] = h
+        J_fd[:, i] = (
+            kin.forward_kinematics(q + dq).translation()
+            - kin.forward_kinematics(q - dq).translation()
+        ) / (2 * h)
+    np.testing.assert_allclose(J[3:], J_fd, atol=1e-7)
+
+
+def test_dls_refinement_corrects_small_offsets(kin):
+    """DLS brings a 2 cm-off configuration back onto the target within the IK tolerances."""
+    p_WS = paper_striking_points_W()["forehand"]
+    q0 = kin.solve_pose(p_WS, N_FORWARD_W, Face.FOREHAND)
+    target = p_WS + np.array([0.02, -0.01, 0.01])
+    q, ok = kin.refine_dls(q0, target, N_FORWARD_W, Face.FOREHAND)
+    pos, ang = kin.residuals(q, target, N_FORWARD_W, Face.FOREHAND)
+    assert ok
+    assert pos < kin.options.position_tolerance and ang < kin.options.angle_tolerance
+    assert kin.residuals(q0, target, N_FORWARD_W, Face.FOREHAND)[0] > 0.02
+
+
+def test_unreachable_pose_names_knot_and_residual(kin):
+    """A target 2 m away raises UnreachablePoseError naming the failing knot and its residual."""
+    p_WS = paper_striking_points_W()["forehand"]
+    times = np.array([0.0, 0.1, 0.2])
+    p_WP = np.stack([p_WS, p_WS + [0, 0.01, 0], p_WS + [0, 2.0, 0]])
+    with pytest.raises(UnreachablePoseError, match="knot_index=2") as info:
+        kin.solve_trajectory(times, p_WP, N_FORWARD_W, Face.FOREHAND)
+    assert info.value.knot_index == 2
+    assert info.value.position_residual > 1.0
+    assert isinstance(info.value, PingpongError)
+
+
+def test_trajectory_spline_is_c2_and_hits_knots(kin):
+    """The joint spline passes its knots and has continuous acceleration at interior breaks."""
+    p_WS = paper_striking_points_W()["forehand"]
+    times = np.linspace(0.0, 0.2, 11)
+    p_WP = p_WS + np.outer(np.linspace(0, 1, 11), [-0.1, 0.05, 0.05])
+    traj = kin.solve_trajectory(times, p_WP, N_FORWARD_W, Face.FOREHAND)
+    for k in range(11):
+        np.testing.assert_allclose(traj.q(times[k]), traj.q_knots[k], atol=1e-12)
+        pos, ang = kin.residuals(traj.q_knots[k], p_WP[k], N_FORWARD_W, Face.FOREHAND)
+        assert pos < 1e-3 and ang < np.radians(0.5)
+    eps = 1e-9
+    for tb in times[1:-1]:
+        np.testing.assert_allclose(traj.qdd(tb - eps), traj.qdd(tb + eps), atol=1e-3)
+    np.testing.assert_allclose(traj.qd(0.0), 0.0, atol=1e-12)
+    assert traj.full_solves >= 1
+
+
+def test_bad_inputs_raise_clear_errors(kin):
+    """Malformed inputs raise ValueError naming the argument."""
+    with pytest.raises(ValueError, match="q must have shape"):
+        kin.forward_kinematics(np.zeros(6))
+    with pytest.raises(ValueError, match="n_W"):
+        kin.solve_pose(np.zeros(3), np.zeros(3), Face.FOREHAND)
+    with pytest.raises(ValueError, match="times"):
+        kin.solve_trajectory(np.array([0.0, 0.0]), np.zeros((2, 3)), N_FORWARD_W, Face.FOREHAND)
