@@ -1,0 +1,65 @@
+import shutil
+import subprocess
+
+import numpy as np
+import pytest
+from matplotlib.image import imread
+
+from pingpong.arm_model import paper_striking_points_W
+from pingpong.arm_sim import forehand_swing_targets
+from pingpong.kinematics import ArmKinematics
+from pingpong.meshcat_view import record_swing_html, start_meshcat
+
+CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
+
+
+@pytest.fixture(scope="module")
+def recording(tmp_path_factory):
+    times, p_WP, n_W, face = forehand_swing_targets(duration=0.3, num_knots=16)
+    traj = ArmKinematics().solve_trajectory(times, p_WP, n_W, face)
+    meshcat = start_meshcat(port=0)
+    targets = np.stack(list(paper_striking_points_W().values()))
+    out = tmp_path_factory.mktemp("meshcat") / "swing.html"
+    path, result = record_swing_html(traj, out, meshcat, planned_p_WP=p_WP, targets_W=targets)
+    return path, result
+
+
+def test_recording_is_one_self_contained_html(recording):
+    """The recording is a single HTML file with the viewer inlined and no external scripts."""
+    path, result = recording
+    html = path.read_text(encoding="utf-8")
+    assert html.lstrip().lower().startswith("<!doctype html") or "<html" in html[:500].lower()
+    assert "<script" in html
+    assert 'src="http' not in html and "src='http" not in html
+    assert len(html) > 100_000  # three.js/meshcat are inlined
+    assert result.t[-1] == pytest.approx(0.3)
+
+
+@pytest.mark.skipif(CHROMIUM is None, reason="chromium is not installed (needed for screenshots)")
+def test_screenshot_shows_table_and_red_paddle(recording, tmp_path):
+    """Headless Chromium renders the HTML with the blue table and the red paddle face in view."""
+    path, _ = recording
+    png = tmp_path / "shot.png"
+    cmd = [
+        CHROMIUM,
+        "--headless",
+        "--no-sandbox",
+        "--disable-gpu",
+        "--disable-quic",
+        "--no-first-run",
+        "--disable-background-networking",
+        "--disable-component-update",
+        "--disable-sync",
+        f"--user-data-dir={tmp_path / 'profile'}",
+        f"--screenshot={png}",
+        "--window-size=1024,768",
+        "--virtual-time-budget=8000",
+        path.as_uri(),
+    ]
+    subprocess.run(cmd, check=True, timeout=120, capture_output=True)
+    img = imread(png)[..., :3]
+    r, g, b = img[..., 0], img[..., 1], img[..., 2]
+    table = (b > 0.35) & (b > r + 0.25) & (b > g + 0.15)
+    red = (r > 0.5) & (g < 0.2) & (b < 0.2)
+    assert table.mean() > 0.05, f"table pixels {table.mean():.3f}"
+    assert red.sum() > 200, f"red paddle pixels {red.sum()}"
