@@ -89,7 +89,7 @@ class BallEstimator:
         self.initialized = False
         self.n_rejected = 0
         self.n_nan = 0
-        self.n_bounces = 0
+        self.n_bounces = 0  # table bounces propagated since the filter started
         self._consecutive_rejections = 0
         self._first: tuple[float, np.ndarray] | None = None
 
@@ -106,6 +106,7 @@ class BallEstimator:
     def reset(self) -> None:
         """Forget the estimate; the next two valid samples start the filter again."""
         self.initialized = False
+        self.n_bounces = 0
         self._first = None
         self._consecutive_rejections = 0
 
@@ -215,7 +216,6 @@ class BallEstimator:
             _LOG.warning("BallEstimator: out-of-order sample at t=%.4f s (< %.4f s)", t, self.t)
             return False
         ekf = self.ekf
-        x_prior_saved, P_saved, t_saved = ekf.x.copy(), ekf.P.copy(), self.t
         if dt > 0.0:
             x_new, F, bounced = self._transition(ekf.x[:, 0], dt)
             ekf.F = F
@@ -223,8 +223,8 @@ class BallEstimator:
             ekf.P = F @ ekf.P @ F.T + ekf.Q
             ekf.x = x_new[:, None]
             self.t = t
-        else:
-            bounced = False
+            if bounced:
+                self.n_bounces += 1
         y = z - ekf.x[0:3, 0]
         S = ekf.P[0:3, 0:3] + ekf.R
         d2 = float(y @ np.linalg.solve(S, y))
@@ -237,13 +237,7 @@ class BallEstimator:
                              self._consecutive_rejections)
                 self.reset()
                 self._start(t, z)
-            else:
-                # Keep the prediction (the state is now at t) but not the rejected sample.
-                pass
-            return False
-        if bounced:
-            self.n_bounces += 1
-        del x_prior_saved, P_saved, t_saved
+            return False  # the prediction to t is kept, the sample is not used
         ekf.update(z[:, None], _h_jacobian, _hx)
         self._consecutive_rejections = 0
         return True

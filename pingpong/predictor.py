@@ -173,6 +173,7 @@ def predict_strike(
     t_now: float,
     ball_params: BallParams | None = None,
     params: PredictorParams | None = None,
+    bounced_before: bool = False,
 ) -> StrikePrediction | None:
     """Roll an estimate forward through the bounce to the virtual hitting plane.
 
@@ -182,6 +183,8 @@ def predict_strike(
         t_now: Time of the estimate, s.
         ball_params: Ball coefficients (defaults if None).
         params: Predictor parameters (defaults if None).
+        bounced_before: The ball has already bounced on the table (e.g. the estimator's
+            ``n_bounces > 0``), so the crossing needs no further bounce.
 
     Returns:
         The `StrikePrediction`, or None if the mean does not reach the plane (after a bounce,
@@ -207,7 +210,7 @@ def predict_strike(
     if dim == 6:
         sigmas = np.hstack([sigmas, np.zeros((sigmas.shape[0], 3))])
     crossing = cross_plane(sigmas, params.y_strike, ball_params, params.horizon, params.step,
-                           params.require_bounce)
+                           params.require_bounce and not bounced_before)
     if not crossing.valid[0]:
         return None
     Y = np.hstack([crossing.X[:, 0:6], crossing.t[:, None]])

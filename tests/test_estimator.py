@@ -1,0 +1,120 @@
+"""Ball EKF and striking-point predictor on real rally states flown in our physics."""
+
+from __future__ import annotations
+
+import logging
+
+import numpy as np
+import pytest
+from scipy.stats import chi2
+
+from pingpong.ball import BallParams, simulate, state_from_record
+from pingpong.camera import CameraParams, measure
+from pingpong.estimator import BallEstimator, EstimatorParams
+from pingpong.predictor import PredictorParams, cross_plane, predict_strike
+from pingpong.rally_data import DEFAULT_SUBSET, load_ball_states
+
+_FAST = BallParams(max_substep=0.002)
+_CLEAN = CameraParams(dropout_prob=0.0, outlier_prob=0.0, latency=0.0)
+
+
+def _incoming(n: int) -> list[dict]:
+    return [r for r in load_ball_states(DEFAULT_SUBSET) if r["vel_y"] < 0][:n]
+
+
+def _truth(record: dict, duration: float = 1.0):
+    t, X, events = simulate(state_from_record(record), duration, 0.002, _FAST)
+    return t, X, events
+
+
+def _interp(t: np.ndarray, X: np.ndarray, tq: float) -> np.ndarray:
+    return np.array([np.interp(tq, t, X[:, j]) for j in range(X.shape[1])])
+
+
+def test_nees_before_bounce_is_within_chi_square_band() -> None:
+    """Average 9-state NEES after 30 samples over 40 seeded runs lies in the 99 % chi2 band."""
+    rng = np.random.default_rng(11)
+    params = EstimatorParams(accel_noise=1e-3, spin_noise=1e-3)
+    nees = []
+    for record in _incoming(40):
+        t, X, _ = _truth(record, 0.4)
+        m = measure(t, X[:, 0:3], rng, _CLEAN)
+        est = BallEstimator(_FAST, params)
+        for tc, z in zip(m.t_capture[:31], m.p_meas[:31], strict=True):
+            est.update(tc, z)
+        e = est.x - _interp(t, X, est.t)
+        nees.append(float(e @ np.linalg.solve(est.P, e)))
+    n = len(nees)
+    lo, hi = chi2.ppf([0.005, 0.995], 9 * n) / n
+    assert lo < np.mean(nees) < hi
+
+
+def test_nan_is_rejected_with_warning(caplog) -> None:
+    """A NaN sample is not used, is counted and logs a warning."""
+    est = BallEstimator()
+    est.update(0.0, np.array([0.0, 1.0, 0.3]))
+    with caplog.at_level(logging.WARNING, logger="pingpong.estimator"):
+        assert est.update(0.01, np.array([np.nan, 1.0, 0.3])) is False
+    assert est.n_nan == 1
+    assert "non-finite" in caplog.text
+
+
+def test_outlier_is_gated_and_filter_tracks_through_bounce() -> None:
+    """A 20 cm outlier is rejected and the estimate stays within 5 mm after the bounce."""
+    record = _incoming(1)[0]
+    t, X, events = _truth(record)
+    t_bounce = next(e.t for e in events if e.kind == "table")
+    m = measure(t, X[:, 0:3], np.random.default_rng(2), _CLEAN)
+    est = BallEstimator(_FAST)
+    k_out = 40
+    for k, (tc, z) in enumerate(zip(m.t_capture, m.p_meas, strict=True)):
+        if tc > t_bounce + 0.1:
+            break
+        if k == k_out:
+            assert est.update(tc, z + np.array([0.2, 0.0, 0.0])) is False
+            continue
+        est.update(tc, z)
+    assert est.n_rejected >= 1 and est.n_bounces == 1
+    assert np.linalg.norm(est.x[0:3] - _interp(t, X, est.t)[0:3]) < 0.005
+
+
+def test_prediction_through_bounce_matches_truth_within_its_covariance() -> None:
+    """Striking points predicted before the bounce lie within 3 sigma of the truth, and
+    80 ms after the bounce they are within 3 sigma, 3 cm and 3 ms."""
+    rng = np.random.default_rng(5)
+    pp = PredictorParams()
+    checked = 0
+    for record in _incoming(12):
+        x0 = state_from_record(record)
+        truth = cross_plane(x0[None], pp.y_strike, BallParams(), step=0.002)
+        if not truth.valid[0]:
+            continue
+        t, X, events = _truth(record)
+        t_bounce = next(e.t for e in events if e.kind == "table")
+        m = measure(t, X[:, 0:3], rng, _CLEAN)
+        est = BallEstimator(_FAST)
+        samples = iter(zip(m.t_capture, m.p_meas, strict=True))
+        for tc, z in samples:
+            est.update(tc, z)
+            if tc > 0.2:
+                break
+        pred = predict_strike(est.x, est.P, est.t, BallParams(), pp)
+        assert pred is not None
+        err = pred.p_WS - truth.X[0, 0:3]
+        sd = np.sqrt(np.diag(pred.cov_p))
+        assert abs(err[0]) < 3 * sd[0] + 1e-3 and abs(err[2]) < 3 * sd[2] + 1e-3
+        for tc, z in samples:
+            est.update(tc, z)
+            if tc > t_bounce + 0.08:
+                break
+        if est.t >= truth.t[0]:
+            continue
+        assert est.n_bounces == 1
+        pred = predict_strike(est.x, est.P, est.t, BallParams(), pp, bounced_before=True)
+        err = pred.p_WS - truth.X[0, 0:3]
+        sd = np.sqrt(np.diag(pred.cov_p))
+        assert abs(err[0]) < 3 * sd[0] + 1e-3 and abs(err[2]) < 3 * sd[2] + 1e-3
+        assert np.linalg.norm(err) < 0.03
+        assert pred.t_S == pytest.approx(float(truth.t[0]), abs=0.003)
+        checked += 1
+    assert checked >= 8
