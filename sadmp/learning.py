@@ -50,10 +50,17 @@ def least_squares(basis: np.ndarray, f_target: np.ndarray, regularization: float
 
 @dataclass(frozen=True)
 class LMSReport:
-    """How batch LMS ended: iterations run, final relative weight change, converged or not."""
+    """How batch LMS ended.
+
+    Attributes:
+        iterations: Sweeps over the data that were run.
+        relative_gradient: ‖Σ_t (f_target − f) Φ_t‖ / ‖Σ_t f_target Φ_t‖ at the end, the
+            largest over DoFs (0 at the least-squares solution).
+        converged: Whether it fell below the tolerance.
+    """
 
     iterations: int
-    relative_change: float
+    relative_gradient: float
     converged: bool
 
 
@@ -62,17 +69,20 @@ def batch_lms(
     f_target: np.ndarray,
     learning_rate: float | None = None,
     max_iterations: int = 200_000,
-    tolerance: float = 1e-10,
+    tolerance: float = 1e-6,
 ) -> tuple[np.ndarray, LMSReport]:
     """The paper's batch LMS (eq. 8), from w = 0.
+
+    Plain gradient descent converges slowly along the directions where overlapping kernels
+    make ΦᵀΦ ill-conditioned; the least-squares solve is the fast default.
 
     Args:
         basis: Φ, shape (D, T, N).
         f_target: Shape (T, D).
-        learning_rate: α_r; by default 1/λ_max(ΦᵀΦ) per DoF (the largest step that is
-            guaranteed to converge, halved for margin).
+        learning_rate: α_r; by default 1/λ_max(ΦᵀΦ) per DoF (half the largest step that is
+            guaranteed to converge).
         max_iterations: Stop after this many sweeps over the data.
-        tolerance: Stop when ‖Δw‖/‖w‖ falls below this.
+        tolerance: Stop when the relative gradient (see :class:`LMSReport`) is below this.
 
     Returns:
         Weights (D, N) and an :class:`LMSReport`.
@@ -86,18 +96,18 @@ def batch_lms(
         if not learning_rate > 0:
             raise InvalidParameterError(f"learning_rate must be > 0, got {learning_rate!r}")
         rate = np.full(G.shape[0], float(learning_rate))
+    b_norm = np.maximum(np.linalg.norm(b, axis=1), 1e-300)
     w = np.zeros_like(b)
-    change = np.inf
+    rel = np.inf
     it = 0
     for it in range(1, max_iterations + 1):  # noqa: B007 - the count is reported
         grad = b - np.einsum("dnm,dm->dn", G, w)  # Σ_t (f_target − f) ψ u / Σψ  (eq. 8)
-        dw = rate[:, None] * grad
-        w = w + dw
-        if it % 50 == 0 or it == 1:
-            change = float(np.linalg.norm(dw) / max(np.linalg.norm(w), 1e-300))
-            if change < tolerance:
+        if it % 25 == 1:
+            rel = float((np.linalg.norm(grad, axis=1) / b_norm).max())
+            if rel < tolerance:
                 break
-    converged = change < tolerance
+        w = w + rate[:, None] * grad
+    converged = rel < tolerance
     if not converged:
-        _log.warning("batch LMS stopped after %d iterations (relative change %.2e)", it, change)
-    return w, LMSReport(it, change, converged)
+        _log.warning("batch LMS stopped after %d iterations (relative gradient %.2e)", it, rel)
+    return w, LMSReport(it, rel, converged)
