@@ -13,7 +13,7 @@ import dataclasses
 
 import numpy as np
 from pydrake.multibody.plant import MultibodyPlant
-from pydrake.systems.analysis import Simulator
+from pydrake.systems.analysis import ResetIntegratorFromFlags, Simulator
 from pydrake.systems.controllers import InverseDynamicsController
 from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import (
@@ -188,7 +188,8 @@ def simulate_arm(
         time_step: Plant step [s] (ignored if ``built`` is given).
         gains: Controller gains (ignored if ``built`` is given).
         built: A diagram from :func:`build_arm_diagram` (e.g. with Meshcat attached).
-        simulator: A simulator of ``built.diagram`` to reuse; new if None.
+        simulator: A simulator of ``built.diagram`` to reuse; new (explicit Euler at the plant
+            step for the controller's integral state) if None.
 
     Returns:
         The logs.
@@ -197,7 +198,12 @@ def simulate_arm(
     duration = trajectory.duration if duration is None else duration
     if duration <= 0.0:
         raise ValueError(f"duration must be > 0, got {duration}")
-    simulator = simulator or Simulator(built.diagram)
+    if simulator is None:
+        simulator = Simulator(built.diagram)
+        # The controller's PID holds the only continuous state (its error integral, idle at
+        # ki = 0): one explicit Euler step per plant step instead of the default error-controlled
+        # RK3 makes the run ~1.3x faster and changes nothing for ki = 0.
+        ResetIntegratorFromFlags(simulator, "explicit_euler", built.scene.plant.time_step())
     context = simulator.get_mutable_context()
     t0 = float(trajectory.times[0])
     context.SetTime(t0)

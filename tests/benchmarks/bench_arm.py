@@ -12,7 +12,7 @@ import statistics
 import time
 
 import numpy as np
-from pydrake.systems.analysis import Simulator
+from pydrake.systems.analysis import ResetIntegratorFromFlags, Simulator
 
 from pingpong.arm_model import PAPER_STRIKING_FACES, paper_striking_points_W
 from pingpong.arm_sim import build_arm_diagram, forehand_swing_targets, simulate_arm
@@ -78,31 +78,39 @@ def main() -> None:
     traj = kin.solve_trajectory(*forehand_swing_targets(0.3, 16)[:3], face)
     sim_duration = 2.0
 
-    def sim_speed(time_step: float) -> float:
+    def sim_speed(time_step: float) -> tuple[float, float]:
+        """Real-time factors of (the simulator's AdvanceTo alone, simulate_arm with its logs)."""
         built = build_arm_diagram(traj, time_step)
         simulator = Simulator(built.diagram)
+        ResetIntegratorFromFlags(simulator, "explicit_euler", time_step)
+        simulator.Initialize()
         t0 = time.perf_counter()
-        simulate_arm(traj, duration=sim_duration, built=built, simulator=simulator)
-        return sim_duration / (time.perf_counter() - t0)
+        simulator.AdvanceTo(sim_duration)
+        advance = sim_duration / (time.perf_counter() - t0)
+        built = build_arm_diagram(traj, time_step)
+        t0 = time.perf_counter()
+        simulate_arm(traj, duration=sim_duration, built=built)
+        return advance, sim_duration / (time.perf_counter() - t0)
 
-    rt_1ms = statistics.median(sim_speed(1e-3) for _ in range(3))
-    rt_01ms = sim_speed(1e-4)
-    rows.append(("simulation, real time (baseline)", "1.0x real time", "1.00x", ""))
-    rows.append(
-        (
-            "simulation 2 s at 1 ms step, no Meshcat (incl. logs + FK)",
-            f"{rt_1ms:.1f}x real time",
-            f"{rt_1ms:.1f}x",
-            "target >= 20x: " + ("met" if rt_1ms >= 20 else "NOT met"),
+    speeds = [sim_speed(1e-3) for _ in range(3)]
+    rt_adv = statistics.median(s[0] for s in speeds)
+    rt_total = statistics.median(s[1] for s in speeds)
+    rt_01ms = sim_speed(1e-4)[0]
+    rows.append(("simulation, real time (baseline)", "1.0x real time", "1x", ""))
+    for label, rt in (
+        ("simulation 2 s at 1 ms, AdvanceTo only, no Meshcat", rt_adv),
+        ("simulation 2 s at 1 ms, simulate_arm incl. log + FK", rt_total),
+    ):
+        rows.append(
+            (
+                label,
+                f"{rt:.1f}x real time",
+                f"{rt:.1f}x",
+                "target >= 20x: " + ("met" if rt >= 20 else "NOT met"),
+            )
         )
-    )
     rows.append(
-        (
-            "simulation 2 s at 0.1 ms step (reference)",
-            f"{rt_01ms:.1f}x real time",
-            f"{rt_01ms:.1f}x",
-            "",
-        )
+        ("simulation 2 s at 0.1 ms step, AdvanceTo only", f"{rt_01ms:.1f}x real time", "", "")
     )
 
     print(f"solver: {kin.solver_name}\n")
