@@ -248,8 +248,10 @@ def rk4_step(X: np.ndarray, h: float | np.ndarray, params: BallParams) -> np.nda
     g = np.array([0.0, 0.0, -params.gravity])
 
     def acc(v: np.ndarray) -> np.ndarray:
-        speed = np.sqrt(np.einsum("ij,ij->i", v, v))[:, None]
-        return g - kd * speed * v + np.matmul(K, v[:, :, None])[:, :, 0]
+        a = np.einsum("nij,nj->ni", K, v)
+        a -= (kd * np.sqrt(np.einsum("ij,ij->i", v, v)))[:, None] * v
+        a += g
+        return a
 
     a1 = acc(v1)
     v2 = v1 + (0.5 * h) * a1
@@ -439,7 +441,8 @@ def advance(
     """
     R = params.radius
     Xn = rk4_step(X, h, params)
-    Xn[~alive] = X[~alive]
+    if not alive.all():
+        Xn[~alive] = X[~alive]
     # Table bounce: centre crosses z = R downward inside the table rectangle.
     hit = alive & (X[:, 2] >= R) & (Xn[:, 2] < R)
     if np.any(hit):
@@ -461,10 +464,14 @@ def advance(
     cross = alive & (np.sign(X[:, 1]) != np.sign(Xn[:, 1])) & (X[:, 1] != 0.0)
     if np.any(cross):
         idx = np.flatnonzero(cross)
-        tau_net, Xnet = _locate(X[idx], h, X[idx, 1], Xn[idx, 1],
-                                lambda Y: (Y[:, 1], Y[:, 4]), params)
-        frac = tau_net / h
-        pc = Xnet[:, 0:3]
+        frac = (X[idx, 1] / (X[idx, 1] - Xn[idx, 1]))[:, None]
+        pc = X[idx, 0:3] + frac * (Xn[idx, 0:3] - X[idx, 0:3])
+        # Linear interpolation is within g h^2 / 8 of the path; locate exactly if it matters.
+        if np.any(np.abs(pc[:, 2] - (NET_HEIGHT + R)) < 0.2 * params.gravity * h * h + 1e-3):
+            tau_net, Xnet = _locate(X[idx], h, X[idx, 1], Xn[idx, 1],
+                                    lambda Y: (Y[:, 1], Y[:, 4]), params)
+            frac = tau_net / h
+            pc = Xnet[:, 0:3]
         in_net = (np.abs(pc[:, 0]) <= NET_HALF_LENGTH) & (pc[:, 2] < NET_HEIGHT + R) & (
             pc[:, 2] > -R
         )
@@ -479,7 +486,7 @@ def advance(
                 )
     # Floor.
     floor = alive & (Xn[:, 2] < FLOOR_Z + R)
-    for row in np.flatnonzero(floor):
+    for row in np.flatnonzero(floor) if floor.any() else ():
         Xn[row, 2] = FLOOR_Z + R
         Xn[row, 3:9] = 0.0
         alive[row] = False

@@ -27,7 +27,7 @@ class PredictorParams:
 
     y_strike: float = -1.5  # m, virtual hitting plane y = y_strike in W; DESIGN.md (Muelling 2011)
     horizon: float = 2.0  # s, longest prediction
-    step: float = 0.06  # s, RK4 step of the prediction (events located inside; ~8 um error)
+    step: float = 0.08  # s, RK4 step of the prediction (events located inside; ~25 um)
     require_bounce: bool = True  # the crossing must come after a bounce on the table
     sigma_alpha: float = 1.0  # -, Merwe sigma-point spread alpha (with beta 2, kappa 0)
 
@@ -55,7 +55,7 @@ def cross_plane(
     y_strike: float,
     params: BallParams,
     horizon: float = 2.0,
-    step: float = 0.04,
+    step: float = 0.08,
     require_bounce: bool = True,
 ) -> PlaneCrossing:
     """Fly ball states until each crosses the plane y = y_strike (either direction).
