@@ -206,14 +206,16 @@
     <dynamics damping="0.02"/>
   </joint>
 
+  <!-- The hand (a 0.05 x 0.08 x 0.10 m box) wraps the paddle handle, so it is tilted 45 deg
+       about x with the grip; its inertia is the box's, rotated by Rx(45 deg). -->
   <link name="hand">
     <inertial>
-      <origin xyz="0 0 -0.07"/>
+      <origin xyz="0 0.049497 -0.049497"/>
       <mass value="0.35"/>
-      <inertia ixx="0.000478" ixy="0" ixz="0" iyy="0.000365" iyz="0" izz="0.00026"/>
+      <inertia ixx="0.000478" ixy="0" ixz="0" iyy="0.0003125" iyz="0.0000525" izz="0.0003125"/>
     </inertial>
     <visual>
-      <origin xyz="0 0 -0.07"/>
+      <origin xyz="0 0.049497 -0.049497" rpy="0.7853981633974483 0 0"/>
       <geometry><box size="0.05 0.08 0.10"/></geometry>
       <material name="skin"/>
     </visual>
