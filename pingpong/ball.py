@@ -381,7 +381,13 @@ def kinetic_energy(x: np.ndarray, params: BallParams, v_frame: np.ndarray | None
 
 
 def _locate(
-    X0: np.ndarray, h: float, g0: np.ndarray, g1: np.ndarray, fn, params: BallParams
+    X0: np.ndarray,
+    h: float,
+    g0: np.ndarray,
+    g1: np.ndarray,
+    fn,
+    params: BallParams,
+    iterations: int = 2,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Locate the zero of a scalar state function inside a step (secant then Newton).
 
@@ -392,6 +398,7 @@ def _locate(
         g1: Function values at the end, shape (M,).
         fn: Callable (X) -> (g (M,), dg/dt (M,)).
         params: Coefficients.
+        iterations: Newton iterations after the secant guess.
 
     Returns:
         (tau (M, 1) s, states at tau (M, 9)).
@@ -399,7 +406,7 @@ def _locate(
     """
     tau = np.clip(h * g0 / (g0 - g1), 0.0, h)[:, None]
     Xc = rk4_step(X0, tau, params)
-    for _ in range(2):
+    for _ in range(iterations):
         g, dg = fn(Xc)
         with np.errstate(divide="ignore", invalid="ignore"):
             delta = np.where(np.abs(dg) > 1e-9, -g / dg, 0.0)

@@ -7,6 +7,7 @@ vectorised rollout), giving p_WS, t_S and v_in with their covariance.
 
 from __future__ import annotations
 
+import functools
 import logging
 import math
 from dataclasses import dataclass
@@ -102,8 +103,9 @@ def cross_plane(
             plain |= was_alive[idx] & ~alive[idx]  # stopped at the end of the step: go forward
             if np.any(plain):
                 ip = idx[plain]
+                # y(t) is nearly linear: one Newton step after the secant is sub-micrometre.
                 tau, Xc = _locate(X[ip], step, g0[ip], g1[ip],
-                                  lambda Y: (Y[:, 1] - y_strike, Y[:, 4]), params)
+                                  lambda Y: (Y[:, 1] - y_strike, Y[:, 4]), params, iterations=1)
                 t_cross[ip] = t + tau[:, 0]
                 X_cross[ip] = Xc
             if np.any(~plain):
@@ -128,6 +130,12 @@ def cross_plane(
     t_cross[~valid] = np.nan
     X_cross[~valid] = np.nan
     return PlaneCrossing(valid, t_cross, X_cross, bounced)
+
+
+@functools.lru_cache(maxsize=8)
+def _sigma_points(dim: int, alpha: float) -> MerweScaledSigmaPoints:
+    """Cached Merwe sigma-point generator (beta 2, kappa 0); weights depend only on dim, alpha."""
+    return MerweScaledSigmaPoints(dim, alpha=alpha, beta=2.0, kappa=0.0)
 
 
 @dataclass(frozen=True)
@@ -201,7 +209,7 @@ def predict_strike(
     if x.size not in (6, 9) or P.shape != (x.size, x.size):
         raise BallModelError(f"x must have 6 or 9 entries and P match, got {x.shape}, {P.shape}")
     dim = x.size
-    points = MerweScaledSigmaPoints(dim, alpha=params.sigma_alpha, beta=2.0, kappa=0.0)
+    points = _sigma_points(dim, params.sigma_alpha)
     try:
         sigmas = points.sigma_points(x, 0.5 * (P + P.T))
     except np.linalg.LinAlgError:
