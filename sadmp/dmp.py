@@ -92,11 +92,11 @@ class DMP:
         self.system_ = DMPSystem.create(x_arr.shape[1], self.n_kernels, self.K, self.D,
                                         self.alpha, self.overlap, self.final_velocity)
         f, u = self.system_.forcing_target(t_arr, x_arr)
-        basis = self.system_.kernels.basis(u)
+        bank = self.system_.kernels
         if self.learning == "lstsq":
-            self.weights_ = least_squares(basis, f, self.regularization)
+            self.weights_ = least_squares(bank, u, f, self.regularization)
         else:
-            self.weights_, self.lms_report_ = batch_lms(basis, f,
+            self.weights_, self.lms_report_ = batch_lms(bank, u, f,
                                                         max_iterations=self.lms_iterations)
         t0 = t_arr - t_arr[0]
         xd = np.gradient(x_arr, t0, axis=0, edge_order=2 if len(t0) > 2 else 1)

@@ -160,6 +160,26 @@ class KernelBank:
             self._cache.popitem(last=False)
         return out
 
+    def groups(self, u: np.ndarray) -> list[tuple[int, np.ndarray, np.ndarray]]:
+        """DoFs sharing identical kernels: (N_g, DoF indices, design matrix (T, N_g)) each."""
+        u = np.ascontiguousarray(u, dtype=float)
+        return [(kern.n_kernels, dofs, b)
+                for (kern, dofs), b in zip(self._groups, self._group_bases(u), strict=True)]
+
+    def forcing_mt(self, u: np.ndarray, weights: np.ndarray) -> np.ndarray:
+        """Forcing term f(u) (eq. 4) for a batch, time last: weights (B, D, N) → (B, D, T)."""
+        u = np.ascontiguousarray(u, dtype=float)
+        nb = weights.shape[0]
+        bases = self._group_bases(u)
+        if len(self._groups) == 1:  # one matrix product for the whole batch
+            n = self._groups[0][0].n_kernels
+            w = weights[:, :, :n].reshape(nb * self.n_dims, n)
+            return (w @ bases[0].T).reshape(nb, self.n_dims, u.shape[0])
+        f = np.empty((nb, self.n_dims, u.shape[0]))
+        for (kern, dofs), b in zip(self._groups, bases, strict=True):
+            f[:, dofs, :] = weights[:, dofs, : kern.n_kernels] @ b.T
+        return f
+
     def basis(self, u: np.ndarray) -> np.ndarray:
         """Design matrix of eq. 4, shape (D, T, N_max): ψ_i(u) u / Σ_j ψ_j(u).
 

@@ -17,35 +17,35 @@ from dataclasses import dataclass
 import numpy as np
 
 from .exceptions import InvalidParameterError
+from .kernels import KernelBank
 
 __all__ = ["least_squares", "batch_lms", "LMSReport"]
 
 _log = logging.getLogger(__name__)
 
 
-def least_squares(basis: np.ndarray, f_target: np.ndarray, regularization: float) -> np.ndarray:
-    """Regularised least squares weights.
+def least_squares(
+    kernels: KernelBank, u: np.ndarray, f_target: np.ndarray, regularization: float
+) -> np.ndarray:
+    """Regularised least-squares weights, one solve per group of DoFs sharing kernels.
 
     Args:
-        basis: Φ, shape (D, T, N) (padded slots all zero).
+        kernels: The per-DoF kernels.
+        u: Phases of the samples, shape (T,).
         f_target: Shape (T, D).
         regularization: λ ≥ 0 (ridge term, relative to the mean diagonal of ΦᵀΦ).
 
     Returns:
-        Weights, shape (D, N); padded slots are 0.
+        Weights, shape (D, N_max); padded slots are 0.
     """
     if regularization < 0 or not np.isfinite(regularization):
         raise InvalidParameterError(f"regularization must be >= 0, got {regularization!r}")
-    G = np.einsum("dtn,dtm->dnm", basis, basis)
-    b = np.einsum("dtn,td->dn", basis, f_target)
-    n = G.shape[-1]
-    scale = np.trace(G, axis1=1, axis2=2) / n
-    active = np.any(basis != 0.0, axis=1)  # (D, N): padded slots are inactive
-    ridge = regularization * scale[:, None, None] * np.eye(n)[None] + np.einsum(
-        "dn,nm->dnm", ~active, np.eye(n)
-    )
-    w = np.linalg.solve(G + ridge, b[..., None])[..., 0]
-    return np.where(active, w, 0.0)
+    w = np.zeros((kernels.n_dims, kernels.n_max))
+    for n, dofs, B in kernels.groups(u):
+        G = B.T @ B
+        G[np.diag_indices(n)] += regularization * np.trace(G) / n
+        w[dofs, :n] = np.linalg.solve(G, B.T @ f_target[:, dofs]).T
+    return w
 
 
 @dataclass(frozen=True)
@@ -65,7 +65,8 @@ class LMSReport:
 
 
 def batch_lms(
-    basis: np.ndarray,
+    kernels: KernelBank,
+    u: np.ndarray,
     f_target: np.ndarray,
     learning_rate: float | None = None,
     max_iterations: int = 200_000,
@@ -77,37 +78,40 @@ def batch_lms(
     make ΦᵀΦ ill-conditioned; the least-squares solve is the fast default.
 
     Args:
-        basis: Φ, shape (D, T, N).
+        kernels: The per-DoF kernels.
+        u: Phases of the samples, shape (T,).
         f_target: Shape (T, D).
-        learning_rate: α_r; by default 1/λ_max(ΦᵀΦ) per DoF (half the largest step that is
+        learning_rate: α_r; by default 1/λ_max(ΦᵀΦ) (half the largest step that is
             guaranteed to converge).
         max_iterations: Stop after this many sweeps over the data.
         tolerance: Stop when the relative gradient (see :class:`LMSReport`) is below this.
 
     Returns:
-        Weights (D, N) and an :class:`LMSReport`.
+        Weights (D, N_max) and an :class:`LMSReport`.
     """
-    G = np.einsum("dtn,dtm->dnm", basis, basis)
-    b = np.einsum("dtn,td->dn", basis, f_target)
-    if learning_rate is None:
-        lam_max = np.linalg.eigvalsh(G)[:, -1]
-        rate = 1.0 / np.maximum(lam_max, 1e-300)
-    else:
-        if not learning_rate > 0:
-            raise InvalidParameterError(f"learning_rate must be > 0, got {learning_rate!r}")
-        rate = np.full(G.shape[0], float(learning_rate))
-    b_norm = np.maximum(np.linalg.norm(b, axis=1), 1e-300)
-    w = np.zeros_like(b)
-    rel = np.inf
-    it = 0
-    for it in range(1, max_iterations + 1):  # noqa: B007 - the count is reported
-        grad = b - np.einsum("dnm,dm->dn", G, w)  # Σ_t (f_target − f) ψ u / Σψ  (eq. 8)
-        if it % 25 == 1:
-            rel = float((np.linalg.norm(grad, axis=1) / b_norm).max())
-            if rel < tolerance:
-                break
-        w = w + rate[:, None] * grad
-    converged = rel < tolerance
-    if not converged:
-        _log.warning("batch LMS stopped after %d iterations (relative gradient %.2e)", it, rel)
-    return w, LMSReport(it, rel, converged)
+    if learning_rate is not None and not learning_rate > 0:
+        raise InvalidParameterError(f"learning_rate must be > 0, got {learning_rate!r}")
+    w_all = np.zeros((kernels.n_dims, kernels.n_max))
+    worst, total_it, ok = 0.0, 0, True
+    for n, dofs, B in kernels.groups(u):
+        G = B.T @ B
+        b = B.T @ f_target[:, dofs]  # (N, D_g)
+        rate = (1.0 / np.linalg.eigvalsh(G)[-1] if learning_rate is None
+                else float(learning_rate))
+        b_norm = np.maximum(np.linalg.norm(b, axis=0), 1e-300)
+        w = np.zeros_like(b)
+        rel = np.inf
+        it = 0
+        for it in range(1, max_iterations + 1):  # noqa: B007 - the count is reported
+            grad = b - G @ w  # Σ_t (f_target − f) ψ_i u / Σψ over the whole batch (eq. 8)
+            if it % 25 == 1:
+                rel = float((np.linalg.norm(grad, axis=0) / b_norm).max())
+                if rel < tolerance:
+                    break
+            w += rate * grad
+        w_all[dofs, :n] = w.T
+        worst, total_it, ok = max(worst, rel), max(total_it, it), ok and rel < tolerance
+    if not ok:
+        _log.warning("batch LMS stopped after %d iterations (relative gradient %.2e)",
+                     total_it, worst)
+    return w_all, LMSReport(total_it, worst, ok)

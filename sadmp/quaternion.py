@@ -130,7 +130,7 @@ class QuaternionDMP:
         e = quat_log(quat_multiply(q_arr, quat_conjugate(self.goal_)))
         f = self._forcing_target(t_arr, e)
         u = self.system_.canonical.phase(t_arr - t_arr[0], float(t_arr[-1] - t_arr[0]))
-        self.weights_ = least_squares(self.system_.kernels.basis(u), f, self.regularization)
+        self.weights_ = least_squares(self.system_.kernels, u, f, self.regularization)
         self.duration_ = float(t_arr[-1] - t_arr[0])
         return self
 

@@ -98,11 +98,10 @@ class StyleAdaptiveDMP:
         weights, goals, durations, goal_vel = [], [], [], []
         for t, x in self.pdm_.principal_trajectories_:
             f, u = self.system_.forcing_target(t, x)
-            basis = self.system_.kernels.basis(u)
             if self.learning == "lstsq":
-                w = least_squares(basis, f, self.regularization)
+                w = least_squares(self.system_.kernels, u, f, self.regularization)
             else:
-                w, _ = batch_lms(basis, f)
+                w, _ = batch_lms(self.system_.kernels, u, f)
             weights.append(w)
             goals.append(x[-1])
             durations.append(t[-1])
@@ -211,8 +210,9 @@ class StyleAdaptiveDMP:
         else:
             if goal_velocity is not None:
                 raise InvalidParameterError("goal_velocity needs final_velocity=True")
-            for row in np.atleast_2d(g):
-                check_not_degenerate(x0, row, "rollout")
+            same = np.all(np.atleast_2d(g) == x0, axis=1)
+            if np.any(same):
+                check_not_degenerate(x0, np.atleast_2d(g)[int(np.argmax(same))], "rollout")
             gd = None
         v0 = None if v0 is None else as_vector(v0, d, "v0")
         return system.rollout(w, x0, g, tau, dt, v0=v0, goal_velocity=gd,

@@ -16,12 +16,14 @@ from .canonical import CanonicalSystem, time_grid
 from .derivatives import derivatives
 from .exceptions import InvalidParameterError
 from .kernels import KernelBank
-from .transformation import discretize, quintic, solve
+from .transformation import Discretization, discretize, quintic, quintic_mt, solve
 
 __all__ = ["DMPSystem", "Rollout", "DEFAULT_K"]
 
 #: Default spring constant K (the damping D defaults to critical, 2√K).
 DEFAULT_K = 156.25
+
+_CHUNK = 64  # batch members solved together (keeps large batches inside the CPU cache)
 
 
 @dataclass(frozen=True)
@@ -145,34 +147,81 @@ class DMPSystem:
             A :class:`Rollout` with arrays (T, D), or (B, T, D) for batched input.
         """
         tau = positive(duration, "duration")
+        dt = positive(dt, "dt")
         if extra_time < 0 or not np.isfinite(extra_time):
             raise InvalidParameterError(f"extra_time must be >= 0, got {extra_time!r}")
         batched = np.ndim(weights) == 3
-        w = np.asarray(weights, dtype=float).reshape(-1, *np.shape(weights)[-2:])
-        nb = w.shape[0]
-        x0 = np.broadcast_to(np.asarray(x0, dtype=float), (nb, self.n_dims))
-        goal = np.broadcast_to(np.asarray(goal, dtype=float), (nb, self.n_dims))
-        v0 = np.zeros_like(x0) if v0 is None else np.broadcast_to(np.asarray(v0, float), x0.shape)
-        t = time_grid(tau + extra_time, dt)
-        u = self.canonical.phase(t, tau)
-        f = self.kernels.forcing(u, w)  # (T, B, D)
-        disc = discretize(self.K, self.D, tau, float(dt))
+        w = np.asarray(weights, dtype=float)
+        w = w[None] if not batched else w
+        nb, nd = w.shape[0], self.n_dims
+        def flat(value: object) -> np.ndarray:
+            arr = np.asarray(value, dtype=float)
+            return arr if arr.shape == (nb * nd,) else np.broadcast_to(arr, (nb, nd)).ravel()
+
+        x0, goal = flat(x0), flat(goal)
+        v0 = np.zeros_like(x0) if v0 is None else flat(v0)
+        t, u = self._grid(tau, dt, float(extra_time))
+        disc = discretize(self.K, self.D, tau, dt)
+        gd = None
         if self.final_velocity:
-            gd = (np.zeros_like(goal) if goal_velocity is None
-                  else np.broadcast_to(np.asarray(goal_velocity, float), goal.shape))
-            zeros = np.zeros_like(goal)
-            p, v, a = quintic(x0, v0, zeros, goal, gd, zeros, tau).evaluate(t)
-            e, ed, edd = solve(disc, np.zeros_like(goal), np.zeros_like(goal), f)
-            x, xd, xdd = p + e, v + ed, a + edd
-        else:
-            r = f - u[:, None, None] * (goal - x0)[None]
-            e, ed, edd = solve(disc, x0 - goal, v0, r)
-            x, xd, xdd = goal[None] + e, ed, edd
-        if batched:
-            x, xd, xdd = (np.moveaxis(arr, 0, 1) for arr in (x, xd, xdd))  # (B, T, D)
-        else:
-            x, xd, xdd = x[:, 0], xd[:, 0], xdd[:, 0]
-        return Rollout(t, x, xd, xdd)
+            gd = np.zeros_like(goal) if goal_velocity is None else flat(goal_velocity)
+        if nb <= _CHUNK:
+            x, xd, xdd = self._solve_rows(disc, w, x0, goal, v0, gd, t, u)
+            shape = (nb, nd, t.shape[0]) if batched else (nd, t.shape[0])
+            x, xd, xdd = (np.swapaxes(arr.reshape(shape), -1, -2) for arr in (x, xd, xdd))
+            return Rollout(t.copy(), x, xd, xdd)
+        # Large batches: work through blocks of rows that stay in the CPU cache.
+        outs = [np.empty((nb, t.shape[0], nd)) for _ in range(3)]
+        for b0 in range(0, nb, _CHUNK):
+            b1 = min(b0 + _CHUNK, nb)
+            rows = slice(b0 * nd, b1 * nd)
+            res = self._solve_rows(disc, w[b0:b1], x0[rows], goal[rows], v0[rows],
+                                   None if gd is None else gd[rows], t, u)
+            for out, arr in zip(outs, res, strict=True):
+                out[b0:b1] = np.swapaxes(arr.reshape(b1 - b0, nd, -1), 1, 2)
+        return Rollout(t.copy(), *outs)
+
+    def _solve_rows(
+        self,
+        disc: Discretization,
+        w: np.ndarray,
+        x0: np.ndarray,
+        goal: np.ndarray,
+        v0: np.ndarray,
+        gd: np.ndarray | None,
+        t: np.ndarray,
+        u: np.ndarray,
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """x, ẋ, ẍ with time last, (B·D, T), for weights (B, D, N) and flat (B·D,) states."""
+        f = self.kernels.forcing_mt(u, w).reshape(x0.shape[0], -1)  # (M, T)
+        if gd is not None:  # moving target: x = g_m(t) + e, e driven by f alone
+            p, v, a = quintic_mt(x0, v0, goal, gd, disc.tau, t)
+            zero = np.zeros_like(goal)
+            e, ed, edd = solve(disc, zero, zero, f)
+            p += e
+            v += ed
+            a += edd
+            return p, v, a
+        f -= (goal - x0)[:, None] * u  # r = f(u) − (g − x₀)u
+        e, ed, edd = solve(disc, x0 - goal, v0, f)
+        e += goal[:, None]
+        return e, ed, edd
+
+    def _grid(self, tau: float, dt: float, extra: float) -> tuple[np.ndarray, np.ndarray]:
+        """Time grid and phases for (τ, dt, extra time), memoised."""
+        key = (tau, dt, extra)
+        cache = self.__dict__.setdefault("_grid_cache", {})
+        hit = cache.get(key)
+        if hit is None:
+            t = time_grid(tau + extra, dt)
+            u = self.canonical.phase(t, tau)
+            t.flags.writeable = False
+            u.flags.writeable = False
+            hit = (t, u)
+            if len(cache) > 64:
+                cache.clear()
+            cache[key] = hit
+        return hit
 
     # -- persistence ------------------------------------------------------------------------
     def to_dict(self) -> dict:

@@ -23,10 +23,19 @@ from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
+from numpy.lib.stride_tricks import sliding_window_view
 from scipy.linalg import expm
 from scipy.signal import lfilter
 
-__all__ = ["Discretization", "discretize", "solve", "step", "quintic", "QuinticCoefficients"]
+__all__ = [
+    "Discretization",
+    "discretize",
+    "solve",
+    "step",
+    "quintic",
+    "quintic_mt",
+    "QuinticCoefficients",
+]
 
 
 @dataclass(frozen=True)
@@ -50,6 +59,7 @@ class Discretization:
     b_e: np.ndarray  # (3,)
     b_v: np.ndarray  # (3,)
     init: np.ndarray  # (2, 2)
+    numerators: np.ndarray  # (3, 2): columns b_e, b_v reversed, for windows (w_{k−2}, w_{k−1}, w_k)
 
 
 @lru_cache(maxsize=256)
@@ -82,7 +92,8 @@ def discretize(K: float, D: float, tau: float, h: float) -> Discretization:
     # y_0 − b0 r_0 = (b1 − b0 a1) w_{−1} + (b2 − b0 a2) w_{−2} for each output.
     rows = np.array([[b[1] - b[0] * a[1], b[2] - b[0] * a[2]] for b in (b_e, b_v)])
     return Discretization(K=K, D=D, tau=tau, h=h, Phi=Phi, B0=B0, B1=B1, a=a, b_e=b_e,
-                          b_v=b_v, init=np.linalg.inv(rows))
+                          b_v=b_v, init=np.linalg.inv(rows),
+                          numerators=np.stack([b_e[::-1], b_v[::-1]], axis=1))
 
 
 def solve(
@@ -92,25 +103,38 @@ def solve(
 
     Args:
         disc: From :func:`discretize`.
-        e0: Initial e, shape (...,) (one entry per DoF, possibly batched).
-        ed0: Initial ė in units/s, same shape.
-        r: Input on the grid, shape (T, ...).
+        e0: Initial e, shape (M,) (one entry per DoF and batch member).
+        ed0: Initial ė in units/s, shape (M,).
+        r: Input on the grid, shape (M, T) (time along the last axis).
 
     Returns:
-        (e, ė, ë), each shape (T, ...), in units, units/s and units/s².
+        (e, ė, ë), each shape (M, T), in units, units/s and units/s².
     """
-    shape = r.shape
-    rt = np.ascontiguousarray(r.reshape(shape[0], -1).T)  # (M, T): filter along the last axis
     be, bv, a = disc.b_e, disc.b_v, disc.a
-    y0 = np.stack([np.ravel(e0) - be[0] * rt[:, 0], np.ravel(ed0) - bv[0] * rt[:, 0]])
-    s1, s2 = disc.init @ y0  # w_{−1}, w_{−2}, each (M,)
+    r0 = r[:, 0]
+    s1, s2 = disc.init @ np.stack([e0 - be[0] * r0, ed0 - bv[0] * r0])  # w_{−1}, w_{−2}
     zi = np.stack([-a[1] * s1 - a[2] * s2, -a[2] * s1], axis=1)
-    w, _ = lfilter(_ONE, a, rt, axis=-1, zi=zi)
-    W = np.concatenate([s2[:, None], s1[:, None], w], axis=1)
-    e = be[0] * W[:, 2:] + be[1] * W[:, 1:-1] + be[2] * W[:, :-2]
-    ed = bv[0] * W[:, 2:] + bv[1] * W[:, 1:-1] + bv[2] * W[:, :-2]
-    edd = (disc.K * (rt - e) - disc.D * disc.tau * ed) * (1.0 / disc.tau**2)
-    return e.T.reshape(shape), ed.T.reshape(shape), edd.T.reshape(shape)
+    W = np.empty((r.shape[0], r.shape[1] + 2))
+    W[:, 0], W[:, 1] = s2, s1
+    W[:, 2:], _ = lfilter(_ONE, a, r, axis=-1, zi=zi)
+    # [e, ė]_k = Σ_j b_j w_{k−j}.
+    if r.shape[0] <= 32:  # few rows: one product of the sliding windows (w_{k−2}, w_{k−1}, w_k)
+        out = sliding_window_view(W, 3, axis=1) @ disc.numerators  # (M, T, 2)
+        e, ed = out[..., 0], out[..., 1]
+        edd = (r - e) * (disc.K / disc.tau**2) - ed * (disc.D / disc.tau)
+        return e, ed, edd
+    w0, w1, w2 = W[:, 2:], W[:, 1:-1], W[:, :-2]
+    tmp = np.empty_like(r)
+    e = np.multiply(w0, be[0])
+    e += np.multiply(w1, be[1], out=tmp)
+    e += np.multiply(w2, be[2], out=tmp)
+    ed = np.multiply(w0, bv[0])
+    ed += np.multiply(w1, bv[1], out=tmp)
+    ed += np.multiply(w2, bv[2], out=tmp)
+    edd = np.subtract(r, e)
+    edd *= disc.K / disc.tau**2
+    edd -= np.multiply(ed, disc.D / disc.tau, out=tmp)
+    return e, ed, edd
 
 
 _ONE = np.array([1.0])
@@ -153,6 +177,38 @@ class QuinticCoefficients:
             v[late] = self.v1
             acc[late] = 0.0
         return p, v, acc
+
+
+def quintic_mt(
+    p0: np.ndarray, v0: np.ndarray, p1: np.ndarray, v1: np.ndarray, T: float, t: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Rest-to-(p1, v1) quintic (zero start and end acceleration) evaluated on ``t``.
+
+    Same polynomial as :func:`quintic` with a0 = a1 = 0, continued after T as the moving
+    target p1 + v1 (t − T), in the (M, T_) layout: inputs (M,), outputs (M, T_).
+    """
+    s = np.minimum(t, T) / T  # normalised time
+    # Basis of p(s) in terms of (p0, v0·T, p1, v1·T): Hermite quintic with zero accelerations.
+    s2, s3 = s * s, s * s * s
+    h_p1 = s3 * (10 - 15 * s + 6 * s2)
+    h_v0 = s * (1 - s2 * (6 - 8 * s + 3 * s2))
+    h_v1 = s3 * (-4 + 7 * s - 3 * s2)
+    dh_p1 = 30 * s2 * (1 - s) ** 2
+    dh_v0 = 1 - s2 * (18 - 32 * s + 15 * s2)
+    dh_v1 = s2 * (-12 + 28 * s - 15 * s2)
+    ddh_p1 = 60 * s * (1 - 3 * s + 2 * s2)
+    ddh_v0 = -s * (36 - 96 * s + 60 * s2)
+    ddh_v1 = s * (-24 + 84 * s - 60 * s2)
+    dp, v0T, v1T = (p1 - p0)[:, None], (v0 * T)[:, None], (v1 * T)[:, None]
+    p = p0[:, None] + dp * h_p1 + v0T * h_v0 + v1T * h_v1
+    v = (dp * dh_p1 + v0T * dh_v0 + v1T * dh_v1) / T
+    acc = (dp * ddh_p1 + v0T * ddh_v0 + v1T * ddh_v1) / T**2
+    late = t > T
+    if np.any(late):
+        p[:, late] = p1[:, None] + v1[:, None] * (t[late] - T)
+        v[:, late] = v1[:, None]
+        acc[:, late] = 0.0
+    return p, v, acc
 
 
 def quintic(
