@@ -84,11 +84,11 @@ def plot_score_maps(result: ExperimentResult, path: str | Path) -> Path:
         for name in ("B1", "H4"):
             ax.add_patch(Circle(grid_point(name).position, 0.045, fill=False, ec="tab:green",
                                 lw=2, zorder=6))
-        ax.set_title(f"{_TITLES[method]}: mean score {info['mean_score_percent']:.1f} %, "
-                     f"{info['n_failed_runs']} failed runs (red paths)\n"
-                     "green rings: demonstrated balls B1, H4; black rings: ball touched; "
-                     "shaded: the quarter-field region (paths may leave it)",
-                     fontsize=10)
+        ax.set_title(f"{_TITLES[method]}\nmean score {info['mean_score_percent']:.1f} %, "
+                     f"{info['n_failed_runs']} failed runs (red paths)", fontsize=10)
+    fig.suptitle("Generalisation to the 53 ball positions (cf. Figure 8). Orange: balls; green "
+                 "rings: demonstrated balls B1, H4; black rings: ball touched; shaded: the "
+                 "quarter-field region (paths may leave it)", fontsize=9)
     sm = plt.cm.ScalarMappable(cmap=cmap, norm=plt.Normalize(0, shots))
     fig.colorbar(sm, ax=axes, shrink=0.7, label=f"score (goals out of {shots} kicks)")
     return _save(fig, path)
