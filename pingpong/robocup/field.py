@@ -68,8 +68,9 @@ COLUMNS: str = "ABCDEFGHI"
 ROWS: int = 6
 #: The robot's start point (the paper: E5, facing the shooting target).
 START_NAME: str = "E5"
-#: A reduced grid for quick runs and tests (includes both demonstrated goals' neighbours).
-REDUCED_GRID: tuple[str, ...] = ("B1", "H4", "C2", "E2", "E3", "F0", "G3", "D5", "A0", "I2")
+#: A reduced grid for quick runs and tests: the demonstrated balls, points between them and
+#: two points where the nearest-goal baseline fails on the full grid (B4, A3).
+REDUCED_GRID: tuple[str, ...] = ("B1", "H4", "C2", "E2", "E3", "F0", "G3", "D5", "B4", "A3")
 
 
 class GridError(PingpongError):
