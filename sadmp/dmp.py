@@ -8,9 +8,10 @@ import numpy as np
 
 from ._checks import as_demo, as_vector, positive
 from .canonical import DEFAULT_ALPHA
+from .derivatives import Smoothing, derivatives
 from .exceptions import InvalidDemonstrationError, InvalidParameterError, NotFittedError
 from .learning import LMSReport, batch_lms, least_squares
-from .system import DEFAULT_K, DMPSystem, Rollout
+from .system import DEFAULT_K, DMPSystem, Rollout, forcing_fade
 from .transformation import discretize, quintic, step
 
 __all__ = ["DMP", "DMPRunner", "check_not_degenerate"]
@@ -39,6 +40,9 @@ class DMP:
         learning: ``"lstsq"`` (regularised least squares, default) or ``"lms"`` (eq. 8).
         regularization: Ridge λ of the least-squares solve, relative (default 1e-8).
         lms_iterations: Iteration cap of batch LMS (default 200000).
+        smoothing: Derivatives of the demonstration: ``None`` finite differences (default),
+            ``"auto"`` or a penalty for a smoothing spline (noisy data); see
+            :data:`sadmp.derivatives.Smoothing`.
     """
 
     def __init__(
@@ -53,6 +57,7 @@ class DMP:
         learning: str = "lstsq",
         regularization: float = 1e-8,
         lms_iterations: int = 200_000,
+        smoothing: Smoothing = None,
     ) -> None:
         if learning not in ("lstsq", "lms"):
             raise InvalidParameterError(f"learning must be 'lstsq' or 'lms', got {learning!r}")
@@ -65,6 +70,7 @@ class DMP:
         self.learning = learning
         self.regularization = regularization
         self.lms_iterations = lms_iterations
+        self.smoothing = smoothing
         self.system_: DMPSystem | None = None
         self.weights_: np.ndarray | None = None
         self.start_: np.ndarray | None = None
@@ -91,7 +97,7 @@ class DMP:
             )
         self.system_ = DMPSystem.create(x_arr.shape[1], self.n_kernels, self.K, self.D,
                                         self.alpha, self.overlap, self.final_velocity)
-        f, u = self.system_.forcing_target(t_arr, x_arr)
+        f, u = self.system_.forcing_target(t_arr, x_arr, self.smoothing)
         bank = self.system_.kernels
         if self.learning == "lstsq":
             self.weights_ = least_squares(bank, u, f, self.regularization)
@@ -99,7 +105,7 @@ class DMP:
             self.weights_, self.lms_report_ = batch_lms(bank, u, f,
                                                         max_iterations=self.lms_iterations)
         t0 = t_arr - t_arr[0]
-        xd = np.gradient(x_arr, t0, axis=0, edge_order=2 if len(t0) > 2 else 1)
+        _, xd, _ = derivatives(t0, x_arr, self.smoothing)
         self.start_, self.goal_ = x_arr[0].copy(), x_arr[-1].copy()
         self.goal_velocity_ = xd[-1].copy()
         self.duration_ = float(t0[-1])
@@ -192,6 +198,7 @@ class DMP:
             "overlap": self.overlap,
             "learning": self.learning,
             "regularization": self.regularization,
+            "smoothing": self.smoothing,
             "weights": self.weights_.tolist(),
             "start": self.start_.tolist(),
             "goal": self.goal_.tolist(),
@@ -205,7 +212,8 @@ class DMP:
         system = DMPSystem.from_dict(data["system"])
         dmp = cls(data["n_kernels"], system.K, system.D, system.canonical.alpha,
                   overlap=data["overlap"], final_velocity=system.final_velocity,
-                  learning=data["learning"], regularization=data["regularization"])
+                  learning=data["learning"], regularization=data["regularization"],
+                  smoothing=data.get("smoothing"))
         dmp.system_ = system
         dmp.weights_ = np.array(data["weights"], dtype=float)
         dmp.start_ = np.array(data["start"], dtype=float)
@@ -268,7 +276,7 @@ class DMPRunner:
 
     def _forcing(self, t: float) -> np.ndarray:
         u = self.system.canonical.phase(np.array([t]), self.tau)
-        return self.system.kernels.forcing(u, self.weights)[0]
+        return self.system.kernels.forcing(u, self.weights)[0] * forcing_fade(t, self.tau)
 
     def _target_state(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         p, v, a = self._target.evaluate(np.array([t - self._t_target]))

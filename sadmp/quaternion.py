@@ -140,7 +140,7 @@ class QuaternionDMP:
 
         t = t - t[0]
         tau = float(t[-1])
-        ed, edd = derivatives(t, e)
+        _, ed, edd = derivatives(t, e)
         u = self.system_.canonical.phase(t, tau)
         s = self.system_
         return (tau**2 * edd + s.D * tau * ed) / s.K - np.outer(u, e[0]) + e

@@ -8,6 +8,7 @@ import numpy as np
 
 from ._checks import as_vector, positive
 from .canonical import DEFAULT_ALPHA
+from .derivatives import Smoothing, derivatives
 from .dmp import check_not_degenerate
 from .exceptions import InvalidParameterError, NotFittedError
 from .learning import batch_lms, least_squares
@@ -39,6 +40,10 @@ class StyleAdaptiveDMP:
         n_points: PDM resampling points per trajectory (default 200).
         onset_fraction: PDM crop threshold (default 0.02).
         seed: Seed of the PDM's k-means (default 0).
+        smoothing: Derivatives of the principal trajectories: ``None`` finite differences
+            (default), ``"auto"`` or a penalty for a smoothing spline (noisy data).
+        nearest_scale: Per-DoF divisors of the distance used by the ``"nearest"`` baseline,
+            for DoFs in different units (default ``None``: plain Euclidean).
 
     Attributes (after :meth:`fit`):
         pdm_: The fitted :class:`~sadmp.pdm.PointDistributionModel`.
@@ -64,6 +69,8 @@ class StyleAdaptiveDMP:
         n_points: int = 200,
         onset_fraction: float = 0.02,
         seed: int = 0,
+        smoothing: Smoothing = None,
+        nearest_scale: Sequence[float] | None = None,
     ) -> None:
         if int(n_styles) != n_styles or n_styles < 2:
             raise InvalidParameterError(f"n_styles must be an integer >= 2, got {n_styles!r}")
@@ -81,6 +88,10 @@ class StyleAdaptiveDMP:
         self.n_points = n_points
         self.onset_fraction = onset_fraction
         self.seed = seed
+        self.smoothing = smoothing
+        self.nearest_scale = None if nearest_scale is None else [float(v) for v in nearest_scale]
+        if self.nearest_scale is not None and not all(v > 0 for v in self.nearest_scale):
+            raise InvalidParameterError(f"nearest_scale must be > 0, got {nearest_scale!r}")
         self.system_: DMPSystem | None = None
 
     # -- learning ---------------------------------------------------------------------------
@@ -97,7 +108,7 @@ class StyleAdaptiveDMP:
                                         self.overlap, self.final_velocity)
         weights, goals, durations, goal_vel = [], [], [], []
         for t, x in self.pdm_.principal_trajectories_:
-            f, u = self.system_.forcing_target(t, x)
+            f, u = self.system_.forcing_target(t, x, self.smoothing)
             if self.learning == "lstsq":
                 w = least_squares(self.system_.kernels, u, f, self.regularization)
             else:
@@ -105,7 +116,7 @@ class StyleAdaptiveDMP:
             weights.append(w)
             goals.append(x[-1])
             durations.append(t[-1])
-            goal_vel.append(np.gradient(x, t, axis=0, edge_order=2)[-1])
+            goal_vel.append(derivatives(t, x, self.smoothing)[1][-1])
         self.principal_weights_ = np.stack(weights)
         self.principal_goals_ = np.stack(goals)
         self.principal_durations_ = np.array(durations)
@@ -143,7 +154,10 @@ class StyleAdaptiveDMP:
         """Index of the principal goal nearest (Euclidean) to ``goal`` (D,) or goals (B, D)."""
         self._fitted()
         g = np.atleast_2d(np.asarray(goal, dtype=float))
-        dist = np.linalg.norm(g[:, None, :] - self.principal_goals_[None], axis=2)
+        diff = g[:, None, :] - self.principal_goals_[None]
+        if self.nearest_scale is not None:
+            diff = diff / np.asarray(self.nearest_scale)
+        dist = np.linalg.norm(diff, axis=2)
         k = np.argmin(dist, axis=1)
         return k[0] if np.ndim(goal) == 1 else k
 
@@ -232,6 +246,8 @@ class StyleAdaptiveDMP:
             "n_points": self.n_points,
             "onset_fraction": self.onset_fraction,
             "seed": self.seed,
+            "smoothing": self.smoothing,
+            "nearest_scale": self.nearest_scale,
             "pdm": self.pdm_.to_dict(),
             "principal_weights": self.principal_weights_.tolist(),
             "principal_goals": self.principal_goals_.tolist(),
@@ -248,7 +264,8 @@ class StyleAdaptiveDMP:
                     system.canonical.alpha, overlap=data["overlap"],
                     final_velocity=system.final_velocity, learning=data["learning"],
                     regularization=data["regularization"], n_points=data["n_points"],
-                    onset_fraction=data["onset_fraction"], seed=data["seed"])
+                    onset_fraction=data["onset_fraction"], seed=data["seed"],
+                    smoothing=data.get("smoothing"), nearest_scale=data.get("nearest_scale"))
         model.system_ = system
         model.pdm_ = PointDistributionModel.from_dict(data["pdm"])
         model.principal_weights_ = np.array(data["principal_weights"], dtype=float)

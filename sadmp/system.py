@@ -13,17 +13,27 @@ import numpy as np
 
 from ._checks import positive
 from .canonical import CanonicalSystem, time_grid
-from .derivatives import derivatives
+from .derivatives import Smoothing, derivatives
 from .exceptions import InvalidParameterError
 from .kernels import KernelBank
 from .transformation import Discretization, discretize, quintic, quintic_mt, solve
 
-__all__ = ["DMPSystem", "Rollout", "DEFAULT_K"]
+__all__ = ["DMPSystem", "Rollout", "DEFAULT_K", "FADE_ALPHA", "forcing_fade"]
 
 #: Default spring constant K (the damping D defaults to critical, 2√K).
 DEFAULT_K = 156.25
 
 _CHUNK = 64  # batch members solved together (keeps large batches inside the CPU cache)
+
+#: After t = τ, where no demonstration constrains the forcing term, it is faded out as
+#: exp(−FADE_ALPHA (t − τ)/τ), so that extra time converges to the goal (Pastor form) or the
+#: moving target (final-velocity form) instead of extrapolating the last kernels' weights.
+FADE_ALPHA = 20.0
+
+
+def forcing_fade(t: np.ndarray | float, tau: float) -> np.ndarray:
+    """Fade factor of the forcing term: 1 up to τ, exp(−FADE_ALPHA (t − τ)/τ) after it."""
+    return np.exp(-FADE_ALPHA * np.maximum(np.asarray(t, dtype=float) - tau, 0.0) / tau)
 
 
 @dataclass(frozen=True)
@@ -90,7 +100,9 @@ class DMPSystem:
         return self.kernels.n_dims
 
     # -- learning ---------------------------------------------------------------------------
-    def forcing_target(self, t: np.ndarray, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def forcing_target(
+        self, t: np.ndarray, x: np.ndarray, smoothing: Smoothing = None
+    ) -> tuple[np.ndarray, np.ndarray]:
         """f_target of one demonstration and the phases it is sampled at.
 
         Eq. 6 for the paper's form: f_target = (τv̇ + Dv)/K + (g − x₀)u − (g − x), with
@@ -100,13 +112,14 @@ class DMPSystem:
         Args:
             t: Validated time stamps (T,) in seconds.
             x: Validated samples (T, D).
+            smoothing: How derivatives are taken (see :data:`sadmp.derivatives.Smoothing`).
 
         Returns:
             (f_target (T, D), u (T,)).
         """
         t = t - t[0]
         tau = float(t[-1])
-        xd, xdd = derivatives(t, x)
+        x, xd, xdd = derivatives(t, x, smoothing)
         u = self.canonical.phase(t, tau)
         if self.final_velocity:
             zeros = np.zeros(x.shape[1])
@@ -194,6 +207,9 @@ class DMPSystem:
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """x, ẋ, ẍ with time last, (B·D, T), for weights (B, D, N) and flat (B·D,) states."""
         f = self.kernels.forcing_mt(u, w).reshape(x0.shape[0], -1)  # (M, T)
+        late = t > disc.tau
+        if late[-1]:
+            f[:, late] *= forcing_fade(t[late], disc.tau)
         if gd is not None:  # moving target: x = g_m(t) + e, e driven by f alone
             p, v, a = quintic_mt(x0, v0, goal, gd, disc.tau, t)
             zero = np.zeros_like(goal)

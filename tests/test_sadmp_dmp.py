@@ -153,3 +153,29 @@ def test_final_velocity_reproduces_demonstration():
     t, x = demo_3d()
     dmp = sadmp.DMP(final_velocity=True).fit(t, x)
     assert np.abs(dmp.rollout(dt=t[1] - t[0]).x - x).max() < 1e-3
+
+
+def test_smoothing_handles_noisy_demonstrations():
+    """With 1 mm measurement noise, the smoothing-spline derivatives learn the movement
+    within 2 mm and it settles at the goal; plain finite differences do worse."""
+    rng = np.random.default_rng(7)
+    t, x = demo_3d(300)
+    noisy = x + rng.normal(0.0, 0.001, x.shape)
+    smooth = sadmp.DMP(smoothing="auto").fit(t, noisy)
+    plain = sadmp.DMP().fit(t, noisy)
+    err_smooth = np.abs(smooth.rollout(dt=t[1] - t[0]).x - x).max()
+    err_plain = np.abs(plain.rollout(dt=t[1] - t[0]).x - x).max()
+    assert err_smooth < 2e-3
+    assert err_smooth < err_plain
+    r = smooth.rollout(goal=x[-1] + 0.1, extra_time=1.0)
+    assert np.linalg.norm(r.x[-1] - (x[-1] + 0.1)) < 1e-3
+
+
+def test_forcing_fades_after_the_movement():
+    """After τ the forcing term fades out, so extra time converges to the goal even when the
+    learned weights are large."""
+    t, x = demo_3d()
+    dmp = sadmp.DMP().fit(t, x)
+    dmp.weights_ = dmp.weights_ + 500.0 * np.sign(np.sin(np.arange(30)))  # wild weights
+    r = dmp.rollout(extra_time=3.0)
+    assert np.linalg.norm(r.x[-1] - x[-1]) < 1e-3

@@ -132,3 +132,18 @@ def test_final_velocity_sadmp(model):
     r = m.rollout(goal, duration=0.5, dt=0.001, goal_velocity=[1.0, -0.5])
     assert np.linalg.norm(r.x[-1] - goal) < 1e-3
     assert np.linalg.norm(r.xd[-1] - [1.0, -0.5]) < 1e-2
+
+
+def test_nearest_scale_weighs_dofs():
+    """The nearest-goal baseline can weigh DoFs in different units by per-DoF scales."""
+    demos, _ = two_style_demos()
+    plain = sadmp.StyleAdaptiveDMP(n_kernels=10).fit(demos)
+    g0, g1 = plain.principal_goals
+    probe = np.array([g0[0] + 0.45 * (g1[0] - g0[0]), g0[1] + 0.6 * (g1[1] - g0[1])])
+    k_plain = plain.nearest_style(probe)
+    # Scaling DoF 0 down by 100 makes only DoF 1 count: the probe is nearer g1 along it.
+    scaled = sadmp.StyleAdaptiveDMP(n_kernels=10, nearest_scale=[100.0, 1.0]).fit(demos)
+    assert scaled.nearest_style(probe) == 1
+    assert k_plain in (0, 1)
+    with pytest.raises(sadmp.InvalidParameterError, match="nearest_scale"):
+        sadmp.StyleAdaptiveDMP(nearest_scale=[1.0, -1.0])
