@@ -1,0 +1,329 @@
+"""The balls of a scenario: recorded states, a seeded launcher, flights through the paper points.
+
+Every source returns ``(id, state)`` pairs, ``state`` one record in the format of the DeepMind
+rally file (keys ``pos_*`` m, ``vel_*`` m/s, ``w_vel_*`` rad/s, frame W), so the simulation
+reads all of them the same way. Random draws go through numpy Generators seeded from
+``scenario.random_seed``; generated initial velocities are solved by shooting through the flight
+model of :mod:`pingpong.ball` (drag, Magnus, table rebound), so a generated ball really flies
+where it is said to.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from pingpong.arm_model import PAPER_STRIKING_POINTS_R, p_W_from_R
+from pingpong.ball import (
+    STATE_KEYS,
+    TABLE_HALF_LENGTH,
+    TABLE_HALF_WIDTH,
+    BallParams,
+    advance,
+    rk4_step,
+    rollout,
+)
+from pingpong.rally_data import load_ball_states
+from pingpong.scenario import Scenario, ScenarioError, resolve_path
+
+__all__ = [
+    "PAPER_NEW_POINTS",
+    "GeneratedBall",
+    "balls_for",
+    "file_balls",
+    "launcher_balls",
+    "paper_point_balls",
+    "record_from_state",
+]
+
+_LOGGER = logging.getLogger(__name__)
+
+#: The paper's three new striking points (NOTES.md), names of PAPER_STRIKING_POINTS_R (frame R).
+PAPER_NEW_POINTS: tuple[str, ...] = ("new_1", "new_2", "new_3")
+
+_SHOOT_DT = 0.001  # s, longest integration step of the shooting
+_SHOOT_TOL = 1e-5  # m, residual at which the shooting stops
+_MAX_DRAWS = 50  # redraws before a generator gives up (a scenario whose ranges cannot work)
+
+
+@dataclass
+class GeneratedBall:
+    """A generated ball and what it was generated to do.
+
+    Attributes:
+        id: The ball's id.
+        state: Initial state in the rally-file format (frame W).
+        t_target: Time at which the ball reaches ``p_W_target``, s from the initial state.
+        p_W_target: The target point (launcher: the first bounce, ball centre at z = radius;
+            paper_points: the striking point), shape (3,) m in W.
+    """
+
+    id: str
+    state: dict
+    t_target: float
+    p_W_target: np.ndarray
+
+
+def record_from_state(ball_id: str, x: np.ndarray) -> dict:
+    """A rally-file record from a state vector.
+
+    Args:
+        ball_id: The record's id.
+        x: State [p_WB, v_WB_W, w_WB], shape (9,) (m, m/s, rad/s).
+
+    Returns:
+        Dict with ``id`` and the keys of ``STATE_KEYS`` (floats).
+    """
+    record: dict = {"id": ball_id}
+    record.update({key: float(value) for key, value in zip(STATE_KEYS, x, strict=True)})
+    return record
+
+
+def _fly(X: np.ndarray, duration: float, params: BallParams, with_table: bool) -> np.ndarray:
+    """Fly a batch of states for ``duration`` seconds (table bounces only if ``with_table``).
+
+    Args:
+        X: States, shape (N, 9).
+        duration: s (> 0).
+        params: Ball coefficients.
+        with_table: Apply table, net and floor events (``pingpong.ball.advance``).
+
+    Returns:
+        States at ``duration``, shape (N, 9).
+    """
+    n = max(1, math.ceil(duration / _SHOOT_DT))
+    h = duration / n
+    alive = np.ones(X.shape[0], dtype=bool)
+    for _ in range(n):
+        X = advance(X, h, params, alive) if with_table else rk4_step(X, h, params)
+    return X
+
+
+def _shoot(
+    p_W0: np.ndarray,
+    w0: np.ndarray,
+    p_W_goal: np.ndarray,
+    duration: float,
+    v_guess: np.ndarray,
+    params: BallParams,
+    with_table: bool,
+) -> np.ndarray | None:
+    """Initial velocity that brings the ball from ``p_W0`` to ``p_W_goal`` in ``duration``.
+
+    Newton's method on the 3x3 residual with a forward-difference Jacobian (one batched flight
+    of four states per iteration).
+
+    Returns:
+        The velocity v_WB_W (3,) m/s, or None if the shooting did not converge.
+    """
+    v = np.asarray(v_guess, float).copy()
+    eps = 1e-6
+    for _ in range(12):
+        X = np.zeros((4, 9))
+        X[:, 0:3] = p_W0
+        X[:, 3:6] = v
+        X[:, 6:9] = w0
+        X[1:, 3:6] += eps * np.eye(3)
+        P = _fly(X, duration, params, with_table)[:, 0:3]
+        r = P[0] - p_W_goal
+        if float(np.linalg.norm(r)) < _SHOOT_TOL:
+            return v
+        J = (P[1:] - P[0]).T / eps
+        try:
+            v = v - np.linalg.solve(J, r)
+        except np.linalg.LinAlgError:
+            return None
+    return None
+
+
+def _uniform(rng: np.random.Generator, lo: list[float], hi: list[float]) -> np.ndarray:
+    """One uniform draw in the box [lo, hi] (lo == hi gives the fixed value)."""
+    return rng.uniform(np.asarray(lo, float), np.asarray(hi, float))
+
+
+def _ballistic_guess(p0: np.ndarray, p1: np.ndarray, duration: float, g: float) -> np.ndarray:
+    """Drag-free velocity from p0 to p1 in ``duration`` (the shooting's first guess)."""
+    return (p1 - p0) / duration + np.array([0.0, 0.0, 0.5 * g * duration])
+
+
+def launcher_balls(scenario: Scenario, count: int) -> list[GeneratedBall]:
+    """Seeded launcher balls whose first bounce is at a drawn point of the robot's half.
+
+    Per ball: a launch point uniform in ``[p_min, p_max]``, a first-bounce point uniform in
+    ``[bounce_min, bounce_max]`` (x, y; ball centre at z = radius), a flight time uniform in
+    ``[flight_time_min, flight_time_max]``, a spin uniform in ±``spin_max`` per axis; the initial
+    velocity is solved by shooting through the drag/Magnus flight. A draw whose flight touches
+    the net or bounces elsewhere first is redrawn (from the same generator: deterministic).
+
+    Args:
+        scenario: Supplies ``balls.launcher``, ``ball`` and ``random_seed``.
+        count: Number of balls.
+
+    Returns:
+        The balls, with ``t_target`` the bounce time and ``p_W_target`` the bounce point.
+
+    Raises:
+        ScenarioError: The ranges never give a valid flight in repeated draws.
+    """
+    lp = scenario.balls.launcher
+    params = scenario.ball
+    rng = np.random.default_rng([scenario.random_seed, 1])
+    out: list[GeneratedBall] = []
+    for i in range(count):
+        for _ in range(_MAX_DRAWS):
+            p_W0 = _uniform(rng, lp.p_min, lp.p_max)
+            b_xy = _uniform(rng, lp.bounce_min, lp.bounce_max)
+            duration = float(rng.uniform(lp.flight_time_min, lp.flight_time_max))
+            w0 = rng.uniform(-lp.spin_max, lp.spin_max, size=3)
+            p_W_bounce = np.array([b_xy[0], b_xy[1], params.radius])
+            guess = _ballistic_guess(p_W0, p_W_bounce, duration, params.gravity)
+            v0 = _shoot(p_W0, w0, p_W_bounce, duration, guess, params, with_table=False)
+            if v0 is None:
+                continue
+            state = record_from_state(f"launcher_{i:04d}", np.concatenate([p_W0, v0, w0]))
+            _, _, bounces = rollout(state, duration + 0.01, 0.001, params)
+            if bounces and abs(bounces[0][0] - duration) < 2e-3 and float(
+                np.linalg.norm(bounces[0][1][0:2] - b_xy)
+            ) < 5e-3:
+                out.append(GeneratedBall(state["id"], state, duration, p_W_bounce))
+                break
+        else:
+            raise ScenarioError(f"balls.launcher: no valid flight in {_MAX_DRAWS} draws with "
+                                f"{lp}")
+    return out
+
+
+def paper_point_balls(scenario: Scenario, count: int) -> list[GeneratedBall]:
+    """Balls that bounce once on the robot's half and then pass the paper's new striking points.
+
+    Ball ``i`` targets point ``PAPER_NEW_POINTS[i % 3]`` (frame R, mapped to W with
+    ``p_W_from_R``). The launch point and the spin are drawn as for the launcher. The time from
+    the bounce to the point is ``k * sqrt(2 (z_S - r) / g)`` with ``k`` uniform in [1.0, 1.15]:
+    the drag-free apex time of a bounce that peaks at the point's height, so the ball passes the
+    point near its apex or on its way down, as a struck ball should. A nominal bounce line
+    y_b uniform in [-0.9, -0.45] m sets the speeds (and so the time to the bounce). The
+    initial velocity is then solved by shooting through flight *and* bounce so that the true
+    flight passes the point at that time; a solution whose bounce is not on the robot's half of
+    the table, or with any other bounce before the point, is redrawn.
+
+    Args:
+        scenario: Supplies ``balls.launcher`` (launch box, flight times, spin), ``ball`` and
+            ``random_seed``.
+        count: Number of balls (cycles through the three points).
+
+    Returns:
+        The balls, with ``t_target`` the time at the point and ``p_W_target`` the point.
+
+    Raises:
+        ScenarioError: No valid flight in repeated draws.
+    """
+    lp = scenario.balls.launcher
+    params = scenario.ball
+    g = params.gravity
+    rng = np.random.default_rng([scenario.random_seed, 2])
+    out: list[GeneratedBall] = []
+    for i in range(count):
+        name = PAPER_NEW_POINTS[i % len(PAPER_NEW_POINTS)]
+        p_WS = p_W_from_R(PAPER_STRIKING_POINTS_R[name])
+        for _ in range(_MAX_DRAWS):
+            p_W0 = _uniform(rng, lp.p_min, lp.p_max)
+            w0 = rng.uniform(-lp.spin_max, lp.spin_max, size=3)
+            k_apex = float(rng.uniform(1.0, 1.15))
+            y_b = float(rng.uniform(-0.9, -0.45))
+            t_after = k_apex * math.sqrt(2.0 * (p_WS[2] - params.radius) / g)
+            # Speeds along y after and (faster, drag and table friction) before the bounce.
+            v_after = (y_b - p_WS[1]) / t_after
+            t_bounce = (p_W0[1] - y_b) / (1.15 * v_after)
+            duration = t_bounce + t_after
+            # First guess: a drag-free flight to the nominal bounce point.
+            x_b = p_W0[0] + (p_WS[0] - p_W0[0]) * t_bounce / duration
+            p_W_b = np.array([x_b, y_b, params.radius])
+            guess = _ballistic_guess(p_W0, p_W_b, t_bounce, g)
+            v0 = _shoot(p_W0, w0, p_WS, duration, guess, params, with_table=True)
+            if v0 is None:
+                continue
+            state = record_from_state(f"paper_{name}_{i:04d}", np.concatenate([p_W0, v0, w0]))
+            _, _, bounces = rollout(state, duration, 0.001, params)
+            if len(bounces) != 1:
+                continue
+            p_b = bounces[0][1]
+            if -TABLE_HALF_LENGTH < p_b[1] < 0.0 and abs(p_b[0]) < TABLE_HALF_WIDTH:
+                out.append(GeneratedBall(state["id"], state, duration, p_WS))
+                break
+        else:
+            raise ScenarioError(f"balls.kind: 'paper_points' found no flight through {name} in "
+                                f"{_MAX_DRAWS} draws with balls.launcher {lp}")
+    return out
+
+
+def file_balls(
+    path: str | Path, count: int = 0, first: int = 0, incoming_only: bool = True
+) -> list[tuple[str, dict]]:
+    """Ball states from a file in the rally format (contract 2).
+
+    Args:
+        path: The JSON file (relative paths: to the repository root).
+        count: Number of balls (0: all remaining).
+        first: Index of the first record used.
+        incoming_only: Skip records that do not move toward the robot (vel_y >= 0); the number
+            skipped is logged.
+
+    Returns:
+        ``(id, state)`` pairs, ids as strings.
+    """
+    records = load_ball_states(resolve_path(str(path)))[first:]
+    if incoming_only:
+        kept = [r for r in records if r["vel_y"] < 0.0]
+        skipped = len(records) - len(kept)
+    else:
+        kept, skipped = records, 0
+    if count:
+        # Count the skipped records only up to the last record used.
+        if incoming_only and len(kept) > count:
+            last = records.index(kept[count - 1])
+            skipped = sum(1 for r in records[: last + 1] if r["vel_y"] >= 0.0)
+        kept = kept[:count]
+    if incoming_only:
+        _LOGGER.info("%s: skipped %d records not moving toward the robot (vel_y >= 0)", path,
+                     skipped)
+    return [(str(r["id"]), r) for r in kept]
+
+
+def balls_for(
+    scenario: Scenario, override_file: str | Path | None = None, count: int | None = None
+) -> list[tuple[str, dict]]:
+    """The balls of a scenario.
+
+    Args:
+        scenario: The scenario (its ``balls`` section).
+        override_file: A rally-format file that replaces the scenario's ball source (contract 3
+            ``--balls``); read from its first record, ``incoming_only`` as in the scenario.
+        count: Number of balls, replacing ``balls.count`` (None: keep it).
+
+    Returns:
+        ``(id, state)`` pairs in a deterministic order.
+
+    Raises:
+        ScenarioError: A generated source has no count, or its ranges give no valid flight.
+    """
+    source = scenario.balls
+    n = source.count if count is None else count
+    if n < 0:
+        raise ScenarioError(f"count: must be >= 0, got {n}")
+    if override_file is not None:
+        return file_balls(override_file, n, 0, source.incoming_only)
+    if source.kind == "file":
+        return file_balls(source.file, n, source.first, source.incoming_only)
+    if n == 0:
+        raise ScenarioError(f"balls.count: kind {source.kind!r} needs a count > 0")
+    if source.kind == "launcher":
+        generated = launcher_balls(scenario, n)
+    elif source.kind == "paper_points":
+        generated = paper_point_balls(scenario, n)
+    else:
+        raise ScenarioError(f"balls.kind: {source.kind!r} is not a known ball source")
+    return [(b.id, b.state) for b in generated]

@@ -1,0 +1,244 @@
+"""Per-ball metrics, the reachable criterion, and the evaluation summary (contract 3).
+
+Reachable (stated once, geometric, on the TRUE flight without the robot — it does not look at
+what the robot did): flying the initial state with ``pingpong.ball.simulate`` for
+``simulation.max_time`` seconds, the ball
+
+1. bounces exactly once on the robot's half of the table (y < 0) before step 3 — bounces on
+   the opponent's half (a serve) are allowed, a net or floor stop is not;
+2. then crosses the hitting plane y = ``predictor.y_strike`` moving toward the robot, at a time
+   t_cross <= ``simulation.max_time`` (the simulated time budget of one ball);
+3. at a crossing point inside the arm's striking box in W: |x - x_c| <= 0.35 m with
+   x_c = 0.1154 m, the mean x of the paper's five striking points (demonstrated forehand and
+   backhand and the three new ones, mapped to W: x 0.02 to 0.22 m, 0.29 to 0.46 m above the
+   table); and 0.10 <= z <= 0.60 m above the table. The box is the paper's striking region
+   grown by the paddle's reach along the plane: wider than the points, lower bound above a
+   ball grazing the table, upper bound near the arm's comfortable reach above its shoulder.
+
+Rates are reported over all balls and, beside them, over the reachable subset.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from pingpong.arm_model import PAPER_STRIKING_POINTS_R, p_W_from_R
+from pingpong.ball import simulate, state_from_record
+from pingpong.results import BallResult
+from pingpong.scenario import Scenario
+
+__all__ = [
+    "REACH_BOX_HALF_WIDTH",
+    "REACH_BOX_X_CENTRE",
+    "REACH_BOX_Z_MAX",
+    "REACH_BOX_Z_MIN",
+    "Reachability",
+    "ball_metrics",
+    "reachability",
+    "summarize",
+]
+
+#: x_c of the striking box: mean x of the paper's five striking points in W [m].
+REACH_BOX_X_CENTRE: float = float(
+    np.mean([p_W_from_R(p)[0] for p in PAPER_STRIKING_POINTS_R.values()])
+)
+REACH_BOX_HALF_WIDTH: float = 0.35  # m, |x - x_c| limit on the hitting plane
+REACH_BOX_Z_MIN: float = 0.10  # m above the table surface (ball centre)
+REACH_BOX_Z_MAX: float = 0.60  # m above the table surface (ball centre)
+
+_REACH_DT = 0.001  # s, output step of the true flight
+
+
+@dataclass
+class Reachability:
+    """The reachable criterion of one ball (module docstring).
+
+    Attributes:
+        reachable: All three conditions hold.
+        reason: "ok" or the first condition that failed.
+        t_cross: Time of the hitting-plane crossing after the bounce, s (None: none).
+        p_W_cross: Ball centre at that crossing, (3,) m in W (None: none).
+        t_bounce: Time of the bounce on the robot's half, s (None: none).
+    """
+
+    reachable: bool
+    reason: str
+    t_cross: float | None = None
+    p_W_cross: list[float] | None = None
+    t_bounce: float | None = None
+
+
+def reachability(state: dict, scenario: Scenario) -> Reachability:
+    """Evaluate the reachable criterion on the true flight of ``state``.
+
+    Args:
+        state: Initial ball state (rally-file record, frame W).
+        scenario: Supplies ``ball``, ``predictor.y_strike`` and ``simulation.max_time``.
+
+    Returns:
+        The criterion's outcome.
+    """
+    y_S = scenario.predictor.y_strike
+    t, X, events = simulate(state_from_record(state), scenario.simulation.max_time, _REACH_DT,
+                            scenario.ball)
+    p = X[:, 0:3]
+    # First crossing of the plane toward the robot (y decreasing through y_S).
+    below = p[:, 1] <= y_S
+    crossing = np.flatnonzero(below[1:] & ~below[:-1] & (X[1:, 4] < 0.0))
+    if crossing.size == 0:
+        stop = next((e.kind for e in events if e.kind in ("net", "floor")), None)
+        return Reachability(False, f"stopped by the {stop}" if stop else "never crosses plane")
+    k = int(crossing[0])
+    frac = (p[k, 1] - y_S) / (p[k, 1] - p[k + 1, 1])
+    t_cross = float(t[k] + frac * (t[k + 1] - t[k]))
+    p_W_cross = p[k] + frac * (p[k + 1] - p[k])
+    before = [e for e in events if e.t <= t_cross]
+    if any(e.kind in ("net", "floor") for e in before):
+        return Reachability(False, "stopped before the plane", t_cross, p_W_cross.tolist())
+    ours = [e for e in before if e.kind == "table" and e.p_WB[1] < 0.0]
+    t_bounce = ours[0].t if ours else None
+    result = Reachability(False, "", t_cross, p_W_cross.tolist(), t_bounce)
+    if len(ours) != 1:
+        result.reason = f"{len(ours)} bounces on the robot's half before the plane"
+    elif abs(p_W_cross[0] - REACH_BOX_X_CENTRE) > REACH_BOX_HALF_WIDTH:
+        result.reason = f"crosses outside the box at x = {p_W_cross[0]:.3f} m"
+    elif not REACH_BOX_Z_MIN <= p_W_cross[2] <= REACH_BOX_Z_MAX:
+        result.reason = f"crosses outside the box at z = {p_W_cross[2]:.3f} m"
+    else:
+        result.reachable, result.reason = True, "ok"
+    return result
+
+
+def _num(value: float | None, digits: int = 6) -> float | None:
+    """A JSON-safe number: None for None/NaN/inf, else rounded."""
+    if value is None or not math.isfinite(value):
+        return None
+    return round(float(value), digits)
+
+
+def _vec(value: list[float] | np.ndarray | None) -> list[float] | None:
+    """A JSON-safe vector (rounded to 0.1 mm), None if absent or not finite."""
+    if value is None:
+        return None
+    out = [float(v) for v in value]
+    return [round(v, 5) for v in out] if all(math.isfinite(v) for v in out) else None
+
+
+def _median(values: list[float]) -> float | None:
+    """Median of finite values, None if there are none."""
+    finite = [v for v in values if v is not None and math.isfinite(v)]
+    return float(np.median(finite)) if finite else None
+
+
+def ball_metrics(result: BallResult, reach: Reachability, wall_time_s: float) -> dict:
+    """The JSON record of one ball (contract 3 keys first).
+
+    Args:
+        result: What the simulation produced.
+        reach: The reachable criterion on its true flight.
+        wall_time_s: Wall-clock time of the ball's simulation, s.
+
+    Returns:
+        Dict of JSON-safe values (None where a value does not apply).
+    """
+    timing = None
+    if result.hit and result.t_contact is not None and result.t_hit_planned is not None:
+        timing = abs(result.t_contact - result.t_hit_planned)
+    return {
+        "id": result.id,
+        "reachable": bool(reach.reachable),
+        "hit": bool(result.hit),
+        "returned": bool(result.returned),
+        "landing_error_m": _num(result.landing_error_m),
+        "reachable_reason": reach.reason,
+        "method": result.method,
+        "skipped_reason": result.skipped_reason,
+        "face": result.face,
+        "net_cleared": bool(result.net_cleared),
+        "contact_offset_m": _num(result.contact_offset_m),
+        "timing_error_s": _num(timing),
+        "t_contact_s": _num(result.t_contact),
+        "t_hit_planned_s": _num(result.t_hit_planned),
+        "t_cross_true_s": _num(reach.t_cross),
+        "p_W_cross_true": _vec(reach.p_W_cross),
+        "p_WS_planned": _vec(result.p_WS_planned),
+        "p_W_contact": _vec(result.p_W_contact),
+        "p_W_landing": _vec(result.p_W_landing),
+        "planning_latency_median_s": _num(_median(list(result.planning_latency_s))),
+        "n_plans": int(result.n_plans),
+        "peak_torque_ratio": _num(result.peak_torque_ratio, 4),
+        "torque_over_limit": bool(result.torque_over_limit),
+        "pca_embedding": _vec(result.pca_embedding),
+        "wall_time_s": _num(wall_time_s, 4),
+    }
+
+
+def _rate(flags: list[bool]) -> float | None:
+    """Fraction of true flags, None for an empty list."""
+    return float(np.mean(flags)) if flags else None
+
+
+def summarize(
+    records: list[dict],
+    results: list[BallResult],
+    *,
+    scenario_name: str,
+    method: str,
+    seed: int,
+    jobs: int,
+    wall_time_s: float,
+) -> dict:
+    """The summary of an evaluation (contract 3: rates over all balls, reachable beside them).
+
+    Args:
+        records: Per-ball records from :func:`ball_metrics`, in ball order.
+        results: The matching simulation results (for the planning latencies of every plan).
+        scenario_name: Name of the scenario.
+        method: Strike method evaluated.
+        seed: The scenario's random seed.
+        jobs: Worker processes used.
+        wall_time_s: Wall-clock time of the whole evaluation, s.
+
+    Returns:
+        Dict of JSON-safe values.
+    """
+    n = len(records)
+    reach = [r for r in records if r["reachable"]]
+    returned = [r for r in records if r["returned"]]
+    latencies = [s for res in results for s in res.planning_latency_s]
+    return {
+        "balls": n,
+        "reachable": len(reach),
+        "hit_rate": _num(_rate([r["hit"] for r in records])),
+        "return_rate": _num(_rate([r["returned"] for r in records])),
+        "landing_error_median_m": _num(_median([r["landing_error_m"] for r in returned])),
+        "hit_rate_reachable": _num(_rate([r["hit"] for r in reach])),
+        "return_rate_reachable": _num(_rate([r["returned"] for r in reach])),
+        "hits": sum(r["hit"] for r in records),
+        "returns": len(returned),
+        "hits_reachable": sum(r["hit"] for r in reach),
+        "returns_reachable": sum(r["returned"] for r in reach),
+        "swung": sum(r["skipped_reason"] is None for r in records),
+        "contact_offset_median_m": _num(_median([r["contact_offset_m"] for r in records])),
+        "timing_error_median_s": _num(_median([r["timing_error_s"] for r in records])),
+        "planning_latency_median_s": _num(_median(latencies)),
+        "planning_latency_p95_s": _num(float(np.percentile(latencies, 95)) if latencies
+                                       else None),
+        "torque_over_limit_rate": _num(_rate([r["torque_over_limit"] for r in records])),
+        "peak_torque_ratio_max": _num(max((r["peak_torque_ratio"] or 0.0 for r in records),
+                                          default=None), 4),
+        "time_per_ball_s": _num(_median([r["wall_time_s"] for r in records]), 4),
+        "wall_time_s": _num(wall_time_s, 3),
+        "method": method,
+        "scenario": scenario_name,
+        "seed": int(seed),
+        "jobs": int(jobs),
+        "reachable_criterion": (
+            "one bounce on the robot's half, then crossing y = y_strike within max_time at "
+            f"|x - {REACH_BOX_X_CENTRE:.4f}| <= {REACH_BOX_HALF_WIDTH} m and "
+            f"{REACH_BOX_Z_MIN} <= z <= {REACH_BOX_Z_MAX} m (true flight, no robot)"
+        ),
+    }
