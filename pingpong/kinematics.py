@@ -359,14 +359,7 @@ class ArmKinematics:
             ):
                 return q, True
             e_w = axis * (angle / sin_a) if sin_a > 1e-12 else np.zeros(3)
-            J = self.plant.CalcJacobianSpatialVelocity(
-                self._plant_context,
-                JacobianWrtVariable.kV,
-                self.paddle_frame,
-                np.zeros(3),
-                self.world_frame,
-                self.world_frame,
-            )
+            J = self.paddle_jacobian(q)
             P = np.eye(3) - np.outer(n_now, n_now)
             A = np.vstack((scale * (P @ J[:3]), J[3:]))
             e = np.concatenate((scale * e_w, e_p))
