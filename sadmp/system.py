@@ -23,7 +23,7 @@ __all__ = ["DMPSystem", "Rollout", "DEFAULT_K", "FADE_ALPHA", "forcing_fade"]
 #: Default spring constant K (the damping D defaults to critical, 2√K).
 DEFAULT_K = 156.25
 
-_CHUNK = 64  # batch members solved together (keeps large batches inside the CPU cache)
+_CHUNK = 32  # batch members solved together (keeps large batches inside the CPU cache)
 
 #: After t = τ, where no demonstration constrains the forcing term, it is faded out as
 #: exp(−FADE_ALPHA (t − τ)/τ), so that extra time converges to the goal (Pastor form) or the

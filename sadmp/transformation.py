@@ -23,7 +23,6 @@ from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
-from numpy.lib.stride_tricks import sliding_window_view
 from scipy.linalg import expm
 from scipy.signal import lfilter
 
@@ -59,7 +58,6 @@ class Discretization:
     b_e: np.ndarray  # (3,)
     b_v: np.ndarray  # (3,)
     init: np.ndarray  # (2, 2)
-    numerators: np.ndarray  # (3, 2): columns b_e, b_v reversed, for windows (w_{k−2}, w_{k−1}, w_k)
 
 
 @lru_cache(maxsize=256)
@@ -92,8 +90,7 @@ def discretize(K: float, D: float, tau: float, h: float) -> Discretization:
     # y_0 − b0 r_0 = (b1 − b0 a1) w_{−1} + (b2 − b0 a2) w_{−2} for each output.
     rows = np.array([[b[1] - b[0] * a[1], b[2] - b[0] * a[2]] for b in (b_e, b_v)])
     return Discretization(K=K, D=D, tau=tau, h=h, Phi=Phi, B0=B0, B1=B1, a=a, b_e=b_e,
-                          b_v=b_v, init=np.linalg.inv(rows),
-                          numerators=np.stack([b_e[::-1], b_v[::-1]], axis=1))
+                          b_v=b_v, init=np.linalg.inv(rows))
 
 
 def solve(
@@ -117,12 +114,7 @@ def solve(
     W = np.empty((r.shape[0], r.shape[1] + 2))
     W[:, 0], W[:, 1] = s2, s1
     W[:, 2:], _ = lfilter(_ONE, a, r, axis=-1, zi=zi)
-    # [e, ė]_k = Σ_j b_j w_{k−j}.
-    if r.shape[0] <= 32:  # few rows: one product of the sliding windows (w_{k−2}, w_{k−1}, w_k)
-        out = sliding_window_view(W, 3, axis=1) @ disc.numerators  # (M, T, 2)
-        e, ed = out[..., 0], out[..., 1]
-        edd = (r - e) * (disc.K / disc.tau**2) - ed * (disc.D / disc.tau)
-        return e, ed, edd
+    # [e, ė]_k = Σ_j b_j w_{k−j}, in place to keep memory traffic low.
     w0, w1, w2 = W[:, 2:], W[:, 1:-1], W[:, :-2]
     tmp = np.empty_like(r)
     e = np.multiply(w0, be[0])
