@@ -157,6 +157,14 @@ class Scenario:
                                          strict=True)):
                 raise ScenarioError(f"balls.launcher.{lo}: {getattr(launcher, lo)} exceeds "
                                     f"{hi} {getattr(launcher, hi)}")
+        if not 0.0 < launcher.flight_time_min <= launcher.flight_time_max:
+            raise ScenarioError("balls.launcher.flight_time_min: needs 0 < flight_time_min <= "
+                                f"flight_time_max, got {launcher.flight_time_min} and "
+                                f"{launcher.flight_time_max}")
+        if not launcher.spin_max >= 0.0:
+            raise ScenarioError(f"balls.launcher.spin_max: must be >= 0, got {launcher.spin_max}")
+        if self.balls.first < 0:
+            raise ScenarioError(f"balls.first: must be >= 0, got {self.balls.first}")
         for sub in ("ball", "camera"):
             obj = getattr(self, sub)
             if hasattr(obj, "validate"):
