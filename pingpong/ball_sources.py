@@ -38,6 +38,7 @@ __all__ = [
     "launcher_balls",
     "paper_point_balls",
     "record_from_state",
+    "shoot_velocity",
 ]
 
 _LOGGER = logging.getLogger(__name__)
@@ -103,7 +104,7 @@ def _fly(X: np.ndarray, duration: float, params: BallParams, with_table: bool) -
     return X
 
 
-def _shoot(
+def shoot_velocity(
     p_W0: np.ndarray,
     w0: np.ndarray,
     p_W_goal: np.ndarray,
@@ -116,6 +117,15 @@ def _shoot(
 
     Newton's method on the 3x3 residual with a forward-difference Jacobian (one batched flight
     of four states per iteration).
+
+    Args:
+        p_W0: Initial position, (3,) m in W.
+        w0: Spin, (3,) rad/s (constant in flight).
+        p_W_goal: Position to reach, (3,) m in W.
+        duration: Time to reach it, s.
+        v_guess: First guess of the velocity, (3,) m/s.
+        params: Ball coefficients.
+        with_table: Fly through table bounces (else pure flight, e.g. to a bounce point).
 
     Returns:
         The velocity v_WB_W (3,) m/s, or None if the shooting did not converge.
@@ -181,7 +191,7 @@ def launcher_balls(scenario: Scenario, count: int) -> list[GeneratedBall]:
             w0 = rng.uniform(-lp.spin_max, lp.spin_max, size=3)
             p_W_bounce = np.array([b_xy[0], b_xy[1], params.radius])
             guess = _ballistic_guess(p_W0, p_W_bounce, duration, params.gravity)
-            v0 = _shoot(p_W0, w0, p_W_bounce, duration, guess, params, with_table=False)
+            v0 = shoot_velocity(p_W0, w0, p_W_bounce, duration, guess, params, with_table=False)
             if v0 is None:
                 continue
             state = record_from_state(f"launcher_{i:04d}", np.concatenate([p_W0, v0, w0]))
@@ -243,7 +253,7 @@ def paper_point_balls(scenario: Scenario, count: int) -> list[GeneratedBall]:
             x_b = p_W0[0] + (p_WS[0] - p_W0[0]) * t_bounce / duration
             p_W_b = np.array([x_b, y_b, params.radius])
             guess = _ballistic_guess(p_W0, p_W_b, t_bounce, g)
-            v0 = _shoot(p_W0, w0, p_WS, duration, guess, params, with_table=True)
+            v0 = shoot_velocity(p_W0, w0, p_WS, duration, guess, params, with_table=True)
             if v0 is None:
                 continue
             state = record_from_state(f"paper_{name}_{i:04d}", np.concatenate([p_W0, v0, w0]))

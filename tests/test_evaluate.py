@@ -1,0 +1,172 @@
+"""Reachable criterion, per-ball metrics, summaries (contract 3), plots and the evaluation."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from pingpong.ball import BallParams, rollout
+from pingpong.ball_sources import (
+    balls_for,
+    paper_point_balls,
+    record_from_state,
+    shoot_velocity,
+)
+from pingpong.metrics import (
+    REACH_BOX_HALF_WIDTH,
+    REACH_BOX_X_CENTRE,
+    ball_metrics,
+    reachability,
+    summarize,
+)
+from pingpong.plots import plot_hit_map, plot_landing_map
+from pingpong.results import BallResult
+from pingpong.scenario import load_scenario
+
+HAVE_SIM = importlib.util.find_spec("pingpong.strike_sim") is not None
+needs_sim = pytest.mark.skipif(not HAVE_SIM, reason="pingpong.strike_sim not there yet")
+
+P_W0 = np.array([0.0, 1.4, 0.3])  # m, a launch point on the opponent's side
+
+
+def _state(p_W_goal: list[float], duration: float, with_table: bool,
+           t_bounce: float | None = None) -> dict:
+    """A ball state flying from P_W0 to p_W_goal in duration (through a bounce if with_table);
+    the shooting starts from a drag-free flight to y = -0.6 m in t_bounce."""
+    params = BallParams()
+    goal = np.array(p_W_goal, float)
+    aim, t_aim = (goal, duration) if t_bounce is None else (
+        np.array([goal[0], -0.6, params.radius]), t_bounce)
+    v_guess = (aim - P_W0) / t_aim + [0.0, 0.0, 0.5 * params.gravity * t_aim]
+    v0 = shoot_velocity(P_W0, np.zeros(3), goal, duration, v_guess, params, with_table)
+    assert v0 is not None
+    return record_from_state("hand", np.concatenate([P_W0, v0, np.zeros(3)]))
+
+
+def _bounces_before(state: dict, t_end: float) -> list[float]:
+    """y of the table bounces before t_end."""
+    return [float(b[1][1]) for b in rollout(state, t_end, 0.001).bounces if b[0] < t_end]
+
+
+def test_paper_point_flights_are_reachable() -> None:
+    """A ball bouncing once on our half and crossing inside the box is reachable."""
+    scenario = load_scenario("paper_table_tennis")
+    for ball in paper_point_balls(scenario, 3):
+        r = reachability(ball.state, scenario)
+        assert r.reachable, r.reason
+        assert abs(r.p_W_cross[1] - scenario.predictor.y_strike) < 1e-9
+        assert r.t_bounce < r.t_cross <= scenario.simulation.max_time
+
+
+def test_lob_above_the_box_is_not_reachable() -> None:
+    """Crossing the plane 0.8 m above the table (above the box's 0.6 m) is not reachable."""
+    scenario = load_scenario("rally")
+    state = _state([0.1, -1.5, 0.8], 1.1, True, t_bounce=0.7)
+    bounces = _bounces_before(state, 1.1)
+    assert len(bounces) == 1 and bounces[0] < 0.0
+    r = reachability(state, scenario)
+    assert not r.reachable and "z =" in r.reason
+    assert r.p_W_cross[2] == pytest.approx(0.8, abs=0.01)
+
+
+def test_wide_ball_is_not_reachable() -> None:
+    """Crossing beyond |x - x_c| = 0.35 m is not reachable; just inside it is."""
+    scenario = load_scenario("rally")
+    for dx, expected in ((REACH_BOX_HALF_WIDTH + 0.05, False), (REACH_BOX_HALF_WIDTH - 0.05,
+                                                                 True)):
+        state = _state([REACH_BOX_X_CENTRE + dx, -1.5, 0.3], 0.7, True, t_bounce=0.46)
+        bounces = _bounces_before(state, 0.7)
+        assert len(bounces) == 1 and bounces[0] < 0.0
+        r = reachability(state, scenario)
+        assert r.reachable is expected, r.reason
+
+
+def test_full_toss_without_a_bounce_is_not_reachable() -> None:
+    """A ball that reaches the plane in the box without bouncing first is not reachable."""
+    scenario = load_scenario("rally")
+    state = _state([0.1, -1.5, 0.3], 0.45, False)
+    assert _bounces_before(state, 0.45) == []
+    r = reachability(state, scenario)
+    assert not r.reachable and r.reason.startswith("0 bounces")
+
+
+def test_outgoing_and_netted_balls_are_not_reachable() -> None:
+    """A ball moving away from the robot, and one stopped by the net, are not reachable."""
+    scenario = load_scenario("rally")
+    away = record_from_state("away", np.array([0.0, -1.2, 0.3, 0.0, 5.0, 1.0, 0, 0, 0]))
+    assert not reachability(away, scenario).reachable
+    netted = record_from_state("net", np.array([0.0, 1.0, 0.12, 0.0, -6.0, 0.0, 0, 0, 0]))
+    r = reachability(netted, scenario)
+    assert not r.reachable and "net" in r.reason
+
+
+def _result(ball_id: str, hit: bool, returned: bool, landing: float | None) -> BallResult:
+    return BallResult(
+        id=ball_id, method="sadmp", hit=hit, returned=returned, net_cleared=returned,
+        t_hit_planned=0.7 if hit else None, t_contact=0.702 if hit else None,
+        contact_offset_m=0.01 if hit else None, landing_error_m=landing,
+        p_W_landing=[0.1, 0.7, 0.02] if landing is not None else None,
+        p_WS_planned=[0.1, -1.5, 0.3], planning_latency_s=[0.004, 0.006], n_plans=2,
+        peak_torque_ratio=0.5)
+
+
+def test_summary_rates_over_all_and_reachable_follow_contract_3() -> None:
+    """Rates are over all balls with the reachable subset beside them; the JSON has no NaN."""
+    scenario = load_scenario("paper_table_tennis")
+    ok_state = paper_point_balls(scenario, 1)[0].state
+    away = record_from_state("away", np.array([0.0, -1.2, 0.3, 0.0, 5.0, 1.0, 0, 0, 0]))
+    cases = [("a", ok_state, _result("a", True, True, 0.2)),
+             ("b", ok_state, _result("b", True, False, float("nan"))),
+             ("c", ok_state, _result("c", False, False, None)),
+             ("d", away, _result("d", False, False, None))]
+    records = [ball_metrics(res, reachability(st, scenario), 1.0) for _, st, res in cases]
+    summary = summarize(records, [c[2] for c in cases], scenario_name="t", method="sadmp",
+                        seed=2, jobs=1, wall_time_s=4.0)
+    text = json.dumps({"summary": summary, "balls": records}, allow_nan=False)
+    data = json.loads(text)
+    s = data["summary"]
+    assert (s["balls"], s["reachable"]) == (4, 3)
+    assert s["hit_rate"] == pytest.approx(0.5) and s["return_rate"] == pytest.approx(0.25)
+    assert s["hit_rate_reachable"] == pytest.approx(2 / 3)
+    assert s["return_rate_reachable"] == pytest.approx(1 / 3)
+    assert s["landing_error_median_m"] == pytest.approx(0.2)
+    assert s["planning_latency_median_s"] == pytest.approx(0.005)
+    assert data["balls"][1]["landing_error_m"] is None  # NaN becomes null
+    assert data["balls"][0]["timing_error_s"] == pytest.approx(0.002)
+    for b in data["balls"]:
+        assert isinstance(b["reachable"], bool) and isinstance(b["hit"], bool)
+        assert isinstance(b["returned"], bool)
+        assert b["landing_error_m"] is None or math.isfinite(b["landing_error_m"])
+
+
+def test_plots_are_written_from_records(tmp_path: Path) -> None:
+    """The landing map and the per-method hit map are written from JSON records."""
+    scenario = load_scenario("paper_table_tennis")
+    ball = paper_point_balls(scenario, 1)[0]
+    reach = reachability(ball.state, scenario)
+    records = [ball_metrics(_result("a", True, True, 0.2), reach, 1.0),
+               ball_metrics(_result("b", False, False, None), reach, 1.0)]
+    landing = plot_landing_map(records, [0.0, 0.8, 0.0], tmp_path / "landing.png")
+    hits = plot_hit_map({"sadmp": records, "nearest_dmp": records[::-1]}, -1.5,
+                        tmp_path / "hits.png")
+    assert landing.stat().st_size > 10_000 and hits.stat().st_size > 10_000
+
+
+@needs_sim
+def test_evaluate_is_deterministic_and_independent_of_jobs() -> None:
+    """The same seed gives the same per-ball outcomes, with 1 or 2 worker processes."""
+    from pingpong.evaluate import evaluate
+
+    scenario = load_scenario("rally")
+    balls = balls_for(scenario, count=2)
+    s1, one = evaluate(scenario, balls, jobs=1, progress=False)
+    s2, two = evaluate(scenario, balls, jobs=2, progress=False)
+    timing = ("wall_time_s", "planning_latency_median_s")
+    strip = [{k: v for k, v in e.record.items() if k not in timing} for e in one]
+    assert strip == [{k: v for k, v in e.record.items() if k not in timing} for e in two]
+    assert s1["hit_rate"] == s2["hit_rate"] and s1["balls"] == 2
