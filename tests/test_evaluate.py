@@ -64,14 +64,14 @@ def test_paper_point_flights_are_reachable() -> None:
 
 
 def test_lob_above_the_box_is_not_reachable() -> None:
-    """Crossing the plane 0.8 m above the table (above the box's 0.6 m) is not reachable."""
+    """A high ball bouncing on our half and crossing above the box's 0.6 m is not reachable."""
     scenario = load_scenario("rally")
-    state = _state([0.1, -1.5, 0.8], 1.1, True, t_bounce=0.7)
-    bounces = _bounces_before(state, 1.1)
-    assert len(bounces) == 1 and bounces[0] < 0.0
+    state = _state([0.1, -0.9, 0.02], 0.9, False)  # first bounce at y = -0.9 m after 0.9 s
+    bounces = _bounces_before(state, 1.2)
+    assert len(bounces) == 1 and bounces[0] == pytest.approx(-0.9, abs=0.01)
     r = reachability(state, scenario)
     assert not r.reachable and "z =" in r.reason
-    assert r.p_W_cross[2] == pytest.approx(0.8, abs=0.01)
+    assert r.p_W_cross[2] > 0.6
 
 
 def test_wide_ball_is_not_reachable() -> None:
