@@ -10,15 +10,27 @@ rally:
     file: scenarios/data/rallies_subset.json
     count: 100
 
-# A seeded ball launcher on the opponent's side; ranges in balls.launcher.
+# A seeded ball launcher on the opponent's side (uniform draws in the ranges below): launch
+# point, first bounce on the robot's half (aimed at the arm's side of the table, x_W 0.1 m on
+# average), flight time to that bounce, spin. The initial velocity is solved by shooting.
 launcher:
   random_seed: 1
   method: sadmp
   balls:
     kind: launcher
     count: 50
+    launcher:
+      p_min: [-0.2, 1.3, 0.15]      # m, launch point corners in W
+      p_max: [0.4, 1.6, 0.35]
+      bounce_min: [-0.1, -0.9]      # m, first bounce (x, y) corners in W
+      bounce_max: [0.3, -0.5]
+      flight_time_min: 0.35         # s, launch to first bounce
+      flight_time_max: 0.5
+      spin_max: 30.0                # rad/s, each spin component uniform in +-spin_max
 
-# Balls whose flights pass the paper's three new striking points (frame R, NOTES.md).
+# Balls whose flights bounce once on the robot's half, then pass the paper's three new striking
+# points (frame R, NOTES.md) near their apex; count cycles through the three points. Launch box
+# and spin from balls.launcher (defaults).
 paper_table_tennis:
   random_seed: 2
   method: sadmp
