@@ -1,0 +1,114 @@
+"""The ``pingpong`` command line, run as a subprocess (like Drake's examples)."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from pingpong.rally_data import DEFAULT_SUBSET, load_ball_states
+from pingpong.scenario import scenario_names
+
+HAVE_SIM = importlib.util.find_spec("pingpong.strike_sim") is not None
+needs_sim = pytest.mark.skipif(not HAVE_SIM, reason="pingpong.strike_sim not there yet")
+
+_SCRIPT = Path(sys.executable).with_name("pingpong")
+_CMD = [str(_SCRIPT)] if _SCRIPT.exists() else [sys.executable, "-m", "pingpong.cli"]
+# Wall-clock values differ between runs; everything else must not.
+_TIMING_KEYS = {"wall_time_s", "time_per_ball_s", "planning_latency_median_s",
+                "planning_latency_p95_s"}
+
+
+def _run(*args: str, timeout: float = 240.0) -> subprocess.CompletedProcess:
+    return subprocess.run([*_CMD, *args], capture_output=True, text=True, timeout=timeout)
+
+
+def _without_timing(data: object) -> object:
+    if isinstance(data, dict):
+        return {k: _without_timing(v) for k, v in data.items() if k not in _TIMING_KEYS}
+    if isinstance(data, list):
+        return [_without_timing(v) for v in data]
+    return data
+
+
+@pytest.mark.parametrize("sub", [None, "run", "evaluate", "plots", "learn"])
+def test_help_of_every_subcommand(sub: str | None) -> None:
+    """``--help`` works for the command and each subcommand (exit 0, a usage line)."""
+    proc = _run(*([sub] if sub else []), "--help", timeout=60)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.startswith("usage: pingpong")
+
+
+def test_bad_scenario_field_exits_2_naming_field_and_value(tmp_path: Path) -> None:
+    """A mistyped field exits with code 2; stderr names the field and the value, no traceback."""
+    path = tmp_path / "bad.yaml"
+    path.write_text("mine:\n  balls:\n    kind: launcher\n    count: lots\n")
+    proc = _run("evaluate", str(path), "--json", str(tmp_path / "out.json"), timeout=60)
+    assert proc.returncode == 2
+    assert "balls.count" in proc.stderr and "'lots'" in proc.stderr
+    assert "Traceback" not in proc.stderr
+    assert not (tmp_path / "out.json").exists()
+
+
+def test_unknown_scenario_name_exits_2() -> None:
+    """An unknown scenario name exits with code 2 and lists the known names."""
+    proc = _run("run", "no_such_scenario", "--count", "1", timeout=60)
+    assert proc.returncode == 2
+    assert "rally" in proc.stderr and "Traceback" not in proc.stderr
+
+
+def test_bad_ball_file_exits_2_naming_the_record(tmp_path: Path) -> None:
+    """A --balls file with a record lacking a field exits 2 naming the record and the field."""
+    path = tmp_path / "states.json"
+    path.write_text(json.dumps([{"id": 7, "pos_x": 0.0}]))
+    proc = _run("evaluate", "rally", "--balls", str(path), "--json", str(tmp_path / "o.json"),
+                timeout=60)
+    assert proc.returncode == 2
+    assert "7" in proc.stderr and "pos_y" in proc.stderr and "Traceback" not in proc.stderr
+
+
+@needs_sim
+@pytest.mark.parametrize("name", scenario_names())
+def test_every_shipped_scenario_runs_one_ball(name: str, tmp_path: Path) -> None:
+    """Each shipped scenario runs one ball end to end through the real simulation."""
+    out = tmp_path / "out.json"
+    proc = _run("evaluate", name, "--count", "1", "--json", str(out), "--no-progress")
+    assert proc.returncode == 0, proc.stderr
+    data = json.loads(out.read_text())
+    assert data["summary"]["balls"] == 1 and data["summary"]["scenario"] == name
+    assert len(data["balls"]) == 1
+
+
+@needs_sim
+def test_evaluate_json_follows_contract_3_and_the_seed(tmp_path: Path) -> None:
+    """``evaluate --balls`` writes contract 3's JSON; the same seed gives the same JSON with
+    one or two worker processes (wall-clock fields aside)."""
+    states = tmp_path / "states.json"
+    states.write_text(json.dumps(load_ball_states(DEFAULT_SUBSET)[:3]))
+    outs = []
+    for k in range(2):
+        out = tmp_path / f"out{k}.json"
+        proc = _run("evaluate", "rally", "--balls", str(states), "--count", "2", "--json",
+                    str(out), "--no-progress", "--jobs", str(k + 1))
+        assert proc.returncode == 0, proc.stderr
+        outs.append(json.loads(out.read_text()))
+    data = outs[0]
+    s = data["summary"]
+    for key, kind in (("balls", int), ("reachable", int), ("hit_rate", float),
+                      ("return_rate", float)):
+        assert isinstance(s[key], kind), key
+    assert s["landing_error_median_m"] is None or isinstance(s["landing_error_median_m"], float)
+    assert "hit_rate_reachable" in s and "return_rate_reachable" in s
+    assert s["balls"] == len(data["balls"]) == 2
+    ids = [str(r["id"]) for r in load_ball_states(DEFAULT_SUBSET)[:3] if r["vel_y"] < 0][:2]
+    assert [b["id"] for b in data["balls"]] == ids
+    for b in data["balls"]:
+        assert {"id", "reachable", "hit", "returned", "landing_error_m"} <= set(b)
+        assert all(isinstance(b[k], bool) for k in ("reachable", "hit", "returned"))
+    first, second = _without_timing(outs[0]), _without_timing(outs[1])
+    assert (first["summary"].pop("jobs"), second["summary"].pop("jobs")) == (1, 2)
+    assert first == second
