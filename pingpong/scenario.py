@@ -93,6 +93,8 @@ class PlannerParams:
     return_time: float = 0.6  # s to go back to the ready posture after the follow-through
     knot_dt: float = 0.02  # s between IK knots of the paddle path
     dmp_dt: float = 0.002  # s, grid of the DMP rollout
+    swing_time: float = 0.45  # s, swing from the ready posture to the impact when time allows
+    replan_tolerance: float = 0.005  # m, re-plan only if p_WS moved more (or t_S by this / 1 m/s)
 
 
 @dataclass
@@ -103,6 +105,8 @@ class SimulationParams:
     max_time: float = 1.6  # s of simulated time per ball (from the ball's initial state)
     kp: float = 900.0  # 1/s², inverse-dynamics controller position gain
     kd: float = 60.0  # 1/s, velocity gain
+    after_contact: float = 0.05  # s simulated after the paddle contact (then a ball rollout)
+    landing_horizon: float = 2.0  # s, ball rollout after the simulation to find the landing
 
 
 @dataclass
