@@ -60,6 +60,8 @@ __all__ = [
     "PlanOutcome",
     "StrikePlan",
     "StrikePlanner",
+    "IK_ANGLE_TOL",
+    "IK_POSITION_TOL",
     "WORKSPACE_X_W",
     "WORKSPACE_Z_W",
     "choose_face",
@@ -75,6 +77,10 @@ WORKSPACE_X_W: tuple[float, float] = (-0.40, 0.80)
 toward +y (an IK sweep at y = -1.52 m of W, both faces, heights 0.1-0.55 m) [m]."""
 WORKSPACE_Z_W: tuple[float, float] = (0.08, 0.60)
 """Height range of that sweep (ball centre above the table surface) [m]."""
+IK_POSITION_TOL: float = 5e-4
+"""Blade-centre tolerance of a path knot's IK [m]."""
+IK_ANGLE_TOL: float = 2e-3
+"""Face-normal tolerance of a path knot's IK [rad]."""
 
 
 def minimum_jerk(s: np.ndarray) -> np.ndarray:
@@ -184,7 +190,7 @@ def fast_requirement(
     ball_params: BallParams,
     params: StrikingParams,
     v_out_guess: np.ndarray | None = None,
-    step: float = 0.02,
+    step: float = 0.03,
     max_iterations: int = 8,
 ) -> FastRequirement:
     """Outgoing velocity by shooting, then the paddle normal and velocity (racket law).
@@ -599,7 +605,7 @@ class StrikePlanner:
         for k in range(1, times.size):
             q_prev = q_knots[k - 1]
             guess = q_prev if k < 2 else 2.0 * q_prev - q_knots[k - 2]
-            q, ok = kin.refine_dls(guess, p_knots[k], n_knots[k], face)
+            q, ok = self._refine(guess, p_knots[k], n_knots[k], face)
             ok = (ok and bool(np.all(q >= kin.limits.lower + margin))
                   and bool(np.all(q <= kin.limits.upper - margin))
                   and kin.min_distance(q) >= kin.options.min_distance)
@@ -608,3 +614,39 @@ class StrikePlanner:
                                    q_previous=q_prev, knot_index=k)
             q_knots[k] = q
         return q_knots
+
+    def _refine(self, q: np.ndarray, p_WP: np.ndarray, n_W: np.ndarray, face: Face
+                ) -> tuple[np.ndarray, bool]:
+        """Damped least squares to a knot, stopping at the planner's (looser) tolerances.
+
+        The same step as `ArmKinematics.refine_dls` (roll about the normal free, a null-space
+        pull toward the ready posture), but it stops once the blade centre is within
+        ``IK_POSITION_TOL`` and the normal within ``IK_ANGLE_TOL`` (not at 2 % of the full
+        IK's tolerance): knots are 20 ms apart on a path the arm tracks to millimetres anyway.
+        """
+        kin = self.kin
+        sign = face_normal_sign(face)
+        lo, hi = kin.limits.lower, kin.limits.upper
+        lam2 = kin.options.dls_damping**2
+        scale = kin.options.dls_rotation_length
+        gain = kin.options.dls_posture_gain
+        q = np.clip(q, lo, hi)
+        for _ in range(kin.options.dls_max_iterations):
+            X_WP = kin.forward_kinematics(q)
+            R = X_WP.rotation().matrix()
+            n_now = sign * R[:, 2]
+            e_p = p_WP - X_WP.translation()
+            axis = np.cross(n_now, n_W)
+            sin_a = float(np.linalg.norm(axis))
+            angle = float(np.arctan2(sin_a, float(n_now @ n_W)))
+            if np.max(np.abs(e_p)) <= IK_POSITION_TOL and angle <= IK_ANGLE_TOL:
+                return q, True
+            e_w = axis * (angle / sin_a) if sin_a > 1e-12 else np.zeros(3)
+            J = kin.paddle_jacobian(q)
+            P = np.eye(3) - np.outer(n_now, n_now)
+            A = np.vstack((scale * (P @ J[:3]), J[3:]))
+            e = np.concatenate((scale * e_w, e_p))
+            A_pinv = A.T @ np.linalg.inv(A @ A.T + lam2 * np.eye(6))
+            dq = A_pinv @ e + (np.eye(7) - A_pinv @ A) @ (gain * (self.q_ready - q))
+            q = np.clip(q + dq, lo, hi)
+        return q, False
