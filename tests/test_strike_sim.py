@@ -1,0 +1,73 @@
+"""Closed-loop tests: real rally balls through simulate_ball (camera, estimator, planner, arm)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from pingpong.ball import state_from_record
+from pingpong.demonstrations import learn_strike_model, load_demonstrations
+from pingpong.rally_data import DEFAULT_SUBSET, load_ball_states
+from pingpong.results import BallResult
+from pingpong.scenario import Scenario, load_scenario
+from pingpong.strike_sim import is_reachable, simulate_ball
+
+
+@pytest.fixture(scope="module")
+def scenario() -> Scenario:
+    """The default rally scenario."""
+    return load_scenario("rally")
+
+
+@pytest.fixture(scope="module")
+def model():
+    """The strike model learned from the shipped demonstrations."""
+    return learn_strike_model(load_demonstrations(), seed=0)
+
+
+@pytest.fixture(scope="module")
+def balls(scenario: Scenario) -> list[dict]:
+    """The first three incoming rally balls whose true flight is reachable."""
+    states = [s for s in load_ball_states(DEFAULT_SUBSET) if s["vel_y"] < 0.0]
+    return [s for s in states[:8] if is_reachable(state_from_record(s), scenario)][:3]
+
+
+@pytest.fixture(scope="module")
+def results(scenario: Scenario, model, balls: list[dict]) -> list[BallResult]:
+    """Those balls through the closed loop (seed = scenario seed + index)."""
+    return [simulate_ball(scenario, s, model, ball_id=str(s["id"]),
+                          ball_seed=scenario.random_seed + i) for i, s in enumerate(balls)]
+
+
+def test_real_balls_are_hit_and_returned(results: list[BallResult]) -> None:
+    """Three reachable rally balls are hit near the blade centre and land on the far half."""
+    assert len(results) == 3
+    for r in results:
+        assert r.skipped_reason is None and r.hit, r
+        assert r.contact_offset_m < 0.05
+        assert r.returned and r.net_cleared and r.p_W_landing[1] > 0.0
+        assert r.n_plans >= 2 and len(r.planning_latency_s) == r.n_plans
+        assert r.face in ("forehand", "backhand")
+        assert abs(r.t_contact - r.t_hit_planned) < 0.02
+        assert 0.0 < r.peak_torque_ratio <= 1.0 + 1e-9
+        assert r.pca_embedding is not None and len(r.pca_embedding) == 2
+        assert r.t_log.shape[0] == r.p_WB_log.shape[0] == r.p_WP_log.shape[0]
+
+
+def test_same_seed_same_result(scenario: Scenario, model, balls: list[dict],
+                               results: list[BallResult]) -> None:
+    """Simulating a ball again with the same seed gives an identical result."""
+    again = simulate_ball(scenario, balls[0], model, ball_id=str(balls[0]["id"]),
+                          ball_seed=scenario.random_seed)
+    first = results[0]
+    for name in ("hit", "t_contact", "contact_offset_m", "p_W_landing", "face", "n_plans",
+                 "t_hit_planned", "p_WS_planned", "style_coefficients", "peak_torque_ratio"):
+        assert getattr(again, name) == getattr(first, name), name
+    np.testing.assert_array_equal(again.p_WP_log, first.p_WP_log)
+
+
+def test_ball_going_away_is_skipped_with_a_reason(scenario: Scenario, model) -> None:
+    """A ball flying toward the opponent is not swung at, and the result says why."""
+    state = next(s for s in load_ball_states(DEFAULT_SUBSET) if s["vel_y"] > 2.0)
+    r = simulate_ball(scenario, state, model, ball_id="away", ball_seed=0)
+    assert not r.hit and r.n_plans == 0 and r.skipped_reason
