@@ -8,7 +8,8 @@ One plan (`StrikePlanner.plan`):
    through the drag/Magnus flight (batched finite-difference Newton, warm-started from the
    previous plan), the racket law's paddle normal n_W and the paddle velocity v_WP_W that gives
    it through `pingpong.ball.paddle_rebound` (with friction). It solves the same equations as
-   `pingpong.striking.solve_strike`, which takes ~0.16 s a call here, too slow for re-planning.
+   `pingpong.striking.solve_strike`, which takes ~0.16 s a call here, too slow for re-planning;
+   `solve_strike` is the fallback when the fast Newton iteration finds no flight.
 3. The face (`choose_face`): "sadmp" uses the paper's rule, the face of the principal style whose
    goal is nearer along the lateral axis x of W; "nearest_dmp" the face of the nearest style
    (Euclidean, as its weights); "forehand_only"/"backhand_only" a fixed face.
@@ -52,7 +53,7 @@ from pingpong.exceptions import PingpongError, UnreachablePoseError
 from pingpong.kinematics import ArmKinematics
 from pingpong.predictor import PredictorParams, StrikePrediction, predict_strike
 from pingpong.scenario import PlannerParams
-from pingpong.striking import StrikeError, StrikingParams
+from pingpong.striking import StrikeError, StrikingParams, solve_strike
 from sadmp import StyleAdaptiveDMP
 
 __all__ = [
@@ -60,8 +61,13 @@ __all__ = [
     "PlanOutcome",
     "StrikePlan",
     "StrikePlanner",
+    "APPROACH_ANGLE_TOL",
+    "APPROACH_POSITION_TOL",
     "IK_ANGLE_TOL",
     "IK_POSITION_TOL",
+    "IMPACT_WINDOW",
+    "LIMIT_GAIN",
+    "LIMIT_ZONE",
     "WORKSPACE_X_W",
     "WORKSPACE_Z_W",
     "choose_face",
@@ -81,6 +87,17 @@ IK_POSITION_TOL: float = 5e-4
 """Blade-centre tolerance of a path knot's IK [m]."""
 IK_ANGLE_TOL: float = 2e-3
 """Face-normal tolerance of a path knot's IK [rad]."""
+APPROACH_POSITION_TOL: float = 2e-3
+"""Blade-centre tolerance of knots farther than ``IMPACT_WINDOW`` from the impact [m]."""
+APPROACH_ANGLE_TOL: float = 0.25
+"""Face-normal tolerance of those knots [rad]: the backswing's normal is free-er, which keeps
+the DLS on one IK branch where the wrist's pitch limit binds (instead of a full re-solve)."""
+IMPACT_WINDOW: float = 0.045
+"""Knots within this time of the impact use the tight tolerances [s]."""
+LIMIT_ZONE: float = 0.3
+"""A joint this close to a limit is pushed away from it in the IK's null space [rad]."""
+LIMIT_GAIN: float = 0.5
+"""Fraction of the intrusion into ``LIMIT_ZONE`` removed per IK iteration [-]."""
 
 
 def minimum_jerk(s: np.ndarray) -> np.ndarray:
@@ -224,9 +241,14 @@ def fast_requirement(
     z_aim = NET_HEIGHT + R + params.net_clearance
     eps = ball_params.paddle_restitution
     if v_out_guess is None:
+        # Drag-free flight through (y = 0, z_aim) to the target: alpha is the fraction of the
+        # horizontal distance to the net, T the flight time; +10 % speed for the drag.
         d = target - p_WS[:2]
-        T = max(float(np.linalg.norm(d)) / 6.0, 0.2)
-        v = np.array([d[0] / T, d[1] / T, (R - p_WS[2] + 0.5 * ball_params.gravity * T * T) / T])
+        g = ball_params.gravity
+        alpha = float(np.clip(-p_WS[1] / max(d[1], 1e-6), 0.1, 0.9))
+        T2 = 2.0 * (z_aim - p_WS[2] - alpha * (R - p_WS[2])) / (g * alpha * (1.0 - alpha))
+        T = math.sqrt(T2) if T2 > 0.04 else max(float(np.linalg.norm(d)) / 6.0, 0.2)
+        v = np.array([d[0] / T, d[1] / T, (R - p_WS[2] + 0.5 * g * T * T) / T]) * 1.1
     else:
         v = np.array(v_out_guess, dtype=float)
     w_out = np.array(w_in, dtype=float)
@@ -242,16 +264,25 @@ def fast_requirement(
     v_P = np.zeros(3)
     n = np.array([0.0, 1.0, 0.0])
     for _outer in range(2):
+        dv_step = np.zeros(3)
         for _ in range(max_iterations):
             V = np.vstack([v, v + h * np.eye(3)])
             r, lands = residuals(V)
+            for _halving in range(4):  # backtrack a Newton step that left the valid flights
+                if np.all(np.isfinite(r)):
+                    break
+                dv_step = 0.5 * dv_step
+                v = v + dv_step
+                V = np.vstack([v, v + h * np.eye(3)])
+                r, lands = residuals(V)
             if not np.all(np.isfinite(r)):
                 raise StrikeError(f"shooting found no flight to the target {target} from "
                                   f"p_WS={np.round(p_WS, 3)} with v_out={np.round(v, 2)}")
             if np.max(np.abs(r[0])) < 0.5 * params.landing_tolerance:
                 break
             J = ((r[1:] - r[0]) / h).T
-            v = v - np.linalg.solve(J, r[0])
+            dv_step = -np.linalg.solve(J, r[0])
+            v = v + dv_step
         else:
             if np.max(np.abs(r[0])) > params.landing_tolerance:
                 raise StrikeError(f"shooting missed the target {target} by "
@@ -521,8 +552,14 @@ class StrikePlanner:
             req = fast_requirement(pred.p_WS, pred.v_in, pred.w_in, p.landing_target,
                                    self.ball_params, self.striking,
                                    None if previous is None else previous.v_out_guess)
-        except StrikeError as err:
-            return done(None, f"no_return: {err}", pred)
+        except StrikeError:
+            try:  # the robust (slow) solver of pingpong.striking, then the fast one from it
+                slow = solve_strike(pred.p_WS, pred.v_in, p.landing_target, pred.w_in,
+                                    self.ball_params, self.striking)
+                req = fast_requirement(pred.p_WS, pred.v_in, pred.w_in, p.landing_target,
+                                       self.ball_params, self.striking, slow.v_out)
+            except StrikeError as err:
+                return done(None, f"no_return: {err}", pred)
         n_W = req.paddle_normal_W
         goal = pred.p_WS - self.ball_params.radius * n_W
         face = choose_face(self.method, self.model, goal)
@@ -575,7 +612,7 @@ class StrikePlanner:
         n_ft_path = _slerp(n_W, n_end, minimum_jerk(t_ft / T_f))
         n_knots = np.vstack([n_app_path, n_ft_path])
         try:
-            q_knots = self._solve_knots(q_first, times, p_knots, n_knots, face)
+            q_knots = self._solve_knots(q_first, times, p_knots, n_knots, face, pred.t_S)
         except UnreachablePoseError as err:
             return done(None, f"unreachable: {err}", pred)
         qd0 = qd_now if started else np.zeros(7)
@@ -596,33 +633,37 @@ class StrikePlanner:
         return done(plan, None, pred)
 
     def _solve_knots(self, q_first: np.ndarray, times: np.ndarray, p_knots: np.ndarray,
-                     n_knots: np.ndarray, face: Face) -> np.ndarray:
-        """IK of the knots after the first (fixed to q_first): DLS, full IK where it fails."""
+                     n_knots: np.ndarray, face: Face, t_hit: float) -> np.ndarray:
+        """IK of the knots after the first (fixed to q_first): DLS, full IK where it fails.
+
+        Knots within ``IMPACT_WINDOW`` of ``t_hit`` [s] use the tight tolerances.
+        """
         kin = self.kin
-        margin = kin.options.dls_limit_margin
         q_knots = np.zeros((times.size, 7))
         q_knots[0] = q_first
         for k in range(1, times.size):
             q_prev = q_knots[k - 1]
             guess = q_prev if k < 2 else 2.0 * q_prev - q_knots[k - 2]
-            q, ok = self._refine(guess, p_knots[k], n_knots[k], face)
-            ok = (ok and bool(np.all(q >= kin.limits.lower + margin))
-                  and bool(np.all(q <= kin.limits.upper - margin))
-                  and kin.min_distance(q) >= kin.options.min_distance)
+            near_hit = abs(times[k] - t_hit) <= IMPACT_WINDOW
+            tol_p, tol_a = ((IK_POSITION_TOL, IK_ANGLE_TOL) if near_hit
+                            else (APPROACH_POSITION_TOL, APPROACH_ANGLE_TOL))
+            q, ok = self._refine(guess, p_knots[k], n_knots[k], face, tol_p, tol_a)
+            ok = ok and kin.min_distance(q) >= kin.options.min_distance
             if not ok:
                 q = kin.solve_pose(p_knots[k], n_knots[k], face, q_seed=q_prev,
                                    q_previous=q_prev, knot_index=k)
             q_knots[k] = q
         return q_knots
 
-    def _refine(self, q: np.ndarray, p_WP: np.ndarray, n_W: np.ndarray, face: Face
+    def _refine(self, q: np.ndarray, p_WP: np.ndarray, n_W: np.ndarray, face: Face,
+                tol_p: float = IK_POSITION_TOL, tol_a: float = IK_ANGLE_TOL
                 ) -> tuple[np.ndarray, bool]:
         """Damped least squares to a knot, stopping at the planner's (looser) tolerances.
 
         The same step as `ArmKinematics.refine_dls` (roll about the normal free, a null-space
-        pull toward the ready posture), but it stops once the blade centre is within
-        ``IK_POSITION_TOL`` and the normal within ``IK_ANGLE_TOL`` (not at 2 % of the full
-        IK's tolerance): knots are 20 ms apart on a path the arm tracks to millimetres anyway.
+        pull toward the ready posture and a push away from the joint limits), but it stops once
+        the blade centre is within ``tol_p`` [m] and the normal within ``tol_a`` [rad] (not at
+        2 % of the full IK's tolerance), and the joints stay clipped to their limits.
         """
         kin = self.kin
         sign = face_normal_sign(face)
@@ -639,7 +680,7 @@ class StrikePlanner:
             axis = np.cross(n_now, n_W)
             sin_a = float(np.linalg.norm(axis))
             angle = float(np.arctan2(sin_a, float(n_now @ n_W)))
-            if np.max(np.abs(e_p)) <= IK_POSITION_TOL and angle <= IK_ANGLE_TOL:
+            if np.max(np.abs(e_p)) <= tol_p and angle <= tol_a:
                 return q, True
             e_w = axis * (angle / sin_a) if sin_a > 1e-12 else np.zeros(3)
             J = kin.paddle_jacobian(q)
@@ -647,6 +688,10 @@ class StrikePlanner:
             A = np.vstack((scale * (P @ J[:3]), J[3:]))
             e = np.concatenate((scale * e_w, e_p))
             A_pinv = A.T @ np.linalg.inv(A @ A.T + lam2 * np.eye(6))
-            dq = A_pinv @ e + (np.eye(7) - A_pinv @ A) @ (gain * (self.q_ready - q))
+            # Null space: the pull toward the ready posture plus a push away from joint limits
+            # closer than LIMIT_ZONE (the wrist's pitch limit binds in right-side forehands).
+            push = (np.maximum(lo + LIMIT_ZONE - q, 0.0) - np.maximum(q - (hi - LIMIT_ZONE), 0.0))
+            dq = A_pinv @ e + (np.eye(7) - A_pinv @ A) @ (gain * (self.q_ready - q)
+                                                           + LIMIT_GAIN * push)
             q = np.clip(q + dq, lo, hi)
         return q, False

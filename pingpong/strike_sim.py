@@ -284,15 +284,21 @@ def _collect(scenario: Scenario, x0: np.ndarray, model: StyleAdaptiveDMP, kin: A
 
 
 def _draw(meshcat: Meshcat, result: BallResult, strike: StrikeSystem) -> None:
-    """Overlay the ball's trail, the predicted striking points and the planned paddle path."""
+    """Overlay the ball's trail, its last predicted path and striking point, the paddle path."""
     if result.p_WB_log is not None and len(result.p_WB_log) > 1:
         meshcat.SetLine("/overlays/ball_trail", result.p_WB_log[::5].T, 2.0,
                         Rgba(1.0, 0.55, 0.1, 1.0))
     from pingpong.meshcat_view import draw_paddle_path, draw_targets, set_default_camera
 
     set_default_camera(meshcat)
-    preds = [p.p_WS for _, p in strike.record.predictions]
+    preds = strike.record.predictions
     if preds:
-        draw_targets(meshcat, np.array(preds[-1:]), path="/overlays/striking_point")
+        pred = preds[-1][1]
+        draw_targets(meshcat, pred.p_WS[None], path="/overlays/striking_point")
+    if preds and strike.record.last_estimate is not None:
+        t_est, x_est = strike.record.last_estimate
+        _, states, _ = ballmod.simulate(x_est, max(preds[-1][1].t_S - t_est, 0.01), 0.005)
+        meshcat.SetLine("/overlays/predicted_ball_path", states[:, 0:3].T, 2.0,
+                        Rgba(0.2, 0.4, 1.0, 1.0))
     if result.p_WP_planned is not None and len(result.p_WP_planned) > 1:
         draw_paddle_path(meshcat, result.p_WP_planned)

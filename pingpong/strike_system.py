@@ -46,6 +46,7 @@ class PlannerRecord:
         first_plan_reason: The reason of the first failed attempt before any plan, or None.
         plans: Every accepted plan, in order.
         predictions: (time [s], prediction) of every prediction made.
+        last_estimate: (time [s], ball estimate (9,)) behind the last prediction, or None.
 
     """
 
@@ -55,6 +56,7 @@ class PlannerRecord:
     first_plan_reason: str | None = None
     plans: list[StrikePlan] = dataclasses.field(default_factory=list)
     predictions: list[tuple[float, StrikePrediction]] = dataclasses.field(default_factory=list)
+    last_estimate: tuple[float, np.ndarray] | None = None
 
 
 class StrikeSystem(LeafSystem):
@@ -140,6 +142,7 @@ class StrikeSystem(LeafSystem):
                        "after a bounce")
             return
         self.record.predictions.append((t, pred))
+        self.record.last_estimate = (float(est.t), est.x)
         if plan is not None and (
             np.linalg.norm(pred.p_WS - plan.p_WS) < p.replan_tolerance
             and abs(pred.t_S - plan.t_hit) * 1.0 < p.replan_tolerance
