@@ -80,7 +80,8 @@ def _parser() -> argparse.ArgumentParser:
     run.set_defaults(count=None)
     run.add_argument("--meshcat", action="store_true", help="show the run live in Meshcat")
     run.add_argument("--record", type=Path, metavar="FILE.html",
-                     help="write a self-contained HTML recording of the run")
+                     help="write self-contained HTML recordings: FILE.html for the first ball, "
+                          "FILE_2.html ... for the next ones")
     run.add_argument("--json", type=Path, metavar="OUT.json", help="also write the metrics")
 
     ev = sub.add_parser("evaluate", help="evaluate a method on a scenario (contract 3)",
@@ -156,10 +157,19 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
         meshcat = start_meshcat()
         print(f"Meshcat: {meshcat.web_url()}", flush=True)
-        if args.record:
-            meshcat.StartRecording()
+    written: list[Path] = []
+
+    def save_recording(index: int, _: object) -> None:
+        # simulate_ball records each ball into the Meshcat animation; one HTML file per ball.
+        path = args.record if index == 0 else args.record.with_name(
+            f"{args.record.stem}_{index + 1}{args.record.suffix}")
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(meshcat.StaticHtml(), encoding="utf-8")
+        written.append(path)
+
     summary, done = evaluate(scenario, balls, method=args.method, jobs=1, progress=False,
-                             scenario_name=name, meshcat=meshcat)
+                             scenario_name=name, meshcat=meshcat,
+                             after_ball=save_recording if args.record else None)
     for e in done:
         r = e.record
         print(f"ball {r['id']}: reachable {r['reachable']}  hit {r['hit']}  "
@@ -169,12 +179,8 @@ def _cmd_run(args: argparse.Namespace) -> int:
     if args.json:
         _write_json(args.json, summary, [e.record for e in done])
         print(f"wrote {args.json}")
-    if args.record:
-        meshcat.StopRecording()
-        meshcat.PublishRecording()
-        args.record.parent.mkdir(parents=True, exist_ok=True)
-        args.record.write_text(meshcat.StaticHtml(), encoding="utf-8")
-        print(f"wrote {args.record}")
+    for path in written:
+        print(f"wrote recording {path}")
     if args.meshcat and sys.stdin.isatty():
         input(f"Meshcat still at {meshcat.web_url()}; press Enter to quit. ")
     return 0
@@ -243,7 +249,12 @@ def main(argv: list[str] | None = None) -> int:
     """
     args = _parser().parse_args(argv)
     logging.basicConfig(level=logging.WARNING, format="%(levelname)s %(name)s: %(message)s")
-    logging.getLogger("pingpong").setLevel(logging.DEBUG if args.verbose else logging.INFO)
+    logging.getLogger("pingpong").setLevel(logging.DEBUG if args.verbose else logging.WARNING)
+    if not args.verbose:
+        for name in ("pingpong.ball_sources", "pingpong.evaluate"):
+            logging.getLogger(name).setLevel(logging.INFO)
+        # Camera dropouts reach the estimator as NaN samples by design: one warning each.
+        logging.getLogger("pingpong.estimator").setLevel(logging.ERROR)
     commands = {"run": _cmd_run, "evaluate": _cmd_evaluate, "plots": _cmd_plots,
                 "learn": _cmd_learn}
     try:

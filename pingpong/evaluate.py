@@ -11,6 +11,7 @@ import dataclasses
 import logging
 import multiprocessing
 import time
+from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from typing import TYPE_CHECKING
 
@@ -102,9 +103,17 @@ def run_ball(
     return EvaluatedBall(result, ball_metrics(result, reach, wall))
 
 
-def _init_worker(scenario: Scenario) -> None:
-    """Worker initializer: keep the scenario and learn/load the model once."""
-    logging.basicConfig(level=logging.WARNING)
+def _logger_levels() -> dict[str, int]:
+    """Levels set on the ``pingpong`` loggers of this process (handed to workers)."""
+    names = ["pingpong"] + [n for n in logging.root.manager.loggerDict if n.startswith("pingpong.")]
+    return {n: logging.getLogger(n).level for n in names if logging.getLogger(n).level}
+
+
+def _init_worker(scenario: Scenario, levels: dict[str, int]) -> None:
+    """Worker initializer: the parent's log levels; keep the scenario, learn/load the model."""
+    logging.basicConfig(level=logging.WARNING, format="%(levelname)s %(name)s: %(message)s")
+    for name, level in levels.items():
+        logging.getLogger(name).setLevel(level)
     _WORKER["scenario"] = scenario
     _WORKER["model"] = load_strike_model(scenario)
 
@@ -127,6 +136,7 @@ def evaluate(
     scenario_name: str = "",
     model: StyleAdaptiveDMP | None = None,
     meshcat: object | None = None,
+    after_ball: Callable[[int, EvaluatedBall], None] | None = None,
 ) -> tuple[dict, list[EvaluatedBall]]:
     """Simulate every ball with one strike method and summarise (contract 3).
 
@@ -139,6 +149,8 @@ def evaluate(
         scenario_name: Name written into the summary.
         model: A fitted model to use in this process (``jobs == 1``); None: learned/loaded.
         meshcat: A Meshcat to draw every ball into (forces ``jobs == 1``).
+        after_ball: Called in this process after each ball with its index and result (e.g. to
+            save that ball's Meshcat recording); forces ``jobs == 1``.
 
     Returns:
         (summary dict, per-ball results in ball order).
@@ -157,15 +169,18 @@ def evaluate(
     bar = tqdm(total=len(balls), desc=f"{scenario.method} balls", unit="ball",
                disable=not progress)
     with bar:
-        if jobs == 1 or len(balls) <= 1 or meshcat is not None:
+        if jobs == 1 or len(balls) <= 1 or meshcat is not None or after_ball is not None:
             model = model if model is not None else load_strike_model(scenario)
             for i, (ball_id, state) in enumerate(balls):
                 out[i] = run_ball(scenario, model, i, ball_id, state, meshcat)
+                if after_ball is not None:
+                    after_ball(i, out[i])
                 bar.update()
         else:
             context = multiprocessing.get_context("spawn")
             with ProcessPoolExecutor(max_workers=min(jobs, len(balls)), mp_context=context,
-                                     initializer=_init_worker, initargs=(scenario,)) as pool:
+                                     initializer=_init_worker,
+                                     initargs=(scenario, _logger_levels())) as pool:
                 futures = [pool.submit(_work, i, ball_id, state)
                            for i, (ball_id, state) in enumerate(balls)]
                 for future in as_completed(futures):

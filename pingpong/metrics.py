@@ -154,6 +154,8 @@ def ball_metrics(result: BallResult, reach: Reachability, wall_time_s: float) ->
         "returned": bool(result.returned),
         "landing_error_m": _num(result.landing_error_m),
         "reachable_reason": reach.reason,
+        # The simulation's own workspace test (a wider box), for comparison only.
+        "reachable_sim": getattr(result, "reachable", None),
         "method": result.method,
         "skipped_reason": result.skipped_reason,
         "face": result.face,
