@@ -365,6 +365,7 @@ class StrikePlan:
         swing_start: The swing's start (DMP phase 0) [s] and blade centre there, shape (3,).
         style_coefficients: Eq. 13 coefficients of the goal, shape (D, M).
         v_out_guess: The outgoing velocity found (warm start of the next plan), shape (3,).
+        q_hit: Joint angles at the impact knot (warm start of the next plan), shape (7,) [rad].
 
     """
 
@@ -386,6 +387,7 @@ class StrikePlan:
     swing_start: tuple[float, np.ndarray]
     style_coefficients: np.ndarray
     v_out_guess: np.ndarray
+    q_hit: np.ndarray | None = None
 
     def reference(self, t: float) -> np.ndarray:
         """Joint reference [q (7) rad, q-dot (7) rad/s, q-double-dot (7) rad/s^2] at time t."""
@@ -612,7 +614,9 @@ class StrikePlanner:
         n_ft_path = _slerp(n_W, n_end, minimum_jerk(t_ft / T_f))
         n_knots = np.vstack([n_app_path, n_ft_path])
         try:
-            q_knots = self._solve_knots(q_first, times, p_knots, n_knots, face, pred.t_S)
+            q_hit = self._solve_hit(goal, n_W, face, previous)
+            q_knots = self._solve_knots(q_first, q_hit, times, p_knots, n_knots, face,
+                                        pred.t_S)
         except UnreachablePoseError as err:
             return done(None, f"unreachable: {err}", pred)
         qd0 = qd_now if started else np.zeros(7)
@@ -629,25 +633,65 @@ class StrikePlanner:
             p_WP_target=goal, v_WP_W=req.v_WP_W.copy(), n_W=n_W.copy(), face=face,
             p_WP_path=p_knots, t_knots=times, swing_start=(t_start, x_start),
             style_coefficients=self.model.style_coefficients(goal), v_out_guess=req.v_out,
+            q_hit=q_hit,
         )
         return done(plan, None, pred)
 
-    def _solve_knots(self, q_first: np.ndarray, times: np.ndarray, p_knots: np.ndarray,
-                     n_knots: np.ndarray, face: Face, t_hit: float) -> np.ndarray:
-        """IK of the knots after the first (fixed to q_first): DLS, full IK where it fails.
+    def _solve_hit(self, goal: np.ndarray, n_W: np.ndarray, face: Face,
+                   previous: StrikePlan | None) -> np.ndarray:
+        """Joint angles at the impact: DLS from the previous plan's, else Drake's full IK.
 
-        Knots within ``IMPACT_WINDOW`` of ``t_hit`` [s] use the tight tolerances.
+        Otherwise (first plan, or a face change) the candidates are Drake's full IK (seeded at
+        and pulled toward the ready posture) and a DLS straight from the ready posture; the one
+        nearest the ready posture (largest joint difference) is used.
+        """
+        if previous is not None and previous.face is face and previous.q_hit is not None:
+            q, ok = self._refine(previous.q_hit, goal, n_W, face, pull=previous.q_hit)
+            if ok and self.kin.min_distance(q) >= self.kin.options.min_distance:
+                return q
+            return self.kin.solve_pose(goal, n_W, face, q_seed=previous.q_hit,
+                                       q_previous=previous.q_hit)
+        kin = self.kin
+        candidates = [kin.solve_pose(goal, n_W, face, q_seed=self.q_ready,
+                                     q_previous=self.q_ready)]
+        q = self.q_ready
+        for _ in range(4):  # DLS straight from the ready posture: often a nearer branch
+            q, ok = self._refine(q, goal, n_W, face)
+            if ok:
+                if kin.min_distance(q) >= kin.options.min_distance:
+                    candidates.append(q)
+                break
+        return min(candidates, key=lambda c: float(np.max(np.abs(c - self.q_ready))))
+
+    def _solve_knots(self, q_first: np.ndarray, q_hit: np.ndarray, times: np.ndarray,
+                     p_knots: np.ndarray, n_knots: np.ndarray, face: Face, t_hit: float
+                     ) -> np.ndarray:
+        """IK of the knots after the first (fixed to q_first).
+
+        Up to the impact, each knot is refined by DLS from a joint-space minimum-jerk blend of
+        q_first to q_hit plus the previous knot's offset from that blend (and pulled toward
+        the blend in the null space), so the joint path stays on one IK branch; after the
+        impact, from the extrapolated previous knots (pulled toward q_hit). Knots within
+        ``IMPACT_WINDOW`` of ``t_hit`` [s] use the tight tolerances; a knot the DLS cannot
+        reach is solved by Drake's full IK.
         """
         kin = self.kin
         q_knots = np.zeros((times.size, 7))
         q_knots[0] = q_first
+        span = max(t_hit - times[0], 1e-6)
+        blend = q_first + np.outer(minimum_jerk((times - times[0]) / span), q_hit - q_first)
         for k in range(1, times.size):
             q_prev = q_knots[k - 1]
-            guess = q_prev if k < 2 else 2.0 * q_prev - q_knots[k - 2]
+            if times[k] <= t_hit + 1e-9:
+                guess = blend[k] + (q_prev - blend[k - 1])
+                pull = blend[k]
+            else:
+                guess = 2.0 * q_prev - q_knots[k - 2]
+                pull = q_hit
             near_hit = abs(times[k] - t_hit) <= IMPACT_WINDOW
             tol_p, tol_a = ((IK_POSITION_TOL, IK_ANGLE_TOL) if near_hit
                             else (APPROACH_POSITION_TOL, APPROACH_ANGLE_TOL))
-            q, ok = self._refine(guess, p_knots[k], n_knots[k], face, tol_p, tol_a)
+            q, ok = self._refine(guess, p_knots[k], n_knots[k], face, tol_p, tol_a, pull)
             ok = ok and kin.min_distance(q) >= kin.options.min_distance
             if not ok:
                 q = kin.solve_pose(p_knots[k], n_knots[k], face, q_seed=q_prev,
@@ -656,12 +700,13 @@ class StrikePlanner:
         return q_knots
 
     def _refine(self, q: np.ndarray, p_WP: np.ndarray, n_W: np.ndarray, face: Face,
-                tol_p: float = IK_POSITION_TOL, tol_a: float = IK_ANGLE_TOL
-                ) -> tuple[np.ndarray, bool]:
+                tol_p: float = IK_POSITION_TOL, tol_a: float = IK_ANGLE_TOL,
+                pull: np.ndarray | None = None) -> tuple[np.ndarray, bool]:
         """Damped least squares to a knot, stopping at the planner's (looser) tolerances.
 
         The same step as `ArmKinematics.refine_dls` (roll about the normal free, a null-space
-        pull toward the ready posture and a push away from the joint limits), but it stops once
+        pull toward ``pull`` (the ready posture if None) and a push away from the joint
+        limits), but it stops once
         the blade centre is within ``tol_p`` [m] and the normal within ``tol_a`` [rad] (not at
         2 % of the full IK's tolerance), and the joints stay clipped to their limits.
         """
@@ -672,6 +717,7 @@ class StrikePlanner:
         scale = kin.options.dls_rotation_length
         gain = kin.options.dls_posture_gain
         q = np.clip(q, lo, hi)
+        target = self.q_ready if pull is None else pull
         for _ in range(kin.options.dls_max_iterations):
             X_WP = kin.forward_kinematics(q)
             R = X_WP.rotation().matrix()
@@ -691,7 +737,7 @@ class StrikePlanner:
             # Null space: the pull toward the ready posture plus a push away from joint limits
             # closer than LIMIT_ZONE (the wrist's pitch limit binds in right-side forehands).
             push = (np.maximum(lo + LIMIT_ZONE - q, 0.0) - np.maximum(q - (hi - LIMIT_ZONE), 0.0))
-            dq = A_pinv @ e + (np.eye(7) - A_pinv @ A) @ (gain * (self.q_ready - q)
+            dq = A_pinv @ e + (np.eye(7) - A_pinv @ A) @ (gain * (target - q)
                                                            + LIMIT_GAIN * push)
             q = np.clip(q + dq, lo, hi)
         return q, False
