@@ -129,9 +129,10 @@ def plot_hit_map(evaluations: dict[str, list[dict]], y_strike: float, path: Path
                    zorder=5, label="paper's points")
         reach = [r for r in records if r["reachable"]]
         rate = np.mean([r["hit"] for r in reach]) if reach else float("nan")
-        ax.set_title(f"{method}: hit {100 * rate:.0f} % of {len(reach)} reachable")
+        ax.set_title(f"{method}: hit {100 * rate:.1f} % of {len(reach)} reachable\n"
+                     f"{sum(r['hit'] for r in records)} of {len(records)} balls hit")
         ax.set_xlabel("x in W [m]")
-        ax.set_xlim(-0.7, 0.9)
+        ax.set_xlim(-1.0, 1.0)
         ax.set_ylim(-0.05, 0.9)
         ax.grid(alpha=0.3)
     axes[0][0].set_ylabel("z above the table [m]")
@@ -159,15 +160,16 @@ def plot_pca_styles(model: StyleAdaptiveDMP, evaluations: dict[str, list[dict]],
     labels = np.asarray(model.pdm_.labels_)
     faces = [getattr(f, "value", str(f)) for f in getattr(model, "style_faces_", [])]
     xs = [p[0] for recs in evaluations.values() for r in recs
-          if (p := _striking_xz(r)) is not None]
-    vmin, vmax = (min(xs), max(xs)) if xs else (0.0, 1.0)
+          if r.get("pca_embedding") is not None and (p := _striking_xz(r)) is not None]
+    # Colour scale over the central 90 % (a few far-off balls would wash the others out).
+    vmin, vmax = (float(np.percentile(xs, 5)), float(np.percentile(xs, 95))) if xs else (0, 1)
     scatter = None
     for ax, method in zip(axes[0], methods, strict=True):
         for k in np.unique(labels):
             name = faces[k] if k < len(faces) else f"style {k}"
             ax.scatter(emb[labels == k, 0], emb[labels == k, 1], s=50, marker="s",
                        facecolor="none", edgecolor=("tab:blue", "tab:orange", "tab:purple")[k % 3],
-                       lw=1.5, label=f"demonstrations: {name}")
+                       lw=1.5, label=f"demonstrations: {name}", zorder=3)
         pts = [(r["pca_embedding"], _striking_xz(r)) for r in evaluations[method]
                if r.get("pca_embedding") is not None and _striking_xz(r) is not None]
         if pts:
@@ -175,7 +177,8 @@ def plot_pca_styles(model: StyleAdaptiveDMP, evaluations: dict[str, list[dict]],
             x = np.array([p[1][0] for p in pts])
             order = np.argsort(x)
             scatter = ax.scatter(e[order, 0], e[order, 1], c=x[order], cmap="viridis",
-                                 vmin=vmin, vmax=vmax, s=20, label="reproduced strikes")
+                                 vmin=vmin, vmax=vmax, s=20, label="reproduced strikes",
+                                 zorder=1)
         ax.set_title(f"{method}: {len(pts)} reproduced strikes")
         ax.set_xlabel("PC 1")
         ax.set_ylabel("PC 2")
