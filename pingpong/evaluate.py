@@ -57,6 +57,9 @@ def ball_seed(random_seed: int, index: int) -> int:
 def load_strike_model(scenario: Scenario) -> StyleAdaptiveDMP:
     """The scenario's SADMP model: loaded from ``scenario.model``, else learned.
 
+    A saved model does not hold the faces of its styles (``style_faces_``); they are derived
+    again from the demonstrations and the model's PDM labels.
+
     Args:
         scenario: Supplies ``model``, ``demonstrations`` and ``random_seed``.
 
@@ -64,12 +67,17 @@ def load_strike_model(scenario: Scenario) -> StyleAdaptiveDMP:
         The fitted model.
     """
     import sadmp
-    from pingpong.demonstrations import learn_strike_model, load_demonstrations
+    from pingpong.demonstrations import learn_strike_model, load_demonstrations, style_faces
 
-    if scenario.model:
-        return sadmp.load_model(resolve_path(scenario.model))
     demos = load_demonstrations(resolve_path(scenario.demonstrations))
-    return learn_strike_model(demos, seed=scenario.random_seed)
+    if not scenario.model:
+        return learn_strike_model(demos, seed=scenario.random_seed)
+    model = sadmp.load_model(resolve_path(scenario.model))
+    if not isinstance(model, sadmp.StyleAdaptiveDMP):
+        raise ScenarioError(f"model: {scenario.model!r} is not a saved StyleAdaptiveDMP")
+    if getattr(model, "style_faces_", None) is None:
+        model.style_faces_ = style_faces(model.pdm_.labels_, demos)
+    return model
 
 
 def run_ball(

@@ -112,3 +112,18 @@ def test_evaluate_json_follows_contract_3_and_the_seed(tmp_path: Path) -> None:
     first, second = _without_timing(outs[0]), _without_timing(outs[1])
     assert (first["summary"].pop("jobs"), second["summary"].pop("jobs")) == (1, 2)
     assert first == second
+
+
+@needs_sim
+def test_learned_model_file_is_used_by_a_scenario(tmp_path: Path) -> None:
+    """``pingpong learn`` writes a model that a scenario's ``model`` field then uses."""
+    model = tmp_path / "model.json"
+    proc = _run("learn", "--out", str(model), timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    assert model.is_file()
+    scenario = tmp_path / "mine.yaml"
+    scenario.write_text(f"mine:\n  model: {model}\n  balls:\n    count: 1\n")
+    out = tmp_path / "out.json"
+    proc = _run("evaluate", str(scenario), "--json", str(out), "--no-progress")
+    assert proc.returncode == 0, proc.stderr
+    assert json.loads(out.read_text())["summary"]["scenario"] == "mine"
