@@ -174,7 +174,8 @@ def _fly_batch(X0: np.ndarray, params: BallParams, step: float, horizon: float
                ) -> tuple[np.ndarray, np.ndarray]:
     """Free flights of states (N, 9): landing points (N, 3) on z = radius and net heights (N,).
 
-    Crossings are linearly interpolated inside an RK4 step; NaN where not reached.
+    A crossing inside an RK4 step is located by a secant guess, one RK4 step to it and a
+    first-order correction (sub-millimetre for steps of tens of ms); NaN where not reached.
     """
     R = params.radius
     X = np.array(X0, dtype=float)
@@ -186,12 +187,16 @@ def _fly_batch(X0: np.ndarray, params: BallParams, step: float, horizon: float
         Xn = rk4_step(X, step, params)
         cross = np.isnan(z_net) & (X[:, 1] < 0.0) & (Xn[:, 1] >= 0.0)
         if np.any(cross):
-            s = -X[cross, 1] / (Xn[cross, 1] - X[cross, 1])
-            z_net[cross] = X[cross, 2] + s * (Xn[cross, 2] - X[cross, 2])
+            tau = step * (-X[cross, 1] / (Xn[cross, 1] - X[cross, 1]))
+            Xc = rk4_step(X[cross], tau[:, None], params)
+            dt = -Xc[:, 1] / Xc[:, 4]
+            z_net[cross] = Xc[:, 2] + dt * Xc[:, 5]
         hit = pending & (X[:, 2] >= R) & (Xn[:, 2] < R)
         if np.any(hit):
-            s = (X[hit, 2] - R) / (X[hit, 2] - Xn[hit, 2])
-            land[hit] = X[hit, 0:3] + s[:, None] * (Xn[hit, 0:3] - X[hit, 0:3])
+            tau = step * (X[hit, 2] - R) / (X[hit, 2] - Xn[hit, 2])
+            Xc = rk4_step(X[hit], tau[:, None], params)
+            dt = (R - Xc[:, 2]) / Xc[:, 5]
+            land[hit] = Xc[:, 0:3] + dt[:, None] * Xc[:, 3:6]
             pending &= ~hit
         X = Xn
         if not np.any(pending):
@@ -207,7 +212,7 @@ def fast_requirement(
     ball_params: BallParams,
     params: StrikingParams,
     v_out_guess: np.ndarray | None = None,
-    step: float = 0.03,
+    step: float = 0.06,
     max_iterations: int = 8,
 ) -> FastRequirement:
     """Outgoing velocity by shooting, then the paddle normal and velocity (racket law).
@@ -593,8 +598,11 @@ class StrikePlanner:
             p_app = p_app + _quintic_eval(c, t_app - t_now)
         p_app[-1] = goal
         T_f = p.follow_through
-        n_ft = max(1, int(math.ceil(T_f / p.knot_dt)))
-        t_ft = np.linspace(0.0, T_f, n_ft + 1)[1:]
+        # Follow-through knots: knot_dt after the impact (which shapes the spline's velocity
+        # at t_S), then about twice as sparse (the arm decelerates).
+        dt1 = min(p.knot_dt, 0.5 * T_f)
+        n_ft = max(1, int(math.ceil((T_f - dt1) / (2.0 * p.knot_dt))))
+        t_ft = np.concatenate([[dt1], np.linspace(dt1, T_f, n_ft + 1)[1:]])
         p_F = goal + 0.3 * T_f * req.v_WP_W * np.array([1.0, 0.0, 1.0]) - np.array(
             [0.0, 0.05, 0.0])
         c_ft = quintic_coefficients(goal, req.v_WP_W, np.zeros(3), p_F, np.zeros(3),

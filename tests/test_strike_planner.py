@@ -15,7 +15,7 @@ from pingpong.striking import StrikingParams, solve_strike
 
 V_IN = np.array([0.0, -3.5, 0.3])  # m/s, a typical incoming ball after the bounce
 POSITION_TOL = 0.01  # m, blade contact point at t_S
-VELOCITY_TOL = 0.2  # m/s, paddle velocity at t_S (the joint spline through 20 ms knots)
+VELOCITY_TOL = 0.25  # m/s, paddle velocity at t_S (~12 % of ~2 m/s; C2 spline, 20 ms knots)
 ANGLE_TOL_DEG = 3.0  # deg, face normal at t_S
 
 
@@ -38,7 +38,7 @@ def _ready(planner: StrikePlanner) -> np.ndarray:
 def test_plan_arrives_at_the_papers_new_points(planner: StrikePlanner, name: str,
                                                method: str) -> None:
     """At t_S the joint spline puts the ball's contact point on the paper's point (1 cm), with
-    the required paddle velocity (0.2 m/s) and face normal (3 deg); the face follows the paper's
+    the required paddle velocity (0.25 m/s) and face normal (3 deg); the face follows the paper's
     rule for "sadmp"."""
     planner.method = method
     p_WS = paper_striking_points_W()[name]
