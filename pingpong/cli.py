@@ -121,6 +121,9 @@ def _print_summary(summary: dict) -> None:
     def ms(v: float | None) -> str:
         return "n/a" if v is None else f"{1e3 * v:.1f} ms"
 
+    def mm(v: float | None) -> str:
+        return "n/a" if v is None else f"{1e3 * v:.1f} mm"
+
     print(f"scenario {summary['scenario']}  method {summary['method']}  seed {summary['seed']}")
     print(f"balls {summary['balls']}  reachable {summary['reachable']}  "
           f"swung {summary['swung']}")
@@ -130,7 +133,7 @@ def _print_summary(summary: dict) -> None:
           f"{pct(summary['return_rate_reachable'])} of reachable")
     le = summary["landing_error_median_m"]
     print(f"landing error median {'n/a' if le is None else f'{le:.3f} m'}  "
-          f"contact offset median {ms(summary['contact_offset_median_m']).replace(' ms', ' mm')}"
+          f"contact offset median {mm(summary['contact_offset_median_m'])}"
           f"  timing error median {ms(summary['timing_error_median_s'])}")
     print(f"planning latency median {ms(summary['planning_latency_median_s'])} "
           f"(p95 {ms(summary['planning_latency_p95_s'])})  time per ball "
@@ -167,14 +170,15 @@ def _cmd_run(args: argparse.Namespace) -> int:
         path.write_text(meshcat.StaticHtml(), encoding="utf-8")
         written.append(path)
 
-    summary, done = evaluate(scenario, balls, method=args.method, jobs=1, progress=False,
+    summary, done = evaluate(scenario, balls, method=args.method, jobs=1, progress=True,
                              scenario_name=name, meshcat=meshcat,
                              after_ball=save_recording if args.record else None)
     for e in done:
         r = e.record
+        landing = "n/a" if r["landing_error_m"] is None else f"{r['landing_error_m']:.3f} m"
         print(f"ball {r['id']}: reachable {r['reachable']}  hit {r['hit']}  "
-              f"returned {r['returned']}  face {r['face']}  "
-              f"landing error {r['landing_error_m']}  ({r['skipped_reason'] or 'swung'})")
+              f"returned {r['returned']}  face {r['face']}  landing error {landing}  "
+              f"({r['skipped_reason'] or 'swung'})")
     _print_summary(summary)
     if args.json:
         _write_json(args.json, summary, [e.record for e in done])
