@@ -127,3 +127,17 @@ def test_learned_model_file_is_used_by_a_scenario(tmp_path: Path) -> None:
     proc = _run("evaluate", str(scenario), "--json", str(out), "--no-progress")
     assert proc.returncode == 0, proc.stderr
     assert json.loads(out.read_text())["summary"]["scenario"] == "mine"
+
+
+def test_scenario_argument_is_a_name_or_a_file(tmp_path: Path) -> None:
+    """SCENARIO is a name in the scenario file, or a YAML path whose first scenario is used
+    unless --scenario-name picks another; --scenario-file changes the file names refer to."""
+    from pingpong.cli import resolve_scenario
+
+    path = tmp_path / "two.yaml"
+    path.write_text("first:\n  random_seed: 5\nsecond:\n  random_seed: 6\n")
+    assert resolve_scenario("launcher", None, None)[0] == "launcher"
+    assert resolve_scenario(str(path), None, None)[1].random_seed == 5
+    assert resolve_scenario(str(path), None, "second")[1].random_seed == 6
+    assert resolve_scenario("second", str(path), None)[0] == "second"
+    assert resolve_scenario(None, str(path), None)[0] == "first"
