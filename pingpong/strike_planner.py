@@ -54,7 +54,7 @@ from pingpong.kinematics import ArmKinematics
 from pingpong.predictor import PredictorParams, StrikePrediction, predict_strike
 from pingpong.scenario import PlannerParams
 from pingpong.striking import StrikeError, StrikingParams, solve_strike
-from sadmp import StyleAdaptiveDMP
+from sadmp import SADMPError, StyleAdaptiveDMP
 
 __all__ = [
     "FastRequirement",
@@ -286,7 +286,11 @@ def fast_requirement(
             if np.max(np.abs(r[0])) < 0.5 * params.landing_tolerance:
                 break
             J = ((r[1:] - r[0]) / h).T
-            dv_step = -np.linalg.solve(J, r[0])
+            try:
+                dv_step = -np.linalg.solve(J, r[0])
+            except np.linalg.LinAlgError as err:
+                raise StrikeError(f"shooting Jacobian is singular at v_out={np.round(v, 2)} "
+                                  f"for p_WS={np.round(p_WS, 3)}") from err
             v = v + dv_step
         else:
             if np.max(np.abs(r[0])) > params.landing_tolerance:
@@ -304,7 +308,7 @@ def fast_requirement(
                 Jp = np.column_stack([
                     (paddle_rebound(v_in, w_in, n, v_P + h * e, ball_params)[0] - v - f0) / h
                     for e in np.eye(3)])
-                v_P = v_P - np.linalg.lstsq(Jp, f0, rcond=None)[0]
+                v_P = v_P - np.linalg.lstsq(Jp, f0, rcond=None)[0]  # (SVD: never singular)
         w_new = paddle_rebound(v_in, w_in, n, v_P, ball_params)[1]
         if np.allclose(w_new, w_out, atol=0.5):
             break
@@ -579,7 +583,7 @@ class StrikePlanner:
         tau = pred.t_S - t_start
         try:
             t_dmp, x_dmp, xd_dmp = self._dmp_path(goal, req.v_WP_W, x_start, tau, face)
-        except Exception as err:  # sadmp errors: a degenerate request
+        except (SADMPError, ValueError) as err:  # a degenerate request
             return done(None, f"dmp_failed: {err}", pred)
         t_dmp = t_dmp + t_start
         # Knots from the spline start to the impact, then the follow-through.

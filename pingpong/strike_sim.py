@@ -35,7 +35,7 @@ from pingpong.results import BallResult
 from pingpong.scenario import Scenario
 from pingpong.strike_planner import WORKSPACE_X_W, WORKSPACE_Z_W, StrikePlanner
 from pingpong.strike_system import StrikeSystem
-from sadmp import StyleAdaptiveDMP
+from sadmp import SADMPError, StyleAdaptiveDMP
 
 __all__ = ["is_reachable", "simulate_ball"]
 
@@ -278,7 +278,7 @@ def _collect(scenario: Scenario, x0: np.ndarray, model: StyleAdaptiveDMP, kin: A
             path = (t_all[upto] - t_all[upto][0], res.p_WP_planned[upto])
             try:
                 res.pca_embedding = model.pdm_.transform([path])[0].tolist()
-            except Exception as err:  # sadmp raises its own errors on a degenerate path
+            except (SADMPError, ValueError) as err:  # a degenerate path
                 _LOG.warning("ball %s: no PCA embedding (%s)", ball_id, err)
     return res
 

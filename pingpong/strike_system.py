@@ -26,8 +26,10 @@ from pydrake.systems.framework import BasicVector, Context, LeafSystem, State
 
 from pingpong.camera import CameraParams
 from pingpong.estimator import BallEstimator, EstimatorParams
+from pingpong.exceptions import PingpongError
 from pingpong.predictor import StrikePrediction, predict_strike
 from pingpong.strike_planner import StrikePlan, StrikePlanner
+from sadmp import SADMPError
 
 __all__ = ["PlannerRecord", "StrikeSystem"]
 
@@ -149,7 +151,13 @@ class StrikeSystem(LeafSystem):
         ):
             return
         reference = self._ready if plan is None else plan.reference(t)
-        out = self.planner.plan_from_prediction(t, pred, reference, plan)
+        try:
+            out = self.planner.plan_from_prediction(t, pred, reference, plan)
+        except (PingpongError, SADMPError, ValueError, ArithmeticError, RuntimeError,
+                np.linalg.LinAlgError) as err:  # a bug must not end the simulation
+            _LOG.warning("planner failed at t=%.4f s: %r", t, err, exc_info=True)
+            self._fail(f"planner_error: {err!r}")
+            return
         latency = time.perf_counter() - t0
         if out.plan is None:
             self._fail(out.reason)
