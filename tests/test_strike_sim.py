@@ -71,3 +71,15 @@ def test_ball_going_away_is_skipped_with_a_reason(scenario: Scenario, model) -> 
     state = next(s for s in load_ball_states(DEFAULT_SUBSET) if s["vel_y"] > 2.0)
     r = simulate_ball(scenario, state, model, ball_id="away", ball_seed=0)
     assert not r.hit and r.n_plans == 0 and r.skipped_reason
+
+
+def test_meshcat_recording_exports_html(scenario: Scenario, model, balls: list[dict],
+                                        results: list[BallResult]) -> None:
+    """With Meshcat attached the ball is hit the same way and the recording exports to HTML."""
+    from pydrake.geometry import Meshcat, MeshcatParams
+
+    meshcat = Meshcat(MeshcatParams(port=0))
+    r = simulate_ball(scenario, balls[0], model, ball_id=str(balls[0]["id"]),
+                      ball_seed=scenario.random_seed, meshcat=meshcat)
+    assert r.hit == results[0].hit and r.t_contact == results[0].t_contact
+    assert len(meshcat.StaticHtml()) > 100_000
