@@ -130,14 +130,16 @@ def plot_hit_map(evaluations: dict[str, list[dict]], y_strike: float, path: Path
         reach = [r for r in records if r["reachable"]]
         rate = np.mean([r["hit"] for r in reach]) if reach else float("nan")
         ax.set_title(f"{method}: hit {100 * rate:.1f} % of {len(reach)} reachable\n"
-                     f"{sum(r['hit'] for r in records)} of {len(records)} balls hit")
+                     f"{sum(r['hit'] for r in records)} of {len(records)} balls hit",
+                     fontsize=10)
         ax.set_xlabel("x in W [m]")
         ax.set_xlim(-1.0, 1.0)
         ax.set_ylim(-0.05, 0.9)
         ax.grid(alpha=0.3)
     axes[0][0].set_ylabel("z above the table [m]")
     axes[0][0].legend(loc="upper left", fontsize=7)
-    fig.suptitle(f"striking plane y = {y_strike} m: true crossing (o), planned point (x)")
+    fig.suptitle(f"striking plane y = {y_strike} m: true crossing (o), planned point (x)",
+                 y=1.06)
     return _save(fig, path)
 
 
@@ -186,7 +188,7 @@ def plot_pca_styles(model: StyleAdaptiveDMP, evaluations: dict[str, list[dict]],
         ax.legend(fontsize=7, loc="best")
     if scatter is not None:
         fig.colorbar(scatter, ax=axes[0].tolist(), label="striking point x in W [m]")
-    fig.suptitle("strikes in the PDM's PCA space (forehand and backhand clusters)")
+    fig.suptitle("strikes in the PDM's PCA space (forehand and backhand clusters)", y=1.02)
     return _save(fig, path)
 
 
