@@ -66,6 +66,7 @@ __all__ = [
     "IK_ANGLE_TOL",
     "IK_POSITION_TOL",
     "IMPACT_WINDOW",
+    "KNOT_SPEED_FACTOR",
     "LIMIT_GAIN",
     "LIMIT_ZONE",
     "WORKSPACE_X_W",
@@ -96,6 +97,9 @@ IMPACT_WINDOW: float = 0.045
 """Knots within this time of the impact use the tight tolerances [s]."""
 LIMIT_ZONE: float = 0.3
 """A joint this close to a limit is pushed away from it in the IK's null space [rad]."""
+KNOT_SPEED_FACTOR: float = 1.5
+"""A plan whose knots need a joint faster than this times its velocity limit (an IK branch
+jump) is refused; the previous plan, if any, stays in force [-]."""
 LIMIT_GAIN: float = 0.5
 """Fraction of the intrusion into ``LIMIT_ZONE`` removed per IK iteration [-]."""
 
@@ -631,6 +635,13 @@ class StrikePlanner:
                                         pred.t_S)
         except UnreachablePoseError as err:
             return done(None, f"unreachable: {err}", pred)
+        speed = np.abs(np.diff(q_knots, axis=0)) / np.diff(times)[:, None]
+        ratio = speed / self.kin.limits.velocity
+        if np.max(ratio) > KNOT_SPEED_FACTOR:
+            k, j = np.unravel_index(int(np.argmax(ratio)), ratio.shape)
+            return done(None, f"ik_jump: joint {j} moves {speed[k, j]:.1f} rad/s between knots "
+                              f"{k} and {k + 1} (> {KNOT_SPEED_FACTOR} x its velocity limit)",
+                        pred)
         qd0 = qd_now if started else np.zeros(7)
         spline = PiecewisePolynomial.CubicWithContinuousSecondDerivatives(
             times, q_knots.T, qd0.reshape(7, 1), np.zeros((7, 1)))
