@@ -62,7 +62,9 @@ def _add_scenario_args(p: argparse.ArgumentParser, default: str | None) -> None:
                    help=f"YAML file of named scenarios (default: {SCENARIO_FILE})")
     p.add_argument("--scenario-name", "--scenario_name", dest="scenario_name",
                    help="scenario inside a YAML file (default: the first)")
-    p.add_argument("--count", type=int, help="number of balls (replaces balls.count)")
+    p.add_argument("--count", type=int,
+                   help="number of balls (replaces balls.count" + ("; default 3)" if default
+                                                                   else ")"))
     p.add_argument("--method", choices=METHODS, help="strike method (replaces method)")
 
 
