@@ -1,16 +1,16 @@
 """Per-ball metrics, the reachable criterion, and the evaluation summary (contract 3).
 
 Reachable (stated once, geometric, on the TRUE flight without the robot — it does not look at
-what the robot did): flying the initial state with ``pingpong.ball.simulate`` for
-``simulation.max_time`` seconds, the ball
+what the robot did): flying the initial state with the ball model of ``pingpong.ball``
+(``advance``, 1 ms steps, up to ``simulation.max_time`` seconds), the ball
 
-1. bounces exactly once on the robot's half of the table (y < 0) before step 3 — bounces on
+1. bounces exactly once on the robot's half of the table (y < 0) before step 2 — bounces on
    the opponent's half (a serve) are allowed, a net or floor stop is not;
 2. then crosses the hitting plane y = ``predictor.y_strike`` moving toward the robot, at a time
    t_cross <= ``simulation.max_time`` (the simulated time budget of one ball);
 3. at a crossing point inside the arm's striking box in W: |x - x_c| <= 0.35 m with
    x_c = 0.1154 m, the mean x of the paper's five striking points (demonstrated forehand and
-   backhand and the three new ones, mapped to W: x 0.02 to 0.22 m, 0.29 to 0.46 m above the
+   backhand and the three new ones, mapped to W: x -0.02 to 0.22 m, 0.29 to 0.46 m above the
    table); and 0.10 <= z <= 0.60 m above the table. The box is the paper's striking region
    grown by the paddle's reach along the plane: wider than the points, lower bound above a
    ball grazing the table, upper bound near the arm's comfortable reach above its shoulder.
@@ -26,7 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from pingpong.arm_model import PAPER_STRIKING_POINTS_R, p_W_from_R
-from pingpong.ball import simulate, state_from_record
+from pingpong.ball import BallEvent, advance, state_from_record
 from pingpong.results import BallResult
 from pingpong.scenario import Scenario
 
@@ -82,19 +82,26 @@ def reachability(state: dict, scenario: Scenario) -> Reachability:
         The criterion's outcome.
     """
     y_S = scenario.predictor.y_strike
-    t, X, events = simulate(state_from_record(state), scenario.simulation.max_time, _REACH_DT,
-                            scenario.ball)
-    p = X[:, 0:3]
-    # First crossing of the plane toward the robot (y decreasing through y_S).
-    below = p[:, 1] <= y_S
-    crossing = np.flatnonzero(below[1:] & ~below[:-1] & (X[1:, 4] < 0.0))
-    if crossing.size == 0:
+    params = scenario.ball
+    h = min(_REACH_DT, params.max_substep)
+    n_steps = int(round(scenario.simulation.max_time / h))
+    X = state_from_record(state)[None].copy()
+    alive = np.ones(1, dtype=bool)
+    events: list[BallEvent] = []
+    t_cross = None
+    for i in range(n_steps):
+        X_next = advance(X, h, params, alive, t0=i * h, events=events)
+        if X[0, 1] > y_S >= X_next[0, 1] and X_next[0, 4] < 0.0:
+            frac = (X[0, 1] - y_S) / (X[0, 1] - X_next[0, 1])
+            t_cross = (i + frac) * h
+            p_W_cross = X[0, 0:3] + frac * (X_next[0, 0:3] - X[0, 0:3])
+            break
+        X = X_next
+        if not alive[0]:
+            break
+    if t_cross is None:
         stop = next((e.kind for e in events if e.kind in ("net", "floor")), None)
         return Reachability(False, f"stopped by the {stop}" if stop else "never crosses plane")
-    k = int(crossing[0])
-    frac = (p[k, 1] - y_S) / (p[k, 1] - p[k + 1, 1])
-    t_cross = float(t[k] + frac * (t[k + 1] - t[k]))
-    p_W_cross = p[k] + frac * (p[k + 1] - p[k])
     before = [e for e in events if e.t <= t_cross]
     if any(e.kind in ("net", "floor") for e in before):
         return Reachability(False, "stopped before the plane", t_cross, p_W_cross.tolist())
