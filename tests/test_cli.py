@@ -141,3 +141,16 @@ def test_scenario_argument_is_a_name_or_a_file(tmp_path: Path) -> None:
     assert resolve_scenario(str(path), None, "second")[1].random_seed == 6
     assert resolve_scenario("second", str(path), None)[0] == "second"
     assert resolve_scenario(None, str(path), None)[0] == "first"
+
+
+@needs_sim
+def test_run_prints_metrics_and_writes_a_recording(tmp_path: Path) -> None:
+    """``pingpong run --count 1 --record F.html``: prints the Meshcat URL and the summary and
+    writes one self-contained HTML recording."""
+    html = tmp_path / "strike.html"
+    proc = _run("run", "--count", "1", "--record", str(html))
+    assert proc.returncode == 0, proc.stderr
+    assert "Meshcat: http" in proc.stdout and "hit rate" in proc.stdout
+    text = html.read_text()
+    assert text.lstrip().lower().startswith("<!doctype html") or "<html" in text[:2000].lower()
+    assert len(text) > 100_000

@@ -170,3 +170,23 @@ def test_evaluate_is_deterministic_and_independent_of_jobs() -> None:
     strip = [{k: v for k, v in e.record.items() if k not in timing} for e in one]
     assert strip == [{k: v for k, v in e.record.items() if k not in timing} for e in two]
     assert s1["hit_rate"] == s2["hit_rate"] and s1["balls"] == 2
+
+
+def test_pca_figure_from_the_learned_model(tmp_path: Path) -> None:
+    """The PCA figure draws the demonstrations' clusters and the evaluated strikes."""
+    from pingpong.evaluate import load_strike_model
+    from pingpong.plots import plot_pca_styles
+
+    scenario = load_scenario("rally")
+    model = load_strike_model(scenario)
+    emb = np.asarray(model.pdm_.embedding_)
+    reach = reachability(paper_point_balls(load_scenario("paper_table_tennis"), 1)[0].state,
+                         scenario)
+    records = []
+    for k, s in enumerate(np.linspace(0.0, 1.0, 5)):
+        res = _result(str(k), True, True, 0.1)
+        res.pca_embedding = ((1 - s) * emb[0] + s * emb[-1]).tolist()
+        res.p_WS_planned = [0.1 * k, -1.5, 0.3]
+        records.append(ball_metrics(res, reach, 1.0))
+    path = plot_pca_styles(model, {"sadmp": records, "nearest_dmp": records}, tmp_path / "p.png")
+    assert path.stat().st_size > 10_000
