@@ -285,18 +285,15 @@ def file_balls(
     Returns:
         ``(id, state)`` pairs, ids as strings.
     """
-    records = load_ball_states(resolve_path(str(path)))[first:]
-    if incoming_only:
-        kept = [r for r in records if r["vel_y"] < 0.0]
-        skipped = len(records) - len(kept)
-    else:
-        kept, skipped = records, 0
-    if count:
-        # Count the skipped records only up to the last record used.
-        if incoming_only and len(kept) > count:
-            last = records.index(kept[count - 1])
-            skipped = sum(1 for r in records[: last + 1] if r["vel_y"] >= 0.0)
-        kept = kept[:count]
+    kept: list[dict] = []
+    skipped = 0
+    for record in load_ball_states(resolve_path(str(path)))[first:]:
+        if count and len(kept) == count:
+            break
+        if incoming_only and record["vel_y"] >= 0.0:
+            skipped += 1
+            continue
+        kept.append(record)
     if incoming_only:
         _LOGGER.info("%s: skipped %d records not moving toward the robot (vel_y >= 0)", path,
                      skipped)
