@@ -223,8 +223,9 @@ def _collect(scenario: Scenario, x0: np.ndarray, model: StyleAdaptiveDMP, kin: A
     res.n_plans = rec.n_plans
     plan = rec.plans[-1] if rec.plans else None
     if plan is None:
-        res.skipped_reason = rec.first_plan_reason or rec.reason or "no_estimate: the ball " \
-            "was never tracked toward the robot"
+        # The last attempt's reason: it used the best estimate.
+        res.skipped_reason = rec.reason or rec.first_plan_reason or (
+            "no_estimate: the ball was never tracked moving toward the robot")
     else:
         res.face = plan.face.value
         res.t_hit_planned = plan.t_hit
