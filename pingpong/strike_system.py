@@ -133,8 +133,8 @@ class StrikeSystem(LeafSystem):
             return  # locked (or already past the hit)
         if t - self._last_plan_time < p.replan_period - 1e-9:
             return
-        if est.x[4] >= 0.0:
-            return  # the ball moves away from the robot
+        if est.x[4] >= 0.0 or est.x[1] < self.planner.predictor.y_strike:
+            return  # the ball moves away from the robot, or has passed the hitting plane
         t0 = time.perf_counter()
         pred = predict_strike(est.x, est.P, est.t, self.planner.ball_params,
                               self.planner.predictor, bounced_before=est.n_bounces > 0)
