@@ -48,6 +48,7 @@ __all__ = [
     "Demonstration",
     "DemonstrationError",
     "approach",
+    "attach_style_faces",
     "demonstration_face",
     "generate_demonstrations",
     "learn_strike_model",
@@ -390,6 +391,32 @@ def learn_strike_model(demos: Sequence[Demonstration], seed: int = 0,
     model.style_faces_ = style_faces(model.pdm_.labels_, demos)
     _LOG.info("strike model: goals %s, faces %s", np.round(model.principal_goals, 3).tolist(),
               [f.value for f in model.style_faces_])
+    return model
+
+
+def attach_style_faces(model: StyleAdaptiveDMP, demos: Sequence[Demonstration]
+                       ) -> StyleAdaptiveDMP:
+    """Set ``model.style_faces_`` of a model loaded with ``sadmp.load_model``.
+
+    ``sadmp``'s files do not hold the faces; they hold the PDM labels of the demonstrations
+    the model was fitted on, which with those demonstrations give the faces again.
+
+    Args:
+        model: A fitted model (e.g. loaded from a file).
+        demos: The demonstrations it was fitted on, in the same order.
+
+    Returns:
+        The same model, with ``style_faces_`` set.
+
+    Raises:
+        DemonstrationError: The number of demonstrations differs from the model's labels.
+
+    """
+    labels = np.asarray(model.pdm_.labels_)
+    if labels.size != len(demos):
+        raise DemonstrationError(f"demos: {len(demos)} demonstrations for a model fitted on "
+                                 f"{labels.size}")
+    model.style_faces_ = style_faces(labels, demos)
     return model
 
 

@@ -461,7 +461,8 @@ class StrikePlanner:
     ) -> None:
         if not hasattr(model, "style_faces_"):
             raise PingpongError("model.style_faces_: missing; learn the model with "
-                                "pingpong.demonstrations.learn_strike_model")
+                                "pingpong.demonstrations.learn_strike_model, or after "
+                                "sadmp.load_model call demonstrations.attach_style_faces")
         self.model = model
         self.kin = kinematics or ArmKinematics()
         self.method = method

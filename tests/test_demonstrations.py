@@ -12,6 +12,7 @@ from pingpong.demonstrations import (
     DEMO_RATE_HZ,
     DemonstrationError,
     approach,
+    attach_style_faces,
     demonstration_face,
     generate_demonstrations,
     learn_strike_model,
@@ -99,3 +100,15 @@ def test_generation_is_deterministic() -> None:
     assert not np.allclose(a[0].p_WP[-1], c[0].p_WP[-1])
     with pytest.raises(DemonstrationError, match="n_per_style"):
         generate_demonstrations(0, 1)
+
+
+def test_saved_model_gets_its_faces_back(demos, model, tmp_path) -> None:
+    """A model saved and loaded with sadmp gets the same style faces from its demonstrations."""
+    from sadmp import load_model, save_model
+
+    path = tmp_path / "model.json"
+    save_model(model, path)
+    loaded = attach_style_faces(load_model(path), demos)
+    assert loaded.style_faces_ == model.style_faces_
+    with pytest.raises(DemonstrationError, match="demos"):
+        attach_style_faces(load_model(path), demos[:3])
