@@ -67,7 +67,11 @@ def load_strike_model(scenario: Scenario) -> StyleAdaptiveDMP:
         The fitted model.
     """
     import sadmp
-    from pingpong.demonstrations import learn_strike_model, load_demonstrations, style_faces
+    from pingpong.demonstrations import (
+        attach_style_faces,
+        learn_strike_model,
+        load_demonstrations,
+    )
 
     demos = load_demonstrations(resolve_path(scenario.demonstrations))
     if not scenario.model:
@@ -76,7 +80,7 @@ def load_strike_model(scenario: Scenario) -> StyleAdaptiveDMP:
     if not isinstance(model, sadmp.StyleAdaptiveDMP):
         raise ScenarioError(f"model: {scenario.model!r} is not a saved StyleAdaptiveDMP")
     if getattr(model, "style_faces_", None) is None:
-        model.style_faces_ = style_faces(model.pdm_.labels_, demos)
+        attach_style_faces(model, demos)
     return model
 
 
