@@ -8,12 +8,13 @@ what the robot did): flying the initial state with the ball model of ``pingpong.
    the opponent's half (a serve) are allowed, a net or floor stop is not;
 2. then crosses the hitting plane y = ``predictor.y_strike`` moving toward the robot, at a time
    t_cross <= ``simulation.max_time`` (the simulated time budget of one ball);
-3. at a crossing point inside the arm's striking box in W: |x - x_c| <= 0.35 m with
-   x_c = 0.1154 m, the mean x of the paper's five striking points (demonstrated forehand and
-   backhand and the three new ones, mapped to W: x -0.02 to 0.22 m, 0.29 to 0.46 m above the
-   table); and 0.10 <= z <= 0.60 m above the table. The box is the paper's striking region
-   grown by the paddle's reach along the plane: wider than the points, lower bound above a
-   ball grazing the table, upper bound near the arm's comfortable reach above its shoulder.
+3. at a crossing point inside the arm's striking box on that plane: the lateral range
+   ``WORKSPACE_X_W`` and the height range ``WORKSPACE_Z_W`` of ``pingpong.strike_planner``
+   (x from −0.40 to 0.80 m, ball centre 0.08 to 0.60 m above the table) — where an IK sweep of
+   the arm on the hitting plane reaches a paddle normal toward +y with one of its faces. The
+   criterion is the robot's reach, not the paper's striking region: a box around the paper's
+   five points alone (|x − 0.115| ≤ 0.35 m) covers only the easy centre of the table and
+   would count 38 of the first 100 rally balls where the arm can reach 68.
 
 Rates are reported over all balls and, beside them, over the reachable subset.
 """
@@ -25,10 +26,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pingpong.arm_model import PAPER_STRIKING_POINTS_R, p_W_from_R
 from pingpong.ball import BallEvent, advance, state_from_record
 from pingpong.results import BallResult
 from pingpong.scenario import Scenario
+from pingpong.strike_planner import WORKSPACE_X_W, WORKSPACE_Z_W
 
 __all__ = [
     "REACH_BOX_HALF_WIDTH",
@@ -41,13 +42,11 @@ __all__ = [
     "summarize",
 ]
 
-#: x_c of the striking box: mean x of the paper's five striking points in W [m].
-REACH_BOX_X_CENTRE: float = float(
-    np.mean([p_W_from_R(p)[0] for p in PAPER_STRIKING_POINTS_R.values()])
-)
-REACH_BOX_HALF_WIDTH: float = 0.35  # m, |x - x_c| limit on the hitting plane
-REACH_BOX_Z_MIN: float = 0.10  # m above the table surface (ball centre)
-REACH_BOX_Z_MAX: float = 0.60  # m above the table surface (ball centre)
+#: The striking box on the hitting plane: the arm's workspace (see the module docstring).
+REACH_BOX_X_CENTRE: float = 0.5 * (WORKSPACE_X_W[0] + WORKSPACE_X_W[1])  # m, x_c
+REACH_BOX_HALF_WIDTH: float = 0.5 * (WORKSPACE_X_W[1] - WORKSPACE_X_W[0])  # m, |x − x_c| limit
+REACH_BOX_Z_MIN: float = WORKSPACE_Z_W[0]  # m above the table surface (ball centre)
+REACH_BOX_Z_MAX: float = WORKSPACE_Z_W[1]  # m above the table surface (ball centre)
 
 _REACH_DT = 0.001  # s, output step of the true flight
 
@@ -161,8 +160,6 @@ def ball_metrics(result: BallResult, reach: Reachability, wall_time_s: float) ->
         "returned": bool(result.returned),
         "landing_error_m": _num(result.landing_error_m),
         "reachable_reason": reach.reason,
-        # The simulation's own workspace test (a wider box), for comparison only.
-        "reachable_sim": getattr(result, "reachable", None),
         "method": result.method,
         "skipped_reason": result.skipped_reason,
         "face": result.face,

@@ -40,6 +40,3 @@ class BallResult:
     p_WB_log: np.ndarray | None = None  # (T, 3) m, true ball
     p_WP_log: np.ndarray | None = None  # (T, 3) m, paddle centre
     p_WP_planned: np.ndarray | None = None  # (K, 3) m, the final planned paddle path
-    # Added by the strike simulation (pingpong.strike_sim):
-    reachable: bool | None = None  # true flight crosses the hitting plane after a bounce in
-    #   the arm's workspace box (pingpong.strike_planner.WORKSPACE_X_W / WORKSPACE_Z_W)

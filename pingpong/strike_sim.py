@@ -30,14 +30,13 @@ from pingpong import ball as ballmod
 from pingpong.arm_model import add_arm, add_arm_and_table, joint_limits, make_parser
 from pingpong.ball_system import BallSystem, connect_paddle
 from pingpong.kinematics import ArmKinematics
-from pingpong.predictor import cross_plane
 from pingpong.results import BallResult
 from pingpong.scenario import Scenario
-from pingpong.strike_planner import WORKSPACE_X_W, WORKSPACE_Z_W, StrikePlanner
+from pingpong.strike_planner import StrikePlanner
 from pingpong.strike_system import StrikeSystem
 from sadmp import SADMPError, StyleAdaptiveDMP
 
-__all__ = ["evaluate", "is_reachable", "main", "simulate_ball"]
+__all__ = ["simulate_ball"]
 
 _LOG = logging.getLogger(__name__)
 _KIN_CACHE: dict[str, ArmKinematics] = {}
@@ -48,27 +47,6 @@ def _kinematics() -> ArmKinematics:
     if "kin" not in _KIN_CACHE:
         _KIN_CACHE["kin"] = ArmKinematics()
     return _KIN_CACHE["kin"]
-
-
-def is_reachable(x0: np.ndarray, scenario: Scenario) -> bool:
-    """Whether a ball's true flight crosses the hitting plane after a bounce in the workspace.
-
-    Args:
-        x0: True initial ball state [p, v, w], shape (9,).
-        scenario: The scenario (ball physics, hitting plane).
-
-    Returns:
-        True if the flight (no robot) crosses y = ``predictor.y_strike`` after a table bounce
-        with the ball centre inside the arm's workspace box (`WORKSPACE_X_W`, `WORKSPACE_Z_W`).
-
-    """
-    c = cross_plane(np.asarray(x0, float)[None], scenario.predictor.y_strike, scenario.ball,
-                    scenario.predictor.horizon, 0.01, True)
-    if not c.valid[0]:
-        return False
-    x, z = c.X[0, 0], c.X[0, 2]
-    return bool(WORKSPACE_X_W[0] <= x <= WORKSPACE_X_W[1]
-                and WORKSPACE_Z_W[0] <= z <= WORKSPACE_Z_W[1])
 
 
 def _controller_plant() -> MultibodyPlant:
@@ -218,7 +196,6 @@ def _collect(scenario: Scenario, x0: np.ndarray, model: StyleAdaptiveDMP, kin: A
     """Fill the BallResult from the logs, the ball's events and the planner's record."""
     rec = strike.record
     res = BallResult(id=str(ball_id), method=scenario.method)
-    res.reachable = is_reachable(x0, scenario)
     res.planning_latency_s = list(rec.latencies_s)
     res.n_plans = rec.n_plans
     plan = rec.plans[-1] if rec.plans else None
@@ -303,73 +280,3 @@ def _draw(meshcat: Meshcat, result: BallResult, strike: StrikeSystem) -> None:
                         Rgba(0.2, 0.4, 1.0, 1.0))
     if result.p_WP_planned is not None and len(result.p_WP_planned) > 1:
         draw_paddle_path(meshcat, result.p_WP_planned)
-
-
-def evaluate(scenario: Scenario, model: StyleAdaptiveDMP, states: list[dict]) -> dict:
-    """Simulate balls and summarise them (rates over all balls and over the reachable ones).
-
-    Args:
-        scenario: The scenario (its method is used).
-        model: The strike model.
-        states: Ball states (rally-file records); ball i gets seed ``random_seed + i``.
-
-    Returns:
-        A summary dict: counts, hit/return rates, planning latency median/p90 [ms], wall time
-        per ball [s].
-
-    """
-    t0 = time.perf_counter()
-    results = [simulate_ball(scenario, s, model, ball_id=str(s.get("id", i)),
-                             ball_seed=scenario.random_seed + i) for i, s in enumerate(states)]
-    wall = time.perf_counter() - t0
-    reach = [r for r in results if r.reachable]
-    lat = [v for r in results for v in r.planning_latency_s]
-
-    def rate(n: int, d: int) -> float | None:
-        return n / d if d else None
-
-    return {
-        "method": scenario.method, "balls": len(results), "reachable": len(reach),
-        "hit_rate_reachable": rate(sum(r.hit for r in reach), len(reach)),
-        "return_rate_reachable": rate(sum(r.returned for r in reach), len(reach)),
-        "hit_rate": rate(sum(r.hit for r in results), len(results)),
-        "return_rate": rate(sum(r.returned for r in results), len(results)),
-        "latency_median_ms": 1e3 * float(np.median(lat)) if lat else None,
-        "latency_p90_ms": 1e3 * float(np.percentile(lat, 90)) if lat else None,
-        "torque_over_limit": sum(r.torque_over_limit for r in results),
-        "seconds_per_ball": wall / max(len(results), 1),
-    }
-
-
-def main(argv: list[str] | None = None) -> None:
-    """Measure hit/return rates per method on the first N incoming rally balls (logged JSON)."""
-    import argparse
-    import dataclasses
-    import json
-
-    from pingpong.demonstrations import learn_strike_model, load_demonstrations
-    from pingpong.rally_data import load_ball_states
-    from pingpong.scenario import load_scenario, resolve_path
-
-    parser = argparse.ArgumentParser(description=main.__doc__)
-    parser.add_argument("--scenario", default="rally", help="scenario name in strike.yaml")
-    parser.add_argument("--balls", type=int, default=30, help="number of incoming balls")
-    parser.add_argument("--methods", default="sadmp,nearest_dmp",
-                        help="comma-separated methods of pingpong.scenario.METHODS")
-    args = parser.parse_args(argv)
-    logging.basicConfig(level=logging.INFO, format="%(message)s")
-    for name in ("pingpong.estimator", "pingpong.strike_sim", "pingpong.kinematics",
-                 "pingpong.demonstrations", "sadmp.pdm"):
-        logging.getLogger(name).setLevel(logging.ERROR)
-    scenario = load_scenario(args.scenario)
-    model = learn_strike_model(load_demonstrations(resolve_path(scenario.demonstrations)),
-                               seed=scenario.random_seed)
-    states = [s for s in load_ball_states(resolve_path(scenario.balls.file))
-              if s["vel_y"] < 0.0][:args.balls]
-    for method in args.methods.split(","):
-        summary = evaluate(dataclasses.replace(scenario, method=method), model, states)
-        _LOG.warning("%s", json.dumps(summary))
-
-
-if __name__ == "__main__":
-    main()

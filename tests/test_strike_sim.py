@@ -5,12 +5,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from pingpong.ball import state_from_record
 from pingpong.demonstrations import learn_strike_model, load_demonstrations
+from pingpong.metrics import reachability
 from pingpong.rally_data import DEFAULT_SUBSET, load_ball_states
 from pingpong.results import BallResult
 from pingpong.scenario import Scenario, load_scenario
-from pingpong.strike_sim import is_reachable, simulate_ball
+from pingpong.strike_sim import simulate_ball
 
 
 @pytest.fixture(scope="module")
@@ -29,7 +29,7 @@ def model():
 def balls(scenario: Scenario) -> list[dict]:
     """The first three incoming rally balls whose true flight is reachable."""
     states = [s for s in load_ball_states(DEFAULT_SUBSET) if s["vel_y"] < 0.0]
-    return [s for s in states[:8] if is_reachable(state_from_record(s), scenario)][:3]
+    return [s for s in states[:8] if reachability(s, scenario).reachable][:3]
 
 
 @pytest.fixture(scope="module")
