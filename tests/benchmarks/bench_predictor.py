@@ -30,7 +30,8 @@ from pingpong.estimator import BallEstimator  # noqa: E402
 from pingpong.predictor import PredictorParams, cross_plane, predict_strike  # noqa: E402
 from pingpong.rally_data import DEFAULT_SUBSET, load_ball_states  # noqa: E402
 
-SHARED = Path("/work/shared/data/deepmind_rallies.json")
+# The full rally file, in the shared folder beside the checkout (the bundled subset otherwise).
+SHARED = Path(__file__).resolve().parents[3] / "shared" / "data" / "deepmind_rallies.json"
 TAUS = np.array([0.5, 0.45, 0.4, 0.35, 0.3, 0.25, 0.2, 0.15, 0.1, 0.05])
 
 
