@@ -320,43 +320,62 @@ class ArmKinematics:
         raise UnreachablePoseError(knot_index, best[0], best[1], f"solver {self.solver_name}")
 
     def refine_dls(
-        self, q: np.ndarray, p_WP: np.ndarray, n_W: np.ndarray, face: Face
+        self,
+        q: np.ndarray,
+        p_WP: np.ndarray,
+        n_W: np.ndarray,
+        face: Face,
+        *,
+        stop_tolerances: tuple[float, float] | None = None,
+        q_pull: np.ndarray | None = None,
+        limit_zone: float = 0.0,
+        limit_gain: float = 0.0,
+        max_iterations: int | None = None,
     ) -> tuple[np.ndarray, bool]:
         """Refine q toward a paddle target by damped least squares (no collision check).
 
         The rotation rows of the Jacobian are projected onto the plane normal to the current
-        face normal, so the roll about the normal stays free.
+        face normal, so the roll about the normal stays free. The null space pulls toward
+        ``q_pull`` (the ready posture by default) and, with ``limit_gain`` > 0, pushes the
+        joints out of the band ``limit_zone`` wide inside their limits.
 
         Args:
             q: Initial joint angles, shape (7,) [rad].
             p_WP: Target blade centre in W, shape (3,) [m].
             n_W: Target outward normal of the striking face in W, shape (3,).
             face: The striking face.
+            stop_tolerances: (position [m], angle [rad]) at which to stop and report success;
+                by default it polishes to ``dls_polish`` × the IK tolerances and then reports
+                whether the IK tolerances are met.
+            q_pull: Null-space posture target, shape (7,) [rad] (default ``Q_READY``).
+            limit_zone: Width of the band inside each joint limit that is pushed out of [rad].
+            limit_gain: Fraction of the intrusion into that band removed per iteration [-].
+            max_iterations: Iteration cap (default ``dls_max_iterations`` + 1).
 
         Returns:
-            (q, shape (7,) [rad], whether both tolerances were met within the joint limits).
+            (q, shape (7,) [rad], whether the tolerances were met within the joint limits).
 
         """
         opts = self.options
         n_W = _unit(n_W, "n_W")
         sign = face_normal_sign(face)
-        q = np.clip(np.asarray(q, dtype=float), self.limits.lower, self.limits.upper)
+        lo, hi = self.limits.lower, self.limits.upper
+        q = np.clip(np.asarray(q, dtype=float), lo, hi)
         scale = opts.dls_rotation_length
         lam2 = opts.dls_damping**2
-        for _ in range(opts.dls_max_iterations + 1):
-            self._set_q(q)
-            X_WP = self.plant.CalcRelativeTransform(
-                self._plant_context, self.world_frame, self.paddle_frame
-            )
+        stop_p, stop_a = ((opts.dls_polish * opts.position_tolerance,
+                           opts.dls_polish * opts.angle_tolerance)
+                          if stop_tolerances is None else stop_tolerances)
+        target = Q_READY if q_pull is None else q_pull
+        n_iter = opts.dls_max_iterations + 1 if max_iterations is None else max_iterations
+        for _ in range(n_iter):
+            X_WP = self.forward_kinematics(q)
             n_now = sign * X_WP.rotation().col(2)
             e_p = p_WP - X_WP.translation()
             axis = np.cross(n_now, n_W)
             sin_a = np.linalg.norm(axis)
             angle = float(np.arctan2(sin_a, np.dot(n_now, n_W)))
-            if (
-                np.max(np.abs(e_p)) <= opts.dls_polish * opts.position_tolerance
-                and angle <= opts.dls_polish * opts.angle_tolerance
-            ):
+            if np.max(np.abs(e_p)) <= stop_p and angle <= stop_a:
                 return q, True
             e_w = axis * (angle / sin_a) if sin_a > 1e-12 else np.zeros(3)
             J = self.paddle_jacobian(q)
@@ -364,10 +383,17 @@ class ArmKinematics:
             A = np.vstack((scale * (P @ J[:3]), J[3:]))
             e = np.concatenate((scale * e_w, e_p))
             A_pinv = A.T @ np.linalg.inv(A @ A.T + lam2 * np.eye(6))
-            # Task step plus a null-space pull toward the ready posture (the counterpart of
-            # the full IK's posture cost), which keeps the redundant DoF from drifting.
-            dq = A_pinv @ e + (np.eye(7) - A_pinv @ A) @ (opts.dls_posture_gain * (Q_READY - q))
-            q = np.clip(q + dq, self.limits.lower, self.limits.upper)
+            # Task step plus a null-space pull toward the posture target (the counterpart of
+            # the full IK's posture cost), which keeps the redundant DoF from drifting, and
+            # the push out of the joint-limit band.
+            null = opts.dls_posture_gain * (target - q)
+            if limit_gain > 0.0:
+                null = null + limit_gain * (np.maximum(lo + limit_zone - q, 0.0)
+                                            - np.maximum(q - (hi - limit_zone), 0.0))
+            dq = A_pinv @ e + (np.eye(7) - A_pinv @ A) @ null
+            q = np.clip(q + dq, lo, hi)
+        if stop_tolerances is not None:
+            return q, False
         return q, bool(
             np.max(np.abs(e_p)) <= opts.position_tolerance and angle <= opts.angle_tolerance
         )

@@ -728,40 +728,13 @@ class StrikePlanner:
                 pull: np.ndarray | None = None) -> tuple[np.ndarray, bool]:
         """Damped least squares to a knot, stopping at the planner's (looser) tolerances.
 
-        The same step as `ArmKinematics.refine_dls` (roll about the normal free, a null-space
-        pull toward ``pull`` (the ready posture if None) and a push away from the joint
-        limits), but it stops once
-        the blade centre is within ``tol_p`` [m] and the normal within ``tol_a`` [rad] (not at
-        2 % of the full IK's tolerance), and the joints stay clipped to their limits.
+        `ArmKinematics.refine_dls` with a null-space pull toward ``pull`` (the ready posture
+        if None) and a push away from the joint limits (the wrist's pitch limit binds in
+        right-side forehands); it stops once the blade centre is within ``tol_p`` [m] and the
+        normal within ``tol_a`` [rad] (not at 2 % of the full IK's tolerance).
         """
         kin = self.kin
-        sign = face_normal_sign(face)
-        lo, hi = kin.limits.lower, kin.limits.upper
-        lam2 = kin.options.dls_damping**2
-        scale = kin.options.dls_rotation_length
-        gain = kin.options.dls_posture_gain
-        q = np.clip(q, lo, hi)
-        target = self.q_ready if pull is None else pull
-        for _ in range(kin.options.dls_max_iterations):
-            X_WP = kin.forward_kinematics(q)
-            R = X_WP.rotation().matrix()
-            n_now = sign * R[:, 2]
-            e_p = p_WP - X_WP.translation()
-            axis = np.cross(n_now, n_W)
-            sin_a = float(np.linalg.norm(axis))
-            angle = float(np.arctan2(sin_a, float(n_now @ n_W)))
-            if np.max(np.abs(e_p)) <= tol_p and angle <= tol_a:
-                return q, True
-            e_w = axis * (angle / sin_a) if sin_a > 1e-12 else np.zeros(3)
-            J = kin.paddle_jacobian(q)
-            P = np.eye(3) - np.outer(n_now, n_now)
-            A = np.vstack((scale * (P @ J[:3]), J[3:]))
-            e = np.concatenate((scale * e_w, e_p))
-            A_pinv = A.T @ np.linalg.inv(A @ A.T + lam2 * np.eye(6))
-            # Null space: the pull toward the ready posture plus a push away from joint limits
-            # closer than LIMIT_ZONE (the wrist's pitch limit binds in right-side forehands).
-            push = (np.maximum(lo + LIMIT_ZONE - q, 0.0) - np.maximum(q - (hi - LIMIT_ZONE), 0.0))
-            dq = A_pinv @ e + (np.eye(7) - A_pinv @ A) @ (gain * (target - q)
-                                                           + LIMIT_GAIN * push)
-            q = np.clip(q + dq, lo, hi)
-        return q, False
+        return kin.refine_dls(q, p_WP, n_W, face, stop_tolerances=(tol_p, tol_a),
+                              q_pull=self.q_ready if pull is None else pull,
+                              limit_zone=LIMIT_ZONE, limit_gain=LIMIT_GAIN,
+                              max_iterations=kin.options.dls_max_iterations)
