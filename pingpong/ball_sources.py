@@ -31,6 +31,7 @@ from pingpong.rally_data import load_ball_states
 from pingpong.scenario import Scenario, ScenarioError, resolve_path
 
 __all__ = [
+    "STRIKE_PLANE_KEY",
     "PAPER_NEW_POINTS",
     "GeneratedBall",
     "balls_for",
@@ -49,6 +50,11 @@ PAPER_NEW_POINTS: tuple[str, ...] = ("new_1", "new_2", "new_3")
 _SHOOT_DT = 0.001  # s, longest integration step of the shooting
 _SHOOT_TOL = 1e-5  # m, residual at which the shooting stops
 _MAX_DRAWS = 50  # redraws before a generator gives up (a scenario whose ranges cannot work)
+
+
+#: Optional key of a ball state: y of that ball's hitting plane in W [m], replacing the
+#: scenario's ``predictor.y_strike`` for it (set for the paper's striking points).
+STRIKE_PLANE_KEY = "strike_plane_y"
 
 
 @dataclass
@@ -333,4 +339,7 @@ def balls_for(
         generated = paper_point_balls(scenario, n)
     else:
         raise ScenarioError(f"balls.kind: {source.kind!r} is not a known ball source")
+    if source.kind == "paper_points":
+        # Each ball is struck at its paper point: its hitting plane is the point's y.
+        return [(b.id, {**b.state, STRIKE_PLANE_KEY: float(b.p_W_target[1])}) for b in generated]
     return [(b.id, b.state) for b in generated]

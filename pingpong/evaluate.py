@@ -18,6 +18,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from tqdm import tqdm
 
+from pingpong.ball_sources import STRIKE_PLANE_KEY
 from pingpong.metrics import ball_metrics, reachability, summarize
 from pingpong.results import BallResult
 from pingpong.scenario import METHODS, Scenario, ScenarioError, resolve_path
@@ -107,6 +108,9 @@ def run_ball(
     """
     from pingpong.strike_sim import simulate_ball
 
+    if state.get(STRIKE_PLANE_KEY) is not None:  # this ball's own hitting plane
+        scenario = dataclasses.replace(scenario, predictor=dataclasses.replace(
+            scenario.predictor, y_strike=float(state[STRIKE_PLANE_KEY])))
     t0 = time.perf_counter()
     result = simulate_ball(scenario, state, model, ball_id=ball_id,
                            ball_seed=ball_seed(scenario.random_seed, index), meshcat=meshcat)

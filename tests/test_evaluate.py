@@ -190,3 +190,19 @@ def test_pca_figure_from_the_learned_model(tmp_path: Path) -> None:
         records.append(ball_metrics(res, reach, 1.0))
     path = plot_pca_styles(model, {"sadmp": records, "nearest_dmp": records}, tmp_path / "p.png")
     assert path.stat().st_size > 10_000
+
+
+def test_paper_points_are_struck_at_the_paper_points() -> None:
+    """A ball of the paper_table_tennis scenario is struck at its paper point: the ball centre
+    at contact is within 1 cm of the point and within 1 cm of the blade centre in its plane."""
+    from pingpong.arm_model import PAPER_STRIKING_POINTS_R, p_W_from_R
+    from pingpong.ball_sources import balls_for
+    from pingpong.evaluate import load_strike_model, run_ball
+
+    scenario = load_scenario("paper_table_tennis")
+    (ball_id, state), = balls_for(scenario, count=1)
+    out = run_ball(scenario, load_strike_model(scenario), 0, ball_id, state)
+    assert out.result.hit, out.result.skipped_reason
+    p_paper = p_W_from_R(PAPER_STRIKING_POINTS_R["new_1"])
+    assert np.linalg.norm(np.array(out.result.p_W_contact) - p_paper) < 0.01
+    assert out.result.contact_offset_m < 0.01
