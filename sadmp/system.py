@@ -184,15 +184,15 @@ class DMPSystem:
             x, xd, xdd = (np.swapaxes(arr.reshape(shape), -1, -2) for arr in (x, xd, xdd))
             return Rollout(t.copy(), x, xd, xdd)
         # Large batches: work through blocks of rows that stay in the CPU cache.
-        outs = [np.empty((nb, t.shape[0], nd)) for _ in range(3)]
+        outs = [np.empty((nb, nd, t.shape[0])) for _ in range(3)]  # time last, contiguous
         for b0 in range(0, nb, _CHUNK):
             b1 = min(b0 + _CHUNK, nb)
             rows = slice(b0 * nd, b1 * nd)
             res = self._solve_rows(disc, w[b0:b1], x0[rows], goal[rows], v0[rows],
                                    None if gd is None else gd[rows], t, u)
             for out, arr in zip(outs, res, strict=True):
-                out[b0:b1] = np.swapaxes(arr.reshape(b1 - b0, nd, -1), 1, 2)
-        return Rollout(t.copy(), *outs)
+                out[b0:b1] = arr.reshape(b1 - b0, nd, -1)
+        return Rollout(t.copy(), *(np.swapaxes(out, 1, 2) for out in outs))
 
     def _solve_rows(
         self,
