@@ -50,6 +50,13 @@ def test_rally_keeps_the_attribution_beside_its_data() -> None:
         ("balls: {launcher: {p_min: [0, 0]}}", "balls.launcher.p_min", "[0.0, 0.0]"),
         ("ball: {k_drag: fast}", "ball.k_drag", "'fast'"),
         ("colour: red", "colour", "unknown field"),
+        # Inverted or negative launcher ranges and a negative first index.
+        ("balls: {launcher: {flight_time_min: 0.6, flight_time_max: 0.5}}",
+         "balls.launcher.flight_time_min", "0.6"),
+        ("balls: {launcher: {spin_max: -1.0}}", "balls.launcher.spin_max", "-1.0"),
+        ("balls: {first: -1}", "balls.first", "-1"),
+        ("balls: {launcher: {bounce_min: [0.5, -1.0], bounce_max: [0.4, -0.5]}}",
+         "balls.launcher.bounce_min", "[0.5, -1.0]"),
     ],
 )
 def test_bad_field_names_field_and_value(tmp_path: Path, yaml_body: str, field: str,
@@ -72,24 +79,3 @@ def test_resolve_path_is_relative_to_the_repository() -> None:
     """Relative scenario paths resolve against the repository root; absolute ones stay."""
     assert resolve_path("scenarios/strike.yaml") == SCENARIO_FILE
     assert resolve_path("/tmp/x.json") == Path("/tmp/x.json")
-
-
-@pytest.mark.parametrize(
-    ("yaml_body", "field", "value"),
-    [
-        ("balls: {launcher: {flight_time_min: 0.6, flight_time_max: 0.5}}",
-         "balls.launcher.flight_time_min", "0.6"),
-        ("balls: {launcher: {spin_max: -1.0}}", "balls.launcher.spin_max", "-1.0"),
-        ("balls: {first: -1}", "balls.first", "-1"),
-        ("balls: {launcher: {bounce_min: [0.5, -1.0], bounce_max: [0.4, -0.5]}}",
-         "balls.launcher.bounce_min", "[0.5, -1.0]"),
-    ],
-)
-def test_bad_launcher_ranges_are_refused(tmp_path: Path, yaml_body: str, field: str,
-                                         value: str) -> None:
-    """Inverted or negative launcher ranges and a negative first index name field and value."""
-    path = tmp_path / "bad.yaml"
-    path.write_text("bad:\n  " + yaml_body + "\n")
-    with pytest.raises(ScenarioError) as info:
-        load_scenario("bad", path)
-    assert field in str(info.value) and value in str(info.value)
