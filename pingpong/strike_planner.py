@@ -55,6 +55,7 @@ from pingpong.predictor import PredictorParams, StrikePrediction, predict_strike
 from pingpong.scenario import PlannerParams
 from pingpong.striking import StrikeError, StrikingParams, solve_strike
 from sadmp import SADMPError, StyleAdaptiveDMP
+from sadmp.transformation import quintic
 
 __all__ = [
     "FastRequirement",
@@ -127,10 +128,8 @@ def quintic_coefficients(p0: np.ndarray, v0: np.ndarray, a0: np.ndarray, p1: np.
         Shape (6, D).
 
     """
-    A = np.array([[1, 0, 0, 0, 0, 0], [0, 1, 0, 0, 0, 0], [0, 0, 2, 0, 0, 0],
-                  [1, T, T**2, T**3, T**4, T**5], [0, 1, 2 * T, 3 * T**2, 4 * T**3, 5 * T**4],
-                  [0, 0, 2, 6 * T, 12 * T**2, 20 * T**3]], dtype=float)
-    return np.linalg.solve(A, np.stack([p0, v0, a0, p1, v1, a1]))
+    return quintic(*(np.asarray(v, dtype=float) for v in (p0, v0, a0, p1, v1, a1)),
+                   T).coefficients
 
 
 def _quintic_eval(c: np.ndarray, t: np.ndarray | float, order: int = 0) -> np.ndarray:
