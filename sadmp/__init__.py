@@ -39,6 +39,7 @@ from .exceptions import (
     NotFittedError,
     SADMPError,
 )
+from .interpolation import minimum_jerk, slerp
 from .io import load_model, save_model
 from .kernels import GaussianKernels, KernelBank
 from .learning import LMSReport, batch_lms, least_squares
@@ -47,6 +48,7 @@ from .quaternion import QuaternionDMP, QuaternionRollout
 from .sadmp import METHODS, StyleAdaptiveDMP
 from .style import blend, style_coefficients
 from .system import DEFAULT_K, DMPSystem, Rollout
+from .transformation import QuinticCoefficients, quintic
 
 __all__ = [
     "DEFAULT_ALPHA",
@@ -65,6 +67,7 @@ __all__ = [
     "ModelFileError",
     "NotFittedError",
     "PointDistributionModel",
+    "QuinticCoefficients",
     "QuaternionDMP",
     "QuaternionRollout",
     "Rollout",
@@ -74,7 +77,10 @@ __all__ = [
     "blend",
     "least_squares",
     "load_model",
+    "minimum_jerk",
+    "quintic",
     "save_model",
+    "slerp",
     "style_coefficients",
     "time_grid",
 ]
