@@ -151,14 +151,13 @@ def _write_json(path: Path, summary: dict, records: list[dict]) -> None:
 
 def _cmd_run(args: argparse.Namespace) -> int:
     """``pingpong run``."""
-    from pingpong.ball_sources import balls_for
-    from pingpong.evaluate import evaluate
+    from pingpong.evaluation import balls_for, evaluate
 
     name, scenario = resolve_scenario(args.scenario, args.scenario_file, args.scenario_name)
     balls = balls_for(scenario, count=3 if args.count is None else args.count)
     meshcat = None
     if args.meshcat or args.record:
-        from pingpong.meshcat_view import start_meshcat
+        from pingpong.viz import start_meshcat
 
         meshcat = start_meshcat()
         print(f"Meshcat: {meshcat.web_url()}", flush=True)
@@ -194,8 +193,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
 def _cmd_evaluate(args: argparse.Namespace) -> int:
     """``pingpong evaluate``."""
-    from pingpong.ball_sources import balls_for
-    from pingpong.evaluate import evaluate
+    from pingpong.evaluation import balls_for, evaluate
 
     name, scenario = resolve_scenario(args.scenario, args.scenario_file, args.scenario_name)
     balls = balls_for(scenario, override_file=args.balls, count=args.count)
@@ -206,7 +204,7 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
     _print_summary(summary)
     print(f"wrote {args.json}")
     if args.plots:
-        from pingpong.plots import write_evaluation_plots
+        from pingpong.evaluation import write_evaluation_plots
 
         for path in write_evaluation_plots(args.plots, summary, records, scenario):
             print(f"wrote {path}")
@@ -215,7 +213,7 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
 
 def _cmd_plots(args: argparse.Namespace) -> int:
     """``pingpong plots``."""
-    from pingpong.plots import write_comparison_plots
+    from pingpong.evaluation import write_comparison_plots
 
     evaluations = []
     for path in args.json_files:
@@ -232,7 +230,7 @@ def _cmd_plots(args: argparse.Namespace) -> int:
 def _cmd_learn(args: argparse.Namespace) -> int:
     """``pingpong learn``."""
     import sadmp
-    from pingpong.demonstrations import learn_strike_model, load_demonstrations
+    from pingpong.learning import learn_strike_model, load_demonstrations
     from pingpong.scenario import resolve_path
 
     demos_path = args.demos or resolve_path(Scenario().demonstrations)
@@ -257,10 +255,10 @@ def main(argv: list[str] | None = None) -> int:
     logging.basicConfig(level=logging.WARNING, format="%(levelname)s %(name)s: %(message)s")
     logging.getLogger("pingpong").setLevel(logging.DEBUG if args.verbose else logging.WARNING)
     if not args.verbose:
-        for name in ("pingpong.ball_sources", "pingpong.evaluate"):
+        for name in ("pingpong.ball._sources", "pingpong.evaluation._evaluate"):
             logging.getLogger(name).setLevel(logging.INFO)
         # Camera dropouts reach the estimator as NaN samples by design: one warning each.
-        logging.getLogger("pingpong.estimator").setLevel(logging.ERROR)
+        logging.getLogger("pingpong.perception._estimator").setLevel(logging.ERROR)
     commands = {"run": _cmd_run, "evaluate": _cmd_evaluate, "plots": _cmd_plots,
                 "learn": _cmd_learn}
     try:

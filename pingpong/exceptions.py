@@ -2,11 +2,15 @@
 
 from __future__ import annotations
 
-__all__ = ["ModelError", "PingpongError", "UnreachablePoseError"]
+__all__ = ["ModelError", "PingpongError", "ScenarioError", "UnreachablePoseError"]
 
 
 class PingpongError(Exception):
     """Base class of every error raised by the pingpong package."""
+
+
+class ScenarioError(PingpongError, ValueError):
+    """A scenario file or field is invalid (the message names the field and the value)."""
 
 
 class ModelError(PingpongError):

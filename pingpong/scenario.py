@@ -8,27 +8,23 @@ root unless absolute. Every random draw of a run goes through ``random_seed``.
 
 
 import dataclasses
+import types
 import typing
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from pydrake.common.yaml import yaml_load_typed
 
-from .ball import BallParams
-from .camera import CameraParams
-from .estimator import EstimatorParams
-from .exceptions import PingpongError
-from .predictor import PredictorParams
-from .striking import StrikingParams
+from pingpong.ball import BallParams, BallSource, Launcher, RallyFile
+from pingpong.perception import CameraParams, EstimatorParams, PredictorParams
+from pingpong.strike import PlannerParams, StrikingParams
+
+from .exceptions import ScenarioError
 
 __all__ = [
     "REPO_ROOT",
     "SCENARIO_FILE",
     "METHODS",
-    "BALL_SOURCES",
-    "LauncherParams",
-    "BallSource",
-    "PlannerParams",
     "SimulationParams",
     "Scenario",
     "ScenarioError",
@@ -43,58 +39,6 @@ SCENARIO_FILE = REPO_ROOT / "scenarios" / "strike.yaml"
 #: Strike methods, evaluated by the same code: the paper's eq. 13 blend (default); the paper's
 #: baseline (weights of the demonstration whose goal is nearest); one style only.
 METHODS = ("sadmp", "nearest_dmp", "forehand_only", "backhand_only")
-#: Where the balls of a scenario come from.
-BALL_SOURCES = ("file", "launcher", "paper_points")
-
-
-class ScenarioError(PingpongError, ValueError):
-    """A scenario file or field is invalid (the message names the field and the value)."""
-
-
-@dataclass
-class LauncherParams:
-    """A seeded ball launcher on the opponent's side (uniform draws in the stated ranges)."""
-
-    # Launch point p_WB, lower and upper corners, in metres (frame W).
-    p_min: list[float] = field(default_factory=lambda: [-0.4, 1.3, 0.15])
-    p_max: list[float] = field(default_factory=lambda: [0.4, 1.6, 0.35])
-    # Landing point of the first bounce on the robot's half, corners of a rectangle (x, y) in m.
-    bounce_min: list[float] = field(default_factory=lambda: [-0.45, -1.1])
-    bounce_max: list[float] = field(default_factory=lambda: [0.35, -0.5])
-    # Flight time to that bounce, in seconds.
-    flight_time_min: float = 0.35
-    flight_time_max: float = 0.5
-    # Spin: each component uniform in ±spin_max, in rad/s.
-    spin_max: float = 30.0
-
-
-@dataclass
-class BallSource:
-    """The balls of a scenario (contract 2: a ball-state file, a count, a seed)."""
-
-    kind: str = "file"  # one of BALL_SOURCES
-    # kind "file": ball states in the format of deepmind_rallies.json, frame W.
-    file: str = "scenarios/data/rallies_subset.json"
-    count: int = 0  # number of balls (0 = all of the file; launcher/paper_points: required)
-    first: int = 0  # index of the first record used from the file
-    incoming_only: bool = True  # skip records that do not move toward the robot (vel_y >= 0)
-    launcher: LauncherParams = field(default_factory=LauncherParams)
-
-
-@dataclass
-class PlannerParams:
-    """Strike planning (each a scenario parameter)."""
-
-    landing_target: list[float] = field(default_factory=lambda: [0.0, 0.8, 0.0])  # m, W
-    lock_time: float = 0.06  # s before the hit after which the plan is no longer changed
-    replan_period: float = 0.02  # s, shortest time between two re-plans
-    min_swing_time: float = 0.12  # s, a ball arriving sooner than this after the first plan
-    follow_through: float = 0.12  # s of deceleration after the hit
-    return_time: float = 0.6  # s to go back to the ready posture after the follow-through
-    knot_dt: float = 0.02  # s between IK knots of the paddle path
-    dmp_dt: float = 0.002  # s, grid of the DMP rollout
-    swing_time: float = 0.45  # s, swing from the ready posture to the impact when time allows
-    replan_tolerance: float = 0.005  # m, re-plan only if p_WS moved more (or t_S by this / 1 m/s)
 
 
 @dataclass
@@ -117,7 +61,8 @@ class Scenario:
     method: str = "sadmp"  # one of METHODS
     demonstrations: str = "scenarios/demonstrations/strokes.json"
     model: str = ""  # a saved SADMP model; empty: learned from the demonstrations at start
-    balls: BallSource = field(default_factory=BallSource)
+    # Where the balls come from: !RallyFile {...} (default), !Launcher {...}, !PaperPoints {...}.
+    balls: BallSource = field(default_factory=RallyFile)
     ball: BallParams = field(default_factory=BallParams)
     camera: CameraParams = field(default_factory=CameraParams)
     estimator: EstimatorParams = field(default_factory=EstimatorParams)
@@ -130,12 +75,7 @@ class Scenario:
         """Raise :class:`ScenarioError` naming the first invalid field and its value."""
         if self.method not in METHODS:
             raise ScenarioError(f"method: {self.method!r} is not one of {METHODS}")
-        if self.balls.kind not in BALL_SOURCES:
-            raise ScenarioError(f"balls.kind: {self.balls.kind!r} is not one of {BALL_SOURCES}")
-        if self.balls.count < 0:
-            raise ScenarioError(f"balls.count: must be >= 0, got {self.balls.count}")
-        if self.balls.kind != "file" and self.balls.count == 0:
-            raise ScenarioError(f"balls.count: kind {self.balls.kind!r} needs a count > 0")
+        self._validate_balls()
         if len(self.planner.landing_target) != 3:
             raise ScenarioError(
                 f"planner.landing_target: needs 3 numbers, got {self.planner.landing_target}")
@@ -151,24 +91,6 @@ class Scenario:
             value = getattr(self.simulation, name)
             if not value > 0.0:
                 raise ScenarioError(f"simulation.{name}: must be > 0, got {value!r}")
-        launcher = self.balls.launcher
-        for name, n in (("p_min", 3), ("p_max", 3), ("bounce_min", 2), ("bounce_max", 2)):
-            value = getattr(launcher, name)
-            if len(value) != n:
-                raise ScenarioError(f"balls.launcher.{name}: needs {n} numbers, got {value}")
-        for lo, hi in (("p_min", "p_max"), ("bounce_min", "bounce_max")):
-            if any(a > b for a, b in zip(getattr(launcher, lo), getattr(launcher, hi),
-                                         strict=True)):
-                raise ScenarioError(f"balls.launcher.{lo}: {getattr(launcher, lo)} exceeds "
-                                    f"{hi} {getattr(launcher, hi)}")
-        if not 0.0 < launcher.flight_time_min <= launcher.flight_time_max:
-            raise ScenarioError("balls.launcher.flight_time_min: needs 0 < flight_time_min <= "
-                                f"flight_time_max, got {launcher.flight_time_min} and "
-                                f"{launcher.flight_time_max}")
-        if not launcher.spin_max >= 0.0:
-            raise ScenarioError(f"balls.launcher.spin_max: must be >= 0, got {launcher.spin_max}")
-        if self.balls.first < 0:
-            raise ScenarioError(f"balls.first: must be >= 0, got {self.balls.first}")
         for sub in ("ball", "camera"):
             obj = getattr(self, sub)
             if hasattr(obj, "validate"):
@@ -177,6 +99,37 @@ class Scenario:
                 except ValueError as err:
                     raise ScenarioError(f"{sub}: {err}") from err
         return self
+
+
+    def _validate_balls(self) -> None:
+        balls = self.balls
+        tag = "balls"
+        if balls.count < 0:
+            raise ScenarioError(f"{tag}.count: must be >= 0, got {balls.count}")
+        if isinstance(balls, RallyFile):
+            if balls.first < 0:
+                raise ScenarioError(f"{tag}.first: must be >= 0, got {balls.first}")
+            return
+        if balls.count == 0:
+            raise ScenarioError(f"{tag}.count: !{type(balls).__name__} needs a count > 0, got 0")
+        boxes = [("p_min", "p_max", 3)]
+        if isinstance(balls, Launcher):
+            boxes.append(("bounce_min", "bounce_max", 2))
+        for lo, hi, n in boxes:
+            for name in (lo, hi):
+                value = getattr(balls, name)
+                if len(value) != n:
+                    raise ScenarioError(f"{tag}.{name}: needs {n} numbers, got {value}")
+            if any(a > b for a, b in zip(getattr(balls, lo), getattr(balls, hi), strict=True)):
+                raise ScenarioError(f"{tag}.{lo}: {getattr(balls, lo)} exceeds "
+                                    f"{hi} {getattr(balls, hi)}")
+        if isinstance(balls, Launcher) and not (
+                0.0 < balls.flight_time_min <= balls.flight_time_max):
+            raise ScenarioError(f"{tag}.flight_time_min: needs 0 < flight_time_min <= "
+                                f"flight_time_max, got {balls.flight_time_min} and "
+                                f"{balls.flight_time_max}")
+        if not balls.spin_max >= 0.0:
+            raise ScenarioError(f"{tag}.spin_max: must be >= 0, got {balls.spin_max}")
 
 
 def _resolve_annotations(cls: type, seen: set[type] | None = None) -> None:
@@ -192,8 +145,53 @@ def _resolve_annotations(cls: type, seen: set[type] | None = None) -> None:
     hints = typing.get_type_hints(cls)
     for f in dataclasses.fields(cls):
         f.type = hints[f.name]
-        if dataclasses.is_dataclass(f.type):
-            _resolve_annotations(f.type, seen)
+        for option in typing.get_args(f.type) or (f.type,):
+            if dataclasses.is_dataclass(option):
+                _resolve_annotations(option, seen)
+
+
+class _Tagged(dict):
+    """A YAML mapping with a type tag (``!Launcher {...}``); ``tag`` without the ``!``."""
+
+    tag: str = ""
+
+
+def _tagged_loader() -> type:
+    """A PyYAML safe loader that keeps ``!Tag`` mappings as :class:`_Tagged` dicts."""
+    import yaml
+
+    class Loader(yaml.SafeLoader):
+        pass
+
+    def construct(loader: yaml.SafeLoader, suffix: str, node: yaml.Node) -> _Tagged:
+        out = _Tagged(loader.construct_mapping(node, deep=True)
+                      if isinstance(node, yaml.MappingNode) else {})
+        out.tag = suffix
+        return out
+
+    Loader.add_multi_constructor("!", construct)
+    return Loader
+
+
+def _read_yaml(file: str | Path) -> object:
+    import yaml
+
+    try:
+        return yaml.load(Path(file).read_text(), Loader=_tagged_loader())  # noqa: S506
+    except (OSError, UnicodeDecodeError, yaml.YAMLError) as err:
+        raise ScenarioError(f"cannot read scenario file {file}: {err}") from err
+
+
+def _union_choice(value: object, kind: object, name: str) -> type:
+    """The alternative of a union field that a (tagged) YAML value selects."""
+    options = typing.get_args(kind)
+    if not isinstance(value, _Tagged):
+        return options[0]
+    for option in options:
+        if option.__name__ == value.tag:
+            return option
+    raise ScenarioError(f"{name}: unknown type tag !{value.tag} (choose one of "
+                        f"{', '.join('!' + o.__name__ for o in options)})")
 
 
 def _check_types(data: object, cls: type, where: str) -> None:
@@ -206,7 +204,10 @@ def _check_types(data: object, cls: type, where: str) -> None:
         if key not in fields:
             raise ScenarioError(f"{name}: unknown field (known: {sorted(fields)})")
         kind = fields[key]
-        if dataclasses.is_dataclass(kind):
+        if isinstance(kind, types.UnionType) and all(
+                dataclasses.is_dataclass(o) for o in typing.get_args(kind)):
+            _check_types(value, _union_choice(value, kind, name), name)
+        elif dataclasses.is_dataclass(kind):
             _check_types(value, kind, name)
         elif kind is float and (isinstance(value, bool) or not isinstance(value, int | float)):
             raise ScenarioError(f"{name}: expected a number, got {value!r}")
@@ -231,12 +232,7 @@ def resolve_path(path: str) -> Path:
 
 def scenario_names(file: str | Path = SCENARIO_FILE) -> list[str]:
     """Names of the scenarios in a YAML file (its top-level keys)."""
-    import yaml
-
-    try:
-        data = yaml.safe_load(Path(file).read_text())
-    except (OSError, yaml.YAMLError) as err:
-        raise ScenarioError(f"cannot read scenario file {file}: {err}") from err
+    data = _read_yaml(file)
     if not isinstance(data, dict):
         raise ScenarioError(f"{file}: expected named scenarios (a mapping), got {type(data)}")
     return list(data)
@@ -249,13 +245,11 @@ def load_scenario(name: str = "rally", file: str | Path = SCENARIO_FILE) -> Scen
         ScenarioError: unknown name, an unknown or mistyped field (naming it and the value),
             or an invalid value.
     """
-    import yaml
-
     names = scenario_names(file)
     if name not in names:
         raise ScenarioError(f"scenario {name!r} is not in {file}; choose one of {names}")
     _resolve_annotations(Scenario)
-    _check_types(yaml.safe_load(Path(file).read_text())[name] or {}, Scenario, "")
+    _check_types(_read_yaml(file)[name] or {}, Scenario, "")
     try:
         scenario = yaml_load_typed(schema=Scenario, filename=str(file), child_name=name,
                                    defaults=Scenario())

@@ -1,12 +1,12 @@
 # Named strike scenarios (pingpong.scenario.Scenario). Fields left out keep their defaults.
 # Units: metres, seconds, radians; frame W (table centre, y toward the opponent, z up).
+# Ball sources are tagged: !RallyFile {...} (the default), !Launcher {...}, !PaperPoints {...}.
 
 # Real rally balls (a subset of DeepMind's recorded rallies, see scenarios/data/README.md).
 rally:
   random_seed: 0
   method: sadmp
-  balls:
-    kind: file
+  balls: !RallyFile
     file: scenarios/data/rallies_subset.json
     count: 100
 
@@ -16,24 +16,21 @@ rally:
 launcher:
   random_seed: 1
   method: sadmp
-  balls:
-    kind: launcher
+  balls: !Launcher
     count: 50
-    launcher:
-      p_min: [-0.2, 1.3, 0.15]      # m, launch point corners in W
-      p_max: [0.4, 1.6, 0.35]
-      bounce_min: [-0.1, -0.9]      # m, first bounce (x, y) corners in W
-      bounce_max: [0.3, -0.5]
-      flight_time_min: 0.35         # s, launch to first bounce
-      flight_time_max: 0.5
-      spin_max: 30.0                # rad/s, each spin component uniform in +-spin_max
+    p_min: [-0.2, 1.3, 0.15]      # m, launch point corners in W
+    p_max: [0.4, 1.6, 0.35]
+    bounce_min: [-0.1, -0.9]      # m, first bounce (x, y) corners in W
+    bounce_max: [0.3, -0.5]
+    flight_time_min: 0.35         # s, launch to first bounce
+    flight_time_max: 0.5
+    spin_max: 30.0                # rad/s, each spin component uniform in +-spin_max
 
 # Balls whose flights bounce once on the robot's half, then pass the paper's three new striking
 # points (frame R, NOTES.md) near their apex; count cycles through the three points. Launch box
-# and spin from balls.launcher (defaults).
+# and spin: the defaults of !PaperPoints.
 paper_table_tennis:
   random_seed: 2
   method: sadmp
-  balls:
-    kind: paper_points
+  balls: !PaperPoints
     count: 3

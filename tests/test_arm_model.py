@@ -3,7 +3,7 @@ import pytest
 from pydrake.multibody.tree import RevoluteJoint
 from pydrake.systems.framework import DiagramBuilder
 
-from pingpong.arm_model import (
+from pingpong.robot import (
     ARM_JOINT_NAMES,
     BLADE_RADIUS,
     PAPER_STRIKING_FACES,

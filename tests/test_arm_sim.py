@@ -2,8 +2,7 @@ import numpy as np
 import pytest
 from pydrake.systems.framework import DiagramBuilder
 
-from pingpong.arm_sim import add_arm_and_table, forehand_swing_targets, simulate_arm
-from pingpong.kinematics import ArmKinematics
+from pingpong.robot import ArmKinematics, add_arm_and_table, forehand_swing_targets, simulate_arm
 
 
 @pytest.fixture(scope="module")

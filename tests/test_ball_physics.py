@@ -6,17 +6,19 @@ import numpy as np
 import pytest
 
 from pingpong.ball import (
+    DEFAULT_SUBSET,
+    BallDataError,
     BallModelError,
     BallParams,
     PaddleMotion,
     advance,
     kinetic_energy,
+    load_ball_states,
     paddle_rebound,
     rollout,
     simulate,
     table_rebound,
 )
-from pingpong.rally_data import DEFAULT_SUBSET, BallDataError, load_ball_states
 
 
 def _state(p, v, w=(0.0, 0.0, 0.0)) -> np.ndarray:

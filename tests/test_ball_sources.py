@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import logging
 from pathlib import Path
@@ -9,15 +10,17 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from pingpong.arm_model import PAPER_STRIKING_POINTS_R, p_W_from_R
-from pingpong.ball import STATE_KEYS, rollout
-from pingpong.ball_sources import (
+from pingpong.ball import (
+    DEFAULT_SUBSET,
     PAPER_NEW_POINTS,
-    balls_for,
+    STATE_KEYS,
     launcher_balls,
+    load_ball_states,
     paper_point_balls,
+    rollout,
 )
-from pingpong.rally_data import DEFAULT_SUBSET, load_ball_states
+from pingpong.evaluation import balls_for
+from pingpong.robot import PAPER_STRIKING_POINTS_R, p_W_from_R, paper_striking_points_W
 from pingpong.scenario import ScenarioError, load_scenario
 
 
@@ -56,8 +59,9 @@ def test_override_file_replaces_the_source(tmp_path: Path) -> None:
 def test_launcher_balls_really_bounce_in_the_stated_region() -> None:
     """Each launcher ball's first true bounce is the drawn one, inside the stated ranges."""
     scenario = load_scenario("launcher")
-    lp = scenario.balls.launcher
-    for ball in launcher_balls(scenario, 6):
+    lp = scenario.balls
+    six = dataclasses.replace(lp, count=6)
+    for ball in launcher_balls(six, scenario.ball, scenario.random_seed):
         x0 = np.array([ball.state[k] for k in STATE_KEYS])
         assert np.all(x0[0:3] >= np.array(lp.p_min) - 1e-12)
         assert np.all(x0[0:3] <= np.array(lp.p_max) + 1e-12)
@@ -75,7 +79,9 @@ def test_paper_point_balls_pass_the_three_points() -> None:
     """paper_points: one bounce on the robot's half, then the true flight passes each new point
     within 2 mm, near the apex or on the way down; count cycles through the three points."""
     scenario = load_scenario("paper_table_tennis")
-    balls = paper_point_balls(scenario, 3)
+    balls = paper_point_balls(dataclasses.replace(scenario.balls, count=3),
+                              paper_striking_points_W(),
+                              scenario.ball, scenario.random_seed)
     for ball, name in zip(balls, PAPER_NEW_POINTS, strict=True):
         p_WS = p_W_from_R(PAPER_STRIKING_POINTS_R[name])
         np.testing.assert_allclose(ball.p_W_target, p_WS)

@@ -11,8 +11,7 @@ from pydrake.multibody.tree import SpatialInertia, UnitInertia
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
-from pingpong.ball import BallParams, simulate
-from pingpong.ball_system import BallSystem, connect_paddle
+from pingpong.ball import BallParams, BallSystem, connect_paddle, simulate
 
 
 def _diagram(x0: np.ndarray):

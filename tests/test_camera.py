@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from pingpong.camera import CameraError, CameraParams, measure
+from pingpong.perception import CameraError, CameraParams, measure
 
 
 def _line() -> tuple[np.ndarray, np.ndarray]:

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import subprocess
 import sys
@@ -10,11 +9,8 @@ from pathlib import Path
 
 import pytest
 
-from pingpong.rally_data import DEFAULT_SUBSET, load_ball_states
+from pingpong.ball import DEFAULT_SUBSET, load_ball_states
 from pingpong.scenario import scenario_names
-
-HAVE_SIM = importlib.util.find_spec("pingpong.strike_sim") is not None
-needs_sim = pytest.mark.skipif(not HAVE_SIM, reason="pingpong.strike_sim not there yet")
 
 _SCRIPT = Path(sys.executable).with_name("pingpong")
 _CMD = [str(_SCRIPT)] if _SCRIPT.exists() else [sys.executable, "-m", "pingpong.cli"]
@@ -46,7 +42,7 @@ def test_help_of_every_subcommand(sub: str | None) -> None:
 def test_bad_scenario_field_exits_2_naming_field_and_value(tmp_path: Path) -> None:
     """A mistyped field exits with code 2; stderr names the field and the value, no traceback."""
     path = tmp_path / "bad.yaml"
-    path.write_text("mine:\n  balls:\n    kind: launcher\n    count: lots\n")
+    path.write_text("mine:\n  balls: !Launcher\n    count: lots\n")
     proc = _run("evaluate", str(path), "--json", str(tmp_path / "out.json"), timeout=60)
     assert proc.returncode == 2
     assert "balls.count" in proc.stderr and "'lots'" in proc.stderr
@@ -71,7 +67,6 @@ def test_bad_ball_file_exits_2_naming_the_record(tmp_path: Path) -> None:
     assert "7" in proc.stderr and "pos_y" in proc.stderr and "Traceback" not in proc.stderr
 
 
-@needs_sim
 @pytest.mark.parametrize("name", scenario_names())
 def test_every_shipped_scenario_runs_one_ball(name: str, tmp_path: Path) -> None:
     """Each shipped scenario runs one ball end to end through the real simulation."""
@@ -83,7 +78,6 @@ def test_every_shipped_scenario_runs_one_ball(name: str, tmp_path: Path) -> None
     assert len(data["balls"]) == 1
 
 
-@needs_sim
 def test_evaluate_json_follows_contract_3_and_the_seed(tmp_path: Path) -> None:
     """``evaluate --balls`` writes contract 3's JSON; the same seed gives the same JSON with
     one or two worker processes (wall-clock fields aside)."""
@@ -114,7 +108,6 @@ def test_evaluate_json_follows_contract_3_and_the_seed(tmp_path: Path) -> None:
     assert first == second
 
 
-@needs_sim
 def test_learned_model_file_is_used_by_a_scenario(tmp_path: Path) -> None:
     """``pingpong learn`` writes a model that a scenario's ``model`` field then uses."""
     model = tmp_path / "model.json"
@@ -143,7 +136,6 @@ def test_scenario_argument_is_a_name_or_a_file(tmp_path: Path) -> None:
     assert resolve_scenario(None, str(path), None)[0] == "first"
 
 
-@needs_sim
 def test_run_prints_metrics_and_writes_a_recording(tmp_path: Path) -> None:
     """``pingpong run --count 1 --record F.html``: prints the Meshcat URL and the summary and
     writes one self-contained HTML recording."""

@@ -7,8 +7,7 @@ import pytest
 from pydrake.common.eigen_geometry import Quaternion
 from pydrake.math import RotationMatrix
 
-from pingpong.arm_model import PAPER_STRIKING_POINTS_R, Face, p_W_from_R
-from pingpong.demonstrations import (
+from pingpong.learning import (
     DEMO_RATE_HZ,
     DemonstrationError,
     approach,
@@ -18,7 +17,7 @@ from pingpong.demonstrations import (
     learn_strike_model,
     load_demonstrations,
 )
-from pingpong.kinematics import ArmKinematics
+from pingpong.robot import PAPER_STRIKING_POINTS_R, ArmKinematics, Face, p_W_from_R
 
 
 @pytest.fixture(scope="module")

@@ -8,11 +8,16 @@ import numpy as np
 import pytest
 from scipy.stats import chi2
 
-from pingpong.ball import BallParams, simulate, state_from_record
-from pingpong.camera import CameraParams, measure
-from pingpong.estimator import BallEstimator, EstimatorParams
-from pingpong.predictor import PredictorParams, cross_plane, predict_strike
-from pingpong.rally_data import DEFAULT_SUBSET, load_ball_states
+from pingpong.ball import DEFAULT_SUBSET, BallParams, load_ball_states, simulate, state_from_record
+from pingpong.perception import (
+    BallEstimator,
+    CameraParams,
+    EstimatorParams,
+    PredictorParams,
+    cross_plane,
+    measure,
+    predict_strike,
+)
 
 _FAST = BallParams(max_substep=0.002)
 _CLEAN = CameraParams(dropout_prob=0.0, outlier_prob=0.0, latency=0.0)
@@ -53,7 +58,7 @@ def test_nan_is_rejected_with_warning(caplog) -> None:
     """A NaN sample is not used, is counted and logs a warning."""
     est = BallEstimator()
     est.update(0.0, np.array([0.0, 1.0, 0.3]))
-    with caplog.at_level(logging.WARNING, logger="pingpong.estimator"):
+    with caplog.at_level(logging.WARNING, logger="pingpong.perception._estimator"):
         assert est.update(0.01, np.array([np.nan, 1.0, 0.3])) is False
     assert est.n_nan == 1
     assert "non-finite" in caplog.text

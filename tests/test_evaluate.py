@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-import importlib.util
+import dataclasses
 import json
 import math
 from pathlib import Path
@@ -10,26 +10,26 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from pingpong.ball import BallParams, rollout
-from pingpong.ball_sources import (
-    balls_for,
+from pingpong.ball import (
+    BallParams,
     paper_point_balls,
     record_from_state,
+    rollout,
     shoot_velocity,
 )
-from pingpong.metrics import (
+from pingpong.evaluation import (
     REACH_BOX_HALF_WIDTH,
     REACH_BOX_X_CENTRE,
+    BallResult,
     ball_metrics,
+    balls_for,
+    plot_hit_map,
+    plot_landing_map,
     reachability,
     summarize,
 )
-from pingpong.plots import plot_hit_map, plot_landing_map
-from pingpong.results import BallResult
+from pingpong.robot import paper_striking_points_W
 from pingpong.scenario import load_scenario
-
-HAVE_SIM = importlib.util.find_spec("pingpong.strike_sim") is not None
-needs_sim = pytest.mark.skipif(not HAVE_SIM, reason="pingpong.strike_sim not there yet")
 
 P_W0 = np.array([0.0, 1.4, 0.3])  # m, a launch point on the opponent's side
 
@@ -56,7 +56,7 @@ def _bounces_before(state: dict, t_end: float) -> list[float]:
 def test_paper_point_flights_are_reachable() -> None:
     """A ball bouncing once on our half and crossing inside the box is reachable."""
     scenario = load_scenario("paper_table_tennis")
-    for ball in paper_point_balls(scenario, 3):
+    for ball in _paper_balls(scenario, 3):
         r = reachability(ball.state, scenario)
         assert r.reachable, r.reason
         assert abs(r.p_W_cross[1] - scenario.predictor.y_strike) < 1e-9
@@ -118,7 +118,7 @@ def _result(ball_id: str, hit: bool, returned: bool, landing: float | None) -> B
 def test_summary_rates_over_all_and_reachable_follow_contract_3() -> None:
     """Rates are over all balls with the reachable subset beside them; the JSON has no NaN."""
     scenario = load_scenario("paper_table_tennis")
-    ok_state = paper_point_balls(scenario, 1)[0].state
+    ok_state = _paper_balls(scenario, 1)[0].state
     away = record_from_state("away", np.array([0.0, -1.2, 0.3, 0.0, 5.0, 1.0, 0, 0, 0]))
     cases = [("a", ok_state, _result("a", True, True, 0.2)),
              ("b", ok_state, _result("b", True, False, float("nan"))),
@@ -147,7 +147,7 @@ def test_summary_rates_over_all_and_reachable_follow_contract_3() -> None:
 def test_plots_are_written_from_records(tmp_path: Path) -> None:
     """The landing map and the per-method hit map are written from JSON records."""
     scenario = load_scenario("paper_table_tennis")
-    ball = paper_point_balls(scenario, 1)[0]
+    ball = _paper_balls(scenario, 1)[0]
     reach = reachability(ball.state, scenario)
     records = [ball_metrics(_result("a", True, True, 0.2), reach, 1.0),
                ball_metrics(_result("b", False, False, None), reach, 1.0)]
@@ -157,10 +157,9 @@ def test_plots_are_written_from_records(tmp_path: Path) -> None:
     assert landing.stat().st_size > 10_000 and hits.stat().st_size > 10_000
 
 
-@needs_sim
 def test_evaluate_is_deterministic_and_independent_of_jobs() -> None:
     """The same seed gives the same per-ball outcomes, with 1 or 2 worker processes."""
-    from pingpong.evaluate import evaluate
+    from pingpong.evaluation import evaluate
 
     scenario = load_scenario("rally")
     balls = balls_for(scenario, count=2)
@@ -174,13 +173,12 @@ def test_evaluate_is_deterministic_and_independent_of_jobs() -> None:
 
 def test_pca_figure_from_the_learned_model(tmp_path: Path) -> None:
     """The PCA figure draws the demonstrations' clusters and the evaluated strikes."""
-    from pingpong.evaluate import load_strike_model
-    from pingpong.plots import plot_pca_styles
+    from pingpong.evaluation import load_strike_model, plot_pca_styles
 
     scenario = load_scenario("rally")
     model = load_strike_model(scenario)
     emb = np.asarray(model.pdm_.embedding_)
-    reach = reachability(paper_point_balls(load_scenario("paper_table_tennis"), 1)[0].state,
+    reach = reachability(_paper_balls(load_scenario("paper_table_tennis"), 1)[0].state,
                          scenario)
     records = []
     for k, s in enumerate(np.linspace(0.0, 1.0, 5)):
@@ -195,9 +193,8 @@ def test_pca_figure_from_the_learned_model(tmp_path: Path) -> None:
 def test_paper_points_are_struck_at_the_paper_points() -> None:
     """A ball of the paper_table_tennis scenario is struck at its paper point: the ball centre
     at contact is within 1 cm of the point and within 1 cm of the blade centre in its plane."""
-    from pingpong.arm_model import PAPER_STRIKING_POINTS_R, p_W_from_R
-    from pingpong.ball_sources import balls_for
-    from pingpong.evaluate import load_strike_model, run_ball
+    from pingpong.evaluation import balls_for, load_strike_model, run_ball
+    from pingpong.robot import PAPER_STRIKING_POINTS_R, p_W_from_R
 
     scenario = load_scenario("paper_table_tennis")
     (ball_id, state), = balls_for(scenario, count=1)
@@ -206,3 +203,10 @@ def test_paper_points_are_struck_at_the_paper_points() -> None:
     p_paper = p_W_from_R(PAPER_STRIKING_POINTS_R["new_1"])
     assert np.linalg.norm(np.array(out.result.p_W_contact) - p_paper) < 0.01
     assert out.result.contact_offset_m < 0.01
+
+
+def _paper_balls(scenario, n):
+    """The scenario's !PaperPoints balls (with their targets), n of them."""
+    return paper_point_balls(dataclasses.replace(scenario.balls, count=n),
+                             paper_striking_points_W(),
+                             scenario.ball, scenario.random_seed)

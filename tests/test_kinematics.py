@@ -1,9 +1,15 @@
 import numpy as np
 import pytest
 
-from pingpong.arm_model import PAPER_STRIKING_FACES, Face, face_normal_sign, paper_striking_points_W
 from pingpong.exceptions import PingpongError, UnreachablePoseError
-from pingpong.kinematics import Q_READY, ArmKinematics
+from pingpong.robot import (
+    PAPER_STRIKING_FACES,
+    Q_READY,
+    ArmKinematics,
+    Face,
+    face_normal_sign,
+    paper_striking_points_W,
+)
 
 N_FORWARD_W = np.array([0.0, 1.0, 0.0])
 

@@ -5,10 +5,8 @@ import numpy as np
 import pytest
 from matplotlib.image import imread
 
-from pingpong.arm_model import paper_striking_points_W
-from pingpong.arm_sim import forehand_swing_targets
-from pingpong.kinematics import ArmKinematics
-from pingpong.meshcat_view import record_swing_html, start_meshcat
+from pingpong.robot import ArmKinematics, forehand_swing_targets, paper_striking_points_W
+from pingpong.viz import record_swing_html, start_meshcat
 
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
 

@@ -6,8 +6,8 @@ from pathlib import Path
 
 import pytest
 
+from pingpong.ball import RallyFile
 from pingpong.scenario import (
-    BALL_SOURCES,
     METHODS,
     REPO_ROOT,
     SCENARIO_FILE,
@@ -22,12 +22,12 @@ def test_shipped_scenarios_load_and_cover_every_ball_source() -> None:
     """rally, launcher and paper_table_tennis load, validate, and use the three ball sources."""
     names = scenario_names()
     assert {"rally", "launcher", "paper_table_tennis"} <= set(names)
-    kinds = {load_scenario(n).balls.kind for n in names}
-    assert kinds == set(BALL_SOURCES)
+    kinds = {type(load_scenario(n).balls).__name__ for n in names}
+    assert kinds == {"RallyFile", "Launcher", "PaperPoints"}
     for n in names:
         s = load_scenario(n)
         assert s.method in METHODS
-        if s.balls.kind == "file":
+        if isinstance(s.balls, RallyFile):
             assert resolve_path(s.balls.file).is_file()
 
 
@@ -42,21 +42,23 @@ def test_rally_keeps_the_attribution_beside_its_data() -> None:
     ("yaml_body", "field", "value"),
     [
         ("method: blend", "method", "'blend'"),
-        ("balls: {kind: cannon}", "balls.kind", "'cannon'"),
+        ("balls: !Cannon {count: 2}", "balls", "!Cannon"),
         ("balls: {count: -3}", "balls.count", "-3"),
         ("balls: {count: many}", "balls.count", "'many'"),
         ("planner: {lock_time: 0.0}", "planner.lock_time", "0.0"),
         ("random_seed: 1.5", "random_seed", "1.5"),
-        ("balls: {launcher: {p_min: [0, 0]}}", "balls.launcher.p_min", "[0.0, 0.0]"),
+        ("balls: !Launcher {p_min: [0, 0]}", "balls.p_min", "[0.0, 0.0]"),
+        ("balls: !Launcher {first: 2}", "balls.first", "unknown field"),
+        ("balls: !Launcher {count: 0}", "balls.count", "!Launcher"),
         ("ball: {k_drag: fast}", "ball.k_drag", "'fast'"),
         ("colour: red", "colour", "unknown field"),
         # Inverted or negative launcher ranges and a negative first index.
-        ("balls: {launcher: {flight_time_min: 0.6, flight_time_max: 0.5}}",
-         "balls.launcher.flight_time_min", "0.6"),
-        ("balls: {launcher: {spin_max: -1.0}}", "balls.launcher.spin_max", "-1.0"),
+        ("balls: !Launcher {flight_time_min: 0.6, flight_time_max: 0.5}",
+         "balls.flight_time_min", "0.6"),
+        ("balls: !PaperPoints {spin_max: -1.0}", "balls.spin_max", "-1.0"),
         ("balls: {first: -1}", "balls.first", "-1"),
-        ("balls: {launcher: {bounce_min: [0.5, -1.0], bounce_max: [0.4, -0.5]}}",
-         "balls.launcher.bounce_min", "[0.5, -1.0]"),
+        ("balls: !Launcher {bounce_min: [0.5, -1.0], bounce_max: [0.4, -0.5]}",
+         "balls.bounce_min", "[0.5, -1.0]"),
     ],
 )
 def test_bad_field_names_field_and_value(tmp_path: Path, yaml_body: str, field: str,

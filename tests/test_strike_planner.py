@@ -5,13 +5,18 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from pingpong.arm_model import PAPER_STRIKING_FACES, Face, face_normal_sign, paper_striking_points_W
 from pingpong.ball import BallParams
-from pingpong.demonstrations import learn_strike_model, load_demonstrations
-from pingpong.predictor import StrikePrediction
+from pingpong.learning import learn_strike_model, load_demonstrations
+from pingpong.perception import StrikePrediction
+from pingpong.robot import PAPER_STRIKING_FACES, Face, face_normal_sign, paper_striking_points_W
 from pingpong.scenario import PlannerParams
-from pingpong.strike_planner import StrikePlanner, choose_face, fast_requirement
-from pingpong.striking import StrikingParams, solve_strike
+from pingpong.strike import (
+    StrikePlanner,
+    StrikingParams,
+    choose_face,
+    fast_requirement,
+    solve_strike,
+)
 
 V_IN = np.array([0.0, -3.5, 0.3])  # m/s, a typical incoming ball after the bounce
 POSITION_TOL = 0.01  # m, blade contact point at t_S

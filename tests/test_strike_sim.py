@@ -5,12 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from pingpong.demonstrations import learn_strike_model, load_demonstrations
-from pingpong.metrics import reachability
-from pingpong.rally_data import DEFAULT_SUBSET, load_ball_states
-from pingpong.results import BallResult
+from pingpong.ball import DEFAULT_SUBSET, load_ball_states
+from pingpong.evaluation import BallResult, reachability, simulate_ball
+from pingpong.learning import learn_strike_model, load_demonstrations
 from pingpong.scenario import Scenario, load_scenario
-from pingpong.strike_sim import simulate_ball
 
 
 @pytest.fixture(scope="module")

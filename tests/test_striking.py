@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from pingpong.ball import NET_HEIGHT, BallParams, paddle_rebound, simulate
-from pingpong.striking import StrikeError, solve_strike
+from pingpong.strike import StrikeError, solve_strike
 
 _P_WS = np.array([0.2, -1.5, 0.3])
 _V_IN = np.array([-0.5, -4.5, 1.0])

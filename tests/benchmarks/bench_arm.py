@@ -14,9 +14,14 @@ import time
 import numpy as np
 from pydrake.systems.analysis import ResetIntegratorFromFlags, Simulator
 
-from pingpong.arm_model import PAPER_STRIKING_FACES, paper_striking_points_W
-from pingpong.arm_sim import build_arm_diagram, forehand_swing_targets, simulate_arm
-from pingpong.kinematics import ArmKinematics
+from pingpong.robot import (
+    PAPER_STRIKING_FACES,
+    ArmKinematics,
+    build_arm_diagram,
+    forehand_swing_targets,
+    paper_striking_points_W,
+    simulate_arm,
+)
 
 REPEATS = 5
 OFFSET = np.array([0.0, -0.003, 0.0])  # a small correction toward the robot [m]

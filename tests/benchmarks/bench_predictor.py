@@ -24,11 +24,15 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from filterpy.kalman import KalmanFilter  # noqa: E402
 
-from pingpong.ball import BallParams, simulate, state_from_record  # noqa: E402
-from pingpong.camera import CameraParams, measure  # noqa: E402
-from pingpong.estimator import BallEstimator  # noqa: E402
-from pingpong.predictor import PredictorParams, cross_plane, predict_strike  # noqa: E402
-from pingpong.rally_data import DEFAULT_SUBSET, load_ball_states  # noqa: E402
+from pingpong.ball import DEFAULT_SUBSET, BallParams, load_ball_states, simulate, state_from_record  # noqa: E402  # noqa: E402
+from pingpong.perception import (  # noqa: E402  # noqa: E402
+    BallEstimator,  # noqa: E402
+    CameraParams,
+    PredictorParams,
+    cross_plane,
+    measure,
+    predict_strike,
+)
 
 # The full rally file, in the shared folder beside the checkout (the bundled subset otherwise).
 SHARED = Path(__file__).resolve().parents[3] / "shared" / "data" / "deepmind_rallies.json"

@@ -22,7 +22,7 @@ from pingpong.ball import (
     TABLE_HALF_WIDTH,
     BallModelError,
     BallParams,
-    _locate,
+    locate_event,
     paddle_rebound,
     rk4_step,
 )
@@ -83,10 +83,10 @@ def fly_to_table(x0: np.ndarray, params: BallParams, horizon: float = 3.0,
     for _ in range(int(math.ceil(horizon / step))):
         Xn = rk4_step(X, step, params)
         if math.isnan(z_net) and (X[0, 1] < 0.0) != (Xn[0, 1] < 0.0):
-            _, Xc = _locate(X, step, X[:, 1], Xn[:, 1], lambda Y: (Y[:, 1], Y[:, 4]), params)
+            _, Xc = locate_event(X, step, X[:, 1], Xn[:, 1], lambda Y: (Y[:, 1], Y[:, 4]), params)
             z_net = float(Xc[0, 2])
         if X[0, 2] >= R > Xn[0, 2]:
-            tau, Xc = _locate(X, step, X[:, 2] - R, Xn[:, 2] - R,
+            tau, Xc = locate_event(X, step, X[:, 2] - R, Xn[:, 2] - R,
                               lambda Y: (Y[:, 2] - R, Y[:, 5]), params)
             return FlightToTable(t + float(tau[0, 0]), Xc[0, 0:3].copy(), z_net)
         X = Xn

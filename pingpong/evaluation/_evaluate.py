@@ -18,10 +18,11 @@ from typing import TYPE_CHECKING
 import numpy as np
 from tqdm import tqdm
 
-from pingpong.ball_sources import STRIKE_PLANE_KEY
-from pingpong.metrics import ball_metrics, reachability, summarize
-from pingpong.results import BallResult
+from pingpong.ball import STRIKE_PLANE_KEY
 from pingpong.scenario import METHODS, Scenario, ScenarioError, resolve_path
+
+from ._metrics import ball_metrics, reachability, summarize
+from ._results import BallResult
 
 if TYPE_CHECKING:
     from sadmp import StyleAdaptiveDMP
@@ -68,7 +69,7 @@ def load_strike_model(scenario: Scenario) -> StyleAdaptiveDMP:
         The fitted model.
     """
     import sadmp
-    from pingpong.demonstrations import (
+    from pingpong.learning import (
         attach_style_faces,
         learn_strike_model,
         load_demonstrations,
@@ -106,7 +107,7 @@ def run_ball(
     Returns:
         The result and its JSON record.
     """
-    from pingpong.strike_sim import simulate_ball
+    from ._simulate import simulate_ball
 
     if state.get(STRIKE_PLANE_KEY) is not None:  # this ball's own hitting plane
         scenario = dataclasses.replace(scenario, predictor=dataclasses.replace(
@@ -158,7 +159,7 @@ def evaluate(
 
     Args:
         scenario: The scenario.
-        balls: ``(id, state)`` pairs (see ``pingpong.ball_sources.balls_for``).
+        balls: ``(id, state)`` pairs (see ``pingpong.ball.balls_for``).
         method: Strike method replacing ``scenario.method`` (None: keep it).
         jobs: Worker processes (1: run in this process).
         progress: Show a tqdm progress bar on stderr.

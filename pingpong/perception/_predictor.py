@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 from filterpy.kalman import MerweScaledSigmaPoints
 
-from pingpong.ball import BallEvent, BallModelError, BallParams, _locate, advance, rk4_step
+from pingpong.ball import BallEvent, BallModelError, BallParams, advance, locate_event, rk4_step
 
 __all__ = ["PlaneCrossing", "PredictorParams", "StrikePrediction", "cross_plane", "predict_strike"]
 
@@ -104,7 +104,7 @@ def cross_plane(
             if np.any(plain):
                 ip = idx[plain]
                 # y(t) is nearly linear: one Newton step after the secant is sub-micrometre.
-                tau, Xc = _locate(X[ip], step, g0[ip], g1[ip],
+                tau, Xc = locate_event(X[ip], step, g0[ip], g1[ip],
                                   lambda Y: (Y[:, 1] - y_strike, Y[:, 4]), params, iterations=1)
                 t_cross[ip] = t + tau[:, 0]
                 X_cross[ip] = Xc

@@ -5,7 +5,7 @@ Output port ``reference`` (21,): the joint reference [q rad, q-dot rad/s, q-doub
 of the current plan (the ready posture before the first plan).
 
 Every camera period (offset by a seeded phase) the update samples the ball's position with the
-camera's noise, outliers and dropouts (`pingpong.camera.CameraParams`; the sample reaches the
+camera's noise, outliers and dropouts (`pingpong.perception.CameraParams`; the sample reaches the
 estimator after the camera latency), feeds the `BallEstimator`, and — every ``replan_period``,
 while the planned impact is more than ``lock_time`` away — predicts the striking point and
 re-plans when it moved by more than ``replan_tolerance``. The plan is held in an abstract state
@@ -24,12 +24,17 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, Context, LeafSystem, State
 
-from pingpong.camera import CameraParams
-from pingpong.estimator import BallEstimator, EstimatorParams
 from pingpong.exceptions import PingpongError
-from pingpong.predictor import StrikePrediction, predict_strike
-from pingpong.strike_planner import StrikePlan, StrikePlanner
+from pingpong.perception import (
+    BallEstimator,
+    CameraParams,
+    EstimatorParams,
+    StrikePrediction,
+    predict_strike,
+)
 from sadmp import SADMPError
+
+from ._planner import StrikePlan, StrikePlanner
 
 __all__ = ["PlannerRecord", "StrikeSystem"]
 
@@ -107,7 +112,7 @@ class StrikeSystem(LeafSystem):
         output.SetFromVector(self._ready if plan is None else plan.reference(t))
 
     def _measure(self, t: float, p_WB: np.ndarray) -> None:
-        """One camera sample (same draws as `pingpong.camera.measure`), queued until available."""
+        """One camera sample (the draws of `pingpong.perception.measure`), queued until due."""
         cam = self.camera
         z = p_WB + self.rng.normal(0.0, cam.sigma, 3)
         if self.rng.random() < cam.outlier_prob:

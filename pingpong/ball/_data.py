@@ -6,12 +6,12 @@ import json
 import math
 from pathlib import Path
 
-from pingpong.ball import STATE_KEYS, BallModelError
+from ._table import STATE_KEYS, BallModelError
 
 __all__ = ["BallDataError", "DEFAULT_SUBSET", "load_ball_states"]
 
 #: The rally subset bundled with the project (see scenarios/data/README.md for attribution).
-DEFAULT_SUBSET: Path = Path(__file__).resolve().parent.parent / "scenarios" / "data" / (
+DEFAULT_SUBSET: Path = Path(__file__).resolve().parents[2] / "scenarios" / "data" / (
     "rallies_subset.json"
 )
 

@@ -12,29 +12,26 @@ from __future__ import annotations
 
 import logging
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from pingpong.arm_model import PAPER_STRIKING_POINTS_R, p_W_from_R
-from pingpong.ball import (
-    STATE_KEYS,
-    TABLE_HALF_LENGTH,
-    TABLE_HALF_WIDTH,
-    BallParams,
-    advance,
-    rk4_step,
-    rollout,
-)
-from pingpong.rally_data import load_ball_states
-from pingpong.scenario import Scenario, ScenarioError, resolve_path
+from pingpong.exceptions import ScenarioError
+
+from ._advance import advance, rollout
+from ._data import load_ball_states
+from ._flight import rk4_step
+from ._table import STATE_KEYS, TABLE_HALF_LENGTH, TABLE_HALF_WIDTH, BallParams
 
 __all__ = [
     "STRIKE_PLANE_KEY",
     "PAPER_NEW_POINTS",
+    "BallSource",
     "GeneratedBall",
-    "balls_for",
+    "Launcher",
+    "PaperPoints",
+    "RallyFile",
     "file_balls",
     "launcher_balls",
     "paper_point_balls",
@@ -55,6 +52,58 @@ _MAX_DRAWS = 50  # redraws before a generator gives up (a scenario whose ranges 
 #: Optional key of a ball state: y of that ball's hitting plane in W [m], replacing the
 #: scenario's ``predictor.y_strike`` for it (set for the paper's striking points).
 STRIKE_PLANE_KEY = "strike_plane_y"
+
+
+@dataclass
+class RallyFile:
+    """Ball states from a file in the rally format (contract 2), YAML tag ``!RallyFile``."""
+
+    # Ball states in the format of deepmind_rallies.json, frame W (relative paths: to the
+    # scenario file's folder once loaded from YAML).
+    file: str = "scenarios/data/rallies_subset.json"
+    count: int = 0  # number of balls (0 = all of the file from ``first``)
+    first: int = 0  # index of the first record used from the file
+    incoming_only: bool = True  # skip records that do not move toward the robot (vel_y >= 0)
+
+
+@dataclass
+class Launcher:
+    """A seeded ball launcher on the opponent's side, YAML tag ``!Launcher``.
+
+    Uniform draws in the stated ranges; the initial velocity is solved by shooting.
+    """
+
+    count: int = 50  # number of balls (> 0)
+    # Launch point p_WB, lower and upper corners, in metres (frame W).
+    p_min: list[float] = field(default_factory=lambda: [-0.4, 1.3, 0.15])
+    p_max: list[float] = field(default_factory=lambda: [0.4, 1.6, 0.35])
+    # Landing point of the first bounce on the robot's half, corners of a rectangle (x, y) in m.
+    bounce_min: list[float] = field(default_factory=lambda: [-0.45, -1.1])
+    bounce_max: list[float] = field(default_factory=lambda: [0.35, -0.5])
+    # Flight time to that bounce, in seconds.
+    flight_time_min: float = 0.35
+    flight_time_max: float = 0.5
+    # Spin: each component uniform in ±spin_max, in rad/s.
+    spin_max: float = 30.0
+
+
+@dataclass
+class PaperPoints:
+    """Balls that pass the paper's three new striking points, YAML tag ``!PaperPoints``.
+
+    The launch box and spin are drawn as for the launcher.
+    """
+
+    count: int = 3  # number of balls (> 0); cycles through the three points
+    # Launch point p_WB, lower and upper corners, in metres (frame W).
+    p_min: list[float] = field(default_factory=lambda: [-0.4, 1.3, 0.15])
+    p_max: list[float] = field(default_factory=lambda: [0.4, 1.6, 0.35])
+    # Spin: each component uniform in ±spin_max, in rad/s.
+    spin_max: float = 30.0
+
+
+#: A scenario's ball source (a tagged union in YAML: ``balls: !Launcher {count: 20}``).
+BallSource = RallyFile | Launcher | PaperPoints
 
 
 @dataclass
@@ -166,7 +215,7 @@ def _ballistic_guess(p0: np.ndarray, p1: np.ndarray, duration: float, g: float) 
     return (p1 - p0) / duration + np.array([0.0, 0.0, 0.5 * g * duration])
 
 
-def launcher_balls(scenario: Scenario, count: int) -> list[GeneratedBall]:
+def launcher_balls(lp: Launcher, params: BallParams, random_seed: int) -> list[GeneratedBall]:
     """Seeded launcher balls whose first bounce is at a drawn point of the robot's half.
 
     Per ball: a launch point uniform in ``[p_min, p_max]``, a first-bounce point uniform in
@@ -176,8 +225,9 @@ def launcher_balls(scenario: Scenario, count: int) -> list[GeneratedBall]:
     the net or bounces elsewhere first is redrawn (from the same generator: deterministic).
 
     Args:
-        scenario: Supplies ``balls.launcher``, ``ball`` and ``random_seed``.
-        count: Number of balls.
+        lp: The launcher (its ranges and ``count``).
+        params: Ball coefficients.
+        random_seed: The scenario's seed.
 
     Returns:
         The balls, with ``t_target`` the bounce time and ``p_W_target`` the bounce point.
@@ -185,11 +235,9 @@ def launcher_balls(scenario: Scenario, count: int) -> list[GeneratedBall]:
     Raises:
         ScenarioError: The ranges never give a valid flight in repeated draws.
     """
-    lp = scenario.balls.launcher
-    params = scenario.ball
-    rng = np.random.default_rng([scenario.random_seed, 1])
+    rng = np.random.default_rng([random_seed, 1])
     out: list[GeneratedBall] = []
-    for i in range(count):
+    for i in range(lp.count):
         for _ in range(_MAX_DRAWS):
             p_W0 = _uniform(rng, lp.p_min, lp.p_max)
             b_xy = _uniform(rng, lp.bounce_min, lp.bounce_max)
@@ -208,16 +256,17 @@ def launcher_balls(scenario: Scenario, count: int) -> list[GeneratedBall]:
                 out.append(GeneratedBall(state["id"], state, duration, p_W_bounce))
                 break
         else:
-            raise ScenarioError(f"balls.launcher: no valid flight in {_MAX_DRAWS} draws with "
-                                f"{lp}")
+            raise ScenarioError(f"balls: !Launcher gives no valid flight in {_MAX_DRAWS} draws "
+                                f"with {lp}")
     return out
 
 
-def paper_point_balls(scenario: Scenario, count: int) -> list[GeneratedBall]:
+def paper_point_balls(pp: PaperPoints, points_W: dict[str, np.ndarray], params: BallParams,
+                      random_seed: int) -> list[GeneratedBall]:
     """Balls that bounce once on the robot's half and then pass the paper's new striking points.
 
-    Ball ``i`` targets point ``PAPER_NEW_POINTS[i % 3]`` (frame R, mapped to W with
-    ``p_W_from_R``). The launch point and the spin are drawn as for the launcher. The time from
+    Ball ``i`` targets point ``PAPER_NEW_POINTS[i % 3]`` of ``points_W``. The launch point
+    and the spin are drawn as for the launcher. The time from
     the bounce to the point is ``k * sqrt(2 (z_S - r) / g)`` with ``k`` uniform in [1.0, 1.15]:
     the drag-free apex time of a bounce that peaks at the point's height, so the ball passes the
     point near its apex or on its way down, as a struck ball should. A nominal bounce line
@@ -227,9 +276,11 @@ def paper_point_balls(scenario: Scenario, count: int) -> list[GeneratedBall]:
     the table, or with any other bounce before the point, is redrawn.
 
     Args:
-        scenario: Supplies ``balls.launcher`` (launch box, flight times, spin), ``ball`` and
-            ``random_seed``.
-        count: Number of balls (cycles through the three points).
+        pp: The source (launch box, spin, ``count``: cycles through the three points).
+        points_W: The paper's striking points by name (``PAPER_NEW_POINTS`` at least), each
+            shape (3,) m in W (the robot maps them from its frame R).
+        params: Ball coefficients.
+        random_seed: The scenario's seed.
 
     Returns:
         The balls, with ``t_target`` the time at the point and ``p_W_target`` the point.
@@ -237,14 +288,13 @@ def paper_point_balls(scenario: Scenario, count: int) -> list[GeneratedBall]:
     Raises:
         ScenarioError: No valid flight in repeated draws.
     """
-    lp = scenario.balls.launcher
-    params = scenario.ball
+    lp = pp
     g = params.gravity
-    rng = np.random.default_rng([scenario.random_seed, 2])
+    rng = np.random.default_rng([random_seed, 2])
     out: list[GeneratedBall] = []
-    for i in range(count):
+    for i in range(pp.count):
         name = PAPER_NEW_POINTS[i % len(PAPER_NEW_POINTS)]
-        p_WS = p_W_from_R(PAPER_STRIKING_POINTS_R[name])
+        p_WS = np.asarray(points_W[name], dtype=float)
         for _ in range(_MAX_DRAWS):
             p_W0 = _uniform(rng, lp.p_min, lp.p_max)
             w0 = rng.uniform(-lp.spin_max, lp.spin_max, size=3)
@@ -271,8 +321,8 @@ def paper_point_balls(scenario: Scenario, count: int) -> list[GeneratedBall]:
                 out.append(GeneratedBall(state["id"], state, duration, p_WS))
                 break
         else:
-            raise ScenarioError(f"balls.kind: 'paper_points' found no flight through {name} in "
-                                f"{_MAX_DRAWS} draws with balls.launcher {lp}")
+            raise ScenarioError(f"balls: !PaperPoints found no flight through {name} in "
+                                f"{_MAX_DRAWS} draws with {pp}")
     return out
 
 
@@ -282,7 +332,7 @@ def file_balls(
     """Ball states from a file in the rally format (contract 2).
 
     Args:
-        path: The JSON file (relative paths: to the repository root).
+        path: The JSON file.
         count: Number of balls (0: all remaining).
         first: Index of the first record used.
         incoming_only: Skip records that do not move toward the robot (vel_y >= 0); the number
@@ -293,7 +343,7 @@ def file_balls(
     """
     kept: list[dict] = []
     skipped = 0
-    for record in load_ball_states(resolve_path(str(path)))[first:]:
+    for record in load_ball_states(path)[first:]:
         if count and len(kept) == count:
             break
         if incoming_only and record["vel_y"] >= 0.0:
@@ -304,42 +354,3 @@ def file_balls(
         _LOGGER.info("%s: skipped %d records not moving toward the robot (vel_y >= 0)", path,
                      skipped)
     return [(str(r["id"]), r) for r in kept]
-
-
-def balls_for(
-    scenario: Scenario, override_file: str | Path | None = None, count: int | None = None
-) -> list[tuple[str, dict]]:
-    """The balls of a scenario.
-
-    Args:
-        scenario: The scenario (its ``balls`` section).
-        override_file: A rally-format file that replaces the scenario's ball source (contract 3
-            ``--balls``); read from its first record, ``incoming_only`` as in the scenario.
-        count: Number of balls, replacing ``balls.count`` (None: keep it).
-
-    Returns:
-        ``(id, state)`` pairs in a deterministic order.
-
-    Raises:
-        ScenarioError: A generated source has no count, or its ranges give no valid flight.
-    """
-    source = scenario.balls
-    n = source.count if count is None else count
-    if n < 0:
-        raise ScenarioError(f"count: must be >= 0, got {n}")
-    if override_file is not None:
-        return file_balls(override_file, n, 0, source.incoming_only)
-    if source.kind == "file":
-        return file_balls(source.file, n, source.first, source.incoming_only)
-    if n == 0:
-        raise ScenarioError(f"balls.count: kind {source.kind!r} needs a count > 0")
-    if source.kind == "launcher":
-        generated = launcher_balls(scenario, n)
-    elif source.kind == "paper_points":
-        generated = paper_point_balls(scenario, n)
-    else:
-        raise ScenarioError(f"balls.kind: {source.kind!r} is not a known ball source")
-    if source.kind == "paper_points":
-        # Each ball is struck at its paper point: its hitting plane is the point's y.
-        return [(b.id, {**b.state, STRIKE_PLANE_KEY: float(b.p_W_target[1])}) for b in generated]
-    return [(b.id, b.state) for b in generated]

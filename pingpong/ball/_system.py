@@ -26,7 +26,8 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import BodyIndex
 from pydrake.systems.framework import Context, DiagramBuilder, LeafSystem, State
 
-from pingpong.ball import BallEvent, BallModelError, BallParams, PaddleMotion, advance
+from ._advance import advance
+from ._table import BallEvent, BallModelError, BallParams, PaddleMotion
 
 __all__ = ["BallSystem", "PaddleSelector", "connect_paddle"]
 

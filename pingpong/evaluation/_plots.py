@@ -1,7 +1,7 @@
 """Figures of an evaluation (matplotlib, Agg): landing map, hit map per method, PCA styles.
 
 Every figure reads the JSON records of ``pingpong evaluate`` (contract 3 plus the extra keys of
-``pingpong.metrics.ball_metrics``), so figures can be redrawn from saved files.
+``pingpong.evaluation.ball_metrics``), so figures can be redrawn from saved files.
 """
 
 from __future__ import annotations
@@ -17,15 +17,16 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.patches import Rectangle  # noqa: E402
 
-from pingpong.arm_model import PAPER_STRIKING_POINTS_R, p_W_from_R  # noqa: E402
 from pingpong.ball import NET_HALF_LENGTH, TABLE_HALF_LENGTH, TABLE_HALF_WIDTH  # noqa: E402
-from pingpong.metrics import (  # noqa: E402
+from pingpong.robot import PAPER_STRIKING_POINTS_R, p_W_from_R  # noqa: E402
+from pingpong.scenario import METHODS, Scenario  # noqa: E402
+
+from ._metrics import (  # noqa: E402
     REACH_BOX_HALF_WIDTH,
     REACH_BOX_X_CENTRE,
     REACH_BOX_Z_MAX,
     REACH_BOX_Z_MIN,
 )
-from pingpong.scenario import METHODS, Scenario  # noqa: E402
 
 if TYPE_CHECKING:
     from sadmp import StyleAdaptiveDMP
@@ -209,7 +210,7 @@ def write_comparison_plots(out_dir: Path, evaluations: list[dict], scenario: Sce
     out = [plot_hit_map(by_method, scenario.predictor.y_strike, Path(out_dir) / "hit_map.png")]
     if any(r.get("pca_embedding") is not None for recs in by_method.values() for r in recs):
         if model is None:
-            from pingpong.evaluate import load_strike_model
+            from ._evaluate import load_strike_model
 
             model = load_strike_model(scenario)
         out.append(plot_pca_styles(model, by_method, Path(out_dir) / "pca_styles.png"))

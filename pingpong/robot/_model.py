@@ -57,9 +57,11 @@ __all__ = [
     "make_parser",
     "p_W_from_R",
     "paper_striking_points_W",
+    "READY_N_FOREHAND_W",
+    "READY_P_WP",
 ]
 
-MODELS_DIR: Path = Path(__file__).resolve().parents[1] / "models"
+MODELS_DIR: Path = Path(__file__).resolve().parents[2] / "models"
 """Folder holding ``package.xml`` of the ``pingpong_models`` package."""
 PACKAGE_XML: Path = MODELS_DIR / "package.xml"
 ARM_URL = "package://pingpong_models/arm/humanoid_arm.urdf"
@@ -70,6 +72,10 @@ X_WR: RigidTransform = RigidTransform(
 )
 """Pose of the robot base R in W: x_R = +y_W (forward), y_R = -x_W (left), z_R = +z_W [m]."""
 
+READY_P_WP: np.ndarray = np.array([0.12, -1.62, 0.40])
+"""Blade centre of the common ready pose, in W [m]."""
+READY_N_FOREHAND_W: np.ndarray = np.array([-0.6, 0.3, 0.7]) / np.linalg.norm([-0.6, 0.3, 0.7])
+"""Forehand-face normal (+z of P) at the ready pose, in W (unit): the blade faces up-left."""
 PADDLE_BODY_NAME = "paddle"
 BASE_BODY_NAME = "base"
 BLADE_RADIUS = 0.075

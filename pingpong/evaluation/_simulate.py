@@ -26,15 +26,14 @@ from pydrake.systems.controllers import InverseDynamicsController
 from pydrake.systems.framework import DiagramBuilder, EventStatus
 from pydrake.systems.primitives import Demultiplexer, LogVectorOutput, Saturation
 
-from pingpong import ball as ballmod
-from pingpong.arm_model import add_arm, add_arm_and_table, joint_limits, make_parser
-from pingpong.ball_system import BallSystem, connect_paddle
-from pingpong.kinematics import ArmKinematics
-from pingpong.results import BallResult
+import pingpong.ball as ballmod
+from pingpong.ball import BallSystem, connect_paddle
+from pingpong.robot import ArmKinematics, add_arm, add_arm_and_table, joint_limits, make_parser
 from pingpong.scenario import Scenario
-from pingpong.strike_planner import StrikePlanner
-from pingpong.strike_system import StrikeSystem
+from pingpong.strike import StrikePlanner, StrikeSystem
 from sadmp import SADMPError, StyleAdaptiveDMP
+
+from ._results import BallResult
 
 __all__ = ["simulate_ball"]
 
@@ -70,7 +69,7 @@ def simulate_ball(
     Args:
         scenario: The scenario (method, physics, camera, estimator, planner, simulation).
         state: The ball's initial state, one record of the rally-file format (frame W).
-        model: Strike model from `pingpong.demonstrations.learn_strike_model`.
+        model: Strike model from `pingpong.learning.learn_strike_model`.
         ball_id: Id written to the result.
         ball_seed: Seed of this ball's random draws (e.g. ``scenario.random_seed`` + index).
         meshcat: If given, the run is recorded there (ball, its trail, the predicted striking
@@ -266,7 +265,7 @@ def _draw(meshcat: Meshcat, result: BallResult, strike: StrikeSystem) -> None:
     if result.p_WB_log is not None and len(result.p_WB_log) > 1:
         meshcat.SetLine("/overlays/ball_trail", result.p_WB_log[::5].T, 2.0,
                         Rgba(1.0, 0.55, 0.1, 1.0))
-    from pingpong.meshcat_view import draw_paddle_path, draw_targets, set_default_camera
+    from pingpong.viz import draw_paddle_path, draw_targets, set_default_camera
 
     set_default_camera(meshcat)
     preds = strike.record.predictions

@@ -27,8 +27,9 @@ from pydrake.solvers import IpoptSolver, SnoptSolver, SolverInterface
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.trajectories import PiecewisePolynomial
 
-from pingpong.arm_model import Face, add_arm_and_table, face_normal_sign, joint_limits
 from pingpong.exceptions import UnreachablePoseError
+
+from ._model import Face, add_arm_and_table, face_normal_sign, joint_limits
 
 __all__ = [
     "Q_READY",

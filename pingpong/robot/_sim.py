@@ -24,7 +24,8 @@ from pydrake.systems.primitives import (
     VectorLogSink,
 )
 
-from pingpong.arm_model import (
+from ._kinematics import JointTrajectory
+from ._model import (
     ArmScene,
     Face,
     add_arm,
@@ -33,7 +34,6 @@ from pingpong.arm_model import (
     make_parser,
     paper_striking_points_W,
 )
-from pingpong.kinematics import JointTrajectory
 
 __all__ = [
     "ArmSimDiagram",

@@ -18,9 +18,13 @@ from pydrake.geometry import (
 from pydrake.math import RigidTransform
 from pydrake.systems.framework import DiagramBuilder
 
-from pingpong.arm_model import add_arm_and_table
-from pingpong.arm_sim import ArmSimResult, build_arm_diagram, simulate_arm
-from pingpong.kinematics import JointTrajectory
+from pingpong.robot import (
+    ArmSimResult,
+    JointTrajectory,
+    add_arm_and_table,
+    build_arm_diagram,
+    simulate_arm,
+)
 
 __all__ = [
     "CAMERA_P_WC",

@@ -2,13 +2,13 @@
 
 One plan (`StrikePlanner.plan`):
 
-1. `pingpong.predictor.predict_strike`: the virtual striking point p_WS (ball centre on the
+1. `pingpong.perception.predict_strike`: the virtual striking point p_WS (ball centre on the
    hitting plane), the time t_S and the incoming velocity v_in.
 2. `fast_requirement`: the outgoing velocity to the scenario's landing target by shooting
    through the drag/Magnus flight (batched finite-difference Newton, warm-started from the
    previous plan), the racket law's paddle normal n_W and the paddle velocity v_WP_W that gives
    it through `pingpong.ball.paddle_rebound` (with friction). It solves the same equations as
-   `pingpong.striking.solve_strike`, which takes ~0.16 s a call here, too slow for re-planning;
+   `pingpong.strike.solve_strike`, which takes ~0.16 s a call here, too slow for re-planning;
    `solve_strike` is the fallback when the fast Newton iteration finds no flight.
 3. The face (`choose_face`): "sadmp" uses the paper's rule, the face of the principal style whose
    goal is nearer along the lateral axis x of W; "nearest_dmp" the face of the nearest style
@@ -39,7 +39,6 @@ import time
 import numpy as np
 from pydrake.trajectories import PiecewisePolynomial
 
-from pingpong.arm_model import Face, face_normal_sign
 from pingpong.ball import (
     NET_HEIGHT,
     TABLE_HALF_LENGTH,
@@ -48,14 +47,14 @@ from pingpong.ball import (
     paddle_rebound,
     rk4_step,
 )
-from pingpong.demonstrations import READY_N_FOREHAND_W, READY_P_WP
 from pingpong.exceptions import PingpongError, UnreachablePoseError
-from pingpong.kinematics import ArmKinematics
-from pingpong.predictor import PredictorParams, StrikePrediction, predict_strike
-from pingpong.scenario import PlannerParams
-from pingpong.striking import StrikeError, StrikingParams, solve_strike
+from pingpong.perception import PredictorParams, StrikePrediction, predict_strike
+from pingpong.robot import READY_N_FOREHAND_W, READY_P_WP, ArmKinematics, Face, face_normal_sign
 from sadmp import SADMPError, StyleAdaptiveDMP
 from sadmp.transformation import quintic
+
+from ._params import PlannerParams
+from ._requirement import StrikeError, StrikingParams, solve_strike
 
 __all__ = [
     "FastRequirement",
@@ -155,7 +154,7 @@ def _slerp(a: np.ndarray, b: np.ndarray, s: np.ndarray) -> np.ndarray:
 
 @dataclasses.dataclass(frozen=True)
 class FastRequirement:
-    """What the paddle must do at the striking point (see `pingpong.striking.StrikeRequirement`).
+    """What the paddle must do at the striking point (see `pingpong.strike.StrikeRequirement`).
 
     Attributes:
         v_out: Outgoing ball velocity, shape (3,) [m/s], W.
@@ -220,7 +219,7 @@ def fast_requirement(
 ) -> FastRequirement:
     """Outgoing velocity by shooting, then the paddle normal and velocity (racket law).
 
-    Same equations as `pingpong.striking.solve_strike` (landing at the target's x, y; crossing
+    Same equations as `pingpong.strike.solve_strike` (landing at the target's x, y; crossing
     the net at ``net_clearance`` above it; mirror law for the normal; friction solved through
     `paddle_rebound`), solved by Newton steps with a batched finite-difference Jacobian.
 
@@ -438,7 +437,7 @@ class StrikePlanner:
     """Plans and re-plans strikes for one ball (holds the warm starts between plans).
 
     Args:
-        model: Strike model from `pingpong.demonstrations.learn_strike_model`.
+        model: Strike model from `pingpong.learning.learn_strike_model`.
         kinematics: The arm's kinematics (shared; made if None).
         method: One of ``pingpong.scenario.METHODS``.
         planner: Planner parameters.
@@ -460,7 +459,7 @@ class StrikePlanner:
     ) -> None:
         if not hasattr(model, "style_faces_"):
             raise PingpongError("model.style_faces_: missing; learn the model with "
-                                "pingpong.demonstrations.learn_strike_model, or after "
+                                "pingpong.learning.learn_strike_model, or after "
                                 "sadmp.load_model call demonstrations.attach_style_faces")
         self.model = model
         self.kin = kinematics or ArmKinematics()

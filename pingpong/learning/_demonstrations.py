@@ -35,16 +35,21 @@ from pydrake.common.eigen_geometry import Quaternion
 from pydrake.math import RotationMatrix
 from scipy.interpolate import CubicSpline
 
-from pingpong.arm_model import PAPER_STRIKING_POINTS_R, Face, p_W_from_R
 from pingpong.exceptions import PingpongError, UnreachablePoseError
-from pingpong.kinematics import ArmKinematics, JointTrajectory
+from pingpong.robot import (
+    PAPER_STRIKING_POINTS_R,
+    READY_N_FOREHAND_W,
+    READY_P_WP,
+    ArmKinematics,
+    Face,
+    JointTrajectory,
+    p_W_from_R,
+)
 from sadmp import StyleAdaptiveDMP
 
 __all__ = [
     "DEMO_RATE_HZ",
     "DEMONSTRATIONS_FILE",
-    "READY_N_FOREHAND_W",
-    "READY_P_WP",
     "Demonstration",
     "DemonstrationError",
     "approach",
@@ -62,14 +67,9 @@ _LOG = logging.getLogger(__name__)
 DEMO_RATE_HZ: float = 125.0
 """Sample rate of the demonstrations, as the paper's motion capture (8 ms) [Hz]."""
 DEMONSTRATIONS_FILE: Path = (
-    Path(__file__).resolve().parents[1] / "scenarios" / "demonstrations" / "strokes.json"
+    Path(__file__).resolve().parents[2] / "scenarios" / "demonstrations" / "strokes.json"
 )
 """The shipped demonstrations."""
-READY_P_WP: np.ndarray = np.array([0.12, -1.62, 0.40])
-"""Blade centre of the common ready pose, in W [m]."""
-READY_N_FOREHAND_W: np.ndarray = np.array([-0.6, 0.3, 0.7]) / np.linalg.norm([-0.6, 0.3, 0.7])
-"""Forehand-face normal (+z of P) at the ready pose, in W (unit): the blade faces up-left."""
-
 _KNOT_DT = 0.02  # s between IK knots of a demonstration
 _QD_FACTOR = 2.0  # -, a draw faster than this times a joint's velocity limit is an IK jump
 _STYLES = {
@@ -253,7 +253,7 @@ def save_demonstrations(demos: Sequence[Demonstration], path: str | Path, seed: 
     path.parent.mkdir(parents=True, exist_ok=True)
     data = {
         "description": "SYNTHETIC paddle strokes (not a recording): "
-                       "pingpong.demonstrations.generate_demonstrations",
+                       "pingpong.learning.generate_demonstrations",
         "seed": int(seed),
         "rate_hz": DEMO_RATE_HZ,
         "frame": "W",

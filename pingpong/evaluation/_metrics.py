@@ -9,7 +9,7 @@ what the robot did): flying the initial state with the ball model of ``pingpong.
 2. then crosses the hitting plane y = ``predictor.y_strike`` moving toward the robot, at a time
    t_cross <= ``simulation.max_time`` (the simulated time budget of one ball);
 3. at a crossing point inside the arm's striking box on that plane: the lateral range
-   ``WORKSPACE_X_W`` and the height range ``WORKSPACE_Z_W`` of ``pingpong.strike_planner``
+   ``WORKSPACE_X_W`` and the height range ``WORKSPACE_Z_W`` of ``pingpong.robot``
    (x from −0.40 to 0.80 m, ball centre 0.08 to 0.60 m above the table) — where an IK sweep of
    the arm on the hitting plane reaches a paddle normal toward +y with one of its faces. The
    criterion is the robot's reach, not the paper's striking region: a box around the paper's
@@ -27,9 +27,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from pingpong.ball import BallEvent, advance, state_from_record
-from pingpong.results import BallResult
 from pingpong.scenario import Scenario
-from pingpong.strike_planner import WORKSPACE_X_W, WORKSPACE_Z_W
+from pingpong.strike import WORKSPACE_X_W, WORKSPACE_Z_W
+
+from ._results import BallResult
 
 __all__ = [
     "REACH_BOX_HALF_WIDTH",

@@ -1,0 +1,91 @@
+from ._advance import (
+    advance,
+    locate_event,
+    rollout,
+    simulate,
+    state_from_record,
+)
+from ._data import (
+    DEFAULT_SUBSET,
+    BallDataError,
+    load_ball_states,
+)
+from ._flight import (
+    flight_jacobian,
+    rk4_step,
+)
+from ._rebound import (
+    kinetic_energy,
+    paddle_rebound,
+    table_rebound,
+)
+from ._sources import (
+    PAPER_NEW_POINTS,
+    STRIKE_PLANE_KEY,
+    BallSource,
+    GeneratedBall,
+    Launcher,
+    PaperPoints,
+    RallyFile,
+    file_balls,
+    launcher_balls,
+    paper_point_balls,
+    record_from_state,
+    shoot_velocity,
+)
+from ._system import (
+    BallSystem,
+    PaddleSelector,
+    connect_paddle,
+)
+from ._table import (
+    NET_HALF_LENGTH,
+    NET_HEIGHT,
+    STATE_KEYS,
+    TABLE_HALF_LENGTH,
+    TABLE_HALF_WIDTH,
+    BallEvent,
+    BallModelError,
+    BallParams,
+    PaddleMotion,
+)
+
+__all__ = [
+    "BallDataError",
+    "BallEvent",
+    "BallModelError",
+    "BallParams",
+    "BallSource",
+    "BallSystem",
+    "DEFAULT_SUBSET",
+    "GeneratedBall",
+    "Launcher",
+    "NET_HALF_LENGTH",
+    "NET_HEIGHT",
+    "PAPER_NEW_POINTS",
+    "PaddleMotion",
+    "PaddleSelector",
+    "PaperPoints",
+    "RallyFile",
+    "STATE_KEYS",
+    "STRIKE_PLANE_KEY",
+    "TABLE_HALF_LENGTH",
+    "TABLE_HALF_WIDTH",
+    "advance",
+    "connect_paddle",
+    "file_balls",
+    "flight_jacobian",
+    "kinetic_energy",
+    "launcher_balls",
+    "load_ball_states",
+    "locate_event",
+    "paddle_rebound",
+    "paper_point_balls",
+    "record_from_state",
+    "rk4_step",
+    "rollout",
+    "shoot_velocity",
+    "simulate",
+    "state_from_record",
+    "table_rebound",
+]

@@ -1,0 +1,126 @@
+"""Impulse rebounds (Nakashima et al. 2010 type) on the table and the paddle."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ._flight import cross_rows
+from ._table import BallParams
+
+_SLIP_GAIN: float = 2.5
+_SPIN_GAIN: float = 1.5  # m r^2 / I for the thin shell
+
+
+def impulse_rebound(
+    v: np.ndarray,
+    w: np.ndarray,
+    n: np.ndarray,
+    v_surface: np.ndarray,
+    restitution: float,
+    friction: float,
+    radius: float,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Impulse rebound of a thin-shell ball on a surface, with a sliding/rolling switch.
+
+    The normal impulse gives ``v_n' = -e v_n`` relative to the surface; the tangential impulse is
+    Coulomb friction ``mu J_n`` against the slip of the contact point, capped at the impulse that
+    makes the ball roll (slip zero), Nakashima et al. 2010 with I = 2/3 m r^2.
+
+    Args:
+        v: Ball velocities, shape (N, 3), m/s.
+        w: Ball angular velocities, shape (N, 3), rad/s.
+        n: Unit surface normals pointing from the surface to the ball centre, shape (N, 3).
+        v_surface: Velocity of the surface point in contact, shape (N, 3), m/s.
+        restitution: Normal restitution e in [0, 1].
+        friction: Sliding friction coefficient mu >= 0.
+        radius: Ball radius, m.
+
+    Returns:
+        (v', w'), each shape (N, 3).
+
+    """
+    v_rel = v - v_surface
+    r = -radius * n  # contact point relative to the ball centre
+    v_n = np.einsum("ij,ij->i", v_rel, n)[:, None]
+    j_n = -(1.0 + restitution) * np.minimum(v_n, 0.0)  # normal impulse per unit mass, >= 0
+    slip = v_rel + cross_rows(w, r)
+    slip_t = slip - np.einsum("ij,ij->i", slip, n)[:, None] * n
+    slip_speed = np.sqrt(np.einsum("ij,ij->i", slip_t, slip_t))[:, None]
+    j_t_mag = np.minimum(friction * j_n, slip_speed / _SLIP_GAIN)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        direction = np.where(slip_speed > 1e-12, slip_t / slip_speed, 0.0)
+    j_t = -j_t_mag * direction
+    v_new = v + j_n * n + j_t
+    w_new = w + (_SPIN_GAIN / radius**2) * cross_rows(r, j_t)
+    return v_new, w_new
+
+
+def table_rebound(
+    v: np.ndarray, w: np.ndarray, params: BallParams
+) -> tuple[np.ndarray, np.ndarray]:
+    """Rebound on the (static) table surface, normal +z.
+
+    Args:
+        v: Ball velocities, shape (N, 3), m/s.
+        w: Ball angular velocities, shape (N, 3), rad/s.
+        params: Coefficients (table_restitution, table_friction, radius).
+
+    Returns:
+        (v', w'), each shape (N, 3).
+
+    """
+    n = np.zeros_like(v)
+    n[:, 2] = 1.0
+    return impulse_rebound(
+        v, w, n, np.zeros_like(v), params.table_restitution, params.table_friction, params.radius
+    )
+
+
+def paddle_rebound(
+    v: np.ndarray,
+    w: np.ndarray,
+    n_W: np.ndarray,
+    v_surface_W: np.ndarray,
+    params: BallParams,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Rebound on the paddle face, relative to the paddle's motion.
+
+    Args:
+        v: Ball velocity v_WB_W, shape (3,), m/s.
+        w: Ball angular velocity w_WB, shape (3,), rad/s.
+        n_W: Unit normal of the struck face pointing toward the ball, shape (3,).
+        v_surface_W: Velocity of the paddle's material point in contact, shape (3,), m/s.
+        params: Coefficients (paddle_restitution, paddle_friction, radius).
+
+    Returns:
+        (v', w'), each shape (3,).
+
+    """
+    v_new, w_new = impulse_rebound(
+        np.asarray(v, float)[None],
+        np.asarray(w, float)[None],
+        np.asarray(n_W, float)[None],
+        np.asarray(v_surface_W, float)[None],
+        params.paddle_restitution,
+        params.paddle_friction,
+        params.radius,
+    )
+    return v_new[0], w_new[0]
+
+
+def kinetic_energy(x: np.ndarray, params: BallParams, v_frame: np.ndarray | None = None) -> float:
+    """Kinetic energy of the ball (translation + thin-shell rotation), J.
+
+    Args:
+        x: State, shape (9,).
+        params: Coefficients (mass, radius).
+        v_frame: Optional velocity of a translating frame to measure in, shape (3,), m/s.
+
+    Returns:
+        1/2 m |v - v_frame|^2 + 1/2 (2/3 m r^2) |w|^2.
+
+    """
+    v = x[3:6] - (0.0 if v_frame is None else v_frame)
+    inertia = 2.0 / 3.0 * params.mass * params.radius**2
+    return 0.5 * params.mass * float(v @ v) + 0.5 * inertia * float(x[6:9] @ x[6:9])
+

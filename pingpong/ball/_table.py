@@ -1,0 +1,122 @@
+"""Table geometry, ball parameters and the types of the ball model (ITTF dimensions)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import NamedTuple
+
+import numpy as np
+
+from pingpong.exceptions import PingpongError
+
+TABLE_HALF_WIDTH: float = 0.7625  # m, half of 1.525 m (ITTF), along x
+TABLE_HALF_LENGTH: float = 1.37  # m, half of 2.74 m (ITTF), along y
+NET_HALF_LENGTH: float = 0.915  # m, half of the 1.83 m net (ITTF), along x, in the plane y = 0
+NET_HEIGHT: float = 0.1525  # m above the table surface (ITTF)
+FLOOR_Z: float = -0.76  # m, floor below the table surface (table height 0.76 m, ITTF)
+
+#: Keys of one ball-state record (format of the DeepMind rally file), in state-vector order.
+STATE_KEYS: tuple[str, ...] = (
+    "pos_x", "pos_y", "pos_z", "vel_x", "vel_y", "vel_z", "w_vel_x", "w_vel_y", "w_vel_z",
+)
+
+# Thin spherical shell: I = 2/3 m r^2, so a tangential impulse j (per unit mass) changes the
+# contact-point slip velocity by (1 + m r^2 / I) j = 2.5 j.
+
+
+class BallModelError(PingpongError, ValueError):
+    """A ball-model input is invalid (the message names the field and its value)."""
+
+
+@dataclass
+class BallParams:
+    """Physical coefficients of the ball, table and paddle (each a scenario parameter).
+
+    Sources are in DESIGN.md, "Physics".
+    """
+
+    radius: float = 0.02  # m; 40 mm ball (ITTF)
+    mass: float = 0.0027  # kg; 2.7 g (ITTF)
+    gravity: float = 9.81  # m/s^2, acting along -z of W
+    k_drag: float = 0.13  # 1/m; C_D 0.47, rho 1.18 (MPI-IS ball_models fit; DeepMind 0.134)
+    k_magnus: float = 0.008  # dimensionless (a = k_m w x v); MPI-IS ball_models fit
+    table_restitution: float = 0.97  # -, normal; real tracked balls 0.95-0.98 (MPI-IS, DeepMind)
+    table_friction: float = 0.1  # -, sliding mu; DeepMind's system-identified table ~0.1
+    paddle_restitution: float = 0.75  # -, normal; inverted rubber measured 0.69-0.77
+    paddle_friction: float = 0.4  # -, sliding mu on rubber; assumption (grippy, often rolls)
+    paddle_radius: float = 0.075  # m, radius of the blade disc around the origin of frame P
+    max_substep: float = 0.001  # s, longest RK4 sub-step of the truth simulation
+
+    def validate(self) -> None:
+        """Raise `BallModelError` naming the first out-of-range coefficient."""
+        positive = ("radius", "mass", "gravity", "paddle_radius", "max_substep")
+        for name in positive:
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0.0):
+                raise BallModelError(f"BallParams.{name} must be finite and > 0, got {value!r}")
+        for name in ("k_drag", "k_magnus", "table_friction", "paddle_friction"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value >= 0.0):
+                raise BallModelError(f"BallParams.{name} must be finite and >= 0, got {value!r}")
+        for name in ("table_restitution", "paddle_restitution"):
+            value = getattr(self, name)
+            if not (0.0 <= value <= 1.0):
+                raise BallModelError(f"BallParams.{name} must be in [0, 1], got {value!r}")
+
+
+@dataclass(frozen=True)
+class BallEvent:
+    """One contact event of the ball.
+
+    Attributes:
+        kind: "table", "net", "paddle" or "floor".
+        t: Time of the event, s.
+        p_WB: Ball centre at the event, shape (3,), m, frame W.
+        offset_P: For "paddle": contact offset of the ball centre from the blade centre in the
+            blade plane, shape (2,), m, frame P (x, y); otherwise None.
+        face: For "paddle": "forehand" (+z side of P) or "backhand"; otherwise None.
+        row: Index of the ball in a batched simulation (0 for a single ball).
+
+    """
+
+    kind: str
+    t: float
+    p_WB: np.ndarray
+    offset_P: np.ndarray | None = None
+    face: str | None = None
+    row: int = 0
+
+
+@dataclass(frozen=True)
+class PaddleMotion:
+    """Paddle pose and spatial velocity at the start of a step (held constant over the step).
+
+    Attributes:
+        p_WP: Origin of P (blade centre), shape (3,), m, frame W.
+        R_WP: Rotation matrix of P in W, shape (3, 3); column 2 is the forehand normal.
+        v_WP_W: Translational velocity of P's origin, shape (3,), m/s.
+        w_WP_W: Angular velocity of P, shape (3,), rad/s.
+
+    """
+
+    p_WP: np.ndarray
+    R_WP: np.ndarray
+    v_WP_W: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    w_WP_W: np.ndarray = field(default_factory=lambda: np.zeros(3))
+
+
+class RolloutResult(NamedTuple):
+    """Result of `rollout`; unpacks as ``t, p, bounces``.
+
+    Attributes:
+        t: Time stamps t_i = i dt, shape (T,), s.
+        p: Ball positions p_WB, shape (T, 3), m, frame W.
+        bounces: Table bounces as a list of (time s, position (3,) m).
+
+    """
+
+    t: np.ndarray
+    p: np.ndarray
+    bounces: list[tuple[float, np.ndarray]]
+

@@ -1,0 +1,33 @@
+from ._camera import (
+    CameraError,
+    CameraMeasurements,
+    CameraParams,
+    measure,
+)
+from ._estimator import (
+    BallEstimator,
+    EstimatorParams,
+    propagate_state,
+)
+from ._predictor import (
+    PlaneCrossing,
+    PredictorParams,
+    StrikePrediction,
+    cross_plane,
+    predict_strike,
+)
+
+__all__ = [
+    "BallEstimator",
+    "CameraError",
+    "CameraMeasurements",
+    "CameraParams",
+    "EstimatorParams",
+    "PlaneCrossing",
+    "PredictorParams",
+    "StrikePrediction",
+    "cross_plane",
+    "measure",
+    "predict_strike",
+    "propagate_state",
+]
