@@ -7,6 +7,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from ._checks import as_demo, as_vector, positive
+from ._schema import check_dmp
 from .canonical import DEFAULT_ALPHA
 from .derivatives import Smoothing, derivatives
 from .exceptions import InvalidDemonstrationError, InvalidParameterError, NotFittedError
@@ -208,7 +209,14 @@ class DMP:
 
     @classmethod
     def from_dict(cls, data: dict) -> DMP:
-        """Inverse of :meth:`to_dict`."""
+        """Inverse of :meth:`to_dict`.
+
+        Raises:
+            ModelFileError: if ``data`` is inconsistent — a missing field, a wrong type, a
+                NaN or inf, or an array whose shape disagrees with the DoF and kernel counts
+                of ``system`` — naming the field.
+        """
+        check_dmp(data)
         system = DMPSystem.from_dict(data["system"])
         dmp = cls(data["n_kernels"], system.K, system.D, system.canonical.alpha,
                   overlap=data["overlap"], final_velocity=system.final_velocity,

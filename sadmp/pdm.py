@@ -18,6 +18,7 @@ from sklearn.cluster import KMeans
 from sklearn.decomposition import PCA
 
 from ._checks import as_demo
+from ._schema import check_pdm
 from .exceptions import EmptyStyleError, InvalidDemonstrationError, InvalidParameterError
 
 __all__ = ["PointDistributionModel", "crop_to_onset"]
@@ -185,7 +186,13 @@ class PointDistributionModel:
 
     @classmethod
     def from_dict(cls, data: dict) -> PointDistributionModel:
-        """Inverse of :meth:`to_dict`."""
+        """Inverse of :meth:`to_dict`.
+
+        Raises:
+            ModelFileError: on a missing field, a wrong type, a NaN or inf or inconsistent
+                array shapes, naming the field.
+        """
+        check_pdm(data)
         pdm = cls(data["n_styles"], data["n_points"], data["n_components"],
                   data["onset_fraction"], data["seed"], data["n_init"])
         pdm.labels_ = np.array(data["labels"], dtype=int)

@@ -7,6 +7,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from ._checks import as_vector, positive
+from ._schema import check_sadmp
 from .canonical import DEFAULT_ALPHA
 from .derivatives import Smoothing, derivatives
 from .dmp import check_not_degenerate
@@ -258,7 +259,14 @@ class StyleAdaptiveDMP:
 
     @classmethod
     def from_dict(cls, data: dict) -> StyleAdaptiveDMP:
-        """Inverse of :meth:`to_dict`."""
+        """Inverse of :meth:`to_dict`.
+
+        Raises:
+            ModelFileError: if ``data`` is inconsistent — a missing field, a wrong type, a
+                NaN or inf, or an array whose shape disagrees with ``n_styles``, the DoF and
+                kernel counts of ``system`` or ``n_points`` — naming the field.
+        """
+        check_sadmp(data)
         system = DMPSystem.from_dict(data["system"])
         model = cls(data["n_styles"], data["n_kernels"], system.K, system.D,
                     system.canonical.alpha, overlap=data["overlap"],

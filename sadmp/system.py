@@ -12,6 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ._checks import positive
+from ._schema import check_system
 from .canonical import CanonicalSystem, time_grid
 from .derivatives import Smoothing, derivatives
 from .exceptions import InvalidParameterError
@@ -255,9 +256,15 @@ class DMPSystem:
 
     @classmethod
     def from_dict(cls, data: dict) -> DMPSystem:
-        """Inverse of :meth:`to_dict`."""
+        """Inverse of :meth:`to_dict`.
+
+        Raises:
+            ModelFileError: on a missing field, a wrong type, a non-finite or non-positive
+                constant or kernel centres and widths of different lengths, naming the field.
+        """
         from .kernels import GaussianKernels
 
+        check_system(data)
         bank = KernelBank([
             GaussianKernels(np.array(k["centers"]), np.array(k["widths"]))
             for k in data["kernels"]
