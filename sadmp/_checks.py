@@ -68,10 +68,11 @@ def as_vector(value: object, n_dims: int, name: str) -> np.ndarray:
 
 
 def finite_vector(arr: np.ndarray, name: str) -> np.ndarray:
-    """Raise if ``arr`` holds NaN or inf, naming the first bad entry."""
-    if not np.all(np.isfinite(arr)):
-        i = int(np.flatnonzero(~np.isfinite(arr.reshape(-1)))[0])
-        raise InvalidParameterError(f"{name}[{i}] is {arr.reshape(-1)[i]} (not finite)")
+    """Raise if ``arr`` (any shape) holds NaN or inf, naming the first bad entry."""
+    if not np.isfinite(arr).all():
+        idx = tuple(int(i) for i in np.argwhere(~np.isfinite(arr))[0])
+        where = f"{name}[{', '.join(str(i) for i in idx)}]" if idx else name
+        raise InvalidParameterError(f"{where} is {arr[idx]} (not finite)")
     return arr
 
 

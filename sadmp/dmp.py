@@ -6,7 +6,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from ._checks import as_demo, as_vector, positive
+from ._checks import as_demo, as_vector, finite_vector, positive
 from ._schema import check_dmp
 from .canonical import DEFAULT_ALPHA
 from .derivatives import Smoothing, derivatives
@@ -148,6 +148,10 @@ class DMP:
 
         Returns:
             :class:`~sadmp.system.Rollout` with arrays (T, D).
+
+        Raises:
+            InvalidParameterError: on a wrong shape, or a NaN or inf in ``x0``, ``goal``,
+                ``v0``, ``goal_velocity``, ``duration`` or ``dt``, naming the argument.
         """
         system = self._fitted()
         d = system.n_dims
@@ -263,16 +267,17 @@ class DMPRunner:
         v0: np.ndarray | None = None,
         goal_velocity: np.ndarray | None = None,
     ) -> None:
+        d = system.n_dims
         self.system = system
-        self.weights = np.asarray(weights, dtype=float)
-        self.x0 = np.asarray(x0, dtype=float).copy()
-        self.goal = np.asarray(goal, dtype=float).copy()
-        self.tau = float(duration)
+        self.weights = finite_vector(np.asarray(weights, dtype=float), "weights")
+        self.x0 = as_vector(x0, d, "x0").copy()
+        self.goal = as_vector(goal, d, "goal").copy()
+        self.tau = positive(duration, "duration")
         self.t = 0.0
         self.x = self.x0.copy()
-        self.xd = np.zeros_like(self.x0) if v0 is None else np.asarray(v0, float).copy()
-        self.goal_velocity = (np.zeros_like(self.x0) if goal_velocity is None
-                              else np.asarray(goal_velocity, float).copy())
+        self.xd = np.zeros(d) if v0 is None else as_vector(v0, d, "v0").copy()
+        self.goal_velocity = (np.zeros(d) if goal_velocity is None
+                              else as_vector(goal_velocity, d, "goal_velocity").copy())
         self._steps = 0
         self._t_target = 0.0
         if system.final_velocity:

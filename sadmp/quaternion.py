@@ -67,7 +67,7 @@ def quat_exp(r: np.ndarray) -> np.ndarray:
 
 def _unit(q: object, name: str) -> np.ndarray:
     arr = np.asarray(q, dtype=float)
-    if arr.shape[-1] != 4 or not np.all(np.isfinite(arr)):
+    if arr.ndim == 0 or arr.shape[-1] != 4 or not np.all(np.isfinite(arr)):
         raise InvalidParameterError(f"{name} must be finite quaternions (..., 4), got {arr.shape}")
     norm = np.linalg.norm(arr, axis=-1, keepdims=True)
     if np.any(np.abs(norm - 1.0) > 1e-6):

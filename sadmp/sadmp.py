@@ -6,7 +6,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from ._checks import as_vector, positive
+from ._checks import as_vector, finite_vector, positive
 from ._schema import check_sadmp
 from .canonical import DEFAULT_ALPHA
 from .derivatives import Smoothing, derivatives
@@ -154,7 +154,7 @@ class StyleAdaptiveDMP:
     def nearest_style(self, goal: object) -> np.ndarray:
         """Index of the principal goal nearest (Euclidean) to ``goal`` (D,) or goals (B, D)."""
         self._fitted()
-        g = np.atleast_2d(np.asarray(goal, dtype=float))
+        g = np.atleast_2d(finite_vector(np.asarray(goal, dtype=float), "goal"))
         diff = g[:, None, :] - self.principal_goals_[None]
         if self.nearest_scale is not None:
             diff = diff / np.asarray(self.nearest_scale)
@@ -181,6 +181,15 @@ class StyleAdaptiveDMP:
         return np.einsum("...dm,md->...d", self.style_coefficients(goal), values)
 
     # -- generation -------------------------------------------------------------------------
+    def _goal_velocity(self, goal_velocity: object, goal: np.ndarray) -> np.ndarray:
+        """A requested final velocity: a scalar, (D,) or the goal's shape; finite."""
+        gd = np.asarray(goal_velocity, dtype=float)
+        d = goal.shape[-1]
+        if gd.ndim != 0 and gd.shape != (d,) and gd.shape != goal.shape:
+            raise InvalidParameterError(f"goal_velocity must have shape ({d},) or the goal's "
+                                        f"shape {goal.shape}, got {gd.shape}")
+        return finite_vector(gd, "goal_velocity")
+
     def rollout(
         self,
         goal: object,
@@ -208,20 +217,25 @@ class StyleAdaptiveDMP:
 
         Returns:
             :class:`~sadmp.system.Rollout`, arrays (T, D) or (B, T, D).
+
+        Raises:
+            InvalidParameterError: on a wrong shape, or a NaN or inf in ``goal``, ``x0``,
+                ``v0``, ``goal_velocity``, ``duration`` or ``dt``, naming the argument.
         """
         system = self._fitted()
         d = system.n_dims
         g = np.asarray(goal, dtype=float)
-        if g.ndim not in (1, 2) or g.shape[-1] != d or not np.all(np.isfinite(g)):
-            raise InvalidParameterError(f"goal must be finite with shape ({d},) or (B, {d}), "
+        if g.ndim not in (1, 2) or g.shape[-1] != d:
+            raise InvalidParameterError(f"goal must have shape ({d},) or (B, {d}), "
                                         f"got shape {g.shape}")
+        finite_vector(g, "goal")
         x0 = self.start_ if x0 is None else as_vector(x0, d, "x0")
         tau = (float(self.principal_durations_.mean()) if duration is None
                else positive(duration, "duration"))
         w = self.weights_for(g, method)
         if system.final_velocity:
             gd = (self._coefficient_blend(g, self.principal_goal_velocities_, method)
-                  if goal_velocity is None else np.asarray(goal_velocity, dtype=float))
+                  if goal_velocity is None else self._goal_velocity(goal_velocity, g))
         else:
             if goal_velocity is not None:
                 raise InvalidParameterError("goal_velocity needs final_velocity=True")

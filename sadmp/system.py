@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._checks import positive
+from ._checks import finite_vector, positive
 from ._schema import check_system
 from .canonical import CanonicalSystem, time_grid
 from .derivatives import Smoothing, derivatives
@@ -159,26 +159,32 @@ class DMPSystem:
 
         Returns:
             A :class:`Rollout` with arrays (T, D), or (B, T, D) for batched input.
+
+        Raises:
+            InvalidParameterError: if any argument is NaN or inf (naming it and the entry),
+                or ``duration``/``dt`` are not > 0 or ``extra_time`` < 0.
         """
         tau = positive(duration, "duration")
         dt = positive(dt, "dt")
         if extra_time < 0 or not np.isfinite(extra_time):
             raise InvalidParameterError(f"extra_time must be >= 0, got {extra_time!r}")
-        batched = np.ndim(weights) == 3
-        w = np.asarray(weights, dtype=float)
+        w = finite_vector(np.asarray(weights, dtype=float), "weights")
+        batched = w.ndim == 3
         w = w[None] if not batched else w
         nb, nd = w.shape[0], self.n_dims
-        def flat(value: object) -> np.ndarray:
-            arr = np.asarray(value, dtype=float)
+
+        def flat(value: object, name: str) -> np.ndarray:
+            arr = finite_vector(np.asarray(value, dtype=float), name)
             return arr if arr.shape == (nb * nd,) else np.broadcast_to(arr, (nb, nd)).ravel()
 
-        x0, goal = flat(x0), flat(goal)
-        v0 = np.zeros_like(x0) if v0 is None else flat(v0)
+        x0, goal = flat(x0, "x0"), flat(goal, "goal")
+        v0 = np.zeros_like(x0) if v0 is None else flat(v0, "v0")
         t, u = self._grid(tau, dt, float(extra_time))
         disc = discretize(self.K, self.D, tau, dt)
         gd = None
         if self.final_velocity:
-            gd = np.zeros_like(goal) if goal_velocity is None else flat(goal_velocity)
+            gd = np.zeros_like(goal) if goal_velocity is None else flat(goal_velocity,
+                                                                        "goal_velocity")
         if nb <= _CHUNK:
             x, xd, xdd = self._solve_rows(disc, w, x0, goal, v0, gd, t, u)
             shape = (nb, nd, t.shape[0]) if batched else (nd, t.shape[0])

@@ -102,3 +102,94 @@ def test_fit_does_not_modify_input():
     sadmp.DMP().fit(t, x)
     np.testing.assert_array_equal(t, t0)
     np.testing.assert_array_equal(x, x0)
+
+
+@pytest.fixture(scope="module")
+def fitted() -> dict[str, object]:
+    """Fitted models of every kind, both transformation forms where they differ."""
+    t, x = demo_3d()
+    demos, _ = two_style_demos()
+    angle = np.linspace(0.0, 1.0, t.shape[0])
+    q = np.column_stack([np.cos(angle / 2), np.sin(angle / 2), np.zeros_like(t), np.zeros_like(t)])
+    return {
+        "dmp": sadmp.DMP(n_kernels=15).fit(t, x),
+        "dmp_fv": sadmp.DMP(n_kernels=15, final_velocity=True).fit(t, x),
+        "sadmp": sadmp.StyleAdaptiveDMP(n_kernels=10).fit(demos),
+        "sadmp_fv": sadmp.StyleAdaptiveDMP(n_kernels=10, final_velocity=True).fit(demos),
+        "quat": sadmp.QuaternionDMP(n_kernels=15).fit(t, q),
+    }
+
+
+NAN, INF = float("nan"), float("inf")
+G2 = [0.6, 0.7]
+Q = [1.0, 0.0, 0.0, 0.0]
+
+# (model, call, the argument the message must name)
+NON_FINITE = [
+    pytest.param("dmp", lambda m: m.rollout(goal=[0.3, NAN, -0.1]), r"goal\[1\] is nan",
+                 id="dmp-goal-nan"),
+    pytest.param("dmp", lambda m: m.rollout(goal=[INF, 0.1, -0.1]), r"goal\[0\] is inf",
+                 id="dmp-goal-inf"),
+    pytest.param("dmp", lambda m: m.rollout(x0=[0.0, 0.0, -INF]), r"x0\[2\] is -inf",
+                 id="dmp-start-inf"),
+    pytest.param("dmp", lambda m: m.rollout(v0=[NAN, 0.0, 0.0]), r"v0\[0\] is nan",
+                 id="dmp-v0-nan"),
+    pytest.param("dmp_fv", lambda m: m.rollout(goal_velocity=[NAN, 0.0, 0.0]),
+                 r"goal_velocity\[0\] is nan", id="dmp-goal-velocity-nan"),
+    pytest.param("dmp", lambda m: m.rollout(duration=NAN), "duration must be", id="dmp-tau-nan"),
+    pytest.param("dmp", lambda m: m.rollout(dt=INF), "dt must be", id="dmp-dt-inf"),
+    pytest.param("dmp", lambda m: m.rollout(extra_time=INF), "extra_time", id="dmp-extra-inf"),
+    pytest.param("dmp", lambda m: m.start(goal=[NAN, 0.0, 0.0]), r"goal\[0\] is nan",
+                 id="runner-goal-nan"),
+    pytest.param("dmp", lambda m: m.start(x0=[0.0, INF, 0.0]), r"x0\[1\] is inf",
+                 id="runner-start-inf"),
+    pytest.param("dmp", lambda m: m.start().step(0.002, goal=[0.3, 0.1, NAN]),
+                 r"goal\[2\] is nan", id="runner-step-goal-nan"),
+    pytest.param("dmp", lambda m: m.start().step(NAN), "dt must be", id="runner-step-dt-nan"),
+    pytest.param("dmp", lambda m: sadmp.DMPRunner(m.system_, m.weights_, m.start_, m.goal_,
+                                                  INF), "duration must be",
+                 id="runner-tau-inf"),
+    pytest.param("dmp", lambda m: m.system_.rollout(m.weights_ * NAN, m.start_, m.goal_, 1.0,
+                                                    0.002), r"weights\[0, 0\] is nan",
+                 id="system-weights-nan"),
+    pytest.param("dmp", lambda m: m.system_.rollout(m.weights_, m.start_, [[0.3, 0.1, 0.0],
+                                                                          [0.3, NAN, 0.0]],
+                                                    1.0, 0.002), r"goal\[1, 1\] is nan",
+                 id="system-goal-nan"),
+    pytest.param("sadmp", lambda m: m.rollout([NAN, 0.7]), r"goal\[0\] is nan",
+                 id="sadmp-goal-nan"),
+    pytest.param("sadmp", lambda m: m.rollout([[0.6, 0.7], [0.5, INF]]), r"goal\[1, 1\] is inf",
+                 id="sadmp-batch-goal-inf"),
+    pytest.param("sadmp", lambda m: m.rollout(G2, x0=[NAN, 0.0]), r"x0\[0\] is nan",
+                 id="sadmp-start-nan"),
+    pytest.param("sadmp", lambda m: m.rollout(G2, v0=[0.0, INF]), r"v0\[1\] is inf",
+                 id="sadmp-v0-inf"),
+    pytest.param("sadmp_fv", lambda m: m.rollout(G2, goal_velocity=[NAN, 0.0]),
+                 r"goal_velocity\[0\] is nan", id="sadmp-goal-velocity-nan"),
+    pytest.param("sadmp_fv", lambda m: m.rollout([G2, G2], goal_velocity=[[0.0, 0.0],
+                                                                          [0.0, -INF]]),
+                 r"goal_velocity\[1, 1\] is -inf", id="sadmp-batch-goal-velocity-inf"),
+    pytest.param("sadmp_fv", lambda m: m.rollout(G2, goal_velocity=[0.0, 0.0, 0.0]),
+                 r"goal_velocity must have shape \(2,\)", id="sadmp-goal-velocity-shape"),
+    pytest.param("sadmp", lambda m: m.rollout(G2, duration=INF), "duration must be",
+                 id="sadmp-tau-inf"),
+    pytest.param("sadmp", lambda m: m.rollout(G2, dt=NAN), "dt must be", id="sadmp-dt-nan"),
+    pytest.param("sadmp", lambda m: m.weights_for([NAN, 0.7], "nearest"), r"goal\[0\] is nan",
+                 id="sadmp-nearest-goal-nan"),
+    pytest.param("quat", lambda m: m.rollout(q0=[NAN, 0.0, 0.0, 0.0]), "q0 must be finite",
+                 id="quat-start-nan"),
+    pytest.param("quat", lambda m: m.rollout(goal=[1.0, INF, 0.0, 0.0]), "goal must be finite",
+                 id="quat-goal-inf"),
+    pytest.param("quat", lambda m: m.rollout(goal=NAN), "goal must be finite",
+                 id="quat-goal-scalar"),
+    pytest.param("quat", lambda m: m.rollout(Q, duration=NAN), "duration must be",
+                 id="quat-tau-nan"),
+    pytest.param("quat", lambda m: m.rollout(dt=INF), "dt must be", id="quat-dt-inf"),
+]
+
+
+@pytest.mark.parametrize(("kind", "call", "match"), NON_FINITE)
+def test_rollouts_refuse_non_finite_inputs(fitted, kind, call, match):
+    """A NaN or inf goal, start, velocity, duration or step raises, naming the argument."""
+    with pytest.raises(sadmp.InvalidParameterError, match=match):
+        call(fitted[kind])
