@@ -14,22 +14,20 @@ from pingpong.learning import (
     attach_style_faces,
     demonstration_face,
     generate_demonstrations,
-    learn_strike_model,
-    load_demonstrations,
 )
-from pingpong.robot import PAPER_STRIKING_POINTS_R, ArmKinematics, Face, p_W_from_R
+from pingpong.robot import PAPER_STRIKING_POINTS_R, Face, p_W_from_R
 
 
-@pytest.fixture(scope="module")
-def demos():
-    """The shipped demonstrations."""
-    return load_demonstrations()
+@pytest.fixture()
+def demos(demonstrations):
+    """The shipped demonstrations (the session fixture)."""
+    return demonstrations
 
 
-@pytest.fixture(scope="module")
-def model(demos):
-    """The strike model learned from the shipped demonstrations."""
-    return learn_strike_model(demos, seed=0)
+@pytest.fixture()
+def model(strike_model):
+    """The strike model learned from the shipped demonstrations (the session fixture)."""
+    return strike_model
 
 
 def test_shipped_file_has_ten_per_style_at_125_hz(demos) -> None:
@@ -52,9 +50,9 @@ def test_strokes_reach_the_papers_points_with_an_impact_speed(demos) -> None:
         assert 1.5 < np.linalg.norm(v) < 4.5 and v[1] > 0.5
 
 
-def test_strokes_are_reachable_by_the_arm(demos) -> None:
+def test_strokes_are_reachable_by_the_arm(demos, arm_kinematics) -> None:
     """A few samples of each of four strokes are solved by the arm's IK (position and normal)."""
-    kin = ArmKinematics()
+    kin = arm_kinematics
     for d in (demos[0], demos[5], demos[-1], demos[-6]):
         face = demonstration_face(d)
         for k in (0, len(d.t) // 3, int(np.argmin(np.abs(d.t - d.t_impact)))):

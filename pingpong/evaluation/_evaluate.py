@@ -18,6 +18,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from tqdm import tqdm
 
+import sadmp
 from pingpong.ball import STRIKE_PLANE_KEY
 from pingpong.scenario import METHODS, Scenario, ScenarioError, resolve_path
 
@@ -68,22 +69,13 @@ def load_strike_model(scenario: Scenario) -> StyleAdaptiveDMP:
     Returns:
         The fitted model.
     """
-    import sadmp
-    from pingpong.learning import (
-        attach_style_faces,
-        learn_strike_model,
-        load_demonstrations,
-    )
+    from pingpong.learning import load_strike_model as load
 
-    demos = load_demonstrations(resolve_path(scenario.demonstrations))
-    if not scenario.model:
-        return learn_strike_model(demos, seed=scenario.random_seed)
-    model = sadmp.load_model(resolve_path(scenario.model))
-    if not isinstance(model, sadmp.StyleAdaptiveDMP):
-        raise ScenarioError(f"model: {scenario.model!r} is not a saved StyleAdaptiveDMP")
-    if getattr(model, "style_faces_", None) is None:
-        attach_style_faces(model, demos)
-    return model
+    model = resolve_path(scenario.model) if scenario.model else None
+    try:
+        return load(resolve_path(scenario.demonstrations), model, seed=scenario.random_seed)
+    except sadmp.ModelFileError as err:
+        raise ScenarioError(f"model: {err}") from err
 
 
 def run_ball(

@@ -3,13 +3,16 @@ from ._demonstrations import (
     DEMONSTRATIONS_FILE,
     Demonstration,
     DemonstrationError,
+    generate_demonstrations,
+    load_demonstrations,
+    save_demonstrations,
+)
+from ._strike_model import (
     approach,
     attach_style_faces,
     demonstration_face,
-    generate_demonstrations,
     learn_strike_model,
-    load_demonstrations,
-    save_demonstrations,
+    load_strike_model,
     style_faces,
 )
 
@@ -24,6 +27,7 @@ __all__ = [
     "generate_demonstrations",
     "learn_strike_model",
     "load_demonstrations",
+    "load_strike_model",
     "save_demonstrations",
     "style_faces",
 ]

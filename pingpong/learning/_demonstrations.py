@@ -31,10 +31,8 @@ from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
-from pydrake.common.eigen_geometry import Quaternion
-from pydrake.math import RotationMatrix
-from scipy.interpolate import CubicSpline
 
+import sadmp
 from pingpong.exceptions import PingpongError, UnreachablePoseError
 from pingpong.robot import (
     PAPER_STRIKING_POINTS_R,
@@ -45,21 +43,15 @@ from pingpong.robot import (
     JointTrajectory,
     p_W_from_R,
 )
-from sadmp import StyleAdaptiveDMP
 
 __all__ = [
     "DEMO_RATE_HZ",
     "DEMONSTRATIONS_FILE",
     "Demonstration",
     "DemonstrationError",
-    "approach",
-    "attach_style_faces",
-    "demonstration_face",
     "generate_demonstrations",
-    "learn_strike_model",
     "load_demonstrations",
     "save_demonstrations",
-    "style_faces",
 ]
 
 _LOG = logging.getLogger(__name__)
@@ -129,21 +121,8 @@ def _unit(v: Sequence[float] | np.ndarray) -> np.ndarray:
 def _quintic(p0: np.ndarray, v0: np.ndarray, p1: np.ndarray, v1: np.ndarray, T: float,
              t: np.ndarray) -> np.ndarray:
     """Quintic with zero end accelerations: positions at times t in [0, T], shape (len(t), 3)."""
-    A = np.array([[1, 0, 0, 0, 0, 0], [0, 1, 0, 0, 0, 0], [0, 0, 2, 0, 0, 0],
-                  [1, T, T**2, T**3, T**4, T**5], [0, 1, 2 * T, 3 * T**2, 4 * T**3, 5 * T**4],
-                  [0, 0, 2, 6 * T, 12 * T**2, 20 * T**3]], dtype=float)
-    b = np.stack([p0, v0, np.zeros(3), p1, v1, np.zeros(3)])
-    c = np.linalg.solve(A, b)
-    return np.vander(t, 6, increasing=True) @ c
-
-
-def _slerp(a: np.ndarray, b: np.ndarray, s: np.ndarray) -> np.ndarray:
-    """Spherical interpolation of unit vectors a -> b at fractions s, shape (len(s), 3)."""
-    omega = float(np.arccos(np.clip(a @ b, -1.0, 1.0)))
-    if omega < 1e-9:
-        return np.tile(a, (len(s), 1))
-    s = np.asarray(s)[:, None]
-    return (np.sin((1 - s) * omega) * a + np.sin(s * omega) * b) / np.sin(omega)
+    z = np.zeros(3)
+    return sadmp.quintic(p0, v0, z, p1, v1, z, T).evaluate(t)[0]
 
 
 def _designed_path(style: str, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray,
@@ -171,11 +150,10 @@ def _designed_path(style: str, rng: np.random.Generator) -> tuple[np.ndarray, np
     p[m2] = _quintic(p_B, z3, p_S, v_S, T2, times[m2] - T1)
     p[m3] = _quintic(p_S, v_S, p_F, z3, T3, times[m3] - t_impact)
     s = np.clip(times / t_impact, 0.0, 1.0)
-    n = _slerp(n_R, n_S, 10 * s**3 - 15 * s**4 + 6 * s**5)
+    n = sadmp.slerp(n_R, n_S, sadmp.minimum_jerk(s))
     # Follow-through: the wrist relaxes, the normal turns 40 % of the way back to the ready one.
     s_f = (times[m3] - t_impact) / T3
-    n[m3] = _slerp(n_S, _slerp(n_S, n_R, np.array([0.4]))[0], 10 * s_f**3 - 15 * s_f**4
-                   + 6 * s_f**5)
+    n[m3] = sadmp.slerp(n_S, sadmp.slerp(n_S, n_R, 0.4)[0], sadmp.minimum_jerk(s_f))
     return times, p, n, t_impact
 
 
@@ -302,122 +280,6 @@ def load_demonstrations(path: str | Path = DEMONSTRATIONS_FILE) -> list[Demonstr
                 f"{path}: record {demo.id!r}: t_impact={demo.t_impact} outside the time stamps")
         demos.append(demo)
     return demos
-
-
-def approach(demo: Demonstration) -> tuple[np.ndarray, np.ndarray]:
-    """The approach part of a demonstration: from the start up to the impact.
-
-    The 125 Hz samples before the impact plus one sample at ``t_impact``, interpolated by a
-    cubic spline through all samples (so the goal is the striking point and the end velocity
-    the impact velocity).
-
-    Args:
-        demo: A demonstration.
-
-    Returns:
-        (t (T,) [s], p_WP (T, 3) [m]).
-
-    """
-    spline = CubicSpline(demo.t, demo.p_WP, axis=0)
-    keep = demo.t < demo.t_impact - 1e-6
-    t = np.concatenate([demo.t[keep], [demo.t_impact]])
-    return t, spline(t)
-
-
-def demonstration_face(demo: Demonstration) -> Face:
-    """The face that hit in a demonstration, from its orientation at the impact.
-
-    The face whose outward normal (+z of P for the forehand face, -z for the backhand face)
-    points toward the opponent (+y of W) at the sample nearest the impact.
-
-    Args:
-        demo: A demonstration.
-
-    Returns:
-        The face.
-
-    """
-    k = int(np.argmin(np.abs(demo.t - demo.t_impact)))
-    R_WP = RotationMatrix(Quaternion(demo.quat_WP[k] / np.linalg.norm(demo.quat_WP[k])))
-    z_P_W = R_WP.matrix()[:, 2]
-    return Face.FOREHAND if z_P_W[1] > 0.0 else Face.BACKHAND
-
-
-def style_faces(labels: np.ndarray, demos: Sequence[Demonstration]) -> list[Face]:
-    """The face of each PDM style: the majority face of its member demonstrations.
-
-    Args:
-        labels: PDM style of each demonstration, shape (n,).
-        demos: The demonstrations, in the same order.
-
-    Returns:
-        One face per style, in style order.
-
-    Raises:
-        DemonstrationError: If a style has no member.
-
-    """
-    labels = np.asarray(labels, dtype=int)
-    faces = np.array([demonstration_face(d) is Face.FOREHAND for d in demos])
-    out = []
-    for k in range(int(labels.max()) + 1):
-        members = faces[labels == k]
-        if members.size == 0:
-            raise DemonstrationError(f"style {k} has no member demonstration (labels={labels})")
-        out.append(Face.FOREHAND if members.mean() >= 0.5 else Face.BACKHAND)
-    return out
-
-
-def learn_strike_model(demos: Sequence[Demonstration], seed: int = 0,
-                       n_kernels: int = 15) -> StyleAdaptiveDMP:
-    """Learn the two-style SADMP of the blade centre from the approach parts of demonstrations.
-
-    PDM clusters the approaches without labels; each style's DMP ends at its striking point
-    with its impact velocity (final-velocity form). The face of each style is derived from the
-    demonstrations' orientations (`style_faces`) and stored on the model as ``style_faces_``
-    (list of `Face`, one per style, in ``principal_goals`` order).
-
-    Args:
-        demos: The demonstrations.
-        seed: Seed of the PDM's k-means.
-        n_kernels: Kernels N per DoF.
-
-    Returns:
-        The fitted model (D = 3: x, y, z of p_WP in W).
-
-    """
-    model = StyleAdaptiveDMP(n_styles=2, n_kernels=n_kernels, final_velocity=True, seed=seed)
-    model.fit([approach(d) for d in demos])
-    model.style_faces_ = style_faces(model.pdm_.labels_, demos)
-    _LOG.info("strike model: goals %s, faces %s", np.round(model.principal_goals, 3).tolist(),
-              [f.value for f in model.style_faces_])
-    return model
-
-
-def attach_style_faces(model: StyleAdaptiveDMP, demos: Sequence[Demonstration]
-                       ) -> StyleAdaptiveDMP:
-    """Set ``model.style_faces_`` of a model loaded with ``sadmp.load_model``.
-
-    ``sadmp``'s files do not hold the faces; they hold the PDM labels of the demonstrations
-    the model was fitted on, which with those demonstrations give the faces again.
-
-    Args:
-        model: A fitted model (e.g. loaded from a file).
-        demos: The demonstrations it was fitted on, in the same order.
-
-    Returns:
-        The same model, with ``style_faces_`` set.
-
-    Raises:
-        DemonstrationError: The number of demonstrations differs from the model's labels.
-
-    """
-    labels = np.asarray(model.pdm_.labels_)
-    if labels.size != len(demos):
-        raise DemonstrationError(f"demos: {len(demos)} demonstrations for a model fitted on "
-                                 f"{labels.size}")
-    model.style_faces_ = style_faces(labels, demos)
-    return model
 
 
 def main() -> None:
