@@ -75,7 +75,7 @@ def test_lob_above_the_box_is_not_reachable() -> None:
 
 
 def test_wide_ball_is_not_reachable() -> None:
-    """Crossing beyond |x - x_c| = 0.35 m is not reachable; just inside it is."""
+    """Crossing 5 cm beyond the box's half-width |x - x_c| is not reachable; 5 cm inside is."""
     scenario = load_scenario("rally")
     for dx, expected in ((REACH_BOX_HALF_WIDTH + 0.05, False), (REACH_BOX_HALF_WIDTH - 0.05,
                                                                  True)):
@@ -144,8 +144,24 @@ def test_summary_rates_over_all_and_reachable_follow_contract_3() -> None:
         assert b["landing_error_m"] is None or math.isfinite(b["landing_error_m"])
 
 
-def test_plots_are_written_from_records(tmp_path: Path) -> None:
-    """The landing map and the per-method hit map are written from JSON records."""
+@pytest.fixture()
+def figures(monkeypatch: pytest.MonkeyPatch) -> list:
+    """The figures the plot functions close after saving them, kept for inspection."""
+    import matplotlib.pyplot as plt
+
+    kept: list = []
+    monkeypatch.setattr(plt, "close", lambda fig=None: kept.append(fig))
+    return kept
+
+
+def _points(ax) -> int:
+    """Number of scattered points on an axes."""
+    return sum(len(c.get_offsets()) for c in ax.collections)
+
+
+def test_plots_are_written_from_records(tmp_path: Path, figures: list) -> None:
+    """The landing map draws each landed ball and the target; the hit map one panel a method
+    with each ball's true crossing and planned point (hits and misses), and the paper's points."""
     scenario = load_scenario("paper_table_tennis")
     ball = _paper_balls(scenario, 1)[0]
     reach = reachability(ball.state, scenario)
@@ -154,7 +170,16 @@ def test_plots_are_written_from_records(tmp_path: Path) -> None:
     landing = plot_landing_map(records, [0.0, 0.8, 0.0], tmp_path / "landing.png")
     hits = plot_hit_map({"sadmp": records, "nearest_dmp": records[::-1]}, -1.5,
                         tmp_path / "hits.png")
-    assert landing.stat().st_size > 10_000 and hits.stat().st_size > 10_000
+    assert landing.is_file() and hits.is_file()
+    (land_ax,), hit_fig = figures[0].axes, figures[1]
+    assert _points(land_ax) == 1 + 1  # one landed ball, the target star
+    assert "1 of 2 balls landed" in land_ax.get_title()
+    assert [ax.get_title().split(":")[0] for ax in hit_fig.axes] == ["sadmp", "nearest_dmp"]
+    n_paper = len(paper_striking_points_W())
+    for ax in hit_fig.axes:
+        # Per ball: the true crossing and the planned point; plus the paper's points.
+        assert _points(ax) == 2 * len(records) + n_paper
+        assert "1 of 2 balls hit" in ax.get_title()
 
 
 def test_evaluate_is_deterministic_and_independent_of_jobs() -> None:
@@ -171,7 +196,7 @@ def test_evaluate_is_deterministic_and_independent_of_jobs() -> None:
     assert s1["hit_rate"] == s2["hit_rate"] and s1["balls"] == 2
 
 
-def test_pca_figure_from_the_learned_model(tmp_path: Path) -> None:
+def test_pca_figure_from_the_learned_model(tmp_path: Path, figures: list) -> None:
     """The PCA figure draws the demonstrations' clusters and the evaluated strikes."""
     from pingpong.evaluation import load_strike_model, plot_pca_styles
 
@@ -187,7 +212,12 @@ def test_pca_figure_from_the_learned_model(tmp_path: Path) -> None:
         res.p_WS_planned = [0.1 * k, -1.5, 0.3]
         records.append(ball_metrics(res, reach, 1.0))
     path = plot_pca_styles(model, {"sadmp": records, "nearest_dmp": records}, tmp_path / "p.png")
-    assert path.stat().st_size > 10_000
+    assert path.is_file()
+    panels = [ax for ax in figures[-1].axes if ax.get_title()]  # (the colour bar has none)
+    assert [ax.get_title() for ax in panels] == [f"{m}: 5 reproduced strikes"
+                                                 for m in ("sadmp", "nearest_dmp")]
+    for ax in panels:  # every demonstration in the PCA plane, and the five strikes
+        assert _points(ax) == len(emb) + len(records)
 
 
 def test_paper_points_are_struck_at_the_paper_points() -> None:
