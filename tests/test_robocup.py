@@ -10,6 +10,11 @@ import pytest
 
 from pingpong.exceptions import PingpongError
 from pingpong.robocup import (
+    DemoParams,
+    ExperimentParams,
+    FieldParams,
+    GridError,
+    Tolerances,
     check_path,
     fit_model,
     generate_demos,
@@ -21,14 +26,15 @@ from pingpong.robocup import (
     shooting_pose,
     start_pose,
 )
-from pingpong.robocup.field import CONTACT_DISTANCE, SHOOT_DISTANCE, GridError
-from pingpong.robocup.simulate import Tolerances
+from sadmp import minimum_jerk
+
+SHOOT_DISTANCE = FieldParams().shoot_distance
+CONTACT_DISTANCE = FieldParams().contact_distance
 
 
 def _line_path(a: np.ndarray, b: np.ndarray, n: int = 400) -> tuple[np.ndarray, np.ndarray]:
     """Poses from a to b (3,) along a min-jerk straight line, ending at rest; dt = 0.005 s."""
-    s = np.linspace(0.0, 1.0, n)
-    h = s**3 * (10 - 15 * s + 6 * s**2)
+    h = minimum_jerk(np.linspace(0.0, 1.0, n))
     pose = a + (b - a) * h[:, None]
     vel = np.gradient(pose, 0.005, axis=0)
     vel[-1] = 0.0
@@ -102,8 +108,8 @@ def test_kick_away_from_the_goal_never_scores() -> None:
 
 
 def test_bundled_data_is_the_seeded_generator_output() -> None:
-    """scenarios/robocup/demos.json equals generate_demos(2014) to its 1e-6 rounding."""
-    stored, fresh = load_demos(), generate_demos(2014)
+    """scenarios/robocup/demos.json equals generate_demos(DemoParams(seed=2014)) to 1e-6."""
+    stored, fresh = load_demos(), generate_demos(DemoParams(seed=2014))
     assert len(stored) == 20
     for a, b in zip(stored, fresh, strict=True):
         assert a.ball == b.ball and a.t.shape == b.t.shape
@@ -125,10 +131,11 @@ def test_pdm_finds_the_two_demonstrated_styles_without_labels() -> None:
 def test_reduced_experiment_is_deterministic() -> None:
     """Same seed → byte-identical JSON summary on the reduced grid."""
     demos = load_demos()
-    a = run_experiment(demos, seed=3, shots=10, grid="reduced").summary
-    b = run_experiment(demos, seed=3, shots=10, grid="reduced").summary
+    params = ExperimentParams(seed=3, shots=10, grid="reduced")
+    a = run_experiment(demos, params).summary
+    b = run_experiment(demos, params).summary
     assert json.dumps(a, sort_keys=True) == json.dumps(b, sort_keys=True)
     assert set(a["methods"]) == {"sadmp", "nearest"}
-    assert len(a["methods"]["sadmp"]["points"]) == 10
+    assert len(a["methods"]["sadmp"]["points"]) == 11
     for info in a["methods"].values():
         assert all(0 <= p["score"] <= 10 for p in info["points"].values())

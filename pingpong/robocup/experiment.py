@@ -1,36 +1,37 @@
 """Both methods on the SSL shooting grid: SADMP (eq. 13 per DoF) and the nearest-goal DMP.
 
-Same demonstrations, same fitted model, same rollout code path, same kick seeds: the only
+Same demonstrations, same fitted model, same rollout code path, same trial seeds: the only
 difference is ``method="sadmp"`` or ``method="nearest"`` in :meth:`sadmp.StyleAdaptiveDMP.
 rollout`. The nearest baseline picks the principal goal with the smallest Euclidean distance in
-(x, y, W) goal space (m and rad together, sadmp's definition).
+(x, y, W) goal space (m and rad together, sadmp's definition). At every grid point the
+commanded run is checked (:func:`~.simulate.check_path`) and then executed ``shots`` times with
+seeded execution noise (:mod:`~.trials`); the score is the number of goals.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
 from sadmp import StyleAdaptiveDMP
 
+from .config import ExperimentParams
 from .demos import Demonstration, filter_demos
-from .field import REDUCED_GRID, grid_point, grid_points, shooting_pose, start_pose
-from .simulate import Outcome, SimulationError, Tolerances, check_path, kick, settle
+from .field import GridPoint, grid_point, grid_points, shooting_pose, start_pose
+from .simulate import check_path, settle
+from .summary import method_summary, point_record, rounded
+from .trials import run_trials
 
-__all__ = ["FIGURE9_GOALS", "METHODS", "ExperimentResult", "fit_model", "run_experiment"]
+__all__ = ["METHODS", "ExperimentResult", "fit_model", "run_experiment"]
 
 _log = logging.getLogger(__name__)
 
+#: The two compared methods, sadmp's rollout ``method`` names (a vocabulary, not a setting).
 METHODS: tuple[str, ...] = ("sadmp", "nearest")
-#: Goals whose reproduced trajectories the paper's Figure 9 projects into PCA space.
-FIGURE9_GOALS: tuple[str, ...] = ("C1", "C2", "D2", "E2", "E3", "F3", "G3", "G4")
-#: Rollout step, s. The rollout ends at t = τ (the demonstrations end at rest); no DMP time is
-#: added after τ, because sadmp's forcing term drifts there; the robot's controller settles.
-DT: float = 0.005
-EXTRA_TIME: float = 0.0
 
 
 @dataclass
@@ -39,113 +40,131 @@ class ExperimentResult:
 
     Attributes:
         summary: JSON-ready summary (see :func:`run_experiment`).
-        paths: ``paths[method][name]`` = poses (T, 3) of the run to that ball, m and rad.
+        params: The parameters of the run.
+        paths: ``paths[method][name]`` = commanded poses (T, 3) of the run to that ball, m and
+            rad.
         model: The fitted model.
         demos: The demonstrations used.
     """
 
     summary: dict
-    paths: dict[str, dict[str, np.ndarray]] = field(default_factory=dict)
+    params: ExperimentParams = dataclasses.field(default_factory=ExperimentParams)
+    paths: dict[str, dict[str, np.ndarray]] = dataclasses.field(default_factory=dict)
     model: StyleAdaptiveDMP | None = None
-    demos: list[Demonstration] = field(default_factory=list)
+    demos: list[Demonstration] = dataclasses.field(default_factory=list)
 
 
-def fit_model(demos: Sequence[Demonstration], seed: int = 0,
-              n_kernels: int = 30) -> StyleAdaptiveDMP:
-    """Filter, then PDM → shared-kernel DMPs on (x, y, W) (the style labels are not given)."""
-    return StyleAdaptiveDMP(n_styles=2, n_kernels=n_kernels, seed=seed).fit(
-        [(d.t, d.x) for d in filter_demos(list(demos))])
+def fit_model(demos: Sequence[Demonstration],
+              params: ExperimentParams | None = None) -> StyleAdaptiveDMP:
+    """Filter, then PDM → shared-kernel DMPs on (x, y, W) (the style labels are not given).
+
+    Args:
+        demos: The demonstrations.
+        params: ``seed`` (k-means), ``n_styles``, ``n_kernels`` and ``filter_cutoff_hz`` are
+            used (default :class:`~.config.ExperimentParams`()).
+    """
+    p = params or ExperimentParams()
+    return StyleAdaptiveDMP(n_styles=p.n_styles, n_kernels=p.n_kernels, seed=p.seed).fit(
+        [(d.t, d.x) for d in filter_demos(list(demos), p.filter_cutoff_hz)])
 
 
-def _r(v: float) -> float:
-    return float(round(float(v), 6))
+def experiment_points(params: ExperimentParams | None = None) -> list[GridPoint]:
+    """The grid points of the run: all 53 or the reduced grid.
+
+    Raises:
+        GridError: A reduced-grid name is not a grid point.
+    """
+    p = params or ExperimentParams()
+    if p.grid == "full":
+        return grid_points(field=p.field)
+    return [grid_point(n, p.field) for n in p.reduced_grid]
 
 
-def run_experiment(
-    demos: Sequence[Demonstration],
-    seed: int = 0,
-    shots: int = 10,
-    grid: str = "full",
-    tol: Tolerances | None = None,
-    progress: Callable[[int], None] | None = None,
-) -> ExperimentResult:
-    """Fit once, run both methods to every grid point, kick, and summarise.
+def _run_method(model: StyleAdaptiveDMP, method: str, points: list[GridPoint],
+                params: ExperimentParams, result: ExperimentResult,
+                progress: Callable[[int], None] | None) -> dict:
+    """Roll out, check, execute the trials and summarise one method."""
+    f, ex = params.field, params.execution
+    goals = np.stack([shooting_pose(p.position, f) for p in points])
+    roll = model.rollout(goals, x0=start_pose(f), dt=params.dt, method=method,
+                         extra_time=params.extra_time)
+    tau = float(roll.t[-1])
+    per_point: dict[str, dict] = {}
+    for i, p in enumerate(points):
+        t, pose, vel = settle(roll.t, roll.x[i], roll.xd[i], goals[i], ex)
+        out = check_path(pose, vel, p.position, params.tolerances, f)
+        rng = np.random.default_rng([params.seed, i])
+        trials = run_trials(t, pose, vel, tau, p.position, rng, params.shots, out.reason, ex,
+                            f)
+        per_point[p.name] = point_record(out, trials)
+        result.paths[method][p.name] = pose
+        if progress is not None:
+            progress(1)
+    info = method_summary(per_point, params.shots)
+    _log.info("%s: mean score %.1f %%", method, info["mean_score_percent"])
+    return info
+
+
+def _style_coordinates(model: StyleAdaptiveDMP, params: ExperimentParams) -> dict:
+    """Figure 9: the reproduced trajectories of both methods in the PDM's first two PCs."""
+    tau = float(model.principal_durations_.mean())
+    names = list(params.figure9_goals)
+    goals = np.stack([shooting_pose(grid_point(n, params.field).position, params.field)
+                      for n in names])
+    style: dict[str, dict[str, list[float]]] = {}
+    for method in METHODS:
+        roll = model.rollout(goals, x0=start_pose(params.field), duration=tau, dt=params.dt,
+                             method=method)
+        emb = model.pdm_.transform([(roll.t, roll.x[i]) for i in range(len(names))])
+        style[method] = {n: [rounded(emb[i, 0]), rounded(emb[i, 1])]
+                         for i, n in enumerate(names)}
+    return style
+
+
+def _pdm_summary(model: StyleAdaptiveDMP, demos: Sequence[Demonstration]) -> dict:
+    pdm = model.pdm_
+    return {
+        "explained_variance_ratio": [rounded(v) for v in pdm.explained_variance_ratio_],
+        "first_two_percent": rounded(100 * pdm.explained_variance_ratio_[:2].sum()),
+        "labels": pdm.labels_.tolist(), "demo_balls": [d.ball for d in demos],
+        "embedding": np.round(pdm.embedding_[:, :2], 6).tolist(),
+    }
+
+
+def run_experiment(demos: Sequence[Demonstration], params: ExperimentParams | None = None,
+                   progress: Callable[[int], None] | None = None,
+                   model: StyleAdaptiveDMP | None = None) -> ExperimentResult:
+    """Fit once, run both methods to every grid point, execute the trials, and summarise.
 
     Args:
         demos: The demonstrations (20 for the paper's set-up).
-        seed: Seed of k-means and of every kick (grid point i uses ``default_rng([seed, i])``
-            for both methods).
-        shots: Kicks per grid point.
-        grid: ``"full"`` (53 points) or ``"reduced"`` (:data:`~.field.REDUCED_GRID`).
-        tol: Success-rule and kick parameters.
+        params: Everything else (default :class:`~.config.ExperimentParams`()). Grid point i
+            draws its trials from ``default_rng([params.seed, i])`` for both methods.
         progress: Called with 1 after each (method, point) run.
+        model: ``fit_model(demos, params)`` if already computed (default: fitted here).
 
     Returns:
-        :class:`ExperimentResult`; ``summary`` holds per method the mean score in percent and
-        per point the score (0 … shots), the failure reason and the path metrics, plus the
-        PDM's explained variance and the Figure 9 style coordinates.
+        :class:`ExperimentResult`; ``summary`` holds the parameters, per method the mean
+        score in percent and its spread (see :func:`~.summary.method_summary`) and per point
+        the score (0 … shots), its binomial standard deviation, the trial outcomes and their
+        kick margins and clearances, the commanded run's check; plus the PDM's explained
+        variance and the Figure 9 style coordinates.
 
     Raises:
-        SimulationError: ``grid`` is not ``"full"`` or ``"reduced"``.
+        GridError: A reduced-grid or Figure 9 name is not a grid point.
     """
-    tol = tol or Tolerances()
-    if grid == "full":
-        points = grid_points()
-    elif grid == "reduced":
-        points = [grid_point(n) for n in REDUCED_GRID]
-    else:
-        raise SimulationError(f"grid must be 'full' or 'reduced', got {grid!r}")
-    model = fit_model(demos, seed=seed)
-    start = start_pose()
-    goals = np.stack([shooting_pose(p.position) for p in points])
-    result = ExperimentResult({}, {m: {} for m in METHODS}, model, list(demos))
-    methods: dict[str, dict] = {}
-    for method in METHODS:
-        roll = model.rollout(goals, x0=start, dt=DT, method=method, extra_time=EXTRA_TIME)
-        per_point: dict[str, dict] = {}
-        for i, p in enumerate(points):
-            _, pose, vel = settle(roll.t, roll.x[i], roll.xd[i], goals[i])
-            out: Outcome = check_path(pose, vel, p.position, tol)
-            rng = np.random.default_rng([seed, i])
-            score = kick(pose[-1], p.position, rng, shots, tol) if out.success else 0
-            per_point[p.name] = {
-                "score": score, "reason": out.reason, "min_clearance_m": _r(out.min_clearance),
-                "position_error_m": _r(out.position_error),
-                "heading_error_deg": _r(out.heading_error_deg),
-                "final_speed_m_s": _r(out.final_speed), "peak_speed_m_s": _r(out.peak_speed),
-            }
-            result.paths[method][p.name] = pose
-            if progress is not None:
-                progress(1)
-        scores = [v["score"] for v in per_point.values()]
-        methods[method] = {
-            "mean_score_percent": _r(100.0 * np.mean(scores) / shots),
-            "n_failed_runs": sum(v["reason"] != "ok" for v in per_point.values()),
-            "points": per_point,
-        }
-        _log.info("%s: mean score %.1f %%", method, methods[method]["mean_score_percent"])
-    pdm = model.pdm_
-    style: dict[str, dict[str, list[float]]] = {}
-    fig9 = [n for n in FIGURE9_GOALS]
-    tau = float(model.principal_durations_.mean())
-    g9 = np.stack([shooting_pose(grid_point(n).position) for n in fig9])
-    for method in METHODS:
-        roll = model.rollout(g9, x0=start, duration=tau, dt=DT, method=method)
-        emb = pdm.transform([(roll.t, roll.x[i]) for i in range(len(fig9))])
-        style[method] = {n: [_r(emb[i, 0]), _r(emb[i, 1])] for i, n in enumerate(fig9)}
-    balls = [d.ball for d in demos]
-    labels = pdm.labels_.tolist()
+    params = params or ExperimentParams()
+    points = experiment_points(params)
+    model = model if model is not None else fit_model(demos, params)
+    result = ExperimentResult({}, params, {m: {} for m in METHODS}, model, list(demos))
+    methods = {m: _run_method(model, m, points, params, result, progress) for m in METHODS}
     result.summary = {
-        "seed": seed, "shots": shots, "grid": grid,
-        "tolerances": {k: getattr(tol, k) for k in tol.__dataclass_fields__},
-        "duration_s": _r(tau), "principal_goals": np.round(model.principal_goals, 6).tolist(),
+        "seed": params.seed, "shots": params.shots, "grid": params.grid,
+        "params": dataclasses.asdict(params),
+        "duration_s": rounded(float(model.principal_durations_.mean())),
+        "principal_goals": np.round(model.principal_goals, 6).tolist(),
         "methods": methods,
-        "pdm": {
-            "explained_variance_ratio": [_r(v) for v in pdm.explained_variance_ratio_],
-            "first_two_percent": _r(100 * pdm.explained_variance_ratio_[:2].sum()),
-            "labels": labels, "demo_balls": balls,
-            "embedding": np.round(pdm.embedding_[:, :2], 6).tolist(),
-        },
-        "style_coordinates": style,
+        "pdm": _pdm_summary(model, demos),
+        "style_coordinates": _style_coordinates(model, params),
     }
     return result
