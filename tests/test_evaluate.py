@@ -18,8 +18,6 @@ from pingpong.ball import (
     shoot_velocity,
 )
 from pingpong.evaluation import (
-    REACH_BOX_HALF_WIDTH,
-    REACH_BOX_X_CENTRE,
     BallResult,
     ball_metrics,
     balls_for,
@@ -28,7 +26,7 @@ from pingpong.evaluation import (
     reachability,
     summarize,
 )
-from pingpong.robot import paper_striking_points_W
+from pingpong.robot import humanoid, paper_striking_points_W
 from pingpong.scenario import load_scenario
 
 P_W0 = np.array([0.0, 1.4, 0.3])  # m, a launch point on the opponent's side
@@ -77,9 +75,9 @@ def test_lob_above_the_box_is_not_reachable() -> None:
 def test_wide_ball_is_not_reachable() -> None:
     """Crossing 5 cm beyond the box's half-width |x - x_c| is not reachable; 5 cm inside is."""
     scenario = load_scenario("rally")
-    for dx, expected in ((REACH_BOX_HALF_WIDTH + 0.05, False), (REACH_BOX_HALF_WIDTH - 0.05,
-                                                                 True)):
-        state = _state([REACH_BOX_X_CENTRE + dx, -1.5, 0.3], 0.7, True, t_bounce=0.46)
+    box = humanoid().workspace
+    for dx, expected in ((box.half_width + 0.05, False), (box.half_width - 0.05, True)):
+        state = _state([box.x_centre + dx, -1.5, 0.3], 0.7, True, t_bounce=0.46)
         bounces = _bounces_before(state, 0.7)
         assert len(bounces) == 1 and bounces[0] < 0.0
         r = reachability(state, scenario)

@@ -9,10 +9,6 @@ from ._evaluate import (
     run_ball,
 )
 from ._metrics import (
-    REACH_BOX_HALF_WIDTH,
-    REACH_BOX_X_CENTRE,
-    REACH_BOX_Z_MAX,
-    REACH_BOX_Z_MIN,
     Reachability,
     ball_metrics,
     reachability,
@@ -35,10 +31,6 @@ from ._simulate import (
 __all__ = [
     "BallResult",
     "EvaluatedBall",
-    "REACH_BOX_HALF_WIDTH",
-    "REACH_BOX_X_CENTRE",
-    "REACH_BOX_Z_MAX",
-    "REACH_BOX_Z_MIN",
     "Reachability",
     "ball_metrics",
     "ball_seed",

@@ -8,9 +8,9 @@ what the robot did): flying the initial state with the ball model of ``pingpong.
    the opponent's half (a serve) are allowed, a net or floor stop is not;
 2. then crosses the hitting plane y = ``predictor.y_strike`` moving toward the robot, at a time
    t_cross <= ``simulation.max_time`` (the simulated time budget of one ball);
-3. at a crossing point inside the arm's striking box on that plane: the lateral range
-   ``WORKSPACE_X_W`` and the height range ``WORKSPACE_Z_W`` of ``pingpong.robot``
-   (x from −0.40 to 0.80 m, ball centre 0.08 to 0.60 m above the table) — where an IK sweep of
+3. at a crossing point inside the robot's striking box on that plane: the lateral and height
+   ranges of its ``RobotDescription.workspace`` (``pingpong.robot``; the humanoid's: x from
+   −0.40 to 0.80 m, ball centre 0.08 to 0.60 m above the table) — where an IK sweep of
    the arm on the hitting plane reaches a paddle normal toward +y with one of its faces. The
    criterion is the robot's reach, not the paper's striking region: a box around the paper's
    five points alone (|x − 0.115| ≤ 0.35 m) covers only the easy centre of the table and
@@ -27,27 +27,17 @@ from dataclasses import dataclass
 import numpy as np
 
 from pingpong.ball import BallEvent, advance, state_from_record
+from pingpong.robot import StrikingWorkspace, humanoid
 from pingpong.scenario import Scenario
-from pingpong.strike import WORKSPACE_X_W, WORKSPACE_Z_W
 
 from ._results import BallResult
 
 __all__ = [
-    "REACH_BOX_HALF_WIDTH",
-    "REACH_BOX_X_CENTRE",
-    "REACH_BOX_Z_MAX",
-    "REACH_BOX_Z_MIN",
     "Reachability",
     "ball_metrics",
     "reachability",
     "summarize",
 ]
-
-#: The striking box on the hitting plane: the arm's workspace (see the module docstring).
-REACH_BOX_X_CENTRE: float = 0.5 * (WORKSPACE_X_W[0] + WORKSPACE_X_W[1])  # m, x_c
-REACH_BOX_HALF_WIDTH: float = 0.5 * (WORKSPACE_X_W[1] - WORKSPACE_X_W[0])  # m, |x − x_c| limit
-REACH_BOX_Z_MIN: float = WORKSPACE_Z_W[0]  # m above the table surface (ball centre)
-REACH_BOX_Z_MAX: float = WORKSPACE_Z_W[1]  # m above the table surface (ball centre)
 
 _REACH_DT = 0.001  # s, output step of the true flight
 
@@ -71,16 +61,19 @@ class Reachability:
     t_bounce: float | None = None
 
 
-def reachability(state: dict, scenario: Scenario) -> Reachability:
+def reachability(state: dict, scenario: Scenario,
+                 workspace: StrikingWorkspace | None = None) -> Reachability:
     """Evaluate the reachable criterion on the true flight of ``state``.
 
     Args:
         state: Initial ball state (rally-file record, frame W).
         scenario: Supplies ``ball``, ``predictor.y_strike`` and ``simulation.max_time``.
+        workspace: The robot's striking box (default: the humanoid's).
 
     Returns:
         The criterion's outcome.
     """
+    box = humanoid().workspace if workspace is None else workspace
     y_S = scenario.predictor.y_strike
     params = scenario.ball
     h = min(_REACH_DT, params.max_substep)
@@ -110,9 +103,9 @@ def reachability(state: dict, scenario: Scenario) -> Reachability:
     result = Reachability(False, "", t_cross, p_W_cross.tolist(), t_bounce)
     if len(ours) != 1:
         result.reason = f"{len(ours)} bounces on the robot's half before the plane"
-    elif abs(p_W_cross[0] - REACH_BOX_X_CENTRE) > REACH_BOX_HALF_WIDTH:
+    elif abs(p_W_cross[0] - box.x_centre) > box.half_width:
         result.reason = f"crosses outside the box at x = {p_W_cross[0]:.3f} m"
-    elif not REACH_BOX_Z_MIN <= p_W_cross[2] <= REACH_BOX_Z_MAX:
+    elif not box.z_W[0] <= p_W_cross[2] <= box.z_W[1]:
         result.reason = f"crosses outside the box at z = {p_W_cross[2]:.3f} m"
     else:
         result.reachable, result.reason = True, "ok"
@@ -245,7 +238,6 @@ def summarize(
         "jobs": int(jobs),
         "reachable_criterion": (
             "one bounce on the robot's half, then crossing y = y_strike within max_time at "
-            f"|x - {REACH_BOX_X_CENTRE:.4f}| <= {REACH_BOX_HALF_WIDTH} m and "
-            f"{REACH_BOX_Z_MIN} <= z <= {REACH_BOX_Z_MAX} m (true flight, no robot)"
+            f"{humanoid().workspace.describe()} (true flight, no robot)"
         ),
     }

@@ -18,15 +18,8 @@ import numpy as np  # noqa: E402
 from matplotlib.patches import Rectangle  # noqa: E402
 
 from pingpong.ball import NET_HALF_LENGTH, TABLE_HALF_LENGTH, TABLE_HALF_WIDTH  # noqa: E402
-from pingpong.robot import PAPER_STRIKING_POINTS_R, p_W_from_R  # noqa: E402
+from pingpong.robot import PAPER_STRIKING_POINTS_R, humanoid, p_W_from_R  # noqa: E402
 from pingpong.scenario import METHODS, Scenario  # noqa: E402
-
-from ._metrics import (  # noqa: E402
-    REACH_BOX_HALF_WIDTH,
-    REACH_BOX_X_CENTRE,
-    REACH_BOX_Z_MAX,
-    REACH_BOX_Z_MIN,
-)
 
 if TYPE_CHECKING:
     from sadmp import StyleAdaptiveDMP
@@ -110,10 +103,11 @@ def plot_hit_map(evaluations: dict[str, list[dict]], y_strike: float, path: Path
     fig, axes = plt.subplots(1, len(methods), figsize=(4.2 * len(methods), 4.0), sharey=True,
                              squeeze=False)
     paper = np.array([p_W_from_R(p) for p in PAPER_STRIKING_POINTS_R.values()])
+    box = humanoid().workspace
     for ax, method in zip(axes[0], methods, strict=True):
         records = evaluations[method]
-        ax.add_patch(Rectangle((REACH_BOX_X_CENTRE - REACH_BOX_HALF_WIDTH, REACH_BOX_Z_MIN),
-                               2 * REACH_BOX_HALF_WIDTH, REACH_BOX_Z_MAX - REACH_BOX_Z_MIN,
+        ax.add_patch(Rectangle((box.x_W[0], box.z_W[0]), box.x_W[1] - box.x_W[0],
+                               box.z_W[1] - box.z_W[0],
                                fill=False, ls="--", color="0.4", label="reachable box"))
         for hit, colour, label in ((True, _HIT, "hit"), (False, _MISS, "miss")):
             true = np.array([r["p_W_cross_true"] for r in records

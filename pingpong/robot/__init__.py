@@ -1,3 +1,8 @@
+from ._description import (
+    RobotDescription,
+    StrikingWorkspace,
+    humanoid,
+)
 from ._kinematics import (
     Q_READY,
     ArmKinematics,
@@ -40,6 +45,9 @@ from ._sim import (
 )
 
 __all__ = [
+    "RobotDescription",
+    "StrikingWorkspace",
+    "humanoid",
     "ARM_JOINT_NAMES",
     "ARM_URL",
     "ArmKinematics",
