@@ -6,14 +6,14 @@ import json
 import math
 from pathlib import Path
 
+from pingpong import data_path
+
 from ._table import STATE_KEYS, BallModelError
 
 __all__ = ["BallDataError", "DEFAULT_SUBSET", "load_ball_states"]
 
 #: The rally subset bundled with the project (see scenarios/data/README.md for attribution).
-DEFAULT_SUBSET: Path = Path(__file__).resolve().parents[2] / "scenarios" / "data" / (
-    "rallies_subset.json"
-)
+DEFAULT_SUBSET: Path = data_path("scenarios", "data", "rallies_subset.json")
 
 
 class BallDataError(BallModelError):

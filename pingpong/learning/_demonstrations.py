@@ -33,6 +33,7 @@ from pathlib import Path
 import numpy as np
 
 import sadmp
+from pingpong import data_path
 from pingpong.exceptions import PingpongError, UnreachablePoseError
 from pingpong.robot import (
     PAPER_STRIKING_POINTS_R,
@@ -58,9 +59,7 @@ _LOG = logging.getLogger(__name__)
 
 DEMO_RATE_HZ: float = 125.0
 """Sample rate of the demonstrations, as the paper's motion capture (8 ms) [Hz]."""
-DEMONSTRATIONS_FILE: Path = (
-    Path(__file__).resolve().parents[2] / "scenarios" / "demonstrations" / "strokes.json"
-)
+DEMONSTRATIONS_FILE: Path = data_path("scenarios", "demonstrations", "strokes.json")
 """The shipped demonstrations."""
 _KNOT_DT = 0.02  # s between IK knots of a demonstration
 _QD_FACTOR = 2.0  # -, a draw faster than this times a joint's velocity limit is an IK jump

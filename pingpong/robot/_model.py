@@ -33,6 +33,7 @@ from pydrake.multibody.plant import AddMultibodyPlantSceneGraph, MultibodyPlant
 from pydrake.multibody.tree import Body, ModelInstanceIndex
 from pydrake.systems.framework import DiagramBuilder
 
+from pingpong import data_path
 from pingpong.exceptions import ModelError
 
 __all__ = [
@@ -61,7 +62,7 @@ __all__ = [
     "READY_P_WP",
 ]
 
-MODELS_DIR: Path = Path(__file__).resolve().parents[2] / "models"
+MODELS_DIR: Path = data_path("models")
 """Folder holding ``package.xml`` of the ``pingpong_models`` package."""
 PACKAGE_XML: Path = MODELS_DIR / "package.xml"
 ARM_URL = "package://pingpong_models/arm/humanoid_arm.urdf"
