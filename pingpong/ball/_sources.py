@@ -19,9 +19,9 @@ import numpy as np
 
 from pingpong.exceptions import ScenarioError
 
-from ._advance import advance, rollout
+from ._advance import rollout
 from ._data import load_ball_states
-from ._flight import rk4_step
+from ._shooting import ShootingError, ShootingOptions, ballistic_velocity, fly_for, shoot
 from ._table import STATE_KEYS, TABLE_HALF_LENGTH, TABLE_HALF_WIDTH, BallParams
 
 __all__ = [
@@ -45,7 +45,8 @@ _LOGGER = logging.getLogger(__name__)
 PAPER_NEW_POINTS: tuple[str, ...] = ("new_1", "new_2", "new_3")
 
 _SHOOT_DT = 0.001  # s, longest integration step of the shooting
-_SHOOT_TOL = 1e-5  # m, residual at which the shooting stops
+# Newton on the reached position: stops at a residual norm of 10 um (m), 1 um/s Jacobian step.
+_SHOOT_OPTIONS = ShootingOptions(fd_step=1e-6, max_iterations=12, tolerance=1e-5, norm_ord=2)
 _MAX_DRAWS = 50  # redraws before a generator gives up (a scenario whose ranges cannot work)
 
 
@@ -139,26 +140,6 @@ def record_from_state(ball_id: str, x: np.ndarray) -> dict:
     return record
 
 
-def _fly(X: np.ndarray, duration: float, params: BallParams, with_table: bool) -> np.ndarray:
-    """Fly a batch of states for ``duration`` seconds (table bounces only if ``with_table``).
-
-    Args:
-        X: States, shape (N, 9).
-        duration: s (> 0).
-        params: Ball coefficients.
-        with_table: Apply table, net and floor events (``pingpong.ball.advance``).
-
-    Returns:
-        States at ``duration``, shape (N, 9).
-    """
-    n = max(1, math.ceil(duration / _SHOOT_DT))
-    h = duration / n
-    alive = np.ones(X.shape[0], dtype=bool)
-    for _ in range(n):
-        X = advance(X, h, params, alive) if with_table else rk4_step(X, h, params)
-    return X
-
-
 def shoot_velocity(
     p_W0: np.ndarray,
     w0: np.ndarray,
@@ -170,8 +151,8 @@ def shoot_velocity(
 ) -> np.ndarray | None:
     """Initial velocity that brings the ball from ``p_W0`` to ``p_W_goal`` in ``duration``.
 
-    Newton's method on the 3x3 residual with a forward-difference Jacobian (one batched flight
-    of four states per iteration).
+    `pingpong.ball.shoot` (Newton's method, forward-difference Jacobian) on the position
+    reached after ``duration`` of `pingpong.ball.fly_for` (steps of at most 1 ms).
 
     Args:
         p_W0: Initial position, (3,) m in W.
@@ -185,34 +166,24 @@ def shoot_velocity(
     Returns:
         The velocity v_WB_W (3,) m/s, or None if the shooting did not converge.
     """
-    v = np.asarray(v_guess, float).copy()
-    eps = 1e-6
-    for _ in range(12):
-        X = np.zeros((4, 9))
+
+    def residuals(V: np.ndarray) -> np.ndarray:
+        X = np.zeros((V.shape[0], 9))
         X[:, 0:3] = p_W0
-        X[:, 3:6] = v
+        X[:, 3:6] = V
         X[:, 6:9] = w0
-        X[1:, 3:6] += eps * np.eye(3)
-        P = _fly(X, duration, params, with_table)[:, 0:3]
-        r = P[0] - p_W_goal
-        if float(np.linalg.norm(r)) < _SHOOT_TOL:
-            return v
-        J = (P[1:] - P[0]).T / eps
-        try:
-            v = v - np.linalg.solve(J, r)
-        except np.linalg.LinAlgError:
-            return None
-    return None
+        return fly_for(X, duration, params, with_table, _SHOOT_DT)[:, 0:3] - p_W_goal
+
+    try:
+        result = shoot(residuals, v_guess, _SHOOT_OPTIONS)
+    except ShootingError:
+        return None
+    return result.v if result.converged else None
 
 
 def _uniform(rng: np.random.Generator, lo: list[float], hi: list[float]) -> np.ndarray:
     """One uniform draw in the box [lo, hi] (lo == hi gives the fixed value)."""
     return rng.uniform(np.asarray(lo, float), np.asarray(hi, float))
-
-
-def _ballistic_guess(p0: np.ndarray, p1: np.ndarray, duration: float, g: float) -> np.ndarray:
-    """Drag-free velocity from p0 to p1 in ``duration`` (the shooting's first guess)."""
-    return (p1 - p0) / duration + np.array([0.0, 0.0, 0.5 * g * duration])
 
 
 def launcher_balls(lp: Launcher, params: BallParams, random_seed: int) -> list[GeneratedBall]:
@@ -244,7 +215,7 @@ def launcher_balls(lp: Launcher, params: BallParams, random_seed: int) -> list[G
             duration = float(rng.uniform(lp.flight_time_min, lp.flight_time_max))
             w0 = rng.uniform(-lp.spin_max, lp.spin_max, size=3)
             p_W_bounce = np.array([b_xy[0], b_xy[1], params.radius])
-            guess = _ballistic_guess(p_W0, p_W_bounce, duration, params.gravity)
+            guess = ballistic_velocity(p_W0, p_W_bounce, duration, params.gravity)
             v0 = shoot_velocity(p_W0, w0, p_W_bounce, duration, guess, params, with_table=False)
             if v0 is None:
                 continue
@@ -308,7 +279,7 @@ def paper_point_balls(pp: PaperPoints, points_W: dict[str, np.ndarray], params: 
             # First guess: a drag-free flight to the nominal bounce point.
             x_b = p_W0[0] + (p_WS[0] - p_W0[0]) * t_bounce / duration
             p_W_b = np.array([x_b, y_b, params.radius])
-            guess = _ballistic_guess(p_W0, p_W_b, t_bounce, g)
+            guess = ballistic_velocity(p_W0, p_W_b, t_bounce, g)
             v0 = shoot_velocity(p_W0, w0, p_WS, duration, guess, params, with_table=True)
             if v0 is None:
                 continue

@@ -1,0 +1,254 @@
+"""Shooting: batched flights to their events, and the one Newton shooter of the project.
+
+Every caller that looks for a ball velocity by shooting uses `shoot`: Newton's method on a
+three-dimensional residual with a forward-difference Jacobian, the residual of the velocity and
+of its three perturbations evaluated in one batched flight. The flights are either
+
+- `fly_to_events`: free flights (drag and Magnus, no table) to their first descent through the
+  table plane z = radius and their crossing of the net plane y = 0 (the return of a strike), or
+- `fly_for`: flights of a fixed duration, with or without the table, net and floor events (the
+  balls a launcher sends).
+
+`ballistic_velocity` is the drag-free first guess of every shooting.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from ._advance import advance, locate_event
+from ._flight import rk4_step
+from ._table import BallModelError, BallParams
+
+__all__ = [
+    "FlightEvents",
+    "ShootingError",
+    "ShootingOptions",
+    "ShootingResult",
+    "ballistic_velocity",
+    "fly_for",
+    "fly_to_events",
+    "shoot",
+]
+
+
+class ShootingError(BallModelError):
+    """The shooting met a velocity without the flight event it aims at, or a singular Jacobian."""
+
+
+@dataclass(frozen=True)
+class FlightEvents:
+    """Events of a batch of free flights (NaN where the flight does not reach the event).
+
+    Attributes:
+        t_land: Time of the first descent through z = radius, shape (N,) [s].
+        p_land: Ball centre there, shape (N, 3) [m], W.
+        z_net: Ball-centre height where the flight first crosses y = 0 forward, shape (N,) [m].
+
+    """
+
+    t_land: np.ndarray
+    p_land: np.ndarray
+    z_net: np.ndarray
+
+
+def _net_crossing(X: np.ndarray, Xn: np.ndarray, step: float, params: BallParams,
+                  iterations: int) -> np.ndarray:
+    """Height [m] (M,) where flights cross y = 0 inside a step from X (M, 9) to Xn (M, 9)."""
+    if iterations > 0:
+        return locate_event(X, step, X[:, 1], Xn[:, 1], lambda Y: (Y[:, 1], Y[:, 4]), params,
+                            iterations)[1][:, 2]
+    tau = step * (-X[:, 1] / (Xn[:, 1] - X[:, 1]))
+    Xc = rk4_step(X, tau[:, None], params)
+    dt = -Xc[:, 1] / Xc[:, 4]
+    return Xc[:, 2] + dt * Xc[:, 5]
+
+
+def _table_crossing(X: np.ndarray, Xn: np.ndarray, step: float, params: BallParams,
+                    iterations: int) -> tuple[np.ndarray, np.ndarray]:
+    """Time from the step start [s] (M,) and ball centre [m] (M, 3) at z = radius."""
+    R = params.radius
+    if iterations > 0:
+        tau, Xc = locate_event(X, step, X[:, 2] - R, Xn[:, 2] - R,
+                               lambda Y: (Y[:, 2] - R, Y[:, 5]), params, iterations)
+        return tau[:, 0], Xc[:, 0:3]
+    tau = step * (X[:, 2] - R) / (X[:, 2] - Xn[:, 2])
+    Xc = rk4_step(X, tau[:, None], params)
+    dt = (R - Xc[:, 2]) / Xc[:, 5]
+    return tau + dt, Xc[:, 0:3] + dt[:, None] * Xc[:, 3:6]
+
+
+def fly_to_events(X0: np.ndarray, params: BallParams, step: float, horizon: float,
+                  newton_iterations: int = 0) -> FlightEvents:
+    """Fly free flights (no table) to their landing on z = radius and their net crossing.
+
+    A crossing inside an RK4 step is located by a secant guess and either (no Newton steps) one
+    RK4 step to it and a first-order correction, within a millimetre for steps of tens of
+    milliseconds, or ``newton_iterations`` Newton steps of `pingpong.ball.locate_event`.
+
+    Args:
+        X0: Initial states [p_WB, v_WB_W, w_WB], shape (N, 9) [m, m/s, rad/s].
+        params: Ball coefficients.
+        step: RK4 step [s].
+        horizon: Longest flight [s].
+        newton_iterations: Newton steps of the event location (0: the secant guess only).
+
+    Returns:
+        The `FlightEvents` of each flight.
+
+    """
+    R = params.radius
+    X = np.array(X0, dtype=float)
+    n = X.shape[0]
+    t_land = np.full(n, np.nan)
+    p_land = np.full((n, 3), np.nan)
+    z_net = np.full(n, np.nan)
+    pending = np.ones(n, dtype=bool)
+    for i in range(int(math.ceil(horizon / step))):
+        Xn = rk4_step(X, step, params)
+        cross = np.isnan(z_net) & (X[:, 1] < 0.0) & (Xn[:, 1] >= 0.0)
+        if np.any(cross):
+            z_net[cross] = _net_crossing(X[cross], Xn[cross], step, params, newton_iterations)
+        hit = pending & (X[:, 2] >= R) & (Xn[:, 2] < R)
+        if np.any(hit):
+            tau, p_land[hit] = _table_crossing(X[hit], Xn[hit], step, params, newton_iterations)
+            t_land[hit] = i * step + tau
+            pending &= ~hit
+        X = Xn
+        if not np.any(pending):
+            break
+    return FlightEvents(t_land, p_land, z_net)
+
+
+def fly_for(X: np.ndarray, duration: float, params: BallParams, with_table: bool,
+            max_step: float = 0.001) -> np.ndarray:
+    """Fly a batch of states for a fixed time (equal RK4 steps of at most ``max_step``).
+
+    Args:
+        X: States, shape (N, 9).
+        duration: Flight time [s] (> 0).
+        params: Ball coefficients.
+        with_table: Apply the table, net and floor events (`pingpong.ball.advance`); else free
+            flight.
+        max_step: Longest RK4 step [s].
+
+    Returns:
+        States at ``duration``, shape (N, 9).
+
+    """
+    n = max(1, math.ceil(duration / max_step))
+    h = duration / n
+    alive = np.ones(X.shape[0], dtype=bool)
+    for _ in range(n):
+        X = advance(X, h, params, alive) if with_table else rk4_step(X, h, params)
+    return X
+
+
+def ballistic_velocity(p_W0: np.ndarray, p_W1: np.ndarray, duration: float,
+                       gravity: float) -> np.ndarray:
+    """Drag-free velocity that flies from ``p_W0`` to ``p_W1`` in ``duration`` (a first guess).
+
+    Args:
+        p_W0: Start, shape (3,) [m], W.
+        p_W1: End, shape (3,) [m], W.
+        duration: Flight time [s] (> 0).
+        gravity: Gravitational acceleration [m/s^2].
+
+    Returns:
+        v_WB_W at the start, shape (3,) [m/s].
+
+    """
+    d = np.asarray(p_W1, float) - p_W0
+    return np.array([d[0] / duration, d[1] / duration,
+                     (d[2] + 0.5 * gravity * duration * duration) / duration])
+
+
+@dataclass(frozen=True)
+class ShootingOptions:
+    """Settings of `shoot`.
+
+    Attributes:
+        fd_step: Forward-difference step of the Jacobian [m/s].
+        max_iterations: Newton steps at most.
+        tolerance: The shooting stops once the residual's norm is below this [residual units].
+        norm_ord: Order of that norm (``numpy.linalg.norm``'s ``ord``: inf or 2).
+        retries: On a non-finite residual, the velocity moves on by half the last Newton step,
+            then a quarter, ... up to this many times (the historical rule of the strike
+            planner, kept for identical results); 0 gives up at once.
+
+    """
+
+    fd_step: float = 1e-3
+    max_iterations: int = 8
+    tolerance: float = 2.5e-3
+    norm_ord: float = math.inf
+    retries: int = 0
+
+
+@dataclass(frozen=True)
+class ShootingResult:
+    """Outcome of `shoot`.
+
+    Attributes:
+        v: The velocity, shape (3,) [m/s]: where the residual converged, else the velocity after
+            the last Newton step.
+        residual: The last residual evaluated, shape (3,): at ``v`` if converged, else at the
+            velocity before the last step.
+        converged: The residual's norm fell below the tolerance.
+        iterations: Residual evaluations (batches of four flights) made.
+
+    """
+
+    v: np.ndarray
+    residual: np.ndarray
+    converged: bool
+    iterations: int
+
+
+def shoot(residuals: Callable[[np.ndarray], np.ndarray], v_guess: np.ndarray,
+          options: ShootingOptions) -> ShootingResult:
+    """Newton's method with a forward-difference Jacobian on a three-dimensional residual.
+
+    Args:
+        residuals: Maps velocities, shape (4, 3) [m/s] (the iterate and its three
+            perturbations), to their residuals, shape (4, 3) (NaN where the flight misses the
+            event aimed at).
+        v_guess: First guess, shape (3,) [m/s].
+        options: Step, iterations, tolerance.
+
+    Returns:
+        The `ShootingResult` (not converged if ``max_iterations`` steps did not reach the
+        tolerance).
+
+    Raises:
+        ShootingError: The residual is not finite (after the retries), or the Jacobian is
+            singular.
+
+    """
+    h = options.fd_step
+    v = np.array(v_guess, dtype=float)
+    dv = np.zeros(3)
+    r = np.full((4, 3), np.nan)
+    for iteration in range(options.max_iterations):
+        r = residuals(np.vstack([v, v + h * np.eye(3)]))
+        for _ in range(options.retries):
+            if np.all(np.isfinite(r)):
+                break
+            dv = 0.5 * dv
+            v = v + dv
+            r = residuals(np.vstack([v, v + h * np.eye(3)]))
+        if not np.all(np.isfinite(r)):
+            raise ShootingError(f"no flight event (non-finite residual) at v={np.round(v, 2)}")
+        if np.linalg.norm(r[0], options.norm_ord) < options.tolerance:
+            return ShootingResult(v, r[0], True, iteration + 1)
+        J = ((r[1:] - r[0]) / h).T
+        try:
+            dv = -np.linalg.solve(J, r[0])
+        except np.linalg.LinAlgError as err:
+            raise ShootingError(f"singular Jacobian at v={np.round(v, 2)}") from err
+        v = v + dv
+    return ShootingResult(v, r[0], False, options.max_iterations)
