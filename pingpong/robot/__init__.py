@@ -7,7 +7,6 @@ from ._kinematics import (
     Q_READY,
     ArmKinematics,
     IkOptions,
-    JointTrajectory,
     select_solver,
 )
 from ._model import (
@@ -43,6 +42,16 @@ from ._sim import (
     forehand_swing_targets,
     simulate_arm,
 )
+from ._trajectory import (
+    JointTrajectory,
+    KnotGuide,
+    KnotRefinement,
+    KnotStart,
+    extrapolating_guide,
+    joint_spline,
+    solve_knots,
+    trajectory_ik,
+)
 
 __all__ = [
     "RobotDescription",
@@ -59,6 +68,9 @@ __all__ = [
     "IkOptions",
     "JointLimits",
     "JointTrajectory",
+    "KnotGuide",
+    "KnotRefinement",
+    "KnotStart",
     "MODELS_DIR",
     "PACKAGE_XML",
     "PADDLE_BODY_NAME",
@@ -74,12 +86,16 @@ __all__ = [
     "add_arm_and_table",
     "add_table",
     "build_arm_diagram",
+    "extrapolating_guide",
     "face_normal_sign",
     "forehand_swing_targets",
     "joint_limits",
+    "joint_spline",
     "make_parser",
     "p_W_from_R",
     "paper_striking_points_W",
     "select_solver",
     "simulate_arm",
+    "solve_knots",
+    "trajectory_ik",
 ]

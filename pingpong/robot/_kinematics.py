@@ -1,4 +1,4 @@
-"""Paddle kinematics of the arm: forward kinematics, Drake IK, trajectory IK, DLS refinement.
+"""Paddle kinematics of the arm: forward kinematics, Drake IK, DLS refinement, trajectory IK.
 
 Notation: q the seven joint angles in ``ARM_JOINT_NAMES`` order [rad]; ``X_WP`` the paddle pose
 in W; ``n_W`` the requested outward normal of the striking face in W (unit); the face is
@@ -8,10 +8,10 @@ about its normal is left free: only the blade centre and the face normal are con
 Solvers: the full problem (position and normal constraints, joint limits, minimum distance to
 the table and the robot's own torso, a posture cost and a continuity cost to the previous knot)
 is solved by Drake's ``InverseKinematics`` with SNOPT when the pydrake build has it, else IPOPT.
-Along a trajectory, each knot is first refined from the previous knot by damped least squares
-(numpy, with the plant's Jacobian); the full solver is called only for the first knot and for a
-knot where the refinement does not converge, leaves the joint limits or violates the minimum
-distance.
+Along a trajectory (`pingpong.robot.solve_knots`), each knot is first refined by damped least
+squares (numpy, with the plant's Jacobian); the full solver is called only for the first knot
+and for a knot where the refinement does not converge, leaves the joint limits or violates the
+minimum distance.
 """
 
 from __future__ import annotations
@@ -25,17 +25,22 @@ from pydrake.multibody.inverse_kinematics import InverseKinematics
 from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.solvers import IpoptSolver, SnoptSolver, SolverInterface
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.trajectories import PiecewisePolynomial
 
 from pingpong.exceptions import UnreachablePoseError
 
 from ._model import Face, add_arm_and_table, face_normal_sign, joint_limits
+from ._trajectory import (
+    JointTrajectory,
+    KnotGuide,
+    KnotRefinement,
+    extrapolating_guide,
+    trajectory_ik,
+)
 
 __all__ = [
     "Q_READY",
     "ArmKinematics",
     "IkOptions",
-    "JointTrajectory",
     "select_solver",
 ]
 
@@ -96,41 +101,6 @@ class IkOptions:
     dls_posture_gain: float = 0.05
     dls_polish: float = 0.02
     dls_limit_margin: float = 0.05
-
-
-@dataclasses.dataclass
-class JointTrajectory:
-    """A joint trajectory from trajectory IK: knots and a C2 cubic spline through them.
-
-    Attributes:
-        times: Knot times, shape (K,) [s].
-        q_knots: Joint angles at the knots, shape (K, 7) [rad].
-        spline: ``PiecewisePolynomial`` of q(t) (7 rows), continuous up to q-double-dot.
-        full_solves: How many knots needed the full nonlinear solver.
-
-    """
-
-    times: np.ndarray
-    q_knots: np.ndarray
-    spline: PiecewisePolynomial
-    full_solves: int = 0
-
-    def q(self, t: float) -> np.ndarray:
-        """Joint angles at time t, shape (7,) [rad]."""
-        return self.spline.value(t).ravel()
-
-    def qd(self, t: float) -> np.ndarray:
-        """Joint velocities at time t, shape (7,) [rad/s]."""
-        return self.spline.EvalDerivative(t, 1).ravel()
-
-    def qdd(self, t: float) -> np.ndarray:
-        """Joint accelerations at time t, shape (7,) [rad/s^2]."""
-        return self.spline.EvalDerivative(t, 2).ravel()
-
-    @property
-    def duration(self) -> float:
-        """Duration of the trajectory [s]."""
-        return float(self.times[-1] - self.times[0])
 
 
 def _angle_between(a: np.ndarray, b: np.ndarray) -> float:
@@ -409,20 +379,14 @@ class ArmKinematics:
         use_dls: bool = True,
         qd_start: np.ndarray | None = None,
         qd_end: np.ndarray | None = None,
+        *,
+        q_first: np.ndarray | None = None,
+        guide: KnotGuide = extrapolating_guide,
+        refinement: KnotRefinement | None = None,
     ) -> JointTrajectory:
         """Solve IK knot by knot along a Cartesian paddle path and fit a C2 spline.
 
-        Args:
-            times: Knot times, strictly increasing, shape (K,) [s], K >= 2.
-            p_WP: Blade-centre targets in W, shape (K, 3) [m].
-            n_W: Outward normals of the striking face in W, shape (K, 3) or (3,).
-            face: The striking face.
-            q_seed: Initial guess of the first knot, shape (7,) [rad].
-            use_dls: Refine each knot from the previous one by damped least squares and call
-                the full solver only when that fails; False calls the full solver at every knot
-                (warm-started from the previous knot, with the continuity cost).
-            qd_start: Joint velocity at the first knot, shape (7,) [rad/s]; zero if None.
-            qd_end: Joint velocity at the last knot, shape (7,) [rad/s]; zero if None.
+        `pingpong.robot.trajectory_ik` with this kinematics (which documents the arguments).
 
         Returns:
             The knots and a ``CubicWithContinuousSecondDerivatives`` spline through them.
@@ -431,41 +395,6 @@ class ArmKinematics:
             UnreachablePoseError: Naming the first knot that cannot be reached.
 
         """
-        times = np.asarray(times, dtype=float)
-        p_WP = np.asarray(p_WP, dtype=float)
-        K = times.shape[0]
-        if times.ndim != 1 or K < 2 or np.any(np.diff(times) <= 0.0):
-            raise ValueError(f"times must be strictly increasing with >= 2 knots, got {times}")
-        if p_WP.shape != (K, 3):
-            raise ValueError(f"p_WP must have shape ({K}, 3), got {p_WP.shape}")
-        n_all = np.broadcast_to(np.asarray(n_W, dtype=float), (K, 3))
-        q_knots = np.zeros((K, 7))
-        full = 0
-        q_knots[0] = self.solve_pose(p_WP[0], n_all[0], face, q_seed=q_seed, knot_index=0)
-        full += 1
-        for k in range(1, K):
-            q_prev = q_knots[k - 1]
-            ok = False
-            if use_dls:
-                q_guess = q_prev if k < 2 else 2.0 * q_prev - q_knots[k - 2]
-                q, ok = self.refine_dls(q_guess, p_WP[k], n_all[k], face)
-                margin = self.options.dls_limit_margin
-                ok = (
-                    ok
-                    and bool(np.all(q >= self.limits.lower + margin))
-                    and bool(np.all(q <= self.limits.upper - margin))
-                    and self.min_distance(q) >= self.options.min_distance
-                )
-            if not ok:
-                q = self.solve_pose(
-                    p_WP[k], n_all[k], face, q_seed=q_prev, q_previous=q_prev, knot_index=k
-                )
-                full += 1
-            q_knots[k] = q
-        qd0 = np.zeros(7) if qd_start is None else np.asarray(qd_start, dtype=float)
-        qd1 = np.zeros(7) if qd_end is None else np.asarray(qd_end, dtype=float)
-        spline = PiecewisePolynomial.CubicWithContinuousSecondDerivatives(
-            times, q_knots.T, qd0.reshape(7, 1), qd1.reshape(7, 1)
-        )
-        _LOGGER.debug("trajectory IK: %d knots, %d full solves", K, full)
-        return JointTrajectory(times, q_knots, spline, full)
+        return trajectory_ik(self, times, p_WP, n_W, face, q_seed=q_seed, use_dls=use_dls,
+                             qd_start=qd_start, qd_end=qd_end, q_first=q_first, guide=guide,
+                             refinement=refinement)

@@ -1,0 +1,264 @@
+"""Trajectory IK: knot by knot along a Cartesian paddle path, then a C2 joint spline.
+
+Each knot is refined by damped least squares (`ArmKinematics.refine_dls`) from a guess, with a
+null-space pull toward a posture; a knot the refinement cannot reach (or that comes too close to
+the table, the torso or, optionally, a joint limit) is solved by Drake's full IK
+(`ArmKinematics.solve_pose`, warm-started from the previous knot, with the continuity cost).
+A `KnotGuide` gives each knot its guess, pull and stop tolerances; the default extrapolates the
+previous two knots.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import logging
+from collections.abc import Callable
+from typing import TYPE_CHECKING
+
+import numpy as np
+from pydrake.trajectories import PiecewisePolynomial
+
+from ._model import Face
+
+if TYPE_CHECKING:
+    from ._kinematics import ArmKinematics
+
+__all__ = [
+    "JointTrajectory",
+    "KnotGuide",
+    "KnotRefinement",
+    "KnotStart",
+    "extrapolating_guide",
+    "joint_spline",
+    "solve_knots",
+    "trajectory_ik",
+]
+
+_LOGGER = logging.getLogger(__name__)
+
+
+@dataclasses.dataclass
+class JointTrajectory:
+    """A joint trajectory from trajectory IK: knots and a C2 cubic spline through them.
+
+    Attributes:
+        times: Knot times, shape (K,) [s].
+        q_knots: Joint angles at the knots, shape (K, 7) [rad].
+        spline: ``PiecewisePolynomial`` of q(t) (7 rows), continuous up to q-double-dot.
+        full_solves: How many knots needed the full nonlinear solver.
+
+    """
+
+    times: np.ndarray
+    q_knots: np.ndarray
+    spline: PiecewisePolynomial
+    full_solves: int = 0
+
+    def q(self, t: float) -> np.ndarray:
+        """Joint angles at time t, shape (7,) [rad]."""
+        return self.spline.value(t).ravel()
+
+    def qd(self, t: float) -> np.ndarray:
+        """Joint velocities at time t, shape (7,) [rad/s]."""
+        return self.spline.EvalDerivative(t, 1).ravel()
+
+    def qdd(self, t: float) -> np.ndarray:
+        """Joint accelerations at time t, shape (7,) [rad/s^2]."""
+        return self.spline.EvalDerivative(t, 2).ravel()
+
+    @property
+    def duration(self) -> float:
+        """Duration of the trajectory [s]."""
+        return float(self.times[-1] - self.times[0])
+
+
+@dataclasses.dataclass(frozen=True)
+class KnotStart:
+    """Where the refinement of one knot starts, and what it aims at.
+
+    Attributes:
+        q_guess: Initial joint angles of the refinement, shape (7,) [rad].
+        q_pull: Null-space posture target, shape (7,) [rad] (None: ``Q_READY``).
+        stop_tolerances: (position [m], angle [rad]) at which the refinement stops and the knot
+            is accepted; None polishes to ``IkOptions.dls_polish`` × the IK tolerances.
+
+    """
+
+    q_guess: np.ndarray
+    q_pull: np.ndarray | None = None
+    stop_tolerances: tuple[float, float] | None = None
+
+
+KnotGuide = Callable[[int, np.ndarray], KnotStart]
+"""(knot index k >= 1, the knots solved so far, shape (k, 7) [rad]) -> its `KnotStart`."""
+
+
+def extrapolating_guide(k: int, q_knots: np.ndarray) -> KnotStart:
+    """The default guide: the previous knot (k = 1), else the linear extrapolation of two."""
+    q_prev = q_knots[k - 1]
+    return KnotStart(q_prev if k < 2 else 2.0 * q_prev - q_knots[k - 2])
+
+
+@dataclasses.dataclass(frozen=True)
+class KnotRefinement:
+    """How each knot is refined by damped least squares before the full IK.
+
+    Attributes:
+        limit_zone: Width of the band inside each joint limit that the joints are pushed out
+            of [rad] (with ``limit_gain`` > 0).
+        limit_gain: Fraction of the intrusion into that band removed per iteration [-].
+        max_iterations: Iteration cap of one refinement (None: ``dls_max_iterations`` + 1).
+        check_limit_margin: A refined knot closer than ``IkOptions.dls_limit_margin`` to a joint
+            limit is re-solved by the full solver.
+
+    """
+
+    limit_zone: float = 0.0
+    limit_gain: float = 0.0
+    max_iterations: int | None = None
+    check_limit_margin: bool = True
+
+
+def _refined(kin: ArmKinematics, start: KnotStart, p_WP: np.ndarray, n_W: np.ndarray,
+             face: Face, refinement: KnotRefinement) -> np.ndarray | None:
+    """One knot by damped least squares, or None where the full solver must solve it."""
+    q, ok = kin.refine_dls(start.q_guess, p_WP, n_W, face,
+                           stop_tolerances=start.stop_tolerances, q_pull=start.q_pull,
+                           limit_zone=refinement.limit_zone, limit_gain=refinement.limit_gain,
+                           max_iterations=refinement.max_iterations)
+    if ok and refinement.check_limit_margin:
+        margin = kin.options.dls_limit_margin
+        ok = bool(np.all(q >= kin.limits.lower + margin)
+                  and np.all(q <= kin.limits.upper - margin))
+    ok = ok and kin.min_distance(q) >= kin.options.min_distance
+    return q if ok else None
+
+
+def solve_knots(
+    kin: ArmKinematics,
+    p_WP: np.ndarray,
+    n_W: np.ndarray,
+    face: Face,
+    q_first: np.ndarray,
+    guide: KnotGuide = extrapolating_guide,
+    refinement: KnotRefinement | None = None,
+    use_dls: bool = True,
+) -> tuple[np.ndarray, int]:
+    """IK of the knots after the first (which is given), in order.
+
+    Args:
+        kin: The arm's kinematics.
+        p_WP: Blade-centre targets in W, shape (K, 3) [m].
+        n_W: Outward normals of the striking face in W, shape (K, 3).
+        face: The striking face.
+        q_first: Joint angles of the first knot, shape (7,) [rad].
+        guide: Start, pull and tolerances of each knot's refinement.
+        refinement: The refinement's settings (defaults if None).
+        use_dls: Refine at all; False calls the full solver at every knot.
+
+    Returns:
+        (the knots, shape (K, 7) [rad], how many needed the full solver).
+
+    Raises:
+        UnreachablePoseError: Naming the first knot that cannot be reached.
+
+    """
+    refinement = refinement or KnotRefinement()
+    K = p_WP.shape[0]
+    q_knots = np.zeros((K, 7))
+    q_knots[0] = q_first
+    full = 0
+    for k in range(1, K):
+        q = None
+        if use_dls:
+            q = _refined(kin, guide(k, q_knots[:k]), p_WP[k], n_W[k], face, refinement)
+        if q is None:
+            q_prev = q_knots[k - 1]
+            q = kin.solve_pose(p_WP[k], n_W[k], face, q_seed=q_prev, q_previous=q_prev,
+                               knot_index=k)
+            full += 1
+        q_knots[k] = q
+    return q_knots, full
+
+
+def joint_spline(times: np.ndarray, q_knots: np.ndarray, qd_start: np.ndarray | None = None,
+                 qd_end: np.ndarray | None = None) -> PiecewisePolynomial:
+    """C2 cubic spline through joint knots with end velocities (zero if None).
+
+    Args:
+        times: Knot times, shape (K,) [s].
+        q_knots: Joint angles, shape (K, 7) [rad].
+        qd_start: Velocity at the first knot, shape (7,) [rad/s].
+        qd_end: Velocity at the last knot, shape (7,) [rad/s].
+
+    Returns:
+        ``PiecewisePolynomial.CubicWithContinuousSecondDerivatives`` (7 rows).
+
+    """
+    qd0 = np.zeros(7) if qd_start is None else np.asarray(qd_start, dtype=float)
+    qd1 = np.zeros(7) if qd_end is None else np.asarray(qd_end, dtype=float)
+    return PiecewisePolynomial.CubicWithContinuousSecondDerivatives(
+        times, q_knots.T, qd0.reshape(7, 1), qd1.reshape(7, 1))
+
+
+def trajectory_ik(
+    kin: ArmKinematics,
+    times: np.ndarray,
+    p_WP: np.ndarray,
+    n_W: np.ndarray,
+    face: Face,
+    *,
+    q_seed: np.ndarray | None = None,
+    use_dls: bool = True,
+    qd_start: np.ndarray | None = None,
+    qd_end: np.ndarray | None = None,
+    q_first: np.ndarray | None = None,
+    guide: KnotGuide = extrapolating_guide,
+    refinement: KnotRefinement | None = None,
+) -> JointTrajectory:
+    """Solve IK knot by knot along a Cartesian paddle path and fit a C2 spline.
+
+    Args:
+        kin: The arm's kinematics.
+        times: Knot times, strictly increasing, shape (K,) [s], K >= 2.
+        p_WP: Blade-centre targets in W, shape (K, 3) [m].
+        n_W: Outward normals of the striking face in W, shape (K, 3) or (3,).
+        face: The striking face.
+        q_seed: Initial guess of the first knot's full IK, shape (7,) [rad].
+        use_dls: Refine each knot by damped least squares (from the guess of ``guide``) and
+            call the full solver only when that fails; False calls the full solver at every
+            knot (warm-started from the previous knot, with the continuity cost).
+        qd_start: Joint velocity at the first knot, shape (7,) [rad/s]; zero if None.
+        qd_end: Joint velocity at the last knot, shape (7,) [rad/s]; zero if None.
+        q_first: The first knot's joint angles, shape (7,) [rad] (e.g. the current
+            reference); None solves it by the full IK from ``q_seed``.
+        guide: Guess, null-space pull and stop tolerances of each later knot's refinement
+            (default: extrapolation of the previous knots, pull to ``Q_READY``, polish).
+        refinement: Joint-limit push, iteration cap and limit-margin check of the refinement
+            (defaults if None).
+
+    Returns:
+        The knots and a ``CubicWithContinuousSecondDerivatives`` spline through them.
+
+    Raises:
+        UnreachablePoseError: Naming the first knot that cannot be reached.
+        ValueError: Times not increasing, or targets of the wrong shape.
+
+    """
+    times = np.asarray(times, dtype=float)
+    p_WP = np.asarray(p_WP, dtype=float)
+    K = times.shape[0]
+    if times.ndim != 1 or K < 2 or np.any(np.diff(times) <= 0.0):
+        raise ValueError(f"times must be strictly increasing with >= 2 knots, got {times}")
+    if p_WP.shape != (K, 3):
+        raise ValueError(f"p_WP must have shape ({K}, 3), got {p_WP.shape}")
+    n_all = np.broadcast_to(np.asarray(n_W, dtype=float), (K, 3))
+    full = 0
+    if q_first is None:
+        q_first = kin.solve_pose(p_WP[0], n_all[0], face, q_seed=q_seed, knot_index=0)
+        full += 1
+    q_knots, n_full = solve_knots(kin, p_WP, n_all, face, q_first, guide, refinement, use_dls)
+    full += n_full
+    spline = joint_spline(times, q_knots, qd_start, qd_end)
+    _LOGGER.debug("trajectory IK: %d knots, %d full solves", K, full)
+    return JointTrajectory(times, q_knots, spline, full)
