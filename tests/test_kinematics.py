@@ -7,6 +7,8 @@ from pingpong.robot import (
     Q_READY,
     ArmKinematics,
     Face,
+    KnotRefinement,
+    KnotStart,
     face_normal_sign,
     paper_striking_points_W,
 )
@@ -113,3 +115,29 @@ def test_bad_inputs_raise_clear_errors(kin):
         kin.solve_pose(np.zeros(3), np.zeros(3), Face.FOREHAND)
     with pytest.raises(ValueError, match="times"):
         kin.solve_trajectory(np.array([0.0, 0.0]), np.zeros((2, 3)), N_FORWARD_W, Face.FOREHAND)
+
+
+def test_trajectory_with_a_given_first_knot_and_a_guide(kin):
+    """With q_first the first knot is kept exactly (no full solve for it); the guide is asked
+    for every later knot in order, its tolerances are met, and the spline starts at qd_start."""
+    p_WS = paper_striking_points_W()["forehand"]
+    q_first = kin.solve_pose(p_WS, N_FORWARD_W, Face.FOREHAND)
+    times = np.linspace(0.0, 0.2, 6)
+    p_WP = p_WS + np.outer(np.linspace(0, 1, 6), [-0.05, 0.02, 0.03])
+    calls = []
+
+    def guide(k, q_knots):
+        calls.append((k, q_knots.shape[0]))
+        return KnotStart(q_knots[k - 1], q_first, (1e-3, 1e-2))
+
+    qd0 = np.full(7, 0.1)
+    traj = kin.solve_trajectory(times, p_WP, N_FORWARD_W, Face.FOREHAND, qd_start=qd0,
+                                q_first=q_first, guide=guide,
+                                refinement=KnotRefinement(limit_zone=0.3, limit_gain=0.5))
+    assert calls == [(k, k) for k in range(1, 6)]
+    np.testing.assert_array_equal(traj.q_knots[0], q_first)
+    np.testing.assert_allclose(traj.qd(0.0), qd0, atol=1e-12)
+    for k in range(1, 6):
+        pos, ang = kin.residuals(traj.q_knots[k], p_WP[k], N_FORWARD_W, Face.FOREHAND)
+        assert pos < 1e-3 * np.sqrt(3) and ang < 1e-2
+    assert traj.full_solves == 0

@@ -1,21 +1,25 @@
-"""Tests of the strike planner: arrival at the paper's new striking points, faces, skips."""
+"""Tests of the strike planner: arrival at the paper's new striking points, skips, re-planning."""
 
 from __future__ import annotations
+
+import dataclasses
 
 import numpy as np
 import pytest
 
-from pingpong.ball import BallParams
-from pingpong.learning import learn_strike_model, load_demonstrations
-from pingpong.perception import StrikePrediction
-from pingpong.robot import PAPER_STRIKING_FACES, Face, face_normal_sign, paper_striking_points_W
-from pingpong.scenario import PlannerParams
+from pingpong.ball import DEFAULT_SUBSET, BallParams, load_ball_states, state_from_record
+from pingpong.exceptions import ScenarioError
+from pingpong.perception import StrikePrediction, predict_strike
+from pingpong.robot import PAPER_STRIKING_FACES, face_normal_sign, paper_striking_points_W
 from pingpong.strike import (
+    KnotIkParams,
+    PlannerParams,
+    StrikePlan,
     StrikePlanner,
     StrikingParams,
-    choose_face,
     fast_requirement,
     solve_strike,
+    strike_method,
 )
 
 V_IN = np.array([0.0, -3.5, 0.3])  # m/s, a typical incoming ball after the bounce
@@ -25,9 +29,9 @@ ANGLE_TOL_DEG = 3.0  # deg, face normal at t_S
 
 
 @pytest.fixture(scope="module")
-def planner() -> StrikePlanner:
+def planner(strike_model, arm_kinematics) -> StrikePlanner:
     """A planner with the model learned from the shipped demonstrations."""
-    return StrikePlanner(learn_strike_model(load_demonstrations(), seed=0))
+    return StrikePlanner(strike_model, arm_kinematics)
 
 
 def _prediction(p_WS: np.ndarray, t_S: float) -> StrikePrediction:
@@ -38,18 +42,16 @@ def _ready(planner: StrikePlanner) -> np.ndarray:
     return np.concatenate([planner.q_ready, np.zeros(14)])
 
 
-@pytest.mark.parametrize("name", ["new_1", "new_2", "new_3"])
-@pytest.mark.parametrize("method", ["sadmp", "nearest_dmp"])
-def test_plan_arrives_at_the_papers_new_points(planner: StrikePlanner, name: str,
-                                               method: str) -> None:
-    """At t_S the joint spline puts the ball's contact point on the paper's point (1 cm), with
-    the required paddle velocity (0.25 m/s) and face normal (3 deg); the face follows the paper's
-    rule for "sadmp"."""
-    planner.method = method
-    p_WS = paper_striking_points_W()[name]
-    out = planner.plan_from_prediction(0.0, _prediction(p_WS, 0.5), _ready(planner))
-    assert out.plan is not None, out.reason
-    plan = out.plan
+def _paddle(planner: StrikePlanner, plan: StrikePlan, t: float) -> tuple[np.ndarray, np.ndarray]:
+    """Blade centre p_WP [m] and velocity v_WP_W [m/s] of a plan's reference at time t."""
+    ref = plan.reference(t)
+    kin = planner.kin
+    return (kin.forward_kinematics(ref[:7]).translation(),
+            (kin.paddle_jacobian(ref[:7]) @ ref[7:14])[3:])
+
+
+def _assert_strikes(planner: StrikePlanner, plan: StrikePlan, p_WS: np.ndarray) -> None:
+    """At t_S the ball's contact point is on p_WS with the required velocity and normal."""
     kin = planner.kin
     q = plan.spline.value(plan.t_hit).ravel()
     qd = plan.spline.EvalDerivative(plan.t_hit, 1).ravel()
@@ -60,18 +62,25 @@ def test_plan_arrives_at_the_papers_new_points(planner: StrikePlanner, name: str
     v_WP = (kin.paddle_jacobian(q) @ qd)[3:]
     assert np.linalg.norm(v_WP - plan.v_WP_W) < VELOCITY_TOL
     assert np.degrees(np.arccos(np.clip(n_face @ plan.n_W, -1, 1))) < ANGLE_TOL_DEG
-    if method == "sadmp":
-        assert plan.face is PAPER_STRIKING_FACES[name]
-    planner.method = "sadmp"
 
 
-def test_fixed_face_methods(planner: StrikePlanner) -> None:
-    """forehand_only/backhand_only always use their face; nearest_dmp uses the nearest style."""
-    goal = paper_striking_points_W()["new_1"]
-    assert choose_face("forehand_only", planner.model, goal) is Face.FOREHAND
-    assert choose_face("backhand_only", planner.model, goal) is Face.BACKHAND
-    k = int(planner.model.nearest_style(goal))
-    assert choose_face("nearest_dmp", planner.model, goal) is planner.model.style_faces_[k]
+@pytest.mark.parametrize("name", ["new_1", "new_2", "new_3"])
+@pytest.mark.parametrize("method", ["sadmp", "nearest_dmp"])
+def test_plan_arrives_at_the_papers_new_points(planner: StrikePlanner, name: str,
+                                               method: str) -> None:
+    """At t_S the joint spline puts the ball's contact point on the paper's point (1 cm), with
+    the required paddle velocity (0.25 m/s) and face normal (3 deg); the face follows the paper's
+    rule for "sadmp"."""
+    planner.method = strike_method(method)
+    try:
+        p_WS = paper_striking_points_W()[name]
+        out = planner.plan_from_prediction(0.0, _prediction(p_WS, 0.5), _ready(planner))
+        assert out.plan is not None, out.reason
+        _assert_strikes(planner, out.plan, p_WS)
+        if method == "sadmp":
+            assert out.plan.face is PAPER_STRIKING_FACES[name]
+    finally:
+        planner.method = strike_method("sadmp")
 
 
 def test_too_late_ball_is_skipped_with_a_reason(planner: StrikePlanner) -> None:
@@ -83,25 +92,65 @@ def test_too_late_ball_is_skipped_with_a_reason(planner: StrikePlanner) -> None:
     assert out.plan is None and out.reason.startswith("too_late")
 
 
-def test_ball_moving_away_is_skipped_with_a_reason(planner: StrikePlanner) -> None:
-    """An estimate that never crosses the hitting plane gets a "no_crossing" reason."""
+def test_predict_then_plan_a_recorded_ball(planner: StrikePlanner) -> None:
+    """The one predict-then-plan path: `predict_strike` of a real rally ball, then
+    `plan_from_prediction`, gives a plan whose impact is the predicted striking point; a ball
+    moving away has no prediction (the planning system reports "no_crossing")."""
     x = np.array([0.0, -1.0, 0.3, 0.0, 4.0, 1.0, 0, 0, 0])
-    out = planner.plan(0.0, x, np.eye(9) * 1e-6, False, _ready(planner))
-    assert out.plan is None and out.reason.startswith("no_crossing")
+    assert predict_strike(x, np.eye(9) * 1e-6, 0.0, planner.ball_params,
+                          planner.predictor) is None
+    for record in load_ball_states(DEFAULT_SUBSET)[:20]:
+        x = state_from_record(record)
+        pred = predict_strike(x, np.eye(9) * 1e-6, 0.0, planner.ball_params, planner.predictor)
+        if pred is None or x[4] >= 0.0:
+            continue
+        out = planner.plan_from_prediction(0.0, pred, _ready(planner))
+        if out.plan is not None:
+            assert out.prediction is pred and out.plan.t_hit == pred.t_S
+            np.testing.assert_array_equal(out.plan.p_WS, pred.p_WS)
+            return
+    pytest.fail("no recorded ball of the first 20 was planned")
 
 
-def test_replan_keeps_the_reference_continuous(planner: StrikePlanner) -> None:
-    """A re-plan mid-swing starts at the current reference's q and q-dot."""
+def test_replan_keeps_the_swing_start_and_a_continuous_reference(planner: StrikePlanner) -> None:
+    """Re-plans mid-swing keep the swing's start (time and blade centre) and the reference is
+    continuous at each re-plan time: joint angles and velocities to 1e-6, blade centre to
+    1 um, paddle velocity to 1e-5 m/s; the last plan still strikes its (moved) point."""
     p_WS = paper_striking_points_W()["new_2"]
-    first = planner.plan_from_prediction(0.0, _prediction(p_WS, 0.5), _ready(planner)).plan
-    t = first.t_start + 0.2
-    ref = first.reference(t)
-    out = planner.plan_from_prediction(t, _prediction(p_WS + [0.03, 0.0, -0.02], 0.51), ref,
-                                       first)
-    assert out.plan is not None, out.reason
-    new_ref = out.plan.reference(t)
-    np.testing.assert_allclose(new_ref[:14], ref[:14], atol=1e-6)
-    assert out.plan.swing_start[0] == first.swing_start[0]
+    plan = planner.plan_from_prediction(0.0, _prediction(p_WS, 0.5), _ready(planner)).plan
+    assert plan is not None
+    first = plan
+    for k, (t_delay, offset) in enumerate([(0.15, [0.03, 0.0, -0.02]),
+                                           (0.25, [0.04, 0.01, -0.03])]):
+        t = first.t_start + t_delay
+        ref = plan.reference(t)
+        p_old, v_old = _paddle(planner, plan, t)
+        p_new_S = p_WS + np.array(offset)
+        out = planner.plan_from_prediction(t, _prediction(p_new_S, 0.5 + 0.01 * (k + 1)), ref,
+                                           plan)
+        assert out.plan is not None, out.reason
+        new = out.plan
+        np.testing.assert_allclose(new.reference(t)[:14], ref[:14], atol=1e-6)
+        p_new, v_new = _paddle(planner, new, t)
+        np.testing.assert_allclose(p_new, p_old, atol=1e-6)
+        np.testing.assert_allclose(v_new, v_old, atol=1e-5)
+        assert new.swing_start[0] == first.swing_start[0]
+        np.testing.assert_array_equal(new.swing_start[1], first.swing_start[1])
+        assert new.t_start == pytest.approx(t)
+        plan = new
+    _assert_strikes(planner, plan, p_WS + np.array([0.04, 0.01, -0.03]))
+
+
+def test_invalid_planner_parameters_are_refused(strike_model, arm_kinematics) -> None:
+    """PlannerParams.validate (called by the planner) names the first bad field and value."""
+    with pytest.raises(ScenarioError, match=r"planner.knot_dt: must be > 0, got -0.01"):
+        PlannerParams(knot_dt=-0.01).validate()
+    bad = PlannerParams(ik=KnotIkParams(impact_window=0.0))
+    with pytest.raises(ScenarioError, match=r"planner.ik.impact_window: must be > 0, got 0.0"):
+        StrikePlanner(strike_model, arm_kinematics, planner=bad)
+    with pytest.raises(ScenarioError, match="planner.landing_target"):
+        PlannerParams(landing_target=[0.0, -0.5, 0.0]).validate()
+    assert PlannerParams().validate() == PlannerParams()
 
 
 def test_fast_requirement_matches_solve_strike() -> None:
@@ -114,3 +163,6 @@ def test_fast_requirement_matches_solve_strike() -> None:
     assert np.linalg.norm(fast.landing_W[:2] - ref.landing_W[:2]) < 0.01
     np.testing.assert_allclose(fast.v_WP_W, ref.v_WP_W, atol=0.05)
     np.testing.assert_allclose(fast.paddle_normal_W, ref.paddle_normal_W, atol=0.01)
+    slow_steps = dataclasses.replace(PlannerParams().shooting, step=0.01)
+    fine = fast_requirement(p_WS, V_IN, w_in, np.array([0.0, 0.8]), bp, sp, None, slow_steps)
+    assert np.linalg.norm(fine.landing_W[:2] - ref.landing_W[:2]) < 0.005

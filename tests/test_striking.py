@@ -1,12 +1,29 @@
-"""Striking requirement: shooting through the drag model plus the racket law."""
+"""Striking requirement (shooting plus the racket law) and the shared shooter of pingpong.ball."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from pingpong.ball import NET_HEIGHT, BallParams, paddle_rebound, simulate
-from pingpong.strike import StrikeError, solve_strike
+from pingpong.ball import (
+    NET_HEIGHT,
+    BallParams,
+    ShootingError,
+    ShootingOptions,
+    ballistic_velocity,
+    fly_to_events,
+    paddle_rebound,
+    shoot,
+    shoot_velocity,
+    simulate,
+)
+from pingpong.strike import (
+    ReturnShootingParams,
+    StrikeError,
+    StrikingParams,
+    fast_requirement,
+    solve_strike,
+)
 
 _P_WS = np.array([0.2, -1.5, 0.3])
 _V_IN = np.array([-0.5, -4.5, 1.0])
@@ -48,3 +65,72 @@ def test_target_on_own_half_is_rejected() -> None:
     """A target with y <= 0 raises StrikeError naming target_W."""
     with pytest.raises(StrikeError, match="target_W"):
         solve_strike(_P_WS, _V_IN, (0.0, -0.5), _W_IN)
+
+
+# -- the shared flight-to-events integrator and Newton shooter (pingpong.ball) ------------------
+
+_STATES = [np.array([0.2, -1.5, 0.3, -0.4, 5.5, 1.8, 40.0, 0.0, 5.0]),
+           np.array([-0.1, -1.4, 0.25, 0.3, 4.5, 2.5, -60.0, 10.0, 0.0])]
+
+
+@pytest.mark.parametrize("x0", _STATES)
+def test_fly_to_events_lands_where_the_simulation_bounces(x0: np.ndarray) -> None:
+    """fly_to_events' landing equals the first table event of `simulate` (1 ms steps): to
+    0.1 mm with 10 ms steps and two Newton steps, to 1 mm with the planner's 60 ms steps."""
+    params = BallParams()
+    _, _, events = simulate(x0, 2.0, 0.001, params)
+    assert events[0].kind == "table"
+    fine = fly_to_events(x0[None], params, 0.01, 3.0, newton_iterations=2)
+    coarse = fly_to_events(x0[None], params, 0.06, 3.0)
+    assert np.linalg.norm(fine.p_land[0] - events[0].p_WB) < 1e-4
+    assert abs(fine.t_land[0] - events[0].t) < 1e-4
+    assert np.linalg.norm(coarse.p_land[0] - events[0].p_WB) < 1e-3
+    assert abs(coarse.z_net[0] - fine.z_net[0]) < 1e-3 and fine.z_net[0] > NET_HEIGHT
+
+
+def test_shoot_lands_at_the_target() -> None:
+    """`shoot` on the landing residual converges, and the simulated ball lands at the target
+    within the tolerance (plus the integrators' 1 mm)."""
+    params = BallParams()
+    p_WS, w = _STATES[0][:3], _STATES[0][6:]
+    target = np.array([-0.3, 0.9, params.radius])
+
+    def residuals(V: np.ndarray) -> np.ndarray:
+        X0 = np.hstack([np.tile(p_WS, (4, 1)), V, np.tile(w, (4, 1))])
+        ev = fly_to_events(X0, params, 0.01, 3.0, newton_iterations=2)
+        return np.column_stack([ev.p_land[:, :2] - target[:2], ev.t_land - 0.5])
+
+    result = shoot(residuals, ballistic_velocity(p_WS, target, 0.5, params.gravity),
+                   ShootingOptions(fd_step=1e-6, max_iterations=12, tolerance=1e-6))
+    assert result.converged and result.iterations <= 12
+    _, _, events = simulate(np.concatenate([p_WS, result.v, w]), 2.0, 0.001, params)
+    assert np.linalg.norm(events[0].p_WB[:2] - target[:2]) < 1e-6 + 1e-3
+    assert abs(events[0].t - 0.5) < 1e-3
+
+
+def test_every_shooter_caller_agrees() -> None:
+    """solve_strike, fast_requirement (at solve_strike's step) and shoot_velocity (to
+    solve_strike's landing point and time) find the same outgoing velocity (to 1 cm/s)."""
+    params, sp = BallParams(), StrikingParams()
+    target = np.array([-0.3, 0.8])
+    req = solve_strike(_P_WS, _V_IN, target, _W_IN, params, sp)
+    fine = ReturnShootingParams(step=sp.step)
+    fast = fast_requirement(_P_WS, _V_IN, _W_IN, target, params, sp, None, fine)
+    np.testing.assert_allclose(fast.v_out, req.v_out, atol=0.01)
+    v = shoot_velocity(_P_WS, req.w_out, req.landing_W, req.flight_time, req.v_out * 0.95,
+                       params, with_table=False)
+    assert v is not None
+    np.testing.assert_allclose(v, req.v_out, atol=0.01)
+
+
+def test_shoot_reports_failures() -> None:
+    """A non-finite residual or a singular Jacobian raises ShootingError; too few iterations
+    return converged=False with the last residual."""
+    opts = ShootingOptions(max_iterations=3, tolerance=1e-9)
+    with pytest.raises(ShootingError, match="non-finite"):
+        shoot(lambda V: np.full((4, 3), np.nan), np.ones(3), opts)
+    with pytest.raises(ShootingError, match="singular"):
+        shoot(lambda V: np.tile(V[:1] * 0.0 + 1.0, (4, 1)), np.ones(3), opts)
+    result = shoot(lambda V: V**3 - 8.0, np.ones(3), opts)
+    assert not result.converged and result.iterations == 3
+    assert np.all(np.abs(result.residual) > 1e-9)

@@ -1,32 +1,35 @@
-from ._params import (
-    PlannerParams,
+from ._methods import (
+    METHOD_NAMES,
+    METHODS,
+    FixedFaceMethod,
+    NearestDmpMethod,
+    SadmpMethod,
+    StrikeMethod,
+    strike_method,
 )
-from ._planner import (
-    APPROACH_ANGLE_TOL,
-    APPROACH_POSITION_TOL,
-    IK_ANGLE_TOL,
-    IK_POSITION_TOL,
-    IMPACT_WINDOW,
-    KNOT_SPEED_FACTOR,
-    LIMIT_GAIN,
-    LIMIT_ZONE,
-    WORKSPACE_X_W,
-    WORKSPACE_Z_W,
-    FastRequirement,
+from ._params import (
+    FollowThroughParams,
+    KnotIkParams,
+    PlannerParams,
+    ReturnShootingParams,
+)
+from ._paths import (
+    DmpPath,
+    dmp_path,
+)
+from ._plan import (
     PlanOutcome,
     StrikePlan,
+)
+from ._planner import (
     StrikePlanner,
-    choose_face,
-    fast_requirement,
-    minimum_jerk,
-    quintic_coefficients,
 )
 from ._requirement import (
-    FlightToTable,
+    FastRequirement,
     StrikeError,
     StrikeRequirement,
     StrikingParams,
-    fly_to_table,
+    fast_requirement,
     solve_strike,
 )
 from ._system import (
@@ -35,31 +38,28 @@ from ._system import (
 )
 
 __all__ = [
-    "APPROACH_ANGLE_TOL",
-    "APPROACH_POSITION_TOL",
+    "DmpPath",
     "FastRequirement",
-    "FlightToTable",
-    "IK_ANGLE_TOL",
-    "IK_POSITION_TOL",
-    "IMPACT_WINDOW",
-    "KNOT_SPEED_FACTOR",
-    "LIMIT_GAIN",
-    "LIMIT_ZONE",
+    "FixedFaceMethod",
+    "FollowThroughParams",
+    "KnotIkParams",
+    "METHODS",
+    "METHOD_NAMES",
+    "NearestDmpMethod",
     "PlanOutcome",
     "PlannerParams",
     "PlannerRecord",
+    "ReturnShootingParams",
+    "SadmpMethod",
     "StrikeError",
+    "StrikeMethod",
     "StrikePlan",
     "StrikePlanner",
     "StrikeRequirement",
     "StrikeSystem",
     "StrikingParams",
-    "WORKSPACE_X_W",
-    "WORKSPACE_Z_W",
-    "choose_face",
+    "dmp_path",
     "fast_requirement",
-    "fly_to_table",
-    "minimum_jerk",
-    "quintic_coefficients",
     "solve_strike",
+    "strike_method",
 ]

@@ -1,17 +1,22 @@
 """Striking requirement: the paddle normal and velocity that return the ball to a target.
 
-The outgoing velocity v_out is found by shooting through the drag/Magnus flight model
-(scipy least squares on the landing point and the net-crossing height), then the racket
-(mirror) law of DESIGN.md gives the paddle normal n = (v_out - v_in)/|v_out - v_in| and the
-paddle speed along n, (v_out.n + eps v_in.n)/(1 + eps). With paddle friction the full paddle
-velocity that makes `pingpong.ball.paddle_rebound` produce v_out is solved as well.
+The outgoing velocity v_out is found by shooting (`pingpong.ball.shoot`: Newton's method on the
+landing point's x, y and the net-crossing height, through the drag/Magnus flight of
+`pingpong.ball.fly_to_events`), then the racket (mirror) law of DESIGN.md gives the paddle
+normal n = (v_out - v_in)/|v_out - v_in| and the paddle speed along n,
+(v_out.n + eps v_in.n)/(1 + eps). With paddle friction the full paddle velocity that makes
+`pingpong.ball.paddle_rebound` produce v_out is solved as well, and the spin it gives the ball
+(which bends the return flight) is iterated with the shooting.
+
+Two solvers share these equations: `fast_requirement` (coarse flight steps, warm-started from the
+previous plan: the planner's) and `solve_strike` (fine steps, scipy least squares from a
+drag-free guess: robust and slow, the planner's fallback).
 """
 
 from __future__ import annotations
 
-import logging
+import dataclasses
 import math
-from dataclasses import dataclass
 
 import numpy as np
 from scipy.optimize import least_squares
@@ -22,22 +27,26 @@ from pingpong.ball import (
     TABLE_HALF_WIDTH,
     BallModelError,
     BallParams,
-    locate_event,
+    FlightEvents,
+    ShootingError,
+    ShootingOptions,
+    ballistic_velocity,
+    fly_to_events,
     paddle_rebound,
-    rk4_step,
+    shoot,
 )
 
-__all__ = ["FlightToTable", "StrikeError", "StrikeRequirement", "StrikingParams", "fly_to_table",
-           "solve_strike"]
+from ._params import ReturnShootingParams
 
-_LOG = logging.getLogger(__name__)
+__all__ = ["FastRequirement", "StrikeError", "StrikeRequirement", "StrikingParams",
+           "fast_requirement", "solve_strike"]
 
 
 class StrikeError(BallModelError):
     """No valid return was found (the message names the quantity and its value)."""
 
 
-@dataclass
+@dataclasses.dataclass
 class StrikingParams:
     """Parameters of the return planning (each a scenario parameter)."""
 
@@ -48,55 +57,9 @@ class StrikingParams:
     landing_tolerance: float = 0.005  # m, accepted landing error of the shooting solution
 
 
-@dataclass(frozen=True)
-class FlightToTable:
-    """Free flight (no net stop) from a state to the table plane z = radius.
-
-    Attributes:
-        t_land: Flight time to z = radius (descending), s; NaN if not reached.
-        p_land: Ball centre at landing, shape (3,), m, frame W.
-        z_net: Ball-centre height where it crosses y = 0, m; NaN if it does not cross.
-    """
-
-    t_land: float
-    p_land: np.ndarray
-    z_net: float
-
-
-def fly_to_table(x0: np.ndarray, params: BallParams, horizon: float = 3.0,
-                 step: float = 0.01) -> FlightToTable:
-    """Fly one state (drag and Magnus, no net stop) until it descends through z = radius.
-
-    Args:
-        x0: State [p, v, w], shape (9,).
-        params: Ball coefficients.
-        horizon: Longest flight, s.
-        step: RK4 step, s (crossings are located inside a step).
-
-    Returns:
-        The `FlightToTable`.
-    """
-    R = params.radius
-    X = np.asarray(x0, float).reshape(1, 9)
-    z_net = math.nan
-    t = 0.0
-    for _ in range(int(math.ceil(horizon / step))):
-        Xn = rk4_step(X, step, params)
-        if math.isnan(z_net) and (X[0, 1] < 0.0) != (Xn[0, 1] < 0.0):
-            _, Xc = locate_event(X, step, X[:, 1], Xn[:, 1], lambda Y: (Y[:, 1], Y[:, 4]), params)
-            z_net = float(Xc[0, 2])
-        if X[0, 2] >= R > Xn[0, 2]:
-            tau, Xc = locate_event(X, step, X[:, 2] - R, Xn[:, 2] - R,
-                              lambda Y: (Y[:, 2] - R, Y[:, 5]), params)
-            return FlightToTable(t + float(tau[0, 0]), Xc[0, 0:3].copy(), z_net)
-        X = Xn
-        t += step
-    return FlightToTable(math.nan, np.full(3, np.nan), z_net)
-
-
-@dataclass(frozen=True)
+@dataclasses.dataclass(frozen=True)
 class StrikeRequirement:
-    """What the paddle must do at the striking point.
+    """What the paddle must do at the striking point (`solve_strike`).
 
     Attributes:
         v_out: Required outgoing ball velocity, shape (3,), m/s, frame W.
@@ -122,31 +85,181 @@ class StrikeRequirement:
     net_margin: float
 
 
-def _shoot(p_WS: np.ndarray, w_out: np.ndarray, target: np.ndarray, ball_params: BallParams,
-           params: StrikingParams, v_guess: np.ndarray) -> tuple[np.ndarray, FlightToTable]:
-    """Outgoing velocity landing at target (x, y) and crossing the net at the aimed height."""
+@dataclasses.dataclass(frozen=True)
+class FastRequirement:
+    """What the paddle must do at the striking point (`fast_requirement`).
+
+    Attributes:
+        v_out: Outgoing ball velocity, shape (3,) [m/s], W.
+        paddle_normal_W: Unit normal of the striking face toward the outgoing ball, shape (3,).
+        v_WP_W: Paddle velocity at impact, shape (3,) [m/s], W.
+        landing_W: Predicted landing point (ball centre), shape (3,) [m].
+        net_margin: Clearance of the ball's bottom over the net top [m].
+
+    """
+
+    v_out: np.ndarray
+    paddle_normal_W: np.ndarray
+    v_WP_W: np.ndarray
+    landing_W: np.ndarray
+    net_margin: float
+
+
+def _target_xy(target_W: np.ndarray) -> np.ndarray:
+    """The landing target's (x, y) [m], checked to lie on the opponent's half."""
+    target = np.asarray(target_W, dtype=float).ravel()[:2]
+    if not (0.0 < target[1] <= TABLE_HALF_LENGTH and abs(target[0]) <= TABLE_HALF_WIDTH):
+        raise StrikeError(f"target_W must lie on the opponent's half (y > 0), got {target}")
+    return target
+
+
+def _return_flights(p_WS: np.ndarray, w_out: np.ndarray, V: np.ndarray, ball_params: BallParams,
+                    step: float, horizon: float, newton_iterations: int) -> FlightEvents:
+    """Free flights from p_WS with the velocities V (N, 3) [m/s] and the spin w_out [rad/s]."""
+    n = V.shape[0]
+    X0 = np.hstack([np.tile(p_WS, (n, 1)), V, np.tile(w_out, (n, 1))])
+    return fly_to_events(X0, ball_params, step, horizon, newton_iterations)
+
+
+def _return_residuals(events: FlightEvents, target: np.ndarray, z_aim: float) -> np.ndarray:
+    """Landing error in x, y and net-crossing height error [m], shape (N, 3)."""
+    land = events.p_land
+    return np.column_stack([land[:, 0] - target[0], land[:, 1] - target[1],
+                            events.z_net - z_aim])
+
+
+def _drag_free_guess(p_WS: np.ndarray, target: np.ndarray, z_aim: float,
+                     ball_params: BallParams) -> np.ndarray:
+    """Drag-free flight through (y = 0, z_aim) to the target, +10 % speed for the drag [m/s].
+
+    alpha is the fraction of the horizontal distance to the net, T the flight time (a flight
+    time of distance / 6 m/s if the net height cannot be reached that way).
+    """
     R = ball_params.radius
-    z_aim = NET_HEIGHT + R + params.net_clearance
+    d = target - p_WS[:2]
+    alpha = float(np.clip(-p_WS[1] / max(d[1], 1e-6), 0.1, 0.9))
+    T2 = 2.0 * (z_aim - p_WS[2] - alpha * (R - p_WS[2])) / (ball_params.gravity * alpha
+                                                            * (1.0 - alpha))
+    T = math.sqrt(T2) if T2 > 0.04 else max(float(np.linalg.norm(d)) / 6.0, 0.2)
+    return ballistic_velocity(p_WS, [target[0], target[1], R], T, ball_params.gravity) * 1.1
+
+
+def _racket_law(v_in: np.ndarray, v_out: np.ndarray, eps: float) -> tuple[np.ndarray, float]:
+    """Mirror-law paddle normal n (unit, (3,)) and paddle speed along n [m/s]."""
+    dv = v_out - v_in
+    n = dv / np.linalg.norm(dv)
+    return n, float((v_out @ n + eps * (v_in @ n)) / (1.0 + eps))
+
+
+def _paddle_velocity(v_in: np.ndarray, w_in: np.ndarray, n: np.ndarray, v_out: np.ndarray,
+                     v_P: np.ndarray, ball_params: BallParams, h: float) -> np.ndarray:
+    """Paddle velocity [m/s] whose rebound (with friction) gives v_out: Gauss-Newton from v_P."""
+    for _ in range(6):
+        f0 = paddle_rebound(v_in, w_in, n, v_P, ball_params)[0] - v_out
+        if np.max(np.abs(f0)) < 1e-4:
+            break
+        Jp = np.column_stack([
+            (paddle_rebound(v_in, w_in, n, v_P + h * e, ball_params)[0] - v_out - f0) / h
+            for e in np.eye(3)])
+        v_P = v_P - np.linalg.lstsq(Jp, f0, rcond=None)[0]  # (SVD: never singular)
+    return v_P
+
+
+def _fast_shoot(residuals, v: np.ndarray, params: StrikingParams,
+                shooting: ReturnShootingParams, what: str) -> np.ndarray:
+    """The fast shooting of v_out [m/s] (`pingpong.ball.shoot`), failures as `StrikeError`."""
+    options = ShootingOptions(fd_step=shooting.fd_step, max_iterations=shooting.max_iterations,
+                              tolerance=0.5 * params.landing_tolerance, retries=4)
+    try:
+        result = shoot(residuals, v, options)
+    except ShootingError as err:
+        raise StrikeError(f"shooting {what}: {err}") from err
+    miss = float(np.max(np.abs(result.residual)))
+    if not result.converged and miss > params.landing_tolerance:
+        raise StrikeError(f"shooting missed the target {what} by {miss:.4f} m")
+    return result.v
+
+
+def fast_requirement(
+    p_WS: np.ndarray,
+    v_in: np.ndarray,
+    w_in: np.ndarray,
+    target_W: np.ndarray,
+    ball_params: BallParams,
+    params: StrikingParams,
+    v_out_guess: np.ndarray | None = None,
+    shooting: ReturnShootingParams | None = None,
+) -> FastRequirement:
+    """Outgoing velocity by shooting, then the paddle normal and velocity (racket law).
+
+    Same equations as `solve_strike` (landing at the target's x, y; crossing the net at
+    ``net_clearance`` above it; mirror law for the normal; friction solved through
+    `paddle_rebound`), on flights of ``shooting.step``; the spin after the rebound is updated
+    once if it moved by more than 0.5 rad/s.
+
+    Args:
+        p_WS: Striking point (ball centre), shape (3,) [m], W.
+        v_in: Incoming ball velocity, shape (3,) [m/s].
+        w_in: Incoming spin, shape (3,) [rad/s].
+        target_W: Landing target, shape (2,) or (3,) [m] (x, y used).
+        ball_params: Ball coefficients.
+        params: Striking parameters (net clearance, margin, tolerance, horizon).
+        v_out_guess: Warm start of v_out, shape (3,) [m/s] (a drag-free guess if None).
+        shooting: Step, iterations and Jacobian step of the shooting (defaults if None).
+
+    Returns:
+        The requirement.
+
+    Raises:
+        StrikeError: No flight reaches the target, or the net margin is below the minimum.
+
+    """
+    shooting = shooting or ReturnShootingParams()
+    target = _target_xy(target_W)
+    z_aim = NET_HEIGHT + ball_params.radius + params.net_clearance
+    v = (_drag_free_guess(p_WS, target, z_aim, ball_params) if v_out_guess is None
+         else np.array(v_out_guess, dtype=float))
+    w_out = np.array(w_in, dtype=float)
+
+    def flights(V: np.ndarray) -> FlightEvents:
+        return _return_flights(p_WS, w_out, V, ball_params, shooting.step, params.horizon, 0)
+
+    what = f"to {target} from p_WS={np.round(p_WS, 3)}"
+    for _outer in range(2):
+        v = _fast_shoot(lambda V: _return_residuals(flights(V), target, z_aim), v, params,
+                        shooting, what)
+        n, speed = _racket_law(v_in, v, ball_params.paddle_restitution)
+        v_P = speed * n
+        if ball_params.paddle_friction > 0.0:
+            v_P = _paddle_velocity(v_in, w_in, n, v, v_P, ball_params, shooting.fd_step)
+        w_new = paddle_rebound(v_in, w_in, n, v_P, ball_params)[1]
+        if np.allclose(w_new, w_out, atol=0.5):
+            break
+        w_out = w_new
+    # The margin of the last spin (after a second update this is not the spin shot for).
+    events = flights(v[None])
+    margin = float(_return_residuals(events, target, z_aim)[0, 2] + params.net_clearance)
+    if not margin >= params.min_net_margin:
+        raise StrikeError(f"net_margin {margin:.4f} m is below min_net_margin "
+                          f"{params.min_net_margin} m")
+    return FastRequirement(v, n, v_P, events.p_land[0], margin)
+
+
+def _slow_shoot(p_WS: np.ndarray, w_out: np.ndarray, target: np.ndarray,
+                ball_params: BallParams, params: StrikingParams, v_guess: np.ndarray
+                ) -> tuple[np.ndarray, FlightEvents]:
+    """Outgoing velocity landing at target (x, y) and crossing the net at the aimed height."""
+    z_aim = NET_HEIGHT + ball_params.radius + params.net_clearance
+
+    def flights(V: np.ndarray) -> FlightEvents:
+        return _return_flights(p_WS, w_out, V, ball_params, params.step, params.horizon, 2)
 
     def residual(v: np.ndarray) -> np.ndarray:
-        f = fly_to_table(np.concatenate([p_WS, v, w_out]), ball_params, params.horizon,
-                         params.step)
-        if math.isnan(f.t_land) or math.isnan(f.z_net):
-            return np.array([10.0, 10.0, 10.0])
-        return np.array([f.p_land[0] - target[0], f.p_land[1] - target[1], f.z_net - z_aim])
+        r = _return_residuals(flights(v[None]), target, z_aim)[0]
+        return r if np.all(np.isfinite(r)) else np.array([10.0, 10.0, 10.0])
 
-    sol = least_squares(residual, v_guess, method="lm", xtol=1e-12, ftol=1e-12, max_nfev=200)
-    v = sol.x
-    return v, fly_to_table(np.concatenate([p_WS, v, w_out]), ball_params, params.horizon,
-                           params.step)
-
-
-def _ballistic_guess(p_WS: np.ndarray, target: np.ndarray, ball_params: BallParams) -> np.ndarray:
-    """Drag-free initial guess with a flight time of distance / 6 m/s (scaled up for drag)."""
-    d = np.array([target[0] - p_WS[0], target[1] - p_WS[1]])
-    T = max(float(np.linalg.norm(d)) / 6.0, 0.2)
-    dz = ball_params.radius - p_WS[2]
-    return np.array([d[0] / T, d[1] / T, (dz + 0.5 * ball_params.gravity * T * T) / T]) * 1.05
+    v = least_squares(residual, v_guess, method="lm", xtol=1e-12, ftol=1e-12, max_nfev=200).x
+    return v, flights(v[None])
 
 
 def solve_strike(
@@ -178,58 +291,52 @@ def solve_strike(
     params = params or StrikingParams()
     p_WS = np.asarray(p_WS, float).reshape(3)
     v_in = np.asarray(v_in, float).reshape(3)
-    target = np.asarray(target_W, float).ravel()[:2]
+    target = _target_xy(target_W)
     w_in = np.zeros(3) if w_in is None else np.asarray(w_in, float).reshape(3)
-    if not (0.0 < target[1] <= TABLE_HALF_LENGTH and abs(target[0]) <= TABLE_HALF_WIDTH):
-        raise StrikeError(f"target_W must lie on the opponent's half (y > 0), got {target}")
     eps = ball_params.paddle_restitution
+    friction = ball_params.paddle_friction > 0.0
     w_out = w_in.copy()
-    v_guess = _ballistic_guess(p_WS, target, ball_params)
+    # Drag-free guess with a flight time of distance / 6 m/s (scaled up for drag).
+    T = max(float(np.linalg.norm(target - p_WS[:2])) / 6.0, 0.2)
+    v_guess = ballistic_velocity(p_WS, [*target, ball_params.radius], T,
+                                 ball_params.gravity) * 1.05
     v_P = np.zeros(3)
-    for _ in range(4 if ball_params.paddle_friction > 0.0 else 1):
-        v_out, flight = _shoot(p_WS, w_out, target, ball_params, params, v_guess)
+    for _ in range(4 if friction else 1):
+        v_out, _flight = _slow_shoot(p_WS, w_out, target, ball_params, params, v_guess)
         v_guess = v_out
-        dv = v_out - v_in
-        n = dv / np.linalg.norm(dv)
-        speed = (v_out @ n + eps * (v_in @ n)) / (1.0 + eps)
-        v_P = speed * n
-
-        def rebound_error(vp: np.ndarray, n: np.ndarray = n, v_out: np.ndarray = v_out
-                          ) -> np.ndarray:
-            v_new, _ = paddle_rebound(v_in, w_in, n, vp, ball_params)
-            return v_new - v_out
-
-        if ball_params.paddle_friction > 0.0:
-            v_P = least_squares(rebound_error, v_P, method="lm", xtol=1e-12).x
-        _, w_new = paddle_rebound(v_in, w_in, n, v_P, ball_params)
-        if np.allclose(w_new, w_out, atol=1e-3):
-            w_out = w_new
-            break
+        n, speed = _racket_law(v_in, v_out, eps)
+        v_P = _paddle_velocity_lm(v_in, w_in, n, v_out, speed * n, ball_params, friction)
+        w_new = paddle_rebound(v_in, w_in, n, v_P, ball_params)[1]
+        done = np.allclose(w_new, w_out, atol=1e-3)
         w_out = w_new
-    v_out, flight = _shoot(p_WS, w_out, target, ball_params, params, v_guess)
-    if math.isnan(flight.t_land):
+        if done:
+            break
+    v_out, flight = _slow_shoot(p_WS, w_out, target, ball_params, params, v_guess)
+    if math.isnan(flight.t_land[0]):
         raise StrikeError(f"shooting found no flight to the table for target {target}")
-    err = float(np.hypot(flight.p_land[0] - target[0], flight.p_land[1] - target[1]))
+    p_land = flight.p_land[0]
+    err = float(np.hypot(p_land[0] - target[0], p_land[1] - target[1]))
     if err > params.landing_tolerance:
         raise StrikeError(f"shooting missed the target {target} by {err:.4f} m")
-    margin = flight.z_net - ball_params.radius - NET_HEIGHT
+    margin = float(flight.z_net[0] - ball_params.radius - NET_HEIGHT)
     if not margin >= params.min_net_margin:
         raise StrikeError(f"net_margin {margin:.4f} m is below min_net_margin "
                           f"{params.min_net_margin} m")
-    dv = v_out - v_in
-    n = dv / np.linalg.norm(dv)
-    speed = float((v_out @ n + eps * (v_in @ n)) / (1.0 + eps))
-    v_P_mirror = speed * n
-    if ball_params.paddle_friction > 0.0:
-        def rebound_error_final(vp: np.ndarray) -> np.ndarray:
-            return paddle_rebound(v_in, w_in, n, vp, ball_params)[0] - v_out
-
-        v_P = least_squares(rebound_error_final, v_P, method="lm", xtol=1e-12).x
-    else:
-        v_P = v_P_mirror
+    n, speed = _racket_law(v_in, v_out, eps)
+    v_P = _paddle_velocity_lm(v_in, w_in, n, v_out, v_P if friction else speed * n,
+                              ball_params, friction)
     _, w_final = paddle_rebound(v_in, w_in, n, v_P, ball_params)
     return StrikeRequirement(
-        v_out=v_out, paddle_normal_W=n, paddle_speed=speed, v_WP_W_mirror=v_P_mirror,
-        v_WP_W=v_P, w_out=w_final, flight_time=flight.t_land, landing_W=flight.p_land,
-        net_margin=float(margin),
+        v_out=v_out, paddle_normal_W=n, paddle_speed=speed, v_WP_W_mirror=speed * n,
+        v_WP_W=v_P, w_out=w_final, flight_time=float(flight.t_land[0]), landing_W=p_land,
+        net_margin=margin,
     )
+
+
+def _paddle_velocity_lm(v_in: np.ndarray, w_in: np.ndarray, n: np.ndarray, v_out: np.ndarray,
+                        v_P: np.ndarray, ball_params: BallParams, friction: bool) -> np.ndarray:
+    """`solve_strike`'s paddle velocity [m/s]: scipy least squares from v_P with friction."""
+    if not friction:
+        return v_P
+    return least_squares(lambda vp: paddle_rebound(v_in, w_in, n, vp, ball_params)[0] - v_out,
+                         v_P, method="lm", xtol=1e-12).x

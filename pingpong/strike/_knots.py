@@ -1,0 +1,170 @@
+"""Joint angles of a swing: the impact posture and the IK of the paddle path's knots.
+
+The knots are solved by `pingpong.robot.ArmKinematics.solve_trajectory` with a `SwingGuide`:
+up to the impact each knot's damped least squares starts from a joint-space minimum-jerk blend
+of the first knot's q to the impact's q_hit plus the previous knot's offset from that blend (and
+is pulled toward the blend in the null space), so the joint path stays on one IK branch; after
+the impact it starts from the extrapolated previous knots (pulled toward q_hit). Knots within
+``impact_window`` of the impact use the tight tolerances; a knot the refinement cannot reach is
+solved by Drake's full IK.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+import sadmp
+from pingpong.robot import ArmKinematics, Face, JointTrajectory, KnotRefinement, KnotStart
+
+from ._params import KnotIkParams
+
+__all__ = ["SwingGuide", "knot_speed_violation", "solve_hit", "solve_swing"]
+
+
+class SwingGuide:
+    """The `pingpong.robot.KnotGuide` of a swing (see the module docstring).
+
+    Args:
+        times: Knot times, shape (K,) [s].
+        q_first: Joint angles of the first knot, shape (7,) [rad].
+        q_hit: Joint angles at the impact, shape (7,) [rad].
+        t_hit: Impact time [s].
+        ik: Tolerances near and away from the impact.
+
+    """
+
+    def __init__(self, times: np.ndarray, q_first: np.ndarray, q_hit: np.ndarray, t_hit: float,
+                 ik: KnotIkParams) -> None:
+        span = max(t_hit - times[0], 1e-6)
+        self.times = times
+        self.q_hit = q_hit
+        self.t_hit = t_hit
+        self.ik = ik
+        self.blend = q_first + np.outer(sadmp.minimum_jerk((times - times[0]) / span),
+                                        q_hit - q_first)
+
+    def __call__(self, k: int, q_knots: np.ndarray) -> KnotStart:
+        """The start of knot k (>= 1) from the knots before it, shape (k, 7) [rad]."""
+        q_prev = q_knots[k - 1]
+        if self.times[k] <= self.t_hit + 1e-9:
+            guess = self.blend[k] + (q_prev - self.blend[k - 1])
+            pull = self.blend[k]
+        else:
+            guess = 2.0 * q_prev - q_knots[k - 2]
+            pull = self.q_hit
+        ik = self.ik
+        near_hit = abs(self.times[k] - self.t_hit) <= ik.impact_window
+        tolerances = ((ik.position_tol, ik.angle_tol) if near_hit
+                      else (ik.approach_position_tol, ik.approach_angle_tol))
+        return KnotStart(guess, pull, tolerances)
+
+
+def _refinement(kin: ArmKinematics, ik: KnotIkParams) -> KnotRefinement:
+    """The planner's refinement: joint-limit push, no limit-margin check."""
+    return KnotRefinement(limit_zone=ik.limit_zone, limit_gain=ik.limit_gain,
+                          max_iterations=kin.options.dls_max_iterations,
+                          check_limit_margin=False)
+
+
+def _refine(kin: ArmKinematics, q: np.ndarray, p_WP: np.ndarray, n_W: np.ndarray, face: Face,
+            q_pull: np.ndarray, ik: KnotIkParams) -> tuple[np.ndarray, bool]:
+    """DLS to the impact pose at the tight knot tolerances (no collision check)."""
+    r = _refinement(kin, ik)
+    return kin.refine_dls(q, p_WP, n_W, face, stop_tolerances=(ik.position_tol, ik.angle_tol),
+                          q_pull=q_pull, limit_zone=r.limit_zone, limit_gain=r.limit_gain,
+                          max_iterations=r.max_iterations)
+
+
+def solve_hit(kin: ArmKinematics, q_ready: np.ndarray, p_goal_W: np.ndarray, n_W: np.ndarray,
+              face: Face, q_hit_previous: np.ndarray | None, ik: KnotIkParams) -> np.ndarray:
+    """Joint angles at the impact.
+
+    With the previous plan's impact posture (same face): DLS from it, else Drake's full IK
+    seeded there. Otherwise (first plan, or a face change) the candidates are Drake's full IK
+    (seeded at and pulled toward the ready posture) and a DLS straight from the ready posture
+    (often a nearer branch); the one nearest the ready posture (largest joint difference) wins.
+
+    Args:
+        kin: The arm's kinematics.
+        q_ready: The ready posture, shape (7,) [rad].
+        p_goal_W: Blade-centre goal, shape (3,) [m], W.
+        n_W: Face normal at the impact, shape (3,).
+        face: The striking face.
+        q_hit_previous: The previous plan's impact posture if it used this face, or None.
+        ik: Tolerances and joint-limit push.
+
+    Returns:
+        q_hit, shape (7,) [rad].
+
+    Raises:
+        UnreachablePoseError: Drake's full IK finds no posture.
+
+    """
+    clear = kin.options.min_distance
+    if q_hit_previous is not None:
+        q, ok = _refine(kin, q_hit_previous, p_goal_W, n_W, face, q_hit_previous, ik)
+        if ok and kin.min_distance(q) >= clear:
+            return q
+        return kin.solve_pose(p_goal_W, n_W, face, q_seed=q_hit_previous,
+                              q_previous=q_hit_previous)
+    candidates = [kin.solve_pose(p_goal_W, n_W, face, q_seed=q_ready, q_previous=q_ready)]
+    q = q_ready
+    for _ in range(4):
+        q, ok = _refine(kin, q, p_goal_W, n_W, face, q_ready, ik)
+        if ok:
+            if kin.min_distance(q) >= clear:
+                candidates.append(q)
+            break
+    return min(candidates, key=lambda c: float(np.max(np.abs(c - q_ready))))
+
+
+def solve_swing(kin: ArmKinematics, times: np.ndarray, p_knots: np.ndarray, n_knots: np.ndarray,
+                face: Face, q_first: np.ndarray, qd_first: np.ndarray, q_hit: np.ndarray,
+                t_hit: float, ik: KnotIkParams) -> JointTrajectory:
+    """IK of the swing's knots (the first fixed to q_first) and the C2 spline through them.
+
+    Args:
+        kin: The arm's kinematics.
+        times: Knot times, shape (K,) [s].
+        p_knots: Blade-centre targets, shape (K, 3) [m], W.
+        n_knots: Face normals, shape (K, 3).
+        face: The striking face.
+        q_first: Joint angles of the first knot (the current reference), shape (7,) [rad].
+        qd_first: Joint velocity there, shape (7,) [rad/s] (the spline ends at rest).
+        q_hit: Joint angles at the impact, shape (7,) [rad].
+        t_hit: Impact time [s].
+        ik: Tolerances and joint-limit push.
+
+    Returns:
+        The knots and spline.
+
+    Raises:
+        UnreachablePoseError: A knot no solver reaches.
+
+    """
+    guide = SwingGuide(times, q_first, q_hit, t_hit, ik)
+    return kin.solve_trajectory(times, p_knots, n_knots, face, qd_start=qd_first,
+                                q_first=q_first, guide=guide, refinement=_refinement(kin, ik))
+
+
+def knot_speed_violation(trajectory: JointTrajectory, velocity_limits: np.ndarray,
+                         factor: float) -> str | None:
+    """Why a knot sequence jumps between IK branches, or None if it does not.
+
+    Args:
+        trajectory: The knots.
+        velocity_limits: Joint velocity limits, shape (7,) [rad/s].
+        factor: The largest accepted joint speed between knots over its limit [-].
+
+    Returns:
+        ``"ik_jump: ..."`` naming the joint and knots, or None.
+
+    """
+    times, q_knots = trajectory.times, trajectory.q_knots
+    speed = np.abs(np.diff(q_knots, axis=0)) / np.diff(times)[:, None]
+    ratio = speed / velocity_limits
+    if not np.max(ratio) > factor:
+        return None
+    k, j = np.unravel_index(int(np.argmax(ratio)), ratio.shape)
+    return (f"ik_jump: joint {j} moves {speed[k, j]:.1f} rad/s between knots {k} and {k + 1} "
+            f"(> {factor} x its velocity limit)")

@@ -1,0 +1,94 @@
+"""A strike plan (the joint reference of one strike) and the outcome of a planning attempt."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+from pydrake.trajectories import PiecewisePolynomial
+
+from pingpong.perception import StrikePrediction
+from pingpong.robot import Face
+from sadmp import QuinticCoefficients
+
+__all__ = ["PlanOutcome", "StrikePlan"]
+
+
+@dataclasses.dataclass
+class StrikePlan:
+    """A joint reference: hold, swing spline (to the end of the follow-through), return, hold.
+
+    Attributes:
+        t_start: Start of the swing spline [s].
+        t_hit: Planned impact time t_S [s].
+        t_end: End of the follow-through (start of the return) [s].
+        spline: Joint spline on [t_start, t_end] (7 rows).
+        q_hold: Posture held before ``t_start``, shape (7,) [rad].
+        return_coefficients: Joint quintic of the return (7 joints), time from ``t_end``.
+        return_time: Duration of the return [s].
+        q_ready: Posture held after the return, shape (7,) [rad].
+        p_WS: Predicted striking point (ball centre), shape (3,) [m].
+        p_WP_target: Blade-centre goal at t_S, shape (3,) [m].
+        v_WP_W: Paddle velocity required at t_S, shape (3,) [m/s].
+        n_W: Required face normal at t_S, shape (3,).
+        face: The striking face.
+        p_WP_path: Planned blade-centre path at the knots, shape (K, 3) [m].
+        t_knots: Knot times, shape (K,) [s].
+        swing_start: The swing's start (DMP phase 0) [s] and blade centre there, shape (3,).
+        style_coefficients: Eq. 13 coefficients of the goal, shape (D, M).
+        v_out_guess: The outgoing velocity found (warm start of the next plan), shape (3,).
+        q_hit: Joint angles at the impact knot (warm start of the next plan), shape (7,) [rad].
+
+    """
+
+    t_start: float
+    t_hit: float
+    t_end: float
+    spline: PiecewisePolynomial
+    q_hold: np.ndarray
+    return_coefficients: QuinticCoefficients
+    return_time: float
+    q_ready: np.ndarray
+    p_WS: np.ndarray
+    p_WP_target: np.ndarray
+    v_WP_W: np.ndarray
+    n_W: np.ndarray
+    face: Face
+    p_WP_path: np.ndarray
+    t_knots: np.ndarray
+    swing_start: tuple[float, np.ndarray]
+    style_coefficients: np.ndarray
+    v_out_guess: np.ndarray
+    q_hit: np.ndarray | None = None
+
+    def reference(self, t: float) -> np.ndarray:
+        """Joint reference [q (7) rad, q-dot (7) rad/s, q-double-dot (7) rad/s^2] at time t."""
+        if t < self.t_start:
+            return np.concatenate([self.q_hold, np.zeros(14)])
+        if t <= self.t_end:
+            return np.concatenate([self.spline.value(t).ravel(),
+                                   self.spline.EvalDerivative(t, 1).ravel(),
+                                   self.spline.EvalDerivative(t, 2).ravel()])
+        s = t - self.t_end
+        if s <= self.return_time:
+            q, qd, qdd = self.return_coefficients.evaluate(np.array([s]))
+            return np.concatenate([q[0], qd[0], qdd[0]])
+        return np.concatenate([self.q_ready, np.zeros(14)])
+
+
+@dataclasses.dataclass
+class PlanOutcome:
+    """Result of one planning attempt.
+
+    Attributes:
+        plan: The new plan, or None.
+        reason: Why no plan was made (None if planned).
+        latency_s: Wall-clock time of the attempt [s].
+        prediction: The prediction used, or None.
+
+    """
+
+    plan: StrikePlan | None
+    reason: str | None
+    latency_s: float
+    prediction: StrikePrediction | None = None
