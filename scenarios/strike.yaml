@@ -7,7 +7,7 @@ rally:
   random_seed: 0
   method: sadmp
   balls: !RallyFile
-    file: scenarios/data/rallies_subset.json
+    file: data/rallies_subset.json    # relative to this file's folder
     count: 100
 
 # A seeded ball launcher on the opponent's side (uniform draws in the ranges below): launch
