@@ -1,29 +1,71 @@
 """The ``pingpong`` command line: run, evaluate, plots, learn (thin: the logic is in modules).
 
-``pingpong run [SCENARIO]`` — the main job: a few balls of a scenario through the closed-loop
-simulation, optionally live in Meshcat or recorded to one HTML file; prints the metrics.
-``pingpong evaluate SCENARIO --json OUT.json`` — contract 3 (DESIGN.md).
-``pingpong plots JSON... --out DIR`` — the comparison figures from evaluation JSON files.
-``pingpong learn`` — fit the SADMP strike model from the demonstrations and save it.
-
-SCENARIO is a name in ``scenarios/strike.yaml`` (or in ``--scenario-file``), or a path to a YAML
-file of named scenarios (the first one unless ``--scenario-name``). Invalid input exits with
-code 2 and a message naming the field and the value.
+Every input path and output location is checked before anything is simulated. One error path:
+a user error exits with code 2 and one line ``pingpong <cmd>: error: <field>: <what is wrong>``;
+Ctrl-C exits with 130 after writing the partial results; anything else is a bug (exit 1, the
+traceback with ``-v``).
 """
 
 from __future__ import annotations
 
 import argparse
-import json
 import logging
+import os
+import signal
 import sys
+import tempfile
 import time
+import traceback
+from collections.abc import Callable
 from pathlib import Path
+from typing import NoReturn
 
 from pingpong.exceptions import PingpongError
 from pingpong.scenario import METHODS, SCENARIO_FILE, Scenario, ScenarioError
 
 __all__ = ["main", "resolve_scenario"]
+
+_DESCRIPTION = """\
+Simulated table-tennis strikes with style-adaptive movement primitives (SADMP) on Drake.
+
+SCENARIO is a scenario name (rally, launcher, paper_table_tennis in the shipped scenario file,
+or a name in --scenario-file) or the path of a YAML file of named scenarios. Paths on the
+command line are relative to the working directory, paths inside a YAML file to its folder.
+
+Exit codes: 0 done; 2 invalid input (one line naming the option or field and the value);
+130 interrupted by Ctrl-C (partial results written); 1 an internal error (-v: traceback).
+"""
+_EVALUATE = """\
+Simulate every ball of a scenario and write the metrics to OUT.json: {"summary": {...},
+"balls": [{"id", "reachable", "hit", "returned", "landing_error_m", ...}, ...]}. Rates are over
+all balls; "reachable" (in the arm's reach) counts the balls whose true flight, without the
+robot, bounces once on the robot's half and crosses the hitting plane inside the arm's
+workspace. Each ball's record is also appended to OUT.jsonl as the ball finishes; after an
+interruption (Ctrl-C, exit code 130, partial OUT.json written) --resume continues from it.
+"""
+
+
+class _Parser(argparse.ArgumentParser):
+    """Usage errors as one line: ``pingpong <cmd>: error: <option>: <what is wrong>``."""
+
+    def error(self, message: str) -> NoReturn:
+        """Print the one-line error and exit with code 2."""
+        message = message.removeprefix("argument ")
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
+def _integer(low: int, high: int = 2**63, word: str = "") -> Callable[[str], int | None]:
+    """An argparse type: an integer in [low, high], or ``word`` (None) when given."""
+    def parse(text: str) -> int | None:
+        if word and text.strip().lower() == word:
+            return None
+        if not text.strip().isdigit() or not low <= int(text) <= high:
+            want = f"an integer >= {low}" if high == 2**63 else f"an integer in [{low}, {high}]"
+            raise argparse.ArgumentTypeError(f"must be {want}{f' or {word!r}' if word else ''}"
+                                             f", got {text!r}")
+        return int(text)
+
+    return parse
 
 
 def resolve_scenario(
@@ -32,158 +74,168 @@ def resolve_scenario(
     """Load the scenario named on the command line.
 
     Args:
-        scenario: A scenario name, or a path to a YAML file (ends in .yaml/.yml or exists).
+        scenario: A scenario name, or a path to a YAML file (ends in .yaml/.yml or exists),
+            relative to the working directory.
         scenario_file: The file holding named scenarios (default: the shipped one).
         scenario_name: The scenario's name inside the file (default: ``scenario`` or the first).
 
     Returns:
         (name, validated scenario).
+
+    Raises:
+        ScenarioError: A missing file, an unknown name or an invalid field.
     """
     from pingpong.scenario import load_scenario, scenario_names
 
-    file: str | Path = scenario_file or SCENARIO_FILE
-    name = scenario_name
+    file, what, name = Path(scenario_file or SCENARIO_FILE), "--scenario-file", scenario_name
     if scenario and (scenario.endswith((".yaml", ".yml")) or Path(scenario).is_file()):
-        file = scenario
+        file, what = Path(scenario), "SCENARIO"
     elif scenario:
         name = name or scenario
-    if not Path(file).is_file():
-        raise ScenarioError(f"scenario file: {str(file)!r} does not exist")
+    file = _input_file(file, what)
     name = name or scenario_names(file)[0]
     return name, load_scenario(name, file)
 
 
-def _add_scenario_args(p: argparse.ArgumentParser, default: str | None) -> None:
+def _add_scenario_args(p: argparse.ArgumentParser, default: str | None, count: str) -> None:
     """Scenario selection arguments shared by ``run`` and ``evaluate``."""
     p.add_argument("scenario", nargs="?" if default else None, default=default,
-                   help="scenario name in the scenario file, or a YAML file of named scenarios"
+                   help="scenario name, or a YAML file of named scenarios"
                         + (f" (default: {default})" if default else ""))
     p.add_argument("--scenario-file", "--scenario_file", dest="scenario_file",
-                   help=f"YAML file of named scenarios (default: {SCENARIO_FILE})")
+                   help="YAML file of named scenarios (default: the shipped strike.yaml)")
     p.add_argument("--scenario-name", "--scenario_name", dest="scenario_name",
                    help="scenario inside a YAML file (default: the first)")
-    p.add_argument("--count", type=int,
-                   help="number of balls (replaces balls.count" + ("; default 3)" if default
-                                                                   else ")"))
-    p.add_argument("--method", choices=METHODS, help="strike method (replaces method)")
+    p.add_argument("--count", type=_integer(1, word="all"), metavar="N|all",
+                   help=f"number of balls, a positive integer, or 'all': {count}")
+    p.add_argument("--method", choices=METHODS, help="strike method (replaces the scenario's)")
 
 
 def _parser() -> argparse.ArgumentParser:
     """The argument parser with its subcommands."""
-    ap = argparse.ArgumentParser(prog="pingpong", description=__doc__,
-                                 formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("-v", "--verbose", action="store_true", help="debug logging")
-    sub = ap.add_subparsers(dest="command", required=True)
+    ap = _Parser(prog="pingpong", description=_DESCRIPTION,
+                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("-v", "--verbose", action="store_true",
+                    help="debug logging, and the traceback of an internal error")
+    sub = ap.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     run = sub.add_parser("run", help="simulate a few balls (the main job)",
                          description="Simulate a few balls of a scenario through the strike "
                                      "pipeline and print the metrics.")
-    _add_scenario_args(run, default="rally")
-    run.set_defaults(count=None)
-    run.add_argument("--meshcat", action="store_true", help="show the run live in Meshcat")
+    _add_scenario_args(run, "rally", "3 unless given; 'all' is every ball of the scenario")
+    run.set_defaults(count=3)
+    run.add_argument("--meshcat", action="store_true",
+                     help="show the run live in Meshcat (prints its URL)")
     run.add_argument("--record", type=Path, metavar="FILE.html",
                      help="write self-contained HTML recordings: FILE.html for the first ball, "
                           "FILE_2.html ... for the next ones")
     run.add_argument("--json", type=Path, metavar="OUT.json", help="also write the metrics")
 
-    ev = sub.add_parser("evaluate", help="evaluate a method on a scenario (contract 3)",
-                        description="Simulate every ball of a scenario, write the metrics JSON "
-                                    "(contract 3) and optionally the figures.")
-    _add_scenario_args(ev, default=None)
-    ev.add_argument("--json", type=Path, required=True, metavar="OUT.json", help="output JSON")
-    ev.add_argument("--balls", type=Path, metavar="STATES.json",
-                    help="ball states in the rally format, replacing the scenario's balls")
-    ev.add_argument("--plots", type=Path, metavar="DIR", help="write figures into DIR")
-    ev.add_argument("--jobs", type=int, default=1, help="worker processes (default 1)")
-    ev.add_argument("--no-progress", action="store_true", help="no progress bar")
+    evp = sub.add_parser("evaluate", help="evaluate a method on every ball of a scenario",
+                        description=_EVALUATE,
+                        formatter_class=argparse.RawDescriptionHelpFormatter)
+    _add_scenario_args(evp, None, "'all' (the default) is every ball of the scenario (its "
+                                 "balls.count), or of the --balls file")
+    evp.add_argument("--json", type=Path, required=True, metavar="OUT.json", help="output JSON")
+    evp.add_argument("--balls", type=Path, metavar="STATES.json",
+                    help="ball states in the rally-file format, replacing the scenario's balls")
+    evp.add_argument("--plots", type=Path, metavar="DIR", help="write figures into DIR")
+    evp.add_argument("--jobs", type=_integer(1), default=1, metavar="N",
+                    help="worker processes (default 1; more than the usable CPUs are capped)")
+    evp.add_argument("--resume", action="store_true",
+                    help="continue an interrupted run from OUT.jsonl (same command line)")
+    evp.add_argument("--no-progress", action="store_true", help="no progress bar")
 
-    pl = sub.add_parser("plots", help="comparison figures from evaluation JSON files",
-                        description="Landing map, hit map per method and PCA figure from the "
-                                    "JSON files of `pingpong evaluate`.")
-    pl.add_argument("json_files", nargs="+", type=Path, metavar="JSON")
-    pl.add_argument("--out", type=Path, required=True, metavar="DIR", help="output directory")
-    pl.add_argument("--scenario-file", "--scenario_file", dest="scenario_file")
+    pl = sub.add_parser("plots", help="figures from evaluation JSON files",
+                        description="Write landing_<method>.png (a landing map per JSON file), "
+                                    "hit_map.png (the hitting plane per method) and "
+                                    "pca_styles.png (strikes in the PCA space of the styles) "
+                                    "from the OUT.json files of pingpong evaluate, one per "
+                                    "method.")
+    pl.add_argument("json_files", nargs="+", type=Path, metavar="OUT.json")
+    pl.add_argument("--out", type=Path, required=True, metavar="DIR", help="output folder")
+    pl.add_argument("--scenario-file", "--scenario_file", dest="scenario_file",
+                    help="YAML file of named scenarios (default: the shipped strike.yaml)")
     pl.add_argument("--scenario-name", "--scenario_name", dest="scenario_name",
-                    help="scenario whose model draws the PCA space (default: rally)")
+                    help="scenario giving the landing target and the model (default: rally)")
 
     le = sub.add_parser("learn", help="fit and save the SADMP strike model",
                         description="Fit the SADMP strike model from the demonstrations and "
-                                    "save it (sadmp.save_model).")
-    le.add_argument("--demos", type=Path, help="demonstrations file (default: the scenario's)")
-    le.add_argument("--out", type=Path, default=Path("strike_model.json"), metavar="MODEL.json")
-    le.add_argument("--seed", type=int, default=0, help="seed of the PDM's k-means")
+                                    "save it (sadmp.save_model); a scenario's model: field "
+                                    "can then name the file.")
+    le.add_argument("--demos", type=Path, metavar="DEMOS.json",
+                    help="demonstrations file (default: the shipped strokes.json)")
+    le.add_argument("--out", type=Path, default=Path("strike_model.json"), metavar="MODEL.json",
+                    help="output file (default: strike_model.json)")
+    le.add_argument("--seed", type=_integer(0, 2**32 - 1), default=0,
+                    help="seed of the PDM's k-means (default 0)")
     return ap
 
 
-def _print_summary(summary: dict) -> None:
-    """Print the headline numbers of a summary."""
-    def pct(v: float | None) -> str:
-        return "n/a" if v is None else f"{100.0 * v:.1f} %"
-
-    def ms(v: float | None) -> str:
-        return "n/a" if v is None else f"{1e3 * v:.1f} ms"
-
-    def mm(v: float | None) -> str:
-        return "n/a" if v is None else f"{1e3 * v:.1f} mm"
-
-    print(f"scenario {summary['scenario']}  method {summary['method']}  seed {summary['seed']}")
-    print(f"balls {summary['balls']}  reachable {summary['reachable']}  "
-          f"swung {summary['swung']}")
-    print(f"hit rate     {pct(summary['hit_rate'])} of all, "
-          f"{pct(summary['hit_rate_reachable'])} of reachable")
-    print(f"return rate  {pct(summary['return_rate'])} of all, "
-          f"{pct(summary['return_rate_reachable'])} of reachable")
-    le = summary["landing_error_median_m"]
-    print(f"landing error median {'n/a' if le is None else f'{le:.3f} m'}  "
-          f"contact offset median {mm(summary['contact_offset_median_m'])}"
-          f"  timing error median {ms(summary['timing_error_median_s'])}")
-    print(f"planning latency median {ms(summary['planning_latency_median_s'])} "
-          f"(p95 {ms(summary['planning_latency_p95_s'])})  time per ball "
-          f"{summary['time_per_ball_s']} s  wall time {summary['wall_time_s']} s")
+def _input_file(path: Path | None, what: str) -> Path | None:
+    """An input file made absolute; ScenarioError if it is missing or a folder."""
+    if path is None:
+        return None
+    if not path.is_file():
+        why = "is a folder, not a file" if path.is_dir() else "file not found"
+        raise ScenarioError(f"{what}: {why}, got {str(path)!r}")
+    return path.absolute()
 
 
-def _write_json(path: Path, summary: dict, records: list[dict]) -> None:
-    """Write the contract-3 JSON (NaN is refused: values are None where undefined)."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(json.dumps({"summary": summary, "balls": records}, indent=1,
-                               allow_nan=False) + "\n", encoding="utf-8")
+def _balls(scenario: Scenario, override: Path | None, count: int | None) -> list:
+    """The balls to run: the scenario's, or those of ``--balls`` (at least one, else an error)."""
+    from pingpong.ball import BallDataError, load_ball_states
+    from pingpong.evaluation import balls_for
+
+    if override is None:
+        balls = balls_for(scenario, count=count)
+        if not balls:
+            raise ScenarioError("balls: the scenario gives no ball, got 0")
+        return balls
+    try:
+        n = len(load_ball_states(override))
+        balls = balls_for(scenario, override_file=override, count=count or 0)
+    except BallDataError as err:
+        raise ScenarioError(f"--balls: {err}") from err
+    if not balls:
+        raise ScenarioError(f"--balls: no ball moves toward the robot (vel_y < 0) in "
+                            f"{str(override)!r}, got {n} records")
+    return balls
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
     """``pingpong run``."""
-    from pingpong.evaluation import balls_for, evaluate
+    from pingpong import evaluation as ev
 
+    out = args.json and ev.check_output_file(args.json, "--json")
+    record = args.record and ev.check_output_file(args.record, "--record")
     name, scenario = resolve_scenario(args.scenario, args.scenario_file, args.scenario_name)
-    balls = balls_for(scenario, count=3 if args.count is None else args.count)
-    meshcat = None
-    if args.meshcat or args.record:
+    balls = _balls(scenario, None, args.count)
+    meshcat, written = None, []
+    if args.meshcat or record:
         from pingpong.viz import start_meshcat
 
         meshcat = start_meshcat()
-        print(f"Meshcat: {meshcat.web_url()}", flush=True)
-    written: list[Path] = []
+        if args.meshcat:
+            print(f"Meshcat: {meshcat.web_url()}", flush=True)
 
     def save_recording(index: int, _: object) -> None:
         # simulate_ball records each ball into the Meshcat animation; one HTML file per ball.
-        path = args.record if index == 0 else args.record.with_name(
-            f"{args.record.stem}_{index + 1}{args.record.suffix}")
+        path = record if index == 0 else record.with_name(
+            f"{record.stem}_{index + 1}{record.suffix}")
         path.parent.mkdir(parents=True, exist_ok=True)
         path.write_text(meshcat.StaticHtml(), encoding="utf-8")
         written.append(path)
 
-    summary, done = evaluate(scenario, balls, method=args.method, jobs=1, progress=True,
-                             scenario_name=name, meshcat=meshcat,
-                             after_ball=save_recording if args.record else None)
-    for e in done:
-        r = e.record
-        landing = "n/a" if r["landing_error_m"] is None else f"{r['landing_error_m']:.3f} m"
-        print(f"ball {r['id']}: reachable {r['reachable']}  hit {r['hit']}  "
-              f"returned {r['returned']}  face {r['face']}  landing error {landing}  "
-              f"({r['skipped_reason'] or 'swung'})")
-    _print_summary(summary)
-    if args.json:
-        _write_json(args.json, summary, [e.record for e in done])
-        print(f"wrote {args.json}")
+    summary, done = ev.evaluate(scenario, balls, method=args.method, jobs=1, progress=True,
+                                scenario_name=name, meshcat=meshcat,
+                                after_ball=save_recording if record else None)
+    print("\n".join([*(ev.ball_line(e.record) for e in done),
+                     f"(in the arm's reach: {summary['reachable_criterion']})",
+                     *ev.summary_lines(summary)]))
+    if out:
+        ev.write_json_atomic(out, {"summary": summary, "balls": [e.record for e in done]})
+        print(f"wrote {out}")
     for path in written:
         print(f"wrote recording {path}")
     if args.meshcat and sys.stdin.isatty():
@@ -193,36 +245,52 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
 def _cmd_evaluate(args: argparse.Namespace) -> int:
     """``pingpong evaluate``."""
-    from pingpong.evaluation import balls_for, evaluate
+    from pingpong import evaluation as ev
 
+    out = ev.check_output_file(args.json, "--json")
+    log = ev.check_output_file(ev.log_path_for(out), "--json (its per-ball log OUT.jsonl)")
+    plots = args.plots and ev.check_output_dir(args.plots, "--plots")
+    override = _input_file(args.balls, "--balls")
     name, scenario = resolve_scenario(args.scenario, args.scenario_file, args.scenario_name)
-    balls = balls_for(scenario, override_file=args.balls, count=args.count)
-    summary, done = evaluate(scenario, balls, method=args.method, jobs=args.jobs,
-                             progress=not args.no_progress, scenario_name=name)
+    balls = _balls(scenario, override, args.count)
+    if args.resume and not log.is_file():
+        logging.getLogger("pingpong").warning("--resume: no %s yet; starting from the first "
+                                              "ball", log)
+    try:
+        summary, done = ev.evaluate(scenario, balls, method=args.method, jobs=args.jobs,
+                                    progress=not args.no_progress, scenario_name=name,
+                                    log_path=log, resume=args.resume)
+    except ev.EvaluationInterrupted as stop:
+        signal.signal(signal.SIGINT, signal.SIG_IGN)  # a second Ctrl-C must not cut the files
+        partial = {"summary": stop.summary, "balls": [e.record for e in stop.balls]}
+        ev.write_json_atomic(out, partial)
+        print(f"pingpong evaluate: interrupted after {stop.summary['balls']} of {len(balls)} "
+              f"balls; partial results in {out} (per-ball log {log}; --resume continues)",
+              file=sys.stderr)
+        return 130
     records = [e.record for e in done]
-    _write_json(args.json, summary, records)
-    _print_summary(summary)
-    print(f"wrote {args.json}")
-    if args.plots:
-        from pingpong.evaluation import write_evaluation_plots
-
-        for path in write_evaluation_plots(args.plots, summary, records, scenario):
+    ev.write_json_atomic(out, {"summary": summary, "balls": records})
+    print("\n".join(ev.summary_lines(summary)))
+    print(f"wrote {out} (per-ball log {log})")
+    if plots:
+        for path in ev.write_evaluation_plots(plots, summary, records, scenario):
             print(f"wrote {path}")
     return 0
 
 
 def _cmd_plots(args: argparse.Namespace) -> int:
     """``pingpong plots``."""
-    from pingpong.evaluation import write_comparison_plots
+    from pingpong import evaluation as ev
 
-    evaluations = []
-    for path in args.json_files:
-        try:
-            evaluations.append(json.loads(path.read_text(encoding="utf-8")))
-        except (OSError, json.JSONDecodeError) as err:
-            raise ScenarioError(f"json: cannot read {str(path)!r}: {err}") from err
+    out = ev.check_output_dir(args.out, "--out")
+    evaluations = ev.read_evaluations([_input_file(p, "OUT.json") for p in args.json_files])
     _, scenario = resolve_scenario(None, args.scenario_file, args.scenario_name or "rally")
-    for path in write_comparison_plots(args.out, evaluations, scenario):
+    for data in evaluations:
+        method, title = data["summary"]["method"], data["summary"].get("scenario", "")
+        path = ev.plot_landing_map(data["balls"], scenario.planner.landing_target,
+                                   out / f"landing_{method}.png", f"{title} / {method}: landing")
+        print(f"wrote {path}")
+    for path in ev.write_comparison_plots(out, evaluations, scenario):
         print(f"wrote {path}")
     return 0
 
@@ -230,16 +298,55 @@ def _cmd_plots(args: argparse.Namespace) -> int:
 def _cmd_learn(args: argparse.Namespace) -> int:
     """``pingpong learn``."""
     import sadmp
-    from pingpong.learning import learn_strike_model, load_demonstrations
-    from pingpong.scenario import resolve_path
+    from pingpong import evaluation as ev
+    from pingpong.learning import DEMONSTRATIONS_FILE, learn_strike_model, load_demonstrations
 
-    demos_path = args.demos or resolve_path(Scenario().demonstrations)
+    out = ev.check_output_file(args.out, "--out")
+    demos_path = _input_file(args.demos, "--demos") or DEMONSTRATIONS_FILE
     t0 = time.perf_counter()
     model = learn_strike_model(load_demonstrations(demos_path), seed=args.seed)
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    sadmp.save_model(model, args.out)
-    print(f"learned from {demos_path} in {time.perf_counter() - t0:.2f} s; wrote {args.out}")
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=out.parent, prefix=f".{out.name}.", suffix=".tmp")
+    os.close(fd)
+    try:
+        sadmp.save_model(model, tmp)
+        os.replace(tmp, out)
+    finally:
+        Path(tmp).unlink(missing_ok=True)
+    print(f"learned from {demos_path} in {time.perf_counter() - t0:.2f} s; wrote {out}")
     return 0
+
+
+class _Brief(logging.Formatter):
+    """Log lines in the command's voice: ``pingpong evaluate: warning: ...``."""
+
+    def __init__(self, prog: str) -> None:
+        super().__init__()
+        self.prog = prog
+
+    def format(self, record: logging.LogRecord) -> str:  # noqa: D102
+        return f"{self.prog}: {record.levelname.lower()}: {record.getMessage()}"
+
+
+def _configure_logging(prog: str, verbose: bool) -> None:
+    """Warnings (and a few info lines) in the command's voice; ``-v``: debug, logger names."""
+    handler = logging.StreamHandler()
+    handler.setFormatter(logging.Formatter("%(levelname)s %(name)s: %(message)s") if verbose
+                         else _Brief(prog))
+    logging.basicConfig(level=logging.WARNING, handlers=[handler], force=True)
+    logging.getLogger("pingpong").setLevel(logging.DEBUG if verbose else logging.WARNING)
+    if not verbose:
+        for name in ("pingpong.ball._sources", "pingpong.evaluation._evaluate"):
+            logging.getLogger(name).setLevel(logging.INFO)
+        # Camera dropouts reach the estimator as NaN samples by design: one warning each.
+        logging.getLogger("pingpong.perception._estimator").setLevel(logging.ERROR)
+
+
+def _is_user_error(err: BaseException) -> bool:
+    """Invalid input or an environment problem (not a bug of this program)."""
+    sadmp_error = getattr(sys.modules.get("sadmp"), "SADMPError", ())
+    return isinstance(err, PingpongError | OSError) or bool(
+        sadmp_error and isinstance(err, sadmp_error))
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -249,23 +356,28 @@ def main(argv: list[str] | None = None) -> int:
         argv: Arguments (default: ``sys.argv[1:]``).
 
     Returns:
-        Exit code: 0 on success, 2 on invalid input (message on stderr).
+        Exit code: 0 done, 2 invalid input (one line on stderr), 130 interrupted, 1 a bug.
     """
     args = _parser().parse_args(argv)
-    logging.basicConfig(level=logging.WARNING, format="%(levelname)s %(name)s: %(message)s")
-    logging.getLogger("pingpong").setLevel(logging.DEBUG if args.verbose else logging.WARNING)
-    if not args.verbose:
-        for name in ("pingpong.ball._sources", "pingpong.evaluation._evaluate"):
-            logging.getLogger(name).setLevel(logging.INFO)
-        # Camera dropouts reach the estimator as NaN samples by design: one warning each.
-        logging.getLogger("pingpong.perception._estimator").setLevel(logging.ERROR)
+    prog = f"pingpong {args.command}"
+    _configure_logging(prog, args.verbose)
     commands = {"run": _cmd_run, "evaluate": _cmd_evaluate, "plots": _cmd_plots,
                 "learn": _cmd_learn}
     try:
         return commands[args.command](args)
-    except (PingpongError, FileNotFoundError) as err:
-        print(f"pingpong {args.command}: error: {err}", file=sys.stderr)
-        return 2
+    except KeyboardInterrupt:
+        print(f"{prog}: interrupted", file=sys.stderr)
+        return 130
+    except Exception as err:  # noqa: BLE001 - the one place that turns errors into exit codes
+        message = " ".join(str(err).split()) or type(err).__name__
+        if _is_user_error(err):
+            print(f"{prog}: error: {message}", file=sys.stderr)
+            return 2
+        if args.verbose:
+            traceback.print_exc()
+        print(f"{prog}: internal error: {type(err).__name__}: {message}"
+              + ("" if args.verbose else " (run with -v for the traceback)"), file=sys.stderr)
+        return 1
 
 
 if __name__ == "__main__":

@@ -33,10 +33,48 @@ def _without_timing(data: object) -> object:
 
 @pytest.mark.parametrize("sub", [None, "run", "evaluate", "plots", "learn"])
 def test_help_of_every_subcommand(sub: str | None) -> None:
-    """``--help`` works for the command and each subcommand (exit 0, a usage line)."""
+    """``--help`` works for the command and each subcommand (exit 0, a usage line), speaks
+    plainly (no reST markup, no files the user does not have) and says what --count takes."""
     proc = _run(*([sub] if sub else []), "--help", timeout=60)
     assert proc.returncode == 0, proc.stderr
     assert proc.stdout.startswith("usage: pingpong")
+    assert "``" not in proc.stdout and "DESIGN.md" not in proc.stdout
+    assert "contract" not in proc.stdout.lower()
+    if sub in ("run", "evaluate"):
+        assert "'all'" in " ".join(proc.stdout.split())
+    if sub == "plots":
+        assert "landing_<method>.png" in proc.stdout
+
+
+def test_plots_writes_the_figures_its_help_promises(tmp_path: Path) -> None:
+    """``pingpong plots`` writes a landing map per JSON file, the hit map and (with strikes in
+    the PCA space) the PCA figure, and refuses two files of the same method."""
+    out = tmp_path / "out.json"
+    proc = _run("evaluate", "rally", "--count", "1", "--json", str(out), "--no-progress")
+    assert proc.returncode == 0, proc.stderr
+    proc = _run("plots", str(out), "--out", str(tmp_path / "figs"), timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    written = {p.name for p in (tmp_path / "figs").iterdir()}
+    assert {"landing_sadmp.png", "hit_map.png"} <= written
+    proc = _run("plots", str(out), str(out), "--out", str(tmp_path / "figs"), timeout=60)
+    assert proc.returncode == 2 and "one file per method" in proc.stderr
+
+
+def test_relative_paths_are_relative_to_the_working_directory(tmp_path: Path) -> None:
+    """A relative --balls, --json and SCENARIO are looked up in the working directory; the
+    paths written in a YAML file are relative to its folder."""
+    records = load_ball_states(DEFAULT_SUBSET)[:3]
+    ids = [str(r["id"]) for r in records if r["vel_y"] < 0]
+    (tmp_path / "sub" / "data").mkdir(parents=True)
+    (tmp_path / "sub" / "data" / "b.json").write_text(json.dumps(records))
+    (tmp_path / "sub" / "mine.yaml").write_text("mine:\n  balls: !RallyFile {file: data/b.json}\n")
+    for args in (["sub/mine.yaml", "--count", "1"],
+                 ["rally", "--balls", "sub/data/b.json", "--count", "all"]):
+        proc = subprocess.run([*_CMD, "evaluate", *args, "--json", "o.json", "--no-progress"],
+                              cwd=tmp_path, capture_output=True, text=True, timeout=240)
+        assert proc.returncode == 0, proc.stderr
+        got = [b["id"] for b in json.loads((tmp_path / "o.json").read_text())["balls"]]
+        assert got == (ids[:1] if "1" in args else ids)
 
 
 def test_bad_scenario_field_exits_2_naming_field_and_value(tmp_path: Path) -> None:
@@ -104,7 +142,9 @@ def test_evaluate_json_follows_contract_3_and_the_seed(tmp_path: Path) -> None:
         assert {"id", "reachable", "hit", "returned", "landing_error_m"} <= set(b)
         assert all(isinstance(b[k], bool) for k in ("reachable", "hit", "returned"))
     first, second = _without_timing(outs[0]), _without_timing(outs[1])
-    assert (first["summary"].pop("jobs"), second["summary"].pop("jobs")) == (1, 2)
+    for key in ("jobs", "jobs_requested"):  # what ran, recorded: the only difference
+        assert (first["summary"].pop(key), second["summary"].pop(key)) == (1, 2)
+    assert first["summary"]["interrupted"] is False and first["summary"]["balls_requested"] == 2
     assert first == second
 
 
@@ -137,12 +177,14 @@ def test_scenario_argument_is_a_name_or_a_file(tmp_path: Path) -> None:
 
 
 def test_run_prints_metrics_and_writes_a_recording(tmp_path: Path) -> None:
-    """``pingpong run --count 1 --record F.html``: prints the Meshcat URL and the summary and
-    writes one self-contained HTML recording."""
+    """``pingpong run --count 1 --record F.html``: prints each ball's outcome (saying what "in
+    the arm's reach" means) and the summary, writes one self-contained HTML recording, and
+    prints no Meshcat URL (no live view was asked for)."""
     html = tmp_path / "strike.html"
     proc = _run("run", "--count", "1", "--record", str(html))
     assert proc.returncode == 0, proc.stderr
-    assert "Meshcat: http" in proc.stdout and "hit rate" in proc.stdout
+    assert "Meshcat" not in proc.stdout and "hit rate" in proc.stdout
+    assert "in the arm's reach:" in proc.stdout and "true flight" in proc.stdout
     text = html.read_text()
     assert text.lstrip().lower().startswith("<!doctype html") or "<html" in text[:2000].lower()
     assert len(text) > 100_000

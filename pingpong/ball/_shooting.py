@@ -2,7 +2,8 @@
 
 Every caller that looks for a ball velocity by shooting uses `shoot`: Newton's method on a
 three-dimensional residual with a forward-difference Jacobian, the residual of the velocity and
-of its three perturbations evaluated in one batched flight. The flights are either
+of its three perturbations evaluated in one batched flight (or, for the strike planner's robust
+fallback, scipy's Levenberg-Marquardt on the same residual). The flights are either
 
 - `fly_to_events`: free flights (drag and Magnus, no table) to their first descent through the
   table plane z = radius and their crossing of the net plane y = 0 (the return of a strike), or
@@ -19,6 +20,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.optimize import least_squares
 
 from ._advance import advance, locate_event
 from ._flight import rk4_step
@@ -179,6 +181,14 @@ class ShootingOptions:
         retries: On a non-finite residual, the velocity moves on by half the last Newton step,
             then a quarter, ... up to this many times (the historical rule of the strike
             planner, kept for identical results); 0 gives up at once.
+        solver: ``"newton"``, or ``"lm"``: scipy's Levenberg-Marquardt on the same residual
+            (its own Jacobian; a non-finite residual counts as ``invalid_residual`` per
+            component, so it can walk back into valid flights: the robust, slow fallback).
+        lm_tolerance: ``xtol`` and ``ftol`` of ``"lm"`` [-].
+        invalid_residual: The residual ``"lm"`` sees for a flight without the event.
+
+    With ``"lm"``, ``max_iterations`` caps the residual evaluations and ``tolerance`` only
+    decides ``converged``.
 
     """
 
@@ -187,6 +197,9 @@ class ShootingOptions:
     tolerance: float = 2.5e-3
     norm_ord: float = math.inf
     retries: int = 0
+    solver: str = "newton"
+    lm_tolerance: float = 1e-12
+    invalid_residual: float = 10.0
 
 
 @dataclass(frozen=True)
@@ -213,10 +226,12 @@ def shoot(residuals: Callable[[np.ndarray], np.ndarray], v_guess: np.ndarray,
           options: ShootingOptions) -> ShootingResult:
     """Newton's method with a forward-difference Jacobian on a three-dimensional residual.
 
+    (Or, with ``options.solver == "lm"``, scipy's Levenberg-Marquardt.)
+
     Args:
-        residuals: Maps velocities, shape (4, 3) [m/s] (the iterate and its three
-            perturbations), to their residuals, shape (4, 3) (NaN where the flight misses the
-            event aimed at).
+        residuals: Maps velocities, shape (N, 3) [m/s] (Newton: the iterate and its three
+            perturbations, N = 4; ``"lm"``: N = 1), to their residuals, shape (N, 3) (NaN
+            where the flight misses the event aimed at).
         v_guess: First guess, shape (3,) [m/s].
         options: Step, iterations, tolerance.
 
@@ -229,6 +244,10 @@ def shoot(residuals: Callable[[np.ndarray], np.ndarray], v_guess: np.ndarray,
             singular.
 
     """
+    if options.solver == "lm":
+        return _levenberg_marquardt(residuals, v_guess, options)
+    if options.solver != "newton":
+        raise ValueError(f"solver must be 'newton' or 'lm', got {options.solver!r}")
     h = options.fd_step
     v = np.array(v_guess, dtype=float)
     dv = np.zeros(3)
@@ -252,3 +271,17 @@ def shoot(residuals: Callable[[np.ndarray], np.ndarray], v_guess: np.ndarray,
             raise ShootingError(f"singular Jacobian at v={np.round(v, 2)}") from err
         v = v + dv
     return ShootingResult(v, r[0], False, options.max_iterations)
+
+
+def _levenberg_marquardt(residuals: Callable[[np.ndarray], np.ndarray], v_guess: np.ndarray,
+                         options: ShootingOptions) -> ShootingResult:
+    """The ``"lm"`` solver of `shoot` (scipy ``least_squares``, one flight per evaluation)."""
+
+    def residual(v: np.ndarray) -> np.ndarray:
+        r = residuals(v[None])[0]
+        return r if np.all(np.isfinite(r)) else np.full(3, options.invalid_residual)
+
+    sol = least_squares(residual, v_guess, method="lm", xtol=options.lm_tolerance,
+                        ftol=options.lm_tolerance, max_nfev=options.max_iterations)
+    converged = bool(np.linalg.norm(sol.fun, options.norm_ord) < options.tolerance)
+    return ShootingResult(sol.x, sol.fun, converged, int(sol.nfev))

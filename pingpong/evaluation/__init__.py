@@ -8,6 +8,15 @@ from ._evaluate import (
     load_strike_model,
     run_ball,
 )
+from ._executor import (
+    EXECUTORS,
+    Executor,
+    InlineExecutor,
+    ProcessExecutor,
+    WorkerError,
+    make_executor,
+    usable_cpus,
+)
 from ._metrics import (
     Reachability,
     ball_metrics,
@@ -15,11 +24,24 @@ from ._metrics import (
     summarize,
 )
 from ._plots import (
+    check_evaluation,
     plot_hit_map,
     plot_landing_map,
     plot_pca_styles,
+    read_evaluations,
     write_comparison_plots,
     write_evaluation_plots,
+)
+from ._records import (
+    BallLog,
+    EvaluationInterrupted,
+    ball_line,
+    check_output_dir,
+    check_output_file,
+    log_path_for,
+    run_fingerprint,
+    summary_lines,
+    write_json_atomic,
 )
 from ._results import (
     BallResult,
@@ -29,21 +51,39 @@ from ._simulate import (
 )
 
 __all__ = [
+    "EXECUTORS",
+    "BallLog",
     "BallResult",
     "EvaluatedBall",
+    "EvaluationInterrupted",
+    "Executor",
+    "InlineExecutor",
+    "ProcessExecutor",
+    "WorkerError",
     "Reachability",
+    "ball_line",
     "ball_metrics",
+    "check_evaluation",
+    "check_output_dir",
+    "check_output_file",
     "ball_seed",
     "balls_for",
     "evaluate",
     "load_strike_model",
+    "log_path_for",
+    "make_executor",
     "plot_hit_map",
     "plot_landing_map",
     "plot_pca_styles",
     "reachability",
+    "read_evaluations",
     "run_ball",
+    "run_fingerprint",
     "simulate_ball",
     "summarize",
+    "summary_lines",
+    "usable_cpus",
     "write_comparison_plots",
     "write_evaluation_plots",
+    "write_json_atomic",
 ]

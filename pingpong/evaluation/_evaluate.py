@@ -8,11 +8,11 @@ ball order, so the output does not depend on the number of workers.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import logging
-import multiprocessing
 import time
 from collections.abc import Callable
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -22,7 +22,9 @@ import sadmp
 from pingpong.ball import STRIKE_PLANE_KEY
 from pingpong.scenario import METHODS, Scenario, ScenarioError, resolve_path
 
+from ._executor import InlineExecutor, make_executor, usable_cpus
 from ._metrics import ball_metrics, reachability, summarize
+from ._records import BallLog, EvaluationInterrupted, run_fingerprint
 from ._results import BallResult
 
 if TYPE_CHECKING:
@@ -146,60 +148,115 @@ def evaluate(
     model: StyleAdaptiveDMP | None = None,
     meshcat: object | None = None,
     after_ball: Callable[[int, EvaluatedBall], None] | None = None,
+    log_path: str | Path | None = None,
+    resume: bool = False,
+    executor: str = "local",
 ) -> tuple[dict, list[EvaluatedBall]]:
     """Simulate every ball with one strike method and summarise (contract 3).
+
+    The model is learned or loaded here first, so a bad model file fails before any ball runs.
+    With ``log_path`` each ball's record is appended to that JSON-lines file as it finishes
+    (``pingpong.evaluation.BallLog``); ``resume`` skips the balls it already holds, and the
+    result is the same as an uninterrupted run's, wall-clock fields aside.
 
     Args:
         scenario: The scenario.
         balls: ``(id, state)`` pairs (see ``pingpong.ball.balls_for``).
         method: Strike method replacing ``scenario.method`` (None: keep it).
-        jobs: Worker processes (1: run in this process).
+        jobs: Worker processes (1: run in this process); more than the usable CPUs are capped,
+            with a warning. The summary records ``jobs`` (used) and ``jobs_requested``.
         progress: Show a tqdm progress bar on stderr.
         scenario_name: Name written into the summary.
         model: A fitted model to use in this process (``jobs == 1``); None: learned/loaded.
         meshcat: A Meshcat to draw every ball into (forces ``jobs == 1``).
         after_ball: Called in this process after each ball with its index and result (e.g. to
             save that ball's Meshcat recording); forces ``jobs == 1``.
+        log_path: The per-ball JSON-lines log (None: none).
+        resume: Continue the run recorded in ``log_path``.
+        executor: Kind of worker pool for ``jobs > 1`` (``pingpong.evaluation.EXECUTORS``).
 
     Returns:
         (summary dict, per-ball results in ball order).
 
     Raises:
-        ScenarioError: Unknown method or jobs < 1.
+        ScenarioError: Unknown method, jobs < 1, no balls, a model that does not load, or a
+            log of another run to resume.
+        EvaluationInterrupted: Ctrl-C (KeyboardInterrupt); it carries the summary of the
+            finished balls. Every worker has been stopped.
     """
-    if method is not None:
-        if method not in METHODS:
-            raise ScenarioError(f"method: {method!r} is not one of {METHODS}")
-        scenario = dataclasses.replace(scenario, method=method)
-    if jobs < 1:
-        raise ScenarioError(f"jobs: must be >= 1, got {jobs}")
+    scenario = _with_method(scenario, method)
+    used = _capped_jobs(jobs)
+    if not balls:
+        raise ScenarioError("balls: no balls to evaluate, got 0")
     t0 = time.perf_counter()
-    out: list[EvaluatedBall | None] = [None] * len(balls)
-    bar = tqdm(total=len(balls), desc=f"{scenario.method} balls", unit="ball",
-               disable=not progress)
-    with bar:
-        if jobs == 1 or len(balls) <= 1 or meshcat is not None or after_ball is not None:
-            model = model if model is not None else load_strike_model(scenario)
-            for i, (ball_id, state) in enumerate(balls):
-                out[i] = run_ball(scenario, model, i, ball_id, state, meshcat)
+    info = {"scenario_name": scenario_name, "method": scenario.method,
+            "seed": scenario.random_seed, "jobs": used, "jobs_requested": jobs, "n": len(balls)}
+    model = model if model is not None else load_strike_model(scenario)
+    log = None if log_path is None else BallLog(log_path, {
+        "scenario": scenario_name, "method": scenario.method, "seed": scenario.random_seed,
+        "fingerprint": run_fingerprint(scenario, balls)}, resume)
+    done = {i: EvaluatedBall(result, record)
+            for i, (record, result) in (log.results() if log else {}).items()}
+    todo = [(i, ball_id, state) for i, (ball_id, state) in enumerate(balls) if i not in done]
+    inline = used == 1 or len(todo) <= 1 or meshcat is not None or after_ball is not None
+    runner = (InlineExecutor(functools.partial(_run_here, scenario, model, meshcat)) if inline
+              else make_executor(executor, used, _init_worker, (scenario, _logger_levels()),
+                                 _work))
+    bar = tqdm(total=len(balls), initial=len(done), desc=f"{scenario.method} balls",
+               unit="ball", disable=not progress)
+    try:
+        with runner, bar:
+            for i, evaluated in runner.run(todo):
+                done[i] = evaluated
+                if log is not None:
+                    log.append(i, evaluated.record, evaluated.result)
                 if after_ball is not None:
-                    after_ball(i, out[i])
+                    after_ball(i, evaluated)
                 bar.update()
-        else:
-            context = multiprocessing.get_context("spawn")
-            with ProcessPoolExecutor(max_workers=min(jobs, len(balls)), mp_context=context,
-                                     initializer=_init_worker,
-                                     initargs=(scenario, _logger_levels())) as pool:
-                futures = [pool.submit(_work, i, ball_id, state)
-                           for i, (ball_id, state) in enumerate(balls)]
-                for future in as_completed(futures):
-                    i, evaluated = future.result()
-                    out[i] = evaluated
-                    bar.update()
-    done = [e for e in out if e is not None]
+    except KeyboardInterrupt:
+        finished = [done[i] for i in sorted(done)]
+        raise EvaluationInterrupted(_summary(finished, info, t0, True), finished) from None
+    finally:
+        if log is not None:
+            log.close()
+    finished = [done[i] for i in sorted(done)]
+    summary = _summary(finished, info, t0, False)
+    _LOGGER.info("evaluated %d balls in %.1f s", len(finished), summary["wall_time_s"])
+    return summary, finished
+
+
+def _with_method(scenario: Scenario, method: str | None) -> Scenario:
+    """The scenario with ``method`` (checked) replacing its own; unchanged for None."""
+    if method is None:
+        return scenario
+    if method not in METHODS:
+        raise ScenarioError(f"method: must be one of {', '.join(METHODS)}, got {method!r}")
+    return dataclasses.replace(scenario, method=method)
+
+
+def _capped_jobs(jobs: int) -> int:
+    """``jobs`` (>= 1) capped at the usable CPUs, with a warning when it is capped."""
+    if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
+        raise ScenarioError(f"jobs: must be an integer >= 1, got {jobs!r}")
+    cpus = usable_cpus()
+    if jobs > cpus:
+        _LOGGER.warning("--jobs %d is more than the %d usable CPUs: running %d worker "
+                        "processes", jobs, cpus, cpus)
+    return min(jobs, cpus)
+
+
+def _run_here(scenario: Scenario, model: StyleAdaptiveDMP, meshcat: object | None,
+              index: int, ball_id: str, state: dict) -> tuple[int, EvaluatedBall]:
+    """Run one ball in this process."""
+    return index, run_ball(scenario, model, index, ball_id, state, meshcat)
+
+
+def _summary(done: list[EvaluatedBall], info: dict, t0: float, interrupted: bool) -> dict:
+    """The summary of the finished balls, with what ran and whether it was interrupted."""
     summary = summarize([e.record for e in done], [e.result for e in done],
-                        scenario_name=scenario_name, method=scenario.method,
-                        seed=scenario.random_seed, jobs=jobs,
+                        scenario_name=info["scenario_name"], method=info["method"],
+                        seed=info["seed"], jobs=info["jobs"],
                         wall_time_s=time.perf_counter() - t0)
-    _LOGGER.info("evaluated %d balls in %.1f s", len(done), summary["wall_time_s"])
-    return summary, done
+    summary.update(jobs_requested=info["jobs_requested"], balls_requested=info["n"],
+                   interrupted=interrupted)
+    return summary

@@ -19,20 +19,88 @@ from matplotlib.patches import Rectangle  # noqa: E402
 
 from pingpong.ball import NET_HALF_LENGTH, TABLE_HALF_LENGTH, TABLE_HALF_WIDTH  # noqa: E402
 from pingpong.robot import PAPER_STRIKING_POINTS_R, humanoid, p_W_from_R  # noqa: E402
-from pingpong.scenario import METHODS, Scenario  # noqa: E402
+from pingpong.scenario import METHODS, Scenario, ScenarioError  # noqa: E402
 
 if TYPE_CHECKING:
     from sadmp import StyleAdaptiveDMP
 
 __all__ = [
+    "check_evaluation",
     "plot_hit_map",
     "plot_landing_map",
     "plot_pca_styles",
+    "read_evaluations",
     "write_comparison_plots",
     "write_evaluation_plots",
 ]
 
 _HIT, _MISS = "tab:green", "tab:red"
+
+
+#: What every ball record of an evaluation JSON needs for the figures.
+_RECORD_FLAGS = ("hit", "returned", "reachable")
+_RECORD_POINTS = ("p_W_landing", "p_W_cross_true", "p_WS_planned")
+
+
+def check_evaluation(data: object, source: str) -> dict:
+    """Check that ``data`` is the JSON of ``pingpong evaluate`` before drawing it.
+
+    Args:
+        data: The parsed JSON.
+        source: Where it came from (the file name, for the message).
+
+    Returns:
+        ``data``.
+
+    Raises:
+        ScenarioError: ``<source>: not an evaluation of pingpong evaluate (<why>)``.
+    """
+    def fail(why: str) -> ScenarioError:
+        return ScenarioError(f"{source}: not an evaluation of pingpong evaluate ({why})")
+
+    if not isinstance(data, dict) or not isinstance(data.get("summary"), dict):
+        raise fail("no 'summary' object")
+    if not isinstance(data.get("balls"), list) or not data["balls"]:
+        raise fail("no 'balls' list of records")
+    if not isinstance(data["summary"].get("method"), str):
+        raise fail("the summary has no 'method'")
+    for k, r in enumerate(data["balls"]):
+        if not isinstance(r, dict) or not all(isinstance(r.get(f), bool) for f in _RECORD_FLAGS):
+            raise fail(f"ball record #{k} lacks one of {', '.join(_RECORD_FLAGS)}")
+        for name in _RECORD_POINTS:
+            p = r.get(name)
+            if p is not None and not (isinstance(p, list) and len(p) == 3 and all(
+                    isinstance(v, int | float) and not isinstance(v, bool) for v in p)):
+                raise fail(f"ball record #{k}: {name} is not 3 numbers, got {p!r}")
+    return data
+
+
+def read_evaluations(paths: list[Path]) -> list[dict]:
+    """Read and check the JSON files of ``pingpong evaluate``, one per method.
+
+    Args:
+        paths: The files.
+
+    Returns:
+        Their contents, in order.
+
+    Raises:
+        ScenarioError: A file that cannot be read, is not an evaluation, or repeats a method.
+    """
+    evaluations, sources = [], {}
+    for path in paths:
+        try:
+            data = json.loads(Path(path).read_text(encoding="utf-8"))
+        except (OSError, UnicodeDecodeError, json.JSONDecodeError) as err:
+            raise ScenarioError(f"OUT.json: cannot read {str(path)!r}: {err}") from err
+        method = check_evaluation(data, f"OUT.json: {str(path)!r}")["summary"]["method"]
+        if method in sources:
+            raise ScenarioError(f"OUT.json: {str(path)!r} evaluates method {method} like "
+                                f"{str(sources[method])!r} (the figures take one file per "
+                                "method)")
+        sources[method] = path
+        evaluations.append(data)
+    return evaluations
 
 
 def _save(fig: plt.Figure, path: Path) -> Path:

@@ -386,14 +386,8 @@ class ArmKinematics:
     ) -> JointTrajectory:
         """Solve IK knot by knot along a Cartesian paddle path and fit a C2 spline.
 
-        `pingpong.robot.trajectory_ik` with this kinematics (which documents the arguments).
-
-        Returns:
-            The knots and a ``CubicWithContinuousSecondDerivatives`` spline through them.
-
-        Raises:
-            UnreachablePoseError: Naming the first knot that cannot be reached.
-
+        `pingpong.robot.trajectory_ik` with this kinematics (which documents the arguments,
+        the returned `JointTrajectory` and the `UnreachablePoseError`).
         """
         return trajectory_ik(self, times, p_WP, n_W, face, q_seed=q_seed, use_dls=use_dls,
                              qd_start=qd_start, qd_end=qd_end, q_first=q_first, guide=guide,

@@ -10,7 +10,7 @@ normal n = (v_out - v_in)/|v_out - v_in| and the paddle speed along n,
 
 Two solvers share these equations: `fast_requirement` (coarse flight steps, warm-started from the
 previous plan: the planner's) and `solve_strike` (fine steps, scipy least squares from a
-drag-free guess: robust and slow, the planner's fallback).
+drag-free guess, by Levenberg-Marquardt: robust and slow, the planner's fallback).
 """
 
 from __future__ import annotations
@@ -40,6 +40,12 @@ from ._params import ReturnShootingParams
 
 __all__ = ["FastRequirement", "StrikeError", "StrikeRequirement", "StrikingParams",
            "fast_requirement", "solve_strike"]
+
+
+#: The slow solver's shooting: Levenberg-Marquardt (it walks back from flights that miss the
+#: net or the table), to 1e-12, at most 200 flights; it never raises (the landing is checked).
+_SLOW_SHOOTING = ShootingOptions(solver="lm", max_iterations=200, tolerance=1e-9,
+                                 lm_tolerance=1e-12, invalid_residual=10.0)
 
 
 class StrikeError(BallModelError):
@@ -254,11 +260,7 @@ def _slow_shoot(p_WS: np.ndarray, w_out: np.ndarray, target: np.ndarray,
     def flights(V: np.ndarray) -> FlightEvents:
         return _return_flights(p_WS, w_out, V, ball_params, params.step, params.horizon, 2)
 
-    def residual(v: np.ndarray) -> np.ndarray:
-        r = _return_residuals(flights(v[None]), target, z_aim)[0]
-        return r if np.all(np.isfinite(r)) else np.array([10.0, 10.0, 10.0])
-
-    v = least_squares(residual, v_guess, method="lm", xtol=1e-12, ftol=1e-12, max_nfev=200).x
+    v = shoot(lambda V: _return_residuals(flights(V), target, z_aim), v_guess, _SLOW_SHOOTING).v
     return v, flights(v[None])
 
 

@@ -1,0 +1,234 @@
+"""Bad input is refused before anything runs; Ctrl-C and --resume keep the results.
+
+Every user error exits with code 2 and one line ``pingpong <cmd>: error: <field>: ...`` naming
+the field (no traceback). The table runs ``pingpong.cli.main`` in this process (the errors come
+before any simulation); the interruption tests run the real command.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from pingpong.ball import DEFAULT_SUBSET, load_ball_states
+from pingpong.cli import main
+
+_SCRIPT = Path(sys.executable).with_name("pingpong")
+_CMD = [str(_SCRIPT)] if _SCRIPT.exists() else [sys.executable, "-m", "pingpong.cli"]
+_TIMING_KEYS = {"wall_time_s", "time_per_ball_s", "planning_latency_median_s",
+                "planning_latency_p95_s"}
+
+
+@pytest.fixture(autouse=True)
+def _keep_logging():
+    """main() sets the levels of the pingpong loggers: put them back after each test."""
+    names = ["pingpong"] + [n for n in logging.root.manager.loggerDict if n.startswith("pingpong")]
+    levels = {n: logging.getLogger(n).level for n in names}
+    handlers = list(logging.root.handlers)
+    yield
+    for n, level in levels.items():
+        logging.getLogger(n).setLevel(level)
+    logging.root.handlers[:] = handlers
+
+
+def _files(tmp: Path) -> dict[str, str]:
+    """Files the table's rows refer to, as {NAME} placeholders."""
+    (tmp / "folder").mkdir()
+    (tmp / "a_file").write_text("x")
+    (tmp / "empty.json").write_text("[]")
+    outgoing = [r for r in load_ball_states(DEFAULT_SUBSET) if r["vel_y"] >= 0.0][:1]
+    (tmp / "outgoing.json").write_text(json.dumps(outgoing))
+    (tmp / "corrupt_model.json").write_text('{"format": "sadmp-model", "version": 1}')
+    (tmp / "not_eval.json").write_text(json.dumps({"balls": [1, 2], "note": "not mine"}))
+    return {k: str(tmp / v) for k, v in (
+        ("TMP", ""), ("FOLDER", "folder"), ("A_FILE", "a_file"), ("EMPTY", "empty.json"),
+        ("OUTGOING", "outgoing.json"), ("CORRUPT_MODEL", "corrupt_model.json"),
+        ("NOT_EVAL", "not_eval.json"))}
+
+
+_OUT = "{TMP}/out.json"
+# (argv, scenario YAML body or None, substring naming the field). A YAML body is written to
+# {TMP}/bad.yaml as scenario ``bad`` and passed as SCENARIO to ``evaluate``.
+CASES = [
+    # Scenario fields: ranges, finiteness, files.
+    ([], "planner: {swing_time: -1.0}", "planner.swing_time"),
+    ([], "planner: {landing_target: [.nan, 0.8, 0]}", "planner.landing_target"),
+    ([], "planner: {landing_target: [0.0, 1.6, 0.0]}", "planner.landing_target"),
+    ([], "planner: {landing_target: [0.9, 0.8, 0.0]}", "planner.landing_target"),
+    ([], "simulation: {time_step: 0.5}", "simulation.time_step"),
+    ([], "estimator: {meas_sigma: -0.002}", "estimator.meas_sigma"),
+    ([], "random_seed: -1", "random_seed"),
+    ([], "estimator: {max_step: 0}", "estimator.max_step"),
+    ([], "balls: {first: 5000}", "balls.first"),
+    ([], "ball: {radius: .inf}", "ball.radius"),
+    ([], "camera: {rate_hz: 0}", "camera.rate_hz"),
+    ([], "predictor: {horizon: -1.0}", "predictor.horizon"),
+    ([], "striking: {step: .nan}", "striking.step"),
+    ([], "balls: !Launcher {spin_max: -5.0}", "balls.spin_max"),
+    (["--jobs", "2"], "model: no_such_model.json", "model"),
+    (["--jobs", "2"], "model: {CORRUPT_MODEL}", "model"),
+    # Ball files.
+    (["rally", "--balls", "{EMPTY}"], None, "--balls"),
+    (["rally", "--balls", "{OUTGOING}"], None, "--balls"),
+    (["rally", "--balls", "{TMP}/no_such.json"], None, "--balls"),
+    # Output locations.
+    (["rally", "--json", "{FOLDER}"], None, "--json"),
+    (["rally", "--json", "{A_FILE}/out.json"], None, "--json"),
+    (["rally", "--json", "/proc/pingpong-no-such/out.json"], None, "--json"),  # unwritable
+    (["rally", "--plots", "{A_FILE}"], None, "--plots"),
+    (["run", "--json", "{FOLDER}"], None, "--json"),
+    (["run", "--record", "{FOLDER}"], None, "--record"),
+    (["learn", "--out", "{FOLDER}"], None, "--out"),
+    # Counts, jobs, seeds, files of the other commands.
+    (["rally", "--count", "0"], None, "--count"),
+    (["rally", "--count", "many"], None, "--count"),
+    (["rally", "--jobs", "0"], None, "--jobs"),
+    (["learn", "--seed", "-1", "--out", "{TMP}/m.json"], None, "--seed"),
+    (["learn", "--demos", "{TMP}/no_such.json", "--out", "{TMP}/m.json"], None, "--demos"),
+    (["plots", "{NOT_EVAL}", "--out", "{TMP}/plots"], None, "not an evaluation"),
+    (["plots", "{NOT_EVAL}", "--out", "{A_FILE}"], None, "--out"),
+    (["{TMP}/no_such.yaml"], None, "SCENARIO"),
+]
+
+
+def _fill(text: str, files: dict[str, str]) -> str:
+    for name, path in files.items():
+        text = text.replace("{" + name + "}", path)
+    return text
+
+
+def _argv(args: list[str], yaml_body: str | None, files: dict[str, str]) -> list[str]:
+    """The full argument list of a row (``evaluate`` unless the row names a command)."""
+    args = [_fill(a, files) for a in args]
+    if yaml_body is not None:
+        path = Path(files["TMP"]) / "bad.yaml"
+        path.write_text("bad:\n  " + _fill(yaml_body, files) + "\n")
+        args = [str(path), *args]
+    if not args or args[0] not in ("run", "learn", "plots"):
+        args = ["evaluate", *args]
+        if "--json" not in args:
+            args += ["--json", _fill(_OUT, files)]
+    return args
+
+
+@pytest.mark.parametrize(("args", "yaml_body", "field"), CASES,
+                         ids=[f"{' '.join(a)} {y or ''}".strip() for a, y, _ in CASES])
+def test_bad_input_exits_2_with_one_line_naming_the_field(
+        tmp_path: Path, capsys: pytest.CaptureFixture, args: list[str], yaml_body: str | None,
+        field: str) -> None:
+    """Exit code 2, one line ``pingpong <cmd>: error: ...`` naming the field, nothing written."""
+    argv = _argv(args, yaml_body, _files(tmp_path))
+    try:
+        code = main(argv)
+    except SystemExit as stop:  # argparse's usage errors
+        code = stop.code
+    err = capsys.readouterr().err
+    lines = [line for line in err.splitlines() if ": error: " in line]
+    assert code == 2, err
+    assert len(lines) == 1 and lines[0].startswith(f"pingpong {argv[0]}: error: "), err
+    assert field in lines[0], err
+    assert "Traceback" not in err
+    assert not (tmp_path / "out.json").exists() and not (tmp_path / "out.jsonl").exists()
+
+
+def _without_timing(data: object) -> object:
+    if isinstance(data, dict):
+        return {k: _without_timing(v) for k, v in data.items() if k not in _TIMING_KEYS}
+    if isinstance(data, list):
+        return [_without_timing(v) for v in data]
+    return data
+
+
+def _children(pid: int) -> list[int]:
+    """Child processes of ``pid`` (Linux /proc)."""
+    try:
+        return [int(c) for c in Path(f"/proc/{pid}/task/{pid}/children").read_text().split()]
+    except OSError:
+        return []
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
+def test_ctrl_c_stops_workers_writes_partial_json_and_exits_130(tmp_path: Path) -> None:
+    """SIGINT after the first streamed record: exit 130 within 2 s, no traceback, the partial
+    JSON written (interrupted, its balls in the log), and no worker process left."""
+    out, log = tmp_path / "out.json", tmp_path / "out.jsonl"
+    proc = subprocess.Popen([*_CMD, "evaluate", "rally", "--count", "6", "--jobs", "2", "--json",
+                             str(out), "--no-progress"], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 240
+    while not (log.exists() and len(log.read_text().splitlines()) >= 2):
+        assert proc.poll() is None and time.monotonic() < deadline, proc.stderr.read()
+        time.sleep(0.05)
+    workers = _children(proc.pid)
+    assert len(workers) >= 2
+    t0 = time.monotonic()
+    proc.send_signal(signal.SIGINT)
+    _, stderr = proc.communicate(timeout=30)
+    stop_time = time.monotonic() - t0
+    assert proc.returncode == 130, stderr
+    assert stop_time < 2.0, stop_time
+    assert "Traceback" not in stderr and "interrupted after" in stderr
+    data = json.loads(out.read_text())
+    assert data["summary"]["interrupted"] is True and data["summary"]["balls_requested"] == 6
+    logged = [json.loads(line) for line in log.read_text().splitlines()[1:]]
+    assert 1 <= data["summary"]["balls"] == len(data["balls"]) == len(logged) < 6
+    deadline = time.monotonic() + 3.0  # the resource tracker may take a moment to go
+    while any(Path(f"/proc/{pid}").exists() for pid in workers) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert not [pid for pid in workers if Path(f"/proc/{pid}").exists()]
+
+
+def test_resume_skips_logged_balls_and_gives_the_uninterrupted_json(tmp_path: Path) -> None:
+    """A run cut after its first ball (its log truncated, a half-written line left) resumes:
+    the logged ball is not run again, the final JSON equals the uninterrupted one."""
+    full, cut = tmp_path / "full.json", tmp_path / "cut.json"
+    base = ["evaluate", "rally", "--count", "2", "--no-progress"]
+    proc = subprocess.run([*_CMD, *base, "--json", str(full)], capture_output=True, text=True,
+                          timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    lines = (tmp_path / "full.jsonl").read_text().splitlines()
+    assert len(lines) == 3  # header and two balls
+    (tmp_path / "cut.jsonl").write_text("\n".join(lines[:2]) + "\n" + lines[2][:40])
+    proc = subprocess.run([*_CMD, *base, "--json", str(cut), "--resume"], capture_output=True,
+                          text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    first, second = json.loads(full.read_text()), json.loads(cut.read_text())
+    assert _without_timing(first) == _without_timing(second)
+    # The logged ball kept its record (its wall time too): it was not simulated again.
+    assert first["balls"][0]["wall_time_s"] == second["balls"][0]["wall_time_s"]
+    assert len((tmp_path / "cut.jsonl").read_text().splitlines()) == 3
+
+
+def test_resume_refuses_the_log_of_another_run(tmp_path: Path,
+                                               capsys: pytest.CaptureFixture) -> None:
+    """--resume with a log written by another scenario or seed exits 2 naming --resume."""
+    log = tmp_path / "out.jsonl"
+    log.write_text(json.dumps({"format": "pingpong-evaluation-log", "scenario": "rally",
+                               "method": "sadmp", "seed": 99, "fingerprint": "0"}) + "\n")
+    code = main(["evaluate", "rally", "--count", "1", "--json", str(tmp_path / "out.json"),
+                 "--resume", "--no-progress"])
+    err = capsys.readouterr().err
+    assert code == 2 and "--resume" in err and "another run" in err, err
+
+
+def test_internal_errors_are_exit_1_with_the_traceback_only_with_v(
+        monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture) -> None:
+    """A bug (not a user error) exits 1; its traceback is printed only with -v."""
+    import pingpong.cli as cli
+
+    def boom(*_: object) -> None:
+        raise ZeroDivisionError("a bug")
+
+    monkeypatch.setattr(cli, "resolve_scenario", boom)
+    assert main(["run"]) == 1
+    err = capsys.readouterr().err
+    assert "internal error: ZeroDivisionError" in err and "Traceback" not in err
+    assert main(["-v", "run"]) == 1
+    assert "Traceback" in capsys.readouterr().err
