@@ -134,3 +134,22 @@ def test_shoot_reports_failures() -> None:
     result = shoot(lambda V: V**3 - 8.0, np.ones(3), opts)
     assert not result.converged and result.iterations == 3
     assert np.all(np.abs(result.residual) > 1e-9)
+    with pytest.raises(ValueError, match="solver"):
+        shoot(lambda V: V, np.ones(3), ShootingOptions(solver="secant"))
+
+
+def test_levenberg_marquardt_option() -> None:
+    """solver="lm" converges on the same residual; a guess without the event (NaN residual)
+    counts as invalid_residual and is reported unconverged instead of raising."""
+    def residuals(V: np.ndarray) -> np.ndarray:
+        return np.where(V[:, :1] > 3.0, np.nan, V**3 - 8.0)
+
+    lm = ShootingOptions(solver="lm", max_iterations=200, tolerance=1e-9)
+    result = shoot(residuals, np.ones(3), lm)
+    assert result.converged
+    np.testing.assert_allclose(result.v, 2.0, atol=1e-9)
+    stuck = shoot(residuals, np.full(3, 3.5), lm)
+    assert not stuck.converged
+    np.testing.assert_array_equal(stuck.residual, np.full(3, lm.invalid_residual))
+    with pytest.raises(ShootingError):
+        shoot(residuals, np.full(3, 3.5), ShootingOptions(max_iterations=20))

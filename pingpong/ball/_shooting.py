@@ -183,7 +183,8 @@ class ShootingOptions:
             planner, kept for identical results); 0 gives up at once.
         solver: ``"newton"``, or ``"lm"``: scipy's Levenberg-Marquardt on the same residual
             (its own Jacobian; a non-finite residual counts as ``invalid_residual`` per
-            component, so it can walk back into valid flights: the robust, slow fallback).
+            component, a large residual it steps away from where valid flights are near: the
+            robust, slow fallback; it never raises).
         lm_tolerance: ``xtol`` and ``ftol`` of ``"lm"`` [-].
         invalid_residual: The residual ``"lm"`` sees for a flight without the event.
 

@@ -42,8 +42,9 @@ __all__ = ["FastRequirement", "StrikeError", "StrikeRequirement", "StrikingParam
            "fast_requirement", "solve_strike"]
 
 
-#: The slow solver's shooting: Levenberg-Marquardt (it walks back from flights that miss the
-#: net or the table), to 1e-12, at most 200 flights; it never raises (the landing is checked).
+#: The slow solver's shooting: Levenberg-Marquardt (a flight that misses the net plane or the
+#: table counts as a 10 m residual), to 1e-12, at most 200 flights; it never raises (the
+#: landing is checked afterwards).
 _SLOW_SHOOTING = ShootingOptions(solver="lm", max_iterations=200, tolerance=1e-9,
                                  lm_tolerance=1e-12, invalid_residual=10.0)
 
