@@ -146,12 +146,22 @@ def _without_timing(data: object) -> object:
     return data
 
 
-def _children(pid: int) -> list[int]:
-    """Child processes of ``pid`` (Linux /proc)."""
+def _workers(pid: int) -> list[int]:
+    """The worker processes among the children of ``pid`` (Linux /proc)."""
     try:
-        return [int(c) for c in Path(f"/proc/{pid}/task/{pid}/children").read_text().split()]
+        children = Path(f"/proc/{pid}/task/{pid}/children").read_text().split()
+        return [int(c) for c in children
+                if b"spawn_main" in Path(f"/proc/{c}/cmdline").read_bytes()]
     except OSError:
         return []
+
+
+def _alive(pid: int) -> bool:
+    """The process runs (an exited zombie waiting to be reaped does not)."""
+    try:
+        return "State:\tZ" not in Path(f"/proc/{pid}/status").read_text()
+    except OSError:
+        return False
 
 
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
@@ -166,8 +176,8 @@ def test_ctrl_c_stops_workers_writes_partial_json_and_exits_130(tmp_path: Path) 
     while not (log.exists() and len(log.read_text().splitlines()) >= 2):
         assert proc.poll() is None and time.monotonic() < deadline, proc.stderr.read()
         time.sleep(0.05)
-    workers = _children(proc.pid)
-    assert len(workers) >= 2
+    workers = _workers(proc.pid)
+    assert len(workers) == 2
     t0 = time.monotonic()
     proc.send_signal(signal.SIGINT)
     _, stderr = proc.communicate(timeout=30)
@@ -179,10 +189,7 @@ def test_ctrl_c_stops_workers_writes_partial_json_and_exits_130(tmp_path: Path) 
     assert data["summary"]["interrupted"] is True and data["summary"]["balls_requested"] == 6
     logged = [json.loads(line) for line in log.read_text().splitlines()[1:]]
     assert 1 <= data["summary"]["balls"] == len(data["balls"]) == len(logged) < 6
-    deadline = time.monotonic() + 3.0  # the resource tracker may take a moment to go
-    while any(Path(f"/proc/{pid}").exists() for pid in workers) and time.monotonic() < deadline:
-        time.sleep(0.05)
-    assert not [pid for pid in workers if Path(f"/proc/{pid}").exists()]
+    assert not [pid for pid in workers if _alive(pid)]
 
 
 def test_resume_skips_logged_balls_and_gives_the_uninterrupted_json(tmp_path: Path) -> None:

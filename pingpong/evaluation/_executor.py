@@ -18,6 +18,7 @@ import pickle
 import queue
 import signal
 import sys
+import threading
 import time
 import traceback
 from collections.abc import Callable, Iterator, Sequence
@@ -32,7 +33,7 @@ _POLL_S = 0.1  # s, how often the parent checks its workers while waiting for a 
 _STOP_S = 1.0  # s a terminated worker gets before it is killed
 
 
-class WorkerError(PingpongError):
+class WorkerError(RuntimeError):
     """A worker process died without reporting (killed, out of memory, a crash in C++)."""
 
 
@@ -154,13 +155,21 @@ class ProcessExecutor(Executor):
         self._tasks = self._results = None
 
     def _start(self, n: int) -> None:
-        self._tasks, self._results = self._context.Queue(), self._context.Queue()
-        for _ in range(n):
-            proc = self._context.Process(
-                target=_worker_main, daemon=True,
-                args=(self.initializer, self.initargs, self.work, self._tasks, self._results))
-            proc.start()
-            self._procs.append(proc)
+        # The children inherit SIGINT ignored, so a Ctrl-C of the terminal (the whole process
+        # group) cannot interrupt them while they import, before _worker_main runs.
+        main = threading.current_thread() is threading.main_thread()
+        previous = signal.signal(signal.SIGINT, signal.SIG_IGN) if main else None
+        try:
+            self._tasks, self._results = self._context.Queue(), self._context.Queue()
+            for _ in range(n):
+                proc = self._context.Process(
+                    target=_worker_main, daemon=True,
+                    args=(self.initializer, self.initargs, self.work, self._tasks, self._results))
+                proc.start()
+                self._procs.append(proc)
+        finally:
+            if main:
+                signal.signal(signal.SIGINT, previous)
 
     def pids(self) -> list[int]:  # noqa: D102
         return [p.pid for p in self._procs if p.is_alive() and p.pid is not None]
