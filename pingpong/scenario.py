@@ -1,13 +1,14 @@
 """Typed strike scenarios, loaded from YAML with pydrake's ``yaml_load_typed``.
 
 One YAML file holds named scenarios (top-level keys); each is a :class:`Scenario`, and any
-field left out keeps the default below. A relative path written in a YAML file is relative to
-that file's folder; a path left at its default names the shipped data (``scenarios/`` of the
-repository or of the installed package). Every random draw of a run goes through
-``random_seed``. :meth:`Scenario.validate` checks every field before anything runs.
+field left out keeps the default below. A relative path in a YAML file is relative to its
+folder; a default path names the shipped data (``scenarios/`` of the repository or package).
+Every random draw of a run goes through ``random_seed``. :meth:`Scenario.validate` checks every
+field before anything runs.
 """
 
 import dataclasses
+import functools
 import math
 import re
 import types
@@ -93,7 +94,8 @@ class Scenario:
             try:
                 check and check()
             except (ValueError, TypeError) as err:
-                raise ScenarioError(f"{name}: {err}") from err
+                text = str(err) if str(err).startswith(f"{name}.") else f"{name}: {err}"
+                raise ScenarioError(text) from err
         return self
 
 
@@ -198,9 +200,7 @@ def _check_number(path: str, key: str, value: float | list) -> None:
 
 def _get(obj: object, path: str) -> object:
     """The value at a dotted field path (None where a field does not exist)."""
-    for name in path.split("."):
-        obj = getattr(obj, name, None)
-    return obj
+    return functools.reduce(lambda o, name: getattr(o, name, None), path.split("."), obj)
 
 
 def _check_order(scenario: Scenario) -> None:
@@ -210,8 +210,8 @@ def _check_order(scenario: Scenario) -> None:
         pairs = zip(low, high, strict=False) if isinstance(low, list) else [(low, high)]
         if low is not None and high is not None and any(a > b for a, b in pairs):
             section, name = low_path.split(".")
-            prefix = f"{type(_get(scenario, section)).__name__}." if section == "balls" else ""
-            unit, _ = _unit_and_note(prefix + name if prefix else low_path)
+            unit, _ = _unit_and_note(f"{type(scenario.balls).__name__}.{name}"
+                                     if section == "balls" else low_path)
             every = " in every component" if isinstance(low, list) else ""
             raise ScenarioError(f"{low_path}: must be <= {high_path} ({_fmt(high)}{unit})"
                                 f"{every}, got {_fmt(low)}{unit}")
@@ -310,10 +310,9 @@ def _check_types(data: object, cls: type, where: str) -> None:
 
 
 def resolve_path(path: str | Path, base: str | Path | None = None) -> Path:
-    """A scenario path made absolute.
+    """``path`` if absolute, else ``base / path``.
 
-    ``path`` if absolute, else ``base / path``: ``base`` is the folder of the YAML file that wrote
-    it, None for a default value (it names the shipped data, ``REPO_ROOT``).
+    ``base``: the folder of the YAML file that wrote it; None for a default (``REPO_ROOT``).
     """
     p = Path(path).expanduser()
     return p if p.is_absolute() else Path(base if base is not None else REPO_ROOT) / p
