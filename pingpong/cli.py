@@ -148,10 +148,10 @@ def _parser() -> argparse.ArgumentParser:
 
     pl = sub.add_parser("plots", help="figures from evaluation JSON files",
                         description="Write landing_<method>.png (a landing map per JSON file), "
-                                    "hit_map.png (the hitting plane per method) and "
-                                    "pca_styles.png (strikes in the PCA space of the styles) "
-                                    "from the OUT.json files of pingpong evaluate, one per "
-                                    "method.")
+                                    "hit_map.png (the hitting plane per method) and, when "
+                                    "the records hold PCA coordinates, pca_styles.png "
+                                    "(strikes in the PCA space of the styles) from the "
+                                    "OUT.json files of pingpong evaluate, one per method.")
     pl.add_argument("json_files", nargs="+", type=Path, metavar="OUT.json")
     pl.add_argument("--out", type=Path, required=True, metavar="DIR", help="output folder")
     pl.add_argument("--scenario-file", "--scenario_file", dest="scenario_file",
