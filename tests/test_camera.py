@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from pingpong.perception import CameraError, CameraParams, measure
+from pingpong.perception import CameraError, CameraParams, measure, sample_camera
 
 
 def _line() -> tuple[np.ndarray, np.ndarray]:
@@ -41,3 +41,33 @@ def test_invalid_parameter_is_named() -> None:
     t, p = _line()
     with pytest.raises(CameraError, match="sigma"):
         measure(t, p, np.random.default_rng(0), CameraParams(sigma=-1.0))
+
+
+def test_one_sample_draws_noise_outlier_test_outlier_error_dropout_test() -> None:
+    """One sample draws, in this order: 3 noise normals, the outlier uniform, 3 outlier normals
+    (only for an outlier), the dropout uniform — the per-capture order of StrikeSystem."""
+    params = CameraParams(outlier_prob=0.5, dropout_prob=0.0)
+    p_WB = np.array([0.1, -1.0, 0.3])
+    outliers = 0
+    for seed in range(20):
+        ref = np.random.default_rng(seed)
+        z = p_WB + ref.normal(0.0, params.sigma, 3)
+        outlier = ref.random() < params.outlier_prob
+        if outlier:
+            z = z + ref.normal(0.0, params.outlier_sigma, 3)
+        ref.random()
+        rng = np.random.default_rng(seed)
+        m = sample_camera(rng, 0.5, p_WB, params)
+        np.testing.assert_array_equal(m.p_meas, z[None])
+        assert m.is_outlier.tolist() == [outlier]
+        assert m.t_available[0] == 0.5 + params.latency
+        assert rng.random() == ref.random()  # no other draw was made
+        outliers += outlier
+    assert 0 < outliers < 20
+
+
+def test_dropped_samples_are_nan_and_not_outliers() -> None:
+    """A failed sample is NaN and is not flagged as an outlier."""
+    params = CameraParams(outlier_prob=1.0, dropout_prob=1.0)
+    m = sample_camera(np.random.default_rng(0), np.array([0.0, 0.01]), np.zeros((2, 3)), params)
+    assert np.all(np.isnan(m.p_meas)) and not np.any(m.is_outlier)

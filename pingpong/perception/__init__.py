@@ -3,6 +3,7 @@ from ._camera import (
     CameraMeasurements,
     CameraParams,
     measure,
+    sample_camera,
 )
 from ._estimator import (
     BallEstimator,
@@ -30,4 +31,5 @@ __all__ = [
     "measure",
     "predict_strike",
     "propagate_state",
+    "sample_camera",
 ]

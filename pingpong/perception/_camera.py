@@ -9,7 +9,7 @@ import numpy as np
 
 from pingpong.exceptions import PingpongError
 
-__all__ = ["CameraError", "CameraMeasurements", "CameraParams", "measure"]
+__all__ = ["CameraError", "CameraMeasurements", "CameraParams", "measure", "sample_camera"]
 
 
 class CameraError(PingpongError, ValueError):
@@ -61,6 +61,37 @@ class CameraMeasurements:
     is_outlier: np.ndarray
 
 
+def sample_camera(
+    rng: np.random.Generator, t: np.ndarray | float, p_WB: np.ndarray, params: CameraParams
+) -> CameraMeasurements:
+    """Sample true ball positions like the camera would (the one camera noise model).
+
+    The draws, in this order: the per-axis noise N(0, sigma^2) of every sample (K x 3 normals);
+    the outlier test of every sample (K uniforms); the outlier errors N(0, outlier_sigma^2)
+    (3 normals per outlier); the dropout test of every sample (K uniforms). With one sample
+    (K = 1, as `pingpong.strike.StrikeSystem` samples at each capture) that is noise, outlier
+    test, outlier error if any, dropout test; `measure` samples a whole trajectory at once.
+
+    Args:
+        rng: Seeded generator (advanced by the draws).
+        t: Capture times, shape (K,) or a scalar [s].
+        p_WB: True ball positions, shape (K, 3) or (3,) [m], frame W.
+        params: Camera parameters (already validated).
+
+    Returns:
+        The K samples (NaN rows for failed samples).
+
+    """
+    t_cap = np.atleast_1d(np.asarray(t, float))
+    p = np.asarray(p_WB, float).reshape(t_cap.size, 3)
+    p = p + rng.normal(0.0, params.sigma, p.shape)
+    outlier = rng.random(t_cap.size) < params.outlier_prob
+    p[outlier] += rng.normal(0.0, params.outlier_sigma, (int(outlier.sum()), 3))
+    dropped = rng.random(t_cap.size) < params.dropout_prob
+    p[dropped] = np.nan
+    return CameraMeasurements(t_cap, t_cap + params.latency, p, outlier & ~dropped)
+
+
 def measure(
     t_true: np.ndarray,
     p_true: np.ndarray,
@@ -68,7 +99,7 @@ def measure(
     params: CameraParams | None = None,
     phase: float | None = None,
 ) -> CameraMeasurements:
-    """Sample a true trajectory like the camera would.
+    """Sample a true trajectory like the camera would (`sample_camera` at the capture times).
 
     Args:
         t_true: Increasing time stamps of the true trajectory, shape (T,), s.
@@ -99,9 +130,4 @@ def measure(
     n = int(math.floor((t_true[-1] - t_true[0] - phase) / period + 1e-9)) + 1
     t_cap = t_true[0] + phase + period * np.arange(max(n, 0))
     p = np.column_stack([np.interp(t_cap, t_true, p_true[:, k]) for k in range(3)])
-    p = p + rng.normal(0.0, params.sigma, p.shape)
-    outlier = rng.random(t_cap.size) < params.outlier_prob
-    p[outlier] += rng.normal(0.0, params.outlier_sigma, (int(outlier.sum()), 3))
-    dropped = rng.random(t_cap.size) < params.dropout_prob
-    p[dropped] = np.nan
-    return CameraMeasurements(t_cap, t_cap + params.latency, p, outlier & ~dropped)
+    return sample_camera(rng, t_cap, p, params)
