@@ -2,7 +2,13 @@ import numpy as np
 import pytest
 from pydrake.systems.framework import DiagramBuilder
 
-from pingpong.robot import ArmKinematics, add_arm_and_table, forehand_swing_targets, simulate_arm
+from pingpong.robot import (
+    ArmKinematics,
+    ControllerParams,
+    add_arm_and_table,
+    forehand_swing_targets,
+    simulate_arm,
+)
 
 
 @pytest.fixture(scope="module")
@@ -56,3 +62,11 @@ def test_scene_hooks_for_a_ball_system():
     assert scene.plant.get_body(scene.paddle.index()).name() == "paddle"
     assert scene.plant.get_body_poses_output_port().size() == 0  # abstract port
     assert scene.plant.get_body_spatial_velocities_output_port() is not None
+
+
+def test_controller_gains_are_used_and_checked(swing, result):
+    """Softer gains track the same swing worse; a negative gain is refused, naming it."""
+    soft = simulate_arm(swing[2], gains=ControllerParams(kp=100.0, kd=20.0))
+    assert np.abs(soft.q - soft.q_ref).max() > np.abs(result.q - result.q_ref).max()
+    with pytest.raises(ValueError, match="kd"):
+        simulate_arm(swing[2], gains=ControllerParams(kd=-1.0))

@@ -1,3 +1,8 @@
+from ._control import (
+    ArmController,
+    ControllerParams,
+    add_arm_controller,
+)
 from ._description import (
     RobotDescription,
     StrikingWorkspace,
@@ -37,7 +42,6 @@ from ._model import (
 from ._sim import (
     ArmSimDiagram,
     ArmSimResult,
-    TrackingGains,
     build_arm_diagram,
     forehand_swing_targets,
     simulate_arm,
@@ -59,11 +63,13 @@ __all__ = [
     "humanoid",
     "ARM_JOINT_NAMES",
     "ARM_URL",
+    "ArmController",
     "ArmKinematics",
     "ArmScene",
     "ArmSimDiagram",
     "ArmSimResult",
     "BLADE_RADIUS",
+    "ControllerParams",
     "Face",
     "IkOptions",
     "JointLimits",
@@ -80,9 +86,9 @@ __all__ = [
     "READY_N_FOREHAND_W",
     "READY_P_WP",
     "TABLE_URL",
-    "TrackingGains",
     "X_WR",
     "add_arm",
+    "add_arm_controller",
     "add_arm_and_table",
     "add_table",
     "build_arm_diagram",

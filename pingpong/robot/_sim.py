@@ -1,10 +1,10 @@
 """Simulation of the arm: a 1 ms discrete plant tracking a joint spline by inverse dynamics.
 
-Diagram: ``TrajectorySource`` (q, q-dot, q-double-dot of the spline) ->
-``InverseDynamicsController`` (reference acceleration fed forward) -> ``Saturation`` at the URDF
-effort limits -> the plant's arm actuation. Logged every step: the arm's state (q, v) and the
-applied (saturated) torques; the paddle pose follows from q by forward kinematics (exact, as
-the base is welded).
+Diagram: ``TrajectorySource`` (q, q-dot, q-double-dot of the spline) -> the arm controller of
+`add_arm_controller` (``InverseDynamicsController`` with the reference acceleration fed forward,
+``Saturation`` at the URDF effort limits) -> the plant's arm actuation. Logged every step: the
+arm's state (q, v) and the applied (saturated) torques; the paddle pose follows from q by
+forward kinematics (exact, as the base is welded).
 """
 
 from __future__ import annotations
@@ -12,53 +12,22 @@ from __future__ import annotations
 import dataclasses
 
 import numpy as np
-from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.analysis import ResetIntegratorFromFlags, Simulator
-from pydrake.systems.controllers import InverseDynamicsController
 from pydrake.systems.framework import Diagram, DiagramBuilder
-from pydrake.systems.primitives import (
-    Demultiplexer,
-    LogVectorOutput,
-    Saturation,
-    TrajectorySource,
-    VectorLogSink,
-)
+from pydrake.systems.primitives import LogVectorOutput, TrajectorySource, VectorLogSink
 
+from ._control import ControllerParams, add_arm_controller
 from ._kinematics import JointTrajectory
-from ._model import (
-    ArmScene,
-    Face,
-    add_arm,
-    add_arm_and_table,
-    joint_limits,
-    make_parser,
-    paper_striking_points_W,
-)
+from ._model import ArmScene, Face, add_arm_and_table, joint_limits, paper_striking_points_W
 
 __all__ = [
     "ArmSimDiagram",
     "ArmSimResult",
-    "TrackingGains",
     "add_arm_and_table",
     "build_arm_diagram",
     "forehand_swing_targets",
     "simulate_arm",
 ]
-
-
-@dataclasses.dataclass(frozen=True)
-class TrackingGains:
-    """Gains of the inverse-dynamics controller (acceleration units, so mass independent).
-
-    Attributes:
-        kp: Position gain [1/s^2] (natural frequency sqrt(kp) = 30 rad/s by default).
-        kd: Velocity gain [1/s] (critically damped: 2 sqrt(kp)).
-        ki: Integral gain [1/s^3].
-    """
-
-    kp: float = 900.0
-    kd: float = 60.0
-    ki: float = 0.0
 
 
 @dataclasses.dataclass
@@ -105,17 +74,10 @@ class ArmSimResult:
     effort_limit: np.ndarray
 
 
-def _controller_plant() -> tuple[MultibodyPlant, object]:
-    plant = MultibodyPlant(time_step=0.0)
-    arm = add_arm(plant, make_parser(plant))
-    plant.Finalize()
-    return plant, arm
-
-
 def build_arm_diagram(
     trajectory: JointTrajectory,
     time_step: float = 1e-3,
-    gains: TrackingGains | None = None,
+    gains: ControllerParams | None = None,
     builder: DiagramBuilder | None = None,
     scene: ArmScene | None = None,
 ) -> ArmSimDiagram:
@@ -133,41 +95,16 @@ def build_arm_diagram(
     """
     if time_step <= 0.0:
         raise ValueError(f"time_step must be > 0 for the discrete plant, got {time_step}")
-    gains = gains or TrackingGains()
     builder = builder or DiagramBuilder()
     scene = scene or add_arm_and_table(builder, time_step=time_step)
     plant = scene.plant
-    limits = joint_limits(plant, scene.arm)
-
-    ctrl_plant, _ = _controller_plant()
-    n = ctrl_plant.num_positions()
-    controller = builder.AddNamedSystem(
-        "inverse_dynamics_controller",
-        InverseDynamicsController(
-            ctrl_plant,
-            kp=np.full(n, gains.kp),
-            ki=np.full(n, gains.ki),
-            kd=np.full(n, gains.kd),
-            has_reference_acceleration=True,
-        ),
-    )
+    control = add_arm_controller(builder, scene, gains)
     source = builder.AddNamedSystem(
         "joint_trajectory", TrajectorySource(trajectory.spline, output_derivative_order=2)
     )
-    demux = builder.AddSystem(Demultiplexer([2 * n, n]))
-    saturation = builder.AddNamedSystem(
-        "effort_saturation", Saturation(-limits.effort, limits.effort)
-    )
-    builder.Connect(source.get_output_port(), demux.get_input_port())
-    builder.Connect(demux.get_output_port(0), controller.get_input_port_desired_state())
-    builder.Connect(demux.get_output_port(1), controller.get_input_port_desired_acceleration())
-    builder.Connect(
-        plant.get_state_output_port(scene.arm), controller.get_input_port_estimated_state()
-    )
-    builder.Connect(controller.get_output_port_control(), saturation.get_input_port())
-    builder.Connect(saturation.get_output_port(), plant.get_actuation_input_port(scene.arm))
+    builder.Connect(source.get_output_port(), control.reference)
     state_log = LogVectorOutput(plant.get_state_output_port(scene.arm), builder, time_step)
-    torque_log = LogVectorOutput(saturation.get_output_port(), builder, time_step)
+    torque_log = LogVectorOutput(control.applied, builder, time_step)
     diagram = builder.Build()
     return ArmSimDiagram(diagram, scene, trajectory, state_log, torque_log)
 
@@ -176,7 +113,7 @@ def simulate_arm(
     trajectory: JointTrajectory,
     duration: float | None = None,
     time_step: float = 1e-3,
-    gains: TrackingGains | None = None,
+    gains: ControllerParams | None = None,
     built: ArmSimDiagram | None = None,
     simulator: Simulator | None = None,
 ) -> ArmSimResult:

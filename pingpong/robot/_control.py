@@ -1,0 +1,117 @@
+"""Control wiring of the arm: inverse dynamics with the reference acceleration fed forward.
+
+Diagram fragment (one implementation for every arm simulation):
+joint reference [q rad, q-dot rad/s, q-double-dot rad/s^2] (21,) -> ``Demultiplexer`` ->
+``InverseDynamicsController`` (desired state [q, q-dot] and desired acceleration; estimated state
+from the plant) -> ``Saturation`` at the URDF effort limits -> the plant's arm actuation. The
+controller's model is a continuous-time plant of the arm alone (the welded base, no table).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.systems.controllers import InverseDynamicsController
+from pydrake.systems.framework import DiagramBuilder, InputPort, OutputPort
+from pydrake.systems.primitives import Demultiplexer, Saturation
+
+from ._model import ArmScene, add_arm, joint_limits, make_parser
+
+__all__ = ["ArmController", "ControllerParams", "add_arm_controller"]
+
+
+@dataclasses.dataclass
+class ControllerParams:
+    """Gains of the inverse-dynamics controller, the same for every joint.
+
+    The gains act on the joint errors in acceleration units (the controller multiplies by the
+    arm's mass matrix), so they do not depend on the arm's inertia: the commanded acceleration is
+    q-double-dot_ref + kp (q_ref - q) + kd (q-dot_ref - q-dot) + ki integral(q_ref - q).
+    """
+
+    kp: float = 900.0  # 1/s^2, position gain (natural frequency sqrt(kp) = 30 rad/s)
+    kd: float = 60.0  # 1/s, velocity gain (critically damped: 2 sqrt(kp))
+    ki: float = 0.0  # 1/s^3, integral gain
+
+    def validate(self) -> None:
+        """Raise ValueError naming the first gain that is not finite and >= 0."""
+        for name in ("kp", "kd", "ki"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value >= 0.0):
+                raise ValueError(f"ControllerParams.{name} must be finite and >= 0, got {value!r}")
+
+
+@dataclasses.dataclass
+class ArmController:
+    """Handles of the wired controller.
+
+    Attributes:
+        reference: Input of the joint reference [q rad, q-dot rad/s, q-double-dot rad/s^2],
+            size 21 (connect a source to it).
+        controller: The ``InverseDynamicsController``.
+        command: Output of the commanded (unsaturated) joint torques, size 7 [N m].
+        applied: Output of the applied (saturated) joint torques, size 7 [N m].
+        effort_limit: The URDF effort limits, shape (7,) [N m].
+    """
+
+    reference: InputPort
+    controller: InverseDynamicsController
+    command: OutputPort
+    applied: OutputPort
+    effort_limit: np.ndarray
+
+
+def _controller_plant() -> MultibodyPlant:
+    """The controller's model: the arm alone in a finalized continuous-time plant."""
+    plant = MultibodyPlant(time_step=0.0)
+    add_arm(plant, make_parser(plant))
+    plant.Finalize()
+    return plant
+
+
+def add_arm_controller(
+    builder: DiagramBuilder, scene: ArmScene, params: ControllerParams | None = None
+) -> ArmController:
+    """Add the inverse-dynamics controller of the arm and wire it to the plant (module doc).
+
+    Args:
+        builder: The builder holding ``scene`` (from ``add_arm_and_table``).
+        scene: The arm scene whose actuation input and state output are connected.
+        params: Controller gains; defaults if None.
+
+    Returns:
+        The handles; ``reference`` still has to be connected.
+
+    Raises:
+        ValueError: A gain is negative or not finite.
+    """
+    params = params or ControllerParams()
+    params.validate()
+    plant = scene.plant
+    effort = joint_limits(plant, scene.arm).effort
+    ctrl_plant = _controller_plant()
+    n = ctrl_plant.num_positions()
+    controller = builder.AddNamedSystem(
+        "inverse_dynamics_controller",
+        InverseDynamicsController(
+            ctrl_plant,
+            kp=np.full(n, params.kp),
+            ki=np.full(n, params.ki),
+            kd=np.full(n, params.kd),
+            has_reference_acceleration=True,
+        ),
+    )
+    demux = builder.AddNamedSystem("joint_reference_demux", Demultiplexer([2 * n, n]))
+    saturation = builder.AddNamedSystem("effort_saturation", Saturation(-effort, effort))
+    builder.Connect(demux.get_output_port(0), controller.get_input_port_desired_state())
+    builder.Connect(demux.get_output_port(1), controller.get_input_port_desired_acceleration())
+    builder.Connect(
+        plant.get_state_output_port(scene.arm), controller.get_input_port_estimated_state()
+    )
+    builder.Connect(controller.get_output_port_control(), saturation.get_input_port())
+    builder.Connect(saturation.get_output_port(), plant.get_actuation_input_port(scene.arm))
+    return ArmController(demux.get_input_port(), controller, controller.get_output_port_control(),
+                         saturation.get_output_port(), effort)
