@@ -1,4 +1,4 @@
-"""Closed-loop tests: real rally balls through simulate_ball (camera, estimator, planner, arm)."""
+"""Closed-loop tests: rally balls through StrikeSimulation (camera, estimator, planner, arm)."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from pingpong.ball import DEFAULT_SUBSET, load_ball_states
-from pingpong.evaluation import BallResult, reachability, simulate_ball
+from pingpong.evaluation import BallResult, StrikeSimulation, reachability, simulate_ball
 from pingpong.learning import learn_strike_model, load_demonstrations
 from pingpong.scenario import Scenario, load_scenario
 
@@ -65,10 +65,27 @@ def test_same_seed_same_result(scenario: Scenario, model, balls: list[dict],
 
 
 def test_ball_going_away_is_skipped_with_a_reason(scenario: Scenario, model) -> None:
-    """A ball flying toward the opponent is not swung at, and the result says why."""
+    """A ball flying toward the opponent is not swung at: it is never tracked coming in."""
     state = next(s for s in load_ball_states(DEFAULT_SUBSET) if s["vel_y"] > 2.0)
     r = simulate_ball(scenario, state, model, ball_id="away", ball_seed=0)
-    assert not r.hit and r.n_plans == 0 and r.skipped_reason
+    assert not r.hit and r.n_plans == 0
+    assert r.skipped_reason == "no_estimate: the ball was never tracked moving toward the robot"
+
+
+def test_one_diagram_for_many_balls_matches_fresh_diagrams(
+        scenario: Scenario, model, balls: list[dict], results: list[BallResult]) -> None:
+    """One StrikeSimulation running the balls in another order (its context reset per ball)
+    gives each ball exactly the result of a diagram of its own."""
+    simulation = StrikeSimulation(scenario, model)
+    for i in (1, 0):
+        again = simulation.run(str(balls[i]["id"]), balls[i], scenario.random_seed + i)
+        first = results[i]
+        for name in ("hit", "t_contact", "contact_offset_m", "p_W_landing", "face", "n_plans",
+                     "t_hit_planned", "p_WS_planned", "style_coefficients", "peak_torque_ratio",
+                     "pca_embedding"):
+            assert getattr(again, name) == getattr(first, name), (i, name)
+        np.testing.assert_array_equal(again.p_WP_log, first.p_WP_log)
+        np.testing.assert_array_equal(again.p_WB_log, first.p_WB_log)
 
 
 def test_meshcat_recording_exports_html(scenario: Scenario, model, balls: list[dict],

@@ -47,6 +47,7 @@ from ._results import (
     BallResult,
 )
 from ._simulate import (
+    StrikeSimulation,
     simulate_ball,
 )
 
@@ -61,6 +62,7 @@ __all__ = [
     "ProcessExecutor",
     "WorkerError",
     "Reachability",
+    "StrikeSimulation",
     "ball_line",
     "ball_metrics",
     "check_evaluation",

@@ -30,11 +30,14 @@ from ._results import BallResult
 if TYPE_CHECKING:
     from sadmp import StyleAdaptiveDMP
 
+    from ._simulate import StrikeSimulation
+
 __all__ = ["EvaluatedBall", "ball_seed", "evaluate", "load_strike_model", "run_ball"]
 
 _LOGGER = logging.getLogger(__name__)
 
-# Per worker process: the scenario and the model (learned once by the initializer).
+# Per process: the scenario and the model (learned once by a worker's initializer) and the
+# StrikeSimulation reused for every ball (see _simulation).
 _WORKER: dict = {}
 
 
@@ -90,6 +93,9 @@ def run_ball(
 ) -> EvaluatedBall:
     """Simulate one ball and measure it.
 
+    Without Meshcat the ball runs on this process's `StrikeSimulation` (built on first use, and
+    again only when the scenario or model changes), its context reset for the ball.
+
     Args:
         scenario: The scenario (its ``method`` is the one simulated).
         model: The fitted SADMP model.
@@ -103,14 +109,18 @@ def run_ball(
     """
     from ._simulate import simulate_ball
 
-    if state.get(STRIKE_PLANE_KEY) is not None:  # this ball's own hitting plane
-        scenario = dataclasses.replace(scenario, predictor=dataclasses.replace(
-            scenario.predictor, y_strike=float(state[STRIKE_PLANE_KEY])))
     t0 = time.perf_counter()
-    result = simulate_ball(scenario, state, model, ball_id=ball_id,
-                           ball_seed=ball_seed(scenario.random_seed, index), meshcat=meshcat)
+    seed = ball_seed(scenario.random_seed, index)
+    predictor = scenario.predictor
+    if state.get(STRIKE_PLANE_KEY) is not None:  # this ball's own hitting plane
+        predictor = dataclasses.replace(predictor, y_strike=float(state[STRIKE_PLANE_KEY]))
+    if meshcat is None:  # the process's diagram, reset for this ball
+        result = _simulation(scenario, model).run(ball_id, state, seed, predictor=predictor)
+    else:  # a diagram of its own, with a visualizer
+        result = simulate_ball(dataclasses.replace(scenario, predictor=predictor), state, model,
+                               ball_id=ball_id, ball_seed=seed, meshcat=meshcat)
     wall = time.perf_counter() - t0
-    reach = reachability(state, scenario)
+    reach = reachability(state, dataclasses.replace(scenario, predictor=predictor))
     return EvaluatedBall(result, ball_metrics(result, reach, wall))
 
 
@@ -121,21 +131,32 @@ def _logger_levels() -> dict[str, int]:
 
 
 def _init_worker(scenario: Scenario, levels: dict[str, int]) -> None:
-    """Worker initializer: the parent's log levels; keep the scenario, learn/load the model."""
+    """Worker initializer: the parent's log levels; learn/load the model, build the diagram."""
     logging.basicConfig(level=logging.WARNING, format="%(levelname)s %(name)s: %(message)s")
     for name, level in levels.items():
         logging.getLogger(name).setLevel(level)
     _WORKER["scenario"] = scenario
     _WORKER["model"] = load_strike_model(scenario)
+    _simulation(scenario, _WORKER["model"])  # one diagram per worker, reused for every ball
 
 
 def _work(index: int, ball_id: str, state: dict) -> tuple[int, EvaluatedBall]:
-    """Run one ball in a worker."""
+    """Run one ball in a worker (on the worker's diagram)."""
     out = run_ball(_WORKER["scenario"], _WORKER["model"], index, ball_id, state)
     # Logs are large and not needed by metrics, summaries or plots: drop before pickling back.
     for name in ("t_log", "p_WB_log", "p_WP_log"):
         setattr(out.result, name, None)
     return index, out
+
+
+def _simulation(scenario: Scenario, model: StyleAdaptiveDMP) -> StrikeSimulation:
+    """This process's `StrikeSimulation` of ``scenario`` and ``model`` (built if they changed)."""
+    from ._simulate import StrikeSimulation
+
+    sim = _WORKER.get("simulation")
+    if sim is None or sim.model is not model or sim.scenario != scenario:
+        sim = _WORKER["simulation"] = StrikeSimulation(scenario, model)
+    return sim
 
 
 def evaluate(

@@ -1,36 +1,55 @@
-"""Camera, ball estimator and strike planner as one Drake LeafSystem with a periodic update.
+"""Camera, ball estimator and strike planner as one Drake LeafSystem, its state in the Context.
 
-Input port ``ball_state`` (9,): the true ball state [p_WB m, v_WB_W m/s, w_WB rad/s].
-Output port ``reference`` (21,): the joint reference [q rad, q-dot rad/s, q-double-dot rad/s^2]
-of the current plan (the ready posture before the first plan).
+At every camera capture time t_k = phase + k / rate_hz the system samples the true ball position
+with the camera's noise, outliers and dropouts (`pingpong.perception.sample_camera`; the sample
+reaches the estimator after the camera latency), feeds the `BallEstimator`, and — every
+``replan_period``, while the planned impact is more than ``lock_time`` away — predicts the
+striking point and re-plans when it moved by more than ``replan_tolerance``.
 
-Every camera period (offset by a seeded phase) the update samples the ball's position with the
-camera's noise, outliers and dropouts (`pingpong.perception.CameraParams`; the sample reaches the
-estimator after the camera latency), feeds the `BallEstimator`, and — every ``replan_period``,
-while the planned impact is more than ``lock_time`` away — predicts the striking point and
-re-plans when it moved by more than ``replan_tolerance``. The plan is held in an abstract state
-(so the output's cache follows it); the camera's generator, the estimator and the records are
-Python objects owned by this system: one system simulates one ball, deterministically.
+Everything that changes lives in the Context (Drake: "a System may not maintain state in any
+place other than a State object"), so one diagram serves every ball:
+
+- abstract state ``camera``: the camera's numpy generator, its phase, the index k of the next
+  capture and the queue of samples not yet delivered;
+- abstract state ``estimator``: the `BallEstimator`;
+- abstract state ``planning``: the current `StrikePlan` (None before the first) and the time of
+  the last prediction (for ``replan_period``);
+- abstract state ``record``: the `PlannerRecord` of the ball;
+- abstract parameter ``predictor``: the `PredictorParams` (the hitting plane may differ per ball).
+
+`StrikeSystem.start_ball` seeds the generator (the phase is its first draw, then the samples'
+noise, in capture order) and resets the rest. The values are immutable: an update builds new
+ones from copies, so Drake's copies of the state (at every step, and when cloning a context)
+may share them.
+
+Capture timing: Drake's periodic events have a phase fixed when the system is built (and
+pydrake cannot override ``DoCalcNextUpdateTime``), but the phase here is drawn per ball. A
+per-step unrestricted update takes the capture at the first step that starts at or after t_k;
+a simulator stopped at each `StrikeSystem.next_capture_time` (as `pingpong.evaluation` does)
+therefore samples exactly at t_k.
 """
 
 from __future__ import annotations
 
-import collections
+import copy
 import dataclasses
 import logging
+import math
 import time
 
 import numpy as np
 from pydrake.common.value import AbstractValue
-from pydrake.systems.framework import BasicVector, Context, LeafSystem, State
+from pydrake.systems.framework import BasicVector, Context, EventStatus, LeafSystem, State
 
 from pingpong.exceptions import PingpongError
 from pingpong.perception import (
     BallEstimator,
     CameraParams,
     EstimatorParams,
+    PredictorParams,
     StrikePrediction,
     predict_strike,
+    sample_camera,
 )
 from sadmp import SADMPError
 
@@ -39,11 +58,23 @@ from ._planner import StrikePlan, StrikePlanner
 __all__ = ["PlannerRecord", "StrikeSystem"]
 
 _LOG = logging.getLogger(__name__)
+_PLANNER_ERRORS = (PingpongError, SADMPError, ValueError, ArithmeticError, RuntimeError,
+                   np.linalg.LinAlgError)
 
 
-@dataclasses.dataclass
-class PlannerRecord:
-    """What the planner did during one ball.
+class _Immutable:
+    """Mixin of values never changed after construction: a copy of a Context may share them."""
+
+    def __copy__(self) -> _Immutable:
+        return self
+
+    def __deepcopy__(self, memo: dict) -> _Immutable:
+        return self
+
+
+@dataclasses.dataclass(frozen=True)
+class PlannerRecord(_Immutable):
+    """What the planner did during one ball (immutable; the system stores a new one on change).
 
     Attributes:
         latencies_s: Wall-clock time of each plan, estimate to joint spline [s].
@@ -57,23 +88,95 @@ class PlannerRecord:
 
     """
 
-    latencies_s: list[float] = dataclasses.field(default_factory=list)
+    latencies_s: tuple[float, ...] = ()
     n_plans: int = 0
     reason: str | None = None
     first_plan_reason: str | None = None
-    plans: list[StrikePlan] = dataclasses.field(default_factory=list)
-    predictions: list[tuple[float, StrikePrediction]] = dataclasses.field(default_factory=list)
+    plans: tuple[StrikePlan, ...] = ()
+    predictions: tuple[tuple[float, StrikePrediction], ...] = ()
     last_estimate: tuple[float, np.ndarray] | None = None
+
+    def failed(self, reason: str | None) -> PlannerRecord:
+        """This record after an attempt that made no plan, for ``reason``."""
+        first = self.first_plan_reason
+        if self.n_plans == 0 and first is None:
+            first = reason
+        return dataclasses.replace(self, reason=reason, first_plan_reason=first)
+
+    def predicted(self, t: float, pred: StrikePrediction, t_est: float,
+                  x_est: np.ndarray) -> PlannerRecord:
+        """This record after a prediction at time t [s] from the estimate x_est (9,) at t_est."""
+        return dataclasses.replace(self, predictions=(*self.predictions, (t, pred)),
+                                   last_estimate=(t_est, x_est))
+
+    def planned(self, plan: StrikePlan, latency_s: float) -> PlannerRecord:
+        """This record after an accepted plan that took ``latency_s`` [s]."""
+        return dataclasses.replace(self, latencies_s=(*self.latencies_s, latency_s),
+                                   n_plans=self.n_plans + 1, plans=(*self.plans, plan),
+                                   reason=None)
+
+
+@dataclasses.dataclass(frozen=True)
+class _Camera(_Immutable):
+    """The camera's state: generator, phase [s], next capture index, undelivered samples.
+
+    ``queue`` holds (t_available [s], t_capture [s], p_WB measured (3,) [m]) in capture order.
+    """
+
+    rng: np.random.Generator
+    phase: float
+    index: int
+    queue: tuple[tuple[float, float, np.ndarray], ...]
+
+
+@dataclasses.dataclass(frozen=True)
+class _Estimate(_Immutable):
+    """The ball filter (never updated in place: an update works on a copy)."""
+
+    estimator: BallEstimator
+
+
+@dataclasses.dataclass(frozen=True)
+class _Planning(_Immutable):
+    """The plan being executed (None before the first) and the last prediction's time [s]."""
+
+    plan: StrikePlan | None
+    t_last: float
+
+
+def _copy_generator(rng: np.random.Generator) -> np.random.Generator:
+    """An independent generator continuing ``rng``'s stream (3x faster than a deep copy)."""
+    bit_generator = type(rng.bit_generator)()
+    bit_generator.state = rng.bit_generator.state
+    return np.random.Generator(bit_generator)
+
+
+def _copy_estimator(est: BallEstimator) -> BallEstimator:
+    """A deep copy of the filter sharing its (never changed) parameter objects."""
+    return copy.deepcopy(est, {id(est.ball_params): est.ball_params, id(est.params): est.params})
 
 
 class StrikeSystem(LeafSystem):
-    """The robot's perception and planning loop (see the module docstring).
+    """The robot's perception and planning loop (see the module docstring for its state).
+
+    .. pydrake_system::
+
+        name: StrikeSystem
+        input_ports:
+        - ball_state
+        output_ports:
+        - reference
+
+    ``ball_state`` (9,): the true ball state [p_WB m, v_WB_W m/s, w_WB rad/s] (the camera reads
+    p_WB). ``reference`` (21,): the joint reference [q rad, q-dot rad/s, q-double-dot rad/s^2] of
+    the current plan at the context's time (the ready posture, at rest, before the first plan).
 
     Args:
-        planner: The strike planner (model, kinematics, parameters).
+        planner: The strike planner (model, kinematics, parameters); its ``predictor`` is the
+            default of the ``predictor`` parameter.
         camera: Camera parameters.
         estimator: Estimator parameters.
-        seed: Seed of the camera's phase, noise, outliers and dropouts.
+        seed: Seed of the camera in a default context (each ball's: `start_ball`).
 
     """
 
@@ -82,112 +185,169 @@ class StrikeSystem(LeafSystem):
         planner: StrikePlanner,
         camera: CameraParams,
         estimator: EstimatorParams,
-        seed: int,
+        seed: int = 0,
     ) -> None:
         super().__init__()
         camera.validate()
         self.planner = planner
         self.camera = camera
-        self.rng = np.random.default_rng(seed)
-        self.estimator = BallEstimator(planner.ball_params, estimator)
-        self.record = PlannerRecord()
-        self._queue: collections.deque[tuple[float, float, np.ndarray]] = collections.deque()
-        self._last_plan_time = -np.inf
+        self.estimator_params = estimator
+        self.period = 1.0 / camera.rate_hz  # s between captures
         self._ready = np.concatenate([planner.q_ready, np.zeros(14)])
-        period = 1.0 / camera.rate_hz
-        phase = float(self.rng.uniform(0.0, period))
         self._ball_port = self.DeclareVectorInputPort("ball_state", 9)
-        self._plan_index = self.DeclareAbstractState(AbstractValue.Make(_PlanHolder(None)))
-        self.DeclarePeriodicUnrestrictedUpdateEvent(period, phase, self._update)
-        self.DeclareVectorOutputPort("reference", 21, self._calc_reference,
-                                     {self.time_ticket(), self.all_state_ticket()})
+        self._predictor_index = self.DeclareAbstractParameter(
+            AbstractValue.Make(planner.predictor))
+        self._camera_index = self.DeclareAbstractState(AbstractValue.Make(self._new_camera(seed)))
+        self._estimator_index = self.DeclareAbstractState(
+            AbstractValue.Make(_Estimate(self._new_estimator())))
+        self._planning_index = self.DeclareAbstractState(
+            AbstractValue.Make(_Planning(None, -math.inf)))
+        self._record_index = self.DeclareAbstractState(AbstractValue.Make(PlannerRecord()))
+        self.DeclarePerStepUnrestrictedUpdateEvent(self._on_step)
+        self.DeclareVectorOutputPort(
+            "reference", 21, self._calc_reference,
+            {self.time_ticket(), self.abstract_state_ticket(self._planning_index)})
+
+    # -- per-ball set-up and read-out ------------------------------------------------------
+    def start_ball(self, context: Context, seed: int) -> None:
+        """Reset this system's state in its context for a new ball seeded by ``seed``.
+
+        The camera's generator is ``numpy.random.default_rng(seed)``; its first draw is the
+        phase of the captures in [0, 1 / rate_hz) s. The estimator, plan and record restart.
+
+        Args:
+            context: This system's context (e.g. from ``GetMyMutableContextFromRoot``).
+            seed: The ball's seed.
+        """
+        context.SetAbstractState(self._camera_index, self._new_camera(seed))
+        context.SetAbstractState(self._estimator_index, _Estimate(self._new_estimator()))
+        context.SetAbstractState(self._planning_index, _Planning(None, -math.inf))
+        context.SetAbstractState(self._record_index, PlannerRecord())
+
+    def set_predictor(self, context: Context, predictor: PredictorParams) -> None:
+        """Set the predictor parameters (e.g. a ball's own hitting plane) in its context."""
+        context.get_mutable_abstract_parameter(self._predictor_index).set_value(predictor)
+
+    def predictor(self, context: Context) -> PredictorParams:
+        """The predictor parameters in a context."""
+        return context.get_abstract_parameter(self._predictor_index).get_value()
+
+    def next_capture_time(self, context: Context) -> float:
+        """The first capture time after the context's time [s].
+
+        A capture due at the context's time itself is taken at the start of the next step; stop
+        a simulator at each of these times (``AdvanceTo``) to sample exactly at t_k.
+        """
+        cam = self._camera(context)
+        t = context.get_time()
+        index = cam.index
+        while cam.phase + index * self.period <= t:
+            index += 1
+        return cam.phase + index * self.period
 
     def current_plan(self, context: Context) -> StrikePlan | None:
         """The plan held in a context (None before the first plan)."""
-        return context.get_abstract_state(self._plan_index).get_value().plan
+        return context.get_abstract_state(self._planning_index).get_value().plan
+
+    def record(self, context: Context) -> PlannerRecord:
+        """The planner's record of the ball in a context."""
+        return context.get_abstract_state(self._record_index).get_value()
+
+    def estimator(self, context: Context) -> BallEstimator:
+        """The ball filter in a context (read only: the state's copies share it)."""
+        return context.get_abstract_state(self._estimator_index).get_value().estimator
+
+    # -- internals -------------------------------------------------------------------------
+    def _new_camera(self, seed: int) -> _Camera:
+        rng = np.random.default_rng(seed)
+        phase = float(rng.uniform(0.0, self.period))
+        return _Camera(rng, phase, 0, ())
+
+    def _new_estimator(self) -> BallEstimator:
+        return BallEstimator(self.planner.ball_params, self.estimator_params)
+
+    def _camera(self, context: Context) -> _Camera:
+        return context.get_abstract_state(self._camera_index).get_value()
 
     def _calc_reference(self, context: Context, output: BasicVector) -> None:
         plan = self.current_plan(context)
         t = context.get_time()
         output.SetFromVector(self._ready if plan is None else plan.reference(t))
 
-    def _measure(self, t: float, p_WB: np.ndarray) -> None:
-        """One camera sample (the draws of `pingpong.perception.measure`), queued until due."""
-        cam = self.camera
-        z = p_WB + self.rng.normal(0.0, cam.sigma, 3)
-        if self.rng.random() < cam.outlier_prob:
-            z = z + self.rng.normal(0.0, cam.outlier_sigma, 3)
-        if self.rng.random() < cam.dropout_prob:
-            z = np.full(3, np.nan)
-        self._queue.append((t + cam.latency, t, z))
-
-    def _update(self, context: Context, state: State) -> None:
+    def _on_step(self, context: Context, state: State) -> EventStatus:
+        """Take the capture if one is due: sample, deliver due samples, maybe re-plan."""
+        cam = self._camera(context)
         t = context.get_time()
-        x_true = self._ball_port.Eval(context)
-        self._measure(t, np.asarray(x_true[0:3]))
+        if t < cam.phase + cam.index * self.period:
+            return EventStatus.DidNothing()
+        rng = _copy_generator(cam.rng)
+        p_WB = np.asarray(self._ball_port.Eval(context)[0:3])
+        sample = sample_camera(rng, t, p_WB, self.camera)
+        queue = (*cam.queue, (float(sample.t_available[0]), t, sample.p_meas[0]))
+        n_due = 0
+        while n_due < len(queue) and queue[n_due][0] <= t + 1e-9:
+            n_due += 1
+        index = cam.index + 1
+        while cam.phase + index * self.period <= t:  # a step longer than the camera period
+            index += 1
+        state.get_mutable_abstract_state(self._camera_index).set_value(
+            _Camera(rng, cam.phase, index, queue[n_due:]))
+        if n_due == 0:
+            return EventStatus.Succeeded()
+        est = _copy_estimator(self.estimator(context))
         fresh = False
-        while self._queue and self._queue[0][0] <= t + 1e-9:
-            _, t_cap, z = self._queue.popleft()
-            fresh |= self.estimator.update(t_cap, z)
-        est = self.estimator
-        if not (fresh and est.initialized and est.t is not None):
-            return
+        for _, t_capture, z in queue[:n_due]:
+            fresh |= est.update(t_capture, z)
+        state.get_mutable_abstract_state(self._estimator_index).set_value(_Estimate(est))
+        if fresh and est.initialized and est.t is not None:
+            self._maybe_plan(context, state, t, est)
+        return EventStatus.Succeeded()
+
+    def _maybe_plan(self, context: Context, state: State, t: float, est: BallEstimator) -> None:
+        """Predict and re-plan unless locked, too soon, or the ball does not come (module doc)."""
         p = self.planner.params
-        plan = self.current_plan(context)
+        planning = context.get_abstract_state(self._planning_index).get_value()
+        plan = planning.plan
         if plan is not None and plan.t_hit - t < p.lock_time:
             return  # locked (or already past the hit)
-        if t - self._last_plan_time < p.replan_period - 1e-9:
+        if t - planning.t_last < p.replan_period - 1e-9:
             return
-        if est.x[4] >= 0.0 or est.x[1] < self.planner.predictor.y_strike:
+        predictor = self.predictor(context)
+        if est.x[4] >= 0.0 or est.x[1] < predictor.y_strike:
             return  # the ball moves away from the robot, or has passed the hitting plane
         t0 = time.perf_counter()
-        pred = predict_strike(est.x, est.P, est.t, self.planner.ball_params,
-                              self.planner.predictor, bounced_before=est.n_bounces > 0)
-        self._last_plan_time = t
+        pred = predict_strike(est.x, est.P, est.t, self.planner.ball_params, predictor,
+                              bounced_before=est.n_bounces > 0)
+        state.get_mutable_abstract_state(self._planning_index).set_value(_Planning(plan, t))
+        record = self.record(context)
         if pred is None:
-            self._fail("no_crossing: the predicted ball does not cross the hitting plane "
-                       "after a bounce")
+            self._fail(state, record, "no_crossing: the predicted ball does not cross the "
+                       "hitting plane after a bounce")
             return
-        self.record.predictions.append((t, pred))
-        self.record.last_estimate = (float(est.t), est.x)
+        record = record.predicted(t, pred, float(est.t), est.x)
         if plan is not None and (
             np.linalg.norm(pred.p_WS - plan.p_WS) < p.replan_tolerance
             and abs(pred.t_S - plan.t_hit) * 1.0 < p.replan_tolerance
         ):
+            self._set_record(state, record)
             return
         reference = self._ready if plan is None else plan.reference(t)
         try:
             out = self.planner.plan_from_prediction(t, pred, reference, plan)
-        except (PingpongError, SADMPError, ValueError, ArithmeticError, RuntimeError,
-                np.linalg.LinAlgError) as err:  # a bug must not end the simulation
+        except _PLANNER_ERRORS as err:  # a bug must not end the simulation
             _LOG.warning("planner failed at t=%.4f s: %r", t, err, exc_info=True)
-            self._fail(f"planner_error: {err!r}")
+            self._fail(state, record, f"planner_error: {err!r}")
             return
         latency = time.perf_counter() - t0
         if out.plan is None:
-            self._fail(out.reason)
+            self._fail(state, record, out.reason)
             return
-        self.record.latencies_s.append(latency)
-        self.record.n_plans += 1
-        self.record.plans.append(out.plan)
-        self.record.reason = None
-        state.get_mutable_abstract_state(self._plan_index).set_value(_PlanHolder(out.plan))
+        self._set_record(state, record.planned(out.plan, latency))
+        state.get_mutable_abstract_state(self._planning_index).set_value(_Planning(out.plan, t))
 
-    def _fail(self, reason: str | None) -> None:
-        self.record.reason = reason
-        if self.record.n_plans == 0 and self.record.first_plan_reason is None:
-            self.record.first_plan_reason = reason
+    def _set_record(self, state: State, record: PlannerRecord) -> None:
+        state.get_mutable_abstract_state(self._record_index).set_value(record)
+
+    def _fail(self, state: State, record: PlannerRecord, reason: str | None) -> None:
         _LOG.debug("no plan: %s", reason)
-
-
-@dataclasses.dataclass(frozen=True)
-class _PlanHolder:
-    """Immutable wrapper of the current plan for the abstract state (copies share it)."""
-
-    plan: StrikePlan | None
-
-    def __copy__(self) -> _PlanHolder:
-        return self
-
-    def __deepcopy__(self, memo: dict) -> _PlanHolder:
-        return self
+        self._set_record(state, record.failed(reason))

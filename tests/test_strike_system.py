@@ -1,0 +1,215 @@
+"""StrikeSystem on its own: re-planning, lock time, and all its state in the Context.
+
+A stub planner (it plans instantly and aims exactly at the prediction) stands in for
+`StrikePlanner`, so these tests run the real camera, estimator and predictor on a flying
+`BallSystem` in a fraction of a second and isolate the system's own decisions.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import Context, Diagram, DiagramBuilder
+
+from pingpong.ball import (
+    DEFAULT_SUBSET,
+    BallParams,
+    BallSystem,
+    load_ball_states,
+    state_from_record,
+)
+from pingpong.perception import CameraParams, EstimatorParams, PredictorParams, StrikePrediction
+from pingpong.strike import PlannerParams, PlanOutcome, StrikeSystem
+
+_T_FINAL = 1.2  # s, long enough for every incoming rally ball to pass the hitting plane
+
+
+@dataclasses.dataclass(frozen=True)
+class _StubPlan:
+    """The attributes of a `StrikePlan` that StrikeSystem reads."""
+
+    t_hit: float
+    p_WS: np.ndarray
+
+    def reference(self, t: float) -> np.ndarray:
+        return np.zeros(21)
+
+
+class _StubPlanner:
+    """Plans at once, aiming at the predicted point; logs (t_now, prediction, previous)."""
+
+    def __init__(self, params: PlannerParams) -> None:
+        self.params = params
+        self.ball_params = BallParams()
+        self.predictor = PredictorParams()
+        self.q_ready = np.zeros(7)
+        self.calls: list[tuple[float, StrikePrediction, _StubPlan | None]] = []
+
+    def plan_from_prediction(self, t_now: float, pred: StrikePrediction, reference: np.ndarray,
+                             previous: _StubPlan | None = None) -> PlanOutcome:
+        self.calls.append((t_now, pred, previous))
+        return PlanOutcome(_StubPlan(pred.t_S, pred.p_WS.copy()), None, 0.0, pred)
+
+
+def _incoming(n: int) -> list[np.ndarray]:
+    """Initial states of the first n rally balls flying toward the robot."""
+    states = [s for s in load_ball_states(DEFAULT_SUBSET) if s["vel_y"] < -2.0]
+    return [state_from_record(s) for s in states[:n]]
+
+
+def _build(params: PlannerParams | None = None) -> tuple[Diagram, BallSystem, StrikeSystem]:
+    """A free-flying ball (no paddle) watched by a StrikeSystem with a stub planner."""
+    builder = DiagramBuilder()
+    ball = builder.AddSystem(BallSystem(np.zeros(9)))
+    strike = builder.AddSystem(StrikeSystem(_StubPlanner(params or PlannerParams()),
+                                            CameraParams(), EstimatorParams()))
+    builder.Connect(ball.GetOutputPort("ball_state"), strike.GetInputPort("ball_state"))
+    return builder.Build(), ball, strike
+
+
+def _start(diagram: Diagram, ball: BallSystem, strike: StrikeSystem, context: Context,
+           x0: np.ndarray, seed: int) -> None:
+    """Reset a root context to the diagram's defaults, then set the ball and the seed."""
+    diagram.SetDefaultContext(context)
+    context.SetTime(0.0)
+    ball.set_ball_state(ball.GetMyMutableContextFromRoot(context), x0)
+    strike.start_ball(strike.GetMyMutableContextFromRoot(context), seed)
+
+
+def _advance(simulator: Simulator, strike: StrikeSystem, t_final: float = _T_FINAL) -> None:
+    """Advance, stopping at every capture time (as `StrikeSimulation` does)."""
+    context = simulator.get_context()
+    strike_context = strike.GetMyContextFromRoot(context)
+    simulator.Initialize()
+    while context.get_time() < t_final:
+        simulator.AdvanceTo(min(strike.next_capture_time(strike_context), t_final))
+
+
+def _fingerprint(strike: StrikeSystem, context: Context) -> tuple:
+    """What a ball did in the system: its predictions, plans, and the filter's last estimate."""
+    strike_context = strike.GetMyContextFromRoot(context)
+    record = strike.record(strike_context)
+    est = strike.estimator(strike_context)
+    return (tuple((t, p.p_WS.tobytes(), p.t_S) for t, p in record.predictions),
+            tuple((p.t_hit, p.p_WS.tobytes()) for p in record.plans), record.reason,
+            est.t, est.x.tobytes())
+
+
+def _run_fresh(x0: np.ndarray, seed: int) -> tuple:
+    diagram, ball, strike = _build()
+    simulator = Simulator(diagram)
+    _start(diagram, ball, strike, simulator.get_mutable_context(), x0, seed)
+    _advance(simulator, strike)
+    return _fingerprint(strike, simulator.get_context())
+
+
+def test_replans_only_when_the_striking_point_moves_and_not_too_often() -> None:
+    """The system plans when it has no plan, re-plans only when the predicted point (or time)
+    moved by replan_tolerance or more, and predicts at most once per replan_period."""
+    params = PlannerParams(replan_tolerance=0.01, replan_period=0.03, lock_time=0.0)
+    n_skipped = 0
+    for seed, x0 in enumerate(_incoming(3)):
+        diagram, ball, strike = _build(params)
+        simulator = Simulator(diagram)
+        _start(diagram, ball, strike, simulator.get_mutable_context(), x0, seed)
+        _advance(simulator, strike)
+        record = strike.record(strike.GetMyContextFromRoot(simulator.get_context()))
+        calls = strike.planner.calls
+        assert record.n_plans == len(calls) >= 2
+        t_pred = np.array([t for t, _ in record.predictions])
+        assert np.all(np.diff(t_pred) >= params.replan_period - 1e-9)
+        planned_at = {t for t, _, _ in calls}
+        plan = None
+        for t, pred in record.predictions:
+            moved = plan is None or (
+                np.linalg.norm(pred.p_WS - plan.p_WS) >= params.replan_tolerance
+                or abs(pred.t_S - plan.t_hit) >= params.replan_tolerance)
+            assert (t in planned_at) == moved, t
+            n_skipped += not moved
+            if moved:
+                plan = _StubPlan(pred.t_S, pred.p_WS)
+        # Each re-plan continues the plan executed when it was asked.
+        assert calls[0][2] is None
+        for (_, pred, _), (_, _, previous) in zip(calls[:-1], calls[1:], strict=True):
+            assert previous.t_hit == pred.t_S
+    assert n_skipped > 0  # the tolerance did hold plans back
+
+
+@pytest.mark.parametrize("lock_time", [0.05, 0.15])
+def test_no_prediction_or_plan_after_the_lock_time(lock_time: float) -> None:
+    """Once the current plan's impact is less than lock_time away, nothing is predicted or
+    re-planned (without the lock the same ball is re-planned after that time)."""
+    params = PlannerParams(replan_tolerance=0.0, replan_period=0.02, lock_time=lock_time)
+    for seed, x0 in enumerate(_incoming(3)):
+        diagram, ball, strike = _build(params)
+        simulator = Simulator(diagram)
+        _start(diagram, ball, strike, simulator.get_mutable_context(), x0, seed)
+        _advance(simulator, strike)
+        record = strike.record(strike.GetMyContextFromRoot(simulator.get_context()))
+        assert record.n_plans >= 2
+        for t, _, previous in strike.planner.calls:
+            assert previous is None or t <= previous.t_hit - lock_time + 1e-9
+        t_lock = record.plans[-1].t_hit - lock_time
+        assert record.predictions[-1][0] <= t_lock + 1e-9
+        # Without the lock the same ball is predicted again after t_lock.
+        diagram, ball, strike = _build(dataclasses.replace(params, lock_time=0.0))
+        simulator = Simulator(diagram)
+        _start(diagram, ball, strike, simulator.get_mutable_context(), x0, seed)
+        _advance(simulator, strike)
+        unlocked = strike.record(strike.GetMyContextFromRoot(simulator.get_context()))
+        assert unlocked.predictions[-1][0] > t_lock + params.replan_period
+
+
+def test_two_balls_on_one_diagram_match_fresh_diagrams() -> None:
+    """Two balls run one after the other on one diagram (context reset in between) give what
+    each gives on a diagram of its own."""
+    balls = _incoming(2)
+    fresh = [_run_fresh(x0, seed) for seed, x0 in enumerate(balls)]
+    diagram, ball, strike = _build()
+    simulator = Simulator(diagram)
+    for seed, x0 in enumerate(balls):
+        _start(diagram, ball, strike, simulator.get_mutable_context(), x0, seed)
+        _advance(simulator, strike)
+        assert _fingerprint(strike, simulator.get_context()) == fresh[seed]
+    assert fresh[0] != fresh[1]
+
+
+def test_same_seed_same_samples_other_seed_other_samples() -> None:
+    """The seed alone decides the camera's phase and noise: same seed, same ball, same result;
+    another seed, other capture times."""
+    x0 = _incoming(1)[0]
+    a, b, c = _run_fresh(x0, 7), _run_fresh(x0, 7), _run_fresh(x0, 8)
+    assert a == b
+    assert a[0][0][0] != c[0][0][0]  # the first prediction's time follows the camera phase
+
+
+def test_cloned_context_does_not_share_the_estimator() -> None:
+    """A Simulator on a clone of a context leaves the original's estimator, camera and record
+    untouched; the original then gives the same result as the clone."""
+    x0 = _incoming(1)[0]
+    diagram, ball, strike = _build()
+    original = diagram.CreateDefaultContext()
+    _start(diagram, ball, strike, original, x0, 3)
+    clone = original.Clone()
+    simulator = Simulator(diagram, clone)
+    _advance(simulator, strike)
+    strike_original = strike.GetMyContextFromRoot(original)
+    assert strike.record(strike.GetMyContextFromRoot(clone)).n_plans >= 1
+    assert not strike.estimator(strike_original).initialized
+    assert strike.record(strike_original).n_plans == 0
+    assert strike.next_capture_time(strike_original) < 1.0 / CameraParams().rate_hz
+    cloned = _fingerprint(strike, clone)
+    _advance(Simulator(diagram, original), strike)
+    assert _fingerprint(strike, original) == cloned
+
+
+def test_reference_is_the_ready_posture_before_the_first_plan() -> None:
+    """Before any plan the reference output is the planner's ready posture at rest (21,)."""
+    diagram, ball, strike = _build()
+    context = diagram.CreateDefaultContext()
+    reference = strike.GetOutputPort("reference").Eval(strike.GetMyContextFromRoot(context))
+    np.testing.assert_array_equal(reference, np.zeros(21))
+    assert strike.current_plan(strike.GetMyContextFromRoot(context)) is None
