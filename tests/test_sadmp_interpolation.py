@@ -5,7 +5,7 @@ import sadmp
 
 
 def test_minimum_jerk_is_the_rest_to_rest_quintic():
-    """minimum_jerk(s) equals sadmp.quintic from (0, 0, 0) to (1, 0, 0) on [0, 1], clipped outside."""
+    """minimum_jerk(s) is sadmp.quintic from (0, 0, 0) to (1, 0, 0) on [0, 1], clipped outside."""
     s = np.linspace(0.0, 1.0, 41)
     z = np.zeros(1)
     p, v, a = sadmp.quintic(z, z, z, np.ones(1), z, z, 1.0).evaluate(s)

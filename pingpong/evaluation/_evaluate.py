@@ -32,6 +32,10 @@ if TYPE_CHECKING:
 
     from ._simulate import StrikeSimulation
 
+# No tqdm monitor thread: the garbage collector it can trigger would destroy Drake objects off
+# the main thread, and Drake's Meshcat aborts the process when it is destroyed on another thread.
+tqdm.monitor_interval = 0
+
 __all__ = ["EvaluatedBall", "ball_seed", "evaluate", "load_strike_model", "run_ball"]
 
 _LOGGER = logging.getLogger(__name__)

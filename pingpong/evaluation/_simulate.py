@@ -34,7 +34,7 @@ from pydrake.systems.primitives import LogVectorOutput, VectorLogSink
 import pingpong.ball as ballmod
 from pingpong.ball import BallSystem, connect_paddle
 from pingpong.perception import PredictorParams
-from pingpong.robot import ArmKinematics, ControllerParams, add_arm_and_table, add_arm_controller
+from pingpong.robot import ArmKinematics, IkOptions, add_arm_and_table, add_arm_controller
 from pingpong.scenario import Scenario
 from pingpong.strike import PlannerRecord, StrikePlan, StrikePlanner, StrikeSystem
 from sadmp import SADMPError, StyleAdaptiveDMP
@@ -44,15 +44,16 @@ from ._results import BallResult
 __all__ = ["StrikeSimulation", "simulate_ball"]
 
 _LOG = logging.getLogger(__name__)
-_KIN_CACHE: dict[str, ArmKinematics] = {}
+_KIN_CACHE: dict[tuple, ArmKinematics] = {}
 _TERMINATED = SimulatorStatus.ReturnReason.kReachedTerminationCondition
 
 
-def _kinematics() -> ArmKinematics:
-    """One shared ArmKinematics per process (its construction costs ~0.1 s)."""
-    if "kin" not in _KIN_CACHE:
-        _KIN_CACHE["kin"] = ArmKinematics()
-    return _KIN_CACHE["kin"]
+def _kinematics(options: IkOptions) -> ArmKinematics:
+    """One shared ArmKinematics per process and IK options (its construction costs ~0.1 s)."""
+    key = dataclasses.astuple(options)
+    if key not in _KIN_CACHE:
+        _KIN_CACHE[key] = ArmKinematics(dataclasses.replace(options))
+    return _KIN_CACHE[key]
 
 
 @dataclasses.dataclass
@@ -88,7 +89,7 @@ class StrikeSimulation:
         self.model = model
         self.meshcat = meshcat
         sim = scenario.simulation
-        self.kin = _kinematics()
+        self.kin = _kinematics(scenario.ik)
         planner = StrikePlanner(model, self.kin, scenario.method, scenario.planner,
                                 scenario.ball, scenario.predictor, scenario.striking)
         builder = DiagramBuilder()
@@ -103,8 +104,7 @@ class StrikeSimulation:
             "strike", StrikeSystem(planner, scenario.camera, scenario.estimator))
         builder.Connect(self.ball.GetOutputPort("ball_state"),
                         self.strike.GetInputPort("ball_state"))
-        # TODO(lead): take the gains from the scenario once SimulationParams holds them.
-        control = add_arm_controller(builder, self.scene, ControllerParams(kp=sim.kp, kd=sim.kd))
+        control = add_arm_controller(builder, self.scene, sim.controller)
         builder.Connect(self.strike.GetOutputPort("reference"), control.reference)
         self._effort = control.effort_limit
         dt = sim.time_step

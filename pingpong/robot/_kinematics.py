@@ -66,7 +66,7 @@ def select_solver() -> SolverInterface:
     raise RuntimeError("neither SNOPT nor IPOPT is available in this pydrake build")
 
 
-@dataclasses.dataclass(frozen=True)
+@dataclasses.dataclass
 class IkOptions:
     """Tolerances and weights of the paddle IK.
 

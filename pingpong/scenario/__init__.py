@@ -1,0 +1,26 @@
+"""Typed strike scenarios, loaded from YAML with pydrake's ``yaml_load_typed``.
+
+One YAML file holds named scenarios (top-level keys); each is a :class:`Scenario`, and any
+field left out keeps its default. A relative path in a YAML file is relative to its folder; a
+default path names the shipped data (``scenarios/`` of the repository or package). Every random
+draw of a run goes through ``random_seed``. :meth:`Scenario.validate` checks every field before
+anything runs.
+"""
+
+from pingpong.exceptions import ScenarioError
+
+from ._scenario import METHODS, REPO_ROOT, SCENARIO_FILE, Scenario, SimulationParams
+from ._yaml import load_scenario, replace, resolve_path, scenario_names
+
+__all__ = [
+    "METHODS",
+    "REPO_ROOT",
+    "SCENARIO_FILE",
+    "Scenario",
+    "ScenarioError",
+    "SimulationParams",
+    "load_scenario",
+    "replace",
+    "resolve_path",
+    "scenario_names",
+]

@@ -1,0 +1,85 @@
+"""The scenario's dataclasses: every section's parameters in one typed object.
+
+Each section's parameter class lives with the code it configures (``BallParams`` in
+``pingpong.ball``, ``PlannerParams`` in ``pingpong.strike``, ...); the scenario gathers them
+and validates them all (:mod:`._checks`) before anything runs.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from pingpong import data_root
+from pingpong.ball import BallParams, BallSource, RallyFile
+from pingpong.exceptions import ScenarioError
+from pingpong.perception import CameraParams, EstimatorParams, PredictorParams
+from pingpong.robot import ControllerParams, IkOptions
+from pingpong.strike import METHOD_NAMES, PlannerParams, StrikingParams
+
+from ._checks import SECTIONS, check_number, check_order, field_at, numbers
+
+__all__ = ["METHODS", "REPO_ROOT", "SCENARIO_FILE", "Scenario", "SimulationParams"]
+
+#: The folder holding the shipped ``scenarios/`` and ``models/`` (the repository root in a
+#: checkout, the package's data folder in an installed wheel; see :mod:`pingpong._resources`).
+REPO_ROOT = data_root()
+#: The shipped scenarios.
+SCENARIO_FILE = REPO_ROOT / "scenarios" / "strike.yaml"
+#: Strike methods (the registry of ``pingpong.strike``): the paper's eq. 13 blend (default);
+#: the paper's baseline (weights of the demonstration whose goal is nearest); one style only.
+METHODS: tuple[str, ...] = METHOD_NAMES
+
+
+@dataclass
+class SimulationParams:
+    """The closed-loop simulation."""
+
+    time_step: float = 0.001  # s, discrete MultibodyPlant step
+    max_time: float = 1.6  # s of simulated time per ball (from the ball's initial state)
+    # Gains of the inverse-dynamics controller (kp 1/s^2, kd 1/s, ki 1/s^3).
+    controller: ControllerParams = field(default_factory=ControllerParams)
+    after_contact: float = 0.05  # s simulated after the paddle contact (then a ball rollout)
+    landing_horizon: float = 2.0  # s, ball rollout after the simulation to find the landing
+
+
+@dataclass
+class Scenario:
+    """One strike scenario."""
+
+    random_seed: int = 0  # every random draw of the run (camera noise, launcher) derives from it
+    method: str = "sadmp"  # one of METHODS
+    demonstrations: str = "scenarios/demonstrations/strokes.json"
+    model: str = ""  # a saved SADMP model; empty: learned from the demonstrations at start
+    # Where the balls come from: !RallyFile {...} (default), !Launcher {...}, !PaperPoints {...}.
+    balls: BallSource = field(default_factory=RallyFile)
+    ball: BallParams = field(default_factory=BallParams)
+    camera: CameraParams = field(default_factory=CameraParams)
+    estimator: EstimatorParams = field(default_factory=EstimatorParams)
+    predictor: PredictorParams = field(default_factory=PredictorParams)
+    striking: StrikingParams = field(default_factory=StrikingParams)
+    planner: PlannerParams = field(default_factory=PlannerParams)
+    simulation: SimulationParams = field(default_factory=SimulationParams)
+    ik: IkOptions = field(default_factory=IkOptions)  # the arm's IK tolerances and weights
+
+    def validate(self) -> Scenario:
+        """Check every field's range (types were checked on reading the YAML); return self.
+
+        Raises:
+            ScenarioError: ``<field>: <what is wrong>, got <value> [unit]``, the first bad field.
+        """
+        if self.method not in METHODS:
+            raise ScenarioError(f"method: must be one of {', '.join(METHODS)}, "
+                                f"got {self.method!r}")
+        for path, key, value in numbers(self):
+            check_number(path, key, value)
+        check_order(self)
+        for name in SECTIONS:  # a section's own checks, e.g. BallParams.validate()
+            check = getattr(field_at(self, name), "validate", None)
+            try:
+                check and check()
+            except (ValueError, TypeError) as err:
+                text = str(err) if str(err).startswith(f"{name}.") else f"{name}: {err}"
+                raise ScenarioError(text) from err
+        return self
+
+
