@@ -8,13 +8,14 @@ from pingpong.robot import (
     add_arm_and_table,
     forehand_swing_targets,
     simulate_arm,
+    trajectory_ik,
 )
 
 
 @pytest.fixture(scope="module")
 def swing():
     times, p_WP, n_W, face = forehand_swing_targets(duration=0.3, num_knots=16)
-    traj = ArmKinematics().solve_trajectory(times, p_WP, n_W, face)
+    traj = trajectory_ik(ArmKinematics(), times, p_WP, n_W, face)
     return times, p_WP, traj
 
 

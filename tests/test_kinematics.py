@@ -11,6 +11,7 @@ from pingpong.robot import (
     KnotStart,
     face_normal_sign,
     paper_striking_points_W,
+    trajectory_ik,
 )
 
 N_FORWARD_W = np.array([0.0, 1.0, 0.0])
@@ -84,7 +85,7 @@ def test_unreachable_pose_names_knot_and_residual(kin):
     times = np.array([0.0, 0.1, 0.2])
     p_WP = np.stack([p_WS, p_WS + [0, 0.01, 0], p_WS + [0, 2.0, 0]])
     with pytest.raises(UnreachablePoseError, match="knot_index=2") as info:
-        kin.solve_trajectory(times, p_WP, N_FORWARD_W, Face.FOREHAND)
+        trajectory_ik(kin, times, p_WP, N_FORWARD_W, Face.FOREHAND)
     assert info.value.knot_index == 2
     assert info.value.position_residual > 1.0
     assert isinstance(info.value, PingpongError)
@@ -95,7 +96,7 @@ def test_trajectory_spline_is_c2_and_hits_knots(kin):
     p_WS = paper_striking_points_W()["forehand"]
     times = np.linspace(0.0, 0.2, 11)
     p_WP = p_WS + np.outer(np.linspace(0, 1, 11), [-0.1, 0.05, 0.05])
-    traj = kin.solve_trajectory(times, p_WP, N_FORWARD_W, Face.FOREHAND)
+    traj = trajectory_ik(kin, times, p_WP, N_FORWARD_W, Face.FOREHAND)
     for k in range(11):
         np.testing.assert_allclose(traj.q(times[k]), traj.q_knots[k], atol=1e-12)
         pos, ang = kin.residuals(traj.q_knots[k], p_WP[k], N_FORWARD_W, Face.FOREHAND)
@@ -114,7 +115,7 @@ def test_bad_inputs_raise_clear_errors(kin):
     with pytest.raises(ValueError, match="n_W"):
         kin.solve_pose(np.zeros(3), np.zeros(3), Face.FOREHAND)
     with pytest.raises(ValueError, match="times"):
-        kin.solve_trajectory(np.array([0.0, 0.0]), np.zeros((2, 3)), N_FORWARD_W, Face.FOREHAND)
+        trajectory_ik(kin, np.array([0.0, 0.0]), np.zeros((2, 3)), N_FORWARD_W, Face.FOREHAND)
 
 
 def test_trajectory_with_a_given_first_knot_and_a_guide(kin):
@@ -131,7 +132,7 @@ def test_trajectory_with_a_given_first_knot_and_a_guide(kin):
         return KnotStart(q_knots[k - 1], q_first, (1e-3, 1e-2))
 
     qd0 = np.full(7, 0.1)
-    traj = kin.solve_trajectory(times, p_WP, N_FORWARD_W, Face.FOREHAND, qd_start=qd0,
+    traj = trajectory_ik(kin, times, p_WP, N_FORWARD_W, Face.FOREHAND, qd_start=qd0,
                                 q_first=q_first, guide=guide,
                                 refinement=KnotRefinement(limit_zone=0.3, limit_gain=0.5))
     assert calls == [(k, k) for k in range(1, 6)]

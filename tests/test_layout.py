@@ -16,8 +16,8 @@ ROOT = Path(__file__).resolve().parents[1]
 MAX_MODULE_LINES = 400
 MAX_FUNCTION_LINES = 60
 #: pingpong's subpackages and top-level modules, lowest first: each may import only earlier ones.
-LAYERS = ("exceptions", "_resources", "ball", "perception", "robot", "strike", "learning",
-          "scenario", "viz", "evaluation", "cli", "robocup")
+LAYERS = ("exceptions", "_validation", "_resources", "ball", "perception", "robot", "strike",
+          "learning", "scenario", "viz", "evaluation", "cli", "robocup")
 
 
 def _sources() -> list[Path]:
@@ -59,7 +59,11 @@ def test_function_bodies_fit_on_a_screen(path: Path) -> None:
 
 @pytest.mark.parametrize("path", _sources(), ids=lambda p: str(p.relative_to(ROOT)))
 def test_no_private_names_across_modules(path: Path) -> None:
-    """No module imports a private name (``_x``) or another subpackage's private module."""
+    """No module imports a private name (``_x``) or another subpackage's private module.
+
+    pingpong's own top-level private modules (``pingpong._validation``) are the package's
+    shared internals: every pingpong module may use them, nothing outside pingpong may.
+    """
     tree = ast.parse(path.read_text())
     package = path.relative_to(ROOT).parts[:2]
     bad = []
@@ -69,8 +73,10 @@ def test_no_private_names_across_modules(path: Path) -> None:
             module = node.module or ""
             if node.level == 0 and any(p.startswith("_") for p in module.split(".")[2:]):
                 bad.append(module)
-            if node.level == 0 and module.startswith("pingpong.") and "._" in module:
-                if tuple(module.split(".")[:2]) != package:
+            parts = module.split(".")
+            shared = len(parts) == 2 and package[0] == "pingpong"
+            if node.level == 0 and parts[0] == "pingpong" and "._" in module and not shared:
+                if tuple(parts[:2]) != package:
                     bad.append(module)
     assert not bad, f"{path.name} imports private names {bad}"
 

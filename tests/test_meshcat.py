@@ -5,7 +5,12 @@ import numpy as np
 import pytest
 from matplotlib.image import imread
 
-from pingpong.robot import ArmKinematics, forehand_swing_targets, paper_striking_points_W
+from pingpong.robot import (
+    ArmKinematics,
+    forehand_swing_targets,
+    paper_striking_points_W,
+    trajectory_ik,
+)
 from pingpong.viz import record_swing_html, start_meshcat
 
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
@@ -14,7 +19,7 @@ CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
 @pytest.fixture(scope="module")
 def recording(tmp_path_factory):
     times, p_WP, n_W, face = forehand_swing_targets(duration=0.3, num_knots=16)
-    traj = ArmKinematics().solve_trajectory(times, p_WP, n_W, face)
+    traj = trajectory_ik(ArmKinematics(), times, p_WP, n_W, face)
     meshcat = start_meshcat(port=0)
     targets = np.stack(list(paper_striking_points_W().values()))
     out = tmp_path_factory.mktemp("meshcat") / "swing.html"

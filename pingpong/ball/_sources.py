@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import logging
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -207,29 +208,38 @@ def launcher_balls(lp: Launcher, params: BallParams, random_seed: int) -> list[G
         ScenarioError: The ranges never give a valid flight in repeated draws.
     """
     rng = np.random.default_rng([random_seed, 1])
-    out: list[GeneratedBall] = []
-    for i in range(lp.count):
-        for _ in range(_MAX_DRAWS):
-            p_W0 = _uniform(rng, lp.p_min, lp.p_max)
-            b_xy = _uniform(rng, lp.bounce_min, lp.bounce_max)
-            duration = float(rng.uniform(lp.flight_time_min, lp.flight_time_max))
-            w0 = rng.uniform(-lp.spin_max, lp.spin_max, size=3)
-            p_W_bounce = np.array([b_xy[0], b_xy[1], params.radius])
-            guess = ballistic_velocity(p_W0, p_W_bounce, duration, params.gravity)
-            v0 = shoot_velocity(p_W0, w0, p_W_bounce, duration, guess, params, with_table=False)
-            if v0 is None:
-                continue
-            state = record_from_state(f"launcher_{i:04d}", np.concatenate([p_W0, v0, w0]))
-            _, _, bounces = rollout(state, duration + 0.01, 0.001, params)
-            if bounces and abs(bounces[0][0] - duration) < 2e-3 and float(
-                np.linalg.norm(bounces[0][1][0:2] - b_xy)
-            ) < 5e-3:
-                out.append(GeneratedBall(state["id"], state, duration, p_W_bounce))
-                break
-        else:
-            raise ScenarioError(f"balls: !Launcher gives no valid flight in {_MAX_DRAWS} draws "
-                                f"with {lp}")
-    return out
+    return [_redraw(lambda i=i: _launcher_draw(i, lp, params, rng),
+                    f"!Launcher gives no valid flight with {lp}") for i in range(lp.count)]
+
+
+def _launcher_draw(i: int, lp: Launcher, params: BallParams,
+                   rng: np.random.Generator) -> GeneratedBall | None:
+    """One draw of launcher ball ``i``: the ball, or None if its flight is not as drawn."""
+    p_W0 = _uniform(rng, lp.p_min, lp.p_max)
+    b_xy = _uniform(rng, lp.bounce_min, lp.bounce_max)
+    duration = float(rng.uniform(lp.flight_time_min, lp.flight_time_max))
+    w0 = rng.uniform(-lp.spin_max, lp.spin_max, size=3)
+    p_W_bounce = np.array([b_xy[0], b_xy[1], params.radius])
+    guess = ballistic_velocity(p_W0, p_W_bounce, duration, params.gravity)
+    v0 = shoot_velocity(p_W0, w0, p_W_bounce, duration, guess, params, with_table=False)
+    if v0 is None:
+        return None
+    state = record_from_state(f"launcher_{i:04d}", np.concatenate([p_W0, v0, w0]))
+    _, _, bounces = rollout(state, duration + 0.01, 0.001, params)
+    if bounces and abs(bounces[0][0] - duration) < 2e-3 and float(
+        np.linalg.norm(bounces[0][1][0:2] - b_xy)
+    ) < 5e-3:
+        return GeneratedBall(state["id"], state, duration, p_W_bounce)
+    return None
+
+
+def _redraw(draw: Callable[[], GeneratedBall | None], what: str) -> GeneratedBall:
+    """Call ``draw`` until it gives a ball (at most ``_MAX_DRAWS`` times, deterministic)."""
+    for _ in range(_MAX_DRAWS):
+        ball = draw()
+        if ball is not None:
+            return ball
+    raise ScenarioError(f"balls: {what} in {_MAX_DRAWS} draws")
 
 
 def paper_point_balls(pp: PaperPoints, points_W: dict[str, np.ndarray], params: BallParams,
@@ -259,42 +269,45 @@ def paper_point_balls(pp: PaperPoints, points_W: dict[str, np.ndarray], params: 
     Raises:
         ScenarioError: No valid flight in repeated draws.
     """
-    lp = pp
-    g = params.gravity
     rng = np.random.default_rng([random_seed, 2])
     out: list[GeneratedBall] = []
     for i in range(pp.count):
         name = PAPER_NEW_POINTS[i % len(PAPER_NEW_POINTS)]
         p_WS = np.asarray(points_W[name], dtype=float)
-        for _ in range(_MAX_DRAWS):
-            p_W0 = _uniform(rng, lp.p_min, lp.p_max)
-            w0 = rng.uniform(-lp.spin_max, lp.spin_max, size=3)
-            k_apex = float(rng.uniform(1.0, 1.15))
-            y_b = float(rng.uniform(-0.9, -0.45))
-            t_after = k_apex * math.sqrt(2.0 * (p_WS[2] - params.radius) / g)
-            # Speeds along y after and (faster, drag and table friction) before the bounce.
-            v_after = (y_b - p_WS[1]) / t_after
-            t_bounce = (p_W0[1] - y_b) / (1.15 * v_after)
-            duration = t_bounce + t_after
-            # First guess: a drag-free flight to the nominal bounce point.
-            x_b = p_W0[0] + (p_WS[0] - p_W0[0]) * t_bounce / duration
-            p_W_b = np.array([x_b, y_b, params.radius])
-            guess = ballistic_velocity(p_W0, p_W_b, t_bounce, g)
-            v0 = shoot_velocity(p_W0, w0, p_WS, duration, guess, params, with_table=True)
-            if v0 is None:
-                continue
-            state = record_from_state(f"paper_{name}_{i:04d}", np.concatenate([p_W0, v0, w0]))
-            _, _, bounces = rollout(state, duration, 0.001, params)
-            if len(bounces) != 1:
-                continue
-            p_b = bounces[0][1]
-            if -TABLE_HALF_LENGTH < p_b[1] < 0.0 and abs(p_b[0]) < TABLE_HALF_WIDTH:
-                out.append(GeneratedBall(state["id"], state, duration, p_WS))
-                break
-        else:
-            raise ScenarioError(f"balls: !PaperPoints found no flight through {name} in "
-                                f"{_MAX_DRAWS} draws with {pp}")
+        out.append(_redraw(lambda i=i, name=name, p_WS=p_WS: _paper_draw(i, name, p_WS, pp,
+                                                                         params, rng),
+                           f"!PaperPoints found no flight through {name} with {pp}"))
     return out
+
+
+def _paper_draw(i: int, name: str, p_WS: np.ndarray, pp: PaperPoints, params: BallParams,
+                rng: np.random.Generator) -> GeneratedBall | None:
+    """One draw of paper-point ball ``i`` through ``p_WS``, or None if its flight is not valid."""
+    g = params.gravity
+    p_W0 = _uniform(rng, pp.p_min, pp.p_max)
+    w0 = rng.uniform(-pp.spin_max, pp.spin_max, size=3)
+    k_apex = float(rng.uniform(1.0, 1.15))
+    y_b = float(rng.uniform(-0.9, -0.45))
+    t_after = k_apex * math.sqrt(2.0 * (p_WS[2] - params.radius) / g)
+    # Speeds along y after and (faster, drag and table friction) before the bounce.
+    v_after = (y_b - p_WS[1]) / t_after
+    t_bounce = (p_W0[1] - y_b) / (1.15 * v_after)
+    duration = t_bounce + t_after
+    # First guess: a drag-free flight to the nominal bounce point.
+    x_b = p_W0[0] + (p_WS[0] - p_W0[0]) * t_bounce / duration
+    p_W_b = np.array([x_b, y_b, params.radius])
+    guess = ballistic_velocity(p_W0, p_W_b, t_bounce, g)
+    v0 = shoot_velocity(p_W0, w0, p_WS, duration, guess, params, with_table=True)
+    if v0 is None:
+        return None
+    state = record_from_state(f"paper_{name}_{i:04d}", np.concatenate([p_W0, v0, w0]))
+    _, _, bounces = rollout(state, duration, 0.001, params)
+    if len(bounces) != 1:
+        return None
+    p_b = bounces[0][1]
+    if -TABLE_HALF_LENGTH < p_b[1] < 0.0 and abs(p_b[0]) < TABLE_HALF_WIDTH:
+        return GeneratedBall(state["id"], state, duration, p_WS)
+    return None
 
 
 def file_balls(

@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from typing import NamedTuple
 
 import numpy as np
 
+from pingpong._validation import check_fields
 from pingpong.exceptions import PingpongError
 
 TABLE_HALF_WIDTH: float = 0.7625  # m, half of 1.525 m (ITTF), along x
@@ -50,19 +50,10 @@ class BallParams:
 
     def validate(self) -> None:
         """Raise `BallModelError` naming the first out-of-range coefficient."""
-        positive = ("radius", "mass", "gravity", "paddle_radius", "max_substep")
-        for name in positive:
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value > 0.0):
-                raise BallModelError(f"BallParams.{name} must be finite and > 0, got {value!r}")
-        for name in ("k_drag", "k_magnus", "table_friction", "paddle_friction"):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value >= 0.0):
-                raise BallModelError(f"BallParams.{name} must be finite and >= 0, got {value!r}")
-        for name in ("table_restitution", "paddle_restitution"):
-            value = getattr(self, name)
-            if not (0.0 <= value <= 1.0):
-                raise BallModelError(f"BallParams.{name} must be in [0, 1], got {value!r}")
+        check_fields(self, BallModelError,
+                     positive=("radius", "mass", "gravity", "paddle_radius", "max_substep"),
+                     nonnegative=("k_drag", "k_magnus", "table_friction", "paddle_friction"),
+                     unit_interval=("table_restitution", "paddle_restitution"))
 
 
 @dataclass(frozen=True)

@@ -12,7 +12,7 @@ recording, so `generate_demonstrations` produces a stand-in by a deterministic s
 2. Human-like variation between repetitions (all from ``numpy.random.default_rng(seed)``):
    phase durations +-10 %, backswing amplitude +-15 %, impact speed, striking-point jitter
    (2 cm per axis), impact-normal jitter (about 3 deg), motion-capture noise (1 mm per axis).
-3. Kinematic feasibility: every path is solved by `ArmKinematics.solve_trajectory` (knots
+3. Kinematic feasibility: every path is solved by `pingpong.robot.trajectory_ik` (knots
    20 ms apart, joint limits and minimum distance); a draw that is unreachable or whose joint
    spline jumps between IK branches (a joint faster than twice its velocity limit) is redrawn
    (from the same generator, so still deterministic); the joint spline is sampled at 125 Hz,
@@ -43,6 +43,7 @@ from pingpong.robot import (
     Face,
     JointTrajectory,
     p_W_from_R,
+    trajectory_ik,
 )
 
 __all__ = [
@@ -163,7 +164,7 @@ def _feasible_stroke(kin: ArmKinematics, style: str, face: Face, q_ready: np.nda
     for _ in range(max_draws):
         times, p, n, t_impact = _designed_path(style, rng)
         try:
-            traj = kin.solve_trajectory(times, p, n, face, q_seed=q_ready)
+            traj = trajectory_ik(kin, times, p, n, face, q_seed=q_ready)
         except UnreachablePoseError:
             continue
         t_fine = np.linspace(times[0], times[-1], 200)

@@ -7,6 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from pingpong._validation import check_fields
 from pingpong.exceptions import PingpongError
 
 __all__ = ["CameraError", "CameraMeasurements", "CameraParams", "measure", "sample_camera"]
@@ -29,18 +30,9 @@ class CameraParams:
 
     def validate(self) -> None:
         """Raise `CameraError` naming the first out-of-range parameter."""
-        for name in ("rate_hz", "outlier_sigma"):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value > 0.0):
-                raise CameraError(f"CameraParams.{name} must be finite and > 0, got {value!r}")
-        for name in ("sigma", "latency"):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value >= 0.0):
-                raise CameraError(f"CameraParams.{name} must be finite and >= 0, got {value!r}")
-        for name in ("dropout_prob", "outlier_prob"):
-            value = getattr(self, name)
-            if not (0.0 <= value <= 1.0):
-                raise CameraError(f"CameraParams.{name} must be in [0, 1], got {value!r}")
+        check_fields(self, CameraError, positive=("rate_hz", "outlier_sigma"),
+                     nonnegative=("sigma", "latency"),
+                     unit_interval=("dropout_prob", "outlier_prob"))
 
 
 @dataclass(frozen=True)

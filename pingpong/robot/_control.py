@@ -10,13 +10,14 @@ controller's model is a continuous-time plant of the arm alone (the welded base,
 from __future__ import annotations
 
 import dataclasses
-import math
 
 import numpy as np
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.controllers import InverseDynamicsController
 from pydrake.systems.framework import DiagramBuilder, InputPort, OutputPort
 from pydrake.systems.primitives import Demultiplexer, Saturation
+
+from pingpong._validation import check_fields
 
 from ._model import ArmScene, add_arm, joint_limits, make_parser
 
@@ -38,10 +39,7 @@ class ControllerParams:
 
     def validate(self) -> None:
         """Raise ValueError naming the first gain that is not finite and >= 0."""
-        for name in ("kp", "kd", "ki"):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value >= 0.0):
-                raise ValueError(f"ControllerParams.{name} must be finite and >= 0, got {value!r}")
+        check_fields(self, ValueError, nonnegative=("kp", "kd", "ki"))
 
 
 @dataclasses.dataclass

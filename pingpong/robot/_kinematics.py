@@ -29,13 +29,6 @@ from pydrake.systems.framework import DiagramBuilder
 from pingpong.exceptions import UnreachablePoseError
 
 from ._model import Face, add_arm_and_table, face_normal_sign, joint_limits
-from ._trajectory import (
-    JointTrajectory,
-    KnotGuide,
-    KnotRefinement,
-    extrapolating_guide,
-    trajectory_ik,
-)
 
 __all__ = [
     "Q_READY",
@@ -369,26 +362,3 @@ class ArmKinematics:
             np.max(np.abs(e_p)) <= opts.position_tolerance and angle <= opts.angle_tolerance
         )
 
-    def solve_trajectory(
-        self,
-        times: np.ndarray,
-        p_WP: np.ndarray,
-        n_W: np.ndarray,
-        face: Face,
-        q_seed: np.ndarray | None = None,
-        use_dls: bool = True,
-        qd_start: np.ndarray | None = None,
-        qd_end: np.ndarray | None = None,
-        *,
-        q_first: np.ndarray | None = None,
-        guide: KnotGuide = extrapolating_guide,
-        refinement: KnotRefinement | None = None,
-    ) -> JointTrajectory:
-        """Solve IK knot by knot along a Cartesian paddle path and fit a C2 spline.
-
-        `pingpong.robot.trajectory_ik` with this kinematics (which documents the arguments,
-        the returned `JointTrajectory` and the `UnreachablePoseError`).
-        """
-        return trajectory_ik(self, times, p_WP, n_W, face, q_seed=q_seed, use_dls=use_dls,
-                             qd_start=qd_start, qd_end=qd_end, q_first=q_first, guide=guide,
-                             refinement=refinement)

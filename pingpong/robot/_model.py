@@ -214,15 +214,9 @@ def add_arm(plant: MultibodyPlant, parser: Parser | None = None) -> ModelInstanc
 
 
 def add_table(plant: MultibodyPlant, parser: Parser | None = None) -> ModelInstanceIndex:
-    """Add the table and net (welded to the world by their file) to ``plant``.
+    """Add the table and net (welded to the world by their file); return their model instance.
 
-    Args:
-        plant: An unfinalised plant.
-        parser: A parser from :func:`make_parser`; made if None.
-
-    Returns:
-        The table's model instance.
-
+    ``parser`` is one from :func:`make_parser` (made if None).
     """
     parser = parser or make_parser(plant)
     (table,) = parser.AddModels(url=TABLE_URL)

@@ -17,8 +17,8 @@ from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput, TrajectorySource, VectorLogSink
 
 from ._control import ControllerParams, add_arm_controller
-from ._kinematics import JointTrajectory
 from ._model import ArmScene, Face, add_arm_and_table, joint_limits, paper_striking_points_W
+from ._trajectory import JointTrajectory
 
 __all__ = [
     "ArmSimDiagram",

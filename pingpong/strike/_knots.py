@@ -1,6 +1,6 @@
 """Joint angles of a swing: the impact posture and the IK of the paddle path's knots.
 
-The knots are solved by `pingpong.robot.ArmKinematics.solve_trajectory` with a `SwingGuide`:
+The knots are solved by `pingpong.robot.trajectory_ik` with a `SwingGuide`:
 up to the impact each knot's damped least squares starts from a joint-space minimum-jerk blend
 of the first knot's q to the impact's q_hit plus the previous knot's offset from that blend (and
 is pulled toward the blend in the null space), so the joint path stays on one IK branch; after
@@ -14,7 +14,14 @@ from __future__ import annotations
 import numpy as np
 
 import sadmp
-from pingpong.robot import ArmKinematics, Face, JointTrajectory, KnotRefinement, KnotStart
+from pingpong.robot import (
+    ArmKinematics,
+    Face,
+    JointTrajectory,
+    KnotRefinement,
+    KnotStart,
+    trajectory_ik,
+)
 
 from ._params import KnotIkParams
 
@@ -143,7 +150,7 @@ def solve_swing(kin: ArmKinematics, times: np.ndarray, p_knots: np.ndarray, n_kn
 
     """
     guide = SwingGuide(times, q_first, q_hit, t_hit, ik)
-    return kin.solve_trajectory(times, p_knots, n_knots, face, qd_start=qd_first,
+    return trajectory_ik(kin, times, p_knots, n_knots, face, qd_start=qd_first,
                                 q_first=q_first, guide=guide, refinement=_refinement(kin, ik))
 
 

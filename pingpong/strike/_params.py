@@ -13,7 +13,7 @@ __all__ = ["FollowThroughParams", "KnotIkParams", "PlannerParams", "ReturnShooti
 
 @dataclass
 class KnotIkParams:
-    """IK of the paddle path's knots (`pingpong.robot.ArmKinematics.solve_trajectory`)."""
+    """IK of the paddle path's knots (`pingpong.robot.trajectory_ik`)."""
 
     position_tol: float = 5e-4  # m, blade-centre tolerance of a knot near the impact
     angle_tol: float = 2e-3  # rad, face-normal tolerance of a knot near the impact

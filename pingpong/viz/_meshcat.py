@@ -26,16 +26,6 @@ from pingpong.robot import (
     simulate_arm,
 )
 
-__all__ = [
-    "CAMERA_P_WC",
-    "CAMERA_P_WT",
-    "draw_paddle_path",
-    "draw_targets",
-    "record_swing_html",
-    "set_default_camera",
-    "start_meshcat",
-]
-
 _LOGGER = logging.getLogger(__name__)
 
 CAMERA_P_WC = np.array([1.1, -0.55, 0.75])

@@ -21,6 +21,7 @@ from pingpong.robot import (
     forehand_swing_targets,
     paper_striking_points_W,
     simulate_arm,
+    trajectory_ik,
 )
 
 REPEATS = 5
@@ -60,9 +61,9 @@ def main() -> None:
     rows.append(("IK one knot, DLS refinement (3 mm step)", f"{t_dls * 1e3:.3f} ms", "", ""))
 
     times, p_WP, n_all, face = forehand_swing_targets(0.3, 100)
-    t_plain = _median_time(lambda: kin.solve_trajectory(times, p_WP, n_all, face, use_dls=False))
-    t_fast = _median_time(lambda: kin.solve_trajectory(times, p_WP, n_all, face, use_dls=True))
-    fast = kin.solve_trajectory(times, p_WP, n_all, face, use_dls=True)
+    t_plain = _median_time(lambda: trajectory_ik(kin, times, p_WP, n_all, face, use_dls=False))
+    t_fast = _median_time(lambda: trajectory_ik(kin, times, p_WP, n_all, face, use_dls=True))
+    fast = trajectory_ik(kin, times, p_WP, n_all, face, use_dls=True)
     rows.append(
         (
             "100-knot trajectory IK, plain full solver (baseline)",
@@ -80,7 +81,7 @@ def main() -> None:
         )
     )
 
-    traj = kin.solve_trajectory(*forehand_swing_targets(0.3, 16)[:3], face)
+    traj = trajectory_ik(kin, *forehand_swing_targets(0.3, 16)[:3], face)
     sim_duration = 2.0
 
     def sim_speed(time_step: float) -> tuple[float, float]:
