@@ -3,6 +3,7 @@ import pytest
 from pydrake.systems.framework import DiagramBuilder
 
 from pingpong.robot import (
+    Q_READY,
     ArmKinematics,
     ControllerParams,
     add_arm_and_table,
@@ -55,14 +56,27 @@ def test_simulation_is_deterministic(swing, result):
     np.testing.assert_array_equal(again.tau, result.tau)
 
 
-def test_scene_hooks_for_a_ball_system():
-    """add_arm_and_table exposes the plant ports and the paddle body a ball system needs."""
-    scene = add_arm_and_table(DiagramBuilder(), time_step=1e-3)
+def test_scene_hooks_for_a_ball_system(arm_kinematics):
+    """The scene's plant ports give the paddle pose and spatial velocity a ball system reads:
+    the pose of the paddle body is the arm's FK, its velocity the Jacobian times q-dot."""
+    builder = DiagramBuilder()
+    scene = add_arm_and_table(builder, time_step=1e-3)
     assert scene.plant.time_step() == pytest.approx(1e-3)
     assert scene.paddle.name() == "paddle"
-    assert scene.plant.get_body(scene.paddle.index()).name() == "paddle"
-    assert scene.plant.get_body_poses_output_port().size() == 0  # abstract port
-    assert scene.plant.get_body_spatial_velocities_output_port() is not None
+    diagram = builder.Build()
+    context = scene.plant.GetMyContextFromRoot(diagram.CreateDefaultContext())
+    q, qd = Q_READY + 0.05, np.linspace(-0.8, 0.8, 7)
+    scene.plant.SetPositions(context, scene.arm, q)
+    scene.plant.SetVelocities(context, scene.arm, qd)
+    i = scene.paddle.index()
+    X_WP = scene.plant.get_body_poses_output_port().Eval(context)[i]
+    V_WP = scene.plant.get_body_spatial_velocities_output_port().Eval(context)[i]
+    X_ref = arm_kinematics.forward_kinematics(q)
+    np.testing.assert_allclose(X_WP.translation(), X_ref.translation(), atol=1e-12)
+    np.testing.assert_allclose(X_WP.rotation().matrix(), X_ref.rotation().matrix(), atol=1e-12)
+    J = arm_kinematics.paddle_jacobian(q)
+    np.testing.assert_allclose(V_WP.rotational(), J[:3] @ qd, atol=1e-12)
+    np.testing.assert_allclose(V_WP.translational(), J[3:] @ qd, atol=1e-12)
 
 
 def test_controller_gains_are_used_and_checked(swing, result):

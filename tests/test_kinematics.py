@@ -22,9 +22,13 @@ def kin():
     return ArmKinematics()
 
 
-def test_solver_is_snopt_or_ipopt(kin):
-    """The nonlinear solver is SNOPT when available, otherwise IPOPT."""
-    assert kin.solver_name in ("SNOPT", "IPOPT")
+def test_solver_is_snopt_when_the_build_has_it_else_ipopt(kin):
+    """The IK uses SNOPT exactly when this pydrake build has it (available and enabled)."""
+    from pydrake.solvers import SnoptSolver
+
+    snopt = SnoptSolver()
+    expected = "SNOPT" if snopt.available() and snopt.enabled() else "IPOPT"
+    assert kin.solver_name == expected
 
 
 @pytest.mark.parametrize("name", sorted(PAPER_STRIKING_FACES))
