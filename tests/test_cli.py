@@ -4,31 +4,19 @@ from __future__ import annotations
 
 import json
 import subprocess
-import sys
 from pathlib import Path
 
 import pytest
+from cli_helpers import PINGPONG, without_timing
 
 from pingpong.ball import DEFAULT_SUBSET, load_ball_states
 from pingpong.scenario import scenario_names
 
-_SCRIPT = Path(sys.executable).with_name("pingpong")
-_CMD = [str(_SCRIPT)] if _SCRIPT.exists() else [sys.executable, "-m", "pingpong.cli"]
-# Wall-clock values differ between runs; everything else must not.
-_TIMING_KEYS = {"wall_time_s", "time_per_ball_s", "planning_latency_median_s",
-                "planning_latency_p95_s"}
-
 
 def _run(*args: str, timeout: float = 240.0) -> subprocess.CompletedProcess:
-    return subprocess.run([*_CMD, *args], capture_output=True, text=True, timeout=timeout)
+    return subprocess.run([*PINGPONG, *args], capture_output=True, text=True, timeout=timeout)
 
 
-def _without_timing(data: object) -> object:
-    if isinstance(data, dict):
-        return {k: _without_timing(v) for k, v in data.items() if k not in _TIMING_KEYS}
-    if isinstance(data, list):
-        return [_without_timing(v) for v in data]
-    return data
 
 
 @pytest.mark.parametrize("sub", [None, "run", "evaluate", "plots", "learn"])
@@ -70,7 +58,7 @@ def test_relative_paths_are_relative_to_the_working_directory(tmp_path: Path) ->
     (tmp_path / "sub" / "mine.yaml").write_text("mine:\n  balls: !RallyFile {file: data/b.json}\n")
     for args in (["sub/mine.yaml", "--count", "1"],
                  ["rally", "--balls", "sub/data/b.json", "--count", "all"]):
-        proc = subprocess.run([*_CMD, "evaluate", *args, "--json", "o.json", "--no-progress"],
+        proc = subprocess.run([*PINGPONG, "evaluate", *args, "--json", "o.json", "--no-progress"],
                               cwd=tmp_path, capture_output=True, text=True, timeout=240)
         assert proc.returncode == 0, proc.stderr
         got = [b["id"] for b in json.loads((tmp_path / "o.json").read_text())["balls"]]
@@ -141,7 +129,7 @@ def test_evaluate_json_follows_contract_3_and_the_seed(tmp_path: Path) -> None:
     for b in data["balls"]:
         assert {"id", "reachable", "hit", "returned", "landing_error_m"} <= set(b)
         assert all(isinstance(b[k], bool) for k in ("reachable", "hit", "returned"))
-    first, second = _without_timing(outs[0]), _without_timing(outs[1])
+    first, second = without_timing(outs[0]), without_timing(outs[1])
     for key in ("jobs", "jobs_requested"):  # what ran, recorded: the only difference
         assert (first["summary"].pop(key), second["summary"].pop(key)) == (1, 2)
     assert first["summary"]["interrupted"] is False and first["summary"]["balls_requested"] == 2

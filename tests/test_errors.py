@@ -16,14 +16,10 @@ import time
 from pathlib import Path
 
 import pytest
+from cli_helpers import PINGPONG, without_timing
 
 from pingpong.ball import DEFAULT_SUBSET, load_ball_states
 from pingpong.cli import main
-
-_SCRIPT = Path(sys.executable).with_name("pingpong")
-_CMD = [str(_SCRIPT)] if _SCRIPT.exists() else [sys.executable, "-m", "pingpong.cli"]
-_TIMING_KEYS = {"wall_time_s", "time_per_ball_s", "planning_latency_median_s",
-                "planning_latency_p95_s"}
 
 
 @pytest.fixture(autouse=True)
@@ -138,12 +134,6 @@ def test_bad_input_exits_2_with_one_line_naming_the_field(
     assert not (tmp_path / "out.json").exists() and not (tmp_path / "out.jsonl").exists()
 
 
-def _without_timing(data: object) -> object:
-    if isinstance(data, dict):
-        return {k: _without_timing(v) for k, v in data.items() if k not in _TIMING_KEYS}
-    if isinstance(data, list):
-        return [_without_timing(v) for v in data]
-    return data
 
 
 def _workers(pid: int) -> list[int]:
@@ -169,9 +159,9 @@ def test_ctrl_c_stops_workers_writes_partial_json_and_exits_130(tmp_path: Path) 
     """SIGINT after the first streamed record: exit 130 within 2 s, no traceback, the partial
     JSON written (interrupted, its balls in the log), and no worker process left."""
     out, log = tmp_path / "out.json", tmp_path / "out.jsonl"
-    proc = subprocess.Popen([*_CMD, "evaluate", "rally", "--count", "6", "--jobs", "2", "--json",
-                             str(out), "--no-progress"], stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)
+    argv = [*PINGPONG, "evaluate", "rally", "--count", "6", "--jobs", "2", "--json", str(out),
+            "--no-progress"]
+    proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     deadline = time.monotonic() + 240
     while not (log.exists() and len(log.read_text().splitlines()) >= 2):
         assert proc.poll() is None and time.monotonic() < deadline, proc.stderr.read()
@@ -197,17 +187,17 @@ def test_resume_skips_logged_balls_and_gives_the_uninterrupted_json(tmp_path: Pa
     the logged ball is not run again, the final JSON equals the uninterrupted one."""
     full, cut = tmp_path / "full.json", tmp_path / "cut.json"
     base = ["evaluate", "rally", "--count", "2", "--no-progress"]
-    proc = subprocess.run([*_CMD, *base, "--json", str(full)], capture_output=True, text=True,
+    proc = subprocess.run([*PINGPONG, *base, "--json", str(full)], capture_output=True, text=True,
                           timeout=300)
     assert proc.returncode == 0, proc.stderr
     lines = (tmp_path / "full.jsonl").read_text().splitlines()
     assert len(lines) == 3  # header and two balls
     (tmp_path / "cut.jsonl").write_text("\n".join(lines[:2]) + "\n" + lines[2][:40])
-    proc = subprocess.run([*_CMD, *base, "--json", str(cut), "--resume"], capture_output=True,
+    proc = subprocess.run([*PINGPONG, *base, "--json", str(cut), "--resume"], capture_output=True,
                           text=True, timeout=300)
     assert proc.returncode == 0, proc.stderr
     first, second = json.loads(full.read_text()), json.loads(cut.read_text())
-    assert _without_timing(first) == _without_timing(second)
+    assert without_timing(first) == without_timing(second)
     # The logged ball kept its record (its wall time too): it was not simulated again.
     assert first["balls"][0]["wall_time_s"] == second["balls"][0]["wall_time_s"]
     assert len((tmp_path / "cut.jsonl").read_text().splitlines()) == 3

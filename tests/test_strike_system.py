@@ -88,6 +88,15 @@ def _advance(simulator: Simulator, strike: StrikeSystem, t_final: float = _T_FIN
         simulator.AdvanceTo(min(strike.next_capture_time(strike_context), t_final))
 
 
+def _fly_one(params: PlannerParams, x0: np.ndarray, seed: int) -> tuple[StrikeSystem, object]:
+    """One ball through a fresh diagram: the StrikeSystem and its record at the end."""
+    diagram, ball, strike = _build(params)
+    simulator = Simulator(diagram)
+    _start(diagram, ball, strike, simulator.get_mutable_context(), x0, seed)
+    _advance(simulator, strike)
+    return strike, strike.record(strike.GetMyContextFromRoot(simulator.get_context()))
+
+
 def _fingerprint(strike: StrikeSystem, context: Context) -> tuple:
     """What a ball did in the system: its predictions, plans, and the filter's last estimate."""
     strike_context = strike.GetMyContextFromRoot(context)
@@ -112,11 +121,7 @@ def test_replans_only_when_the_striking_point_moves_and_not_too_often() -> None:
     params = PlannerParams(replan_tolerance=0.01, replan_period=0.03, lock_time=0.0)
     n_skipped = 0
     for seed, x0 in enumerate(_incoming(3)):
-        diagram, ball, strike = _build(params)
-        simulator = Simulator(diagram)
-        _start(diagram, ball, strike, simulator.get_mutable_context(), x0, seed)
-        _advance(simulator, strike)
-        record = strike.record(strike.GetMyContextFromRoot(simulator.get_context()))
+        strike, record = _fly_one(params, x0, seed)
         calls = strike.planner.calls
         assert record.n_plans == len(calls) >= 2
         t_pred = np.array([t for t, _ in record.predictions])
@@ -144,11 +149,7 @@ def test_no_prediction_or_plan_after_the_lock_time(lock_time: float) -> None:
     re-planned (without the lock the same ball is re-planned after that time)."""
     params = PlannerParams(replan_tolerance=0.0, replan_period=0.02, lock_time=lock_time)
     for seed, x0 in enumerate(_incoming(3)):
-        diagram, ball, strike = _build(params)
-        simulator = Simulator(diagram)
-        _start(diagram, ball, strike, simulator.get_mutable_context(), x0, seed)
-        _advance(simulator, strike)
-        record = strike.record(strike.GetMyContextFromRoot(simulator.get_context()))
+        strike, record = _fly_one(params, x0, seed)
         assert record.n_plans >= 2
         for t, _, previous in strike.planner.calls:
             assert previous is None or t <= previous.t_hit - lock_time + 1e-9
