@@ -11,10 +11,12 @@ from ._data import (
     load_ball_states,
 )
 from ._flight import (
+    flight_derivative,
     flight_jacobian,
     rk4_step,
 )
 from ._rebound import (
+    impulse_rebound,
     kinetic_energy,
     paddle_rebound,
     table_rebound,
@@ -49,6 +51,7 @@ from ._system import (
     connect_paddle,
 )
 from ._table import (
+    FLOOR_Z,
     NET_HALF_LENGTH,
     NET_HEIGHT,
     STATE_KEYS,
@@ -58,9 +61,14 @@ from ._table import (
     BallModelError,
     BallParams,
     PaddleMotion,
+    RolloutResult,
 )
 
 __all__ = [
+    "FLOOR_Z",
+    "RolloutResult",
+    "flight_derivative",
+    "impulse_rebound",
     "BallDataError",
     "BallEvent",
     "BallModelError",
