@@ -25,7 +25,8 @@ def minimum_jerk(s: np.ndarray | float) -> np.ndarray:
 
     """
     s = np.clip(np.asarray(s, dtype=float), 0.0, 1.0)
-    return s * s * s * (10.0 + s * (-15.0 + 6.0 * s))
+    # The expanded form (not Horner's): the rounding every caller's stored results were made with.
+    return 10.0 * s**3 - 15.0 * s**4 + 6.0 * s**5
 
 
 def slerp(a: np.ndarray, b: np.ndarray, s: np.ndarray | float) -> np.ndarray:
