@@ -53,8 +53,8 @@ class StrikingWorkspace:
 
     def describe(self) -> str:
         """The box in words, with its numbers (for summaries and messages)."""
-        return (f"|x - {self.x_centre:.4f}| <= {self.half_width} m and "
-                f"{self.z_W[0]} <= z <= {self.z_W[1]} m")
+        return (f"|x - {self.x_centre:.3f}| <= {self.half_width:.3f} m and "
+                f"{self.z_W[0]:.3f} <= z <= {self.z_W[1]:.3f} m")
 
 
 @dataclass(frozen=True)
