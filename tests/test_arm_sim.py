@@ -7,6 +7,7 @@ from pingpong.robot import (
     ArmKinematics,
     ControllerParams,
     add_arm_and_table,
+    build_arm_diagram,
     forehand_swing_targets,
     simulate_arm,
     trajectory_ik,
@@ -81,7 +82,8 @@ def test_scene_hooks_for_a_ball_system(arm_kinematics):
 
 def test_controller_gains_are_used_and_checked(swing, result):
     """Softer gains track the same swing worse; a negative gain is refused, naming it."""
-    soft = simulate_arm(swing[2], gains=ControllerParams(kp=100.0, kd=20.0))
+    soft = simulate_arm(swing[2], built=build_arm_diagram(
+        swing[2], gains=ControllerParams(kp=100.0, kd=20.0)))
     assert np.abs(soft.q - soft.q_ref).max() > np.abs(result.q - result.q_ref).max()
     with pytest.raises(ValueError, match="kd"):
-        simulate_arm(swing[2], gains=ControllerParams(kd=-1.0))
+        build_arm_diagram(swing[2], gains=ControllerParams(kd=-1.0))

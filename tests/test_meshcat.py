@@ -53,13 +53,25 @@ def test_screenshot_shows_table_and_red_paddle(recording, tmp_path):
         "--disable-background-networking",
         "--disable-component-update",
         "--disable-sync",
-        f"--user-data-dir={tmp_path / 'profile'}",
         f"--screenshot={png}",
         "--window-size=1024,768",
         "--virtual-time-budget=8000",
+        "--timeout=30000",  # stop loading after 30 s and take the shot (it can stall)
         path.as_uri(),
     ]
-    subprocess.run(cmd, check=True, timeout=120, capture_output=True)
+    # Output to a file, not a pipe: Chromium's helper processes can outlive it holding a pipe
+    # open. Headless Chromium here now and then stalls before its screenshot: one more try
+    # with a fresh profile then (the picture is checked either way).
+    for attempt in range(2):
+        profile = f"--user-data-dir={tmp_path / f'profile{attempt}'}"
+        with (tmp_path / "chromium.log").open("w") as log:
+            try:
+                subprocess.run([*cmd, profile], check=True, timeout=60, stdout=log,
+                               stderr=subprocess.STDOUT)
+                break
+            except subprocess.TimeoutExpired:
+                if attempt == 1:
+                    raise
     img = imread(png)[..., :3]
     r, g, b = img[..., 0], img[..., 1], img[..., 2]
     table = (b > 0.35) & (b > r + 0.25) & (b > g + 0.15)

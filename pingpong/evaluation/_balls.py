@@ -5,15 +5,7 @@ from __future__ import annotations
 import dataclasses
 from pathlib import Path
 
-from pingpong.ball import (
-    STRIKE_PLANE_KEY,
-    Launcher,
-    PaperPoints,
-    RallyFile,
-    file_balls,
-    launcher_balls,
-    paper_point_balls,
-)
+from pingpong import ball
 from pingpong.exceptions import ScenarioError
 from pingpong.robot import paper_striking_points_W
 from pingpong.scenario import Scenario, resolve_path
@@ -42,23 +34,25 @@ def balls_for(
     n = source.count if count is None else count
     if n < 0:
         raise ScenarioError(f"count: must be >= 0, got {n}")
-    incoming_only = source.incoming_only if isinstance(source, RallyFile) else True
+    incoming_only = source.incoming_only if isinstance(source, ball.RallyFile) else True
     if override_file is not None:
-        return file_balls(override_file, n, 0, incoming_only)
-    if isinstance(source, RallyFile):
-        return file_balls(resolve_path(source.file), n, source.first, source.incoming_only)
+        return ball.file_balls(override_file, n, 0, incoming_only)
+    if isinstance(source, ball.RallyFile):
+        return ball.file_balls(resolve_path(source.file), n, source.first, source.incoming_only)
     if n == 0:
         raise ScenarioError(f"balls.count: !{type(source).__name__} needs a count > 0")
-    if isinstance(source, Launcher):
-        generated = launcher_balls(_with_count(source, n), scenario.ball, scenario.random_seed)
+    if isinstance(source, ball.Launcher):
+        generated = ball.launcher_balls(_with_count(source, n), scenario.ball, scenario.random_seed)
         return [(b.id, b.state) for b in generated]
-    if isinstance(source, PaperPoints):
-        generated = paper_point_balls(_with_count(source, n), paper_striking_points_W(),
+    if isinstance(source, ball.PaperPoints):
+        generated = ball.paper_point_balls(_with_count(source, n), paper_striking_points_W(),
                                       scenario.ball, scenario.random_seed)
         # Each ball is struck at its paper point: its hitting plane is the point's y.
-        return [(b.id, {**b.state, STRIKE_PLANE_KEY: float(b.p_W_target[1])}) for b in generated]
+        key = ball.STRIKE_PLANE_KEY
+        return [(b.id, {**b.state, key: float(b.p_W_target[1])}) for b in generated]
     raise ScenarioError(f"balls: {type(source).__name__} is not a known ball source")
 
 
-def _with_count(source: Launcher | PaperPoints, n: int) -> Launcher | PaperPoints:
+def _with_count(source: ball.Launcher | ball.PaperPoints,
+                n: int) -> ball.Launcher | ball.PaperPoints:
     return dataclasses.replace(source, count=n)

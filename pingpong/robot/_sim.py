@@ -109,29 +109,23 @@ def build_arm_diagram(
     return ArmSimDiagram(diagram, scene, trajectory, state_log, torque_log)
 
 
-def simulate_arm(
-    trajectory: JointTrajectory,
-    duration: float | None = None,
-    time_step: float = 1e-3,
-    gains: ControllerParams | None = None,
-    built: ArmSimDiagram | None = None,
-    simulator: Simulator | None = None,
-) -> ArmSimResult:
+def simulate_arm(trajectory: JointTrajectory, duration: float | None = None,
+                 built: ArmSimDiagram | None = None,
+                 simulator: Simulator | None = None) -> ArmSimResult:
     """Simulate the arm tracking ``trajectory`` from rest at its first knot.
 
     Args:
         trajectory: The joint spline.
         duration: Simulated time [s]; the trajectory's duration if None.
-        time_step: Plant step [s] (ignored if ``built`` is given).
-        gains: Controller gains (ignored if ``built`` is given).
-        built: A diagram from :func:`build_arm_diagram` (e.g. with Meshcat attached).
+        built: A diagram from :func:`build_arm_diagram` (other gains or step, Meshcat
+            attached, ...); the default one (1 ms, default gains) if None.
         simulator: A simulator of ``built.diagram`` to reuse; new (explicit Euler at the plant
             step for the controller's integral state) if None.
 
     Returns:
         The logs.
     """
-    built = built or build_arm_diagram(trajectory, time_step, gains)
+    built = built or build_arm_diagram(trajectory)
     duration = trajectory.duration if duration is None else duration
     if duration <= 0.0:
         raise ValueError(f"duration must be > 0, got {duration}")
