@@ -150,15 +150,15 @@ def check_order(scenario: Scenario) -> None:
                                 f"{every}, got {_fmt(low)}{unit}")
 
 
-#: Scenario fields that name files (``robot.model`` may also be a package:// URL).
-PATH_FIELDS = ("demonstrations", "model", "balls.file", "robot.model")
+#: Scenario fields that name files.
+PATH_FIELDS = ("demonstrations", "model", "balls.file")
 
 
 def check_files(scenario: Scenario) -> None:
     """The files a scenario names exist, and a rally file has balls from ``first`` on."""
     for dotted in PATH_FIELDS:
         value = field_at(scenario, dotted)
-        if isinstance(value, str) and value and "://" not in value and not Path(value).is_file():
+        if isinstance(value, str) and value and not Path(value).is_file():
             what = "is a directory, not a file" if Path(value).is_dir() else "file not found"
             raise ScenarioError(f"{dotted}: {what}, got {value!r}")
     source = scenario.balls

@@ -127,7 +127,7 @@ def _resolve_paths(scenario: Scenario, raw: object, folder: Path) -> None:
             obj = getattr(obj, name, None)
             given = given.get(name) if isinstance(given, dict) else None
         value = getattr(obj, leaf, None)
-        if isinstance(value, str) and value and "://" not in value:
+        if isinstance(value, str) and value:
             base = folder if isinstance(given, dict) and leaf in given else None
             setattr(obj, leaf, str(resolve_path(value, base)))
 

@@ -53,7 +53,8 @@ from pingpong.perception import (
 )
 from sadmp import SADMPError
 
-from ._planner import StrikePlan, StrikePlanner
+from ._plan import StrikePlan
+from ._planner import StrikePlanner
 
 __all__ = ["PlannerRecord", "StrikeSystem"]
 
