@@ -1,0 +1,240 @@
+"""Benchmark of issue 12 ("Speed and scale"): plan latency, per-ball cost, throughput, sadmp.
+
+Every ratio is taken against a baseline measured in the same run, on the same machine:
+
+(a) the plan latency distribution (median, p95, p99, max over every plan of every ball, the
+    first included) on the ``rally`` scenario, and its ratio to one full SNOPT IK solve
+    (``ArmKinematics.solve_pose``, warm-started; the reference for the machine's speed);
+(b) the per-ball wall time divided by the arm-only simulation of the same simulated time (the
+    diagram of ``tests/benchmarks/bench_arm.py``: the arm tracking a forehand swing, 1 ms step,
+    its real-time factor measured here);
+(c) balls per second for 1 local worker, 2 local workers and Ray with 2 workers (worker
+    start-up included; and without it, from the per-ball wall times);
+(d) the sadmp rollout margin over movement_primitives (``bench_sadmp.main``, reused).
+
+Targets (issue 12): plan latency median <= 2 ms and p99 <= 6.7 ms over the 100-ball rally
+evaluation; per-ball wall time <= 4x the arm-only simulation; sadmp >= 100x.
+
+Run:  python tests/benchmarks/bench_speed.py [--count 10] [--json OUT.json]
+          [--skip-throughput] [--skip-ray]
+Progress goes to stderr, the table to stdout.
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import io
+import json
+import statistics
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import bench_sadmp  # noqa: E402
+
+from pingpong.evaluation import balls_for, evaluate, load_strike_model  # noqa: E402
+from pingpong.robot import (  # noqa: E402
+    PAPER_STRIKING_FACES,
+    ArmKinematics,
+    build_arm_diagram,
+    describe_robot,
+    forehand_swing_targets,
+    paper_striking_points_W,
+    trajectory_ik,
+)
+from pingpong.scenario import load_scenario  # noqa: E402
+
+LATENCY_TARGET_MEDIAN_S = 2e-3
+LATENCY_TARGET_P99_S = 6.7e-3
+COST_TARGET = 4.0
+SADMP_TARGET = 100.0
+
+
+def progress(message: str) -> None:
+    """One progress line on stderr."""
+    print(f"[bench_speed {time.strftime('%H:%M:%S')}] {message}", file=sys.stderr, flush=True)
+
+
+def full_ik_solve_s(scenario_name: str, repeats: int = 5) -> float:
+    """Median time of one full (SNOPT) IK solve of the scenario's arm, warm-started [s].
+
+    The paper's three striking points, each solved from its own solution as seed toward a
+    target 3 mm away (as ``bench_arm.py`` does).
+    """
+    scenario = load_scenario(scenario_name)
+    robot = describe_robot(scenario.robot)
+    kin = ArmKinematics(scenario.ik, robot.spec, robot.posture, robot.seeds)
+    n_W = np.array([0.0, 1.0, 0.0])
+    offset = np.array([0.0, -0.003, 0.0])
+    points = paper_striking_points_W()
+    seeds = {k: kin.solve_pose(p, n_W, PAPER_STRIKING_FACES[k]) for k, p in points.items()}
+    samples = []
+    for _ in range(repeats):
+        for k, p in points.items():
+            t0 = time.perf_counter()
+            kin.solve_pose(p + offset, n_W, PAPER_STRIKING_FACES[k], q_seed=seeds[k])
+            samples.append(time.perf_counter() - t0)
+    progress(f"full IK solve ({kin.solver_name}): median {statistics.median(samples) * 1e3:.2f} ms")
+    return statistics.median(samples)
+
+
+def arm_real_time_factor(repeats: int = 5, duration: float = 2.0) -> float:
+    """Simulated seconds per wall second of the arm-only diagram (median of ``repeats``)."""
+    from pydrake.systems.analysis import ResetIntegratorFromFlags, Simulator
+
+    kin = ArmKinematics()
+    times, p_WP, n_W, face = forehand_swing_targets(0.3, 16)
+    traj = trajectory_ik(kin, times, p_WP, n_W, face)
+    factors = []
+    for _ in range(repeats):
+        built = build_arm_diagram(traj, 1e-3)
+        simulator = Simulator(built.diagram)
+        ResetIntegratorFromFlags(simulator, "explicit_euler", 1e-3)
+        simulator.Initialize()
+        t0 = time.perf_counter()
+        simulator.AdvanceTo(duration)
+        factors.append(duration / (time.perf_counter() - t0))
+    progress(f"arm-only simulation: median {statistics.median(factors):.1f}x real time")
+    return statistics.median(factors)
+
+
+def rally_inline(scenario_name: str, count: int) -> tuple[dict, list]:
+    """Evaluate ``count`` balls in this process (1 worker): (summary, evaluated balls)."""
+    scenario = load_scenario(scenario_name)
+    balls = balls_for(scenario, count=count)
+    model = load_strike_model(scenario)
+    progress(f"{scenario_name}: {len(balls)} balls in this process")
+    return evaluate(scenario, balls, jobs=1, progress=False, scenario_name=scenario_name,
+                    model=model)
+
+
+def latency_rows(done: list, t_ik: float) -> tuple[list[tuple[str, str, str, str]], dict]:
+    """(a): the plan latency distribution over every plan, and its ratio to one IK solve."""
+    lat = np.array([s for e in done for s in e.result.planning_latency_s])
+    first = np.array([e.result.planning_latency_s[0] for e in done if e.result.planning_latency_s])
+    stats = {"n_plans": int(lat.size), "median_s": float(np.median(lat)),
+             "p95_s": float(np.percentile(lat, 95)), "p99_s": float(np.percentile(lat, 99)),
+             "max_s": float(lat.max()), "first_plan_median_s": float(np.median(first)),
+             "full_ik_solve_s": t_ik}
+    rows = [("full SNOPT IK solve, warm start (baseline)", f"{t_ik * 1e3:.2f} ms", "1.00x", "")]
+    for key, target in (("median_s", LATENCY_TARGET_MEDIAN_S), ("p95_s", None),
+                        ("p99_s", LATENCY_TARGET_P99_S), ("max_s", None),
+                        ("first_plan_median_s", None)):
+        goal = "" if target is None else (
+            f"<= {target * 1e3:.1f} ms: " + ("met" if stats[key] <= target else "NOT met"))
+        n = first.size if key.startswith("first") else lat.size
+        what = "first plans" if key.startswith("first") else "plans"
+        rows.append((f"plan latency {key[:-2].replace('_', ' ')} ({n} {what})",
+                     f"{stats[key] * 1e3:.2f} ms", f"{stats[key] / t_ik:.1f}x", goal))
+    return rows, stats
+
+
+def cost_rows(done: list, rt_arm: float) -> tuple[list[tuple[str, str, str, str]], dict]:
+    """(b): per-ball wall time over the arm-only simulation of the same simulated time."""
+    ratios, walls, sims = [], [], []
+    for e in done:
+        sim_t = float(e.result.t_log[-1]) if e.result.t_log is not None and e.result.t_log.size \
+            else 0.0
+        wall = float(e.record["wall_time_s"])
+        walls.append(wall)
+        sims.append(sim_t)
+        if sim_t > 0.0:
+            ratios.append(wall / (sim_t / rt_arm))
+    stats = {"arm_real_time_factor": rt_arm, "ball_wall_median_s": statistics.median(walls),
+             "ball_sim_median_s": statistics.median(sims),
+             "cost_ratio_median": statistics.median(ratios), "cost_ratio_max": max(ratios)}
+    rows = [("arm-only simulation, 1 ms step (baseline)", f"{rt_arm:.1f}x real time", "1.00x", ""),
+            (f"per-ball wall time (median of {len(walls)}; simulated "
+             f"{stats['ball_sim_median_s']:.2f} s)", f"{stats['ball_wall_median_s']:.2f} s",
+             f"{stats['cost_ratio_median']:.1f}x (max {stats['cost_ratio_max']:.1f}x)",
+             f"<= {COST_TARGET:.0f}x: "
+             + ("met" if stats["cost_ratio_median"] <= COST_TARGET else "NOT met"))]
+    return rows, stats
+
+
+def throughput(scenario_name: str, count: int, jobs: int, executor: str) -> dict:
+    """(c): balls per second of one evaluation (start-up included, and from per-ball walls)."""
+    scenario = load_scenario(scenario_name)
+    balls = balls_for(scenario, count=count)
+    progress(f"throughput: {len(balls)} balls, {jobs} worker(s), executor {executor}")
+    t0 = time.perf_counter()
+    kwargs = {"model": load_strike_model(scenario)} if jobs == 1 else {}
+    _, done = evaluate(scenario, balls, jobs=jobs, progress=False, executor=executor,
+                       scenario_name=scenario_name, **kwargs)
+    wall = time.perf_counter() - t0
+    busy = sum(e.record["wall_time_s"] for e in done)
+    return {"jobs": jobs, "executor": executor, "balls": len(done), "wall_s": wall,
+            "balls_per_s": len(done) / wall, "balls_per_s_steady": jobs * len(done) / busy}
+
+
+def sadmp_margin(repeats: int) -> dict:
+    """(d): bench_sadmp's table (run by its own ``main``), its one-rollout margin."""
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp) / "sadmp.json"
+        argv, sys.argv = sys.argv, ["bench_sadmp.py", "--repeats", str(repeats), "--json",
+                                    str(out)]
+        table = io.StringIO()
+        try:
+            with contextlib.redirect_stdout(table):
+                bench_sadmp.main()
+        finally:
+            sys.argv = argv
+        figures = json.loads(out.read_text())
+    progress("sadmp table:\n" + table.getvalue().rstrip())
+    roll = figures["one rollout (500 steps)"]
+    return {"sadmp_s": roll["sadmp_s"], "baseline_s": roll["baseline_s"],
+            "margin": roll["baseline_s"] / roll["sadmp_s"]}
+
+
+def main() -> None:
+    """Run (a)-(d) and print one markdown table."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--count", type=int, default=10, help="rally balls per evaluation")
+    parser.add_argument("--scenario", default="rally")
+    parser.add_argument("--json", type=Path, default=None, help="write the figures here")
+    parser.add_argument("--skip-throughput", action="store_true", help="skip (c)")
+    parser.add_argument("--skip-ray", action="store_true", help="skip Ray in (c)")
+    parser.add_argument("--sadmp-repeats", type=int, default=5)
+    args = parser.parse_args()
+
+    t_ik = full_ik_solve_s(args.scenario)
+    _, done = rally_inline(args.scenario, args.count)
+    rt_arm = arm_real_time_factor()
+    rows_a, lat = latency_rows(done, t_ik)
+    rows_b, cost = cost_rows(done, rt_arm)
+    rows_c, runs = [], []
+    if not args.skip_throughput:
+        kinds = [(1, "local"), (2, "local")] + ([] if args.skip_ray else [(2, "ray")])
+        for jobs, executor in kinds:
+            run = throughput(args.scenario, args.count, jobs, executor)
+            runs.append(run)
+            rows_c.append((f"throughput, {jobs} worker(s), {executor} ({run['balls']} balls)",
+                           f"{run['balls_per_s']:.3f} balls/s incl. start-up; "
+                           f"{run['balls_per_s_steady']:.3f} steady",
+                           f"{run['balls_per_s'] / runs[0]['balls_per_s']:.2f}x", ""))
+    sad = sadmp_margin(args.sadmp_repeats)
+    rows_d = [("sadmp one rollout vs movement_primitives",
+               f"{sad['sadmp_s'] * 1e3:.3f} ms vs {sad['baseline_s'] * 1e3:.1f} ms",
+               f"{sad['margin']:.0f}x",
+               f">= {SADMP_TARGET:.0f}x: " + ("met" if sad["margin"] >= SADMP_TARGET
+                                                else "NOT met"))]
+
+    print(f"scenario {args.scenario}, {len(done)} balls\n")
+    print("| measurement | figure | ratio to baseline | target |")
+    print("|---|---|---|---|")
+    for row in rows_a + rows_b + rows_c + rows_d:
+        print("| " + " | ".join(row) + " |")
+    if args.json:
+        args.json.write_text(json.dumps({"scenario": args.scenario, "count": len(done),
+                                         "latency": lat, "cost": cost, "throughput": runs,
+                                         "sadmp": sad}, indent=2))
+        progress(f"wrote {args.json}")
+
+
+if __name__ == "__main__":
+    main()
