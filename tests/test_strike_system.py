@@ -38,6 +38,9 @@ class _StubPlan:
     def reference(self, t: float) -> np.ndarray:
         return np.zeros(21)
 
+    def base_reference(self, t: float) -> np.ndarray:
+        return np.zeros(6)
+
 
 class _StubPlanner:
     """Plans at once, aiming at the predicted point; logs (t_now, prediction, previous)."""
@@ -52,7 +55,8 @@ class _StubPlanner:
 
     def plan_from_prediction(self, t_now: float, pred: StrikePrediction, reference: np.ndarray,
                              previous: _StubPlan | None = None, base: np.ndarray | None = None,
-                             face: object = None) -> PlanOutcome:
+                             face: object = None, *, target: np.ndarray | None = None
+                             ) -> PlanOutcome:
         self.calls.append((t_now, pred, previous))
         return PlanOutcome(_StubPlan(pred.t_S, pred.p_WS.copy()), None, 0.0, pred)
 

@@ -37,6 +37,9 @@ class BallSystem(LeafSystem):
 
     Input ports: ``X_WP`` (abstract RigidTransform) and ``V_WP`` (abstract SpatialVelocity) of
     the paddle frame P (origin at the blade centre, +z the forehand normal); both optional.
+    With ``n_paddles=2`` (a rally) also ``X_WP_1`` and ``V_WP_1``, the paddle of the robot at
+    the far end (y > 0): a ball moving toward -y can touch only paddle 0, toward +y only
+    paddle 1 (a paddle cannot strike a ball flying away from it).
     Output ports: ``ball_state`` (9,) [p_WB m, v_WB_W m/s, w_WB rad/s] and ``geometry_pose``
     (FramePoseVector for SceneGraph). `get_events(context)` returns the recorded events.
     """
@@ -47,6 +50,7 @@ class BallSystem(LeafSystem):
         params: BallParams | None = None,
         time_step: float = 0.001,
         scene_graph: SceneGraph | None = None,
+        n_paddles: int = 1,
     ) -> None:
         """Create the system.
 
@@ -55,9 +59,10 @@ class BallSystem(LeafSystem):
             params: Ball coefficients (defaults if None).
             time_step: Discrete update period, s.
             scene_graph: If given, the ball sphere is registered for illustration.
+            n_paddles: 1, or 2 for a rally (see the class docstring).
 
         Raises:
-            BallModelError: Invalid time_step or x0.
+            BallModelError: Invalid time_step, x0 or n_paddles.
         """
         super().__init__()
         self.params = params or BallParams()
@@ -71,12 +76,13 @@ class BallSystem(LeafSystem):
         self._n_sub = max(1, int(math.ceil(time_step / self.params.max_substep - 1e-9)))
         self._state_index = self.DeclareDiscreteState(np.concatenate([x0, [1.0]]))
         self._events_index = self.DeclareAbstractState(AbstractValue.Make(()))
-        self._X_WP_port = self.DeclareAbstractInputPort(
-            "X_WP", AbstractValue.Make(RigidTransform())
-        )
-        self._V_WP_port = self.DeclareAbstractInputPort(
-            "V_WP", AbstractValue.Make(SpatialVelocity())
-        )
+        if n_paddles not in (1, 2):
+            raise BallModelError(f"n_paddles must be 1 or 2, got {n_paddles!r}")
+        self._paddle_ports = [
+            (self.DeclareAbstractInputPort(f"X_WP{suffix}", AbstractValue.Make(RigidTransform())),
+             self.DeclareAbstractInputPort(f"V_WP{suffix}",
+                                           AbstractValue.Make(SpatialVelocity())))
+            for suffix in ("", "_1")[:n_paddles]]
         self.DeclarePeriodicUnrestrictedUpdateEvent(time_step, 0.0, self._update)
         self.DeclareVectorOutputPort("ball_state", 9, self._calc_state,
                                      {self.xd_ticket()})
@@ -110,13 +116,18 @@ class BallSystem(LeafSystem):
         """Events recorded so far (table, net, floor, paddle) in a context."""
         return list(context.get_abstract_state(self._events_index).get_value())
 
-    def _paddle(self, context: Context) -> PaddleMotion | None:
-        """Paddle motion from the input ports, or None if they are not connected."""
-        if not self._X_WP_port.HasValue(context):
+    def _paddle(self, context: Context, v_y: float) -> PaddleMotion | None:
+        """The motion of the paddle the ball flies toward, or None if it is not connected.
+
+        ``v_y`` is the ball's velocity along y of W [m/s].
+        """
+        X_port, V_port = self._paddle_ports[1 if v_y > 0.0 and len(self._paddle_ports) > 1
+                                            else 0]
+        if not X_port.HasValue(context):
             return None
-        X_WP: RigidTransform = self._X_WP_port.Eval(context)
-        if self._V_WP_port.HasValue(context):
-            V_WP: SpatialVelocity = self._V_WP_port.Eval(context)
+        X_WP: RigidTransform = X_port.Eval(context)
+        if V_port.HasValue(context):
+            V_WP: SpatialVelocity = V_port.Eval(context)
             v, w = np.array(V_WP.translational()), np.array(V_WP.rotational())
         else:
             v, w = np.zeros(3), np.zeros(3)
@@ -129,7 +140,7 @@ class BallSystem(LeafSystem):
         X = xd[0:9].reshape(1, 9).copy()
         alive = np.array([xd[9] > 0.5])
         events: list[BallEvent] = []
-        paddle = self._paddle(context) if alive[0] else None
+        paddle = self._paddle(context, float(xd[4])) if alive[0] else None
         h = self.time_step / self._n_sub
         t = context.get_time()
         for j in range(self._n_sub):
@@ -157,17 +168,24 @@ class BallSystem(LeafSystem):
 
 
 class PaddleSelector(LeafSystem):
-    """Select one body's pose X_WP and spatial velocity V_WP from a MultibodyPlant's outputs."""
+    """Select one body's pose X_WP and spatial velocity V_WP from a MultibodyPlant's outputs.
 
-    def __init__(self, plant: MultibodyPlant, body_index: BodyIndex) -> None:
+    The plant's world frame may be another frame F of the ball's world W (a second robot's
+    plant, built in its own frame): the outputs are then expressed in W through ``X_WF``.
+    """
+
+    def __init__(self, plant: MultibodyPlant, body_index: BodyIndex,
+                 X_WF: RigidTransform | None = None) -> None:
         """Create the selector.
 
         Args:
             plant: The finalized plant (its output ports give the model values).
             body_index: Index of the paddle body.
+            X_WF: Pose of the plant's world frame F in the ball's world W (None: the same).
         """
         super().__init__()
         self._index = int(body_index)
+        self._X_WF = X_WF
         self._poses = self.DeclareAbstractInputPort(
             "body_poses", plant.get_body_poses_output_port().Allocate())
         self._velocities = self.DeclareAbstractInputPort(
@@ -178,10 +196,13 @@ class PaddleSelector(LeafSystem):
                                        self._calc_velocity)
 
     def _calc_pose(self, context: Context, output) -> None:
-        output.set_value(self._poses.Eval(context)[self._index])
+        X_FP = self._poses.Eval(context)[self._index]
+        output.set_value(X_FP if self._X_WF is None else self._X_WF @ X_FP)
 
     def _calc_velocity(self, context: Context, output) -> None:
-        output.set_value(self._velocities.Eval(context)[self._index])
+        V_FP_F = self._velocities.Eval(context)[self._index]
+        output.set_value(V_FP_F if self._X_WF is None
+                         else V_FP_F.Rotate(self._X_WF.rotation()))
 
 
 def connect_paddle(
@@ -190,6 +211,9 @@ def connect_paddle(
     ball: BallSystem,
     body_index: BodyIndex,
     scene_graph: SceneGraph | None = None,
+    *,
+    paddle: int = 0,
+    X_WF: RigidTransform | None = None,
 ) -> PaddleSelector:
     """Wire the paddle body's pose/velocity into the ball (and the ball's pose to SceneGraph).
 
@@ -199,15 +223,18 @@ def connect_paddle(
         ball: The `BallSystem` (already added to the builder).
         body_index: Index of the paddle body (e.g. ``plant.GetBodyByName("paddle").index()``).
         scene_graph: If given and the ball registered geometry, connect its pose port.
+        paddle: Which of the ball's paddles (0, or 1 for the far robot of a rally).
+        X_WF: Pose of the plant's world frame in the ball's world W (None: the same frame).
 
     Returns:
         The added `PaddleSelector`.
     """
-    selector = builder.AddSystem(PaddleSelector(plant, body_index))
+    selector = builder.AddSystem(PaddleSelector(plant, body_index, X_WF))
+    suffix = "" if paddle == 0 else f"_{paddle}"
     builder.Connect(plant.get_body_poses_output_port(), selector.get_input_port(0))
     builder.Connect(plant.get_body_spatial_velocities_output_port(), selector.get_input_port(1))
-    builder.Connect(selector.GetOutputPort("X_WP"), ball.GetInputPort("X_WP"))
-    builder.Connect(selector.GetOutputPort("V_WP"), ball.GetInputPort("V_WP"))
+    builder.Connect(selector.GetOutputPort("X_WP"), ball.GetInputPort(f"X_WP{suffix}"))
+    builder.Connect(selector.GetOutputPort("V_WP"), ball.GetInputPort(f"V_WP{suffix}"))
     if scene_graph is not None and ball.source_id is not None:
         builder.Connect(ball.GetOutputPort("geometry_pose"),
                         scene_graph.get_source_pose_port(ball.source_id))

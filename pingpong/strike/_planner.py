@@ -101,17 +101,16 @@ class StrikePlanner:
         self.q_ready = self.kin.solve_pose(self.robot.ready_p_WP, self.robot.ready_n_forehand_W,
                                            Face.FOREHAND)
 
-    def _requirement(self, pred: StrikePrediction, previous: StrikePlan | None
-                     ) -> FastRequirement:
+    def _requirement(self, pred: StrikePrediction, previous: StrikePlan | None,
+                     target: np.ndarray) -> FastRequirement:
         """The fast requirement (warm-started), else the slow solver's result refined by it."""
         p = self.params
-        args = (pred.p_WS, pred.v_in, pred.w_in, p.landing_target, self.ball_params,
-                self.striking)
+        args = (pred.p_WS, pred.v_in, pred.w_in, target, self.ball_params, self.striking)
         try:
             return fast_requirement(*args, None if previous is None else previous.v_out_guess,
                                     p.shooting)
         except StrikeError:
-            slow = solve_strike(pred.p_WS, pred.v_in, p.landing_target, pred.w_in,
+            slow = solve_strike(pred.p_WS, pred.v_in, target, pred.w_in,
                                 self.ball_params, self.striking)
             return fast_requirement(*args, slow.v_out, p.shooting)
 
@@ -162,6 +161,8 @@ class StrikePlanner:
         previous: StrikePlan | None = None,
         base: np.ndarray | None = None,
         face: Face | None = None,
+        *,
+        target: np.ndarray | None = None,
     ) -> PlanOutcome:
         """Plan (or re-plan) a strike for a striking-point prediction.
 
@@ -177,6 +178,7 @@ class StrikePlanner:
             base: Current base reference [b (2) m, b-dot (2) m/s] (a stepping base; None:
                 the base stays at the nominal stance).
             face: The face the stance is chosen for (e.g. by `choose_strike_point`).
+            target: The landing target (3,) [m] in W (None: ``planner.landing_target``).
 
         Returns:
             The outcome (a plan, or the reason there is none: ``too_late``, ``no_return``,
@@ -195,7 +197,8 @@ class StrikePlanner:
             return done(None, f"too_late: {remaining:.3f} s to impact < min_swing_time "
                               f"{p.min_swing_time} s")
         try:
-            req = self._requirement(pred, previous)
+            req = self._requirement(pred, previous, p.landing_target if target is None
+                                    else target)
         except StrikeError as err:
             return done(None, f"no_return: {err}")
         motion = None

@@ -31,7 +31,6 @@ therefore samples exactly at t_k.
 
 from __future__ import annotations
 
-import copy
 import dataclasses
 import logging
 import math
@@ -47,69 +46,31 @@ from pingpong.perception import (
     CameraParams,
     EstimatorParams,
     PredictorParams,
+    StrikePrediction,
     predict_strike,
     sample_camera,
 )
 from pingpong.robot import RobotLayout
 from sadmp import SADMPError
 
+from ._latency import LatencyParams
 from ._plan import StrikePlan
 from ._planner import StrikePlanner
-from ._record import Immutable, PlannerRecord
+from ._record import PlannerRecord
 from ._strike_point import StrikePoint, choose_strike_point
+from ._system_state import (
+    CameraState,
+    EstimateState,
+    PlanningState,
+    copy_estimator,
+    copy_generator,
+)
 
 __all__ = ["StrikeSystem"]
 
 _LOG = logging.getLogger(__name__)
 _PLANNER_ERRORS = (PingpongError, SADMPError, ValueError, ArithmeticError, RuntimeError,
                    np.linalg.LinAlgError)
-
-
-@dataclasses.dataclass(frozen=True)
-class _Camera(Immutable):
-    """The camera's state: generator, phase [s], next capture index, undelivered samples.
-
-    ``queue`` holds (t_available [s], t_capture [s], p_WB measured (3,) [m]) in capture order.
-    """
-
-    rng: np.random.Generator
-    phase: float
-    index: int
-    queue: tuple[tuple[float, float, np.ndarray], ...]
-
-
-@dataclasses.dataclass(frozen=True)
-class _Estimate(Immutable):
-    """The ball filter (never updated in place: an update works on a copy)."""
-
-    estimator: BallEstimator
-
-
-@dataclasses.dataclass(frozen=True)
-class _Planning(Immutable):
-    """The plan being executed and what the next plans need.
-
-    The plan (None before the first), the last prediction's time [s], the striking point
-    chosen on the flight (``strike_point: flight``) and the first prediction's time [s] (the
-    stepping base reacts from then).
-    """
-
-    plan: StrikePlan | None
-    t_last: float
-    choice: StrikePoint | None = None
-    t_first: float = math.inf
-
-
-def _copy_generator(rng: np.random.Generator) -> np.random.Generator:
-    """An independent generator continuing ``rng``'s stream (3x faster than a deep copy)."""
-    bit_generator = type(rng.bit_generator)()
-    bit_generator.state = rng.bit_generator.state
-    return np.random.Generator(bit_generator)
-
-
-def _copy_estimator(est: BallEstimator) -> BallEstimator:
-    """A deep copy of the filter sharing its (never changed) parameter objects."""
-    return copy.deepcopy(est, {id(est.ball_params): est.ball_params, id(est.params): est.params})
 
 
 class StrikeSystem(LeafSystem):
@@ -136,6 +97,9 @@ class StrikeSystem(LeafSystem):
         layout: Where the arm joints and base axes sit in the plant's positions: the
             ``reference`` is then [q, q-dot, q-double-dot] of all of them (3 n); None: the
             arm's own (21,).
+        latency: The planning latency and the actuation delay (none if None): a plan made at
+            a capture t is computed for, and takes effect at, t + planning + actuation; the
+            ``reference`` leads the plan by ``actuation`` (the diagram delays it that much).
 
     """
 
@@ -146,9 +110,11 @@ class StrikeSystem(LeafSystem):
         estimator: EstimatorParams,
         seed: int = 0,
         layout: RobotLayout | None = None,
+        latency: LatencyParams | None = None,
     ) -> None:
         super().__init__()
         camera.validate()
+        self.latency = (latency or LatencyParams()).validate()
         self.planner = planner
         self.camera = camera
         self.estimator_params = estimator
@@ -161,9 +127,9 @@ class StrikeSystem(LeafSystem):
             AbstractValue.Make(planner.predictor))
         self._camera_index = self.DeclareAbstractState(AbstractValue.Make(self._new_camera(seed)))
         self._estimator_index = self.DeclareAbstractState(
-            AbstractValue.Make(_Estimate(self._new_estimator())))
+            AbstractValue.Make(EstimateState(self._new_estimator())))
         self._planning_index = self.DeclareAbstractState(
-            AbstractValue.Make(_Planning(None, -math.inf)))
+            AbstractValue.Make(PlanningState(None, -math.inf)))
         self._record_index = self.DeclareAbstractState(AbstractValue.Make(PlannerRecord()))
         self.DeclarePerStepUnrestrictedUpdateEvent(self._on_step)
         self.DeclareVectorOutputPort(
@@ -171,7 +137,8 @@ class StrikeSystem(LeafSystem):
             {self.time_ticket(), self.abstract_state_ticket(self._planning_index)})
 
     # -- per-ball set-up and read-out ------------------------------------------------------
-    def start_ball(self, context: Context, seed: int) -> None:
+    def start_ball(self, context: Context, seed: int, target: np.ndarray | None = None
+                   ) -> None:
         """Reset this system's state in its context for a new ball seeded by ``seed``.
 
         The camera's generator is ``numpy.random.default_rng(seed)``; its first draw is the
@@ -180,11 +147,42 @@ class StrikeSystem(LeafSystem):
         Args:
             context: This system's context (e.g. from ``GetMyMutableContextFromRoot``).
             seed: The ball's seed.
+            target: The ball's landing target (3,) [m] in W (None: the planner's).
         """
         context.SetAbstractState(self._camera_index, self._new_camera(seed))
-        context.SetAbstractState(self._estimator_index, _Estimate(self._new_estimator()))
-        context.SetAbstractState(self._planning_index, _Planning(None, -math.inf))
+        context.SetAbstractState(self._estimator_index, EstimateState(self._new_estimator()))
+        context.SetAbstractState(self._planning_index, PlanningState(
+            None, -math.inf, target=None if target is None else np.array(target, float)))
         context.SetAbstractState(self._record_index, PlannerRecord())
+
+    def next_ball(self, context: Context, target: np.ndarray | None = None) -> None:
+        """Start tracking the next ball of a rally at the context's time.
+
+        The camera runs on (samples captured before now are dropped); the estimator and the
+        record restart; the arm keeps following the last plan (its return to the ready
+        posture) until the next plan swings, and the base starts the next stance from where
+        it stands.
+
+        Args:
+            context: This system's context.
+            target: The next ball's landing target (3,) [m] in W (None: the planner's).
+        """
+        t = context.get_time()
+        cam = self._camera(context)
+        context.SetAbstractState(self._camera_index, dataclasses.replace(
+            cam, queue=tuple(q for q in cam.queue if q[1] >= t)))
+        planning = self._planning(context).promoted(t + self.latency.actuation)
+        context.SetAbstractState(self._estimator_index, EstimateState(self._new_estimator()))
+        context.SetAbstractState(self._planning_index, PlanningState(
+            None, -math.inf, hold=planning.plan or planning.hold,
+            target=None if target is None else np.array(target, float)))
+        context.SetAbstractState(self._record_index, PlannerRecord())
+
+    def target(self, context: Context) -> np.ndarray:
+        """The current ball's landing target (3,) [m] in W."""
+        target = self._planning(context).target
+        return np.array(self.planner.params.landing_target if target is None else target,
+                        float)
 
     def set_predictor(self, context: Context, predictor: PredictorParams) -> None:
         """Set the predictor parameters (e.g. a ball's own hitting plane) in its context."""
@@ -208,8 +206,12 @@ class StrikeSystem(LeafSystem):
         return cam.phase + index * self.period
 
     def current_plan(self, context: Context) -> StrikePlan | None:
-        """The plan held in a context (None before the first plan)."""
-        return context.get_abstract_state(self._planning_index).get_value().plan
+        """The latest plan in a context, in effect or pending (None before the first plan)."""
+        planning = self._planning(context)
+        return planning.plan if planning.pending is None else planning.pending[1]
+
+    def _planning(self, context: Context) -> PlanningState:
+        return context.get_abstract_state(self._planning_index).get_value()
 
     def record(self, context: Context) -> PlannerRecord:
         """The planner's record of the ball in a context."""
@@ -220,34 +222,37 @@ class StrikeSystem(LeafSystem):
         return context.get_abstract_state(self._estimator_index).get_value().estimator
 
     # -- internals -------------------------------------------------------------------------
-    def _new_camera(self, seed: int) -> _Camera:
+    def _new_camera(self, seed: int) -> CameraState:
         rng = np.random.default_rng(seed)
         phase = float(rng.uniform(0.0, self.period))
-        return _Camera(rng, phase, 0, ())
+        return CameraState(rng, phase, 0, ())
 
     def _new_estimator(self) -> BallEstimator:
         return BallEstimator(self.planner.ball_params, self.estimator_params)
 
-    def _camera(self, context: Context) -> _Camera:
+    def _camera(self, context: Context) -> CameraState:
         return context.get_abstract_state(self._camera_index).get_value()
 
     def _calc_reference(self, context: Context, output: BasicVector) -> None:
-        plan = self.current_plan(context)
-        t = context.get_time()
-        if plan is None:
+        planning = self._planning(context)
+        if planning.plan is None and planning.hold is None and planning.pending is None:
             output.SetFromVector(self._ready_out)
-        elif self.layout is None:
-            output.SetFromVector(plan.reference(t))
-        else:
-            output.SetFromVector(self.layout.compose(plan.reference(t), plan.base_reference(t)))
+            return
+        arm, base = planning.reference(context.get_time() + self.latency.actuation,
+                                       self._ready)
+        output.SetFromVector(arm if self.layout is None else self.layout.compose(arm, base))
 
     def _on_step(self, context: Context, state: State) -> EventStatus:
         """Take the capture if one is due: sample, deliver due samples, maybe re-plan."""
         cam = self._camera(context)
         t = context.get_time()
+        planning = self._planning(context)
+        promoted = planning.promoted(t + self.latency.actuation)
+        if promoted is not planning:
+            state.get_mutable_abstract_state(self._planning_index).set_value(promoted)
         if t < cam.phase + cam.index * self.period:
-            return EventStatus.DidNothing()
-        rng = _copy_generator(cam.rng)
+            return EventStatus.DidNothing() if promoted is planning else EventStatus.Succeeded()
+        rng = copy_generator(cam.rng)
         p_WB = np.asarray(self._ball_port.Eval(context)[0:3])
         sample = sample_camera(rng, t, p_WB, self.camera)
         queue = (*cam.queue, (float(sample.t_available[0]), t, sample.p_meas[0]))
@@ -258,54 +263,47 @@ class StrikeSystem(LeafSystem):
         while cam.phase + index * self.period <= t:  # a step longer than the camera period
             index += 1
         state.get_mutable_abstract_state(self._camera_index).set_value(
-            _Camera(rng, cam.phase, index, queue[n_due:]))
+            CameraState(rng, cam.phase, index, queue[n_due:]))
         if n_due == 0:
             return EventStatus.Succeeded()
-        est = _copy_estimator(self.estimator(context))
+        est = copy_estimator(self.estimator(context))
         fresh = False
         for _, t_capture, z in queue[:n_due]:
             fresh |= est.update(t_capture, z)
-        state.get_mutable_abstract_state(self._estimator_index).set_value(_Estimate(est))
+        state.get_mutable_abstract_state(self._estimator_index).set_value(EstimateState(est))
         if fresh and est.initialized and est.t is not None:
             self._maybe_plan(context, state, t, est)
         return EventStatus.Succeeded()
 
     def _maybe_plan(self, context: Context, state: State, t: float, est: BallEstimator) -> None:
-        """Predict and re-plan unless locked, too soon, or the ball does not come (module doc)."""
-        p = self.planner.params
-        planning = context.get_abstract_state(self._planning_index).get_value()
+        """Predict and re-plan unless busy, locked, too soon, or the ball does not come.
+
+        The plan is made for t_plan = t + latency.planning + latency.actuation: it starts from
+        the reference in effect then, and takes effect then (or, ``measured``, when the
+        wall-clock planning time has passed, if later).
+        """
+        p, lat = self.planner.params, self.latency
+        planning = self._planning(context).promoted(t + lat.actuation)
+        if planning.pending is not None:
+            return  # the planner still computes the last plan
+        t_plan = t + lat.planning + lat.actuation
         plan = planning.plan
-        if plan is not None and plan.t_hit - t < p.lock_time:
+        if plan is not None and plan.t_hit - t_plan < p.lock_time:
             return  # locked (or already past the hit)
         if t - planning.t_last < p.replan_period - 1e-9:
             return
         predictor = self.predictor(context)
-        flight = predictor.strike_point == "flight"
-        if est.x[4] >= 0.0 or (not flight and est.x[1] < predictor.y_strike):
+        if est.x[4] >= 0.0 or (predictor.strike_point != "flight"
+                               and est.x[1] < predictor.y_strike):
             return  # the ball moves away from the robot, or has passed the hitting plane
         t0 = time.perf_counter()
-        t_first = min(planning.t_first, t)
+        planning = dataclasses.replace(planning, t_last=t, t_first=min(planning.t_first, t))
         stepping = self.planner.robot.stepping is not None and self.layout is not None
-        base = plan.base_reference(t)[:4] if stepping and plan is not None else np.zeros(4)
+        reference, base_ref = planning.reference(t_plan, self._ready)
+        base = base_ref[:4] if stepping else np.zeros(4)
         record = self.record(context)
-        choice, bounced = None, est.n_bounces > 0
-        if flight:
-            choice = self._choose(predictor, est, base, t_first, planning.choice)
-            bounced = est.n_bounces_near > 0
-            if isinstance(choice, str):
-                state.get_mutable_abstract_state(self._planning_index).set_value(
-                    _Planning(plan, t, planning.choice, t_first))
-                self._fail(state, record, f"unreachable: no striking point on the flight "
-                                          f"({choice})")
-                return
-            predictor = dataclasses.replace(predictor, y_strike=choice.y)
-        pred = predict_strike(est.x, est.P, est.t, self.planner.ball_params, predictor,
-                              bounced_before=bounced)
-        state.get_mutable_abstract_state(self._planning_index).set_value(
-            _Planning(plan, t, choice, t_first))
+        pred, planning = self._predict(state, planning, predictor, est, base, t, record)
         if pred is None:
-            self._fail(state, record, "no_crossing: the predicted ball does not cross the "
-                       "hitting plane after a bounce")
             return
         record = record.predicted(t, pred, float(est.t), est.x)
         if plan is not None and (
@@ -314,11 +312,11 @@ class StrikeSystem(LeafSystem):
         ):
             self._set_record(state, record)
             return
-        reference = self._ready if plan is None else plan.reference(t)
+        choice = planning.choice
         try:
-            out = self.planner.plan_from_prediction(t, pred, reference, plan,
-                                                    base if stepping else None,
-                                                    None if choice is None else choice.face)
+            out = self.planner.plan_from_prediction(
+                t_plan, pred, reference, plan, base if stepping else None,
+                None if choice is None else choice.face, target=planning.target)
         except _PLANNER_ERRORS as err:  # a bug must not end the simulation
             _LOG.warning("planner failed at t=%.4f s: %r", t, err, exc_info=True)
             self._fail(state, record, f"planner_error: {err!r}")
@@ -328,8 +326,39 @@ class StrikeSystem(LeafSystem):
             self._fail(state, record, out.reason)
             return
         self._set_record(state, record.planned(out.plan, latency))
-        state.get_mutable_abstract_state(self._planning_index).set_value(
-            _Planning(out.plan, t, choice, t_first))
+        t_effect = t_plan if lat.planning_mode == "fixed" else max(
+            t_plan, t + lat.actuation + latency)
+        planning = (dataclasses.replace(planning, plan=out.plan)
+                    if t_effect <= t + lat.actuation + 1e-12
+                    else dataclasses.replace(planning, pending=(t_effect, out.plan)))
+        state.get_mutable_abstract_state(self._planning_index).set_value(planning)
+
+    def _predict(self, state: State, planning: PlanningState, predictor: PredictorParams,
+                 est: BallEstimator, base: np.ndarray, t: float, record: PlannerRecord
+                 ) -> tuple[StrikePrediction | None, PlanningState]:
+        """The striking point (on the flight, or on the plane) and the state to keep.
+
+        Stores the state (its prediction time, the flight's choice) and, when there is no
+        prediction, the record's reason.
+        """
+        choice, bounced = None, est.n_bounces > 0
+        if predictor.strike_point == "flight":
+            choice = self._choose(predictor, est, base, planning.t_first, planning.choice)
+            bounced = est.n_bounces_near > 0
+            if isinstance(choice, str):
+                state.get_mutable_abstract_state(self._planning_index).set_value(planning)
+                self._fail(state, record, f"unreachable: no striking point on the flight "
+                                          f"({choice})")
+                return None, planning
+            predictor = dataclasses.replace(predictor, y_strike=choice.y)
+        pred = predict_strike(est.x, est.P, est.t, self.planner.ball_params, predictor,
+                              bounced_before=bounced)
+        planning = dataclasses.replace(planning, choice=choice)
+        state.get_mutable_abstract_state(self._planning_index).set_value(planning)
+        if pred is None:
+            self._fail(state, record, "no_crossing: the predicted ball does not cross the "
+                       "hitting plane after a bounce")
+        return pred, planning
 
     def _choose(self, predictor: PredictorParams, est: BallEstimator, base: np.ndarray,
                 t_first: float, previous: StrikePoint | None) -> StrikePoint | str:

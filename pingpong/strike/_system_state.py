@@ -1,0 +1,103 @@
+"""The values a `StrikeSystem` keeps in its Context (immutable: copies of a state share them)."""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+import math
+
+import numpy as np
+
+from pingpong.perception import BallEstimator
+
+from ._plan import StrikePlan
+from ._record import Immutable
+from ._strike_point import StrikePoint
+
+__all__ = ["CameraState", "EstimateState", "PlanningState", "copy_estimator", "copy_generator"]
+
+
+@dataclasses.dataclass(frozen=True)
+class CameraState(Immutable):
+    """The camera's state: generator, phase [s], next capture index, undelivered samples.
+
+    ``queue`` holds (t_available [s], t_capture [s], p_WB measured (3,) [m]) in capture order.
+    """
+
+    rng: np.random.Generator
+    phase: float
+    index: int
+    queue: tuple[tuple[float, float, np.ndarray], ...]
+
+
+@dataclasses.dataclass(frozen=True)
+class EstimateState(Immutable):
+    """The ball filter (never updated in place: an update works on a copy)."""
+
+    estimator: BallEstimator
+
+
+@dataclasses.dataclass(frozen=True)
+class PlanningState(Immutable):
+    """The plan being executed and what the next plans need.
+
+    Attributes:
+        plan: The plan in effect (None before the first of this ball).
+        t_last: The last prediction's time [s].
+        choice: The striking point chosen on the flight (``strike_point: flight``).
+        t_first: The first prediction's time [s] (the stepping base reacts from then).
+        hold: The previous ball's plan (a rally): the arm follows it, back to the ready
+            posture, until this ball's first plan swings; the base starts from its stance.
+        pending: A plan computed but not yet in effect, and the time it takes effect [s]
+            (the planning latency and the actuation delay), or None.
+        target: This ball's landing target (x, y, z) [m] in W (None: the planner's).
+    """
+
+    plan: StrikePlan | None
+    t_last: float
+    choice: StrikePoint | None = None
+    t_first: float = math.inf
+    hold: StrikePlan | None = None
+    pending: tuple[float, StrikePlan] | None = None
+    target: np.ndarray | None = None
+
+    def active(self, t: float) -> StrikePlan | None:
+        """The plan in effect at time t [s] (a pending plan once its time has come)."""
+        if self.pending is not None and t >= self.pending[0] - 1e-12:
+            return self.pending[1]
+        return self.plan
+
+    def promoted(self, t: float) -> PlanningState:
+        """This state with a pending plan whose time has come made the plan in effect."""
+        if self.pending is None or t < self.pending[0] - 1e-12:
+            return self
+        return dataclasses.replace(self, plan=self.pending[1], pending=None)
+
+    def reference(self, t: float, ready: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The arm's [q, q-dot, q-double-dot] (21,) and the base's (6,) references at t [s].
+
+        Before this ball's plan swings, the arm follows ``hold`` (if any: its return to the
+        ready posture); the base follows the plan from its first instant. ``ready`` (21,) is
+        the ready posture at rest.
+        """
+        plan = self.active(t)
+        hold = self.hold
+        if plan is None:
+            if hold is None:
+                return ready, np.zeros(6)
+            return hold.reference(t), hold.base_reference(t)
+        arm = (hold.reference(t) if hold is not None and t < plan.t_start
+               else plan.reference(t))
+        return arm, plan.base_reference(t)
+
+
+def copy_generator(rng: np.random.Generator) -> np.random.Generator:
+    """An independent generator continuing ``rng``'s stream (3x faster than a deep copy)."""
+    bit_generator = type(rng.bit_generator)()
+    bit_generator.state = rng.bit_generator.state
+    return np.random.Generator(bit_generator)
+
+
+def copy_estimator(est: BallEstimator) -> BallEstimator:
+    """A deep copy of the filter sharing its (never changed) parameter objects."""
+    return copy.deepcopy(est, {id(est.ball_params): est.ball_params, id(est.params): est.params})
