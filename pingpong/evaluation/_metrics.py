@@ -229,6 +229,7 @@ def ball_metrics(result: BallResult, reach: Reachability, wall_time_s: float) ->
         "p_WS_planned": _vec(result.p_WS_planned),
         "p_W_contact": _vec(result.p_W_contact),
         "p_W_landing": _vec(result.p_W_landing),
+        "landing_target": _vec(result.landing_target),
         "planning_latency_median_s": _num(_median(list(result.planning_latency_s))),
         "n_plans": int(result.n_plans),
         "peak_torque_ratio": _num(result.peak_torque_ratio, 4),

@@ -28,7 +28,8 @@ class BallResult:
     returned: bool = False  # cleared the net and landed on the opponent's half
     net_cleared: bool = False  # crossed y = 0 above the net after the hit
     p_W_landing: list[float] | None = None  # m, first bounce after the hit
-    landing_error_m: float | None = None  # m, landing point to the scenario's target
+    landing_target: list[float] | None = None  # m, the return's target (the aim's)
+    landing_error_m: float | None = None  # m, landing point to the target (x, y)
     planning_latency_s: list[float] = field(default_factory=list)  # wall-clock s, each plan
     n_plans: int = 0  # plans made (the first plus re-targets before the lock time)
     peak_torque_ratio: float = 0.0  # max over joints and time of |τ applied| / effort limit

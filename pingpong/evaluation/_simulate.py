@@ -36,6 +36,7 @@ from pingpong.ball import BallSystem, connect_paddle
 from pingpong.perception import PredictorParams
 from pingpong.robot import (
     ArmKinematics,
+    Face,
     IkOptions,
     RobotDescription,
     add_arm_and_table,
@@ -48,10 +49,12 @@ from pingpong.strike import (
     StrikePlan,
     StrikePlanner,
     StrikeSystem,
+    aim_target,
     candidate_planes,
 )
 from sadmp import SADMPError, StyleAdaptiveDMP
 
+from ._loop import connect_reference, reset_delay
 from ._overlays import draw_ball
 from ._results import BallResult
 
@@ -60,6 +63,7 @@ __all__ = ["StrikeSimulation", "simulate_ball"]
 _LOG = logging.getLogger(__name__)
 _KIN_CACHE: dict[tuple, ArmKinematics] = {}
 _TERMINATED = SimulatorStatus.ReturnReason.kReachedTerminationCondition
+_AIM_STREAM = 7  # the aim's draws: numpy.random.default_rng([ball seed, _AIM_STREAM])
 
 
 def _kinematics(options: IkOptions, robot: RobotDescription) -> ArmKinematics:
@@ -122,11 +126,12 @@ class StrikeSimulation:
                        self.scene.scene_graph)
         self.strike = builder.AddNamedSystem(
             "strike", StrikeSystem(planner, scenario.camera, scenario.estimator,
-                                   layout=self.layout))
+                                   layout=self.layout, latency=scenario.latency))
         builder.Connect(self.ball.GetOutputPort("ball_state"),
                         self.strike.GetInputPort("ball_state"))
         control = add_arm_controller(builder, self.scene, sim.controller)
-        builder.Connect(self.strike.GetOutputPort("reference"), control.reference)
+        self._delay = connect_reference(builder, self.strike, control.reference,
+                                        scenario.latency.actuation, sim.time_step)
         self._effort = control.effort_limit
         dt = sim.time_step
         self._logs = _Logs(
@@ -207,12 +212,27 @@ class StrikeSimulation:
         plant.SetVelocities(plant_context, np.zeros(self.layout.n))
         self.ball.set_ball_state(self.ball.GetMyMutableContextFromRoot(context), x0)
         strike_context = self.strike.GetMyMutableContextFromRoot(context)
-        self.strike.start_ball(strike_context, seed)
+        self.strike.start_ball(strike_context, seed, self._aim(seed))
+        if self._delay is not None:
+            reset_delay(self._delay, context, self.strike)
         self.strike.set_predictor(strike_context, predictor)
         y_last = (candidate_planes(self.robot, predictor.flight_dy).min()
                   if predictor.strike_point == "flight" else predictor.y_strike)
         self._y_pass = y_last - 0.3
         return context
+
+    def _aim(self, seed: int) -> np.ndarray | None:
+        """The ball's landing target by the scenario's aim (None: the planner's fixed one).
+
+        The opponent is this robot mirrored at the far end, at its ready pose.
+        """
+        aim = self.scenario.aim
+        if aim.kind == "fixed":
+            return None
+        return aim_target(aim, self.scenario.planner.landing_target,
+                          np.random.default_rng([seed, _AIM_STREAM]),
+                          -float(self.robot.comfort[Face.FOREHAND][0]),
+                          -float(self.robot.ready_p_WP[0]))
 
     def _advance(self, t_final: float) -> None:
         """Advance to t_final [s] (or a termination), stopping at every camera capture time."""
@@ -246,6 +266,8 @@ class StrikeSimulation:
         ball_context = self.ball.GetMyContextFromRoot(context)
         events = self.ball.get_events(ball_context)
         contact = next((e for e in events if e.kind == "paddle"), None)
+        res.landing_target = self.strike.target(
+            self.strike.GetMyContextFromRoot(context)).tolist()
         if contact is not None:
             _fill_contact(res, scenario, contact, events, self.ball.get_ball_state(ball_context),
                           context.get_time())
@@ -337,9 +359,8 @@ def _fill_contact(res: BallResult, scenario: Scenario, contact: ballmod.BallEven
     res.net_cleared = cleared
     if landing is not None:
         res.p_W_landing = landing.tolist()
-        res.landing_error_m = float(np.hypot(
-            landing[0] - scenario.planner.landing_target[0],
-            landing[1] - scenario.planner.landing_target[1]))
+        res.landing_error_m = float(np.hypot(landing[0] - res.landing_target[0],
+                                             landing[1] - res.landing_target[1]))
         res.returned = bool(cleared and 0.0 < landing[1] <= ballmod.TABLE_HALF_LENGTH
                             and abs(landing[0]) <= ballmod.TABLE_HALF_WIDTH)
 

@@ -9,7 +9,7 @@ anything runs.
 
 from pingpong.exceptions import ScenarioError
 
-from ._scenario import METHODS, REPO_ROOT, SCENARIO_FILE, Scenario, SimulationParams
+from ._scenario import METHODS, REPO_ROOT, SCENARIO_FILE, RallyParams, Scenario, SimulationParams
 from ._yaml import load_scenario, replace, resolve_path, scenario_names
 
 __all__ = [
@@ -18,6 +18,7 @@ __all__ = [
     "SCENARIO_FILE",
     "Scenario",
     "ScenarioError",
+    "RallyParams",
     "SimulationParams",
     "load_scenario",
     "replace",

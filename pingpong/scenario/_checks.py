@@ -62,6 +62,7 @@ _RANGE_TEXT = {
                       "a_max_x (0, 200] m/s^2; v_max_y (0, 20] m/s; a_max_y (0, 200] m/s^2; "
                       "mass [0, 1000] kg; force_margin [1, 100]; settle_time [0, 1] s; "
                       "reaction_time [0, 1] s",
+    "rally": "seconds_per_hit (0, 100] s",
     "RallyFile": "count [0, inf); first [0, inf)",
     "Launcher": "count [1, inf); p_min (-inf, inf) m; p_max (-inf, inf) m; "
                 "bounce_min (-inf, inf) m; bounce_max (-inf, inf) m; flight_time_min (0, 5] s; "
@@ -86,7 +87,7 @@ _ORDERED = (("balls.p_min", "balls.p_max"), ("balls.bounce_min", "balls.bounce_m
             ("striking.min_net_margin", "striking.net_clearance"))
 #: Sections whose parameter class may have its own ``validate()`` (run after the table).
 SECTIONS = ("balls", "ball", "camera", "estimator", "predictor", "striking", "planner",
-            "simulation.controller", "robot.stepping")
+            "simulation.controller", "robot.stepping", "latency", "aim", "rally")
 
 
 def _fmt(value: object) -> str:

@@ -14,11 +14,11 @@ from pingpong.ball import BallParams, BallSource, RallyFile
 from pingpong.exceptions import ScenarioError
 from pingpong.perception import CameraParams, EstimatorParams, PredictorParams
 from pingpong.robot import BASE_KINDS, ControllerParams, IkOptions, RobotSpec
-from pingpong.strike import METHOD_NAMES, PlannerParams, StrikingParams
+from pingpong.strike import METHOD_NAMES, AimParams, LatencyParams, PlannerParams, StrikingParams
 
 from ._checks import SECTIONS, check_number, check_order, field_at, numbers
 
-__all__ = ["METHODS", "REPO_ROOT", "SCENARIO_FILE", "Scenario", "SimulationParams"]
+__all__ = ["METHODS", "REPO_ROOT", "RallyParams", "SCENARIO_FILE", "Scenario", "SimulationParams"]
 
 #: The folder holding the shipped ``scenarios/`` and ``models/`` (the repository root in a
 #: checkout, the package's data folder in an installed wheel; see :mod:`pingpong._resources`).
@@ -45,6 +45,33 @@ class SimulationParams:
 
 
 @dataclass
+class RallyParams:
+    """Two robots playing each other (``pingpong rally``, contract 7).
+
+    The second robot stands at the far end: the first one mirrored (W rotated by 180 degrees
+    about z), or ``opponent_robot`` when given; it sees the ball, plans and aims in its own
+    mirrored frame, with the scenario's other sections.
+    """
+
+    max_hits: int = 100  # returns (both robots together) after which a rally stops
+    # The second robot's robot section (None: the first one's, mirrored).
+    opponent_robot: RobotSpec | None = None
+    opponent_aim: AimParams = field(default_factory=AimParams)  # the second robot's aim
+    seconds_per_hit: float = 1.5  # s of simulated time allowed per return (then it stops)
+
+    def validate(self) -> RallyParams:
+        """Check the fields; ScenarioError names ``rally.<field>`` and its value."""
+        if not (isinstance(self.max_hits, int) and 1 <= self.max_hits <= 100000):
+            raise ScenarioError(f"rally.max_hits: must be an integer in [1, 100000], got "
+                                f"{self.max_hits!r}")
+        try:
+            self.opponent_aim.validate()
+        except ScenarioError as err:
+            raise ScenarioError(f"rally.opponent_{err}") from err
+        return self
+
+
+@dataclass
 class Scenario:
     """One strike scenario."""
 
@@ -65,6 +92,10 @@ class Scenario:
     # The robot (contract 6): any seven-DoF arm model, its base pose X_WB, its paddle mount and
     # its base (fixed | stepping); the defaults are the project's humanoid on a fixed base.
     robot: RobotSpec = field(default_factory=RobotSpec)
+    # The loop's planning latency and actuation delay (the camera's latency is camera.latency).
+    latency: LatencyParams = field(default_factory=LatencyParams)
+    aim: AimParams = field(default_factory=AimParams)  # where the returns are aimed
+    rally: RallyParams = field(default_factory=RallyParams)  # two robots playing each other
 
     def validate(self) -> Scenario:
         """Check every field's range (types were checked on reading the YAML); return self.

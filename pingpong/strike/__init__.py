@@ -1,3 +1,4 @@
+from ._aim import AIM_KINDS, AimParams, aim_target
 from ._footwork import (
     AxisMotion,
     BaseMotion,
@@ -6,6 +7,7 @@ from ._footwork import (
     reachable_box,
     stance_motion,
 )
+from ._latency import PLANNING_MODES, LatencyParams
 from ._methods import (
     METHOD_NAMES,
     METHODS,
@@ -53,6 +55,11 @@ from ._system import (
 )
 
 __all__ = [
+    "AIM_KINDS",
+    "AimParams",
+    "LatencyParams",
+    "PLANNING_MODES",
+    "aim_target",
     "AxisMotion",
     "BaseMotion",
     "StrikePoint",
