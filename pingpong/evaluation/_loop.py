@@ -1,14 +1,99 @@
-"""The loop's actuation delay: the planner's reference reaches the arm's controller late."""
+"""One robot's closed loop in a diagram: its plant, strike system, controller, actuation delay.
+
+`add_player` builds what `StrikeSimulation` (one robot) and a rally (two) share: the robot's
+description and kinematics, a plant with the robot and the table, its `StrikeSystem` (camera,
+estimator, planner), the inverse-dynamics controller, and the actuation delay between them.
+"""
 
 from __future__ import annotations
+
+import dataclasses
 
 import numpy as np
 from pydrake.systems.framework import Context, DiagramBuilder, InputPort
 from pydrake.systems.primitives import DiscreteTimeDelay
 
-from pingpong.strike import StrikeSystem
+from pingpong.robot import (
+    ArmController,
+    ArmKinematics,
+    ArmScene,
+    IkOptions,
+    RobotDescription,
+    add_arm_and_table,
+    add_arm_controller,
+    describe_robot,
+)
+from pingpong.scenario import Scenario
+from pingpong.strike import StrikePlanner, StrikeSystem
+from sadmp import StyleAdaptiveDMP
 
-__all__ = ["connect_reference", "reset_delay"]
+__all__ = ["Player", "add_player", "connect_reference", "reset_delay"]
+
+_KIN_CACHE: dict[tuple, ArmKinematics] = {}
+
+
+def _kinematics(options: IkOptions, robot: RobotDescription) -> ArmKinematics:
+    """One shared ArmKinematics per process, IK options and robot (construction ~0.1 s)."""
+    spec = robot.spec
+    key = (dataclasses.astuple(options), spec.model, spec.base_frame, tuple(spec.arm_joints),
+           spec.paddle_frame, spec.X_WB.GetDeterministicValue().GetAsMatrix34().tobytes(),
+           spec.X_FH.GetDeterministicValue().GetAsMatrix34().tobytes())
+    if key not in _KIN_CACHE:
+        _KIN_CACHE[key] = ArmKinematics(dataclasses.replace(options), spec, robot.posture,
+                                        robot.seeds)
+    return _KIN_CACHE[key]
+
+
+@dataclasses.dataclass
+class Player:
+    """One robot's loop in a diagram (see `add_player`).
+
+    Attributes:
+        robot: The robot's description.
+        kin: Its kinematics (shared per process).
+        scene: Its plant (robot and table) and scene graph.
+        strike: Its strike system (``ball_state`` still to be connected).
+        control: Its controller.
+        delay: The actuation delay line, or None.
+    """
+
+    robot: RobotDescription
+    kin: ArmKinematics
+    scene: ArmScene
+    strike: StrikeSystem
+    control: ArmController
+    delay: DiscreteTimeDelay | None
+
+
+def add_player(builder: DiagramBuilder, scenario: Scenario, model: StyleAdaptiveDMP,
+               prefix: str = "") -> Player:
+    """Add one robot's loop to a builder (its ball input left unconnected).
+
+    Args:
+        builder: The builder.
+        scenario: The robot's scenario (robot, method, camera, estimator, planner, latency).
+        model: Its strike model.
+        prefix: Prefix of the systems' names ("": the names of a one-robot diagram).
+
+    Returns:
+        The player's handles.
+    """
+    sim = scenario.simulation
+    robot = describe_robot(scenario.robot)
+    kin = _kinematics(scenario.ik, robot)
+    planner = StrikePlanner(model, kin, scenario.method, scenario.planner, scenario.ball,
+                            scenario.predictor, scenario.striking, robot)
+    scene = add_arm_and_table(builder, time_step=sim.time_step, robot=scenario.robot)
+    if prefix:
+        scene.plant.set_name(f"{prefix}plant")
+        scene.scene_graph.set_name(f"{prefix}scene_graph")
+    strike = builder.AddNamedSystem(
+        f"{prefix}strike", StrikeSystem(planner, scenario.camera, scenario.estimator,
+                                        layout=scene.layout, latency=scenario.latency))
+    control = add_arm_controller(builder, scene, sim.controller, prefix)
+    delay = connect_reference(builder, strike, control.reference, scenario.latency.actuation,
+                              sim.time_step)
+    return Player(robot, kin, scene, strike, control, delay)
 
 
 def connect_reference(builder: DiagramBuilder, strike: StrikeSystem, reference: InputPort,

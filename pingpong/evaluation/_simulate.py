@@ -37,45 +37,25 @@ from pingpong.perception import PredictorParams
 from pingpong.robot import (
     ArmKinematics,
     Face,
-    IkOptions,
-    RobotDescription,
-    add_arm_and_table,
-    add_arm_controller,
-    describe_robot,
 )
 from pingpong.scenario import Scenario
 from pingpong.strike import (
     PlannerRecord,
     StrikePlan,
-    StrikePlanner,
-    StrikeSystem,
     aim_target,
     candidate_planes,
 )
 from sadmp import SADMPError, StyleAdaptiveDMP
 
-from ._loop import connect_reference, reset_delay
+from ._loop import add_player, reset_delay
 from ._overlays import draw_ball
 from ._results import BallResult
 
 __all__ = ["StrikeSimulation", "simulate_ball"]
 
 _LOG = logging.getLogger(__name__)
-_KIN_CACHE: dict[tuple, ArmKinematics] = {}
 _TERMINATED = SimulatorStatus.ReturnReason.kReachedTerminationCondition
 _AIM_STREAM = 7  # the aim's draws: numpy.random.default_rng([ball seed, _AIM_STREAM])
-
-
-def _kinematics(options: IkOptions, robot: RobotDescription) -> ArmKinematics:
-    """One shared ArmKinematics per process, IK options and robot (construction ~0.1 s)."""
-    spec = robot.spec
-    key = (dataclasses.astuple(options), spec.model, spec.base_frame, tuple(spec.arm_joints),
-           spec.paddle_frame, spec.X_WB.GetDeterministicValue().GetAsMatrix34().tobytes(),
-           spec.X_FH.GetDeterministicValue().GetAsMatrix34().tobytes())
-    if key not in _KIN_CACHE:
-        _KIN_CACHE[key] = ArmKinematics(dataclasses.replace(options), spec, robot.posture,
-                                        robot.seeds)
-    return _KIN_CACHE[key]
 
 
 @dataclasses.dataclass
@@ -111,12 +91,9 @@ class StrikeSimulation:
         self.model = model
         self.meshcat = meshcat
         sim = scenario.simulation
-        self.robot = describe_robot(scenario.robot)
-        self.kin = _kinematics(scenario.ik, self.robot)
-        planner = StrikePlanner(model, self.kin, scenario.method, scenario.planner,
-                                scenario.ball, scenario.predictor, scenario.striking, self.robot)
         builder = DiagramBuilder()
-        self.scene = add_arm_and_table(builder, time_step=sim.time_step, robot=scenario.robot)
+        self.player = add_player(builder, scenario, model)
+        self.robot, self.kin, self.scene = self.player.robot, self.player.kin, self.player.scene
         plant = self.scene.plant
         self.layout = self.scene.layout
         # The ball's default state is a placeholder: run() sets each ball's.
@@ -124,14 +101,11 @@ class StrikeSimulation:
             "ball", BallSystem(np.zeros(9), scenario.ball, sim.time_step, self.scene.scene_graph))
         connect_paddle(builder, plant, self.ball, self.scene.paddle.index(),
                        self.scene.scene_graph)
-        self.strike = builder.AddNamedSystem(
-            "strike", StrikeSystem(planner, scenario.camera, scenario.estimator,
-                                   layout=self.layout, latency=scenario.latency))
+        self.strike = self.player.strike
         builder.Connect(self.ball.GetOutputPort("ball_state"),
                         self.strike.GetInputPort("ball_state"))
-        control = add_arm_controller(builder, self.scene, sim.controller)
-        self._delay = connect_reference(builder, self.strike, control.reference,
-                                        scenario.latency.actuation, sim.time_step)
+        control = self.player.control
+        self._delay = self.player.delay
         self._effort = control.effort_limit
         dt = sim.time_step
         self._logs = _Logs(

@@ -74,7 +74,8 @@ def _controller_plant(robot: RobotHandles) -> MultibodyPlant:
 
 
 def add_arm_controller(
-    builder: DiagramBuilder, scene: ArmScene, params: ControllerParams | None = None
+    builder: DiagramBuilder, scene: ArmScene, params: ControllerParams | None = None,
+    prefix: str = "",
 ) -> ArmController:
     """Add the inverse-dynamics controller of the arm and wire it to the plant (module doc).
 
@@ -82,6 +83,7 @@ def add_arm_controller(
         builder: The builder holding ``scene`` (from ``add_arm_and_table``).
         scene: The arm scene whose actuation input and state output are connected.
         params: Controller gains; defaults if None.
+        prefix: Prefix of the added systems' names (a second robot in the same diagram).
 
     Returns:
         The handles; ``reference`` still has to be connected.
@@ -97,7 +99,7 @@ def add_arm_controller(
     ctrl_plant = _controller_plant(scene.robot)
     n = ctrl_plant.num_positions()
     controller = builder.AddNamedSystem(
-        "inverse_dynamics_controller",
+        f"{prefix}inverse_dynamics_controller",
         InverseDynamicsController(
             ctrl_plant,
             kp=np.full(n, params.kp),
@@ -106,8 +108,8 @@ def add_arm_controller(
             has_reference_acceleration=True,
         ),
     )
-    demux = builder.AddNamedSystem("joint_reference_demux", Demultiplexer([2 * n, n]))
-    saturation = builder.AddNamedSystem("effort_saturation", Saturation(-effort, effort))
+    demux = builder.AddNamedSystem(f"{prefix}joint_reference_demux", Demultiplexer([2 * n, n]))
+    saturation = builder.AddNamedSystem(f"{prefix}effort_saturation", Saturation(-effort, effort))
     builder.Connect(demux.get_output_port(0), controller.get_input_port_desired_state())
     builder.Connect(demux.get_output_port(1), controller.get_input_port_desired_acceleration())
     builder.Connect(
