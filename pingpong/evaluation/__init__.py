@@ -18,6 +18,7 @@ from ._executor import (
     make_executor,
     usable_cpus,
 )
+from ._loop import Player, add_player, reset_delay
 from ._metrics import (
     Reachability,
     ball_metrics,
@@ -69,6 +70,9 @@ from ._sweep_report import (
 )
 
 __all__ = [
+    "Player",
+    "add_player",
+    "reset_delay",
     "EXECUTORS",
     "BallLog",
     "BallResult",

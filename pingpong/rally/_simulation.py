@@ -1,0 +1,201 @@
+"""Two robots playing each other in one closed-loop Drake diagram.
+
+Diagram (`RallySimulation`, built once per scenario and models): the near robot's loop
+(`pingpong.evaluation.add_player`: its plant with the robot and the table, its `StrikeSystem`,
+controller and actuation delay) and the far robot's, built the same way in its own frame F —
+W rotated by 180 degrees about z — so that it sees, plans and aims exactly as the near robot
+does. One `BallSystem` with two paddles: the near paddle's pose and velocity directly, the far
+paddle's expressed in W through X_WF; the far robot's strike system reads the ball's state
+mirrored into F. Meshcat draws the far robot under a path posed at X_WF.
+
+Per rally (`RallySimulation.run`): the context is reset to the defaults, both robots at rest
+in their ready postures, the serve's state set, each strike system seeded, and the simulator
+advanced from one camera capture to the next (either robot's). After each stop the `Referee`
+reads the new ball events; at a contact, the other robot starts tracking the next ball
+(`StrikeSystem.next_ball`, with its next landing target by its aim): the return is its
+incoming ball in the same simulation, with the spin the contact gave it.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import logging
+import math
+import time
+
+import numpy as np
+from pydrake.geometry import Meshcat, MeshcatVisualizer, MeshcatVisualizerParams, Role
+from pydrake.math import RigidTransform, RotationMatrix
+from pydrake.systems.analysis import ResetIntegratorFromFlags, Simulator
+from pydrake.systems.framework import Context, DiagramBuilder
+from pydrake.systems.primitives import LogVectorOutput, MatrixGain
+
+import pingpong.ball as ballmod
+from pingpong.ball import BallSystem, connect_paddle
+from pingpong.evaluation import Player, add_player, ball_seed, reset_delay
+from pingpong.robot import Face
+from pingpong.scenario import Scenario
+from pingpong.strike import aim_target
+from sadmp import StyleAdaptiveDMP
+
+from ._referee import FAR, NEAR, SIDES, Hit, Referee
+from ._results import RallyResult
+
+__all__ = ["FAR_PREFIX", "X_WF", "RallySimulation", "opponent_scenario"]
+
+_LOG = logging.getLogger(__name__)
+#: The far robot's frame F in W: W turned by 180 degrees about z (x -> -x, y -> -y).
+X_WF = RigidTransform(RotationMatrix.MakeZRotation(math.pi))
+FAR_PREFIX = "far_"
+_MIRROR = np.diag([-1.0, -1.0, 1.0] * 3)  # a ball state [p, v, w] of W in F (and back)
+_AIM_STREAM = 11  # the aim's draws: numpy.random.default_rng([rally seed, _AIM_STREAM, side])
+
+
+def opponent_scenario(scenario: Scenario) -> Scenario:
+    """The far robot's scenario: its own robot section (or the near one's) and its aim."""
+    rally = scenario.rally
+    robot = rally.opponent_robot if rally.opponent_robot is not None else scenario.robot
+    return dataclasses.replace(scenario, robot=robot, aim=rally.opponent_aim)
+
+
+class RallySimulation:
+    """The two-robot diagram of one scenario, built once and run for many rallies.
+
+    Args:
+        scenario: The scenario (the near robot's; the far one's by `opponent_scenario`).
+        models: The strike models of the near and the far robot.
+        meshcat: If given, every rally is recorded there (export with ``StaticHtml()``).
+    """
+
+    def __init__(self, scenario: Scenario, models: tuple[StyleAdaptiveDMP, StyleAdaptiveDMP],
+                 meshcat: Meshcat | None = None) -> None:
+        self.scenario = scenario
+        self.scenarios = (scenario, opponent_scenario(scenario))
+        self.meshcat = meshcat
+        dt = scenario.simulation.time_step
+        builder = DiagramBuilder()
+        self.players: tuple[Player, Player] = (
+            add_player(builder, self.scenarios[0], models[0]),
+            add_player(builder, self.scenarios[1], models[1], FAR_PREFIX))
+        near, far = self.players
+        self.ball = builder.AddNamedSystem("ball", BallSystem(
+            np.zeros(9), scenario.ball, dt, near.scene.scene_graph, n_paddles=2))
+        connect_paddle(builder, near.scene.plant, self.ball, near.scene.paddle.index(),
+                       near.scene.scene_graph)
+        connect_paddle(builder, far.scene.plant, self.ball, far.scene.paddle.index(),
+                       paddle=1, X_WF=X_WF)
+        builder.Connect(self.ball.GetOutputPort("ball_state"),
+                        near.strike.GetInputPort("ball_state"))
+        mirror = builder.AddNamedSystem("ball_in_far_frame", MatrixGain(_MIRROR))
+        builder.Connect(self.ball.GetOutputPort("ball_state"), mirror.get_input_port())
+        builder.Connect(mirror.get_output_port(), far.strike.GetInputPort("ball_state"))
+        self._ball_log = LogVectorOutput(self.ball.GetOutputPort("ball_state"), builder,
+                                         10 * dt)
+        self._visualizers = [] if meshcat is None else self._add_visualizers(builder, meshcat)
+        self.diagram = builder.Build()
+        self.simulator = Simulator(self.diagram)
+        ResetIntegratorFromFlags(self.simulator, "explicit_euler", dt)
+
+    def _add_visualizers(self, builder: DiagramBuilder, meshcat: Meshcat
+                         ) -> list[MeshcatVisualizer]:
+        """One visualiser per robot; the far one's path is posed at X_WF."""
+        out = []
+        for player, prefix in zip(self.players, ("visualizer", "far_robot"), strict=True):
+            params = MeshcatVisualizerParams(role=Role.kIllustration, publish_period=1 / 60,
+                                             prefix=prefix,
+                                             delete_on_initialization_event=False)
+            out.append(MeshcatVisualizer.AddToBuilder(builder, player.scene.scene_graph,
+                                                      meshcat, params))
+        meshcat.SetTransform("/drake/far_robot", X_WF)
+        return out
+
+    def run(self, rally_id: str, serve: dict, seed: int) -> RallyResult:
+        """Play one rally from a serve (a rally-file record coming to the near robot).
+
+        Args:
+            rally_id: Id written to the result.
+            serve: The serve's initial state (rally-file record, frame W).
+            seed: Seed of the rally's random draws (cameras, aims).
+
+        Returns:
+            The rally's result.
+        """
+        wall0 = time.perf_counter()
+        referee = Referee(self.scenario.rally.max_hits)
+        rngs = [np.random.default_rng([seed, _AIM_STREAM, side]) for side in (NEAR, FAR)]
+        context = self._reset(ballmod.state_from_record(serve), seed, rngs)
+        for vis in self._visualizers:
+            vis.DeleteRecording()
+            vis.StartRecording()
+        self.simulator.Initialize()
+        t_max = self.scenario.rally.seconds_per_hit * (referee.max_hits + 1) + 1.0
+        ball_context = self.ball.GetMyContextFromRoot(context)
+        while referee.ended is None:
+            t_stop = min(min(p.strike.next_capture_time(self._strike_context(p))
+                             for p in self.players), t_max)
+            self.simulator.AdvanceTo(t_stop)
+            for hit in referee.update(self.ball.get_events(ball_context)):
+                self._on_hit(hit, rngs)
+            if context.get_time() >= t_max - 1e-9:
+                referee.stop("timeout")
+        for vis in self._visualizers:
+            vis.StopRecording()
+            vis.PublishRecording()
+        log = self._ball_log.FindLog(context)
+        result = RallyResult.from_referee(rally_id, referee, time.perf_counter() - wall0,
+                                          context.get_time(), log.sample_times(),
+                                          log.data().T[:, 0:3])
+        _LOG.info("rally %s: %d returns, ended by %s (%s), %.1f s simulated, %.1f s wall",
+                  rally_id, result.hits, result.ended_by, result.end_reason,
+                  result.simulated_time_s, result.wall_time_s)
+        return result
+
+    def _strike_context(self, player: Player) -> Context:
+        return player.strike.GetMyMutableContextFromRoot(self.simulator.get_mutable_context())
+
+    def _reset(self, x0: np.ndarray, seed: int, rngs: list[np.random.Generator]) -> Context:
+        """The root context at time 0: defaults, both robots ready and at rest, the serve."""
+        context = self.simulator.get_mutable_context()
+        self.diagram.SetDefaultContext(context)
+        context.SetTime(0.0)
+        self._ball_log.FindMutableLog(context).Clear()
+        for side, player in enumerate(self.players):
+            plant = player.scene.plant
+            layout = player.scene.layout
+            q0 = np.zeros(layout.n)
+            q0[layout.arm] = player.strike.planner.q_ready
+            plant_context = plant.GetMyMutableContextFromRoot(context)
+            plant.SetPositions(plant_context, q0)
+            plant.SetVelocities(plant_context, np.zeros(layout.n))
+            target = self._target(side, rngs[side]) if side == NEAR else None
+            player.strike.start_ball(self._strike_context(player), ball_seed(seed, side),
+                                     target)
+            if player.delay is not None:
+                reset_delay(player.delay, context, player.strike)
+        self.ball.set_ball_state(self.ball.GetMyMutableContextFromRoot(context), x0)
+        return context
+
+    def _on_hit(self, hit: Hit, rngs: list[np.random.Generator]) -> None:
+        """A contact: record the striker's target and plans; the receiver tracks the ball."""
+        striker, receiver = self.players[hit.by], self.players[1 - hit.by]
+        strike_context = self._strike_context(striker)
+        target_own = striker.strike.target(strike_context)
+        hit.target_W = target_own if hit.by == NEAR else _MIRROR[:3, :3] @ target_own
+        hit.planning_latency_s = tuple(striker.strike.record(strike_context).latencies_s)
+        receiver.strike.next_ball(self._strike_context(receiver),
+                                  self._target(1 - hit.by, rngs[1 - hit.by]))
+        _LOG.debug("t=%.3f s: %s struck the ball", hit.t, SIDES[hit.by])
+
+    def _target(self, side: int, rng: np.random.Generator) -> np.ndarray:
+        """Robot ``side``'s next landing target in its own frame, by its aim."""
+        scenario = self.scenarios[side]
+        opponent = self.players[1 - side]
+        return aim_target(scenario.aim, scenario.planner.landing_target, rng,
+                          -float(opponent.robot.comfort[Face.FOREHAND][0]),
+                          -self._paddle_x(opponent))
+
+    def _paddle_x(self, player: Player) -> float:
+        """The x [m] of a robot's paddle in its own frame."""
+        plant = player.scene.plant
+        context = plant.GetMyContextFromRoot(self.simulator.get_context())
+        return float(plant.EvalBodyPoseInWorld(context, player.scene.paddle).translation()[0])
