@@ -102,9 +102,13 @@ class StrikePlanner:
                                            Face.FOREHAND)
 
     def _requirement(self, pred: StrikePrediction, previous: StrikePlan | None,
-                     target: np.ndarray) -> FastRequirement:
-        """The fast requirement (warm-started), else the slow solver's result refined by it."""
+                     target: np.ndarray | None) -> FastRequirement:
+        """The fast requirement (warm-started), else the slow solver's result refined by it.
+
+        ``target`` is the landing target (3,) [m] in W (None: ``planner.landing_target``).
+        """
         p = self.params
+        target = p.landing_target if target is None else target
         args = (pred.p_WS, pred.v_in, pred.w_in, target, self.ball_params, self.striking)
         try:
             return fast_requirement(*args, None if previous is None else previous.v_out_guess,
@@ -197,8 +201,7 @@ class StrikePlanner:
             return done(None, f"too_late: {remaining:.3f} s to impact < min_swing_time "
                               f"{p.min_swing_time} s")
         try:
-            req = self._requirement(pred, previous, p.landing_target if target is None
-                                    else target)
+            req = self._requirement(pred, previous, target)
         except StrikeError as err:
             return done(None, f"no_return: {err}")
         motion = None
