@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from ._table import BallParams
@@ -76,11 +78,15 @@ def _skew_batch(w: np.ndarray) -> np.ndarray:
     return K
 
 
+_ROWWISE_MAX = 8  # up to this many states, RK4 runs row by row on Python floats (faster)
+
+
 def rk4_step(X: np.ndarray, h: float | np.ndarray, params: BallParams) -> np.ndarray:
     """One classical Runge-Kutta step of the flight dynamics.
 
     The spin is constant in flight, so only [p, v] are integrated (same result as RK4 on the
-    full state, fewer operations).
+    full state, fewer operations). A few states are stepped row by row on Python floats, many
+    as arrays; both evaluate the same expressions (results agree to rounding, ~1e-17).
 
     Args:
         X: States, shape (N, 9).
@@ -91,6 +97,47 @@ def rk4_step(X: np.ndarray, h: float | np.ndarray, params: BallParams) -> np.nda
         States after the step, shape (N, 9).
 
     """
+    if X.shape[0] > _ROWWISE_MAX:
+        return _rk4_arrays(X, h, params)
+    out = X.copy()
+    steps = np.broadcast_to(np.asarray(h, dtype=float).reshape(-1), (X.shape[0],)).tolist()
+    coefficients = (params.k_magnus, params.k_drag, params.gravity)
+    for row, (x, step) in enumerate(zip(X.tolist(), steps, strict=True)):
+        out[row, 0:6] = _rk4_row(x, step, coefficients)
+    return out
+
+
+def _rk4_row(x: list[float], h: float, coefficients: tuple[float, float, float]
+             ) -> list[float]:
+    """[p, v] (6 floats) after one RK4 step of h [s] from one state x (9 floats).
+
+    ``coefficients`` are (k_magnus, k_drag, gravity).
+    """
+    px, py, pz, vx, vy, vz, wx, wy, wz = x
+    k_magnus, kd, g = coefficients
+    wx, wy, wz = k_magnus * wx, k_magnus * wy, k_magnus * wz
+
+    def acc(ux: float, uy: float, uz: float) -> tuple[float, float, float]:
+        s = kd * math.sqrt(ux * ux + uy * uy + uz * uz)
+        return ((wy * uz - wz * uy) - s * ux, (wz * ux - wx * uz) - s * uy,
+                ((wx * uy - wy * ux) - s * uz) - g)
+
+    half = 0.5 * h
+    a1 = acc(vx, vy, vz)
+    v2 = (vx + half * a1[0], vy + half * a1[1], vz + half * a1[2])
+    a2 = acc(*v2)
+    v3 = (vx + half * a2[0], vy + half * a2[1], vz + half * a2[2])
+    a3 = acc(*v3)
+    v4 = (vx + h * a3[0], vy + h * a3[1], vz + h * a3[2])
+    a4 = acc(*v4)
+    sixth = h / 6.0
+    p, v = (px, py, pz), (vx, vy, vz)
+    return ([p[k] + sixth * (v[k] + 2.0 * (v2[k] + v3[k]) + v4[k]) for k in range(3)]
+            + [v[k] + sixth * (a1[k] + 2.0 * (a2[k] + a3[k]) + a4[k]) for k in range(3)])
+
+
+def _rk4_arrays(X: np.ndarray, h: float | np.ndarray, params: BallParams) -> np.ndarray:
+    """`rk4_step` on arrays (many states)."""
     v1 = X[:, 3:6]
     K = _skew_batch(params.k_magnus * X[:, 6:9])
     kd = params.k_drag

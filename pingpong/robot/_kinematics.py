@@ -17,6 +17,7 @@ minimum distance.
 from __future__ import annotations
 
 import logging
+import math
 
 import numpy as np
 from pydrake.math import RigidTransform
@@ -41,6 +42,7 @@ _LOGGER = logging.getLogger(__name__)
 Q_READY: np.ndarray = np.array([-0.9, -0.2, 0.6, -1.1, -0.3, 1.0, 0.3])
 """The humanoid's ready posture (upper arm forward and out, elbow bent): its IK posture target."""
 HUMANOID_SEEDS = (np.array([-1.5, 0.0, 1.2, -0.3, 1.5, -1.3, 0.0]),)
+_EYE3, _EYE7, _ZERO3 = np.eye(3), np.eye(7), np.zeros(3)
 
 
 def _angle_between(a: np.ndarray, b: np.ndarray) -> float:
@@ -149,11 +151,15 @@ class ArmKinematics:
 
         """
         self._set_q(q)
+        return self._jacobian_here()
+
+    def _jacobian_here(self) -> np.ndarray:
+        """`paddle_jacobian` at the positions the plant context holds, shape (6, 7)."""
         J = self.plant.CalcJacobianSpatialVelocity(
             self._plant_context,
             JacobianWrtVariable.kV,
             self.paddle_frame,
-            np.zeros(3),
+            _ZERO3,
             self.world_frame,
             self.world_frame,
         )
@@ -313,28 +319,27 @@ class ArmKinematics:
         sign = face_normal_sign(face)
         lo, hi = self.limits.lower, self.limits.upper
         q = np.clip(np.asarray(q, dtype=float), lo, hi)
-        scale = opts.dls_rotation_length
-        lam2 = opts.dls_damping**2
         stop_p, stop_a = ((opts.dls_polish * opts.position_tolerance,
                            opts.dls_polish * opts.angle_tolerance)
                           if stop_tolerances is None else stop_tolerances)
         target = self.posture if q_pull is None else q_pull
         n_iter = opts.dls_max_iterations + 1 if max_iterations is None else max_iterations
+        nx, ny, nz = float(n_W[0]), float(n_W[1]), float(n_W[2])
+        damping = opts.dls_damping**2 * np.eye(6)
+        e = np.empty(6)
         for _ in range(n_iter):
+            # One kinematics pass per iteration: the pose, then (same context) the Jacobian.
             X_WP = self.forward_kinematics(q)
             n_now = sign * X_WP.rotation().col(2)
             e_p = p_WP - X_WP.translation()
-            axis = np.cross(n_now, n_W)
-            sin_a = np.linalg.norm(axis)
+            ax, ay, az = float(n_now[0]), float(n_now[1]), float(n_now[2])
+            axis = np.array([ay * nz - az * ny, az * nx - ax * nz, ax * ny - ay * nx])
+            sin_a = math.sqrt(float(axis @ axis))
             angle = float(np.arctan2(sin_a, np.dot(n_now, n_W)))
-            if np.max(np.abs(e_p)) <= stop_p and angle <= stop_a:
+            if max(abs(e_p[0]), abs(e_p[1]), abs(e_p[2])) <= stop_p and angle <= stop_a:
                 return q, True
-            e_w = axis * (angle / sin_a) if sin_a > 1e-12 else np.zeros(3)
-            J = self.paddle_jacobian(q)
-            P = np.eye(3) - np.outer(n_now, n_now)
-            A = np.vstack((scale * (P @ J[:3]), J[3:]))
-            e = np.concatenate((scale * e_w, e_p))
-            A_pinv = A.T @ np.linalg.inv(A @ A.T + lam2 * np.eye(6))
+            e[:3] = opts.dls_rotation_length * (axis * (angle / sin_a)) if sin_a > 1e-12 else 0.0
+            e[3:] = e_p
             # Task step plus a null-space pull toward the posture target (the counterpart of
             # the full IK's posture cost), which keeps the redundant DoF from drifting, and
             # the push out of the joint-limit band.
@@ -342,11 +347,31 @@ class ArmKinematics:
             if limit_gain > 0.0:
                 null = null + limit_gain * (np.maximum(lo + limit_zone - q, 0.0)
                                             - np.maximum(q - (hi - limit_zone), 0.0))
-            dq = A_pinv @ e + (np.eye(7) - A_pinv @ A) @ null
-            q = np.clip(q + dq, lo, hi)
+            q = np.clip(q + self._dls_step(n_now, e, null, damping), lo, hi)
         if stop_tolerances is not None:
             return q, False
         return q, bool(
             np.max(np.abs(e_p)) <= opts.position_tolerance and angle <= opts.angle_tolerance
         )
+
+    def _dls_step(self, n_now: np.ndarray, e: np.ndarray, null: np.ndarray,
+                  damping: np.ndarray) -> np.ndarray:
+        """One damped-least-squares step at the pose last set by `forward_kinematics`.
+
+        Args:
+            n_now: The face's current normal in W (unit), shape (3,).
+            e: Task error [scaled rotation (3) m, position (3) m], shape (6,).
+            null: Null-space joint motion, shape (7,) [rad].
+            damping: lambda^2 times the identity, shape (6, 6).
+
+        Returns:
+            The joint step, shape (7,) [rad].
+        """
+        J = self._jacobian_here()
+        A = np.empty((6, 7))
+        A[:3] = self.options.dls_rotation_length * (
+            (_EYE3 - np.outer(n_now, n_now)) @ J[:3])
+        A[3:] = J[3:]
+        A_pinv = A.T @ np.linalg.inv(A @ A.T + damping)
+        return A_pinv @ e + (_EYE7 - A_pinv @ A) @ null
 
