@@ -20,6 +20,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import NoReturn
 
+from pingpong._cli_rally import add_rally_parser, cmd_rally
 from pingpong._cli_sweep import add_executor_args, add_sweep_parser, cmd_sweep, executor_options
 from pingpong.exceptions import PingpongError
 from pingpong.scenario import METHODS, SCENARIO_FILE, Scenario, ScenarioError
@@ -152,6 +153,7 @@ def _parser() -> argparse.ArgumentParser:
     evp.add_argument("--no-progress", action="store_true", help="no progress bar")
 
     add_sweep_parser(sub, _integer, lambda p, d, c: _add_scenario_args(p, d, c, method=False))
+    add_rally_parser(sub, _integer, _add_scenario_args)
     pl = sub.add_parser("plots", help="figures from evaluation JSON files",
                         description="Write landing_<method>.png (a landing map per JSON file), "
                                     "hit_map.png (the hitting plane per method) and, when "
@@ -369,7 +371,8 @@ def main(argv: list[str] | None = None) -> int:
     prog = f"pingpong {args.command}"
     _configure_logging(prog, args.verbose)
     commands = {"run": _cmd_run, "evaluate": _cmd_evaluate, "plots": _cmd_plots,
-                "learn": _cmd_learn, "sweep": lambda a: cmd_sweep(a, resolve_scenario)}
+                "learn": _cmd_learn, "sweep": lambda a: cmd_sweep(a, resolve_scenario),
+                "rally": lambda a: cmd_rally(a, resolve_scenario, _balls)}
     try:
         return commands[args.command](args)
     except KeyboardInterrupt:

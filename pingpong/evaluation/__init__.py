@@ -27,6 +27,7 @@ from ._metrics import (
 )
 from ._plots import (
     check_evaluation,
+    draw_table,
     plot_hit_map,
     plot_landing_map,
     plot_pca_styles,
@@ -70,6 +71,7 @@ from ._sweep_report import (
 )
 
 __all__ = [
+    "draw_table",
     "Player",
     "add_player",
     "reset_delay",

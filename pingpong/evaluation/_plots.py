@@ -25,6 +25,7 @@ if TYPE_CHECKING:
     from sadmp import StyleAdaptiveDMP
 
 __all__ = [
+    "draw_table",
     "check_evaluation",
     "plot_hit_map",
     "plot_landing_map",
@@ -111,6 +112,15 @@ def _save(fig: plt.Figure, path: Path) -> Path:
     return path
 
 
+def draw_table(ax: plt.Axes) -> None:
+    """The table's top view in W (its outline, centre line and net) on a matplotlib axes."""
+    ax.add_patch(Rectangle((-TABLE_HALF_WIDTH, -TABLE_HALF_LENGTH), 2 * TABLE_HALF_WIDTH,
+                           2 * TABLE_HALF_LENGTH, facecolor="#1f4e8c", alpha=0.15,
+                           edgecolor="#1f4e8c", lw=2))
+    ax.plot([0, 0], [-TABLE_HALF_LENGTH, TABLE_HALF_LENGTH], color="#1f4e8c", lw=0.6)
+    ax.plot([-NET_HALF_LENGTH, NET_HALF_LENGTH], [0, 0], color="k", lw=3, label="net")
+
+
 def plot_landing_map(records: list[dict], target_W: list[float], path: Path,
                      title: str = "") -> Path:
     """Top view of the table with the landing points of the struck balls.
@@ -125,11 +135,7 @@ def plot_landing_map(records: list[dict], target_W: list[float], path: Path,
         The written path.
     """
     fig, ax = plt.subplots(figsize=(5.0, 7.5))
-    ax.add_patch(Rectangle((-TABLE_HALF_WIDTH, -TABLE_HALF_LENGTH), 2 * TABLE_HALF_WIDTH,
-                           2 * TABLE_HALF_LENGTH, facecolor="#1f4e8c", alpha=0.15,
-                           edgecolor="#1f4e8c", lw=2))
-    ax.plot([0, 0], [-TABLE_HALF_LENGTH, TABLE_HALF_LENGTH], color="#1f4e8c", lw=0.6)
-    ax.plot([-NET_HALF_LENGTH, NET_HALF_LENGTH], [0, 0], color="k", lw=3, label="net")
+    draw_table(ax)
     for returned, colour, label in ((True, _HIT, "returned"), (False, _MISS, "not returned")):
         pts = np.array([r["p_W_landing"] for r in records
                         if r.get("p_W_landing") is not None and r["returned"] == returned])

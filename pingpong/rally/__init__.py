@@ -5,6 +5,8 @@ runs the rallies of a serves file (in parallel, with a progress bar) and writes 
 contract 7.
 """
 
+from ._play import load_rally_models, play
+from ._plots import plot_landing_points, plot_rally_lengths, write_rally_plots
 from ._referee import END_REASONS, FAR, NEAR, SIDES, Hit, Referee
 from ._results import RallyResult, rally_record, rally_summary
 from ._simulation import FAR_PREFIX, X_WF, RallySimulation, opponent_scenario
@@ -20,7 +22,12 @@ __all__ = [
     "RallyResult",
     "RallySimulation",
     "Referee",
+    "load_rally_models",
     "opponent_scenario",
+    "play",
+    "plot_landing_points",
+    "plot_rally_lengths",
     "rally_record",
     "rally_summary",
+    "write_rally_plots",
 ]

@@ -149,9 +149,10 @@ class Referee:
         if self.bounces == 2:
             self._end(self.receiver, "double_bounce")
             return
-        self.chances[self.receiver] += 1
         if self.striker is not None:
             self.hits[-1].landing_W = p.copy()
             self.hits[-1].returned = True
             if self.returns >= self.max_hits:
-                self.stop("max_hits")
+                self.stop("max_hits")  # (the receiver gets no chance at this ball)
+                return
+        self.chances[self.receiver] += 1

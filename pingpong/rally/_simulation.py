@@ -38,6 +38,7 @@ from pingpong.scenario import Scenario
 from pingpong.strike import aim_target
 from sadmp import StyleAdaptiveDMP
 
+from ._recording import FAR_PATH, add_far_frames
 from ._referee import FAR, NEAR, SIDES, Hit, Referee
 from ._results import RallyResult
 
@@ -92,6 +93,8 @@ class RallySimulation:
         self._ball_log = LogVectorOutput(self.ball.GetOutputPort("ball_state"), builder,
                                          10 * dt)
         self._visualizers = [] if meshcat is None else self._add_visualizers(builder, meshcat)
+        self._far_log = None if meshcat is None else LogVectorOutput(
+            far.scene.plant.get_state_output_port(), builder, 1 / 60)
         self.diagram = builder.Build()
         self.simulator = Simulator(self.diagram)
         ResetIntegratorFromFlags(self.simulator, "explicit_euler", dt)
@@ -100,13 +103,15 @@ class RallySimulation:
                          ) -> list[MeshcatVisualizer]:
         """One visualiser per robot; the far one's path is posed at X_WF."""
         out = []
-        for player, prefix in zip(self.players, ("visualizer", "far_robot"), strict=True):
+        for player, prefix in zip(self.players, ("visualizer", FAR_PATH[len("/drake/"):]),
+                                  strict=True):
             params = MeshcatVisualizerParams(role=Role.kIllustration, publish_period=1 / 60,
                                              prefix=prefix,
                                              delete_on_initialization_event=False)
             out.append(MeshcatVisualizer.AddToBuilder(builder, player.scene.scene_graph,
                                                       meshcat, params))
-        meshcat.SetTransform("/drake/far_robot", X_WF)
+        meshcat.SetTransform(FAR_PATH, X_WF)
+        meshcat.SetCameraPose(np.array([3.2, -0.6, 1.7]), np.array([0.0, 0.0, 0.0]))
         return out
 
     def run(self, rally_id: str, serve: dict, seed: int) -> RallyResult:
@@ -124,9 +129,10 @@ class RallySimulation:
         referee = Referee(self.scenario.rally.max_hits)
         rngs = [np.random.default_rng([seed, _AIM_STREAM, side]) for side in (NEAR, FAR)]
         context = self._reset(ballmod.state_from_record(serve), seed, rngs)
-        for vis in self._visualizers:
-            vis.DeleteRecording()
-            vis.StartRecording()
+        if self._visualizers:
+            self._visualizers[0].DeleteRecording()
+            self._visualizers[0].StartRecording()
+            self._far_log.FindMutableLog(context).Clear()
         self.simulator.Initialize()
         t_max = self.scenario.rally.seconds_per_hit * (referee.max_hits + 1) + 1.0
         ball_context = self.ball.GetMyContextFromRoot(context)
@@ -138,9 +144,13 @@ class RallySimulation:
                 self._on_hit(hit, rngs)
             if context.get_time() >= t_max - 1e-9:
                 referee.stop("timeout")
-        for vis in self._visualizers:
-            vis.StopRecording()
-            vis.PublishRecording()
+        if self._visualizers:
+            near_vis = self._visualizers[0]
+            near_vis.StopRecording()
+            far = self.players[FAR].scene
+            add_far_frames(near_vis.get_mutable_recording(), far.plant, far.scene_graph,
+                           self._far_log, context)
+            near_vis.PublishRecording()
         log = self._ball_log.FindLog(context)
         result = RallyResult.from_referee(rally_id, referee, time.perf_counter() - wall0,
                                           context.get_time(), log.sample_times(),

@@ -1,0 +1,130 @@
+"""``pingpong rally`` (contract 7): two robots play each other, one rally per serve."""
+
+from __future__ import annotations
+
+import argparse
+from collections.abc import Callable
+from pathlib import Path
+
+from pingpong._cli_sweep import add_executor_args, executor_options
+from pingpong.exceptions import ScenarioError
+from pingpong.scenario import METHODS, REPO_ROOT, Scenario
+
+__all__ = ["DEFAULT_SERVES", "add_rally_parser", "cmd_rally"]
+
+#: The real serves of the bundled data (scenarios/data/README.md).
+DEFAULT_SERVES = REPO_ROOT / "scenarios" / "data" / "serves.json"
+
+_RALLY = f"""\
+Play rallies between two simulated robots: the scenario's robot at the near end and, at the
+far end, the same robot mirrored (or the scenario's rally.opponent_robot). Each serve of
+--serves (rally-file format, coming to the near robot; default {DEFAULT_SERVES.name}, the
+real serves of the bundled data) starts one rally, which runs until a miss, a fault (net, out,
+own half, a double bounce, a volley) or --max-hits returns. Writes OUT.json: {{"summary":
+{{"rallies", "hits_median", "hits_mean", "hits_max", "landing_error_median_m", "returns_near",
+"returns_far", "hit_rate", "return_rate", "end_reasons", ...}}, "rallies": [{{"id", "hits",
+"ended_by", "end_reason", "contacts": [...]}}, ...]}}; "hits" counts the returns that cleared
+the net and landed on the other half.
+"""
+
+
+def add_rally_parser(sub: argparse._SubParsersAction, integer: Callable[..., Callable],
+                     scenario_args: Callable[..., None]) -> None:
+    """The ``rally`` subcommand's arguments.
+
+    Args:
+        sub: The subparsers of the ``pingpong`` parser.
+        integer: The command line's integer type factory (``integer(low)``).
+        scenario_args: Adds SCENARIO, --scenario-file, --scenario-name and --count.
+    """
+    ra = sub.add_parser("rally", help="two robots play rallies, one per serve",
+                        description=_RALLY, formatter_class=argparse.RawDescriptionHelpFormatter)
+    scenario_args(ra, "rally", "number of serves (default: all of --serves)", method=False)
+    ra.add_argument("--method", choices=METHODS,
+                    help="strike method of both robots (replaces the scenario's)")
+    ra.add_argument("--serves", type=Path, metavar="STATES.json",
+                    help="serves in the rally-file format (default: the bundled real serves)")
+    ra.add_argument("--max-hits", "--max_hits", dest="max_hits", type=integer(1), metavar="K",
+                    help="stop a rally after K returns (default: the scenario's rally.max_hits)")
+    ra.add_argument("--json", type=Path, required=True, metavar="OUT.json", help="output JSON")
+    ra.add_argument("--plots", type=Path, metavar="DIR",
+                    help="write rally_lengths_<method>.png and rally_landing_<method>.png")
+    ra.add_argument("--record", type=Path, metavar="FILE.html",
+                    help="write a Meshcat recording of the first rally (runs one job)")
+    ra.add_argument("--jobs", type=integer(1), default=1, metavar="N",
+                    help="rallies in parallel (default 1)")
+    add_executor_args(ra)
+    ra.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+
+def _summary_lines(summary: dict) -> list[str]:
+    """The summary as a few lines of text."""
+    err = summary["landing_error_median_m"]
+    rate = summary["return_rate"]
+    return [
+        f"method {summary['method']}  rallies {summary['rallies']}  max hits "
+        f"{summary['max_hits']}",
+        f"returns per rally: median {summary['hits_median']}  mean {summary['hits_mean']}  "
+        f"max {summary['hits_max']}  (near {summary['returns_near']}, far "
+        f"{summary['returns_far']})",
+        "return rate " + ("n/a" if rate is None else f"{100 * rate:.1f} %") + " of "
+        f"{summary['chances']} balls received  landing error median "
+        + ("n/a" if err is None else f"{100 * err:.1f} cm"),
+        "rallies ended by: " + ", ".join(f"{k} {v}" for k, v in
+                                         summary["end_reasons"].items()),
+    ]
+
+
+def cmd_rally(args: argparse.Namespace,
+              resolve: Callable[[str | None, str | None, str | None], tuple[str, Scenario]],
+              serves_of: Callable[[Scenario, Path, int | None], list]) -> int:
+    """``pingpong rally``: check everything, play the rallies, write the JSON and plots.
+
+    Args:
+        args: The parsed command line.
+        resolve: ``resolve(SCENARIO, --scenario-file, --scenario-name)`` -> (name, scenario).
+        serves_of: ``serves_of(scenario, file, count)`` -> the (id, state) balls of a file
+            moving toward the near robot (``pingpong.cli``'s reader of ``--balls``).
+
+    Returns:
+        Exit code 0.
+    """
+    from pingpong import evaluation as ev
+    from pingpong import rally
+
+    out = ev.check_output_file(args.json, "--json")
+    plots = args.plots and ev.check_output_dir(args.plots, "--plots")
+    record = args.record and ev.check_output_file(args.record, "--record")
+    serves_file = args.serves or DEFAULT_SERVES
+    if not serves_file.is_file():
+        raise ScenarioError(f"--serves: file not found, got {str(serves_file)!r}")
+    kind = executor_options(args)
+    name, scenario = resolve(args.scenario, args.scenario_file, args.scenario_name)
+    try:
+        serves = serves_of(scenario, serves_file.absolute(), args.count)
+    except ScenarioError as err:  # (the reader names the option --balls)
+        raise ScenarioError(str(err).replace("--balls", "--serves", 1)) from err
+    meshcat, after = None, None
+    if record:
+        from pingpong.viz import start_meshcat
+
+        meshcat = start_meshcat()
+        serves = serves[:1]
+
+        def after(_index: int, _result: object) -> None:
+            record.parent.mkdir(parents=True, exist_ok=True)
+            record.write_text(meshcat.StaticHtml(), encoding="utf-8")
+
+    summary, records = rally.play(scenario, serves, max_hits=args.max_hits, method=args.method,
+                                  jobs=args.jobs, executor=kind, progress=not args.no_progress,
+                                  meshcat=meshcat, after_rally=after)
+    summary["scenario_name"] = name
+    ev.write_json_atomic(out, {"summary": summary, "rallies": records})
+    print("\n".join(_summary_lines(summary)))
+    print(f"wrote {out}")
+    if record:
+        print(f"wrote recording {record}")
+    if plots:
+        for path in rally.write_rally_plots(plots, records, summary["method"]):
+            print(f"wrote {path}")
+    return 0

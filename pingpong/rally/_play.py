@@ -1,0 +1,133 @@
+"""Play the rallies of a set of serves, in this process or on a pool of workers.
+
+Each worker builds its `RallySimulation` once and resets it per rally; rally ``index`` is
+seeded by ``pingpong.evaluation.ball_seed(random_seed, index)``, so a rally's outcome does not
+depend on the worker or the order (`play` with ``jobs=1`` and ``jobs=2`` give the same
+records, wall-clock fields aside).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import logging
+import time
+
+from tqdm import tqdm
+
+from pingpong.evaluation import (
+    InlineExecutor,
+    ball_seed,
+    load_strike_model,
+    make_executor,
+    usable_cpus,
+)
+from pingpong.exceptions import ScenarioError
+from pingpong.scenario import Scenario
+from sadmp import StyleAdaptiveDMP
+
+from ._results import RallyResult, rally_record, rally_summary
+from ._simulation import RallySimulation, opponent_scenario
+
+__all__ = ["load_rally_models", "play"]
+
+_LOG = logging.getLogger(__name__)
+_WORKER: dict[str, object] = {}
+
+
+def load_rally_models(scenario: Scenario) -> tuple[StyleAdaptiveDMP, StyleAdaptiveDMP]:
+    """The near and the far robot's strike models (one model when they are the same robot)."""
+    near = load_strike_model(scenario)
+    far_scenario = opponent_scenario(scenario)
+    far = near if far_scenario.robot == scenario.robot else load_strike_model(far_scenario)
+    return near, far
+
+
+def _init_worker(scenario: Scenario, models: tuple[StyleAdaptiveDMP, StyleAdaptiveDMP],
+                 levels: dict[str, int]) -> None:
+    """Worker initializer: log levels, then the worker's diagram."""
+    logging.basicConfig(level=logging.WARNING, format="%(levelname)s %(name)s: %(message)s")
+    for name, level in levels.items():
+        logging.getLogger(name).setLevel(level)
+    _WORKER["scenario"] = scenario
+    _WORKER["simulation"] = RallySimulation(scenario, models)
+
+
+def _work(index: int, rally_id: str, serve: dict) -> tuple[int, dict]:
+    """One rally on the worker's diagram; its JSON record."""
+    scenario: Scenario = _WORKER["scenario"]  # type: ignore[assignment]
+    sim: RallySimulation = _WORKER["simulation"]  # type: ignore[assignment]
+    return index, rally_record(sim.run(rally_id, serve, ball_seed(scenario.random_seed, index)))
+
+
+def _levels() -> dict[str, int]:
+    """Levels set on this process's ``pingpong`` loggers (handed to workers)."""
+    names = ["pingpong"] + [n for n in logging.root.manager.loggerDict if n.startswith("pingpong.")]
+    return {n: logging.getLogger(n).level for n in names if logging.getLogger(n).level}
+
+
+def play(scenario: Scenario, serves: list[tuple[str, dict]], *, max_hits: int | None = None,
+         method: str | None = None, jobs: int = 1, executor: str = "local",
+         progress: bool = True, meshcat: object | None = None,
+         after_rally: object | None = None) -> tuple[dict, list[dict]]:
+    """Play one rally per serve and summarise them (contract 7).
+
+    Args:
+        scenario: The scenario (the near robot's; the far one by ``rally``).
+        serves: ``(id, state)`` pairs, each state a rally-file record coming to the near robot.
+        max_hits: Replaces ``rally.max_hits`` (None: keep it).
+        method: Strike method of both robots, replacing ``scenario.method`` (None: keep it).
+        jobs: Workers (1: this process); local processes above the usable CPUs are capped.
+        executor: ``local`` or ``ray`` (``pingpong.evaluation.EXECUTORS``) for ``jobs > 1``.
+        progress: Show a progress bar (rallies) on stderr.
+        meshcat: A Meshcat to record every rally into (forces one job).
+        after_rally: Called as ``after_rally(index, result)`` in this process after each rally
+            (e.g. to save its recording); forces one job.
+
+    Returns:
+        (summary, per-rally records in serve order).
+
+    Raises:
+        ScenarioError: No serves, jobs < 1, a bad max_hits or method.
+    """
+    if not serves:
+        raise ScenarioError("serves: no serve to play, got 0")
+    if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
+        raise ScenarioError(f"jobs: must be an integer >= 1, got {jobs!r}")
+    if method is not None:
+        scenario = dataclasses.replace(scenario, method=method)
+    if max_hits is not None:
+        scenario = dataclasses.replace(scenario, rally=dataclasses.replace(
+            scenario.rally, max_hits=max_hits))
+    scenario.validate()
+    t0 = time.perf_counter()
+    models = load_rally_models(scenario)
+    used = jobs if executor == "ray" else min(jobs, usable_cpus())
+    tasks = [(i, str(rally_id), serve) for i, (rally_id, serve) in enumerate(serves)]
+    inline = used == 1 or len(tasks) == 1 or meshcat is not None or after_rally is not None
+    if inline:
+        sim = RallySimulation(scenario, models, meshcat)  # type: ignore[arg-type]
+
+        def here(i: int, rally_id: str, serve: dict) -> tuple[int, tuple[dict, RallyResult]]:
+            result = sim.run(rally_id, serve, ball_seed(scenario.random_seed, i))
+            if after_rally is not None:
+                after_rally(i, result)  # type: ignore[operator]
+            return i, (rally_record(result), result)
+
+        runner = InlineExecutor(here)
+    else:
+        runner = make_executor(executor, used, _init_worker, (scenario, models, _levels()),
+                               _work)
+    records: dict[int, dict] = {}
+    with runner, tqdm(total=len(tasks), desc=f"{scenario.method} rallies", unit="rally",
+                      disable=not progress) as bar:
+        for i, out in runner.run(tasks):
+            records[i] = out[0] if isinstance(out, tuple) else out
+            bar.set_postfix(returns=records[i]["hits"])
+            bar.update()
+    ordered = [records[i] for i in sorted(records)]
+    summary = rally_summary(ordered)
+    summary.update(method=scenario.method, seed=scenario.random_seed, jobs=used,
+                   max_hits=scenario.rally.max_hits, wall_time_total_s=round(
+                       time.perf_counter() - t0, 3))
+    _LOG.info("played %d rallies in %.1f s", len(ordered), summary["wall_time_total_s"])
+    return summary, ordered
