@@ -21,9 +21,10 @@ from pingpong.ball import (
     load_ball_states,
     state_from_record,
 )
+from pingpong.exceptions import ScenarioError
 from pingpong.perception import CameraParams, EstimatorParams, PredictorParams, StrikePrediction
 from pingpong.robot import humanoid
-from pingpong.strike import PlannerParams, PlanOutcome, StrikeSystem
+from pingpong.strike import LatencyParams, PlannerParams, PlanOutcome, StrikeSystem
 
 _T_FINAL = 1.2  # s, long enough for every incoming rally ball to pass the hitting plane
 
@@ -67,12 +68,14 @@ def _incoming(n: int) -> list[np.ndarray]:
     return [state_from_record(s) for s in states[:n]]
 
 
-def _build(params: PlannerParams | None = None) -> tuple[Diagram, BallSystem, StrikeSystem]:
+def _build(params: PlannerParams | None = None, latency: LatencyParams | None = None
+           ) -> tuple[Diagram, BallSystem, StrikeSystem]:
     """A free-flying ball (no paddle) watched by a StrikeSystem with a stub planner."""
     builder = DiagramBuilder()
     ball = builder.AddSystem(BallSystem(np.zeros(9)))
     strike = builder.AddSystem(StrikeSystem(_StubPlanner(params or PlannerParams()),
-                                            CameraParams(), EstimatorParams()))
+                                            CameraParams(), EstimatorParams(),
+                                            latency=latency))
     builder.Connect(ball.GetOutputPort("ball_state"), strike.GetInputPort("ball_state"))
     return builder.Build(), ball, strike
 
@@ -95,9 +98,10 @@ def _advance(simulator: Simulator, strike: StrikeSystem, t_final: float = _T_FIN
         simulator.AdvanceTo(min(strike.next_capture_time(strike_context), t_final))
 
 
-def _fly_one(params: PlannerParams, x0: np.ndarray, seed: int) -> tuple[StrikeSystem, object]:
+def _fly_one(params: PlannerParams, x0: np.ndarray, seed: int,
+            latency: LatencyParams | None = None) -> tuple[StrikeSystem, object]:
     """One ball through a fresh diagram: the StrikeSystem and its record at the end."""
-    diagram, ball, strike = _build(params)
+    diagram, ball, strike = _build(params, latency)
     simulator = Simulator(diagram)
     _start(diagram, ball, strike, simulator.get_mutable_context(), x0, seed)
     _advance(simulator, strike)
@@ -221,3 +225,27 @@ def test_reference_is_the_ready_posture_before_the_first_plan() -> None:
     reference = strike.GetOutputPort("reference").Eval(strike.GetMyContextFromRoot(context))
     np.testing.assert_array_equal(reference, np.zeros(21))
     assert strike.current_plan(strike.GetMyContextFromRoot(context)) is None
+
+
+def test_a_plan_is_made_for_the_instant_it_takes_effect_and_one_at_a_time() -> None:
+    """With a planning latency and an actuation delay, each plan of a capture at t is made for
+    t + planning + actuation, and the planner (busy until then) starts no other before."""
+    params = PlannerParams(replan_tolerance=0.0, replan_period=0.005, lock_time=0.0)
+    latency = LatencyParams(planning=0.02, actuation=0.01)
+    strike, record = _fly_one(params, _incoming(1)[0], 3, latency)
+    calls = strike.planner.calls
+    assert len(calls) >= 3
+    predicted_at = [t for t, _ in record.predictions]
+    planned_for = [t for t, _, _ in calls]
+    np.testing.assert_allclose(planned_for, np.array(predicted_at[:len(planned_for)]) + 0.03,
+                               atol=1e-12)
+    # The next plan starts only once the last one took effect (20 ms, not the 5 ms period).
+    assert np.all(np.diff(predicted_at) >= latency.planning - 1e-9)
+
+
+def test_latency_fields_are_checked_by_name() -> None:
+    with pytest.raises(ScenarioError,
+                       match=r"latency\.planning: must be in \[0, 0.2\] s, got -0.01"):
+        LatencyParams(planning=-0.01).validate()
+    with pytest.raises(ScenarioError, match=r"latency\.planning_mode: .*got 'wall'"):
+        LatencyParams(planning_mode="wall").validate()

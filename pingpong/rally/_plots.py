@@ -86,7 +86,7 @@ def plot_landing_points(records: list[dict], path: Path, title: str = "") -> Pat
     ax.set_xlabel("x in W [m]")
     ax.set_ylabel("y in W [m]")
     ax.set_title(title or "landing points of the returns")
-    ax.legend(loc="lower left", fontsize=7)
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.09), fontsize=7, ncol=2)
     return _save(fig, path)
 
 
