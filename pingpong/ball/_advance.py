@@ -101,6 +101,12 @@ def advance(
     """
     R = params.radius
     Xn = rk4_step(X, h, params)
+    if X.shape[0] == 1 and alive[0] and _uneventful(X[0], Xn[0], R):
+        # One moving ball and no table, net or floor crossing in the step: the general path
+        # below would change nothing (this only skips its masks).
+        if paddle is not None:
+            Xn = _paddle_contact(X, Xn, h, params, t0, events, paddle, paddle_dt0)
+        return Xn
     if not alive.all():
         Xn[~alive] = X[~alive]
     # Table bounce: centre crosses z = R downward inside the table rectangle.
@@ -144,17 +150,30 @@ def advance(
                 events.append(
                     BallEvent("net", t0 + float(frac[k, 0]) * h, pc[k].copy(), row=int(row))
                 )
-    # Floor.
+    _stop_on_floor(Xn, alive, R, t0 + h, events)
+    if paddle is not None and alive[0]:
+        Xn = _paddle_contact(X, Xn, h, params, t0, events, paddle, paddle_dt0)
+    return Xn
+
+
+def _stop_on_floor(Xn: np.ndarray, alive: np.ndarray, R: float, t: float,
+                   events: list[BallEvent] | None) -> None:
+    """Stop the moving balls of Xn (N, 9) below the floor (in place), with an event at t [s]."""
     floor = alive & (Xn[:, 2] < FLOOR_Z + R)
     for row in np.flatnonzero(floor) if floor.any() else ():
         Xn[row, 2] = FLOOR_Z + R
         Xn[row, 3:9] = 0.0
         alive[row] = False
         if events is not None:
-            events.append(BallEvent("floor", t0 + h, Xn[row, 0:3].copy(), row=int(row)))
-    if paddle is not None and alive[0]:
-        Xn = _paddle_contact(X, Xn, h, params, t0, events, paddle, paddle_dt0)
-    return Xn
+            events.append(BallEvent("floor", t, Xn[row, 0:3].copy(), row=int(row)))
+
+
+def _uneventful(x: np.ndarray, xn: np.ndarray, R: float) -> bool:
+    """No table-plane, net-plane or floor crossing from state x to xn (each (9,)) [m]."""
+    z0, zn, y0, yn = float(x[2]), float(xn[2]), float(x[1]), float(xn[1])
+    table = z0 >= R and zn < R
+    net = (y0 > 0.0) != (yn > 0.0) or (y0 < 0.0) != (yn < 0.0)
+    return not (table or (net and y0 != 0.0) or zn < FLOOR_Z + R)
 
 
 def _paddle_pose_at(paddle: PaddleMotion, s: float) -> tuple[np.ndarray, np.ndarray]:

@@ -82,6 +82,8 @@ def cross_plane(
     """
     X = np.array(X0, float, copy=True)
     n = X.shape[0]
+    if n > 1 and np.all(X == X[:1]):  # one flight to many planes: fly it once
+        return _cross_planes_of_one(X[:1], y_strike, params, horizon, step, require_bounce)
     alive = np.ones(n, dtype=bool)
     pending = np.ones(n, dtype=bool)
     bounced = np.zeros(n, dtype=bool)
@@ -113,6 +115,53 @@ def cross_plane(
         X = Xn
         t += step
         pending &= alive
+        if not np.any(pending):
+            break
+    t_cross[~valid] = np.nan
+    X_cross[~valid] = np.nan
+    return PlaneCrossing(valid, t_cross, X_cross, bounced, n_bounces)
+
+
+def _cross_planes_of_one(X: np.ndarray, y_strike: float | np.ndarray, params: BallParams,
+                         horizon: float, step: float, require_bounce: bool) -> PlaneCrossing:
+    """`cross_plane` of N equal states (the first, X shape (1, 9)) to N planes y_strike (N,).
+
+    The same steps as `cross_plane` on one row: every row's flight is this row's (to rounding
+    of the batched arithmetic, ~1e-16), its crossings and bounces counted for every plane.
+    """
+    y_strike = np.asarray(y_strike, dtype=float).reshape(-1)
+    n = y_strike.size
+    alive = np.ones(1, dtype=bool)
+    pending = np.ones(n, dtype=bool)
+    bounced = np.zeros(n, dtype=bool)
+    n_bounces = np.zeros(n, dtype=int)
+    valid = np.zeros(n, dtype=bool)
+    t_cross = np.full(n, np.nan)
+    X_cross = np.full((n, 9), np.nan)
+    t = 0.0
+    events: list[BallEvent] = []
+    for _ in range(int(math.ceil(horizon / step))):
+        events.clear()
+        was_alive = alive.copy()
+        Xn = advance(X, step, params, alive, t0=t, events=events)
+        for e in events:
+            if e.kind == "table":
+                bounced[:] = True
+                n_bounces += pending & (e.p_WB[1] < 0.0)
+        g0 = X[0, 1] - y_strike
+        g1 = Xn[0, 1] - y_strike
+        crossed = pending & (np.sign(g0) != np.sign(g1)) & (g0 != 0.0)
+        if np.any(crossed):
+            idx = np.flatnonzero(crossed)
+            rows = [BallEvent(e.kind, e.t, e.p_WB, row=int(i)) for e in events for i in idx]
+            _locate(idx, np.repeat(X, n, axis=0), np.repeat(Xn, n, axis=0), g0, g1, rows,
+                    np.repeat(was_alive, n), np.repeat(alive, n), t, step, y_strike, params,
+                    t_cross, X_cross)
+            pending[idx] = False
+            valid[idx] = bounced[idx] | (not require_bounce)
+        X = Xn
+        t += step
+        pending &= alive[0]
         if not np.any(pending):
             break
     t_cross[~valid] = np.nan

@@ -1,0 +1,72 @@
+"""The fast paths of issue 12 compute what the general paths compute (no timing asserted here).
+
+Row-by-row RK4 against the batched arrays, one flight flown to many planes against each plane
+on its own, one ball's uneventful step against the same ball in a batch.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from pingpong.ball import BallParams, advance, rk4_step
+from pingpong.ball._flight import _rk4_arrays
+from pingpong.perception import cross_plane
+
+PARAMS = BallParams()
+
+
+def _states(rng: np.random.Generator, n: int) -> np.ndarray:
+    """Ball states (n, 9) over the table, moving toward the robot with spin."""
+    X = np.zeros((n, 9))
+    X[:, 0:3] = rng.uniform([-0.5, 0.5, 0.1], [0.5, 1.3, 0.4], (n, 3))
+    X[:, 3:6] = rng.uniform([-1.0, -7.0, -1.0], [1.0, -3.0, 2.0], (n, 3))
+    X[:, 6:9] = rng.uniform(-150.0, 150.0, (n, 3))
+    return X
+
+
+@pytest.mark.parametrize("n", [1, 3, 8])
+def test_rk4_row_by_row_matches_the_arrays(n: int) -> None:
+    """Up to 8 states (scalar or per-row steps) agree with the batched RK4 to 1e-12."""
+    rng = np.random.default_rng(n)
+    X = _states(rng, n)
+    for h in (0.001, 0.08, rng.uniform(0.0, 0.01, (n, 1))):
+        np.testing.assert_allclose(rk4_step(X, h, PARAMS), _rk4_arrays(X, h, PARAMS),
+                                   rtol=0.0, atol=1e-12)
+
+
+def test_one_flight_to_many_planes_matches_each_plane_alone() -> None:
+    """Equal rows to N planes: the crossings of N single-row calls (times, states, bounces)."""
+    rng = np.random.default_rng(7)
+    ys = -1.2 - 0.05 * np.arange(12)
+    for x in _states(rng, 4):
+        for require_bounce in (False, True):
+            batch = cross_plane(np.repeat(x[None], ys.size, axis=0), ys, PARAMS, 2.0, 0.08,
+                                require_bounce)
+            for k, y in enumerate(ys):
+                one = cross_plane(x[None], y, PARAMS, 2.0, 0.08, require_bounce)
+                assert batch.valid[k] == one.valid[0]
+                assert batch.bounced[k] == one.bounced[0]
+                assert batch.n_bounces[k] == one.n_bounces[0]
+                if one.valid[0]:
+                    assert abs(batch.t[k] - one.t[0]) < 1e-9
+                    np.testing.assert_allclose(batch.X[k], one.X[0], rtol=0.0, atol=1e-9)
+
+
+def test_single_ball_step_matches_the_batch() -> None:
+    """A ball stepped alone (uneventful steps skip the masks) follows its row in a batch of
+    two, through the bounce, the net plane and to the floor, with the same events."""
+    rng = np.random.default_rng(3)
+    x = _states(rng, 1)[0]
+    x[3:6] = [0.3, -5.0, 1.0]
+    one, two = x[None].copy(), np.repeat(x[None], 2, axis=0)
+    alive1, alive2 = np.ones(1, dtype=bool), np.ones(2, dtype=bool)
+    ev1: list = []
+    ev2: list = []
+    for i in range(1500):
+        one = advance(one, 0.001, PARAMS, alive1, t0=i * 1e-3, events=ev1)
+        two = advance(two, 0.001, PARAMS, alive2, t0=i * 1e-3, events=ev2)
+        np.testing.assert_allclose(one[0], two[0], rtol=0.0, atol=1e-12)
+        assert alive1[0] == alive2[0]
+    kinds = [e.kind for e in ev1]
+    assert "table" in kinds and kinds == [e.kind for e in ev2 if e.row == 0]
