@@ -45,6 +45,10 @@ class IkOptions:
             tolerances (smooth knot sequences) [-].
         dls_limit_margin: A refined knot closer than this to a joint limit is re-solved by the
             full solver [rad].
+        dls_clamp_iterations: A refinement that ends short of its tolerances continues this
+            many iterations with the joints that sit at a limit and are pushed beyond it held
+            there (the rest of the arm solves the task); 0 (the default) turns this off, and
+            such a knot goes to the full solver. Changes the knots where it acts.
 
     """
 
@@ -60,5 +64,6 @@ class IkOptions:
     dls_posture_gain: float = 0.05
     dls_polish: float = 0.02
     dls_limit_margin: float = 0.05
+    dls_clamp_iterations: int = 0
 
 

@@ -27,6 +27,7 @@ from pydrake.systems.framework import DiagramBuilder
 
 from pingpong.exceptions import UnreachablePoseError
 
+from ._dls import clamped_dls_step, dls_step
 from ._ik_options import IkOptions, select_solver
 from ._model import Face, add_arm_and_table, face_normal_sign, joint_limits
 from ._spec import RobotSpec
@@ -42,7 +43,7 @@ _LOGGER = logging.getLogger(__name__)
 Q_READY: np.ndarray = np.array([-0.9, -0.2, 0.6, -1.1, -0.3, 1.0, 0.3])
 """The humanoid's ready posture (upper arm forward and out, elbow bent): its IK posture target."""
 HUMANOID_SEEDS = (np.array([-1.5, 0.0, 1.2, -0.3, 1.5, -1.3, 0.0]),)
-_EYE3, _EYE7, _ZERO3 = np.eye(3), np.eye(7), np.zeros(3)
+_ZERO3 = np.zeros(3)
 
 
 def _angle_between(a: np.ndarray, b: np.ndarray) -> float:
@@ -324,9 +325,46 @@ class ArmKinematics:
                           if stop_tolerances is None else stop_tolerances)
         target = self.posture if q_pull is None else q_pull
         n_iter = opts.dls_max_iterations + 1 if max_iterations is None else max_iterations
+        args = (p_WP, n_W, sign, (stop_p, stop_a), target, limit_zone, limit_gain)
+        q, done, e_p, angle = self._dls_loop(q, *args, n_iter, clamp=False)
+        if not done and opts.dls_clamp_iterations > 0:
+            q, done, e_p, angle = self._dls_loop(q, *args, opts.dls_clamp_iterations, clamp=True)
+        if done:
+            return q, True
+        if stop_tolerances is not None:
+            return q, False
+        return q, bool(
+            np.max(np.abs(e_p)) <= opts.position_tolerance and angle <= opts.angle_tolerance
+        )
+
+    def _dls_loop(self, q: np.ndarray, p_WP: np.ndarray, n_W: np.ndarray, sign: float,
+                  stop: tuple[float, float], target: np.ndarray, limit_zone: float,
+                  limit_gain: float, n_iter: int, clamp: bool
+                  ) -> tuple[np.ndarray, bool, np.ndarray, float]:
+        """The iterations of `refine_dls` (``clamp``: with joints held at their limits).
+
+        Args:
+            q: Initial joint angles within the limits, shape (7,) [rad].
+            p_WP: Target blade centre, shape (3,) [m].
+            n_W: Target normal (unit), shape (3,).
+            sign: The face's sign of the paddle's z axis (+1 forehand, -1 backhand).
+            stop: (position [m], angle [rad]) at which to stop.
+            target: Null-space posture target, shape (7,) [rad].
+            limit_zone: Width of the pushed band inside the limits [rad].
+            limit_gain: Fraction of the intrusion removed per iteration [-].
+            n_iter: Iteration cap.
+            clamp: Hold the joints at a limit that a step pushes beyond it.
+
+        Returns:
+            (q (7,) [rad], whether ``stop`` was met, the last position error (3,) [m] and
+            normal angle [rad]).
+        """
+        opts = self.options
+        lo, hi = self.limits.lower, self.limits.upper
         nx, ny, nz = float(n_W[0]), float(n_W[1]), float(n_W[2])
         damping = opts.dls_damping**2 * np.eye(6)
         e = np.empty(6)
+        e_p, angle = np.full(3, np.inf), np.inf
         for _ in range(n_iter):
             # One kinematics pass per iteration: the pose, then (same context) the Jacobian.
             X_WP = self.forward_kinematics(q)
@@ -336,8 +374,8 @@ class ArmKinematics:
             axis = np.array([ay * nz - az * ny, az * nx - ax * nz, ax * ny - ay * nx])
             sin_a = math.sqrt(float(axis @ axis))
             angle = float(np.arctan2(sin_a, np.dot(n_now, n_W)))
-            if max(abs(e_p[0]), abs(e_p[1]), abs(e_p[2])) <= stop_p and angle <= stop_a:
-                return q, True
+            if max(abs(e_p[0]), abs(e_p[1]), abs(e_p[2])) <= stop[0] and angle <= stop[1]:
+                return q, True, e_p, angle
             e[:3] = opts.dls_rotation_length * (axis * (angle / sin_a)) if sin_a > 1e-12 else 0.0
             e[3:] = e_p
             # Task step plus a null-space pull toward the posture target (the counterpart of
@@ -347,31 +385,10 @@ class ArmKinematics:
             if limit_gain > 0.0:
                 null = null + limit_gain * (np.maximum(lo + limit_zone - q, 0.0)
                                             - np.maximum(q - (hi - limit_zone), 0.0))
-            q = np.clip(q + self._dls_step(n_now, e, null, damping), lo, hi)
-        if stop_tolerances is not None:
-            return q, False
-        return q, bool(
-            np.max(np.abs(e_p)) <= opts.position_tolerance and angle <= opts.angle_tolerance
-        )
-
-    def _dls_step(self, n_now: np.ndarray, e: np.ndarray, null: np.ndarray,
-                  damping: np.ndarray) -> np.ndarray:
-        """One damped-least-squares step at the pose last set by `forward_kinematics`.
-
-        Args:
-            n_now: The face's current normal in W (unit), shape (3,).
-            e: Task error [scaled rotation (3) m, position (3) m], shape (6,).
-            null: Null-space joint motion, shape (7,) [rad].
-            damping: lambda^2 times the identity, shape (6, 6).
-
-        Returns:
-            The joint step, shape (7,) [rad].
-        """
-        J = self._jacobian_here()
-        A = np.empty((6, 7))
-        A[:3] = self.options.dls_rotation_length * (
-            (_EYE3 - np.outer(n_now, n_now)) @ J[:3])
-        A[3:] = J[3:]
-        A_pinv = A.T @ np.linalg.inv(A @ A.T + damping)
-        return A_pinv @ e + (_EYE7 - A_pinv @ A) @ null
+            J = self._jacobian_here()
+            step = (clamped_dls_step(J, n_now, e, null, damping, opts.dls_rotation_length, q,
+                                     lo, hi) if clamp
+                    else dls_step(J, n_now, e, null, damping, opts.dls_rotation_length))
+            q = np.clip(q + step, lo, hi)
+        return q, False, e_p, angle
 
