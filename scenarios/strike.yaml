@@ -17,6 +17,40 @@ rally:
   robot:
     base: stepping
 
+# `rally` with the loop's latencies at 20 ms end to end: the camera's 10 ms (its default), a
+# modelled 5 ms of planning (a plan takes effect 5 ms after its capture), and a 5 ms actuation
+# delay (the reference reaches the controller 5 ms after it is sent).
+rally_latency20:
+  random_seed: 0
+  method: sadmp
+  balls: !RallyFile
+    file: data/rallies_subset.json
+    count: 100
+  predictor:
+    strike_point: flight
+  robot:
+    base: stepping
+  camera:
+    latency: 0.01
+  latency:
+    planning: 0.005
+    planning_mode: fixed
+    actuation: 0.005
+
+# `rally` with no latency anywhere (the camera's sample reaches the estimator at once).
+rally_latency0:
+  random_seed: 0
+  method: sadmp
+  balls: !RallyFile
+    file: data/rallies_subset.json
+    count: 100
+  predictor:
+    strike_point: flight
+  robot:
+    base: stepping
+  camera:
+    latency: 0.0
+
 # The same balls for the humanoid on a fixed base, striking on the virtual plane y = -1.5 m
 # (the pipeline before footwork; kept for comparison).
 rally_fixed:

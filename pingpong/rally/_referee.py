@@ -82,6 +82,7 @@ class Referee:
         self.hits: list[Hit] = []
         self.chances = [0, 0]  # balls that bounced legally on each robot's half
         self.ended: tuple[str | None, str] | None = None  # (ended_by, reason)
+        self.detail = ""  # what the last receiver's planner said (set by the rally)
         self._seen = 0
 
     @property

@@ -22,6 +22,7 @@ class RallyResult:
         hits: Returns that cleared the net and landed on the other half.
         ended_by: ``near``, ``far``, ``serve`` (the robot at fault) or None (no fault).
         end_reason: One of `pingpong.rally.END_REASONS`.
+        end_detail: What the last receiver's planner did (its plans, its last failure).
         contacts: Every paddle contact, in order.
         chances: Balls that bounced legally on the near and the far robot's half.
         simulated_time_s: Simulated time of the rally [s].
@@ -34,6 +35,7 @@ class RallyResult:
     hits: int
     ended_by: str | None
     end_reason: str
+    end_detail: str
     contacts: list[Hit]
     chances: tuple[int, int]
     simulated_time_s: float
@@ -47,7 +49,8 @@ class RallyResult:
                      p_WB_log: np.ndarray | None = None) -> RallyResult:
         """The result of a finished rally from its referee."""
         ended_by, reason = referee.ended or (None, "timeout")
-        return cls(str(rally_id), referee.returns, ended_by, reason, list(referee.hits),
+        return cls(str(rally_id), referee.returns, ended_by, reason, referee.detail,
+                   list(referee.hits),
                    (referee.chances[0], referee.chances[1]), float(simulated_time_s),
                    float(wall_time_s), t_log, p_WB_log)
 
@@ -63,6 +66,7 @@ def rally_record(result: RallyResult) -> dict:
         "hits": int(result.hits),
         "ended_by": result.ended_by,
         "end_reason": result.end_reason,
+        "end_detail": result.end_detail,
         "returns_near": sum(h.returned and h.by == 0 for h in result.contacts),
         "returns_far": sum(h.returned and h.by == 1 for h in result.contacts),
         "chances_near": int(result.chances[0]),

@@ -152,11 +152,15 @@ class RallySimulation:
                            self._far_log, context)
             near_vis.PublishRecording()
         log = self._ball_log.FindLog(context)
+        receiver = self.players[referee.receiver]
+        record = receiver.strike.record(self._strike_context(receiver))
+        referee.detail = (f"{SIDES[referee.receiver]} robot: {record.n_plans} plans"
+                          + (f", last attempt: {record.reason}" if record.reason else ""))
         result = RallyResult.from_referee(rally_id, referee, time.perf_counter() - wall0,
                                           context.get_time(), log.sample_times(),
                                           log.data().T[:, 0:3])
-        _LOG.info("rally %s: %d returns, ended by %s (%s), %.1f s simulated, %.1f s wall",
-                  rally_id, result.hits, result.ended_by, result.end_reason,
+        _LOG.info("rally %s: %d returns, ended by %s (%s; %s), %.1f s simulated, %.1f s wall",
+                  rally_id, result.hits, result.ended_by, result.end_reason, result.end_detail,
                   result.simulated_time_s, result.wall_time_s)
         return result
 
