@@ -161,7 +161,8 @@ def test_fast_requirement_matches_solve_strike() -> None:
     ref = solve_strike(p_WS, V_IN, [0.0, 0.8, 0.0], w_in, bp, sp)
     fast = fast_requirement(p_WS, V_IN, w_in, np.array([0.0, 0.8]), bp, sp)
     assert np.linalg.norm(fast.landing_W[:2] - ref.landing_W[:2]) < 0.01
-    np.testing.assert_allclose(fast.v_WP_W, ref.v_WP_W, atol=0.05)
+    np.testing.assert_allclose(fast.v_WP_W_contact, ref.v_WP_W, atol=0.05)
+    np.testing.assert_allclose(fast.v_WP_W, fast.v_WP_W_contact - sp.paddle_velocity_bias)
     np.testing.assert_allclose(fast.paddle_normal_W, ref.paddle_normal_W, atol=0.01)
     slow_steps = dataclasses.replace(PlannerParams().shooting, step=0.01)
     fine = fast_requirement(p_WS, V_IN, w_in, np.array([0.0, 0.8]), bp, sp, None, slow_steps)

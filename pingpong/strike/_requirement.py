@@ -11,6 +11,23 @@ normal n = (v_out - v_in)/|v_out - v_in| and the paddle speed along n,
 Two solvers share these equations: `fast_requirement` (coarse flight steps, warm-started from the
 previous plan: the planner's) and `solve_strike` (fine steps, scipy least squares from a
 drag-free guess, by Levenberg-Marquardt: robust and slow, the planner's fallback).
+
+The paddle does not pass the impact with the velocity v_WP_W it is planned to have. Its joint
+reference is a C2 cubic spline through IK knots at most ``knot_dt`` apart: on the swing's DMP
+rollout, whose last knot is set onto the goal p_WP* although the moving-target rollout ends 1-2 mm
+from it, then on the follow-through's quintic from (p_WP*, v_WP_W). That kink over the last knot
+interval (10-20 ms) gives the spline a velocity at t_S off v_WP_W by about
+[-0.06, 0.02, 0.10] m/s; the controller's tracking and the ball system's sampling of the paddle
+at the start of its 1 ms step add about [0, 0.025, 0.025] m/s. The paddle's rotation (the
+omega x r of the contact point, < 0.01 m/s), the normal's mean error, the contact point and time
+and the coarse flight of the shooting each move the landing by 1 cm or less. Measured over 30
+rally balls (humanoid, default planner) the paddle velocity at contact was
+v_WP_W + [-0.066, 0.047, 0.122] m/s (median, spread 0.02 m/s), which returned the balls a median
+0.10 m long (0.05 m of it the spline, 0.04 m the tracking). `fast_requirement` therefore
+commands v_WP_W minus ``StrikingParams.paddle_velocity_bias``, so that the velocity at contact is
+the one the rebound needs (``FastRequirement.v_WP_W_contact``); `solve_strike` solves the
+physics alone. ``python tests/benchmarks/bench_aim.py --measure N`` re-measures the bias (a
+change of the swing's knots, follow-through, DMP or controller changes it).
 """
 
 from __future__ import annotations
@@ -62,6 +79,25 @@ class StrikingParams:
     horizon: float = 3.0  # s, longest flight searched
     step: float = 0.01  # s, RK4 step of the shooting flight
     landing_tolerance: float = 0.005  # m, accepted landing error of the shooting solution
+    # m/s, W: paddle velocity at contact minus the commanded v_WP_W, measured (module docstring).
+    paddle_velocity_bias: list[float] = dataclasses.field(
+        default_factory=lambda: [-0.066, 0.047, 0.122])
+
+    def validate(self) -> StrikingParams:
+        """Check the bias (the scenario's range table checks the other fields).
+
+        Returns:
+            self.
+
+        Raises:
+            StrikeError: ``paddle_velocity_bias`` is not three finite numbers.
+
+        """
+        bias = self.paddle_velocity_bias
+        if len(bias) != 3 or not all(math.isfinite(b) for b in bias):
+            raise StrikeError("striking.paddle_velocity_bias: needs 3 finite numbers [m/s], "
+                              f"got {bias!r}")
+        return self
 
 
 @dataclasses.dataclass(frozen=True)
@@ -99,9 +135,13 @@ class FastRequirement:
     Attributes:
         v_out: Outgoing ball velocity, shape (3,) [m/s], W.
         paddle_normal_W: Unit normal of the striking face toward the outgoing ball, shape (3,).
-        v_WP_W: Paddle velocity at impact, shape (3,) [m/s], W.
+        v_WP_W: Commanded paddle velocity at impact (the swing's goal velocity): the contact's
+            velocity minus ``paddle_velocity_bias``, shape (3,) [m/s], W.
         landing_W: Predicted landing point (ball centre), shape (3,) [m].
         net_margin: Clearance of the ball's bottom over the net top [m].
+        v_WP_W_contact: Paddle velocity at contact that gives v_out through
+            `pingpong.ball.paddle_rebound`, shape (3,) [m/s], W.
+        w_out: Ball spin after that rebound, shape (3,) [rad/s], W.
 
     """
 
@@ -110,6 +150,8 @@ class FastRequirement:
     v_WP_W: np.ndarray
     landing_W: np.ndarray
     net_margin: float
+    v_WP_W_contact: np.ndarray
+    w_out: np.ndarray
 
 
 def _target_xy(target_W: np.ndarray) -> np.ndarray:
@@ -202,7 +244,8 @@ def fast_requirement(
     Same equations as `solve_strike` (landing at the target's x, y; crossing the net at
     ``net_clearance`` above it; mirror law for the normal; friction solved through
     `paddle_rebound`), on flights of ``shooting.step``; the spin after the rebound is updated
-    once if it moved by more than 0.5 rad/s.
+    once if it moved by more than 0.5 rad/s. The commanded paddle velocity is the contact's
+    minus ``params.paddle_velocity_bias`` (module docstring).
 
     Args:
         p_WS: Striking point (ball centre), shape (3,) [m], W.
@@ -249,7 +292,8 @@ def fast_requirement(
     if not margin >= params.min_net_margin:
         raise StrikeError(f"net_margin {margin:.4f} m is below min_net_margin "
                           f"{params.min_net_margin} m")
-    return FastRequirement(v, n, v_P, events.p_land[0], margin)
+    v_command = v_P - np.asarray(params.paddle_velocity_bias, dtype=float)
+    return FastRequirement(v, n, v_command, events.p_land[0], margin, v_P, w_new)
 
 
 def _slow_shoot(p_WS: np.ndarray, w_out: np.ndarray, target: np.ndarray,
