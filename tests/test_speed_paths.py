@@ -70,3 +70,26 @@ def test_single_ball_step_matches_the_batch() -> None:
         assert alive1[0] == alive2[0]
     kinds = [e.kind for e in ev1]
     assert "table" in kinds and kinds == [e.kind for e in ev2 if e.row == 0]
+
+
+def test_strike_point_stance_matches_the_reachable_box() -> None:
+    """The stance of a candidate (only the bound the clip needs) is the desired offset clipped
+    to `reachable_box`, to the bisection's resolution; the move time is `axis_motion`'s."""
+    from pingpong.robot import describe_robot
+    from pingpong.scenario import load_scenario
+    from pingpong.strike._footwork import axis_motion, reachable_box
+    from pingpong.strike._strike_point import _duration, _stance
+
+    step = describe_robot(load_scenario("rally").robot).stepping
+    rng = np.random.default_rng(11)
+    for _ in range(300):
+        base = np.concatenate([rng.uniform(-0.9, 0.9, 2) * [1.0, 0.3],
+                               rng.uniform(-2.0, 2.0, 2) * [1.0, 0.5]])
+        desired = rng.uniform(-1.3, 1.3, 2) * [1.0, 0.4]
+        T = float(rng.uniform(-0.1, 0.8))
+        box = reachable_box(step, base, T)
+        np.testing.assert_allclose(_stance(step, base, T, desired, []),
+                                   np.clip(desired, box[:, 0], box[:, 1]), rtol=0.0, atol=1e-8)
+        x1 = float(rng.uniform(-1.0, 1.0))
+        assert _duration(base[0], base[2], x1, step.v_max_x, step.a_max_x) == axis_motion(
+            0.0, base[0], base[2], x1, step.v_max_x, step.a_max_x).duration

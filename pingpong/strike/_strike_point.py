@@ -22,12 +22,13 @@ them), ``no_bounce`` (no crossing after a bounce on the robot's half), ``double_
 from __future__ import annotations
 
 import dataclasses
+import math
 
 import numpy as np
 
 from pingpong.ball import BallParams
 from pingpong.perception import PredictorParams, cross_plane
-from pingpong.robot import Face, RobotDescription
+from pingpong.robot import Face, RobotDescription, SteppingParams
 
 from ._footwork import reachable_box
 
@@ -70,6 +71,73 @@ def candidate_planes(robot: RobotDescription, dy: float) -> np.ndarray:
         lo, hi = lo + step.y_range[0], hi + step.y_range[1]
     n = int(np.floor((hi - lo) / dy + 1e-9)) + 1
     return hi - dy * np.arange(n)
+
+
+def _duration(x0: float, v0: float, x1: float, v_max: float, a_max: float) -> float:
+    """``axis_motion(0, x0, v0, x1, v_max, a_max).duration`` [s], on floats.
+
+    The same arithmetic, without building the move (tests/test_speed_paths.py compares them).
+    """
+    v0 = min(max(v0, -v_max), v_max)
+    d = x1 - x0
+    stop = v0 * abs(v0) / (2.0 * a_max)
+    if abs(d - stop) < 1e-12:
+        return abs(v0) / a_max
+    sigma = math.copysign(1.0, d - stop)
+    v_peak = math.sqrt(max((2.0 * a_max * sigma * d + v0 * v0) / 2.0, 0.0))
+    coast = 0.0
+    if v_peak > v_max:
+        v_peak = v_max
+        coast = (sigma * d - (2.0 * v_max**2 - v0 * v0) / (2.0 * a_max)) / v_max
+    return (v_peak - sigma * v0) / a_max + max(coast, 0.0) + v_peak / a_max
+
+
+def _reach_bound(x0: float, v0: float, T: float, v_max: float, a_max: float, stop: float,
+                 end: float) -> float:
+    """One side of `reach_interval` [m].
+
+    How far from the braking point ``stop`` toward ``end`` the axis reaches at rest within T
+    [s]: the same 30-step bisection.
+    """
+    if _duration(x0, v0, end, v_max, a_max) <= T:
+        return end
+    near, far = stop, end
+    for _ in range(30):
+        mid = 0.5 * (near + far)
+        if _duration(x0, v0, mid, v_max, a_max) <= T:
+            near = mid
+        else:
+            far = mid
+    return near
+
+
+def _stance(step: SteppingParams, base: np.ndarray, T: float, desired: np.ndarray,
+            box: list[np.ndarray]) -> np.ndarray:
+    """``desired`` clipped to the base's reachable box within T [s] (`reachable_box`).
+
+    Per axis only what the clip needs: nothing when the base reaches ``desired`` (2,) [m]
+    there within T (a reachable target lies inside the box up to the bisection's resolution,
+    ~1e-9 m), else the bound on its side of the braking point (`_reach_bound`). Should the
+    braking point lie outside an axis range, the whole box is computed once, kept in ``box``.
+    """
+    limits = ((step.v_max_x, step.a_max_x, *step.x_range),
+              (step.v_max_y, step.a_max_y, *step.y_range))
+    T = max(T, 0.0)
+    stance = np.array(desired, dtype=float)
+    for k, (v_max, a_max, lo, hi) in enumerate(limits):
+        d, x0, v0 = float(desired[k]), float(base[k]), float(base[2 + k])
+        stop = x0 + v0 * abs(v0) / (2.0 * a_max)  # the braking point (reach_interval's start)
+        if not lo <= stop <= hi:
+            if not box:
+                box.append(reachable_box(step, base, T))
+            stance[k] = np.clip(d, box[0][k, 0], box[0][k, 1])
+        elif lo <= d <= hi and _duration(x0, v0, d, v_max, a_max) <= T:
+            continue
+        elif d <= stop:
+            stance[k] = max(d, _reach_bound(x0, v0, T, v_max, a_max, stop, lo))
+        else:
+            stance[k] = min(d, _reach_bound(x0, v0, T, v_max, a_max, stop, hi))
+    return stance
 
 
 def _reason(r: np.ndarray, robot: RobotDescription) -> str:
@@ -130,13 +198,13 @@ def choose_strike_point(
         if t_k - t_now < min_time:
             worst_reason, nearest = "late", max(nearest, -1.0)
             continue
-        box = (None if step is None else  # the same for every face
-               reachable_box(step, base, t_k - step.settle_time - max(t_now, t_base_free)))
+        T_k = 0.0 if step is None else t_k - step.settle_time - max(t_now, t_base_free)
+        box: list[np.ndarray] = []  # the reachable box, once it is needed (same for every face)
         for face in faces:
             c = robot.comfort[face]
             stance = np.zeros(2)
-            if box is not None:
-                stance = np.clip(p_k[:2] - c[:2], box[:, 0], box[:, 1])
+            if step is not None:
+                stance = _stance(step, base, T_k, p_k[:2] - c[:2], box)
             r = p_k - np.array([stance[0], stance[1], 0.0])
             margin = float(robot.workspace.margin(r))
             if margin < 0.0:
