@@ -16,7 +16,9 @@ Targets (issue 12): plan latency median <= 2 ms and p99 <= 6.7 ms over the 100-b
 evaluation; per-ball wall time <= 4x the arm-only simulation; sadmp >= 100x.
 
 Run:  python tests/benchmarks/bench_speed.py [--count 10] [--json OUT.json]
-          [--skip-throughput] [--skip-ray]
+          [--skip-throughput] [--skip-ray] [--clamp N]
+``--clamp N`` runs the scenario with ``ik.dls_clamp_iterations: N`` (off by default: it changes
+the knots where a refinement stalls at a joint limit, hence some balls' landings).
 Progress goes to stderr, the table to stdout.
 """
 
@@ -24,6 +26,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import dataclasses
 import io
 import json
 import statistics
@@ -47,12 +50,25 @@ from pingpong.robot import (  # noqa: E402
     paper_striking_points_W,
     trajectory_ik,
 )
-from pingpong.scenario import load_scenario  # noqa: E402
+from pingpong.scenario import Scenario  # noqa: E402
+from pingpong.scenario import load_scenario as _load_scenario  # noqa: E402
 
 LATENCY_TARGET_MEDIAN_S = 2e-3
 LATENCY_TARGET_P99_S = 6.7e-3
 COST_TARGET = 4.0
 SADMP_TARGET = 100.0
+
+
+_CLAMP: dict[str, int] = {}  # ik.dls_clamp_iterations of every loaded scenario (--clamp)
+
+
+def load_scenario(name: str) -> Scenario:
+    """The named scenario, with ``--clamp``'s IK option if given."""
+    scenario = _load_scenario(name)
+    if "clamp" in _CLAMP:
+        scenario = dataclasses.replace(scenario, ik=dataclasses.replace(
+            scenario.ik, dls_clamp_iterations=_CLAMP["clamp"]))
+    return scenario
 
 
 def progress(message: str) -> None:
@@ -200,7 +216,11 @@ def main() -> None:
     parser.add_argument("--skip-throughput", action="store_true", help="skip (c)")
     parser.add_argument("--skip-ray", action="store_true", help="skip Ray in (c)")
     parser.add_argument("--sadmp-repeats", type=int, default=5)
+    parser.add_argument("--clamp", type=int, default=None,
+                        help="ik.dls_clamp_iterations (default: the scenario's, 0)")
     args = parser.parse_args()
+    if args.clamp is not None:
+        _CLAMP["clamp"] = args.clamp
 
     t_ik = full_ik_solve_s(args.scenario)
     _, done = rally_inline(args.scenario, args.count)
@@ -224,7 +244,8 @@ def main() -> None:
                f">= {SADMP_TARGET:.0f}x: " + ("met" if sad["margin"] >= SADMP_TARGET
                                                 else "NOT met"))]
 
-    print(f"scenario {args.scenario}, {len(done)} balls\n")
+    clamp = "" if args.clamp is None else f", ik.dls_clamp_iterations {args.clamp}"
+    print(f"scenario {args.scenario}, {len(done)} balls{clamp}\n")
     print("| measurement | figure | ratio to baseline | target |")
     print("|---|---|---|---|")
     for row in rows_a + rows_b + rows_c + rows_d:
