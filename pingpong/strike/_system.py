@@ -325,6 +325,11 @@ class StrikeSystem(LeafSystem):
         if out.plan is None:
             self._fail(state, record, out.reason)
             return
+        hold = planning.hold
+        if hold is not None and plan is None and out.plan.t_start < hold.t_end + hold.return_time:
+            _LOG.warning("t=%.3f s: the swing starts at %.3f s, before the return to the ready "
+                         "posture ends (%.3f s)", t, out.plan.t_start,
+                         hold.t_end + hold.return_time)
         self._set_record(state, record.planned(out.plan, latency))
         t_effect = t_plan if lat.planning_mode == "fixed" else max(
             t_plan, t + lat.actuation + latency)
