@@ -365,9 +365,15 @@ class ArmKinematics:
         damping = opts.dls_damping**2 * np.eye(6)
         e = np.empty(6)
         e_p, angle = np.full(3, np.inf), np.inf
+        lo_zone, hi_zone = lo + limit_zone, hi - limit_zone
+        full = self._full(q, at_stance=False).copy()  # the plant positions, base at zero
+        arm = self.layout.arm if self.layout.base.size else slice(None)
         for _ in range(n_iter):
             # One kinematics pass per iteration: the pose, then (same context) the Jacobian.
-            X_WP = self.forward_kinematics(q)
+            full[arm] = q
+            self.plant.SetPositions(self._plant_context, full)
+            X_WP = self.plant.CalcRelativeTransform(self._plant_context, self.world_frame,
+                                                    self.paddle_frame)
             n_now = sign * X_WP.rotation().col(2)
             e_p = p_WP - X_WP.translation()
             ax, ay, az = float(n_now[0]), float(n_now[1]), float(n_now[2])
@@ -383,12 +389,12 @@ class ArmKinematics:
             # the push out of the joint-limit band.
             null = opts.dls_posture_gain * (target - q)
             if limit_gain > 0.0:
-                null = null + limit_gain * (np.maximum(lo + limit_zone - q, 0.0)
-                                            - np.maximum(q - (hi - limit_zone), 0.0))
+                null = null + limit_gain * (np.maximum(lo_zone - q, 0.0)
+                                            - np.maximum(q - hi_zone, 0.0))
             J = self._jacobian_here()
             step = (clamped_dls_step(J, n_now, e, null, damping, opts.dls_rotation_length, q,
                                      lo, hi) if clamp
                     else dls_step(J, n_now, e, null, damping, opts.dls_rotation_length))
-            q = np.clip(q + step, lo, hi)
+            q = np.minimum(np.maximum(q + step, lo), hi)
         return q, False, e_p, angle
 
