@@ -86,7 +86,8 @@ def rk4_step(X: np.ndarray, h: float | np.ndarray, params: BallParams) -> np.nda
 
     The spin is constant in flight, so only [p, v] are integrated (same result as RK4 on the
     full state, fewer operations). A few states are stepped row by row on Python floats, many
-    as arrays; both evaluate the same expressions (results agree to rounding, ~1e-17).
+    as arrays; both evaluate the same expressions in the same order (the same bits on this
+    numpy; tests/test_speed_paths.py compares them).
 
     Args:
         X: States, shape (N, 9).
@@ -118,7 +119,9 @@ def _rk4_row(x: list[float], h: float, coefficients: tuple[float, float, float]
     wx, wy, wz = k_magnus * wx, k_magnus * wy, k_magnus * wz
 
     def acc(ux: float, uy: float, uz: float) -> tuple[float, float, float]:
-        s = kd * math.sqrt(ux * ux + uy * uy + uz * uz)
+        # (x^2 + z^2) + y^2: the order in which einsum sums |v|^2 for the batched path, so
+        # that both paths give the same bits.
+        s = kd * math.sqrt((ux * ux + uz * uz) + uy * uy)
         return ((wy * uz - wz * uy) - s * ux, (wz * ux - wx * uz) - s * uy,
                 ((wx * uy - wy * ux) - s * uz) - g)
 
