@@ -27,16 +27,21 @@ def _states(rng: np.random.Generator, n: int) -> np.ndarray:
 
 @pytest.mark.parametrize("n", [1, 3, 8])
 def test_rk4_row_by_row_matches_the_arrays(n: int) -> None:
-    """Up to 8 states (scalar or per-row steps) agree with the batched RK4 to 1e-12."""
+    """Up to 8 states (scalar or per-row steps) give the batched RK4's bits.
+
+    Bit-equality matters: the closed loop (EKF, SNOPT) can amplify a rounding difference
+    into another re-plan. (Should another numpy sum einsum's |v|^2 in another order, this
+    fails first.)
+    """
     rng = np.random.default_rng(n)
     X = _states(rng, n)
     for h in (0.001, 0.08, rng.uniform(0.0, 0.01, (n, 1))):
-        np.testing.assert_allclose(rk4_step(X, h, PARAMS), _rk4_arrays(X, h, PARAMS),
-                                   rtol=0.0, atol=1e-12)
+        np.testing.assert_array_equal(rk4_step(X, h, PARAMS), _rk4_arrays(X, h, PARAMS))
 
 
 def test_one_flight_to_many_planes_matches_each_plane_alone() -> None:
-    """Equal rows to N planes: the crossings of N single-row calls (times, states, bounces)."""
+    """Equal rows to N planes: the crossings of N single-row calls (times, states, bounces),
+    bit for bit."""
     rng = np.random.default_rng(7)
     ys = -1.2 - 0.05 * np.arange(12)
     for x in _states(rng, 4):
@@ -49,8 +54,8 @@ def test_one_flight_to_many_planes_matches_each_plane_alone() -> None:
                 assert batch.bounced[k] == one.bounced[0]
                 assert batch.n_bounces[k] == one.n_bounces[0]
                 if one.valid[0]:
-                    assert abs(batch.t[k] - one.t[0]) < 1e-9
-                    np.testing.assert_allclose(batch.X[k], one.X[0], rtol=0.0, atol=1e-9)
+                    assert batch.t[k] == one.t[0]
+                    np.testing.assert_array_equal(batch.X[k], one.X[0])
 
 
 def test_single_ball_step_matches_the_batch() -> None:
