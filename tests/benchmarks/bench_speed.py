@@ -1,6 +1,7 @@
 """Benchmark of issue 12 ("Speed and scale"): plan latency, per-ball cost, throughput, sadmp.
 
-Every ratio is taken against a baseline measured in the same run, on the same machine:
+Every ratio is taken against a baseline measured in the same run, on the same machine (sampled
+before and after the balls; the median of the samples):
 
 (a) the plan latency distribution (median, p95, p99, max over every plan of every ball, the
     first included) on the ``rally`` scenario, and its ratio to one full SNOPT IK solve
@@ -76,8 +77,8 @@ def progress(message: str) -> None:
     print(f"[bench_speed {time.strftime('%H:%M:%S')}] {message}", file=sys.stderr, flush=True)
 
 
-def full_ik_solve_s(scenario_name: str, repeats: int = 5) -> float:
-    """Median time of one full (SNOPT) IK solve of the scenario's arm, warm-started [s].
+def full_ik_solve_s(scenario_name: str, repeats: int = 5) -> list[float]:
+    """Times of full (SNOPT) IK solves of the scenario's arm, warm-started [s].
 
     The paper's three striking points, each solved from its own solution as seed toward a
     target 3 mm away (as ``bench_arm.py`` does).
@@ -96,11 +97,11 @@ def full_ik_solve_s(scenario_name: str, repeats: int = 5) -> float:
             kin.solve_pose(p + offset, n_W, PAPER_STRIKING_FACES[k], q_seed=seeds[k])
             samples.append(time.perf_counter() - t0)
     progress(f"full IK solve ({kin.solver_name}): median {statistics.median(samples) * 1e3:.2f} ms")
-    return statistics.median(samples)
+    return samples
 
 
-def arm_real_time_factor(repeats: int = 5, duration: float = 2.0) -> float:
-    """Simulated seconds per wall second of the arm-only diagram (median of ``repeats``)."""
+def arm_real_time_factor(repeats: int = 5, duration: float = 2.0) -> list[float]:
+    """Simulated seconds per wall second of the arm-only diagram, ``repeats`` runs."""
     from pydrake.systems.analysis import ResetIntegratorFromFlags, Simulator
 
     kin = ArmKinematics()
@@ -116,7 +117,7 @@ def arm_real_time_factor(repeats: int = 5, duration: float = 2.0) -> float:
         simulator.AdvanceTo(duration)
         factors.append(duration / (time.perf_counter() - t0))
     progress(f"arm-only simulation: median {statistics.median(factors):.1f}x real time")
-    return statistics.median(factors)
+    return factors
 
 
 def rally_inline(scenario_name: str, count: int) -> tuple[dict, list]:
@@ -222,9 +223,13 @@ def main() -> None:
     if args.clamp is not None:
         _CLAMP["clamp"] = args.clamp
 
-    t_ik = full_ik_solve_s(args.scenario)
+    # Both baselines are sampled before and after the balls (the median of all samples), so
+    # that a load that changes during the run weighs on them as on the balls.
+    ik_samples, rt_samples = full_ik_solve_s(args.scenario), arm_real_time_factor()
     _, done = rally_inline(args.scenario, args.count)
-    rt_arm = arm_real_time_factor()
+    ik_samples += full_ik_solve_s(args.scenario)
+    rt_samples += arm_real_time_factor()
+    t_ik, rt_arm = statistics.median(ik_samples), statistics.median(rt_samples)
     rows_a, lat = latency_rows(done, t_ik)
     rows_b, cost = cost_rows(done, rt_arm)
     rows_c, runs = [], []
