@@ -8,16 +8,17 @@ target (balls, hit and return rates, median landing error, median signed error a
 of the returned balls) and writes ``DIR/aim_grid.png`` (the landing points of every target,
 the targets marked) and ``DIR/aim_grid.json`` (the rows).
 
-``--measure N`` instead runs N balls at the scenario's own target in this process and prints the
-median paddle velocity at contact minus the plan's commanded ``v_WP_W`` (the value of
-``striking.paddle_velocity_bias`` that the current swing needs): the paddle velocity is the
-central difference of the logged blade centre at the start of the ball system's contact step.
-Progress goes to stderr.
+``--measure N [--first K]`` instead runs N balls (from record K of the rally file) at the
+scenario's own target in this process and prints the median paddle velocity at contact minus
+the plan's commanded ``v_WP_W`` (the ``striking.paddle_velocity_bias`` the current swing
+needs): the paddle velocity is the central difference of the logged blade centre at the start
+of the ball system's contact step. Progress goes to stderr.
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import math
 import sys
@@ -179,8 +180,14 @@ def main() -> None:
     parser.add_argument("--out", type=Path, default=Path("bench_aim_out"), help="output folder")
     parser.add_argument("--measure", type=int, default=0, metavar="N",
                         help="measure the paddle-velocity bias on N balls instead")
+    parser.add_argument("--first", type=int, default=None,
+                        help="with --measure: first record of the rally file (other balls "
+                             "than the evaluation's)")
     args = parser.parse_args()
     name, scenario = resolve_scenario(args.scenario, None, None)
+    if args.first is not None:
+        scenario = dataclasses.replace(
+            scenario, balls=dataclasses.replace(scenario.balls, first=args.first))
     if args.measure:
         d = measure_bias(scenario, args.measure)
         median = np.median(d, axis=0)
