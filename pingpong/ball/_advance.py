@@ -188,6 +188,21 @@ def _paddle_pose_at(paddle: PaddleMotion, s: float) -> tuple[np.ndarray, np.ndar
     return p, rot @ paddle.R_WP
 
 
+def _out_of_reach(x: np.ndarray, paddle: PaddleMotion, dt0: float, h: float,
+                  reach: float) -> bool:
+    """Whether ball x (9,) stays farther than ``reach`` [m] from the blade centre over the step.
+
+    A conservative bound (relative speed of the two centres, 1000 m/s^2 for the ball's
+    acceleration): a ball this far cannot touch the blade in the step, so the swept test would
+    find no contact.
+    """
+    p_now = paddle.p_WP + paddle.v_WP_W * dt0
+    gap = math.dist((float(x[0]), float(x[1]), float(x[2])), p_now.tolist())
+    speed = math.hypot(float(x[3]), float(x[4]), float(x[5])) + float(
+        np.linalg.norm(paddle.v_WP_W))
+    return gap - speed * h - 500.0 * h * h > reach + 1e-3
+
+
 def _paddle_contact(
     X: np.ndarray,
     Xn: np.ndarray,
@@ -200,6 +215,8 @@ def _paddle_contact(
 ) -> np.ndarray:
     """Swept ball-versus-blade test over one step; applies the rebound if the ball is struck."""
     R = params.radius
+    if _out_of_reach(X[0], paddle, dt0, h, R + params.paddle_radius):
+        return Xn
 
     def signed_distance(x: np.ndarray, s: float) -> float:
         p_WP, R_WP = _paddle_pose_at(paddle, dt0 + s)
