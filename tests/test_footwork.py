@@ -12,6 +12,7 @@ from pingpong.strike import (
     axis_motion,
     candidate_planes,
     choose_strike_point,
+    gentlest_motion,
     reach_interval,
     reachable_box,
     stance_motion,
@@ -33,6 +34,28 @@ def test_axis_motion_arrives_at_rest_within_its_limits(x0: float, v0: float, x1:
     assert np.all(np.abs(states[:, 2]) <= a_max + 1e-9)
     # Continuous position and velocity (integrated acceleration matches the samples).
     assert np.all(np.abs(np.diff(states[:, 0])) <= v_max * (t[1] - t[0]) + 1e-9)
+
+
+@pytest.mark.parametrize(("x0", "v0", "x1"), CASES)
+def test_the_gentlest_move_arrives_in_time_with_the_least_acceleration(
+        x0: float, v0: float, x1: float) -> None:
+    """With time to spare the base accelerates just enough to be at rest by the deadline;
+    without, the move is the time-optimal one."""
+    v_max, a_max = 2.0, 10.0
+    fast = axis_motion(0.0, x0, v0, x1, v_max, a_max)
+    for T in (0.5 * fast.duration, fast.duration + 0.3, fast.duration + 1.0):
+        move = gentlest_motion(0.0, x0, v0, x1, v_max, a_max, T)
+        x_end, v_end, _ = move.state(move.duration + 1e-9)
+        assert x_end == pytest.approx(x1, abs=1e-9) and v_end == 0.0
+        a_used = max(abs(a) for a in move.accelerations)
+        if T <= fast.duration:
+            assert move == fast
+            continue
+        assert move.duration <= T + 1e-12
+        assert move.duration == pytest.approx(T, abs=1e-4)  # it uses the time it has
+        assert a_used < a_max
+        slower = axis_motion(0.0, x0, v0, x1, v_max, 0.99 * a_used)
+        assert slower.duration > T  # less acceleration would arrive late
 
 
 def test_a_side_step_of_1_6_m_takes_1_s_at_the_human_limits() -> None:
