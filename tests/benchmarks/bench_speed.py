@@ -216,7 +216,7 @@ def main() -> None:
     parser.add_argument("--json", type=Path, default=None, help="write the figures here")
     parser.add_argument("--skip-throughput", action="store_true", help="skip (c)")
     parser.add_argument("--skip-ray", action="store_true", help="skip Ray in (c)")
-    parser.add_argument("--sadmp-repeats", type=int, default=5)
+    parser.add_argument("--sadmp-repeats", type=int, default=7, help="bench_sadmp --repeats")
     parser.add_argument("--clamp", type=int, default=None,
                         help="ik.dls_clamp_iterations (default: the scenario's, 0)")
     args = parser.parse_args()
