@@ -26,8 +26,8 @@ import numpy as np
 
 from pingpong.robot import SteppingParams
 
-__all__ = ["AxisMotion", "BaseMotion", "axis_motion", "gentlest_motion", "reach_interval",
-           "reachable_box", "stance_motion"]
+__all__ = ["AxisMotion", "BaseMotion", "axis_motion", "gentlest_motion", "move_duration",
+           "reach_interval", "reachable_box", "stance_motion"]
 
 _BISECTIONS = 20  # of the gentlest acceleration: to 1e-6 of a_max
 
@@ -66,6 +66,27 @@ class AxisMotion:
         return x, 0.0, 0.0
 
 
+def _profile(x0: float, v0: float, x1: float, v_max: float, a_max: float
+             ) -> tuple[float, float, float, float]:
+    """(v0 clipped, sigma, v_peak, coast) of the time-optimal move; sigma 0: only braking.
+
+    sigma is the direction of the first piece (+-1), v_peak the speed reached [m/s], coast
+    the time at v_max [s] (the pieces: (v_peak - sigma v0) / a_max, coast, v_peak / a_max).
+    """
+    v0 = min(max(v0, -v_max), v_max)
+    d = x1 - x0
+    stop = v0 * abs(v0) / (2.0 * a_max)  # displacement of braking at once
+    if abs(d - stop) < 1e-12:
+        return v0, 0.0, 0.0, 0.0
+    sigma = math.copysign(1.0, d - stop)
+    v_peak = math.sqrt(max((2.0 * a_max * sigma * d + v0 * v0) / 2.0, 0.0))
+    coast = 0.0
+    if v_peak > v_max:
+        v_peak = v_max
+        coast = (sigma * d - (2.0 * v_max**2 - v0 * v0) / (2.0 * a_max)) / v_max
+    return v0, sigma, v_peak, max(coast, 0.0)
+
+
 def axis_motion(t0: float, x0: float, v0: float, x1: float, v_max: float, a_max: float
                 ) -> AxisMotion:
     """The time-optimal move from (x0, v0) to rest at x1 (module docstring).
@@ -82,21 +103,19 @@ def axis_motion(t0: float, x0: float, v0: float, x1: float, v_max: float, a_max:
         The move.
 
     """
-    v0 = float(np.clip(v0, -v_max, v_max))
-    d = x1 - x0
-    stop = v0 * abs(v0) / (2.0 * a_max)  # displacement of braking at once
-    if abs(d - stop) < 1e-12:
+    v0, sigma, v_peak, coast = _profile(float(x0), float(v0), float(x1), v_max, a_max)
+    if sigma == 0.0:
         return AxisMotion(t0, x0, v0, (abs(v0) / a_max,), (-math.copysign(a_max, v0),))
-    sigma = math.copysign(1.0, d - stop)
-    v_peak = math.sqrt(max((2.0 * a_max * sigma * d + v0 * v0) / 2.0, 0.0))
-    coast = 0.0
-    if v_peak > v_max:
-        v_peak = v_max
-        coast = (sigma * d - (2.0 * v_max**2 - v0 * v0) / (2.0 * a_max)) / v_max
-    t1 = (v_peak - sigma * v0) / a_max
-    t3 = v_peak / a_max
-    return AxisMotion(t0, x0, v0, (t1, max(coast, 0.0), t3),
+    return AxisMotion(t0, x0, v0, ((v_peak - sigma * v0) / a_max, coast, v_peak / a_max),
                       (sigma * a_max, 0.0, -sigma * a_max))
+
+
+def move_duration(x0: float, v0: float, x1: float, v_max: float, a_max: float) -> float:
+    """``axis_motion(t0, x0, v0, x1, v_max, a_max).duration`` [s], without building the move."""
+    v0, sigma, v_peak, coast = _profile(x0, v0, x1, v_max, a_max)
+    if sigma == 0.0:
+        return abs(v0) / a_max
+    return (v_peak - sigma * v0) / a_max + coast + v_peak / a_max
 
 
 def reach_interval(x0: float, v0: float, T: float, v_max: float, a_max: float,
@@ -205,7 +224,7 @@ def gentlest_motion(t0: float, x0: float, v0: float, x1: float, v_max: float, a_
     lo, hi = 0.0, a_max  # duration(a) decreases with a: bisect for duration(a) <= T
     for _ in range(_BISECTIONS):
         mid = 0.5 * (lo + hi)
-        if mid > 0.0 and axis_motion(t0, x0, v0, x1, v_max, mid).duration <= T:
+        if mid > 0.0 and move_duration(x0, v0, x1, v_max, mid) <= T:
             hi = mid
         else:
             lo = mid

@@ -22,7 +22,6 @@ them), ``no_bounce`` (no crossing after a bounce on the robot's half), ``double_
 from __future__ import annotations
 
 import dataclasses
-import math
 
 import numpy as np
 
@@ -30,7 +29,7 @@ from pingpong.ball import BallParams
 from pingpong.perception import PredictorParams, cross_plane
 from pingpong.robot import Face, RobotDescription, SteppingParams
 
-from ._footwork import reachable_box
+from ._footwork import move_duration, reachable_box
 
 __all__ = ["StrikePoint", "candidate_planes", "choose_strike_point"]
 
@@ -73,25 +72,6 @@ def candidate_planes(robot: RobotDescription, dy: float) -> np.ndarray:
     return hi - dy * np.arange(n)
 
 
-def _duration(x0: float, v0: float, x1: float, v_max: float, a_max: float) -> float:
-    """``axis_motion(0, x0, v0, x1, v_max, a_max).duration`` [s], on floats.
-
-    The same arithmetic, without building the move (tests/test_speed_paths.py compares them).
-    """
-    v0 = min(max(v0, -v_max), v_max)
-    d = x1 - x0
-    stop = v0 * abs(v0) / (2.0 * a_max)
-    if abs(d - stop) < 1e-12:
-        return abs(v0) / a_max
-    sigma = math.copysign(1.0, d - stop)
-    v_peak = math.sqrt(max((2.0 * a_max * sigma * d + v0 * v0) / 2.0, 0.0))
-    coast = 0.0
-    if v_peak > v_max:
-        v_peak = v_max
-        coast = (sigma * d - (2.0 * v_max**2 - v0 * v0) / (2.0 * a_max)) / v_max
-    return (v_peak - sigma * v0) / a_max + max(coast, 0.0) + v_peak / a_max
-
-
 def _reach_bound(x0: float, v0: float, T: float, v_max: float, a_max: float, stop: float,
                  end: float) -> float:
     """One side of `reach_interval` [m].
@@ -99,12 +79,12 @@ def _reach_bound(x0: float, v0: float, T: float, v_max: float, a_max: float, sto
     How far from the braking point ``stop`` toward ``end`` the axis reaches at rest within T
     [s]: the same 30-step bisection.
     """
-    if _duration(x0, v0, end, v_max, a_max) <= T:
+    if move_duration(x0, v0, end, v_max, a_max) <= T:
         return end
     near, far = stop, end
     for _ in range(30):
         mid = 0.5 * (near + far)
-        if _duration(x0, v0, mid, v_max, a_max) <= T:
+        if move_duration(x0, v0, mid, v_max, a_max) <= T:
             near = mid
         else:
             far = mid
@@ -131,7 +111,7 @@ def _stance(step: SteppingParams, base: np.ndarray, T: float, desired: np.ndarra
             if not box:
                 box.append(reachable_box(step, base, T))
             stance[k] = np.clip(d, box[0][k, 0], box[0][k, 1])
-        elif lo <= d <= hi and _duration(x0, v0, d, v_max, a_max) <= T:
+        elif lo <= d <= hi and move_duration(x0, v0, d, v_max, a_max) <= T:
             continue
         elif d <= stop:
             stance[k] = max(d, _reach_bound(x0, v0, T, v_max, a_max, stop, lo))
