@@ -175,6 +175,11 @@ def _workers(pid: int) -> list[int]:
         return []
 
 
+def _default_sigint() -> None:
+    """In the child before exec: SIGINT back to its default disposition."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def _alive(pid: int) -> bool:
     """The process runs (an exited zombie waiting to be reaped does not)."""
     try:
@@ -188,11 +193,13 @@ def test_ctrl_c_stops_workers_writes_partial_json_and_exits_130(tmp_path: Path) 
     """SIGINT after the first streamed record: exit 130 within 2 s, no traceback, the partial
     JSON written (interrupted, its balls in the log), and no worker process left."""
     out, log = tmp_path / "out.json", tmp_path / "out.jsonl"
-    # 20 balls: the run must still be going when the signal comes (6 once finished within the
-    # poll after the first record on a fast, idle machine).
-    argv = [*PINGPONG, "evaluate", "rally", "--count", "20", "--jobs", "2", "--json", str(out),
+    argv = [*PINGPONG, "evaluate", "rally", "--count", "6", "--jobs", "2", "--json", str(out),
             "--no-progress"]
-    proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    # The command starts with SIGINT at its default, as from a terminal: a test run started in
+    # the background of a non-interactive shell inherits SIGINT ignored, and Python then never
+    # raises KeyboardInterrupt.
+    proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=_default_sigint)
     deadline = time.monotonic() + 240
     while not (log.exists() and len(log.read_text().splitlines()) >= 2):
         assert proc.poll() is None and time.monotonic() < deadline, proc.stderr.read()
@@ -207,9 +214,9 @@ def test_ctrl_c_stops_workers_writes_partial_json_and_exits_130(tmp_path: Path) 
     assert stop_time < 2.0, stop_time
     assert "Traceback" not in stderr and "interrupted after" in stderr
     data = json.loads(out.read_text())
-    assert data["summary"]["interrupted"] is True and data["summary"]["balls_requested"] == 20
+    assert data["summary"]["interrupted"] is True and data["summary"]["balls_requested"] == 6
     logged = [json.loads(line) for line in log.read_text().splitlines()[1:]]
-    assert 1 <= data["summary"]["balls"] == len(data["balls"]) == len(logged) < 20
+    assert 1 <= data["summary"]["balls"] == len(data["balls"]) == len(logged) < 6
     assert not [pid for pid in workers if _alive(pid)]
 
 
