@@ -272,18 +272,19 @@ class StrikeSystem(LeafSystem):
             fresh |= est.update(t_capture, z)
         state.get_mutable_abstract_state(self._estimator_index).set_value(EstimateState(est))
         if fresh and est.initialized and est.t is not None:
-            self._maybe_plan(context, state, t, est)
+            self._maybe_plan(context, state, t, est, promoted)
         return EventStatus.Succeeded()
 
-    def _maybe_plan(self, context: Context, state: State, t: float, est: BallEstimator) -> None:
+    def _maybe_plan(self, context: Context, state: State, t: float, est: BallEstimator,
+                    planning: PlanningState) -> None:
         """Predict and re-plan unless busy, locked, too soon, or the ball does not come.
 
-        The plan is made for t_plan = t + latency.planning + latency.actuation: it starts from
-        the reference in effect then, and takes effect then (or, ``measured``, when the
-        wall-clock planning time has passed, if later).
+        ``planning`` is the state of this step (its due plan promoted). The plan is made for
+        t_plan = t + latency.planning + latency.actuation: it starts from the reference in
+        effect then, and takes effect then (or, ``measured``, when the wall-clock planning
+        time has passed, if later).
         """
         p, lat = self.planner.params, self.latency
-        planning = self._planning(context).promoted(t + lat.actuation)
         if planning.pending is not None:
             return  # the planner still computes the last plan
         t_plan = t + lat.planning + lat.actuation

@@ -61,15 +61,17 @@ class PlanningState(Immutable):
     pending: tuple[float, StrikePlan] | None = None
     target: np.ndarray | None = None
 
+    def _due(self, t: float) -> bool:
+        """A pending plan's time has come at t [s]."""
+        return self.pending is not None and t >= self.pending[0] - 1e-12
+
     def active(self, t: float) -> StrikePlan | None:
         """The plan in effect at time t [s] (a pending plan once its time has come)."""
-        if self.pending is not None and t >= self.pending[0] - 1e-12:
-            return self.pending[1]
-        return self.plan
+        return self.pending[1] if self._due(t) else self.plan
 
     def promoted(self, t: float) -> PlanningState:
         """This state with a pending plan whose time has come made the plan in effect."""
-        if self.pending is None or t < self.pending[0] - 1e-12:
+        if not self._due(t):
             return self
         return dataclasses.replace(self, plan=self.pending[1], pending=None)
 
