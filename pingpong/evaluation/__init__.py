@@ -18,7 +18,7 @@ from ._executor import (
     make_executor,
     usable_cpus,
 )
-from ._loop import Player, add_player, reset_delay
+from ._loop import Player, add_player
 from ._metrics import (
     Reachability,
     ball_metrics,
@@ -74,7 +74,6 @@ __all__ = [
     "draw_table",
     "Player",
     "add_player",
-    "reset_delay",
     "EXECUTORS",
     "BallLog",
     "BallResult",

@@ -27,7 +27,7 @@ from pingpong.scenario import Scenario
 from pingpong.strike import StrikePlanner, StrikeSystem
 from sadmp import StyleAdaptiveDMP
 
-__all__ = ["Player", "add_player", "connect_reference", "reset_delay"]
+__all__ = ["Player", "add_player"]
 
 _KIN_CACHE: dict[tuple, ArmKinematics] = {}
 
@@ -64,6 +64,24 @@ class Player:
     control: ArmController
     delay: DiscreteTimeDelay | None
 
+    def reset(self, root: Context, seed: int, target: np.ndarray | None) -> None:
+        """The robot at rest in its ready posture, its strike system started for a ball.
+
+        Args:
+            root: The diagram's root context (already at its defaults and time 0).
+            seed: The strike system's seed (`StrikeSystem.start_ball`).
+            target: The ball's landing target (3,) [m] (None: the planner's).
+        """
+        plant, layout = self.scene.plant, self.scene.layout
+        q0 = np.zeros(layout.n)
+        q0[layout.arm] = self.strike.planner.q_ready
+        plant_context = plant.GetMyMutableContextFromRoot(root)
+        plant.SetPositions(plant_context, q0)
+        plant.SetVelocities(plant_context, np.zeros(layout.n))
+        self.strike.start_ball(self.strike.GetMyMutableContextFromRoot(root), seed, target)
+        if self.delay is not None:
+            _reset_delay(self.delay, root, self.strike)
+
 
 def add_player(builder: DiagramBuilder, scenario: Scenario, model: StyleAdaptiveDMP,
                prefix: str = "") -> Player:
@@ -91,12 +109,12 @@ def add_player(builder: DiagramBuilder, scenario: Scenario, model: StyleAdaptive
         f"{prefix}strike", StrikeSystem(planner, scenario.camera, scenario.estimator,
                                         layout=scene.layout, latency=scenario.latency))
     control = add_arm_controller(builder, scene, sim.controller, prefix)
-    delay = connect_reference(builder, strike, control.reference, scenario.latency.actuation,
+    delay = _connect_reference(builder, strike, control.reference, scenario.latency.actuation,
                               sim.time_step)
     return Player(robot, kin, scene, strike, control, delay)
 
 
-def connect_reference(builder: DiagramBuilder, strike: StrikeSystem, reference: InputPort,
+def _connect_reference(builder: DiagramBuilder, strike: StrikeSystem, reference: InputPort,
                       delay: float, time_step: float) -> DiscreteTimeDelay | None:
     """Connect the strike system's reference to the controller, through the actuation delay.
 
@@ -122,7 +140,7 @@ def connect_reference(builder: DiagramBuilder, strike: StrikeSystem, reference: 
     return line
 
 
-def reset_delay(line: DiscreteTimeDelay, root: Context, strike: StrikeSystem) -> None:
+def _reset_delay(line: DiscreteTimeDelay, root: Context, strike: StrikeSystem) -> None:
     """Fill the delay line with the strike system's current reference (the arm at rest)."""
     value = np.asarray(strike.GetOutputPort("reference").Eval(strike.GetMyContextFromRoot(root)))
     state = line.GetMyMutableContextFromRoot(root).get_mutable_discrete_state(0)

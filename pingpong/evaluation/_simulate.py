@@ -47,7 +47,7 @@ from pingpong.strike import (
 )
 from sadmp import SADMPError, StyleAdaptiveDMP
 
-from ._loop import add_player, reset_delay
+from ._loop import add_player
 from ._overlays import draw_ball
 from ._results import BallResult
 
@@ -105,7 +105,6 @@ class StrikeSimulation:
         builder.Connect(self.ball.GetOutputPort("ball_state"),
                         self.strike.GetInputPort("ball_state"))
         control = self.player.control
-        self._delay = self.player.delay
         self._effort = control.effort_limit
         dt = sim.time_step
         self._logs = _Logs(
@@ -178,18 +177,9 @@ class StrikeSimulation:
         self.diagram.SetDefaultContext(context)
         context.SetTime(0.0)
         self._logs.clear(context)
-        plant = self.scene.plant
-        plant_context = plant.GetMyMutableContextFromRoot(context)
-        q0 = np.zeros(self.layout.n)
-        q0[self.layout.arm] = self.strike.planner.q_ready
-        plant.SetPositions(plant_context, q0)
-        plant.SetVelocities(plant_context, np.zeros(self.layout.n))
         self.ball.set_ball_state(self.ball.GetMyMutableContextFromRoot(context), x0)
-        strike_context = self.strike.GetMyMutableContextFromRoot(context)
-        self.strike.start_ball(strike_context, seed, self._aim(seed))
-        if self._delay is not None:
-            reset_delay(self._delay, context, self.strike)
-        self.strike.set_predictor(strike_context, predictor)
+        self.player.reset(context, seed, self._aim(seed))
+        self.strike.set_predictor(self.strike.GetMyMutableContextFromRoot(context), predictor)
         y_last = (candidate_planes(self.robot, predictor.flight_dy).min()
                   if predictor.strike_point == "flight" else predictor.y_strike)
         self._y_pass = y_last - 0.3

@@ -32,7 +32,7 @@ from pydrake.systems.primitives import LogVectorOutput, MatrixGain
 
 import pingpong.ball as ballmod
 from pingpong.ball import BallSystem, connect_paddle
-from pingpong.evaluation import Player, add_player, ball_seed, reset_delay
+from pingpong.evaluation import Player, add_player, ball_seed
 from pingpong.robot import Face
 from pingpong.scenario import Scenario
 from pingpong.strike import aim_target
@@ -174,18 +174,8 @@ class RallySimulation:
         context.SetTime(0.0)
         self._ball_log.FindMutableLog(context).Clear()
         for side, player in enumerate(self.players):
-            plant = player.scene.plant
-            layout = player.scene.layout
-            q0 = np.zeros(layout.n)
-            q0[layout.arm] = player.strike.planner.q_ready
-            plant_context = plant.GetMyMutableContextFromRoot(context)
-            plant.SetPositions(plant_context, q0)
-            plant.SetVelocities(plant_context, np.zeros(layout.n))
-            target = self._target(side, rngs[side]) if side == NEAR else None
-            player.strike.start_ball(self._strike_context(player), ball_seed(seed, side),
-                                     target)
-            if player.delay is not None:
-                reset_delay(player.delay, context, player.strike)
+            player.reset(context, ball_seed(seed, side),
+                         self._target(side, rngs[side]) if side == NEAR else None)
         self.ball.set_ball_state(self.ball.GetMyMutableContextFromRoot(context), x0)
         return context
 
