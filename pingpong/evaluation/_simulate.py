@@ -36,13 +36,12 @@ from pingpong.ball import BallSystem, connect_paddle
 from pingpong.perception import PredictorParams
 from pingpong.robot import (
     ArmKinematics,
-    Face,
 )
 from pingpong.scenario import Scenario
 from pingpong.strike import (
     PlannerRecord,
     StrikePlan,
-    aim_target,
+    aim_against,
     candidate_planes,
 )
 from sadmp import SADMPError, StyleAdaptiveDMP
@@ -193,10 +192,9 @@ class StrikeSimulation:
         aim = self.scenario.aim
         if aim.kind == "fixed":
             return None
-        return aim_target(aim, self.scenario.planner.landing_target,
-                          np.random.default_rng([seed, _AIM_STREAM]),
-                          -float(self.robot.comfort[Face.FOREHAND][0]),
-                          -float(self.robot.ready_p_WP[0]))
+        return aim_against(aim, self.scenario.planner.landing_target,
+                           np.random.default_rng([seed, _AIM_STREAM]), self.robot,
+                           self.robot.ready_p_WP[0])
 
     def _advance(self, t_final: float) -> None:
         """Advance to t_final [s] (or a termination), stopping at every camera capture time."""

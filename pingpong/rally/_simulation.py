@@ -33,9 +33,8 @@ from pydrake.systems.primitives import LogVectorOutput, MatrixGain
 import pingpong.ball as ballmod
 from pingpong.ball import BallSystem, connect_paddle
 from pingpong.evaluation import Player, add_player, ball_seed
-from pingpong.robot import Face
 from pingpong.scenario import Scenario
-from pingpong.strike import aim_target
+from pingpong.strike import aim_against
 from sadmp import StyleAdaptiveDMP
 
 from ._recording import FAR_PATH, add_far_frames
@@ -194,9 +193,8 @@ class RallySimulation:
         """Robot ``side``'s next landing target in its own frame, by its aim."""
         scenario = self.scenarios[side]
         opponent = self.players[1 - side]
-        return aim_target(scenario.aim, scenario.planner.landing_target, rng,
-                          -float(opponent.robot.comfort[Face.FOREHAND][0]),
-                          -self._paddle_x(opponent))
+        return aim_against(scenario.aim, scenario.planner.landing_target, rng, opponent.robot,
+                           self._paddle_x(opponent))
 
     def _paddle_x(self, player: Player) -> float:
         """The x [m] of a robot's paddle in its own frame."""

@@ -1,4 +1,4 @@
-from ._aim import AIM_KINDS, AimParams, aim_target
+from ._aim import AIM_KINDS, AimParams, aim_against, aim_target
 from ._footwork import (
     AxisMotion,
     BaseMotion,
@@ -60,6 +60,7 @@ __all__ = [
     "AimParams",
     "LatencyParams",
     "PLANNING_MODES",
+    "aim_against",
     "aim_target",
     "AxisMotion",
     "BaseMotion",

@@ -14,8 +14,9 @@ import numpy as np
 
 from pingpong.ball import TABLE_HALF_LENGTH, TABLE_HALF_WIDTH
 from pingpong.exceptions import ScenarioError
+from pingpong.robot import Face, RobotDescription
 
-__all__ = ["AIM_KINDS", "AimParams", "aim_target"]
+__all__ = ["AIM_KINDS", "AimParams", "aim_against", "aim_target"]
 
 #: ``fixed``: ``planner.landing_target``; ``random``: uniform in the region, from the run's
 #: seed; ``forehand``: to the opponent's forehand side; ``away``: to the side of the table away
@@ -87,3 +88,21 @@ def aim_target(params: AimParams, landing_target: list[float], rng: np.random.Ge
                 else float(rng.choice([-1.0, 1.0])))
         x = side * params.side_x
     return np.array([float(np.clip(x, -x_max, x_max)), float(np.clip(y, y_lo, y_hi)), z])
+
+
+def aim_against(params: AimParams, landing_target: list[float], rng: np.random.Generator,
+                opponent: RobotDescription, opponent_paddle_x: float) -> np.ndarray:
+    """`aim_target` against an opponent standing mirrored at the far end (W turned 180 deg).
+
+    Args:
+        params: The aim section.
+        landing_target: The planner's fixed target (x, y, z) [m].
+        rng: The aim's draws.
+        opponent: The opponent robot (its comfortable forehand point in its own frame).
+        opponent_paddle_x: The x [m] of the opponent's paddle in its own frame.
+
+    Returns:
+        The target (3,) [m] in the striker's W.
+    """
+    return aim_target(params, landing_target, rng, -float(opponent.comfort[Face.FOREHAND][0]),
+                      -float(opponent_paddle_x))
