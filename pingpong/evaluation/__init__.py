@@ -14,7 +14,9 @@ from ._executor import (
     InlineExecutor,
     ProcessExecutor,
     WorkerError,
+    apply_logger_levels,
     check_executor,
+    logger_levels,
     make_executor,
     usable_cpus,
 )
@@ -71,6 +73,8 @@ from ._sweep_report import (
 )
 
 __all__ = [
+    "apply_logger_levels",
+    "logger_levels",
     "draw_table",
     "Player",
     "add_player",

@@ -23,7 +23,13 @@ from pingpong.ball import STRIKE_PLANE_KEY
 from pingpong.robot import describe_robot
 from pingpong.scenario import METHODS, Scenario, ScenarioError, resolve_path
 
-from ._executor import InlineExecutor, make_executor, usable_cpus
+from ._executor import (
+    InlineExecutor,
+    apply_logger_levels,
+    logger_levels,
+    make_executor,
+    usable_cpus,
+)
 from ._metrics import ball_metrics, reachability, summarize
 from ._records import BallLog, EvaluationInterrupted, run_fingerprint
 from ._results import BallResult
@@ -136,18 +142,10 @@ def run_ball(
     return EvaluatedBall(result, ball_metrics(result, reach, wall))
 
 
-def _logger_levels() -> dict[str, int]:
-    """Levels set on the ``pingpong`` loggers of this process (handed to workers)."""
-    names = ["pingpong"] + [n for n in logging.root.manager.loggerDict if n.startswith("pingpong.")]
-    return {n: logging.getLogger(n).level for n in names if logging.getLogger(n).level}
-
-
 def _init_worker(scenario: Scenario, levels: dict[str, int],
                  model: StyleAdaptiveDMP | None = None) -> None:
     """Worker initializer: the parent's log levels and model (None: load it); the diagram."""
-    logging.basicConfig(level=logging.WARNING, format="%(levelname)s %(name)s: %(message)s")
-    for name, level in levels.items():
-        logging.getLogger(name).setLevel(level)
+    apply_logger_levels(levels)
     _WORKER["scenario"] = scenario
     _WORKER["model"] = model if model is not None else load_strike_model(scenario)
     _simulation(scenario, _WORKER["model"])  # one diagram per worker, reused for every ball
@@ -238,7 +236,7 @@ def evaluate(
     inline = used == 1 or len(todo) <= 1 or meshcat is not None or after_ball is not None
     runner = (InlineExecutor(functools.partial(_run_here, scenario, model, meshcat)) if inline
               else make_executor(executor, used, _init_worker,
-                                 (scenario, _logger_levels(), model), _work))
+                                 (scenario, logger_levels(), model), _work))
     bar = tqdm(total=len(balls), initial=len(done), desc=f"{scenario.method} balls",
                unit="ball", disable=not progress)
     try:

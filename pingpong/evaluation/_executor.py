@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import abc
 import ctypes
+import logging
 import multiprocessing
 import os
 import pickle
@@ -28,7 +29,8 @@ from typing import Any
 from pingpong.exceptions import PingpongError
 
 __all__ = ["EXECUTORS", "Executor", "InlineExecutor", "ProcessExecutor", "WorkerError",
-           "check_executor", "make_executor", "usable_cpus"]
+           "apply_logger_levels", "check_executor", "logger_levels", "make_executor",
+           "usable_cpus"]
 
 _POLL_S = 0.1  # s, how often the parent checks its workers while waiting for a result
 _STOP_S = 1.0  # s a terminated worker gets before it is killed
@@ -44,6 +46,19 @@ def usable_cpus() -> int:
         return len(os.sched_getaffinity(0))
     except AttributeError:  # not Linux
         return os.cpu_count() or 1
+
+
+def logger_levels() -> dict[str, int]:
+    """Levels set on the ``pingpong`` loggers of this process (to hand to workers)."""
+    names = ["pingpong"] + [n for n in logging.root.manager.loggerDict if n.startswith("pingpong.")]
+    return {n: logging.getLogger(n).level for n in names if logging.getLogger(n).level}
+
+
+def apply_logger_levels(levels: dict[str, int]) -> None:
+    """In a worker: warnings to stderr, and the parent's ``logger_levels``."""
+    logging.basicConfig(level=logging.WARNING, format="%(levelname)s %(name)s: %(message)s")
+    for name, level in levels.items():
+        logging.getLogger(name).setLevel(level)
 
 
 class Executor(abc.ABC):

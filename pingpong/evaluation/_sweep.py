@@ -29,7 +29,13 @@ from pingpong.scenario import METHODS, Scenario, ScenarioError
 
 from ._balls import balls_for
 from ._evaluate import EvaluatedBall, load_strike_model, run_ball
-from ._executor import InlineExecutor, make_executor, usable_cpus
+from ._executor import (
+    InlineExecutor,
+    apply_logger_levels,
+    logger_levels,
+    make_executor,
+    usable_cpus,
+)
 from ._metrics import summarize
 
 if TYPE_CHECKING:
@@ -202,9 +208,7 @@ def _model_key(scenario: Scenario) -> tuple:
 def _init_sweep_worker(scenarios: list[Scenario], model_of: list[int],
                        models: list[StyleAdaptiveDMP], levels: dict[str, int]) -> None:
     """Worker initializer: the parent's log levels, the cells and their (parent's) models."""
-    logging.basicConfig(level=logging.WARNING, format="%(levelname)s %(name)s: %(message)s")
-    for name, level in levels.items():
-        logging.getLogger(name).setLevel(level)
+    apply_logger_levels(levels)
     _SWEEP.update(scenarios=scenarios, model_of=model_of, models=models)
 
 
@@ -218,19 +222,13 @@ def _sweep_work(cell: int, index: int, ball_id: str,
     return cell, index, out
 
 
-def _levels() -> dict[str, int]:
-    """Levels set on the ``pingpong`` loggers of this process (handed to workers)."""
-    names = ["pingpong"] + [n for n in logging.root.manager.loggerDict if n.startswith("pingpong.")]
-    return {n: logging.getLogger(n).level for n in names if logging.getLogger(n).level}
-
-
 def _executor(cells: list[SweepCell], jobs: int, executor: str, options: dict) -> object:
     """The one pool of the sweep (this process for one job), its workers given every cell."""
     keys = list(dict.fromkeys(_model_key(c.scenario) for c in cells))
     models = [load_strike_model(next(c.scenario for c in cells if _model_key(c.scenario) == k))
               for k in keys]  # loaded once here: a bad model file fails before any ball runs
     initargs = ([c.scenario for c in cells], [keys.index(_model_key(c.scenario)) for c in cells],
-                models, _levels())
+                models, logger_levels())
     if jobs == 1:
         return InlineExecutor(_sweep_work, _init_sweep_worker, initargs)
     return make_executor(executor, jobs, _init_sweep_worker, initargs, _sweep_work, **options)

@@ -16,8 +16,10 @@ from tqdm import tqdm
 
 from pingpong.evaluation import (
     InlineExecutor,
+    apply_logger_levels,
     ball_seed,
     load_strike_model,
+    logger_levels,
     make_executor,
     usable_cpus,
 )
@@ -45,9 +47,7 @@ def load_rally_models(scenario: Scenario) -> tuple[StyleAdaptiveDMP, StyleAdapti
 def _init_worker(scenario: Scenario, models: tuple[StyleAdaptiveDMP, StyleAdaptiveDMP],
                  levels: dict[str, int]) -> None:
     """Worker initializer: log levels, then the worker's diagram."""
-    logging.basicConfig(level=logging.WARNING, format="%(levelname)s %(name)s: %(message)s")
-    for name, level in levels.items():
-        logging.getLogger(name).setLevel(level)
+    apply_logger_levels(levels)
     _WORKER["scenario"] = scenario
     _WORKER["simulation"] = RallySimulation(scenario, models)
 
@@ -57,12 +57,6 @@ def _work(index: int, rally_id: str, serve: dict) -> tuple[int, dict]:
     scenario: Scenario = _WORKER["scenario"]  # type: ignore[assignment]
     sim: RallySimulation = _WORKER["simulation"]  # type: ignore[assignment]
     return index, rally_record(sim.run(rally_id, serve, ball_seed(scenario.random_seed, index)))
-
-
-def _levels() -> dict[str, int]:
-    """Levels set on this process's ``pingpong`` loggers (handed to workers)."""
-    names = ["pingpong"] + [n for n in logging.root.manager.loggerDict if n.startswith("pingpong.")]
-    return {n: logging.getLogger(n).level for n in names if logging.getLogger(n).level}
 
 
 def play(scenario: Scenario, serves: list[tuple[str, dict]], *, max_hits: int | None = None,
@@ -115,7 +109,7 @@ def play(scenario: Scenario, serves: list[tuple[str, dict]], *, max_hits: int | 
 
         runner = InlineExecutor(here)
     else:
-        runner = make_executor(executor, used, _init_worker, (scenario, models, _levels()),
+        runner = make_executor(executor, used, _init_worker, (scenario, models, logger_levels()),
                                _work)
     records: dict[int, dict] = {}
     with runner, tqdm(total=len(tasks), desc=f"{scenario.method} rallies", unit="rally",
