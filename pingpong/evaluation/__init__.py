@@ -4,6 +4,7 @@ from ._balls import (
 from ._evaluate import (
     EvaluatedBall,
     ball_seed,
+    capped_jobs,
     evaluate,
     load_strike_model,
     run_ball,
@@ -73,6 +74,7 @@ from ._sweep_report import (
 )
 
 __all__ = [
+    "capped_jobs",
     "apply_logger_levels",
     "logger_levels",
     "draw_table",

@@ -43,7 +43,8 @@ if TYPE_CHECKING:
 # the main thread, and Drake's Meshcat aborts the process when it is destroyed on another thread.
 tqdm.monitor_interval = 0
 
-__all__ = ["EvaluatedBall", "ball_seed", "evaluate", "load_strike_model", "run_ball"]
+__all__ = ["EvaluatedBall", "ball_seed", "capped_jobs", "evaluate", "load_strike_model",
+           "run_ball"]
 
 _LOGGER = logging.getLogger(__name__)
 
@@ -218,7 +219,7 @@ def evaluate(
     """
     scenario = _with_method(scenario, method)
     # Local processes are capped at this machine's CPUs; Ray caps its actors at the cluster's.
-    used = _capped_jobs(jobs, cap=executor != "ray")
+    used = capped_jobs(jobs, cap=executor != "ray")
     if not balls:
         raise ScenarioError("balls: no balls to evaluate, got 0")
     t0 = time.perf_counter()
@@ -269,7 +270,7 @@ def _with_method(scenario: Scenario, method: str | None) -> Scenario:
     return dataclasses.replace(scenario, method=method)
 
 
-def _capped_jobs(jobs: int, cap: bool = True) -> int:
+def capped_jobs(jobs: int, cap: bool = True) -> int:
     """``jobs`` (>= 1) capped at the usable CPUs (if ``cap``), with a warning when capped."""
     if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
         raise ScenarioError(f"jobs: must be an integer >= 1, got {jobs!r}")

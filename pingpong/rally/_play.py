@@ -18,10 +18,10 @@ from pingpong.evaluation import (
     InlineExecutor,
     apply_logger_levels,
     ball_seed,
+    capped_jobs,
     load_strike_model,
     logger_levels,
     make_executor,
-    usable_cpus,
 )
 from pingpong.exceptions import ScenarioError
 from pingpong.scenario import Scenario
@@ -48,15 +48,18 @@ def _init_worker(scenario: Scenario, models: tuple[StyleAdaptiveDMP, StyleAdapti
                  levels: dict[str, int]) -> None:
     """Worker initializer: log levels, then the worker's diagram."""
     apply_logger_levels(levels)
-    _WORKER["scenario"] = scenario
     _WORKER["simulation"] = RallySimulation(scenario, models)
+
+
+def _run(sim: RallySimulation, index: int, rally_id: str, serve: dict) -> RallyResult:
+    """Rally ``index`` of the serves, seeded by its index."""
+    return sim.run(rally_id, serve, ball_seed(sim.scenario.random_seed, index))
 
 
 def _work(index: int, rally_id: str, serve: dict) -> tuple[int, dict]:
     """One rally on the worker's diagram; its JSON record."""
-    scenario: Scenario = _WORKER["scenario"]  # type: ignore[assignment]
     sim: RallySimulation = _WORKER["simulation"]  # type: ignore[assignment]
-    return index, rally_record(sim.run(rally_id, serve, ball_seed(scenario.random_seed, index)))
+    return index, rally_record(_run(sim, index, rally_id, serve))
 
 
 def play(scenario: Scenario, serves: list[tuple[str, dict]], *, max_hits: int | None = None,
@@ -85,27 +88,25 @@ def play(scenario: Scenario, serves: list[tuple[str, dict]], *, max_hits: int | 
     """
     if not serves:
         raise ScenarioError("serves: no serve to play, got 0")
-    if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
-        raise ScenarioError(f"jobs: must be an integer >= 1, got {jobs!r}")
     if method is not None:
         scenario = dataclasses.replace(scenario, method=method)
     if max_hits is not None:
         scenario = dataclasses.replace(scenario, rally=dataclasses.replace(
             scenario.rally, max_hits=max_hits))
     scenario.validate()
+    used = capped_jobs(jobs, cap=executor != "ray")
     t0 = time.perf_counter()
     models = load_rally_models(scenario)
-    used = jobs if executor == "ray" else min(jobs, usable_cpus())
     tasks = [(i, str(rally_id), serve) for i, (rally_id, serve) in enumerate(serves)]
     inline = used == 1 or len(tasks) == 1 or meshcat is not None or after_rally is not None
     if inline:
         sim = RallySimulation(scenario, models, meshcat)  # type: ignore[arg-type]
 
-        def here(i: int, rally_id: str, serve: dict) -> tuple[int, tuple[dict, RallyResult]]:
-            result = sim.run(rally_id, serve, ball_seed(scenario.random_seed, i))
+        def here(i: int, rally_id: str, serve: dict) -> tuple[int, dict]:
+            result = _run(sim, i, rally_id, serve)
             if after_rally is not None:
                 after_rally(i, result)  # type: ignore[operator]
-            return i, (rally_record(result), result)
+            return i, rally_record(result)
 
         runner = InlineExecutor(here)
     else:
@@ -114,8 +115,8 @@ def play(scenario: Scenario, serves: list[tuple[str, dict]], *, max_hits: int | 
     records: dict[int, dict] = {}
     with runner, tqdm(total=len(tasks), desc=f"{scenario.method} rallies", unit="rally",
                       disable=not progress) as bar:
-        for i, out in runner.run(tasks):
-            records[i] = out[0] if isinstance(out, tuple) else out
+        for i, record in runner.run(tasks):
+            records[i] = record
             bar.set_postfix(returns=records[i]["hits"])
             bar.update()
     ordered = [records[i] for i in sorted(records)]
