@@ -25,6 +25,7 @@ from ._loop import Player, add_player
 from ._metrics import (
     Reachability,
     ball_metrics,
+    json_vector,
     reachability,
     summarize,
 )
@@ -35,6 +36,7 @@ from ._plots import (
     plot_landing_map,
     plot_pca_styles,
     read_evaluations,
+    save_figure,
     write_comparison_plots,
     write_evaluation_plots,
 )
@@ -74,6 +76,8 @@ from ._sweep_report import (
 )
 
 __all__ = [
+    "json_vector",
+    "save_figure",
     "capped_jobs",
     "apply_logger_levels",
     "logger_levels",

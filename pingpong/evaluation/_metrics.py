@@ -44,6 +44,7 @@ from ._results import BallResult
 
 __all__ = [
     "Reachability",
+    "json_vector",
     "ball_metrics",
     "reachability",
     "summarize",
@@ -180,7 +181,7 @@ def _num(value: float | None, digits: int = 6) -> float | None:
     return round(float(value), digits)
 
 
-def _vec(value: list[float] | np.ndarray | None) -> list[float] | None:
+def json_vector(value: list[float] | np.ndarray | None) -> list[float] | None:
     """A JSON-safe vector (rounded to 0.1 mm), None if absent or not finite."""
     if value is None:
         return None
@@ -225,17 +226,17 @@ def ball_metrics(result: BallResult, reach: Reachability, wall_time_s: float) ->
         "t_contact_s": _num(result.t_contact),
         "t_hit_planned_s": _num(result.t_hit_planned),
         "t_cross_true_s": _num(reach.t_cross),
-        "p_W_cross_true": _vec(reach.p_W_cross),
-        "p_WS_planned": _vec(result.p_WS_planned),
-        "p_W_contact": _vec(result.p_W_contact),
-        "p_W_landing": _vec(result.p_W_landing),
-        "landing_target": _vec(result.landing_target),
+        "p_W_cross_true": json_vector(reach.p_W_cross),
+        "p_WS_planned": json_vector(result.p_WS_planned),
+        "p_W_contact": json_vector(result.p_W_contact),
+        "p_W_landing": json_vector(result.p_W_landing),
+        "landing_target": json_vector(result.landing_target),
         "planning_latency_median_s": _num(_median(list(result.planning_latency_s))),
         "n_plans": int(result.n_plans),
         "peak_torque_ratio": _num(result.peak_torque_ratio, 4),
         "torque_over_limit": bool(result.torque_over_limit),
-        "pca_embedding": _vec(result.pca_embedding),
-        "stance": _vec(result.stance),
+        "pca_embedding": json_vector(result.pca_embedding),
+        "stance": json_vector(result.stance),
         "base_travel_m": _num(result.base_travel_m),
         "peak_base_speed": _num(result.peak_base_speed),
         "wall_time_s": _num(wall_time_s, 4),

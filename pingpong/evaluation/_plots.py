@@ -25,6 +25,7 @@ if TYPE_CHECKING:
     from sadmp import StyleAdaptiveDMP
 
 __all__ = [
+    "save_figure",
     "draw_table",
     "check_evaluation",
     "plot_hit_map",
@@ -104,7 +105,7 @@ def read_evaluations(paths: list[Path]) -> list[dict]:
     return evaluations
 
 
-def _save(fig: plt.Figure, path: Path) -> Path:
+def save_figure(fig: plt.Figure, path: Path) -> Path:
     """Save and close a figure."""
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=120, bbox_inches="tight")
@@ -154,7 +155,7 @@ def plot_landing_map(records: list[dict], target_W: list[float], path: Path,
     n_landed = sum(r.get("p_W_landing") is not None for r in records)
     ax.set_title(title or f"landing points ({n_landed} of {len(records)} balls landed)")
     ax.legend(loc="lower left", fontsize=8)
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def _striking_xz(record: dict) -> list[float] | None:
@@ -209,7 +210,7 @@ def plot_hit_map(evaluations: dict[str, list[dict]], y_strike: float, path: Path
     axes[0][0].legend(loc="upper left", fontsize=7)
     fig.suptitle(f"striking plane y = {y_strike} m: true crossing (o), planned point (x)",
                  y=1.06)
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def plot_pca_styles(model: StyleAdaptiveDMP, evaluations: dict[str, list[dict]],
@@ -258,7 +259,7 @@ def plot_pca_styles(model: StyleAdaptiveDMP, evaluations: dict[str, list[dict]],
     if scatter is not None:
         fig.colorbar(scatter, ax=axes[0].tolist(), label="striking point x in W [m]")
     fig.suptitle("strikes in the PDM's PCA space (forehand and backhand clusters)", y=1.02)
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def write_comparison_plots(out_dir: Path, evaluations: list[dict], scenario: Scenario,

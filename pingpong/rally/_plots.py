@@ -10,18 +10,11 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from pingpong.evaluation import draw_table  # noqa: E402
+from pingpong.evaluation import draw_table, save_figure  # noqa: E402
 
 __all__ = ["plot_landing_points", "plot_rally_lengths", "write_rally_plots"]
 
 _COLOURS = {"near": "tab:blue", "far": "tab:orange"}
-
-
-def _save(fig: plt.Figure, path: Path) -> Path:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=120, bbox_inches="tight")
-    plt.close(fig)
-    return path
 
 
 def plot_rally_lengths(records: list[dict], path: Path, title: str = "") -> Path:
@@ -47,7 +40,7 @@ def plot_rally_lengths(records: list[dict], path: Path, title: str = "") -> Path
     ax.set_ylabel("rallies")
     ax.set_title(title or f"rally length ({len(records)} rallies)")
     ax.legend(fontsize=8)
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def plot_landing_points(records: list[dict], path: Path, title: str = "") -> Path:
@@ -87,7 +80,7 @@ def plot_landing_points(records: list[dict], path: Path, title: str = "") -> Pat
     ax.set_ylabel("y in W [m]")
     ax.set_title(title or "landing points of the returns")
     ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.09), fontsize=7, ncol=2)
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def write_rally_plots(out_dir: Path, records: list[dict], method: str) -> list[Path]:

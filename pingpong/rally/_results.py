@@ -8,6 +8,8 @@ from collections import Counter
 
 import numpy as np
 
+from pingpong.evaluation import json_vector
+
 from ._referee import END_REASONS, SIDES, Hit, Referee
 
 __all__ = ["RallyResult", "rally_record", "rally_summary"]
@@ -55,10 +57,6 @@ class RallyResult:
                    float(wall_time_s), t_log, p_WB_log)
 
 
-def _vec(v: np.ndarray | None) -> list[float] | None:
-    return None if v is None else [round(float(x), 5) for x in v]
-
-
 def rally_record(result: RallyResult) -> dict:
     """The JSON record of a rally: counts, who ended it and why, and every contact."""
     return {
@@ -76,9 +74,9 @@ def rally_record(result: RallyResult) -> dict:
         "contacts": [{
             "by": SIDES[h.by],
             "t_s": round(h.t, 5),
-            "p_W_contact": _vec(h.p_W_contact),
-            "target_W": _vec(h.target_W),
-            "landing_W": _vec(h.landing_W),
+            "p_W_contact": json_vector(h.p_W_contact),
+            "target_W": json_vector(h.target_W),
+            "landing_W": json_vector(h.landing_W),
             "returned": bool(h.returned),
             "landing_error_m": None if h.landing_error_m is None else round(h.landing_error_m,
                                                                             5),
