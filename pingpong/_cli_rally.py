@@ -7,7 +7,6 @@ from collections.abc import Callable
 from pathlib import Path
 
 from pingpong._cli_sweep import add_executor_args, executor_options
-from pingpong.exceptions import ScenarioError
 from pingpong.scenario import METHODS, REPO_ROOT, Scenario
 
 __all__ = ["DEFAULT_SERVES", "add_rally_parser", "cmd_rally"]
@@ -83,8 +82,8 @@ def cmd_rally(args: argparse.Namespace,
     Args:
         args: The parsed command line.
         resolve: ``resolve(SCENARIO, --scenario-file, --scenario-name)`` -> (name, scenario).
-        serves_of: ``serves_of(scenario, file, count)`` -> the (id, state) balls of a file
-            moving toward the near robot (``pingpong.cli``'s reader of ``--balls``).
+        serves_of: ``serves_of(scenario, file, count)`` -> the (id, state) balls of the
+            ``--serves`` file moving toward the near robot (errors name ``--serves``).
 
     Returns:
         Exit code 0.
@@ -95,15 +94,9 @@ def cmd_rally(args: argparse.Namespace,
     out = ev.check_output_file(args.json, "--json")
     plots = args.plots and ev.check_output_dir(args.plots, "--plots")
     record = args.record and ev.check_output_file(args.record, "--record")
-    serves_file = args.serves or DEFAULT_SERVES
-    if not serves_file.is_file():
-        raise ScenarioError(f"--serves: file not found, got {str(serves_file)!r}")
     kind = executor_options(args)
     name, scenario = resolve(args.scenario, args.scenario_file, args.scenario_name)
-    try:
-        serves = serves_of(scenario, serves_file.absolute(), args.count)
-    except ScenarioError as err:  # (the reader names the option --balls)
-        raise ScenarioError(str(err).replace("--balls", "--serves", 1)) from err
+    serves = serves_of(scenario, args.serves or DEFAULT_SERVES, args.count)
     meshcat, after = None, None
     if record:
         from pingpong.viz import start_meshcat

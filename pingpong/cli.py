@@ -190,8 +190,9 @@ def _input_file(path: Path | None, what: str) -> Path | None:
     return path.absolute()
 
 
-def _balls(scenario: Scenario, override: Path | None, count: int | None) -> list:
-    """The balls to run: the scenario's, or those of ``--balls`` (at least one, else an error)."""
+def _balls(scenario: Scenario, override: Path | None, count: int | None,
+           option: str = "--balls") -> list:
+    """The scenario's balls, or those of file ``override`` of ``option`` (>= 1, else an error)."""
     from pingpong.ball import BallDataError, load_ball_states
     from pingpong.evaluation import balls_for
 
@@ -204,11 +205,16 @@ def _balls(scenario: Scenario, override: Path | None, count: int | None) -> list
         n = len(load_ball_states(override))
         balls = balls_for(scenario, override_file=override, count=count or 0)
     except BallDataError as err:
-        raise ScenarioError(f"--balls: {err}") from err
+        raise ScenarioError(f"{option}: {err}") from err
     if not balls:
-        raise ScenarioError(f"--balls: no ball moves toward the robot (vel_y < 0) in "
+        raise ScenarioError(f"{option}: no ball moves toward the robot (vel_y < 0) in "
                             f"{str(override)!r}, got {n} records")
     return balls
+
+
+def _serves(scenario: Scenario, path: Path, count: int | None) -> list:
+    """The serves of ``--serves``: its balls coming to the near robot (errors name it)."""
+    return _balls(scenario, _input_file(path, "--serves"), count, "--serves")
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
@@ -372,7 +378,7 @@ def main(argv: list[str] | None = None) -> int:
     _configure_logging(prog, args.verbose)
     commands = {"run": _cmd_run, "evaluate": _cmd_evaluate, "plots": _cmd_plots,
                 "learn": _cmd_learn, "sweep": lambda a: cmd_sweep(a, resolve_scenario),
-                "rally": lambda a: cmd_rally(a, resolve_scenario, _balls)}
+                "rally": lambda a: cmd_rally(a, resolve_scenario, _serves)}
     try:
         return commands[args.command](args)
     except KeyboardInterrupt:
