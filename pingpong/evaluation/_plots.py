@@ -114,12 +114,20 @@ def save_figure(fig: plt.Figure, path: Path) -> Path:
 
 
 def draw_table(ax: plt.Axes) -> None:
-    """The table's top view in W (its outline, centre line and net) on a matplotlib axes."""
+    """The table's top view in W on a matplotlib axes (outline, centre line, net, labels).
+
+    The view spans both robots' ends (x +-1.3 m, y +-2 m), at equal scale.
+    """
     ax.add_patch(Rectangle((-TABLE_HALF_WIDTH, -TABLE_HALF_LENGTH), 2 * TABLE_HALF_WIDTH,
                            2 * TABLE_HALF_LENGTH, facecolor="#1f4e8c", alpha=0.15,
                            edgecolor="#1f4e8c", lw=2))
     ax.plot([0, 0], [-TABLE_HALF_LENGTH, TABLE_HALF_LENGTH], color="#1f4e8c", lw=0.6)
     ax.plot([-NET_HALF_LENGTH, NET_HALF_LENGTH], [0, 0], color="k", lw=3, label="net")
+    ax.set_xlim(-1.3, 1.3)
+    ax.set_ylim(-2.0, 2.0)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x in W [m]")
+    ax.set_ylabel("y in W [m]")
 
 
 def plot_landing_map(records: list[dict], target_W: list[float], path: Path,
@@ -147,11 +155,6 @@ def plot_landing_map(records: list[dict], target_W: list[float], path: Path,
                zorder=5, label="target")
     ax.text(0.0, -TABLE_HALF_LENGTH - 0.12, "robot", ha="center", va="top")
     ax.text(0.0, TABLE_HALF_LENGTH + 0.08, "opponent", ha="center", va="bottom")
-    ax.set_xlim(-1.3, 1.3)
-    ax.set_ylim(-2.0, 2.0)
-    ax.set_aspect("equal")
-    ax.set_xlabel("x in W [m]")
-    ax.set_ylabel("y in W [m]")
     n_landed = sum(r.get("p_W_landing") is not None for r in records)
     ax.set_title(title or f"landing points ({n_landed} of {len(records)} balls landed)")
     ax.legend(loc="lower left", fontsize=8)
