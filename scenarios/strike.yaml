@@ -52,13 +52,15 @@ rally_latency0:
     latency: 0.0
 
 # The same balls for the humanoid on a fixed base, striking on the virtual plane y = -1.5 m
-# (the pipeline before footwork; kept for comparison).
+# (the pipeline before footwork, with the mirror-law face; kept for comparison).
 rally_fixed:
   random_seed: 0
   method: sadmp
   balls: !RallyFile
     file: data/rallies_subset.json
     count: 100
+  striking:
+    face_rule: mirror
 
 # The same balls for a second arm: a seven-DoF industrial arm (models/industrial) on a fixed
 # 0.7 m pedestal behind the middle of the table, the paddle on its tool flange (the handle

@@ -141,13 +141,17 @@ def _signed_errors(scenario: Scenario, model, n: int) -> np.ndarray:
 
 def test_closed_loop_returns_are_not_long(rally: Scenario, strike_model) -> None:
     """Three rally balls through the closed loop: with the bias corrected they land around the
-    target (median error < 4 cm, not all long); without it all land long, by a median of more
-    than 5 cm beyond the corrected landings."""
-    corrected = _signed_errors(rally, strike_model, 3)
+    target (median error < 4 cm, with either face rule; not all long); without it (the mirror
+    face the bias was measured with) all land long, by a median of more than 5 cm beyond the
+    corrected landings."""
+    assert np.median(np.hypot(*_signed_errors(rally, strike_model, 3).T)) < 0.04
+    mirror = dataclasses.replace(
+        rally, striking=dataclasses.replace(rally.striking, face_rule="mirror"))
+    corrected = _signed_errors(mirror, strike_model, 3)
     assert np.median(np.hypot(*corrected.T)) < 0.04
     assert corrected[:, 1].min() < 0.0 < corrected[:, 1].max() + 0.01
     plain = dataclasses.replace(
-        rally, striking=dataclasses.replace(rally.striking, paddle_velocity_bias=[0.0] * 3))
+        mirror, striking=dataclasses.replace(mirror.striking, paddle_velocity_bias=[0.0] * 3))
     uncorrected = _signed_errors(plain, strike_model, 3)
     assert np.all(uncorrected[:, 1] > 0.02), uncorrected
     assert np.median(uncorrected[:, 1]) > np.median(corrected[:, 1]) + 0.05, uncorrected

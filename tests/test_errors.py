@@ -98,6 +98,7 @@ CASES = [
     ([], "robot: {stepping: {x_range: [0.1, 0.5]}}", "robot.stepping.x_range"),
     ([], "robot: {stepping: {v_max_x: 0.0}}", "robot.stepping.v_max_x"),
     ([], "predictor: {strike_point: everywhere}", "predictor.strike_point"),
+    ([], "striking: {face_rule: brush}", "striking.face_rule"),
     (["--jobs", "2"], "model: {CORRUPT_MODEL}", "model"),
     # Ball files.
     (["rally", "--balls", "{EMPTY}"], None, "--balls"),

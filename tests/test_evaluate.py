@@ -238,3 +238,27 @@ def _paper_balls(scenario, n):
     return paper_point_balls(dataclasses.replace(scenario.balls, count=n),
                              paper_striking_points_W(),
                              scenario.ball, scenario.random_seed)
+
+
+@pytest.mark.parametrize(("near_bounces", "fault"), [(1, None), (0, "volley"),
+                                                      (2, "double_bounce")])
+def test_a_touch_counts_as_a_hit_only_after_one_bounce_on_our_half(near_bounces: int,
+                                                                   fault: str | None) -> None:
+    """A touch before the bounce on the robot's half or after a second is a fault, no hit."""
+    from pingpong.ball import BallEvent
+    from pingpong.evaluation._results import BallResult
+    from pingpong.evaluation._simulate import _fill_contact
+
+    scenario = load_scenario("rally")
+    events = [BallEvent("table", 0.2, np.array([0.0, 0.6, 0.02]))]  # the server's half
+    events += [BallEvent("table", 0.5 + 0.2 * k, np.array([0.0, -0.5 - 0.4 * k, 0.02]))
+               for k in range(near_bounces)]
+    t_touch = 1.0
+    events += [BallEvent("paddle", t_touch, np.array([0.0, -1.5, 0.3]), np.zeros(2), "forehand"),
+               BallEvent("table", 1.5, np.array([0.1, 0.9, 0.02]))]  # lands on the other half
+    res = BallResult(id="b", method="sadmp", landing_target=[0.0, 0.8, 0.0])
+    x_end = np.array([0.1, 1.2, 0.1, 0.0, 3.0, -1.0, 0.0, 0.0, 0.0])  # past the net
+    _fill_contact(res, scenario, events[-2], events, x_end, 2.0)
+    assert res.contact_fault == fault
+    assert res.hit is (fault is None) and res.returned is (fault is None)
+    assert res.t_contact == t_touch  # the touch is recorded either way

@@ -48,16 +48,18 @@ def test_mirror_law_paddle_returns_ball_to_target(target) -> None:
     assert np.hypot(*(landing[0:2] - np.asarray(target))) < 0.01
 
 
-def test_friction_aware_paddle_velocity_returns_ball_to_target() -> None:
-    """With paddle friction, v_WP_W (not the bare racket law) lands the ball within 1 cm."""
+@pytest.mark.parametrize("face_rule", ["mirror", "along_normal"])
+def test_friction_aware_paddle_velocity_returns_ball_to_target(face_rule: str) -> None:
+    """With paddle friction, v_WP_W lands the ball within 1 cm (either face rule); with the
+    mirror face the bare racket law ignores the friction and misses by more than 2 cm."""
     params = BallParams()
     target = np.array([-0.3, 0.8])
-    req = solve_strike(_P_WS, _V_IN, target, _W_IN, params)
+    req = solve_strike(_P_WS, _V_IN, target, _W_IN, params, StrikingParams(face_rule=face_rule))
     landing = _landing(req.v_WP_W, req.paddle_normal_W, params)
     assert np.hypot(*(landing[0:2] - target)) < 0.01
-    # The bare racket law ignores friction and misses by more.
-    miss = _landing(req.v_WP_W_mirror, req.paddle_normal_W, params)
-    assert np.hypot(*(miss[0:2] - target)) > 0.02
+    if face_rule == "mirror":  # the bare racket law ignores friction and misses by more
+        miss = _landing(req.v_WP_W_mirror, req.paddle_normal_W, params)
+        assert np.hypot(*(miss[0:2] - target)) > 0.02
     assert req.net_margin + NET_HEIGHT > NET_HEIGHT
 
 

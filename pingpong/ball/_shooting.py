@@ -187,6 +187,8 @@ class ShootingOptions:
             robust, slow fallback; it never raises).
         lm_tolerance: ``xtol`` and ``ftol`` of ``"lm"`` [-].
         invalid_residual: The residual ``"lm"`` sees for a flight without the event.
+        max_step: A Newton step longer than this [m/s] is shortened to it (a damped Newton
+            for guesses far from the solution; inf: full steps).
 
     With ``"lm"``, ``max_iterations`` caps the residual evaluations and ``tolerance`` only
     decides ``converged``.
@@ -201,6 +203,7 @@ class ShootingOptions:
     solver: str = "newton"
     lm_tolerance: float = 1e-12
     invalid_residual: float = 10.0
+    max_step: float = math.inf
 
 
 @dataclass(frozen=True)
@@ -270,6 +273,9 @@ def shoot(residuals: Callable[[np.ndarray], np.ndarray], v_guess: np.ndarray,
             dv = -np.linalg.solve(J, r[0])
         except np.linalg.LinAlgError as err:
             raise ShootingError(f"singular Jacobian at v={np.round(v, 2)}") from err
+        step = float(np.linalg.norm(dv))
+        if step > options.max_step:
+            dv = dv * (options.max_step / step)
         v = v + dv
     return ShootingResult(v, r[0], False, options.max_iterations)
 

@@ -31,6 +31,7 @@ beside them, over the legal and the reachable subsets.
 from __future__ import annotations
 
 import math
+from collections import Counter
 from dataclasses import dataclass
 
 import numpy as np
@@ -213,6 +214,7 @@ def ball_metrics(result: BallResult, reach: Reachability, wall_time_s: float) ->
         "id": result.id,
         "reachable": bool(reach.reachable),
         "hit": bool(result.hit),
+        "contact_fault": result.contact_fault,
         "returned": bool(result.returned),
         "landing_error_m": _num(result.landing_error_m),
         "reachable_reason": reach.reason,
@@ -313,7 +315,10 @@ def summarize(
         "hits_reachable": sum(r["hit"] for r in reach),
         "returns_reachable": sum(r["returned"] for r in reach),
         "swung": sum(r["skipped_reason"] is None for r in records),
-        "contact_offset_median_m": _num(_median([r["contact_offset_m"] for r in records])),
+        "contact_offset_median_m": _num(_median([r["contact_offset_m"] for r in records
+                                                 if r["hit"]])),
+        "contact_faults": dict(sorted(Counter(r["contact_fault"] for r in records
+                                              if r["contact_fault"]).items())),
         "timing_error_median_s": _num(_median([r["timing_error_s"] for r in records])),
         "planning_latency_median_s": _num(_median(latencies)),
         "planning_latency_p95_s": _num(float(np.percentile(latencies, 95)) if latencies

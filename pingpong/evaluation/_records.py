@@ -224,7 +224,9 @@ def summary_lines(summary: dict) -> list[str]:
     s, le = summary, summary["landing_error_median_m"]
     return [
         f"scenario {s['scenario']}  method {s['method']}  seed {s['seed']}",
-        f"balls {s['balls']}  in reach {s['reachable']}  swung {s['swung']}",
+        f"balls {s['balls']}  in reach {s['reachable']}  swung {s['swung']}  touched after "
+        "no or two bounces (not hits) "
+        + (", ".join(f"{k} {v}" for k, v in s.get("contact_faults", {}).items()) or "none"),
         f"hit rate     {_pct(s['hit_rate'])} of all, {_pct(s['hit_rate_reachable'])} of "
         "those in reach",
         f"return rate  {_pct(s['return_rate'])} of all, {_pct(s['return_rate_reachable'])} "
@@ -245,6 +247,7 @@ def ball_line(r: dict) -> str:
 
     landing = "n/a" if r["landing_error_m"] is None else f"{r['landing_error_m']:.3f} m"
     reach = "yes" if r["reachable"] else f"no ({r.get('reachable_reason', '')})"
-    return (f"ball {r['id']}: hit {yes(r['hit'])}, returned {yes(r['returned'])}, face "
+    fault = f" (touched after {r['contact_fault']})" if r.get("contact_fault") else ""
+    return (f"ball {r['id']}: hit {yes(r['hit'])}{fault}, returned {yes(r['returned'])}, face "
             f"{r['face']}, landing error {landing}, {r['skipped_reason'] or 'swung'}; "
             f"in the arm's reach: {reach}")

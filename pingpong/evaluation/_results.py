@@ -19,7 +19,9 @@ class BallResult:
     method: str  # one of pingpong.scenario.METHODS
     skipped_reason: str | None = None  # why the planner did not swing (None: it swung)
     face: str | None = None  # "forehand" or "backhand" at the final plan
-    hit: bool = False  # the paddle touched the ball
+    hit: bool = False  # the paddle touched the ball after exactly one bounce on the robot's half
+    # A touch that is not a hit: "volley" (before the bounce) or "double_bounce" (after two).
+    contact_fault: str | None = None
     t_hit_planned: float | None = None  # s, the impact time of the final (locked) plan
     t_contact: float | None = None  # s, when the paddle actually touched the ball
     p_WS_planned: list[float] | None = None  # m, predicted striking point of the final plan

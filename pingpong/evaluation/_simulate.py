@@ -312,11 +312,20 @@ def _result_from_record(record: PlannerRecord, method: str, ball_id: str) -> Bal
 
 def _fill_contact(res: BallResult, scenario: Scenario, contact: ballmod.BallEvent,
                   events: list[ballmod.BallEvent], x_end: np.ndarray, t_end: float) -> None:
-    """The contact, the landing after it and whether the ball was returned."""
-    res.hit = True
+    """The contact, the landing after it and whether the ball was returned.
+
+    A contact counts as a hit only after exactly one bounce on the robot's half (y < 0): the
+    rules make a touch before it (``volley``) or after a second (``double_bounce``) a fault,
+    kept in ``contact_fault`` with its time and point, but neither a hit nor a return.
+    """
     res.t_contact = float(contact.t)
     res.p_W_contact = np.asarray(contact.p_WB).tolist()
     res.contact_offset_m = float(np.linalg.norm(contact.offset_P))
+    near = sum(1 for e in events if e.kind == "table" and e.t < contact.t and e.p_WB[1] < 0.0)
+    if near != 1:
+        res.contact_fault = "volley" if near == 0 else "double_bounce"
+        return
+    res.hit = True
     landing, cleared = _landing(events, x_end, t_end, scenario, contact.t)
     res.net_cleared = cleared
     if landing is not None:

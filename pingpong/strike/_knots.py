@@ -14,6 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 import sadmp
+from pingpong.exceptions import UnreachablePoseError
 from pingpong.robot import (
     ArmKinematics,
     Face,
@@ -25,7 +26,7 @@ from pingpong.robot import (
 
 from ._params import KnotIkParams
 
-__all__ = ["SwingGuide", "knot_speed_violation", "solve_hit", "solve_swing"]
+__all__ = ["SwingGuide", "knot_speed_violation", "solve_hit", "solve_swing", "swing_on_branch"]
 
 
 class SwingGuide:
@@ -154,6 +155,18 @@ def solve_swing(kin: ArmKinematics, times: np.ndarray, p_knots: np.ndarray, n_kn
                          q_first=q_first, guide=guide, refinement=_refinement(kin, ik))
 
 
+def _jump(trajectory: JointTrajectory, velocity_limits: np.ndarray, factor: float
+          ) -> tuple[int, int, float] | None:
+    """The fastest joint move between knots over ``factor`` x its limit: (knot k, joint, speed)."""
+    times, q_knots = trajectory.times, trajectory.q_knots
+    speed = np.abs(np.diff(q_knots, axis=0)) / np.diff(times)[:, None]
+    ratio = speed / velocity_limits
+    if not np.max(ratio) > factor:
+        return None
+    k, j = np.unravel_index(int(np.argmax(ratio)), ratio.shape)
+    return int(k), int(j), float(speed[k, j])
+
+
 def knot_speed_violation(trajectory: JointTrajectory, velocity_limits: np.ndarray,
                          factor: float) -> str | None:
     """Why a knot sequence jumps between IK branches, or None if it does not.
@@ -167,11 +180,67 @@ def knot_speed_violation(trajectory: JointTrajectory, velocity_limits: np.ndarra
         ``"ik_jump: ..."`` naming the joint and knots, or None.
 
     """
-    times, q_knots = trajectory.times, trajectory.q_knots
-    speed = np.abs(np.diff(q_knots, axis=0)) / np.diff(times)[:, None]
-    ratio = speed / velocity_limits
-    if not np.max(ratio) > factor:
+    jump = _jump(trajectory, velocity_limits, factor)
+    if jump is None:
         return None
-    k, j = np.unravel_index(int(np.argmax(ratio)), ratio.shape)
-    return (f"ik_jump: joint {j} moves {speed[k, j]:.1f} rad/s between knots {k} and {k + 1} "
+    k, j, speed = jump
+    return (f"ik_jump: joint {j} moves {speed:.1f} rad/s between knots {k} and {k + 1} "
             f"(> {factor} x its velocity limit)")
+
+
+def _hit_near(kin: ArmKinematics, q_seed: np.ndarray, p_goal_W: np.ndarray, n_W: np.ndarray,
+              face: Face, ik: KnotIkParams) -> np.ndarray | None:
+    """An impact posture near q_seed: DLS from it, else Drake's full IK seeded there, or None."""
+    q, ok = _refine(kin, q_seed, p_goal_W, n_W, face, q_seed, ik)
+    if ok and kin.min_distance(q) >= kin.options.min_distance:
+        return q
+    try:
+        return kin.solve_pose(p_goal_W, n_W, face, q_seed=q_seed, q_previous=q_seed)
+    except UnreachablePoseError:
+        return None
+
+
+def swing_on_branch(kin: ArmKinematics, trajectory: JointTrajectory,
+                    knots: tuple[np.ndarray, np.ndarray, np.ndarray], face: Face,
+                    qd_first: np.ndarray, t_hit: float, ik: KnotIkParams
+                    ) -> tuple[np.ndarray, JointTrajectory] | None:
+    """The swing again with another impact posture, when its knots jump before the impact.
+
+    A jump between knots k and k + 1 up to the impact means the approach ran onto another IK
+    branch than the impact posture chosen alone (`solve_hit`), or into a joint limit where
+    only the other branch goes on. The impact posture is solved again near knot k (the
+    approach's branch), then near knot k + 1 (the branch the knots jumped to), and the knots
+    with it (`solve_swing`); the first swing without a jump is returned. None when the jump
+    lies after the impact, or every candidate still jumps or has no posture.
+
+    Args:
+        kin: The arm's kinematics.
+        trajectory: The swing that jumps (`solve_swing`).
+        knots: Its knot times (K,) [s], blade centres (K, 3) [m] and normals (K, 3), W; the
+            impact is the knot at t_hit.
+        face: The striking face.
+        qd_first: Joint velocity at the first knot, shape (7,) [rad/s].
+        t_hit: Impact time [s].
+        ik: Tolerances, joint-limit push and the jump factor.
+
+    Returns:
+        (q_hit (7,) [rad], the swing) or None.
+
+    Raises:
+        UnreachablePoseError: A knot of a candidate swing no solver reaches.
+
+    """
+    jump = _jump(trajectory, kin.limits.velocity, ik.knot_speed_factor)
+    if jump is None or trajectory.times[jump[0] + 1] > t_hit + 1e-9:
+        return None
+    times, p_knots, n_knots = knots
+    i_hit = int(np.argmin(np.abs(times - t_hit)))
+    for q_seed in trajectory.q_knots[jump[0]:jump[0] + 2]:
+        q_hit = _hit_near(kin, q_seed, p_knots[i_hit], n_knots[i_hit], face, ik)
+        if q_hit is None:
+            continue
+        swing = solve_swing(kin, times, p_knots, n_knots, face, trajectory.q_knots[0],
+                            qd_first, q_hit, t_hit, ik)
+        if _jump(swing, kin.limits.velocity, ik.knot_speed_factor) is None:
+            return q_hit, swing
+    return None

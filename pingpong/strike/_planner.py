@@ -26,11 +26,18 @@ import sadmp
 from pingpong.ball import BallParams
 from pingpong.exceptions import PingpongError, UnreachablePoseError
 from pingpong.perception import PredictorParams, StrikePrediction
-from pingpong.robot import ArmKinematics, Face, RobotDescription, face_normal_sign, humanoid
+from pingpong.robot import (
+    ArmKinematics,
+    Face,
+    JointTrajectory,
+    RobotDescription,
+    face_normal_sign,
+    humanoid,
+)
 from sadmp import SADMPError, StyleAdaptiveDMP
 
 from ._footwork import BaseMotion, stance_motion
-from ._knots import knot_speed_violation, solve_hit, solve_swing
+from ._knots import knot_speed_violation, solve_hit, solve_swing, swing_on_branch
 from ._methods import StrikeMethod, strike_method
 from ._params import PlannerParams
 from ._paths import (
@@ -144,6 +151,36 @@ class StrikePlanner:
                                (t_app - t_start) / tau, t_ft / T_f, p.follow.normal_return)
         return np.concatenate([t_app, t_S + t_ft]), np.vstack([p_app, p_ft]), n_knots
 
+    def _joints(self, knots: tuple[np.ndarray, np.ndarray, np.ndarray], t_S: float,
+                n_W: np.ndarray, face: Face, previous: StrikePlan | None,
+                reference: np.ndarray | None) -> tuple[np.ndarray, JointTrajectory] | str:
+        """The impact posture and the swing's joint knots, or why there are none.
+
+        ``knots`` are the swing's times (K,) [s], blade centres (K, 3) [m] and normals (K, 3);
+        the blade centre at t_S is the goal. ``reference`` is the arm reference (21,) a
+        started swing continues from (None: from the ready posture, at rest). A swing whose
+        knots jump between IK branches is tried once more on the approach's branch
+        (`swing_on_branch`).
+        """
+        p = self.params
+        times, p_knots, _ = knots
+        goal = p_knots[int(np.argmin(np.abs(times - t_S)))]
+        q_first = self.q_ready if reference is None else reference[:7]
+        qd_first = np.zeros(7) if reference is None else reference[7:14]
+        try:
+            q_hit = solve_hit(self.kin, self.q_ready, goal, n_W, face,
+                              previous.q_hit if previous is not None and previous.face is face
+                              else None, p.ik)
+            traj = solve_swing(self.kin, *knots, face, q_first, qd_first, q_hit, t_S, p.ik)
+            jump = knot_speed_violation(traj, self.kin.limits.velocity, p.ik.knot_speed_factor)
+            retry = None if jump is None else swing_on_branch(self.kin, traj, knots, face,
+                                                              qd_first, t_S, p.ik)
+        except UnreachablePoseError as err:
+            return f"unreachable: {err}"
+        if jump is None:
+            return q_hit, traj
+        return jump if retry is None else retry
+
     def stance(self, t_now: float, pred: StrikePrediction, base: np.ndarray,
                face: Face | None) -> BaseMotion:
         """The stepping base's move for a strike (`pingpong.strike.stance_motion`).
@@ -225,18 +262,11 @@ class StrikePlanner:
         times, p_knots, n_knots = self._knots(t_now, pred.t_S, t_start, tau, goal, req, path,
                                               face, reference if started else None)
         q_first = reference[:7] if started else self.q_ready
-        try:
-            q_hit = solve_hit(self.kin, self.q_ready, goal, req.paddle_normal_W, face,
-                              previous.q_hit if previous is not None and previous.face is face
-                              else None, p.ik)
-            traj = solve_swing(self.kin, times, p_knots, n_knots, face, q_first,
-                               reference[7:14] if started else np.zeros(7), q_hit, pred.t_S,
-                               p.ik)
-        except UnreachablePoseError as err:
-            return done(None, f"unreachable: {err}")
-        jump = knot_speed_violation(traj, self.kin.limits.velocity, p.ik.knot_speed_factor)
-        if jump is not None:
-            return done(None, jump)
+        swing = self._joints((times, p_knots, n_knots), pred.t_S, req.paddle_normal_W, face,
+                             previous, reference if started else None)
+        if isinstance(swing, str):
+            return done(None, swing)
+        q_hit, traj = swing
         qdd_end = traj.spline.EvalDerivative(times[-1], 2).ravel()
         zero = np.zeros(7)
         return done(StrikePlan(

@@ -5,8 +5,10 @@ landing point's x, y and the net-crossing height, through the drag/Magnus flight
 `pingpong.ball.fly_to_events`), then the racket (mirror) law of DESIGN.md gives the paddle
 normal n = (v_out - v_in)/|v_out - v_in| and the paddle speed along n,
 (v_out.n + eps v_in.n)/(1 + eps). With paddle friction the full paddle velocity that makes
-`pingpong.ball.paddle_rebound` produce v_out is solved as well, and the spin it gives the ball
-(which bends the return flight) is iterated with the shooting.
+`pingpong.ball.paddle_rebound` produce v_out is solved as well (or, ``face_rule:
+along_normal``, the face that gives v_out with the paddle moving along its normal: see
+``_contact``), and the spin it gives the ball (which bends the return flight) is iterated with
+the shooting.
 
 Two solvers share these equations: `fast_requirement` (coarse flight steps, warm-started from the
 previous plan: the planner's) and `solve_strike` (fine steps, scipy least squares from a
@@ -36,7 +38,6 @@ import dataclasses
 import math
 
 import numpy as np
-from scipy.optimize import least_squares
 
 from pingpong.ball import (
     NET_HEIGHT,
@@ -53,6 +54,7 @@ from pingpong.ball import (
     shoot,
 )
 
+from ._contact import FACE_RULES, paddle_motion, paddle_motion_lm
 from ._params import ReturnShootingParams
 
 __all__ = ["FastRequirement", "StrikeError", "StrikeRequirement", "StrikingParams",
@@ -64,6 +66,10 @@ __all__ = ["FastRequirement", "StrikeError", "StrikeRequirement", "StrikingParam
 #: landing is checked afterwards).
 _SLOW_SHOOTING = ShootingOptions(solver="lm", max_iterations=200, tolerance=1e-9,
                                  lm_tolerance=1e-12, invalid_residual=10.0)
+
+
+_SPIN_UPDATE_STEP = 1.0  # m/s, longest Newton step of the shooting after a spin update
+_SPIN_UPDATES = 3  # shootings again with the rebound's spin, at most
 
 
 class StrikeError(BallModelError):
@@ -82,6 +88,8 @@ class StrikingParams:
     # m/s, W: paddle velocity at contact minus the commanded v_WP_W, measured (module docstring).
     paddle_velocity_bias: list[float] = dataclasses.field(
         default_factory=lambda: [-0.066, 0.047, 0.122])
+    # The face normal and paddle velocity chosen for v_out: mirror | along_normal (`_contact`).
+    face_rule: str = "along_normal"
 
     def validate(self) -> StrikingParams:
         """Check the bias (the scenario's range table checks the other fields).
@@ -90,9 +98,13 @@ class StrikingParams:
             self.
 
         Raises:
-            StrikeError: ``paddle_velocity_bias`` is not three finite numbers.
+            StrikeError: ``paddle_velocity_bias`` is not three finite numbers, or an unknown
+                ``face_rule``.
 
         """
+        if self.face_rule not in FACE_RULES:
+            raise StrikeError(f"striking.face_rule: must be one of {list(FACE_RULES)}, got "
+                              f"{self.face_rule!r}")
         bias = self.paddle_velocity_bias
         if len(bias) != 3 or not all(math.isfinite(b) for b in bias):
             raise StrikeError("striking.paddle_velocity_bias: needs 3 finite numbers [m/s], "
@@ -107,8 +119,9 @@ class StrikeRequirement:
     Attributes:
         v_out: Required outgoing ball velocity, shape (3,), m/s, frame W.
         paddle_normal_W: Unit paddle normal n (toward the outgoing ball), shape (3,).
-        paddle_speed: Paddle speed along n by the racket law, m/s.
-        v_WP_W_mirror: Paddle velocity of the racket law, paddle_speed * n, shape (3,), m/s.
+        paddle_speed: Paddle speed along n by the racket law (no friction), m/s.
+        v_WP_W_mirror: Paddle velocity of the racket law along n, paddle_speed * n, shape (3,),
+            m/s.
         v_WP_W: Paddle velocity that gives v_out through `paddle_rebound` with the paddle
             friction (equals v_WP_W_mirror when the friction is zero), shape (3,), m/s.
         w_out: Ball spin after the rebound with v_WP_W, shape (3,), rad/s.
@@ -193,32 +206,16 @@ def _drag_free_guess(p_WS: np.ndarray, target: np.ndarray, z_aim: float,
     return ballistic_velocity(p_WS, [target[0], target[1], R], T, ball_params.gravity) * 1.1
 
 
-def _racket_law(v_in: np.ndarray, v_out: np.ndarray, eps: float) -> tuple[np.ndarray, float]:
-    """Mirror-law paddle normal n (unit, (3,)) and paddle speed along n [m/s]."""
-    dv = v_out - v_in
-    n = dv / np.linalg.norm(dv)
-    return n, float((v_out @ n + eps * (v_in @ n)) / (1.0 + eps))
-
-
-def _paddle_velocity(v_in: np.ndarray, w_in: np.ndarray, n: np.ndarray, v_out: np.ndarray,
-                     v_P: np.ndarray, ball_params: BallParams, h: float) -> np.ndarray:
-    """Paddle velocity [m/s] whose rebound (with friction) gives v_out: Gauss-Newton from v_P."""
-    for _ in range(6):
-        f0 = paddle_rebound(v_in, w_in, n, v_P, ball_params)[0] - v_out
-        if np.max(np.abs(f0)) < 1e-4:
-            break
-        Jp = np.column_stack([
-            (paddle_rebound(v_in, w_in, n, v_P + h * e, ball_params)[0] - v_out - f0) / h
-            for e in np.eye(3)])
-        v_P = v_P - np.linalg.lstsq(Jp, f0, rcond=None)[0]  # (SVD: never singular)
-    return v_P
-
-
 def _fast_shoot(residuals, v: np.ndarray, params: StrikingParams,
-                shooting: ReturnShootingParams, what: str) -> np.ndarray:
-    """The fast shooting of v_out [m/s] (`pingpong.ball.shoot`), failures as `StrikeError`."""
+                shooting: ReturnShootingParams, what: str, max_step: float = math.inf
+                ) -> np.ndarray:
+    """The fast shooting of v_out [m/s] (`pingpong.ball.shoot`), failures as `StrikeError`.
+
+    ``max_step`` [m/s] damps its Newton steps (`pingpong.ball.ShootingOptions.max_step`).
+    """
     options = ShootingOptions(fd_step=shooting.fd_step, max_iterations=shooting.max_iterations,
-                              tolerance=0.5 * params.landing_tolerance, retries=4)
+                              tolerance=0.5 * params.landing_tolerance, retries=4,
+                              max_step=max_step)
     try:
         result = shoot(residuals, v, options)
     except ShootingError as err:
@@ -242,10 +239,11 @@ def fast_requirement(
     """Outgoing velocity by shooting, then the paddle normal and velocity (racket law).
 
     Same equations as `solve_strike` (landing at the target's x, y; crossing the net at
-    ``net_clearance`` above it; mirror law for the normal; friction solved through
-    `paddle_rebound`), on flights of ``shooting.step``; the spin after the rebound is updated
-    once if it moved by more than 0.5 rad/s. The commanded paddle velocity is the contact's
-    minus ``params.paddle_velocity_bias`` (module docstring).
+    ``net_clearance`` above it; the face and paddle velocity by ``params.face_rule``, friction
+    solved through `paddle_rebound`), on flights of ``shooting.step``; the spin after the
+    rebound is updated (up to three times) while it moves by more than 0.5 rad/s. The
+    commanded paddle velocity is the contact's minus ``params.paddle_velocity_bias`` (module
+    docstring).
 
     Args:
         p_WS: Striking point (ball centre), shape (3,) [m], W.
@@ -275,18 +273,16 @@ def fast_requirement(
         return _return_flights(p_WS, w_out, V, ball_params, shooting.step, params.horizon, 0)
 
     what = f"to {target} from p_WS={np.round(p_WS, 3)}"
-    for _outer in range(2):
+    for outer in range(_SPIN_UPDATES + 1):
+        # The spin update corrects the last solution: damped steps stay on its branch.
         v = _fast_shoot(lambda V: _return_residuals(flights(V), target, z_aim), v, params,
-                        shooting, what)
-        n, speed = _racket_law(v_in, v, ball_params.paddle_restitution)
-        v_P = speed * n
-        if ball_params.paddle_friction > 0.0:
-            v_P = _paddle_velocity(v_in, w_in, n, v, v_P, ball_params, shooting.fd_step)
+                        shooting, what, math.inf if outer == 0 else _SPIN_UPDATE_STEP)
+        n, v_P = paddle_motion(v_in, w_in, v, ball_params, params.face_rule, shooting.fd_step)
         w_new = paddle_rebound(v_in, w_in, n, v_P, ball_params)[1]
         if np.allclose(w_new, w_out, atol=0.5):
             break
         w_out = w_new
-    # The margin of the last spin (after a second update this is not the spin shot for).
+    # The margin of the last spin (after the last update this is not the spin shot for).
     events = flights(v[None])
     margin = float(_return_residuals(events, target, z_aim)[0, 2] + params.net_clearance)
     if not margin >= params.min_net_margin:
@@ -340,7 +336,6 @@ def solve_strike(
     v_in = np.asarray(v_in, float).reshape(3)
     target = _target_xy(target_W)
     w_in = np.zeros(3) if w_in is None else np.asarray(w_in, float).reshape(3)
-    eps = ball_params.paddle_restitution
     friction = ball_params.paddle_friction > 0.0
     w_out = w_in.copy()
     # Drag-free guess with a flight time of distance / 6 m/s (scaled up for drag).
@@ -351,8 +346,7 @@ def solve_strike(
     for _ in range(4 if friction else 1):
         v_out, _flight = _slow_shoot(p_WS, w_out, target, ball_params, params, v_guess)
         v_guess = v_out
-        n, speed = _racket_law(v_in, v_out, eps)
-        v_P = _paddle_velocity_lm(v_in, w_in, n, v_out, speed * n, ball_params, friction)
+        n, speed, v_P = paddle_motion_lm(v_in, w_in, v_out, ball_params, params.face_rule, None)
         w_new = paddle_rebound(v_in, w_in, n, v_P, ball_params)[1]
         done = np.allclose(w_new, w_out, atol=1e-3)
         w_out = w_new
@@ -369,21 +363,11 @@ def solve_strike(
     if not margin >= params.min_net_margin:
         raise StrikeError(f"net_margin {margin:.4f} m is below min_net_margin "
                           f"{params.min_net_margin} m")
-    n, speed = _racket_law(v_in, v_out, eps)
-    v_P = _paddle_velocity_lm(v_in, w_in, n, v_out, v_P if friction else speed * n,
-                              ball_params, friction)
+    n, speed, v_P = paddle_motion_lm(v_in, w_in, v_out, ball_params, params.face_rule,
+                                 v_P if friction else None)
     _, w_final = paddle_rebound(v_in, w_in, n, v_P, ball_params)
     return StrikeRequirement(
         v_out=v_out, paddle_normal_W=n, paddle_speed=speed, v_WP_W_mirror=speed * n,
         v_WP_W=v_P, w_out=w_final, flight_time=float(flight.t_land[0]), landing_W=p_land,
         net_margin=margin,
     )
-
-
-def _paddle_velocity_lm(v_in: np.ndarray, w_in: np.ndarray, n: np.ndarray, v_out: np.ndarray,
-                        v_P: np.ndarray, ball_params: BallParams, friction: bool) -> np.ndarray:
-    """`solve_strike`'s paddle velocity [m/s]: scipy least squares from v_P with friction."""
-    if not friction:
-        return v_P
-    return least_squares(lambda vp: paddle_rebound(v_in, w_in, n, vp, ball_params)[0] - v_out,
-                         v_P, method="lm", xtol=1e-12).x
