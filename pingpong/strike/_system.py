@@ -368,7 +368,12 @@ class StrikeSystem(LeafSystem):
 
     def _choose(self, predictor: PredictorParams, est: BallEstimator, base: np.ndarray,
                 t_first: float, previous: StrikePoint | None) -> StrikePoint | str:
-        """The striking point on the estimate's flight (`choose_strike_point`)."""
+        """The striking point on the estimate's flight (`choose_strike_point`).
+
+        A ball the estimate saw bounce twice on the robot's half is no longer playable.
+        """
+        if est.n_bounces_near > 1:
+            return "double_bounce"
         planner = self.planner
         return choose_strike_point(
             est.x, float(est.t), est.n_bounces_near > 0, planner.robot, planner.method.faces(),
