@@ -11,8 +11,8 @@ face normal n (within what the friction can do) some paddle velocity v_P makes
 - ``along_normal``: the paddle moves along its face normal, v_P = s n (no brushing), and n and
   s are solved so that the rebound gives v_out. Against topspin the face closes (about 10 deg
   for the ball above) instead; without spin and friction it is the mirror law. Where no such
-  solution is found (the friction slides, or the face would turn more than
-  ``max_face_turn`` from the mirror normal) the mirror rule is used.
+  solution is found (the friction slides, or the face would turn more than 35 deg from the
+  mirror normal) the mirror rule is used.
 
 All vectors are in W: velocities [m/s], spins [rad/s], normals unit (3,) toward the outgoing
 ball.
@@ -33,11 +33,16 @@ FACE_RULES = ("mirror", "along_normal")
 _MAX_FACE_TURN = math.radians(35.0)  # rad, largest turn of along_normal's face from the mirror
 
 
+def _speed_along(v_in: np.ndarray, v_out: np.ndarray, n: np.ndarray, eps: float) -> float:
+    """The racket law's paddle speed along a face normal n [m/s] (no friction)."""
+    return float((v_out @ n + eps * (v_in @ n)) / (1.0 + eps))
+
+
 def racket_law(v_in: np.ndarray, v_out: np.ndarray, eps: float) -> tuple[np.ndarray, float]:
     """Mirror-law paddle normal n (unit, (3,)) and paddle speed along n [m/s]."""
     dv = v_out - v_in
     n = dv / np.linalg.norm(dv)
-    return n, float((v_out @ n + eps * (v_in @ n)) / (1.0 + eps))
+    return n, _speed_along(v_in, v_out, n, eps)
 
 
 def _mirror_velocity(v_in: np.ndarray, w_in: np.ndarray, n: np.ndarray, v_out: np.ndarray,
@@ -117,8 +122,8 @@ def paddle_motion(v_in: np.ndarray, w_in: np.ndarray, v_out: np.ndarray,
 
 
 def paddle_motion_lm(v_in: np.ndarray, w_in: np.ndarray, v_out: np.ndarray,
-                 ball_params: BallParams, rule: str, v_P: np.ndarray | None
-                 ) -> tuple[np.ndarray, float, np.ndarray]:
+                     ball_params: BallParams, rule: str, v_P: np.ndarray | None
+                     ) -> tuple[np.ndarray, float, np.ndarray]:
     """`solve_strike`'s face n (3,), racket-law speed along it [m/s] and paddle velocity [m/s].
 
     ``mirror``: the racket law's face, the paddle velocity by scipy least squares from v_P
@@ -131,7 +136,7 @@ def paddle_motion_lm(v_in: np.ndarray, w_in: np.ndarray, v_out: np.ndarray,
         start = speed * n if v_P is None else v_P
         return n, speed, _paddle_velocity_lm(v_in, w_in, n, v_out, start, ball_params, friction)
     n, v_P = paddle_motion(v_in, w_in, v_out, ball_params, rule)
-    return n, float((v_out @ n + eps * (v_in @ n)) / (1.0 + eps)), v_P
+    return n, _speed_along(v_in, v_out, n, eps), v_P
 
 
 def _paddle_velocity_lm(v_in: np.ndarray, w_in: np.ndarray, n: np.ndarray, v_out: np.ndarray,
