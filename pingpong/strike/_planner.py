@@ -152,19 +152,17 @@ class StrikePlanner:
         return np.concatenate([t_app, t_S + t_ft]), np.vstack([p_app, p_ft]), n_knots
 
     def _joints(self, knots: tuple[np.ndarray, np.ndarray, np.ndarray], t_S: float,
-                n_W: np.ndarray, face: Face, previous: StrikePlan | None,
+                goal: np.ndarray, n_W: np.ndarray, face: Face, previous: StrikePlan | None,
                 reference: np.ndarray | None) -> tuple[np.ndarray, JointTrajectory] | str:
         """The impact posture and the swing's joint knots, or why there are none.
 
         ``knots`` are the swing's times (K,) [s], blade centres (K, 3) [m] and normals (K, 3);
-        the blade centre at t_S is the goal. ``reference`` is the arm reference (21,) a
-        started swing continues from (None: from the ready posture, at rest). A swing whose
-        knots jump between IK branches is tried once more on the approach's branch
-        (`swing_on_branch`).
+        ``goal`` (3,) [m] and ``n_W`` are the blade centre and face normal at t_S.
+        ``reference`` is the arm reference (21,) a started swing continues from (None: from
+        the ready posture, at rest). A swing whose knots jump between IK branches is tried
+        once more with another impact posture (`swing_on_branch`).
         """
         p = self.params
-        times, p_knots, _ = knots
-        goal = p_knots[int(np.argmin(np.abs(times - t_S)))]
         q_first = self.q_ready if reference is None else reference[:7]
         qd_first = np.zeros(7) if reference is None else reference[7:14]
         try:
@@ -262,8 +260,8 @@ class StrikePlanner:
         times, p_knots, n_knots = self._knots(t_now, pred.t_S, t_start, tau, goal, req, path,
                                               face, reference if started else None)
         q_first = reference[:7] if started else self.q_ready
-        swing = self._joints((times, p_knots, n_knots), pred.t_S, req.paddle_normal_W, face,
-                             previous, reference if started else None)
+        swing = self._joints((times, p_knots, n_knots), pred.t_S, goal, req.paddle_normal_W,
+                             face, previous, reference if started else None)
         if isinstance(swing, str):
             return done(None, swing)
         q_hit, traj = swing
