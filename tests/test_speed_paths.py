@@ -1,7 +1,7 @@
 """The fast paths of issue 12 compute what the general paths compute (no timing asserted here).
 
-Row-by-row RK4 against the batched arrays, one flight flown to many planes against each plane
-on its own, one ball's uneventful step against the same ball in a batch.
+One flight flown to many planes against each plane on its own, one ball's uneventful step
+against the same ball in a batch (the compiled flight kernels: tests/test_kernels.py).
 """
 
 from __future__ import annotations
@@ -10,7 +10,6 @@ import numpy as np
 import pytest
 
 from pingpong.ball import BallParams, advance, rk4_step
-from pingpong.ball._flight import _rk4_arrays
 from pingpong.perception import cross_plane
 
 PARAMS = BallParams()
@@ -23,20 +22,6 @@ def _states(rng: np.random.Generator, n: int) -> np.ndarray:
     X[:, 3:6] = rng.uniform([-1.0, -7.0, -1.0], [1.0, -3.0, 2.0], (n, 3))
     X[:, 6:9] = rng.uniform(-150.0, 150.0, (n, 3))
     return X
-
-
-@pytest.mark.parametrize("n", [1, 3, 8])
-def test_rk4_row_by_row_matches_the_arrays(n: int) -> None:
-    """Up to 8 states (scalar or per-row steps) give the batched RK4's bits.
-
-    Bit-equality matters: the closed loop (EKF, SNOPT) can amplify a rounding difference
-    into another re-plan. (Should another numpy sum einsum's |v|^2 in another order, this
-    fails first.)
-    """
-    rng = np.random.default_rng(n)
-    X = _states(rng, n)
-    for h in (0.001, 0.08, rng.uniform(0.0, 0.01, (n, 1))):
-        np.testing.assert_array_equal(rk4_step(X, h, PARAMS), _rk4_arrays(X, h, PARAMS))
 
 
 def test_one_flight_to_many_planes_matches_each_plane_alone() -> None:

@@ -22,8 +22,9 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import least_squares
 
-from ._advance import advance, locate_event
+from ._advance import advance
 from ._flight import rk4_step
+from ._kernels import fly_events_kernel
 from ._table import BallModelError, BallParams
 
 __all__ = [
@@ -58,39 +59,14 @@ class FlightEvents:
     z_net: np.ndarray
 
 
-def _net_crossing(X: np.ndarray, Xn: np.ndarray, step: float, params: BallParams,
-                  iterations: int) -> np.ndarray:
-    """Height [m] (M,) where flights cross y = 0 inside a step from X (M, 9) to Xn (M, 9)."""
-    if iterations > 0:
-        return locate_event(X, step, X[:, 1], Xn[:, 1], lambda Y: (Y[:, 1], Y[:, 4]), params,
-                            iterations)[1][:, 2]
-    tau = step * (-X[:, 1] / (Xn[:, 1] - X[:, 1]))
-    Xc = rk4_step(X, tau[:, None], params)
-    dt = -Xc[:, 1] / Xc[:, 4]
-    return Xc[:, 2] + dt * Xc[:, 5]
-
-
-def _table_crossing(X: np.ndarray, Xn: np.ndarray, step: float, params: BallParams,
-                    iterations: int) -> tuple[np.ndarray, np.ndarray]:
-    """Time from the step start [s] (M,) and ball centre [m] (M, 3) at z = radius."""
-    R = params.radius
-    if iterations > 0:
-        tau, Xc = locate_event(X, step, X[:, 2] - R, Xn[:, 2] - R,
-                               lambda Y: (Y[:, 2] - R, Y[:, 5]), params, iterations)
-        return tau[:, 0], Xc[:, 0:3]
-    tau = step * (X[:, 2] - R) / (X[:, 2] - Xn[:, 2])
-    Xc = rk4_step(X, tau[:, None], params)
-    dt = (R - Xc[:, 2]) / Xc[:, 5]
-    return tau + dt, Xc[:, 0:3] + dt[:, None] * Xc[:, 3:6]
-
-
 def fly_to_events(X0: np.ndarray, params: BallParams, step: float, horizon: float,
                   newton_iterations: int = 0) -> FlightEvents:
     """Fly free flights (no table) to their landing on z = radius and their net crossing.
 
     A crossing inside an RK4 step is located by a secant guess and either (no Newton steps) one
     RK4 step to it and a first-order correction, within a millimetre for steps of tens of
-    milliseconds, or ``newton_iterations`` Newton steps of `pingpong.ball.locate_event`.
+    milliseconds, or ``newton_iterations`` Newton steps of `pingpong.ball.locate_event`
+    (a compiled kernel, `pingpong.ball._kernels.fly_events_kernel`).
 
     Args:
         X0: Initial states [p_WB, v_WB_W, w_WB], shape (N, 9) [m, m/s, rad/s].
@@ -103,26 +79,10 @@ def fly_to_events(X0: np.ndarray, params: BallParams, step: float, horizon: floa
         The `FlightEvents` of each flight.
 
     """
-    R = params.radius
-    X = np.array(X0, dtype=float)
-    n = X.shape[0]
-    t_land = np.full(n, np.nan)
-    p_land = np.full((n, 3), np.nan)
-    z_net = np.full(n, np.nan)
-    pending = np.ones(n, dtype=bool)
-    for i in range(int(math.ceil(horizon / step))):
-        Xn = rk4_step(X, step, params)
-        cross = np.isnan(z_net) & (X[:, 1] < 0.0) & (Xn[:, 1] >= 0.0)
-        if np.any(cross):
-            z_net[cross] = _net_crossing(X[cross], Xn[cross], step, params, newton_iterations)
-        hit = pending & (X[:, 2] >= R) & (Xn[:, 2] < R)
-        if np.any(hit):
-            tau, p_land[hit] = _table_crossing(X[hit], Xn[hit], step, params, newton_iterations)
-            t_land[hit] = i * step + tau
-            pending &= ~hit
-        X = Xn
-        if not np.any(pending):
-            break
+    X = np.ascontiguousarray(X0, dtype=float)
+    t_land, p_land, z_net = fly_events_kernel(
+        X, float(step), int(math.ceil(horizon / step)), params.radius, int(newton_iterations),
+        params.k_magnus, params.k_drag, params.gravity)
     return FlightEvents(t_land, p_land, z_net)
 
 

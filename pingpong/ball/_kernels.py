@@ -1,0 +1,186 @@
+"""Compiled kernels of the ball flight (numba): the RK4 step and free flights to their events.
+
+Each kernel evaluates the expressions of its numpy reference in the same order, so it gives
+the same bits (tests/test_kernels.py compares them): the closed loop (estimator, SNOPT) would
+amplify a rounding difference into another re-plan. Compiled once per machine (``cache``:
+numba keeps the machine code beside this file's bytecode).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+__all__ = ["fly_events_kernel", "rk4_kernel", "rk4_rows_kernel"]
+
+
+@numba.njit(cache=True, nogil=True)
+def _acc(ux: float, uy: float, uz: float, wx: float, wy: float, wz: float, kd: float,
+         g: float) -> tuple[float, float, float]:
+    """Acceleration [m/s^2] at velocity u: drag, Magnus (w already scaled by k_m), gravity.
+
+    |u|^2 is summed as (x^2 + z^2) + y^2: the order of numpy's einsum over a row.
+    """
+    s = kd * math.sqrt((ux * ux + uz * uz) + uy * uy)
+    return ((wy * uz - wz * uy) - s * ux, (wz * ux - wx * uz) - s * uy,
+            ((wx * uy - wy * ux) - s * uz) - g)
+
+
+@numba.njit(cache=True, nogil=True)
+def _rk4_row(X: np.ndarray, i: int, h: float, k_magnus: float, kd: float, g: float,
+             out: np.ndarray) -> None:
+    """Row i of out: [p, v] of row i of X (N, 9) after one RK4 step of h [s]; spin copied."""
+    vx, vy, vz = X[i, 3], X[i, 4], X[i, 5]
+    wx, wy, wz = k_magnus * X[i, 6], k_magnus * X[i, 7], k_magnus * X[i, 8]
+    half = 0.5 * h
+    a1x, a1y, a1z = _acc(vx, vy, vz, wx, wy, wz, kd, g)
+    v2x, v2y, v2z = vx + half * a1x, vy + half * a1y, vz + half * a1z
+    a2x, a2y, a2z = _acc(v2x, v2y, v2z, wx, wy, wz, kd, g)
+    v3x, v3y, v3z = vx + half * a2x, vy + half * a2y, vz + half * a2z
+    a3x, a3y, a3z = _acc(v3x, v3y, v3z, wx, wy, wz, kd, g)
+    v4x, v4y, v4z = vx + h * a3x, vy + h * a3y, vz + h * a3z
+    a4x, a4y, a4z = _acc(v4x, v4y, v4z, wx, wy, wz, kd, g)
+    sixth = h / 6.0
+    out[i, 0] = X[i, 0] + sixth * (vx + 2.0 * (v2x + v3x) + v4x)
+    out[i, 1] = X[i, 1] + sixth * (vy + 2.0 * (v2y + v3y) + v4y)
+    out[i, 2] = X[i, 2] + sixth * (vz + 2.0 * (v2z + v3z) + v4z)
+    out[i, 3] = vx + sixth * (a1x + 2.0 * (a2x + a3x) + a4x)
+    out[i, 4] = vy + sixth * (a1y + 2.0 * (a2y + a3y) + a4y)
+    out[i, 5] = vz + sixth * (a1z + 2.0 * (a2z + a3z) + a4z)
+    for k in range(6, 9):
+        out[i, k] = X[i, k]
+
+
+@numba.njit(cache=True, nogil=True)
+def rk4_kernel(X: np.ndarray, h: float, k_magnus: float, kd: float, g: float) -> np.ndarray:
+    """States (N, 9) after one RK4 step of h [s]; the spin kept."""
+    out = np.empty_like(X)
+    for i in range(X.shape[0]):
+        _rk4_row(X, i, h, k_magnus, kd, g, out)
+    return out
+
+
+@numba.njit(cache=True, nogil=True)
+def rk4_rows_kernel(X: np.ndarray, h: np.ndarray, k_magnus: float, kd: float, g: float
+                    ) -> np.ndarray:
+    """States (N, 9) after one RK4 step of h[i] [s] each (h of shape (N,) or (N, 1))."""
+    out = np.empty_like(X)
+    steps = h.reshape(-1)
+    for i in range(X.shape[0]):
+        _rk4_row(X, i, steps[i], k_magnus, kd, g, out)
+    return out
+
+
+@numba.njit(cache=True, nogil=True)
+def _newton(x: np.ndarray, tau: float, step: float, axis: int, offset: float, iterations: int,
+            coefficients: tuple[float, float, float], work: np.ndarray) -> float:
+    """`pingpong.ball.locate_event` for one state x (1, 9) from the guess tau [s].
+
+    Newton steps on the RK4 step to tau toward x[axis] = offset, each clipped to [0, step];
+    row 0 of work: the state at the returned time.
+    """
+    k_magnus, kd, g = coefficients
+    tau = min(max(tau, 0.0), step)
+    _rk4_row(x, 0, tau, k_magnus, kd, g, work)
+    for _ in range(iterations):
+        value, slope = work[0, axis] - offset, work[0, axis + 3]
+        delta = -value / slope if abs(slope) > 1e-9 else 0.0
+        tau = min(max(tau + delta, 0.0), step)
+        _rk4_row(x, 0, tau, k_magnus, kd, g, work)
+    return tau
+
+
+@numba.njit(cache=True, nogil=True)
+def _net_height(x: np.ndarray, xn: np.ndarray, step: float, iterations: int,
+                coefficients: tuple[float, float, float], work: np.ndarray) -> float:
+    """Height [m] where the flight crosses y = 0 in the step from x to xn (each (1, 9))."""
+    if iterations > 0:
+        _newton(x, step * x[0, 1] / (x[0, 1] - xn[0, 1]), step, 1, 0.0, iterations,
+                coefficients, work)
+        return work[0, 2]
+    k_magnus, kd, g = coefficients
+    _rk4_row(x, 0, step * (-x[0, 1] / (xn[0, 1] - x[0, 1])), k_magnus, kd, g, work)
+    return work[0, 2] + (-work[0, 1] / work[0, 4]) * work[0, 5]
+
+
+@numba.njit(cache=True, nogil=True)
+def _landing(x: np.ndarray, xn: np.ndarray, step: float, radius: float, iterations: int,
+             coefficients: tuple[float, float, float], work: np.ndarray,
+             p_land: np.ndarray) -> float:
+    """Time [s] from the step start where the flight reaches z = radius; p_land (3,) set."""
+    g0, g1 = x[0, 2] - radius, xn[0, 2] - radius
+    if iterations > 0:
+        tau = _newton(x, step * g0 / (g0 - g1), step, 2, radius, iterations, coefficients,
+                      work)
+        for k in range(3):
+            p_land[k] = work[0, k]
+        return tau
+    k_magnus, kd, g = coefficients
+    tau = step * g0 / (x[0, 2] - xn[0, 2])
+    _rk4_row(x, 0, tau, k_magnus, kd, g, work)
+    dt = (radius - work[0, 2]) / work[0, 5]
+    for k in range(3):
+        p_land[k] = work[0, k] + dt * work[0, k + 3]
+    return tau + dt
+
+
+@numba.njit(cache=True, nogil=True)
+def _fly_row(x: np.ndarray, first: int, last: int, step: float, radius: float,
+             iterations: int, coefficients: tuple[float, float, float], land: bool,
+             t_land: np.ndarray, p_land: np.ndarray, z_net: np.ndarray, row: int) -> int:
+    """Steps first..last of one flight x (1, 9, advanced in place); the step it lands in.
+
+    Records its net crossing and (``land``) its landing, where it stops; returns ``last``
+    if it does not land.
+    """
+    k_magnus, kd, g = coefficients
+    xn = np.empty((1, 9))
+    work = np.empty((1, 9))
+    for i in range(first, last + 1):
+        _rk4_row(x, 0, step, k_magnus, kd, g, xn)
+        if math.isnan(z_net[row]) and x[0, 1] < 0.0 and xn[0, 1] >= 0.0:
+            z_net[row] = _net_height(x, xn, step, iterations, coefficients, work)
+        hit = land and x[0, 2] >= radius and xn[0, 2] < radius
+        if hit:
+            t_land[row] = i * step + _landing(x, xn, step, radius, iterations, coefficients,
+                                              work, p_land[row])
+        for k in range(9):
+            x[0, k] = xn[0, k]
+        if hit:
+            return i
+    return last
+
+
+@numba.njit(cache=True, nogil=True)
+def fly_events_kernel(X0: np.ndarray, step: float, n_steps: int, radius: float,
+                      newton_iterations: int, k_magnus: float, kd: float, g: float
+                      ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Free flights of X0 (N, 9) to z = radius and through y = 0 (`fly_to_events`).
+
+    As the batched loop does, a flight that has landed flies on (for its net crossing only)
+    until the last of the batch lands or the steps run out.
+
+    Returns:
+        (t_land (N,) [s], p_land (N, 3) [m], z_net (N,) [m]); NaN where a flight has no such
+        event.
+
+    """
+    n = X0.shape[0]
+    t_land = np.full(n, np.nan)
+    p_land = np.full((n, 3), np.nan)
+    z_net = np.full(n, np.nan)
+    coefficients = (k_magnus, kd, g)
+    X = X0.copy()
+    landed = np.empty(n, dtype=np.int64)
+    for row in range(n):
+        landed[row] = _fly_row(X[row:row + 1], 0, n_steps - 1, step, radius,
+                               newton_iterations, coefficients, True, t_land, p_land, z_net,
+                               row)
+    last = landed.max() if n > 0 else 0
+    for row in range(n):
+        if landed[row] < last and math.isnan(z_net[row]):
+            _fly_row(X[row:row + 1], landed[row] + 1, last, step, radius, newton_iterations,
+                     coefficients, False, t_land, p_land, z_net, row)
+    return t_land, p_land, z_net
