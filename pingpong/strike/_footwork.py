@@ -22,6 +22,7 @@ from __future__ import annotations
 import dataclasses
 import math
 
+import numba
 import numpy as np
 
 from pingpong.robot import SteppingParams
@@ -66,6 +67,7 @@ class AxisMotion:
         return x, 0.0, 0.0
 
 
+@numba.njit(cache=True, nogil=True)
 def _profile(x0: float, v0: float, x1: float, v_max: float, a_max: float
              ) -> tuple[float, float, float, float]:
     """(v0 clipped, sigma, v_peak, coast) of the time-optimal move; sigma 0: only braking.
@@ -110,6 +112,7 @@ def axis_motion(t0: float, x0: float, v0: float, x1: float, v_max: float, a_max:
                       (sigma * a_max, 0.0, -sigma * a_max))
 
 
+@numba.njit(cache=True, nogil=True)
 def move_duration(x0: float, v0: float, x1: float, v_max: float, a_max: float) -> float:
     """``axis_motion(t0, x0, v0, x1, v_max, a_max).duration`` [s], without building the move."""
     v0, sigma, v_peak, coast = _profile(x0, v0, x1, v_max, a_max)

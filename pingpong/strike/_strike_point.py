@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import dataclasses
 
+import numba
 import numpy as np
 
 from pingpong.ball import BallParams
@@ -72,6 +73,7 @@ def candidate_planes(robot: RobotDescription, dy: float) -> np.ndarray:
     return hi - dy * np.arange(n)
 
 
+@numba.njit(cache=True, nogil=True)
 def _reach_bound(x0: float, v0: float, T: float, v_max: float, a_max: float, stop: float,
                  end: float) -> float:
     """One side of `reach_interval` [m].
