@@ -87,5 +87,6 @@ def rk4_step(X: np.ndarray, h: float | np.ndarray, params: BallParams) -> np.nda
             return rk4_kernel(X, h.item(), *coefficients)
         if h.size != X.shape[0]:
             raise ValueError(f"rk4_step: h has {h.size} steps for {X.shape[0]} states")
-        return rk4_rows_kernel(X, np.ascontiguousarray(h, dtype=float), *coefficients)
+        return rk4_rows_kernel(X, np.ascontiguousarray(h, dtype=float).reshape(-1),
+                               *coefficients)
     return rk4_kernel(X, float(h), *coefficients)

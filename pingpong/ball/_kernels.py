@@ -3,7 +3,9 @@
 Each kernel evaluates the expressions of its numpy reference in the same order, so it gives
 the same bits (tests/test_kernels.py compares them): the closed loop (estimator, SNOPT) would
 amplify a rounding difference into another re-plan. Compiled once per machine (``cache``:
-numba keeps the machine code beside this file's bytecode).
+numba keeps the machine code beside this file's bytecode). The kernels called from Python
+have their signatures given, so they are compiled (or loaded) when this module is imported,
+not in the middle of the first plan.
 """
 
 from __future__ import annotations
@@ -53,7 +55,8 @@ def _rk4_row(X: np.ndarray, i: int, h: float, k_magnus: float, kd: float, g: flo
         out[i, k] = X[i, k]
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit("float64[:, ::1](float64[:, ::1], float64, float64, float64, float64)",
+           cache=True, nogil=True)
 def rk4_kernel(X: np.ndarray, h: float, k_magnus: float, kd: float, g: float) -> np.ndarray:
     """States (N, 9) after one RK4 step of h [s]; the spin kept."""
     out = np.empty_like(X)
@@ -62,14 +65,14 @@ def rk4_kernel(X: np.ndarray, h: float, k_magnus: float, kd: float, g: float) ->
     return out
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit("float64[:, ::1](float64[:, ::1], float64[::1], float64, float64, float64)",
+           cache=True, nogil=True)
 def rk4_rows_kernel(X: np.ndarray, h: np.ndarray, k_magnus: float, kd: float, g: float
                     ) -> np.ndarray:
-    """States (N, 9) after one RK4 step of h[i] [s] each (h of shape (N,) or (N, 1))."""
+    """States (N, 9) after one RK4 step of h[i] [s] each (h of shape (N,))."""
     out = np.empty_like(X)
-    steps = h.reshape(-1)
     for i in range(X.shape[0]):
-        _rk4_row(X, i, steps[i], k_magnus, kd, g, out)
+        _rk4_row(X, i, h[i], k_magnus, kd, g, out)
     return out
 
 
@@ -153,7 +156,8 @@ def _fly_row(x: np.ndarray, first: int, last: int, step: float, radius: float,
     return last
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit("Tuple((float64[::1], float64[:, ::1], float64[::1]))(float64[:, ::1], float64, "
+           "int64, float64, int64, float64, float64, float64)", cache=True, nogil=True)
 def fly_events_kernel(X0: np.ndarray, step: float, n_steps: int, radius: float,
                       newton_iterations: int, k_magnus: float, kd: float, g: float
                       ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -67,7 +67,8 @@ class AxisMotion:
         return x, 0.0, 0.0
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit("UniTuple(float64, 4)(float64, float64, float64, float64, float64)", cache=True,
+           nogil=True)
 def _profile(x0: float, v0: float, x1: float, v_max: float, a_max: float
              ) -> tuple[float, float, float, float]:
     """(v0 clipped, sigma, v_peak, coast) of the time-optimal move; sigma 0: only braking.
@@ -112,7 +113,7 @@ def axis_motion(t0: float, x0: float, v0: float, x1: float, v_max: float, a_max:
                       (sigma * a_max, 0.0, -sigma * a_max))
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit("float64(float64, float64, float64, float64, float64)", cache=True, nogil=True)
 def move_duration(x0: float, v0: float, x1: float, v_max: float, a_max: float) -> float:
     """``axis_motion(t0, x0, v0, x1, v_max, a_max).duration`` [s], without building the move."""
     v0, sigma, v_peak, coast = _profile(x0, v0, x1, v_max, a_max)

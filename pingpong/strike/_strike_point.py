@@ -73,7 +73,8 @@ def candidate_planes(robot: RobotDescription, dy: float) -> np.ndarray:
     return hi - dy * np.arange(n)
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit("float64(float64, float64, float64, float64, float64, float64, float64)",
+           cache=True, nogil=True)
 def _reach_bound(x0: float, v0: float, T: float, v_max: float, a_max: float, stop: float,
                  end: float) -> float:
     """One side of `reach_interval` [m].
