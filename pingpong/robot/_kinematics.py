@@ -9,15 +9,15 @@ Solvers: the full problem (position and normal constraints, joint limits, minimu
 the table and the robot's own torso, a posture cost and a continuity cost to the previous knot)
 is solved by Drake's ``InverseKinematics`` with SNOPT when the pydrake build has it, else IPOPT.
 Along a trajectory (`pingpong.robot.solve_knots`), each knot is first refined by damped least
-squares (numpy, with the plant's Jacobian); the full solver is called only for the first knot
-and for a knot where the refinement does not converge, leaves the joint limits or violates the
-minimum distance.
+squares (a compiled kernel on the arm's chain read from the plant, `pingpong.robot._chain`,
+which the construction checks against the plant's kinematics); the full solver is called only
+for the first knot and for a knot where the refinement does not converge, leaves the joint
+limits or violates the minimum distance.
 """
 
 from __future__ import annotations
 
 import logging
-import math
 
 import numpy as np
 from pydrake.math import RigidTransform
@@ -27,7 +27,8 @@ from pydrake.systems.framework import DiagramBuilder
 
 from pingpong.exceptions import UnreachablePoseError
 
-from ._dls import clamped_dls_step, dls_step
+from ._chain import ArmChain
+from ._dls import dls_loop
 from ._ik_options import IkOptions, select_solver
 from ._model import Face, add_arm_and_table, face_normal_sign, joint_limits
 from ._spec import RobotSpec
@@ -95,6 +96,15 @@ class ArmKinematics:
         self.limits = joint_limits(self.plant, self.scene.robot)
         self.solver = select_solver()
         _LOGGER.info("arm IK solver: %s", self.solver.solver_id().name())
+        self.chain = ArmChain.from_plant(
+            self.plant, self._plant_context, self.scene.robot.arm_joints, self.paddle_frame,
+            self._set_q, [self.limits.lower + f * (self.limits.upper - self.limits.lower)
+                          for f in (0.3, 0.8)])  # (the chain is read at q = 0)
+        self._chain_arrays = (self.chain.R0, self.chain.p0, self.chain.axes,
+                              self.chain.link_R, self.chain.link_p)
+        # Compile (or load) the refinement's kernel now, not inside the first plan.
+        self.refine_dls(self.posture, self.chain.p0, np.array([0.0, 0.0, 1.0]), Face.FOREHAND,
+                        max_iterations=1)
 
     @property
     def solver_name(self) -> str:
@@ -360,41 +370,9 @@ class ArmKinematics:
             normal angle [rad]).
         """
         opts = self.options
-        lo, hi = self.limits.lower, self.limits.upper
-        nx, ny, nz = float(n_W[0]), float(n_W[1]), float(n_W[2])
-        damping = opts.dls_damping**2 * np.eye(6)
-        e = np.empty(6)
-        e_p, angle = np.full(3, np.inf), np.inf
-        lo_zone, hi_zone = lo + limit_zone, hi - limit_zone
-        full = self._full(q, at_stance=False).copy()  # the plant positions, base at zero
-        arm = self.layout.arm if self.layout.base.size else slice(None)
-        for _ in range(n_iter):
-            # One kinematics pass per iteration: the pose, then (same context) the Jacobian.
-            full[arm] = q
-            self.plant.SetPositions(self._plant_context, full)
-            X_WP = self.plant.CalcRelativeTransform(self._plant_context, self.world_frame,
-                                                    self.paddle_frame)
-            n_now = sign * X_WP.rotation().col(2)
-            e_p = p_WP - X_WP.translation()
-            ax, ay, az = float(n_now[0]), float(n_now[1]), float(n_now[2])
-            axis = np.array([ay * nz - az * ny, az * nx - ax * nz, ax * ny - ay * nx])
-            sin_a = math.sqrt(float(axis @ axis))
-            angle = float(np.arctan2(sin_a, np.dot(n_now, n_W)))
-            if max(abs(e_p[0]), abs(e_p[1]), abs(e_p[2])) <= stop[0] and angle <= stop[1]:
-                return q, True, e_p, angle
-            e[:3] = opts.dls_rotation_length * (axis * (angle / sin_a)) if sin_a > 1e-12 else 0.0
-            e[3:] = e_p
-            # Task step plus a null-space pull toward the posture target (the counterpart of
-            # the full IK's posture cost), which keeps the redundant DoF from drifting, and
-            # the push out of the joint-limit band.
-            null = opts.dls_posture_gain * (target - q)
-            if limit_gain > 0.0:
-                null = null + limit_gain * (np.maximum(lo_zone - q, 0.0)
-                                            - np.maximum(q - hi_zone, 0.0))
-            J = self._jacobian_here()
-            step = (clamped_dls_step(J, n_now, e, null, damping, opts.dls_rotation_length, q,
-                                     lo, hi) if clamp
-                    else dls_step(J, n_now, e, null, damping, opts.dls_rotation_length))
-            q = np.minimum(np.maximum(q + step, lo), hi)
-        return q, False, e_p, angle
+        limits = (self.limits.lower, self.limits.upper, limit_zone)
+        gains = (limit_gain, opts.dls_posture_gain, opts.dls_rotation_length,
+                 opts.dls_damping**2)
+        return dls_loop(self._chain_arrays, q, p_WP, n_W, sign, stop, target, limits, gains,
+                        n_iter, clamp)
 

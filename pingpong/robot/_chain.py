@@ -1,0 +1,160 @@
+"""The arm as a compiled serial chain: paddle forward kinematics and Jacobian (numba).
+
+Read once from the plant (`ArmChain.from_plant`): the pose of the first arm joint's parent
+frame F_0 in W (the base axes at zero: the nominal-stance frame), each revolute joint's axis,
+and the fixed pose from each joint's child frame M_j to the next joint's parent frame F_j+1
+(the last: to the paddle frame P). Then X_WP(q) = X_WF0 R(a_0, q_0) X_M0F1 ... R(a_6, q_6)
+X_M6P, with R(a, q) the rotation by q about a (Rodrigues), and the Jacobian of the paddle's
+spatial velocity in W, column j = [w_j; w_j x (p_WP - p_WJj)] with w_j the axis in W. The
+construction checks both against Drake's at sample postures (a model whose arm joints are not
+one serial chain to the paddle fails there).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numba
+import numpy as np
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.multibody.tree import Frame, JacobianWrtVariable, Joint
+from pydrake.systems.framework import Context
+
+from pingpong.exceptions import ModelError
+
+__all__ = ["ArmChain", "chain_kinematics"]
+
+_CHECK_TOLERANCE = 1e-9  # m and -, FK and Jacobian against Drake's
+
+
+@numba.njit(cache=True, nogil=True)
+def _rotation(axis: np.ndarray, angle: float) -> np.ndarray:
+    """Rotation (3, 3) by angle [rad] about the unit axis (3,) (Rodrigues)."""
+    x, y, z = axis[0], axis[1], axis[2]
+    c, s = np.cos(angle), np.sin(angle)
+    t = 1.0 - c
+    R = np.empty((3, 3))
+    R[0, 0], R[0, 1], R[0, 2] = c + t * x * x, t * x * y - s * z, t * x * z + s * y
+    R[1, 0], R[1, 1], R[1, 2] = t * x * y + s * z, c + t * y * y, t * y * z - s * x
+    R[2, 0], R[2, 1], R[2, 2] = t * x * z - s * y, t * y * z + s * x, c + t * z * z
+    return R
+
+
+@numba.njit(cache=True, nogil=True)
+def _times(A: np.ndarray, B: np.ndarray) -> np.ndarray:
+    """A B for (3, 3) matrices."""
+    C = np.empty((3, 3))
+    for r in range(3):
+        for c in range(3):
+            C[r, c] = A[r, 0] * B[0, c] + A[r, 1] * B[1, c] + A[r, 2] * B[2, c]
+    return C
+
+
+@numba.njit(cache=True, nogil=True)
+def _apply(A: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """A v for a (3, 3) matrix and a (3,) vector."""
+    return np.array([A[0, 0] * v[0] + A[0, 1] * v[1] + A[0, 2] * v[2],
+                     A[1, 0] * v[0] + A[1, 1] * v[1] + A[1, 2] * v[2],
+                     A[2, 0] * v[0] + A[2, 1] * v[1] + A[2, 2] * v[2]])
+
+
+@numba.njit("Tuple((float64[:, ::1], float64[::1], float64[:, ::1]))(float64[:, ::1], "
+            "float64[::1], float64[:, ::1], float64[:, :, ::1], float64[:, ::1], float64[::1])",
+            cache=True, nogil=True)
+def chain_kinematics(R0: np.ndarray, p0: np.ndarray, axes: np.ndarray, link_R: np.ndarray,
+                     link_p: np.ndarray, q: np.ndarray
+                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Paddle pose and Jacobian of the chain at q.
+
+    Args:
+        R0: Rotation of X_WF0, shape (3, 3).
+        p0: Translation of X_WF0, shape (3,) [m].
+        axes: Joint axes in their frames, shape (n, 3) (unit).
+        link_R: Rotations of X_MjFj+1 (the last X_MP), shape (n, 3, 3).
+        link_p: Their translations, shape (n, 3) [m].
+        q: Joint angles, shape (n,) [rad].
+
+    Returns:
+        (R_WP (3, 3), p_WP (3,) [m], J (6, n): rows 0-2 map q-dot to w_WP_W, rows 3-5 to
+        v_WP_W).
+
+    """
+    n = q.shape[0]
+    R = R0.copy()
+    p = p0.copy()
+    w = np.empty((n, 3))
+    origins = np.empty((n, 3))
+    for j in range(n):
+        w[j] = _apply(R, axes[j])
+        origins[j] = p
+        R = _times(R, _rotation(axes[j], q[j]))
+        p = p + _apply(R, link_p[j])
+        R = _times(R, link_R[j])
+    J = np.empty((6, n))
+    for j in range(n):
+        r = p - origins[j]
+        J[0, j], J[1, j], J[2, j] = w[j, 0], w[j, 1], w[j, 2]
+        J[3, j] = w[j, 1] * r[2] - w[j, 2] * r[1]
+        J[4, j] = w[j, 2] * r[0] - w[j, 0] * r[2]
+        J[5, j] = w[j, 0] * r[1] - w[j, 1] * r[0]
+    return R, p, J
+
+
+@dataclasses.dataclass(frozen=True)
+class ArmChain:
+    """The arm's chain (module docstring): arrays for `chain_kinematics`.
+
+    Attributes:
+        R0: Rotation of X_WF0, shape (3, 3).
+        p0: Its translation, shape (3,) [m].
+        axes: Joint axes, shape (7, 3).
+        link_R: Rotations of the fixed poses between the joints and to the paddle, (7, 3, 3).
+        link_p: Their translations, shape (7, 3) [m].
+
+    """
+
+    R0: np.ndarray
+    p0: np.ndarray
+    axes: np.ndarray
+    link_R: np.ndarray
+    link_p: np.ndarray
+
+    @classmethod
+    def from_plant(cls, plant: MultibodyPlant, context: Context, joints: list[Joint],
+                   paddle_frame: Frame, set_positions, samples: list[np.ndarray]
+                   ) -> ArmChain:
+        """Read the chain from a plant and check it at ``samples`` (each (7,) [rad]).
+
+        ``set_positions(q)`` sets the plant's positions in ``context`` for arm angles q (the
+        base axes at zero). Raises ModelError if the chain does not reproduce Drake's paddle
+        pose and Jacobian.
+        """
+        set_positions(np.zeros(len(joints)))
+        world = plant.world_frame()
+        X0 = plant.CalcRelativeTransform(context, world, joints[0].frame_on_parent())
+        tips = [j.frame_on_parent() for j in joints[1:]] + [paddle_frame]
+        links = [plant.CalcRelativeTransform(context, j.frame_on_child(), tip)
+                 for j, tip in zip(joints, tips, strict=True)]
+        chain = cls(*(np.array(a, dtype=float, order="C") for a in (
+            X0.rotation().matrix(), X0.translation(), [j.revolute_axis() for j in joints],
+            [x.rotation().matrix() for x in links], [x.translation() for x in links])))
+        for q in samples:
+            set_positions(q)
+            X_WP = plant.CalcRelativeTransform(context, world, paddle_frame)
+            J = plant.CalcJacobianSpatialVelocity(context, JacobianWrtVariable.kQDot,
+                                                  paddle_frame, np.zeros(3), world, world)
+            cols = [j.position_start() for j in joints]
+            R, p, J_chain = chain.kinematics(q)
+            error = max(np.max(np.abs(R - X_WP.rotation().matrix())),
+                        np.max(np.abs(p - X_WP.translation())),
+                        np.max(np.abs(J_chain - J[:, cols])))
+            if not error <= _CHECK_TOLERANCE:
+                raise ModelError(f"robot.arm_joints: {[j.name() for j in joints]} are not one "
+                                 f"serial chain to the paddle (its kinematics differ from the "
+                                 f"plant's by {error:.3g})")
+        return chain
+
+    def kinematics(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """`chain_kinematics` at q (7,) [rad]: (R_WP (3, 3), p_WP (3,) [m], J (6, 7))."""
+        return chain_kinematics(self.R0, self.p0, self.axes, self.link_R, self.link_p,
+                                np.ascontiguousarray(q, dtype=float))

@@ -1,0 +1,95 @@
+"""The compiled chain and refinement compute what Drake's kinematics and the numpy loop compute.
+
+The chain's paddle pose and Jacobian against the plant's, for both shipped arms; a joint list
+that is not the serial chain is refused; the compiled damped least squares against a numpy
+reference on Drake's kinematics (the loop it replaced). No timing asserted here.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from pingpong.exceptions import ModelError
+from pingpong.robot import ArmKinematics, Face, face_normal_sign
+from pingpong.robot._chain import ArmChain
+from pingpong.scenario import load_scenario
+
+
+@pytest.fixture(scope="module", params=["rally", "rally_industrial"])
+def kin(request: pytest.FixtureRequest) -> ArmKinematics:
+    return ArmKinematics(robot=load_scenario(request.param).robot)
+
+
+def test_chain_matches_drakes_pose_and_jacobian(kin: ArmKinematics) -> None:
+    """Within 1e-12 at postures all over the joint ranges."""
+    rng = np.random.default_rng(1)
+    for _ in range(100):
+        q = rng.uniform(kin.limits.lower, kin.limits.upper)
+        X_WP = kin.forward_kinematics(q)
+        R, p, J = kin.chain.kinematics(q)
+        np.testing.assert_allclose(R, X_WP.rotation().matrix(), rtol=0.0, atol=1e-12)
+        np.testing.assert_allclose(p, X_WP.translation(), rtol=0.0, atol=1e-12)
+        np.testing.assert_allclose(J, kin.paddle_jacobian(q), rtol=0.0, atol=1e-12)
+
+
+def test_joints_out_of_chain_order_are_refused(kin: ArmKinematics) -> None:
+    """Two arm joints swapped are not a serial chain to the paddle: ModelError names it."""
+    joints = list(kin.scene.robot.arm_joints)
+    joints[2], joints[3] = joints[3], joints[2]
+    q = kin.limits.lower + 0.3 * (kin.limits.upper - kin.limits.lower)
+    with pytest.raises(ModelError, match="robot.arm_joints: .* not one serial chain"):
+        ArmChain.from_plant(kin.plant, kin._plant_context, joints, kin.paddle_frame,
+                            kin._set_q, [q])
+
+
+def _reference_refine(kin: ArmKinematics, q: np.ndarray, p_WP: np.ndarray, n_W: np.ndarray,
+                      face: Face, n_iter: int, q_pull: np.ndarray) -> tuple[np.ndarray, bool]:
+    """The damped least squares on Drake's kinematics in numpy (posture pull, no limit push)."""
+    opts, lo, hi = kin.options, kin.limits.lower, kin.limits.upper
+    stop = (opts.dls_polish * opts.position_tolerance, opts.dls_polish * opts.angle_tolerance)
+    damping = opts.dls_damping**2 * np.eye(6)
+    for _ in range(n_iter):
+        X = kin.forward_kinematics(q)
+        n_now = face_normal_sign(face) * X.rotation().col(2)
+        e_p = p_WP - X.translation()
+        axis = np.cross(n_now, n_W)
+        sin_a = float(np.linalg.norm(axis))
+        angle = math.atan2(sin_a, float(n_now @ n_W))
+        if np.max(np.abs(e_p)) <= stop[0] and angle <= stop[1]:
+            return q, True
+        e = np.concatenate([opts.dls_rotation_length * axis * (angle / sin_a), e_p])
+        J = kin.paddle_jacobian(q)
+        A = np.vstack([opts.dls_rotation_length * (np.eye(3) - np.outer(n_now, n_now)) @ J[:3],
+                       J[3:]])
+        pinv = A.T @ np.linalg.inv(A @ A.T + damping)
+        null = opts.dls_posture_gain * (q_pull - q)
+        q = np.clip(q + pinv @ e + (np.eye(7) - pinv @ A) @ null, lo, hi)
+    return q, False
+
+
+def test_compiled_refinement_matches_the_numpy_loop(kin: ArmKinematics) -> None:
+    """From postures near reachable targets: the same convergence, q within 1e-8 rad."""
+    rng = np.random.default_rng(2)
+    lo, hi = kin.limits.lower, kin.limits.upper
+    opts = kin.options
+    n_iter = 30
+    stop = (opts.dls_polish * opts.position_tolerance, opts.dls_polish * opts.angle_tolerance)
+    converged = 0
+    for k in range(60):
+        face = Face.FOREHAND if k % 2 else Face.BACKHAND
+        q_goal = rng.uniform(lo, hi)
+        X = kin.forward_kinematics(q_goal)
+        n_W = face_normal_sign(face) * X.rotation().col(2)
+        q0 = np.clip(q_goal + rng.normal(0.0, 0.05, 7), lo, hi)
+        q, ok = kin.refine_dls(q0, X.translation(), n_W, face, stop_tolerances=stop,
+                               q_pull=q_goal, max_iterations=n_iter)
+        q_ref, ok_ref = _reference_refine(kin, q0, X.translation(), n_W, face, n_iter,
+                                          q_goal)
+        assert ok == ok_ref
+        if ok:
+            converged += 1
+            np.testing.assert_allclose(q, q_ref, rtol=0.0, atol=1e-8)
+    assert converged >= 30
