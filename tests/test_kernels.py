@@ -127,3 +127,19 @@ def test_flights_to_events_match_the_batched_loop(iterations: int) -> None:
         np.testing.assert_array_equal(ev.z_net, z)
         n_short += int(np.sum((p[:, 1] < 0.0) & np.isfinite(z)))
     assert n_short > 0  # the fly-on case was exercised
+
+
+def test_rebound_kernel_matches_the_batched_rebound() -> None:
+    """One ball's compiled rebound gives `impulse_rebound`'s bits (sliding and rolling)."""
+    from pingpong.ball import impulse_rebound, rebound_kernel
+
+    rng = np.random.default_rng(3)
+    for _ in range(500):
+        v, w, v_s = rng.normal(0.0, 5.0, 3), rng.normal(0.0, 150.0, 3), rng.normal(0.0, 3.0, 3)
+        n = rng.normal(size=3)
+        n /= np.linalg.norm(n)
+        friction = float(rng.choice([0.0, 0.1, 0.4, 5.0]))
+        got = rebound_kernel(v, w, n, v_s, 0.75, friction, 0.02)
+        want = impulse_rebound(v[None], w[None], n[None], v_s[None], 0.75, friction, 0.02)
+        np.testing.assert_array_equal(got[0], want[0][0])
+        np.testing.assert_array_equal(got[1], want[1][0])

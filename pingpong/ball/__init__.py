@@ -15,6 +15,7 @@ from ._flight import (
     flight_jacobian,
     rk4_step,
 )
+from ._kernels import rebound_kernel
 from ._rebound import (
     impulse_rebound,
     kinetic_energy,
@@ -105,6 +106,7 @@ __all__ = [
     "load_ball_states",
     "locate_event",
     "paddle_rebound",
+    "rebound_kernel",
     "paper_point_balls",
     "record_from_state",
     "rk4_step",

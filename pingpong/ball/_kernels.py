@@ -1,4 +1,4 @@
-"""Compiled kernels of the ball flight (numba): the RK4 step and free flights to their events.
+"""Compiled kernels of the ball (numba): the RK4 step, free flights to their events, a rebound.
 
 Each kernel evaluates the expressions of its numpy reference in the same order, so it gives
 the same bits (tests/test_kernels.py compares them): the closed loop (estimator, SNOPT) would
@@ -15,7 +15,7 @@ import math
 import numba
 import numpy as np
 
-__all__ = ["fly_events_kernel", "rk4_kernel", "rk4_rows_kernel"]
+__all__ = ["fly_events_kernel", "rebound_kernel", "rk4_kernel", "rk4_rows_kernel"]
 
 
 @numba.njit(cache=True, nogil=True)
@@ -188,3 +188,38 @@ def fly_events_kernel(X0: np.ndarray, step: float, n_steps: int, radius: float,
             _fly_row(X[row:row + 1], landed[row] + 1, last, step, radius, newton_iterations,
                      coefficients, False, t_land, p_land, z_net, row)
     return t_land, p_land, z_net
+
+
+@numba.njit(cache=True, nogil=True)
+def _dot(a: np.ndarray, b: np.ndarray) -> float:
+    """The dot product of (3,) vectors, summed as (x + z) + y (numpy einsum's order)."""
+    return (a[0] * b[0] + a[2] * b[2]) + a[1] * b[1]
+
+
+@numba.njit(cache=True, nogil=True)
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """The cross product a x b of (3,) vectors."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
+                     a[0] * b[1] - a[1] * b[0]])
+
+
+@numba.njit("UniTuple(float64[::1], 2)(float64[::1], float64[::1], float64[::1], float64[::1], "
+            "float64, float64, float64)", cache=True, nogil=True)
+def rebound_kernel(v: np.ndarray, w: np.ndarray, n: np.ndarray, v_surface: np.ndarray,
+                   restitution: float, friction: float, radius: float
+                   ) -> tuple[np.ndarray, np.ndarray]:
+    """`pingpong.ball.impulse_rebound` of one ball: (v', w'), each (3,) [m/s, rad/s].
+
+    Same expressions as the batched rebound (the thin shell's slip gain 2.5 and spin gain
+    1.5 m r^2 / I; the slip direction zero below 1e-12 m/s).
+    """
+    v_rel = v - v_surface
+    r = -radius * n
+    j_n = -(1.0 + restitution) * min(_dot(v_rel, n), 0.0)
+    slip = v_rel + _cross(w, r)
+    slip_t = slip - _dot(slip, n) * n
+    slip_speed = math.sqrt(_dot(slip_t, slip_t))
+    j_t_mag = min(friction * j_n, slip_speed / 2.5)
+    direction = slip_t / slip_speed if slip_speed > 1e-12 else np.zeros(3)
+    j_t = -j_t_mag * direction
+    return v + j_n * n + j_t, w + (1.5 / radius**2) * _cross(r, j_t)

@@ -22,10 +22,11 @@ from __future__ import annotations
 
 import math
 
+import numba
 import numpy as np
 from scipy.optimize import least_squares
 
-from pingpong.ball import BallParams, paddle_rebound
+from pingpong.ball import BallParams, paddle_rebound, rebound_kernel
 
 __all__ = ["FACE_RULES", "paddle_motion", "paddle_motion_lm", "racket_law"]
 
@@ -45,23 +46,82 @@ def racket_law(v_in: np.ndarray, v_out: np.ndarray, eps: float) -> tuple[np.ndar
     return n, _speed_along(v_in, v_out, n, eps)
 
 
-def _mirror_velocity(v_in: np.ndarray, w_in: np.ndarray, n: np.ndarray, v_out: np.ndarray,
-                     v_P: np.ndarray, ball_params: BallParams, h: float) -> np.ndarray:
-    """Paddle velocity [m/s] whose rebound (with friction) gives v_out: Gauss-Newton from v_P."""
+@numba.njit(cache=True, nogil=True)
+def _rebound_velocity(v_in: np.ndarray, w_in: np.ndarray, n: np.ndarray, v_P: np.ndarray,
+                      ball: tuple[float, float, float]) -> np.ndarray:
+    """The ball's velocity after the paddle rebound [m/s]; ball = (e, mu, radius)."""
+    return rebound_kernel(v_in, w_in, n, v_P, ball[0], ball[1], ball[2])[0]
+
+
+@numba.njit("float64[::1](float64[::1], float64[::1], float64[::1], float64[::1], float64[::1], "
+            "UniTuple(float64, 3), float64)", cache=True, nogil=True)
+def _mirror_kernel(v_in: np.ndarray, w_in: np.ndarray, n: np.ndarray, v_out: np.ndarray,
+                   v_P: np.ndarray, ball: tuple[float, float, float], h: float) -> np.ndarray:
+    """`_mirror_velocity`'s Gauss-Newton on v_P (3,) [m/s]."""
+    Jp = np.empty((3, 3))
     for _ in range(6):
-        f0 = paddle_rebound(v_in, w_in, n, v_P, ball_params)[0] - v_out
+        f0 = _rebound_velocity(v_in, w_in, n, v_P, ball) - v_out
         if np.max(np.abs(f0)) < 1e-4:
             break
-        Jp = np.column_stack([
-            (paddle_rebound(v_in, w_in, n, v_P + h * e, ball_params)[0] - v_out - f0) / h
-            for e in np.eye(3)])
-        v_P = v_P - np.linalg.lstsq(Jp, f0, rcond=None)[0]  # (SVD: never singular)
+        for k in range(3):
+            dv = v_P.copy()
+            dv[k] += h
+            Jp[:, k] = (_rebound_velocity(v_in, w_in, n, dv, ball) - v_out - f0) / h
+        v_P = v_P - np.linalg.lstsq(Jp, f0)[0]  # (SVD: never singular)
     return v_P
 
 
-def _along(x: np.ndarray) -> np.ndarray:
-    """v_P = s n of x = (n (3,), s), n normalised [m/s]."""
-    return x[3] * x[:3] / np.linalg.norm(x[:3])
+@numba.njit(cache=True, nogil=True)
+def _along_residual(x: np.ndarray, v_in: np.ndarray, w_in: np.ndarray, v_out: np.ndarray,
+                    ball: tuple[float, float, float]) -> np.ndarray:
+    """Rebound minus v_out (3) and |n|^2 - 1 of x = (n, s), the paddle moving at s n / |n|."""
+    n = x[:3] / math.sqrt(x[0] ** 2 + x[1] ** 2 + x[2] ** 2)
+    f = np.empty(4)
+    f[:3] = _rebound_velocity(v_in, w_in, n, x[3] * n, ball) - v_out
+    f[3] = x[0] ** 2 + x[1] ** 2 + x[2] ** 2 - 1.0
+    return f
+
+
+@numba.njit("Tuple((boolean, float64[::1], float64[::1]))(float64[::1], float64[::1], "
+            "float64[::1], float64[::1], float64, UniTuple(float64, 3), float64, float64)",
+            cache=True, nogil=True)
+def _along_kernel(v_in: np.ndarray, w_in: np.ndarray, v_out: np.ndarray, n0: np.ndarray,
+                  s0: float, ball: tuple[float, float, float], h: float, cos_max: float
+                  ) -> tuple[bool, np.ndarray, np.ndarray]:
+    """`_along_normal`'s Gauss-Newton: (found within the turn bound, n (3,), v_P (3,))."""
+    x = np.array([n0[0], n0[1], n0[2], s0])
+    J = np.empty((4, 4))
+    for _ in range(12):
+        f0 = _along_residual(x, v_in, w_in, v_out, ball)
+        if np.max(np.abs(f0)) < 1e-5:
+            n = x[:3] / math.sqrt(x[0] ** 2 + x[1] ** 2 + x[2] ** 2)
+            return n[0] * n0[0] + n[1] * n0[1] + n[2] * n0[2] >= cos_max, n, x[3] * n
+        for k in range(4):
+            xk = x.copy()
+            xk[k] += h
+            J[:, k] = (_along_residual(xk, v_in, w_in, v_out, ball) - f0) / h
+        x = x - np.linalg.lstsq(J, f0)[0]
+    return False, n0, s0 * n0
+
+
+def _ball(ball_params: BallParams) -> tuple[float, float, float]:
+    """(paddle restitution, paddle friction, radius) for the kernels."""
+    return (float(ball_params.paddle_restitution), float(ball_params.paddle_friction),
+            float(ball_params.radius))
+
+
+def _vec(a: np.ndarray) -> np.ndarray:
+    return np.array(a, dtype=float, order="C").reshape(3)
+
+
+def _mirror_velocity(v_in: np.ndarray, w_in: np.ndarray, n: np.ndarray, v_out: np.ndarray,
+                     v_P: np.ndarray, ball_params: BallParams, h: float) -> np.ndarray:
+    """Paddle velocity [m/s] whose rebound (with friction) gives v_out (a compiled kernel).
+
+    Gauss-Newton from v_P, six steps at most, to 1e-4 m/s.
+    """
+    return _mirror_kernel(_vec(v_in), _vec(w_in), _vec(n), _vec(v_out), _vec(v_P),
+                          _ball(ball_params), float(h))
 
 
 def _along_normal(v_in: np.ndarray, w_in: np.ndarray, v_out: np.ndarray, n0: np.ndarray,
@@ -70,23 +130,11 @@ def _along_normal(v_in: np.ndarray, w_in: np.ndarray, v_out: np.ndarray, n0: np.
     """A normal n and paddle velocity s n [m/s] whose rebound gives v_out, or None.
 
     Gauss-Newton on x = (n, s) (n kept unit by normalising; a fourth equation |n| = 1 fixes
-    the scale), from the mirror law's (n0, s0).
+    the scale), from the mirror law's (n0, s0); a compiled kernel.
     """
-    x = np.array([*n0, s0])
-
-    def residual(x: np.ndarray) -> np.ndarray:
-        n = x[:3] / np.linalg.norm(x[:3])
-        v = paddle_rebound(v_in, w_in, n, _along(x), ball_params)[0]
-        return np.array([*(v - v_out), float(x[:3] @ x[:3]) - 1.0])
-
-    for _ in range(12):
-        f0 = residual(x)
-        if np.max(np.abs(f0)) < 1e-5:
-            n = x[:3] / np.linalg.norm(x[:3])
-            return (n, _along(x)) if float(n @ n0) >= math.cos(_MAX_FACE_TURN) else None
-        J = np.column_stack([(residual(x + h * e) - f0) / h for e in np.eye(4)])
-        x = x - np.linalg.lstsq(J, f0, rcond=None)[0]
-    return None
+    found, n, v_P = _along_kernel(_vec(v_in), _vec(w_in), _vec(v_out), _vec(n0), float(s0),
+                                  _ball(ball_params), float(h), math.cos(_MAX_FACE_TURN))
+    return (n, v_P) if found else None
 
 
 def paddle_motion(v_in: np.ndarray, w_in: np.ndarray, v_out: np.ndarray,
