@@ -32,6 +32,22 @@ from ._table import BallEvent, BallModelError, BallParams, PaddleMotion
 __all__ = ["BallSystem", "PaddleSelector", "connect_paddle"]
 
 
+class _EventLog(tuple):
+    """The events recorded so far, shared by the Context's copies.
+
+    An update stores a new log and an event is never changed once recorded, so a copy need
+    not deep-copy every event with its arrays at every step.
+    """
+
+    __slots__ = ()
+
+    def __copy__(self) -> _EventLog:
+        return self
+
+    def __deepcopy__(self, memo: dict) -> _EventLog:
+        return self
+
+
 class BallSystem(LeafSystem):
     """Analytic ping-pong ball.
 
@@ -75,7 +91,7 @@ class BallSystem(LeafSystem):
         self.time_step = time_step
         self._n_sub = max(1, int(math.ceil(time_step / self.params.max_substep - 1e-9)))
         self._state_index = self.DeclareDiscreteState(np.concatenate([x0, [1.0]]))
-        self._events_index = self.DeclareAbstractState(AbstractValue.Make(()))
+        self._events_index = self.DeclareAbstractState(AbstractValue.Make(_EventLog()))
         if n_paddles not in (1, 2):
             raise BallModelError(f"n_paddles must be 1 or 2, got {n_paddles!r}")
         self._paddle_ports = [
@@ -154,8 +170,7 @@ class BallSystem(LeafSystem):
         if events:
             old = context.get_abstract_state(self._events_index).get_value()
             state.get_mutable_abstract_state(self._events_index).set_value(
-                tuple(old) + tuple(events)
-            )
+                _EventLog((*old, *events)))
 
     def _calc_state(self, context: Context, output) -> None:
         output.SetFromVector(context.get_discrete_state(self._state_index).get_value()[0:9])
