@@ -99,6 +99,7 @@ CASES = [
     ([], "robot: {stepping: {v_max_x: 0.0}}", "robot.stepping.v_max_x"),
     ([], "predictor: {strike_point: everywhere}", "predictor.strike_point"),
     ([], "striking: {face_rule: brush}", "striking.face_rule"),
+    ([], "ik: {major_iterations: 0}", "ik.major_iterations"),
     (["--jobs", "2"], "model: {CORRUPT_MODEL}", "model"),
     # Ball files.
     (["rally", "--balls", "{EMPTY}"], None, "--balls"),

@@ -29,7 +29,7 @@ from pingpong.exceptions import UnreachablePoseError
 
 from ._chain import ArmChain
 from ._dls import dls_loop
-from ._ik_options import IkOptions, select_solver
+from ._ik_options import IkOptions, select_solver, solver_options
 from ._model import Face, add_arm_and_table, face_normal_sign, joint_limits
 from ._spec import RobotSpec
 
@@ -95,6 +95,7 @@ class ArmKinematics:
         self.world_frame = self.plant.world_frame()
         self.limits = joint_limits(self.plant, self.scene.robot)
         self.solver = select_solver()
+        self._solver_options = solver_options(self.solver, self.options.major_iterations)
         _LOGGER.info("arm IK solver: %s", self.solver.solver_id().name())
         self.chain = ArmChain.from_plant(
             self.plant, self._plant_context, self.scene.robot.arm_joints, self.paddle_frame,
@@ -276,7 +277,7 @@ class ArmKinematics:
                 prog.AddQuadraticErrorCost(
                     opts.continuity_weight * np.eye(7), np.asarray(q_previous), q_arm
                 )
-            result = self.solver.Solve(prog, self._full(seed), None)
+            result = self.solver.Solve(prog, self._full(seed), self._solver_options)
             q = np.clip(result.GetSolution(q_arm), self.limits.lower, self.limits.upper)
             res = self.residuals(q, p_WP, n_W, face)
             if result.is_success():
