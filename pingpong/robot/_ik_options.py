@@ -60,9 +60,10 @@ class IkOptions:
             there (the rest of the arm solves the task); 0 (the default) turns this off, and
             such a knot goes to the full solver. Changes the knots where it acts.
         major_iterations: Iteration cap of one full-solver run (SNOPT's major iterations,
-            IPOPT's ``max_iter``). Over 20 rally balls every successful SNOPT run needed
-            fewer than 150, while the runs that fail (the next seed is tried, or the pose is
-            unreachable) ran on for up to 0.3 s each at the solver's own cap.
+            IPOPT's ``max_iter``). Over 20 rally balls every successful SNOPT run stayed
+            below it, while the runs that fail (the next seed is tried, or the pose is
+            unreachable) ran on for up to 0.3 s each at the solver's own cap; a cap of 100
+            already stops a cold solve of a paper striking point short of its tolerance.
 
     """
 
@@ -79,6 +80,6 @@ class IkOptions:
     dls_polish: float = 0.02
     dls_limit_margin: float = 0.05
     dls_clamp_iterations: int = 0
-    major_iterations: int = 100
+    major_iterations: int = 300
 
 

@@ -336,10 +336,14 @@ class ArmKinematics:
                           if stop_tolerances is None else stop_tolerances)
         target = self.posture if q_pull is None else q_pull
         n_iter = opts.dls_max_iterations + 1 if max_iterations is None else max_iterations
-        args = (p_WP, n_W, sign, (stop_p, stop_a), target, limit_zone, limit_gain)
-        q, done, e_p, angle = self._dls_loop(q, *args, n_iter, clamp=False)
+        args = (p_WP, n_W, sign, (stop_p, stop_a), target,
+                (self.limits.lower, self.limits.upper, limit_zone),
+                (limit_gain, opts.dls_posture_gain, opts.dls_rotation_length,
+                 opts.dls_damping**2))
+        q, done, e_p, angle = dls_loop(self._chain_arrays, q, *args, n_iter, clamp=False)
         if not done and opts.dls_clamp_iterations > 0:
-            q, done, e_p, angle = self._dls_loop(q, *args, opts.dls_clamp_iterations, clamp=True)
+            q, done, e_p, angle = dls_loop(self._chain_arrays, q, *args,
+                                           opts.dls_clamp_iterations, clamp=True)
         if done:
             return q, True
         if stop_tolerances is not None:
@@ -347,33 +351,4 @@ class ArmKinematics:
         return q, bool(
             np.max(np.abs(e_p)) <= opts.position_tolerance and angle <= opts.angle_tolerance
         )
-
-    def _dls_loop(self, q: np.ndarray, p_WP: np.ndarray, n_W: np.ndarray, sign: float,
-                  stop: tuple[float, float], target: np.ndarray, limit_zone: float,
-                  limit_gain: float, n_iter: int, clamp: bool
-                  ) -> tuple[np.ndarray, bool, np.ndarray, float]:
-        """The iterations of `refine_dls` (``clamp``: with joints held at their limits).
-
-        Args:
-            q: Initial joint angles within the limits, shape (7,) [rad].
-            p_WP: Target blade centre, shape (3,) [m].
-            n_W: Target normal (unit), shape (3,).
-            sign: The face's sign of the paddle's z axis (+1 forehand, -1 backhand).
-            stop: (position [m], angle [rad]) at which to stop.
-            target: Null-space posture target, shape (7,) [rad].
-            limit_zone: Width of the pushed band inside the limits [rad].
-            limit_gain: Fraction of the intrusion removed per iteration [-].
-            n_iter: Iteration cap.
-            clamp: Hold the joints at a limit that a step pushes beyond it.
-
-        Returns:
-            (q (7,) [rad], whether ``stop`` was met, the last position error (3,) [m] and
-            normal angle [rad]).
-        """
-        opts = self.options
-        limits = (self.limits.lower, self.limits.upper, limit_zone)
-        gains = (limit_gain, opts.dls_posture_gain, opts.dls_rotation_length,
-                 opts.dls_damping**2)
-        return dls_loop(self._chain_arrays, q, p_WP, n_W, sign, stop, target, limits, gains,
-                        n_iter, clamp)
 
