@@ -146,3 +146,15 @@ def test_trajectory_with_a_given_first_knot_and_a_guide(kin):
         pos, ang = kin.residuals(traj.q_knots[k], p_WP[k], N_FORWARD_W, Face.FOREHAND)
         assert pos < 1e-3 * np.sqrt(3) and ang < 1e-2
     assert traj.full_solves == 0
+
+
+def test_the_iteration_cap_reaches_the_solver(kin):
+    """`ik.major_iterations` bounds the full solver: one iteration cannot solve a cold paper
+    point that the default cap solves, and the pose is reported unreachable."""
+    from pingpong.robot import IkOptions
+
+    p_WS = paper_striking_points_W()["forehand"]
+    kin.solve_pose(p_WS, N_FORWARD_W, Face.FOREHAND)
+    capped = ArmKinematics(options=IkOptions(major_iterations=1))
+    with pytest.raises(UnreachablePoseError):
+        capped.solve_pose(p_WS, N_FORWARD_W, Face.FOREHAND)
