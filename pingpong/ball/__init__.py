@@ -16,6 +16,7 @@ from ._flight import (
     rk4_step,
 )
 from ._kernels import rebound_kernel
+from ._planes import planes_kernel
 from ._rebound import (
     impulse_rebound,
     kinetic_energy,
@@ -106,6 +107,7 @@ __all__ = [
     "load_ball_states",
     "locate_event",
     "paddle_rebound",
+    "planes_kernel",
     "rebound_kernel",
     "paper_point_balls",
     "record_from_state",

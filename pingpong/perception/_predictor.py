@@ -1,8 +1,8 @@
 """Predict the virtual striking point: where the ball crosses the hitting plane y = y_strike.
 
 The estimate (mean, covariance) is rolled forward through the table bounce with the same
-physics as the simulation (`pingpong.ball.advance`), for all unscented sigma points at once (one
-vectorised rollout), giving p_WS, t_S and v_in with their covariance.
+physics as the simulation (`pingpong.ball.advance`, compiled in `pingpong.ball.planes_kernel`),
+for every unscented sigma point, giving p_WS, t_S and v_in with their covariance.
 """
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 from filterpy.kalman import MerweScaledSigmaPoints
 
-from pingpong.ball import BallEvent, BallModelError, BallParams, advance, locate_event, rk4_step
+from pingpong.ball import BallModelError, BallParams, planes_kernel
 
 __all__ = ["PlaneCrossing", "PredictorParams", "StrikePrediction", "cross_plane", "predict_strike"]
 
@@ -68,6 +68,9 @@ def cross_plane(
 ) -> PlaneCrossing:
     """Fly ball states until each crosses the plane y = y_strike (either direction).
 
+    Each flight is `pingpong.ball.planes_kernel` (compiled); equal rows to several planes are
+    flown once.
+
     Args:
         X0: Start states, shape (N, 9).
         y_strike: Plane offset, m; or one per row, shape (N,).
@@ -82,123 +85,19 @@ def cross_plane(
     """
     X = np.array(X0, float, copy=True)
     n = X.shape[0]
-    if n > 1 and np.all(X == X[:1]):  # one flight to many planes: fly it once
-        return _cross_planes_of_one(X[:1], y_strike, params, horizon, step, require_bounce)
-    alive = np.ones(n, dtype=bool)
-    pending = np.ones(n, dtype=bool)
-    bounced = np.zeros(n, dtype=bool)
-    n_bounces = np.zeros(n, dtype=int)
-    y_strike = np.broadcast_to(np.asarray(y_strike, dtype=float), (n,))
-    valid = np.zeros(n, dtype=bool)
-    t_cross = np.full(n, np.nan)
-    X_cross = np.full((n, 9), np.nan)
-    t = 0.0
-    events: list[BallEvent] = []
+    ys = np.array(np.broadcast_to(np.asarray(y_strike, dtype=float), (n,)), order="C")
+    phys = (float(params.k_magnus), float(params.k_drag), float(params.gravity),
+            float(params.radius), float(params.table_restitution), float(params.table_friction))
     n_steps = int(math.ceil(horizon / step))
-    for _ in range(n_steps):
-        events.clear()
-        was_alive = alive.copy()
-        Xn = advance(X, step, params, alive, t0=t, events=events)
-        for e in events:
-            if e.kind == "table":
-                bounced[e.row] = True
-                n_bounces[e.row] += pending[e.row] and e.p_WB[1] < 0.0
-        g0 = X[:, 1] - y_strike
-        g1 = Xn[:, 1] - y_strike
-        crossed = pending & (np.sign(g0) != np.sign(g1)) & (g0 != 0.0)
-        if np.any(crossed):
-            idx = np.flatnonzero(crossed)
-            _locate(idx, X, Xn, g0, g1, events, was_alive, alive, t, step, y_strike, params,
-                    t_cross, X_cross)
-            pending[idx] = False
-            valid[idx] = bounced[idx] | (not require_bounce)
-        X = Xn
-        t += step
-        pending &= alive
-        if not np.any(pending):
-            break
-    t_cross[~valid] = np.nan
-    X_cross[~valid] = np.nan
-    return PlaneCrossing(valid, t_cross, X_cross, bounced, n_bounces)
-
-
-def _cross_planes_of_one(X: np.ndarray, y_strike: float | np.ndarray, params: BallParams,
-                         horizon: float, step: float, require_bounce: bool) -> PlaneCrossing:
-    """`cross_plane` of N equal states (the first, X shape (1, 9)) to N planes y_strike (N,).
-
-    The same steps as `cross_plane` on one row: every row's flight is this row's (to rounding
-    of the batched arithmetic, ~1e-16), its crossings and bounces counted for every plane.
-    """
-    y_strike = np.asarray(y_strike, dtype=float).reshape(-1)
-    n = y_strike.size
-    alive = np.ones(1, dtype=bool)
-    pending = np.ones(n, dtype=bool)
-    bounced = np.zeros(n, dtype=bool)
-    n_bounces = np.zeros(n, dtype=int)
-    valid = np.zeros(n, dtype=bool)
-    t_cross = np.full(n, np.nan)
-    X_cross = np.full((n, 9), np.nan)
-    t = 0.0
-    events: list[BallEvent] = []
-    for _ in range(int(math.ceil(horizon / step))):
-        events.clear()
-        was_alive = alive.copy()
-        Xn = advance(X, step, params, alive, t0=t, events=events)
-        for e in events:
-            if e.kind == "table":
-                bounced[:] = True
-                n_bounces += pending & (e.p_WB[1] < 0.0)
-        g0 = X[0, 1] - y_strike
-        g1 = Xn[0, 1] - y_strike
-        crossed = pending & (np.sign(g0) != np.sign(g1)) & (g0 != 0.0)
-        if np.any(crossed):
-            idx = np.flatnonzero(crossed)
-            rows = [BallEvent(e.kind, e.t, e.p_WB, row=int(i)) for e in events for i in idx]
-            _locate(idx, np.repeat(X, n, axis=0), np.repeat(Xn, n, axis=0), g0, g1, rows,
-                    np.repeat(was_alive, n), np.repeat(alive, n), t, step, y_strike, params,
-                    t_cross, X_cross)
-            pending[idx] = False
-            valid[idx] = bounced[idx] | (not require_bounce)
-        X = Xn
-        t += step
-        pending &= alive[0]
-        if not np.any(pending):
-            break
-    t_cross[~valid] = np.nan
-    X_cross[~valid] = np.nan
-    return PlaneCrossing(valid, t_cross, X_cross, bounced, n_bounces)
-
-
-def _locate(idx: np.ndarray, X: np.ndarray, Xn: np.ndarray, g0: np.ndarray, g1: np.ndarray,
-            events: list[BallEvent], was_alive: np.ndarray, alive: np.ndarray, t: float,
-            step: float, y_strike: np.ndarray, params: BallParams, t_cross: np.ndarray,
-            X_cross: np.ndarray) -> None:
-    """Locate the crossings of rows ``idx`` in the step from t [s] (fills t_cross, X_cross)."""
-    # Locate from the state at the step start; a bounce inside this step is rare (the
-    # plane is off the table) and then the end state is used with a backward search.
-    bounced_now = {e.row for e in events if e.kind == "table"}
-    plain = np.array([i not in bounced_now for i in idx], dtype=bool)
-    plain |= was_alive[idx] & ~alive[idx]  # stopped at the end of the step: go forward
-    if np.any(plain):
-        ip = idx[plain]
-        # y(t) is nearly linear: one Newton step after the secant is sub-micrometre.
-        tau, Xc = locate_event(X[ip], step, g0[ip], g1[ip],
-                               lambda Y, ys=y_strike[ip]: (Y[:, 1] - ys, Y[:, 4]),
-                               params, iterations=1)
-        t_cross[ip] = t + tau[:, 0]
-        X_cross[ip] = Xc
-    if np.any(~plain):
-        # Bounce and crossing in the same step: search backward from the step end
-        # (the plane lies beyond the table, so the crossing follows the bounce).
-        ib = idx[~plain]
-        Xe = Xn[ib]
-        back = np.zeros((ib.size, 1))
-        Xc = Xe
-        for _ in range(3):
-            back = back + ((Xc[:, 1] - y_strike[ib]) / Xc[:, 4])[:, None]
-            Xc = rk4_step(Xe, -back, params)
-        t_cross[ib] = t + step - back[:, 0]
-        X_cross[ib] = Xc
+    if n > 1 and np.all(X == X[:1]):  # one flight to many planes: fly it once
+        return PlaneCrossing(*planes_kernel(np.ascontiguousarray(X[0]), ys, float(step),
+                                            n_steps, bool(require_bounce), phys))
+    rows = [planes_kernel(np.ascontiguousarray(X[k]), ys[k:k + 1], float(step), n_steps,
+                          bool(require_bounce), phys) for k in range(n)]
+    return PlaneCrossing(*(np.concatenate([r[f] for r in rows]) if rows else empty
+                           for f, empty in enumerate((np.zeros(0, bool), np.zeros(0),
+                                                      np.zeros((0, 9)), np.zeros(0, bool),
+                                                      np.zeros(0, int)))))
 
 
 @functools.lru_cache(maxsize=8)

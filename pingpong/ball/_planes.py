@@ -1,0 +1,156 @@
+"""One ball's flight, with the table, net and floor, through planes y = const (a numba kernel).
+
+The compiled counterpart of `pingpong.perception.cross_plane` for one flight: the steps of
+`pingpong.ball.advance` (the bounce located by two Newton steps and the table rebound, the
+net and the floor stopping the ball) and each plane's crossing located as the batched loop
+locates it (one Newton step from the step start, or a backward search from the step end
+when the ball bounced in that step). The same expressions in the same order: the same bits
+(tests/test_planes_kernel.py compares them with the batched numpy loop). Its signature is
+given, so it is compiled (or loaded from numba's cache) when `pingpong.ball` is imported.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+from ._kernels import _newton, _rk4_row, rebound_kernel
+from ._table import FLOOR_Z, NET_HALF_LENGTH, NET_HEIGHT, TABLE_HALF_LENGTH, TABLE_HALF_WIDTH
+
+__all__ = ["planes_kernel"]
+
+
+@numba.njit(cache=True, nogil=True)
+def _sign(a: float) -> float:
+    """Numpy's sign of a float (0 at 0)."""
+    return 1.0 if a > 0.0 else (-1.0 if a < 0.0 else 0.0)
+
+
+@numba.njit(cache=True, nogil=True)
+def _uneventful(x: np.ndarray, xn: np.ndarray, R: float) -> bool:
+    """No table-plane, net-plane or floor crossing from x to xn (each (1, 9))."""
+    z0, zn, y0, yn = x[0, 2], xn[0, 2], x[0, 1], xn[0, 1]
+    table = z0 >= R and zn < R
+    net = (y0 > 0.0) != (yn > 0.0) or (y0 < 0.0) != (yn < 0.0)
+    return not (table or (net and y0 != 0.0) or zn < FLOOR_Z + R)
+
+
+@numba.njit(cache=True, nogil=True)
+def _step(x: np.ndarray, h: float, phys: tuple, xn: np.ndarray, work: np.ndarray
+          ) -> tuple[bool, float, float]:
+    """`advance` of one moving ball x (1, 9) by h [s] into xn (1, 9).
+
+    ``phys`` = (k_magnus, k_drag, gravity, radius, table restitution, table friction).
+    Returns (still moving, time of a table bounce in the step or NaN [s], its y [m]).
+    """
+    k_magnus, kd, g, R, e_table, mu_table = phys
+    coefficients = (k_magnus, kd, g)
+    _rk4_row(x, 0, h, k_magnus, kd, g, xn)
+    t_bounce, y_bounce = math.nan, math.nan
+    if _uneventful(x, xn, R):
+        return True, t_bounce, y_bounce
+    if x[0, 2] >= R and xn[0, 2] < R:
+        g0, g1 = x[0, 2] - R, xn[0, 2] - R
+        tau = _newton(x, h * g0 / (g0 - g1), h, 2, R, 2, coefficients, work)
+        if abs(work[0, 0]) <= TABLE_HALF_WIDTH and abs(work[0, 1]) <= TABLE_HALF_LENGTH:
+            v, w = rebound_kernel(work[0, 3:6].copy(), work[0, 6:9].copy(),
+                                  np.array([0.0, 0.0, 1.0]), np.zeros(3), e_table, mu_table, R)
+            work[0, 3:6] = v
+            work[0, 6:9] = w
+            t_bounce, y_bounce = tau, work[0, 1]
+            bounced = work.copy()
+            _rk4_row(bounced, 0, h - tau, k_magnus, kd, g, xn)
+    if _sign(x[0, 1]) != _sign(xn[0, 1]) and x[0, 1] != 0.0:
+        frac = x[0, 1] / (x[0, 1] - xn[0, 1])
+        pc = x[0, 0:3] + frac * (xn[0, 0:3] - x[0, 0:3])
+        if abs(pc[2] - (NET_HEIGHT + R)) < 0.2 * g * h * h + 1e-3:
+            _newton(x, h * x[0, 1] / (x[0, 1] - xn[0, 1]), h, 1, 0.0, 2, coefficients, work)
+            pc = work[0, 0:3].copy()
+        if abs(pc[0]) <= NET_HALF_LENGTH and pc[2] < NET_HEIGHT + R and pc[2] > -R:
+            xn[0, 0:3] = pc
+            xn[0, 3:9] = 0.0
+            return False, t_bounce, y_bounce
+    if xn[0, 2] < FLOOR_Z + R:
+        xn[0, 2] = FLOOR_Z + R
+        xn[0, 3:9] = 0.0
+        return False, t_bounce, y_bounce
+    return True, t_bounce, y_bounce
+
+
+@numba.njit(cache=True, nogil=True)
+def _locate(x: np.ndarray, xn: np.ndarray, y: float, t: float, step: float, forward: bool,
+            coefficients: tuple, out: np.ndarray) -> float:
+    """The crossing of y = y in the step from t [s]: its time [s]; row 0 of out its state.
+
+    ``forward``: one Newton step from the step start; else (a bounce in the step) a backward
+    search of three steps from the step end.
+    """
+    k_magnus, kd, g = coefficients
+    if forward:
+        g0, g1 = x[0, 1] - y, xn[0, 1] - y
+        tau = _newton(x, step * g0 / (g0 - g1), step, 1, y, 1, coefficients, out)
+        return t + tau
+    back = 0.0
+    out[0, :] = xn[0, :]
+    for _ in range(3):
+        back = back + (out[0, 1] - y) / out[0, 4]
+        _rk4_row(xn, 0, -back, k_magnus, kd, g, out)
+    return t + step - back
+
+
+@numba.njit("Tuple((boolean[::1], float64[::1], float64[:, ::1], boolean[::1], int64[::1]))("
+            "float64[::1], float64[::1], float64, int64, boolean, UniTuple(float64, 6))",
+            cache=True, nogil=True)
+def planes_kernel(x0: np.ndarray, ys: np.ndarray, step: float, n_steps: int,
+                  require_bounce: bool, phys: tuple
+                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """One flight from x0 (9,) through the planes y = ys (n,) (`cross_plane`'s outputs).
+
+    ``phys`` as `_step`. Returns (valid (n,), t (n,) [s], X (n, 9) at the crossings, bounced
+    (n,): a table bounce before the crossing, n_bounces (n,): bounces on the robot's half
+    (y < 0) before it); t and X NaN where not valid.
+    """
+    n = ys.shape[0]
+    valid = np.zeros(n, dtype=np.bool_)
+    pending = np.ones(n, dtype=np.bool_)
+    bounced = np.zeros(n, dtype=np.bool_)
+    n_bounces = np.zeros(n, dtype=np.int64)
+    t_cross = np.full(n, np.nan)
+    X_cross = np.full((n, 9), np.nan)
+    coefficients = (phys[0], phys[1], phys[2])
+    x = x0.reshape(1, 9).copy()
+    xn = np.empty((1, 9))
+    work = np.empty((1, 9))
+    out = np.empty((1, 9))
+    alive, any_bounce, t = True, False, 0.0
+    for _ in range(n_steps):
+        was_alive = alive
+        alive, t_bounce, y_bounce = _step(x, step, phys, xn, work)
+        bounce_now = not math.isnan(t_bounce)
+        if bounce_now:
+            any_bounce = True
+        for k in range(n):
+            if bounce_now and pending[k] and y_bounce < 0.0:
+                n_bounces[k] += 1
+            g0, g1 = x[0, 1] - ys[k], xn[0, 1] - ys[k]
+            if pending[k] and _sign(g0) != _sign(g1) and g0 != 0.0:
+                forward = not bounce_now or (was_alive and not alive)
+                t_cross[k] = _locate(x, xn, ys[k], t, step, forward, coefficients, out)
+                X_cross[k] = out[0]
+                pending[k] = False
+                valid[k] = any_bounce or not require_bounce
+        if any_bounce:
+            bounced[:] = True
+        x[0, :] = xn[0, :]
+        t += step
+        if not alive:
+            pending[:] = False
+        if not pending.any():
+            break
+    for k in range(n):
+        if not valid[k]:
+            t_cross[k] = np.nan
+            X_cross[k] = np.nan
+    return valid, t_cross, X_cross, bounced, n_bounces
