@@ -18,28 +18,9 @@ from pingpong.perception import PlaneCrossing, cross_plane
 PARAMS = BallParams()
 
 
-def _reference(
-    X0: np.ndarray,
-    y_strike: float | np.ndarray,
-    params: BallParams,
-    horizon: float = 2.0,
-    step: float = 0.08,
-    require_bounce: bool = True,
-) -> PlaneCrossing:
-    """Fly ball states until each crosses the plane y = y_strike (either direction).
-
-    Args:
-        X0: Start states, shape (N, 9).
-        y_strike: Plane offset, m; or one per row, shape (N,).
-        params: Ball coefficients.
-        horizon: Longest flight, s.
-        step: RK4 step, s (bounces and the crossing are located inside a step).
-        require_bounce: If True a crossing before any table bounce makes the row invalid.
-
-    Returns:
-        The `PlaneCrossing`.
-
-    """
+def _reference(X0: np.ndarray, y_strike: float | np.ndarray, params: BallParams,
+               horizon: float, step: float, require_bounce: bool) -> PlaneCrossing:
+    """`cross_plane` as the batched numpy loop computed it (same arguments and result)."""
     X = np.array(X0, float, copy=True)
     n = X.shape[0]
     if n > 1 and np.all(X == X[:1]):  # one flight to many planes: fly it once
