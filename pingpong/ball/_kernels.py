@@ -31,7 +31,7 @@ def _acc(ux: float, uy: float, uz: float, wx: float, wy: float, wz: float, kd: f
 
 
 @numba.njit(cache=True, nogil=True)
-def _rk4_row(X: np.ndarray, i: int, h: float, k_magnus: float, kd: float, g: float,
+def rk4_row(X: np.ndarray, i: int, h: float, k_magnus: float, kd: float, g: float,
              out: np.ndarray) -> None:
     """Row i of out: [p, v] of row i of X (N, 9) after one RK4 step of h [s]; spin copied."""
     vx, vy, vz = X[i, 3], X[i, 4], X[i, 5]
@@ -61,7 +61,7 @@ def rk4_kernel(X: np.ndarray, h: float, k_magnus: float, kd: float, g: float) ->
     """States (N, 9) after one RK4 step of h [s]; the spin kept."""
     out = np.empty_like(X)
     for i in range(X.shape[0]):
-        _rk4_row(X, i, h, k_magnus, kd, g, out)
+        rk4_row(X, i, h, k_magnus, kd, g, out)
     return out
 
 
@@ -72,12 +72,12 @@ def rk4_rows_kernel(X: np.ndarray, h: np.ndarray, k_magnus: float, kd: float, g:
     """States (N, 9) after one RK4 step of h[i] [s] each (h of shape (N,))."""
     out = np.empty_like(X)
     for i in range(X.shape[0]):
-        _rk4_row(X, i, h[i], k_magnus, kd, g, out)
+        rk4_row(X, i, h[i], k_magnus, kd, g, out)
     return out
 
 
 @numba.njit(cache=True, nogil=True)
-def _newton(x: np.ndarray, tau: float, step: float, axis: int, offset: float, iterations: int,
+def newton_row(x: np.ndarray, tau: float, step: float, axis: int, offset: float, iterations: int,
             coefficients: tuple[float, float, float], work: np.ndarray) -> float:
     """`pingpong.ball.locate_event` for one state x (1, 9) from the guess tau [s].
 
@@ -86,12 +86,12 @@ def _newton(x: np.ndarray, tau: float, step: float, axis: int, offset: float, it
     """
     k_magnus, kd, g = coefficients
     tau = min(max(tau, 0.0), step)
-    _rk4_row(x, 0, tau, k_magnus, kd, g, work)
+    rk4_row(x, 0, tau, k_magnus, kd, g, work)
     for _ in range(iterations):
         value, slope = work[0, axis] - offset, work[0, axis + 3]
         delta = -value / slope if abs(slope) > 1e-9 else 0.0
         tau = min(max(tau + delta, 0.0), step)
-        _rk4_row(x, 0, tau, k_magnus, kd, g, work)
+        rk4_row(x, 0, tau, k_magnus, kd, g, work)
     return tau
 
 
@@ -100,11 +100,11 @@ def _net_height(x: np.ndarray, xn: np.ndarray, step: float, iterations: int,
                 coefficients: tuple[float, float, float], work: np.ndarray) -> float:
     """Height [m] where the flight crosses y = 0 in the step from x to xn (each (1, 9))."""
     if iterations > 0:
-        _newton(x, step * x[0, 1] / (x[0, 1] - xn[0, 1]), step, 1, 0.0, iterations,
+        newton_row(x, step * x[0, 1] / (x[0, 1] - xn[0, 1]), step, 1, 0.0, iterations,
                 coefficients, work)
         return work[0, 2]
     k_magnus, kd, g = coefficients
-    _rk4_row(x, 0, step * (-x[0, 1] / (xn[0, 1] - x[0, 1])), k_magnus, kd, g, work)
+    rk4_row(x, 0, step * (-x[0, 1] / (xn[0, 1] - x[0, 1])), k_magnus, kd, g, work)
     return work[0, 2] + (-work[0, 1] / work[0, 4]) * work[0, 5]
 
 
@@ -115,14 +115,14 @@ def _landing(x: np.ndarray, xn: np.ndarray, step: float, radius: float, iteratio
     """Time [s] from the step start where the flight reaches z = radius; p_land (3,) set."""
     g0, g1 = x[0, 2] - radius, xn[0, 2] - radius
     if iterations > 0:
-        tau = _newton(x, step * g0 / (g0 - g1), step, 2, radius, iterations, coefficients,
+        tau = newton_row(x, step * g0 / (g0 - g1), step, 2, radius, iterations, coefficients,
                       work)
         for k in range(3):
             p_land[k] = work[0, k]
         return tau
     k_magnus, kd, g = coefficients
     tau = step * g0 / (x[0, 2] - xn[0, 2])
-    _rk4_row(x, 0, tau, k_magnus, kd, g, work)
+    rk4_row(x, 0, tau, k_magnus, kd, g, work)
     dt = (radius - work[0, 2]) / work[0, 5]
     for k in range(3):
         p_land[k] = work[0, k] + dt * work[0, k + 3]
@@ -142,7 +142,7 @@ def _fly_row(x: np.ndarray, first: int, last: int, step: float, radius: float,
     xn = np.empty((1, 9))
     work = np.empty((1, 9))
     for i in range(first, last + 1):
-        _rk4_row(x, 0, step, k_magnus, kd, g, xn)
+        rk4_row(x, 0, step, k_magnus, kd, g, xn)
         if math.isnan(z_net[row]) and x[0, 1] < 0.0 and xn[0, 1] >= 0.0:
             z_net[row] = _net_height(x, xn, step, iterations, coefficients, work)
         hit = land and x[0, 2] >= radius and xn[0, 2] < radius

@@ -16,7 +16,7 @@ import math
 import numba
 import numpy as np
 
-from ._kernels import _newton, _rk4_row, rebound_kernel
+from ._kernels import newton_row, rebound_kernel, rk4_row
 from ._table import FLOOR_Z, NET_HALF_LENGTH, NET_HEIGHT, TABLE_HALF_LENGTH, TABLE_HALF_WIDTH
 
 __all__ = ["planes_kernel"]
@@ -47,13 +47,13 @@ def _step(x: np.ndarray, h: float, phys: tuple, xn: np.ndarray, work: np.ndarray
     """
     k_magnus, kd, g, R, e_table, mu_table = phys
     coefficients = (k_magnus, kd, g)
-    _rk4_row(x, 0, h, k_magnus, kd, g, xn)
+    rk4_row(x, 0, h, k_magnus, kd, g, xn)
     t_bounce, y_bounce = math.nan, math.nan
     if _uneventful(x, xn, R):
         return True, t_bounce, y_bounce
     if x[0, 2] >= R and xn[0, 2] < R:
         g0, g1 = x[0, 2] - R, xn[0, 2] - R
-        tau = _newton(x, h * g0 / (g0 - g1), h, 2, R, 2, coefficients, work)
+        tau = newton_row(x, h * g0 / (g0 - g1), h, 2, R, 2, coefficients, work)
         if abs(work[0, 0]) <= TABLE_HALF_WIDTH and abs(work[0, 1]) <= TABLE_HALF_LENGTH:
             v, w = rebound_kernel(work[0, 3:6].copy(), work[0, 6:9].copy(),
                                   np.array([0.0, 0.0, 1.0]), np.zeros(3), e_table, mu_table, R)
@@ -61,12 +61,12 @@ def _step(x: np.ndarray, h: float, phys: tuple, xn: np.ndarray, work: np.ndarray
             work[0, 6:9] = w
             t_bounce, y_bounce = tau, work[0, 1]
             bounced = work.copy()
-            _rk4_row(bounced, 0, h - tau, k_magnus, kd, g, xn)
+            rk4_row(bounced, 0, h - tau, k_magnus, kd, g, xn)
     if _sign(x[0, 1]) != _sign(xn[0, 1]) and x[0, 1] != 0.0:
         frac = x[0, 1] / (x[0, 1] - xn[0, 1])
         pc = x[0, 0:3] + frac * (xn[0, 0:3] - x[0, 0:3])
         if abs(pc[2] - (NET_HEIGHT + R)) < 0.2 * g * h * h + 1e-3:
-            _newton(x, h * x[0, 1] / (x[0, 1] - xn[0, 1]), h, 1, 0.0, 2, coefficients, work)
+            newton_row(x, h * x[0, 1] / (x[0, 1] - xn[0, 1]), h, 1, 0.0, 2, coefficients, work)
             pc = work[0, 0:3].copy()
         if abs(pc[0]) <= NET_HALF_LENGTH and pc[2] < NET_HEIGHT + R and pc[2] > -R:
             xn[0, 0:3] = pc
@@ -90,13 +90,13 @@ def _locate(x: np.ndarray, xn: np.ndarray, y: float, t: float, step: float, forw
     k_magnus, kd, g = coefficients
     if forward:
         g0, g1 = x[0, 1] - y, xn[0, 1] - y
-        tau = _newton(x, step * g0 / (g0 - g1), step, 1, y, 1, coefficients, out)
+        tau = newton_row(x, step * g0 / (g0 - g1), step, 1, y, 1, coefficients, out)
         return t + tau
     back = 0.0
     out[0, :] = xn[0, :]
     for _ in range(3):
         back = back + (out[0, 1] - y) / out[0, 4]
-        _rk4_row(xn, 0, -back, k_magnus, kd, g, out)
+        rk4_row(xn, 0, -back, k_magnus, kd, g, out)
     return t + step - back
 
 
