@@ -26,13 +26,15 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import BodyIndex
 from pydrake.systems.framework import Context, DiagramBuilder, LeafSystem, State
 
+from pingpong._immutable import Immutable
+
 from ._advance import advance
 from ._table import BallEvent, BallModelError, BallParams, PaddleMotion
 
 __all__ = ["BallSystem", "PaddleSelector", "connect_paddle"]
 
 
-class _EventLog(tuple):
+class _EventLog(Immutable, tuple):
     """The events recorded so far, shared by the Context's copies.
 
     An update stores a new log and an event is never changed once recorded, so a copy need
@@ -40,12 +42,6 @@ class _EventLog(tuple):
     """
 
     __slots__ = ()
-
-    def __copy__(self) -> _EventLog:
-        return self
-
-    def __deepcopy__(self, memo: dict) -> _EventLog:
-        return self
 
 
 class BallSystem(LeafSystem):

@@ -6,21 +6,12 @@ import dataclasses
 
 import numpy as np
 
+from pingpong._immutable import Immutable
 from pingpong.perception import StrikePrediction
 
 from ._plan import StrikePlan
 
-__all__ = ["Immutable", "PlannerRecord"]
-
-
-class Immutable:
-    """Mixin of values never changed after construction: a copy of a Context may share them."""
-
-    def __copy__(self) -> Immutable:
-        return self
-
-    def __deepcopy__(self, memo: dict) -> Immutable:
-        return self
+__all__ = ["PlannerRecord"]
 
 
 @dataclasses.dataclass(frozen=True)

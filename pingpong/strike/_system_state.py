@@ -8,10 +8,10 @@ import math
 
 import numpy as np
 
+from pingpong._immutable import Immutable
 from pingpong.perception import BallEstimator
 
 from ._plan import StrikePlan
-from ._record import Immutable
 from ._strike_point import StrikePoint
 
 __all__ = ["CameraState", "EstimateState", "PlanningState", "copy_estimator", "copy_generator"]
