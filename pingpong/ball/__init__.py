@@ -16,7 +16,7 @@ from ._flight import (
     rk4_step,
 )
 from ._kernels import rebound_kernel
-from ._planes import planes_kernel
+from ._planes import planes_kernel, planes_rows_kernel
 from ._rebound import (
     impulse_rebound,
     kinetic_energy,
@@ -108,6 +108,7 @@ __all__ = [
     "locate_event",
     "paddle_rebound",
     "planes_kernel",
+    "planes_rows_kernel",
     "rebound_kernel",
     "paper_point_balls",
     "record_from_state",

@@ -17,6 +17,7 @@ import math
 import numpy as np
 
 from ._flight import rk4_step, skew
+from ._kernels import uneventful_step
 from ._rebound import paddle_rebound, table_rebound
 from ._table import (
     FLOOR_Z,
@@ -101,7 +102,7 @@ def advance(
     """
     R = params.radius
     Xn = rk4_step(X, h, params)
-    if X.shape[0] == 1 and alive[0] and _uneventful(X[0], Xn[0], R):
+    if X.shape[0] == 1 and alive[0] and uneventful_step(X[0], Xn[0], R, FLOOR_Z):
         # One moving ball and no table, net or floor crossing in the step: the general path
         # below would change nothing (this only skips its masks).
         if paddle is not None:
@@ -166,14 +167,6 @@ def _stop_on_floor(Xn: np.ndarray, alive: np.ndarray, R: float, t: float,
         alive[row] = False
         if events is not None:
             events.append(BallEvent("floor", t, Xn[row, 0:3].copy(), row=int(row)))
-
-
-def _uneventful(x: np.ndarray, xn: np.ndarray, R: float) -> bool:
-    """No table-plane, net-plane or floor crossing from state x to xn (each (9,)) [m]."""
-    z0, zn, y0, yn = float(x[2]), float(xn[2]), float(x[1]), float(xn[1])
-    table = z0 >= R and zn < R
-    net = (y0 > 0.0) != (yn > 0.0) or (y0 < 0.0) != (yn < 0.0)
-    return not (table or (net and y0 != 0.0) or zn < FLOOR_Z + R)
 
 
 def _paddle_pose_at(paddle: PaddleMotion, s: float) -> tuple[np.ndarray, np.ndarray]:

@@ -32,7 +32,7 @@ def _acc(ux: float, uy: float, uz: float, wx: float, wy: float, wz: float, kd: f
 
 @numba.njit(cache=True, nogil=True)
 def rk4_row(X: np.ndarray, i: int, h: float, k_magnus: float, kd: float, g: float,
-             out: np.ndarray) -> None:
+            out: np.ndarray) -> None:
     """Row i of out: [p, v] of row i of X (N, 9) after one RK4 step of h [s]; spin copied."""
     vx, vy, vz = X[i, 3], X[i, 4], X[i, 5]
     wx, wy, wz = k_magnus * X[i, 6], k_magnus * X[i, 7], k_magnus * X[i, 8]
@@ -77,8 +77,21 @@ def rk4_rows_kernel(X: np.ndarray, h: np.ndarray, k_magnus: float, kd: float, g:
 
 
 @numba.njit(cache=True, nogil=True)
-def newton_row(x: np.ndarray, tau: float, step: float, axis: int, offset: float, iterations: int,
-            coefficients: tuple[float, float, float], work: np.ndarray) -> float:
+def uneventful_step(x: np.ndarray, xn: np.ndarray, R: float, floor_z: float) -> bool:
+    """No table-plane, net-plane or floor crossing from state x to xn (each (9,)) [m].
+
+    R is the ball radius, floor_z the floor's height [m].
+    """
+    z0, zn, y0, yn = x[2], xn[2], x[1], xn[1]
+    table = z0 >= R and zn < R
+    net = (y0 > 0.0) != (yn > 0.0) or (y0 < 0.0) != (yn < 0.0)
+    return not (table or (net and y0 != 0.0) or zn < floor_z + R)
+
+
+@numba.njit(cache=True, nogil=True)
+def newton_row(x: np.ndarray, tau: float, step: float, axis: int, offset: float,
+               iterations: int, coefficients: tuple[float, float, float], work: np.ndarray
+               ) -> float:
     """`pingpong.ball.locate_event` for one state x (1, 9) from the guess tau [s].
 
     Newton steps on the RK4 step to tau toward x[axis] = offset, each clipped to [0, step];
@@ -101,7 +114,7 @@ def _net_height(x: np.ndarray, xn: np.ndarray, step: float, iterations: int,
     """Height [m] where the flight crosses y = 0 in the step from x to xn (each (1, 9))."""
     if iterations > 0:
         newton_row(x, step * x[0, 1] / (x[0, 1] - xn[0, 1]), step, 1, 0.0, iterations,
-                coefficients, work)
+                   coefficients, work)
         return work[0, 2]
     k_magnus, kd, g = coefficients
     rk4_row(x, 0, step * (-x[0, 1] / (xn[0, 1] - x[0, 1])), k_magnus, kd, g, work)
@@ -116,7 +129,7 @@ def _landing(x: np.ndarray, xn: np.ndarray, step: float, radius: float, iteratio
     g0, g1 = x[0, 2] - radius, xn[0, 2] - radius
     if iterations > 0:
         tau = newton_row(x, step * g0 / (g0 - g1), step, 2, radius, iterations, coefficients,
-                      work)
+                         work)
         for k in range(3):
             p_land[k] = work[0, k]
         return tau

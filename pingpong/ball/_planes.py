@@ -16,25 +16,16 @@ import math
 import numba
 import numpy as np
 
-from ._kernels import newton_row, rebound_kernel, rk4_row
+from ._kernels import newton_row, rebound_kernel, rk4_row, uneventful_step
 from ._table import FLOOR_Z, NET_HALF_LENGTH, NET_HEIGHT, TABLE_HALF_LENGTH, TABLE_HALF_WIDTH
 
-__all__ = ["planes_kernel"]
+__all__ = ["planes_kernel", "planes_rows_kernel"]
 
 
 @numba.njit(cache=True, nogil=True)
 def _sign(a: float) -> float:
     """Numpy's sign of a float (0 at 0)."""
     return 1.0 if a > 0.0 else (-1.0 if a < 0.0 else 0.0)
-
-
-@numba.njit(cache=True, nogil=True)
-def _uneventful(x: np.ndarray, xn: np.ndarray, R: float) -> bool:
-    """No table-plane, net-plane or floor crossing from x to xn (each (1, 9))."""
-    z0, zn, y0, yn = x[0, 2], xn[0, 2], x[0, 1], xn[0, 1]
-    table = z0 >= R and zn < R
-    net = (y0 > 0.0) != (yn > 0.0) or (y0 < 0.0) != (yn < 0.0)
-    return not (table or (net and y0 != 0.0) or zn < FLOOR_Z + R)
 
 
 @numba.njit(cache=True, nogil=True)
@@ -49,7 +40,7 @@ def _step(x: np.ndarray, h: float, phys: tuple, xn: np.ndarray, work: np.ndarray
     coefficients = (k_magnus, kd, g)
     rk4_row(x, 0, h, k_magnus, kd, g, xn)
     t_bounce, y_bounce = math.nan, math.nan
-    if _uneventful(x, xn, R):
+    if uneventful_step(x[0], xn[0], R, FLOOR_Z):
         return True, t_bounce, y_bounce
     if x[0, 2] >= R and xn[0, 2] < R:
         g0, g1 = x[0, 2] - R, xn[0, 2] - R
@@ -60,8 +51,7 @@ def _step(x: np.ndarray, h: float, phys: tuple, xn: np.ndarray, work: np.ndarray
             work[0, 3:6] = v
             work[0, 6:9] = w
             t_bounce, y_bounce = tau, work[0, 1]
-            bounced = work.copy()
-            rk4_row(bounced, 0, h - tau, k_magnus, kd, g, xn)
+            rk4_row(work, 0, h - tau, k_magnus, kd, g, xn)
     if _sign(x[0, 1]) != _sign(xn[0, 1]) and x[0, 1] != 0.0:
         frac = x[0, 1] / (x[0, 1] - xn[0, 1])
         pc = x[0, 0:3] + frac * (xn[0, 0:3] - x[0, 0:3])
@@ -153,4 +143,27 @@ def planes_kernel(x0: np.ndarray, ys: np.ndarray, step: float, n_steps: int,
         if not valid[k]:
             t_cross[k] = np.nan
             X_cross[k] = np.nan
+    return valid, t_cross, X_cross, bounced, n_bounces
+
+
+@numba.njit("Tuple((boolean[::1], float64[::1], float64[:, ::1], boolean[::1], int64[::1]))("
+            "float64[:, ::1], float64[::1], float64, int64, boolean, UniTuple(float64, 6))",
+            cache=True, nogil=True)
+def planes_rows_kernel(X0: np.ndarray, ys: np.ndarray, step: float, n_steps: int,
+                       require_bounce: bool, phys: tuple
+                       ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """`planes_kernel` of each flight X0[k] (N, 9) through its own plane y = ys[k] (N,).
+
+    The outputs are `planes_kernel`'s, one row per flight.
+    """
+    n = X0.shape[0]
+    valid = np.zeros(n, dtype=np.bool_)
+    t_cross = np.full(n, np.nan)
+    X_cross = np.full((n, 9), np.nan)
+    bounced = np.zeros(n, dtype=np.bool_)
+    n_bounces = np.zeros(n, dtype=np.int64)
+    for k in range(n):
+        v, t, X, b, nb = planes_kernel(X0[k], ys[k:k + 1], step, n_steps, require_bounce, phys)
+        valid[k], t_cross[k], bounced[k], n_bounces[k] = v[0], t[0], b[0], nb[0]
+        X_cross[k] = X[0]
     return valid, t_cross, X_cross, bounced, n_bounces

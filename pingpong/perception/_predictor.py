@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 from filterpy.kalman import MerweScaledSigmaPoints
 
-from pingpong.ball import BallModelError, BallParams, planes_kernel
+from pingpong.ball import BallModelError, BallParams, planes_kernel, planes_rows_kernel
 
 __all__ = ["PlaneCrossing", "PredictorParams", "StrikePrediction", "cross_plane", "predict_strike"]
 
@@ -68,8 +68,8 @@ def cross_plane(
 ) -> PlaneCrossing:
     """Fly ball states until each crosses the plane y = y_strike (either direction).
 
-    Each flight is `pingpong.ball.planes_kernel` (compiled); equal rows to several planes are
-    flown once.
+    Each flight is `pingpong.ball.planes_kernel` (compiled; `planes_rows_kernel` for many
+    flights); equal rows to several planes are flown once.
 
     Args:
         X0: Start states, shape (N, 9).
@@ -83,21 +83,16 @@ def cross_plane(
         The `PlaneCrossing`.
 
     """
-    X = np.array(X0, float, copy=True)
+    X = np.array(X0, float, order="C")
     n = X.shape[0]
     ys = np.array(np.broadcast_to(np.asarray(y_strike, dtype=float), (n,)), order="C")
     phys = (float(params.k_magnus), float(params.k_drag), float(params.gravity),
             float(params.radius), float(params.table_restitution), float(params.table_friction))
     n_steps = int(math.ceil(horizon / step))
+    args = (ys, float(step), n_steps, bool(require_bounce), phys)
     if n > 1 and np.all(X == X[:1]):  # one flight to many planes: fly it once
-        return PlaneCrossing(*planes_kernel(np.ascontiguousarray(X[0]), ys, float(step),
-                                            n_steps, bool(require_bounce), phys))
-    rows = [planes_kernel(np.ascontiguousarray(X[k]), ys[k:k + 1], float(step), n_steps,
-                          bool(require_bounce), phys) for k in range(n)]
-    return PlaneCrossing(*(np.concatenate([r[f] for r in rows]) if rows else empty
-                           for f, empty in enumerate((np.zeros(0, bool), np.zeros(0),
-                                                      np.zeros((0, 9)), np.zeros(0, bool),
-                                                      np.zeros(0, int)))))
+        return PlaneCrossing(*planes_kernel(X[0], *args))
+    return PlaneCrossing(*planes_rows_kernel(X, *args))
 
 
 @functools.lru_cache(maxsize=8)
