@@ -138,12 +138,12 @@ class ArmChain:
         chain = cls(*(np.array(a, dtype=float, order="C") for a in (
             X0.rotation().matrix(), X0.translation(), [j.revolute_axis() for j in joints],
             [x.rotation().matrix() for x in links], [x.translation() for x in links])))
+        cols = [j.position_start() for j in joints]
         for q in samples:
             set_positions(q)
             X_WP = plant.CalcRelativeTransform(context, world, paddle_frame)
             J = plant.CalcJacobianSpatialVelocity(context, JacobianWrtVariable.kQDot,
                                                   paddle_frame, np.zeros(3), world, world)
-            cols = [j.position_start() for j in joints]
             R, p, J_chain = chain.kinematics(q)
             error = max(np.max(np.abs(R - X_WP.rotation().matrix())),
                         np.max(np.abs(p - X_WP.translation())),
@@ -154,7 +154,11 @@ class ArmChain:
                                  f"plant's by {error:.3g})")
         return chain
 
+    @property
+    def arrays(self) -> tuple[np.ndarray, ...]:
+        """(R0, p0, axes, link_R, link_p): the chain as the kernels take it."""
+        return self.R0, self.p0, self.axes, self.link_R, self.link_p
+
     def kinematics(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """`chain_kinematics` at q (7,) [rad]: (R_WP (3, 3), p_WP (3,) [m], J (6, 7))."""
-        return chain_kinematics(self.R0, self.p0, self.axes, self.link_R, self.link_p,
-                                np.ascontiguousarray(q, dtype=float))
+        return chain_kinematics(*self.arrays, np.ascontiguousarray(q, dtype=float))

@@ -112,7 +112,7 @@ def dls_loop(chain: tuple[np.ndarray, ...], q: np.ndarray, p_WP: np.ndarray, n_W
     """Damped least squares from q toward the paddle target, on the compiled chain.
 
     Args:
-        chain: (R0, p0, axes, link_R, link_p) of `pingpong.robot._chain.ArmChain`.
+        chain: `pingpong.robot._chain.ArmChain.arrays`.
         q: Initial joint angles within the limits, shape (7,) [rad].
         p_WP: Target blade centre, shape (3,) [m].
         n_W: Target normal (unit), shape (3,).

@@ -101,8 +101,6 @@ class ArmKinematics:
             self.plant, self._plant_context, self.scene.robot.arm_joints, self.paddle_frame,
             self._set_q, [self.limits.lower + f * (self.limits.upper - self.limits.lower)
                           for f in (0.3, 0.8)])  # (the chain is read at q = 0)
-        self._chain_arrays = (self.chain.R0, self.chain.p0, self.chain.axes,
-                              self.chain.link_R, self.chain.link_p)
         # Compile (or load) the refinement's kernel now, not inside the first plan.
         self.refine_dls(self.posture, self.chain.p0, np.array([0.0, 0.0, 1.0]), Face.FOREHAND,
                         max_iterations=1)
@@ -340,9 +338,9 @@ class ArmKinematics:
                 (self.limits.lower, self.limits.upper, limit_zone),
                 (limit_gain, opts.dls_posture_gain, opts.dls_rotation_length,
                  opts.dls_damping**2))
-        q, done, e_p, angle = dls_loop(self._chain_arrays, q, *args, n_iter, clamp=False)
+        q, done, e_p, angle = dls_loop(self.chain.arrays, q, *args, n_iter, clamp=False)
         if not done and opts.dls_clamp_iterations > 0:
-            q, done, e_p, angle = dls_loop(self._chain_arrays, q, *args,
+            q, done, e_p, angle = dls_loop(self.chain.arrays, q, *args,
                                            opts.dls_clamp_iterations, clamp=True)
         if done:
             return q, True
