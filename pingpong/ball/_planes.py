@@ -21,6 +21,11 @@ from ._table import FLOOR_Z, NET_HALF_LENGTH, NET_HEIGHT, TABLE_HALF_LENGTH, TAB
 
 __all__ = ["planes_kernel", "planes_rows_kernel"]
 
+# The kernels' signature: (valid, t, X, bounced, n_bounces) from (flights, ys, step, n_steps,
+# require_bounce, phys); the flights are one state (9,) or one per plane (N, 9).
+_CROSSINGS = "Tuple((boolean[::1], float64[::1], float64[:, ::1], boolean[::1], int64[::1]))"
+_ARGS = "float64[::1], float64, int64, boolean, UniTuple(float64, 6))"
+
 
 @numba.njit(cache=True, nogil=True)
 def _sign(a: float) -> float:
@@ -90,9 +95,14 @@ def _locate(x: np.ndarray, xn: np.ndarray, y: float, t: float, step: float, forw
     return t + step - back
 
 
-@numba.njit("Tuple((boolean[::1], float64[::1], float64[:, ::1], boolean[::1], int64[::1]))("
-            "float64[::1], float64[::1], float64, int64, boolean, UniTuple(float64, 6))",
-            cache=True, nogil=True)
+@numba.njit(cache=True, nogil=True)
+def _no_crossings(n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The kernels' outputs for n planes before any crossing (none valid, NaN times)."""
+    return (np.zeros(n, dtype=np.bool_), np.full(n, np.nan), np.full((n, 9), np.nan),
+            np.zeros(n, dtype=np.bool_), np.zeros(n, dtype=np.int64))
+
+
+@numba.njit(f"{_CROSSINGS}(float64[::1], {_ARGS}", cache=True, nogil=True)
 def planes_kernel(x0: np.ndarray, ys: np.ndarray, step: float, n_steps: int,
                   require_bounce: bool, phys: tuple
                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -103,12 +113,8 @@ def planes_kernel(x0: np.ndarray, ys: np.ndarray, step: float, n_steps: int,
     (y < 0) before it); t and X NaN where not valid.
     """
     n = ys.shape[0]
-    valid = np.zeros(n, dtype=np.bool_)
+    valid, t_cross, X_cross, bounced, n_bounces = _no_crossings(n)
     pending = np.ones(n, dtype=np.bool_)
-    bounced = np.zeros(n, dtype=np.bool_)
-    n_bounces = np.zeros(n, dtype=np.int64)
-    t_cross = np.full(n, np.nan)
-    X_cross = np.full((n, 9), np.nan)
     coefficients = (phys[0], phys[1], phys[2])
     x = x0.reshape(1, 9).copy()
     xn = np.empty((1, 9))
@@ -146,9 +152,7 @@ def planes_kernel(x0: np.ndarray, ys: np.ndarray, step: float, n_steps: int,
     return valid, t_cross, X_cross, bounced, n_bounces
 
 
-@numba.njit("Tuple((boolean[::1], float64[::1], float64[:, ::1], boolean[::1], int64[::1]))("
-            "float64[:, ::1], float64[::1], float64, int64, boolean, UniTuple(float64, 6))",
-            cache=True, nogil=True)
+@numba.njit(f"{_CROSSINGS}(float64[:, ::1], {_ARGS}", cache=True, nogil=True)
 def planes_rows_kernel(X0: np.ndarray, ys: np.ndarray, step: float, n_steps: int,
                        require_bounce: bool, phys: tuple
                        ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -157,11 +161,7 @@ def planes_rows_kernel(X0: np.ndarray, ys: np.ndarray, step: float, n_steps: int
     The outputs are `planes_kernel`'s, one row per flight.
     """
     n = X0.shape[0]
-    valid = np.zeros(n, dtype=np.bool_)
-    t_cross = np.full(n, np.nan)
-    X_cross = np.full((n, 9), np.nan)
-    bounced = np.zeros(n, dtype=np.bool_)
-    n_bounces = np.zeros(n, dtype=np.int64)
+    valid, t_cross, X_cross, bounced, n_bounces = _no_crossings(n)
     for k in range(n):
         v, t, X, b, nb = planes_kernel(X0[k], ys[k:k + 1], step, n_steps, require_bounce, phys)
         valid[k], t_cross[k], bounced[k], n_bounces[k] = v[0], t[0], b[0], nb[0]
