@@ -71,6 +71,10 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--count", type=int, default=20, help="rally balls per cap")
     ap.add_argument("--caps", type=int, nargs="+", default=[100, 300, 1000])
     args = ap.parse_args(argv)
+    if args.count < 1:
+        ap.error(f"--count: must be >= 1, got {args.count}")
+    if min(args.caps) < 1:
+        ap.error(f"--caps: every cap must be >= 1, got {args.caps}")
     rows = []
     for cap in args.caps:
         print(f"[bench_ik_cap] cap {cap}, {args.count} balls", file=sys.stderr)
