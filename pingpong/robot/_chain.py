@@ -22,7 +22,7 @@ from pydrake.systems.framework import Context
 
 from pingpong.exceptions import ModelError
 
-__all__ = ["ArmChain", "chain_kinematics"]
+__all__ = ["ArmChain", "chain_kinematics", "joint_frames"]
 
 _CHECK_TOLERANCE = 1e-9  # m and -, FK and Jacobian against Drake's
 
@@ -98,6 +98,29 @@ def chain_kinematics(R0: np.ndarray, p0: np.ndarray, axes: np.ndarray, link_R: n
         J[4, j] = w[j, 2] * r[0] - w[j, 0] * r[2]
         J[5, j] = w[j, 0] * r[1] - w[j, 1] * r[0]
     return R, p, J
+
+
+@numba.njit("Tuple((float64[:, :, ::1], float64[:, ::1]))(float64[:, ::1], float64[::1], "
+            "float64[:, ::1], float64[:, :, ::1], float64[:, ::1], float64[::1])",
+            cache=True, nogil=True)
+def joint_frames(R0: np.ndarray, p0: np.ndarray, axes: np.ndarray, link_R: np.ndarray,
+                 link_p: np.ndarray, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Each joint's child frame M_j in W at q: rotations (n, 3, 3) and origins (n, 3) [m].
+
+    (The arguments are `chain_kinematics`'.)
+    """
+    n = q.shape[0]
+    Rs = np.empty((n, 3, 3))
+    ps = np.empty((n, 3))
+    R = R0.copy()
+    p = p0.copy()
+    for j in range(n):
+        R = _times(R, _rotation(axes[j], q[j]))
+        Rs[j] = R
+        ps[j] = p
+        p = p + _apply(R, link_p[j])
+        R = _times(R, link_R[j])
+    return Rs, ps
 
 
 @dataclasses.dataclass(frozen=True)

@@ -28,6 +28,7 @@ from pydrake.systems.framework import DiagramBuilder
 from pingpong.exceptions import UnreachablePoseError
 
 from ._chain import ArmChain
+from ._clearance import ClearanceBound
 from ._dls import dls_loop
 from ._ik_options import IkOptions, select_solver, solver_options
 from ._model import Face, add_arm_and_table, face_normal_sign, joint_limits
@@ -101,9 +102,25 @@ class ArmKinematics:
             self.plant, self._plant_context, self.scene.robot.arm_joints, self.paddle_frame,
             self._set_q, [self.limits.lower + f * (self.limits.upper - self.limits.lower)
                           for f in (0.3, 0.8)])  # (the chain is read at q = 0)
+        self.clearance = ClearanceBound.from_scene(
+            self.plant, self.scene.scene_graph, self._context, self.chain,
+            self.scene.robot.arm_joints, self.scene.robot.base_joints)
+        if self.clearance is not None:
+            self._check_clearance()
         # Compile (or load) the refinement's kernel now, not inside the first plan.
         self.refine_dls(self.posture, self.chain.p0, np.array([0.0, 0.0, 1.0]), Face.FOREHAND,
                         max_iterations=1)
+
+    def _check_clearance(self) -> None:
+        """The clearance bound at most Drake's distances, at the posture and two more."""
+        lo, hi = self.limits.lower, self.limits.upper
+        stance = np.array([0.3, -0.2]) if self.layout.base.size else np.zeros(2)
+        for q in (self.posture, lo + 0.3 * (hi - lo), lo + 0.8 * (hi - lo)):
+            self.plant.SetPositions(self._plant_context, self._at(q, stance))
+            query = self.scene.scene_graph.get_query_output_port().Eval(self._sg_context)
+            pairs = query.ComputeSignedDistancePairwiseClosestPoints(np.inf)
+            self.clearance.check(self.chain, q, stance, [p.distance for p in pairs])
+
 
     @property
     def solver_name(self) -> str:
@@ -121,12 +138,15 @@ class ArmKinematics:
 
     def _full(self, q: np.ndarray, at_stance: bool = True) -> np.ndarray:
         """The plant positions: the arm's q (7,) and the base axes at the stance (or zero)."""
+        return self._at(q, self._stance if at_stance else np.zeros(2))
+
+    def _at(self, q: np.ndarray, stance: np.ndarray) -> np.ndarray:
+        """The plant positions for arm angles q (7,) and the base axes at ``stance`` (2,) [m]."""
         if not self.layout.base.size:
             return q
         full = np.zeros(self.layout.n)
         full[self.layout.arm] = q
-        if at_stance:
-            full[self.layout.base] = self._stance
+        full[self.layout.base] = stance
         return full
 
     def _set_q(self, q: np.ndarray, at_stance: bool = False) -> None:
@@ -190,6 +210,25 @@ class ArmKinematics:
         query = self.scene.scene_graph.get_query_output_port().Eval(self._sg_context)
         pairs = query.ComputeSignedDistancePairwiseClosestPoints(max_distance)
         return min([max_distance] + [pair.distance for pair in pairs])
+
+    def is_clear(self, q: np.ndarray) -> bool:
+        """Whether the arm keeps ``options.min_distance`` from the table, net and torso at q.
+
+        Drake's distance query (`min_distance`) decides, unless the compiled lower bound
+        (`pingpong.robot._clearance`) already shows the margin.
+
+        Args:
+            q: Joint angles, shape (7,) [rad].
+
+        Returns:
+            ``min_distance(q) >= options.min_distance``.
+
+        """
+        threshold = self.options.min_distance
+        if (self.clearance is not None
+                and self.clearance.bound(self.chain, q, self._stance) >= threshold + 1e-9):
+            return True
+        return self.min_distance(q) >= threshold
 
     def residuals(
         self, q: np.ndarray, p_WP: np.ndarray, n_W: np.ndarray, face: Face

@@ -130,7 +130,7 @@ def _refined(kin: ArmKinematics, start: KnotStart, p_WP: np.ndarray, n_W: np.nda
         margin = kin.options.dls_limit_margin
         ok = bool(np.all(q >= kin.limits.lower + margin)
                   and np.all(q <= kin.limits.upper - margin))
-    ok = ok and kin.min_distance(q) >= kin.options.min_distance
+    ok = ok and kin.is_clear(q)
     return q if ok else None
 
 

@@ -108,10 +108,9 @@ def solve_hit(kin: ArmKinematics, q_ready: np.ndarray, p_goal_W: np.ndarray, n_W
         UnreachablePoseError: Drake's full IK finds no posture.
 
     """
-    clear = kin.options.min_distance
     if q_hit_previous is not None:
         q, ok = _refine(kin, q_hit_previous, p_goal_W, n_W, face, q_hit_previous, ik)
-        if ok and kin.min_distance(q) >= clear:
+        if ok and kin.is_clear(q):
             return q
         return kin.solve_pose(p_goal_W, n_W, face, q_seed=q_hit_previous,
                               q_previous=q_hit_previous)
@@ -120,7 +119,7 @@ def solve_hit(kin: ArmKinematics, q_ready: np.ndarray, p_goal_W: np.ndarray, n_W
     for _ in range(4):
         q, ok = _refine(kin, q, p_goal_W, n_W, face, q_ready, ik)
         if ok:
-            if kin.min_distance(q) >= clear:
+            if kin.is_clear(q):
                 candidates.append(q)
             break
     return min(candidates, key=lambda c: float(np.max(np.abs(c - q_ready))))
@@ -192,7 +191,7 @@ def _hit_near(kin: ArmKinematics, q_seed: np.ndarray, p_goal_W: np.ndarray, n_W:
               face: Face, ik: KnotIkParams) -> np.ndarray | None:
     """An impact posture near q_seed: DLS from it, else Drake's full IK seeded there, or None."""
     q, ok = _refine(kin, q_seed, p_goal_W, n_W, face, q_seed, ik)
-    if ok and kin.min_distance(q) >= kin.options.min_distance:
+    if ok and kin.is_clear(q):
         return q
     try:
         return kin.solve_pose(p_goal_W, n_W, face, q_seed=q_seed, q_previous=q_seed)

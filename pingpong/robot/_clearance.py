@@ -1,0 +1,251 @@
+"""A compiled lower bound on the arm's clearance, to skip Drake's distance query where it is far.
+
+`ArmKinematics.is_clear` must decide whether the arm keeps ``ik.min_distance`` from the table,
+the net and the torso at a posture; Drake's signed-distance query decides it exactly, at some
+40 us a call, once per knot of every swing. Most knots are far from everything, and a cheap
+bound says so: for convex shapes A and B and any unit axis u, the gap between their extents
+along u, ``min_b u.b - max_a u.a``, is at most their distance. The bound is the largest gap over
+a few axes (the direction between the centres, each box's face normals, each cylinder's axis);
+it is exact for two spheres and for a box face against a parallel one.
+
+`ClearanceBound` reads the collision pairs SceneGraph would test (its collision candidates) and
+each geometry's shape and pose once from the plant: a geometry on an arm link rides the frame of
+the last arm joint before it (its pose from the compiled chain, `joint_frames`), one on the
+robot's torso or base is fixed in the nominal-stance frame, and the table's (welded to W) is
+shifted by minus the stance. Where the bound reaches the threshold the knot is clear; elsewhere
+Drake's query decides, so the decision is Drake's either way. A model with a shape the bound does
+not cover (a mesh, a half space) gets no bound (`from_scene` returns None).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numba
+import numpy as np
+from pydrake.geometry import Box, Capsule, Cylinder, SceneGraph, Sphere
+from pydrake.math import RigidTransform, RotationMatrix
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.multibody.tree import Joint
+from pydrake.systems.framework import Context
+
+from pingpong.exceptions import ModelError
+
+from ._chain import ArmChain, joint_frames
+
+__all__ = ["ClearanceBound", "clearance_bound"]
+
+_SPHERE, _BOX, _CYLINDER, _CAPSULE = 0, 1, 2, 3
+_WORLD, _ROBOT = -2, -1  # carriers that are not arm joints: W (moves by -stance), the robot
+_CHECK_TOLERANCE = 1e-9  # m, the bound may exceed Drake's distance by no more than this
+
+
+@numba.njit(cache=True, nogil=True)
+def _support(kind: int, R: np.ndarray, p: np.ndarray, dims: np.ndarray, ux: float, uy: float,
+             uz: float) -> float:
+    """The support of the shape along the unit vector (ux, uy, uz): max of u.x over it [m]."""
+    c = ux * p[0] + uy * p[1] + uz * p[2]
+    if kind == _SPHERE:
+        return c + dims[0]
+    if kind == _BOX:
+        for i in range(3):
+            c += dims[i] * abs(ux * R[0, i] + uy * R[1, i] + uz * R[2, i])
+        return c
+    a = abs(ux * R[0, 2] + uy * R[1, 2] + uz * R[2, 2])  # along the axis (z of G)
+    if kind == _CYLINDER:
+        return c + dims[1] * a + dims[0] * math.sqrt(max(1.0 - a * a, 0.0))
+    return c + dims[1] * a + dims[0]  # capsule
+
+
+@numba.njit(cache=True, nogil=True)
+def _gap(kinds: np.ndarray, Rs: np.ndarray, ps: np.ndarray, dims: np.ndarray, a: int, b: int,
+         ux: float, uy: float, uz: float) -> float:
+    """The larger gap between shapes a and b along +u and -u (u unit) [m]."""
+    ha = _support(kinds[a], Rs[a], ps[a], dims[a], ux, uy, uz)
+    ha_minus = _support(kinds[a], Rs[a], ps[a], dims[a], -ux, -uy, -uz)
+    hb = _support(kinds[b], Rs[b], ps[b], dims[b], ux, uy, uz)
+    hb_minus = _support(kinds[b], Rs[b], ps[b], dims[b], -ux, -uy, -uz)
+    return max(-hb_minus - ha, -ha_minus - hb)
+
+
+@numba.njit(cache=True, nogil=True)
+def _pair_bound(kinds: np.ndarray, Rs: np.ndarray, ps: np.ndarray, dims: np.ndarray, a: int,
+                b: int) -> float:
+    """A lower bound on the distance of shapes a and b [m] (module docstring)."""
+    dx, dy, dz = ps[b, 0] - ps[a, 0], ps[b, 1] - ps[a, 1], ps[b, 2] - ps[a, 2]
+    norm = math.sqrt(dx * dx + dy * dy + dz * dz)
+    best = -np.inf
+    if norm > 1e-12:
+        best = _gap(kinds, Rs, ps, dims, a, b, dx / norm, dy / norm, dz / norm)
+    for g in (a, b):
+        if kinds[g] == _SPHERE:
+            continue
+        for i in range(3) if kinds[g] == _BOX else range(2, 3):
+            R = Rs[g]
+            best = max(best, _gap(kinds, Rs, ps, dims, a, b, R[0, i], R[1, i], R[2, i]))
+    return best
+
+
+@numba.njit("float64(float64[:, ::1], float64[::1], float64[:, ::1], float64[:, :, ::1], "
+            "float64[:, ::1], float64[::1], float64[::1], int64[::1], int64[::1], "
+            "float64[:, :, ::1], float64[:, ::1], float64[:, ::1], int64[:, ::1])",
+            cache=True, nogil=True)
+def clearance_bound(R0: np.ndarray, p0: np.ndarray, axes: np.ndarray, link_R: np.ndarray,
+                    link_p: np.ndarray, q: np.ndarray, stance: np.ndarray, kinds: np.ndarray,
+                    carriers: np.ndarray, R_CG: np.ndarray, p_CG: np.ndarray,
+                    dims: np.ndarray, pairs: np.ndarray) -> float:
+    """The smallest lower bound over the pairs on their distance at q and the stance [m].
+
+    Args:
+        R0: The chain's first rotation (`ArmChain.arrays`), shape (3, 3).
+        p0: Its first translation, shape (3,) [m].
+        axes: Its joint axes, shape (7, 3).
+        link_R: Its link rotations, shape (7, 3, 3).
+        link_p: Its link translations, shape (7, 3) [m].
+        q: Joint angles, shape (7,) [rad].
+        stance: The base's offset (x, y of W), shape (2,) [m].
+        kinds: Each geometry's shape (0 sphere, 1 box, 2 cylinder, 3 capsule), shape (G,).
+        carriers: The frame each rides (an arm joint's index; -1 the robot, -2 W), (G,).
+        R_CG: Each geometry's rotation in its carrier, shape (G, 3, 3).
+        p_CG: Its translation there, shape (G, 3) [m].
+        dims: Sphere (r, 0, 0), box half sizes, cylinder and capsule (r, half length, 0) [m].
+        pairs: The geometry pairs to bound, shape (P, 2).
+
+    Returns:
+        The bound (inf without pairs).
+
+    """
+    Rj, pj = joint_frames(R0, p0, axes, link_R, link_p, q)
+    n = kinds.shape[0]
+    Rs = np.empty((n, 3, 3))
+    ps = np.empty((n, 3))
+    for g in range(n):
+        c = carriers[g]
+        if c >= 0:
+            for r in range(3):
+                ps[g, r] = pj[c, r]
+                for k in range(3):
+                    Rs[g, r, k] = (Rj[c, r, 0] * R_CG[g, 0, k] + Rj[c, r, 1] * R_CG[g, 1, k]
+                                   + Rj[c, r, 2] * R_CG[g, 2, k])
+                    ps[g, r] += Rj[c, r, k] * p_CG[g, k]
+        else:
+            Rs[g] = R_CG[g]
+            ps[g] = p_CG[g]
+            if c == _WORLD:
+                ps[g, 0] -= stance[0]
+                ps[g, 1] -= stance[1]
+    best = np.inf
+    for k in range(pairs.shape[0]):
+        best = min(best, _pair_bound(kinds, Rs, ps, dims, pairs[k, 0], pairs[k, 1]))
+    return best
+
+
+def _shape(shape: object) -> tuple[int, list[float]] | None:
+    """(kind, dims) of a shape the bound covers, else None."""
+    if isinstance(shape, Sphere):
+        return _SPHERE, [shape.radius(), 0.0, 0.0]
+    if isinstance(shape, Box):
+        return _BOX, [0.5 * shape.width(), 0.5 * shape.depth(), 0.5 * shape.height()]
+    if isinstance(shape, Cylinder):
+        return _CYLINDER, [shape.radius(), 0.5 * shape.length(), 0.0]
+    if isinstance(shape, Capsule):
+        return _CAPSULE, [shape.radius(), 0.5 * shape.length(), 0.0]
+    return None
+
+
+@dataclasses.dataclass(frozen=True)
+class ClearanceBound:
+    """The geometry of `clearance_bound` (its last seven arguments but the stance).
+
+    Attributes:
+        kinds: Shape kinds, shape (G,).
+        carriers: Carrier frames, shape (G,).
+        R_CG: Rotations in the carriers, shape (G, 3, 3).
+        p_CG: Translations there, shape (G, 3) [m].
+        dims: Shape sizes, shape (G, 3) [m].
+        pairs: Geometry pairs, shape (P, 2).
+
+    """
+
+    kinds: np.ndarray
+    carriers: np.ndarray
+    R_CG: np.ndarray
+    p_CG: np.ndarray
+    dims: np.ndarray
+    pairs: np.ndarray
+
+    @classmethod
+    def from_scene(cls, plant: MultibodyPlant, scene_graph: SceneGraph, context: Context,
+                   chain: ArmChain, arm_joints: list[Joint], base_joints: list[Joint]
+                   ) -> ClearanceBound | None:
+        """Read the collision pairs and shapes (the plant's positions all at zero).
+
+        Args:
+            plant: The arm's plant.
+            scene_graph: Its scene graph.
+            context: The diagram's root context holding both.
+            chain: The arm's chain.
+            arm_joints: The seven arm joints, root to tip.
+            base_joints: The base axes (x, y of W; empty for a fixed base).
+
+        Returns:
+            The bound's geometry, or None when a shape is not covered.
+
+        """
+        plant_context = plant.GetMyMutableContextFromRoot(context)
+        plant.SetPositions(plant_context, np.zeros(plant.num_positions()))
+        query = scene_graph.get_query_output_port().Eval(
+            scene_graph.GetMyContextFromRoot(context))
+        inspector = query.inspector()
+        candidates = [tuple(p) for p in inspector.GetCollisionCandidates()]
+        ids = sorted({g for p in candidates for g in p}, key=lambda g: g.get_value())
+        Rj, pj = joint_frames(*chain.arrays, np.zeros(len(arm_joints)))
+        rows = []
+        for g in ids:
+            shape = _shape(inspector.GetShape(g))
+            if shape is None:
+                return None
+            body = plant.GetBodyFromFrameId(inspector.GetFrameId(g))
+            carrier = _carrier(plant, body, arm_joints, base_joints)
+            X_WG = query.GetPoseInWorld(g)
+            if carrier >= 0:
+                X_WC = RigidTransform(RotationMatrix(Rj[carrier]), pj[carrier])
+                X_WG = X_WC.InvertAndCompose(X_WG)
+            rows.append((shape[0], carrier, X_WG.rotation().matrix(), X_WG.translation(),
+                         shape[1]))
+        index = {g: i for i, g in enumerate(ids)}
+        kinds, carriers, R_CG, p_CG, dims = (np.array(c) for c in zip(*rows, strict=True))
+        return cls(kinds.astype(np.int64), carriers.astype(np.int64),
+                   np.ascontiguousarray(R_CG, dtype=float),
+                   np.ascontiguousarray(p_CG, dtype=float),
+                   np.ascontiguousarray(dims, dtype=float),
+                   np.array([[index[a], index[b]] for a, b in candidates], dtype=np.int64
+                            ).reshape(-1, 2))
+
+    def bound(self, chain: ArmChain, q: np.ndarray, stance: np.ndarray) -> float:
+        """`clearance_bound` at q (7,) [rad] and the stance (2,) [m]."""
+        return clearance_bound(*chain.arrays, np.ascontiguousarray(q, dtype=float),
+                               np.ascontiguousarray(stance, dtype=float), self.kinds,
+                               self.carriers, self.R_CG, self.p_CG, self.dims, self.pairs)
+
+    def check(self, chain: ArmChain, q: np.ndarray, stance: np.ndarray,
+              distances: list[float]) -> None:
+        """Raise ModelError unless the bound is at most Drake's smallest distance ``distances``."""
+        bound = self.bound(chain, q, stance)
+        if distances and not bound <= min(distances) + _CHECK_TOLERANCE:
+            raise ModelError(f"robot.model: the clearance bound {bound:.6f} m exceeds the "
+                             f"distance {min(distances):.6f} m at q={np.round(q, 3)}")
+
+
+def _carrier(plant: MultibodyPlant, body: object, arm_joints: list[Joint],
+             base_joints: list[Joint]) -> int:
+    """The last arm joint that moves the body; -1 for the rest of the robot, -2 for W's."""
+    for j in range(len(arm_joints) - 1, -1, -1):
+        if body.index() in plant.GetBodiesKinematicallyAffectedBy([arm_joints[j].index()]):
+            return j
+    if base_joints and body.index() in plant.GetBodiesKinematicallyAffectedBy(
+            [j.index() for j in base_joints]):
+        return _ROBOT
+    # Welded to W: the table (a fixed base's robot too, which the stance never moves).
+    return _WORLD
