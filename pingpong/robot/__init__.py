@@ -20,6 +20,7 @@ from ._description import (
     StrikingWorkspace,
     humanoid,
 )
+from ._guided_knots import GuideArrays
 from ._ik_options import (
     IkOptions,
     select_solver,
@@ -123,6 +124,7 @@ __all__ = [
     "BLADE_RADIUS",
     "ControllerParams",
     "Face",
+    "GuideArrays",
     "IkOptions",
     "JointLimits",
     "JointTrajectory",

@@ -27,11 +27,12 @@ import numpy as np
 from pydrake.geometry import Box, Capsule, Cylinder, SceneGraph, Sphere
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.plant import MultibodyPlant
-from pydrake.multibody.tree import Joint
+from pydrake.multibody.tree import Body, Joint
 from pydrake.systems.framework import Context
 
 from pingpong.exceptions import ModelError
 
+from ._assembly import RobotHandles
 from ._chain import ArmChain, joint_frames
 
 __all__ = ["ClearanceBound", "clearance_bound"]
@@ -156,7 +157,7 @@ def _shape(shape: object) -> tuple[int, list[float]] | None:
 
 @dataclasses.dataclass(frozen=True)
 class ClearanceBound:
-    """The geometry of `clearance_bound` (its last seven arguments but the stance).
+    """The geometry of `clearance_bound` (its last six arguments) and the geometries' ids.
 
     Attributes:
         kinds: Shape kinds, shape (G,).
@@ -165,6 +166,7 @@ class ClearanceBound:
         p_CG: Translations there, shape (G, 3) [m].
         dims: Shape sizes, shape (G, 3) [m].
         pairs: Geometry pairs, shape (P, 2).
+        ids: The geometries' ``GeometryId`` values, in their order here, shape (G,).
 
     """
 
@@ -174,40 +176,46 @@ class ClearanceBound:
     p_CG: np.ndarray
     dims: np.ndarray
     pairs: np.ndarray
+    ids: np.ndarray
 
     @classmethod
     def from_scene(cls, plant: MultibodyPlant, scene_graph: SceneGraph, context: Context,
-                   chain: ArmChain, arm_joints: list[Joint], base_joints: list[Joint]
+                   chain: ArmChain, robot: RobotHandles,
+                   samples: list[tuple[np.ndarray, np.ndarray, np.ndarray]]
                    ) -> ClearanceBound | None:
-        """Read the collision pairs and shapes (the plant's positions all at zero).
+        """Read the collision pairs and shapes (at zero positions), then check the bound.
 
         Args:
             plant: The arm's plant.
             scene_graph: Its scene graph.
-            context: The diagram's root context holding both.
+            context: The diagram's root context holding both (its positions are changed).
             chain: The arm's chain.
-            arm_joints: The seven arm joints, root to tip.
-            base_joints: The base axes (x, y of W; empty for a fixed base).
+            robot: The robot's handles (arm joints root to tip; base axes x, y of W, if any).
+            samples: (q (7,) [rad], stance (2,) [m], the plant's positions there) at which the
+                bound is checked against Drake's distances.
 
         Returns:
             The bound's geometry, or None when a shape is not covered.
 
+        Raises:
+            ModelError: The bound exceeds Drake's distance at a sample (a frame read wrong).
+
         """
         plant_context = plant.GetMyMutableContextFromRoot(context)
+        sg_context = scene_graph.GetMyContextFromRoot(context)
         plant.SetPositions(plant_context, np.zeros(plant.num_positions()))
-        query = scene_graph.get_query_output_port().Eval(
-            scene_graph.GetMyContextFromRoot(context))
+        query = scene_graph.get_query_output_port().Eval(sg_context)
         inspector = query.inspector()
         candidates = [tuple(p) for p in inspector.GetCollisionCandidates()]
         ids = sorted({g for p in candidates for g in p}, key=lambda g: g.get_value())
-        Rj, pj = joint_frames(*chain.arrays, np.zeros(len(arm_joints)))
+        Rj, pj = joint_frames(*chain.arrays, np.zeros(len(robot.arm_joints)))
         rows = []
         for g in ids:
             shape = _shape(inspector.GetShape(g))
             if shape is None:
                 return None
             body = plant.GetBodyFromFrameId(inspector.GetFrameId(g))
-            carrier = _carrier(plant, body, arm_joints, base_joints)
+            carrier = _carrier(plant, body, robot.arm_joints, robot.base_joints)
             X_WG = query.GetPoseInWorld(g)
             if carrier >= 0:
                 X_WC = RigidTransform(RotationMatrix(Rj[carrier]), pj[carrier])
@@ -216,12 +224,17 @@ class ClearanceBound:
                          shape[1]))
         index = {g: i for i, g in enumerate(ids)}
         kinds, carriers, R_CG, p_CG, dims = (np.array(c) for c in zip(*rows, strict=True))
-        return cls(kinds.astype(np.int64), carriers.astype(np.int64),
-                   np.ascontiguousarray(R_CG, dtype=float),
-                   np.ascontiguousarray(p_CG, dtype=float),
-                   np.ascontiguousarray(dims, dtype=float),
-                   np.array([[index[a], index[b]] for a, b in candidates], dtype=np.int64
-                            ).reshape(-1, 2))
+        bound = cls(kinds.astype(np.int64), carriers.astype(np.int64),
+                    *(np.ascontiguousarray(a, dtype=float) for a in (R_CG, p_CG, dims)),
+                    np.array([[index[a], index[b]] for a, b in candidates], dtype=np.int64
+                             ).reshape(-1, 2),
+                    np.array([g.get_value() for g in ids], dtype=np.int64))
+        for q, stance, positions in samples:
+            plant.SetPositions(plant_context, positions)
+            pairs = scene_graph.get_query_output_port().Eval(
+                sg_context).ComputeSignedDistancePairwiseClosestPoints(np.inf)
+            bound.check(chain, q, stance, [p.distance for p in pairs])
+        return bound
 
     def bound(self, chain: ArmChain, q: np.ndarray, stance: np.ndarray) -> float:
         """`clearance_bound` at q (7,) [rad] and the stance (2,) [m]."""
@@ -238,7 +251,7 @@ class ClearanceBound:
                              f"distance {min(distances):.6f} m at q={np.round(q, 3)}")
 
 
-def _carrier(plant: MultibodyPlant, body: object, arm_joints: list[Joint],
+def _carrier(plant: MultibodyPlant, body: Body, arm_joints: list[Joint],
              base_joints: list[Joint]) -> int:
     """The last arm joint that moves the body; -1 for the rest of the robot, -2 for W's."""
     for j in range(len(arm_joints) - 1, -1, -1):

@@ -3,7 +3,10 @@
 The task is the blade centre (3 rows, m) and the face normal (3 rows, the rotation error scaled
 by a length, m), the rotation rows projected onto the plane normal to the current normal (the
 roll about it stays free); a null-space motion (posture pull, joint-limit push) is added. The
-whole loop runs in one numba kernel on the arm's compiled chain (`pingpong.robot._chain`).
+whole loop runs in one numba kernel on the arm's compiled chain (`pingpong.robot._chain`);
+`knots_kernel` runs it knot after knot along a swing (the guesses from the knots before, the
+clearance bound of `pingpong.robot._clearance` on each), until a knot needs Python: its
+refinement failed, or only Drake's distance query can tell whether it is clear.
 """
 
 from __future__ import annotations
@@ -14,8 +17,9 @@ import numba
 import numpy as np
 
 from ._chain import chain_kinematics
+from ._clearance import clearance_bound
 
-__all__ = ["dls_loop"]
+__all__ = ["dls_loop", "knots_kernel"]
 
 
 @numba.njit(cache=True, nogil=True)
@@ -139,3 +143,80 @@ def dls_loop(chain: tuple[np.ndarray, ...], q: np.ndarray, p_WP: np.ndarray, n_W
         f64(target), (f64(limits[0]), f64(limits[1]), float(limits[2])),
         tuple(float(g) for g in gains), int(n_iter), bool(clamp))
     return q, bool(done), e_p, float(angle)
+
+
+@numba.njit(cache=True, nogil=True)
+def _refine_knot(chain: tuple, q_knots: np.ndarray, k: int, targets: tuple, guide: tuple,
+                 limits: tuple, gains: tuple, iterations: tuple) -> tuple[np.ndarray, bool]:
+    """Knot k's guess from the knots before it, refined (`knots_kernel`'s arguments)."""
+    p_WP, n_W, sign = targets
+    modes, bases, pulls, tols = guide
+    q_prev = q_knots[k - 1]
+    guess = (bases[k] + (q_prev - bases[k - 1]) if modes[k] == 0
+             else 2.0 * q_prev - q_knots[max(k - 2, 0)])
+    q = np.minimum(np.maximum(guess, limits[0]), limits[1])
+    stop = (tols[k, 0], tols[k, 1])
+    q, done, _, _ = _loop(chain, q, p_WP[k], n_W[k], sign, stop, pulls[k], limits, gains,
+                          iterations[0], False)
+    if not done and iterations[1] > 0:
+        q, done, _, _ = _loop(chain, q, p_WP[k], n_W[k], sign, stop, pulls[k], limits, gains,
+                              iterations[1], True)
+    return q, done
+
+
+_CHAIN = ("Tuple((float64[:, ::1], float64[::1], float64[:, ::1], float64[:, :, ::1], "
+          "float64[:, ::1]))")
+_CLEARANCE = ("Tuple((boolean, float64[::1], int64[::1], int64[::1], float64[:, :, ::1], "
+              "float64[:, ::1], float64[:, ::1], int64[:, ::1]))")
+_KNOTS_SIGNATURE = (
+    f"Tuple((int64, int64, float64[::1]))({_CHAIN}, {_CLEARANCE}, float64[:, ::1], int64, "
+    "Tuple((float64[:, ::1], float64[:, ::1], float64)), "
+    "Tuple((int64[::1], float64[:, ::1], float64[:, ::1], float64[:, ::1])), "
+    "Tuple((float64[::1], float64[::1], float64)), UniTuple(float64, 4), UniTuple(int64, 2), "
+    "Tuple((boolean, float64, float64)))")
+
+
+@numba.njit(_KNOTS_SIGNATURE, cache=True, nogil=True)
+def knots_kernel(chain: tuple, clearance: tuple, q_knots: np.ndarray, k_from: int,
+                 targets: tuple, guide: tuple, limits: tuple, gains: tuple,
+                 iterations: tuple, checks: tuple) -> tuple[int, int, np.ndarray]:
+    """Refine knots k_from, k_from + 1, ... in place until one needs Python.
+
+    Knot k starts from ``bases[k] + (q[k-1] - bases[k-1])`` (mode 0) or ``2 q[k-1] - q[k-2]``
+    (mode 1; q[0] for k = 1), clipped to the limits, and is refined (`dls_loop`, then
+    ``iterations[1]`` clamped iterations if that falls short) to its stop tolerances, pulled
+    toward its pull.
+
+    Args:
+        chain: `pingpong.robot._chain.ArmChain.arrays`.
+        clearance: (has a bound, stance (2,) [m], then `ClearanceBound`'s six arrays).
+        q_knots: The knots, shape (K, 7) [rad]; those before k_from are given.
+        k_from: The first knot to refine (>= 1).
+        targets: (blade centres (K, 3) [m], unit normals (K, 3), the face's sign).
+        guide: (modes (K,), bases (K, 7) [rad], pulls (K, 7) [rad], stop tolerances (K, 2)
+            [m, rad]).
+        limits: `dls_loop`'s limits.
+        gains: `dls_loop`'s gains.
+        iterations: (iteration cap, clamped iterations after it).
+        checks: (check the limit margin, the margin [rad], the clearance threshold [m]).
+
+    Returns:
+        (the knot that needs Python, or K; why: 1 its refinement failed or left the margin,
+        2 the bound does not show it clear; its refined q (7,) [rad]).
+
+    """
+    has_bound, stance, kinds, carriers, R_CG, p_CG, dims, pairs = clearance
+    check_margin, margin, threshold = checks
+    lower, upper = limits[0], limits[1]
+    for k in range(k_from, q_knots.shape[0]):
+        q, done = _refine_knot(chain, q_knots, k, targets, guide, limits, gains, iterations)
+        if done and check_margin:
+            done = bool(np.all(q >= lower + margin) and np.all(q <= upper - margin))
+        if not done:
+            return k, 1, q
+        if not (has_bound and clearance_bound(chain[0], chain[1], chain[2], chain[3], chain[4],
+                                              q, stance, kinds, carriers, R_CG, p_CG, dims,
+                                              pairs) >= threshold + 1e-9):
+            return k, 2, q
+        q_knots[k] = q
+    return q_knots.shape[0], 0, np.zeros(q_knots.shape[1])

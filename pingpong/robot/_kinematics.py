@@ -102,25 +102,15 @@ class ArmKinematics:
             self.plant, self._plant_context, self.scene.robot.arm_joints, self.paddle_frame,
             self._set_q, [self.limits.lower + f * (self.limits.upper - self.limits.lower)
                           for f in (0.3, 0.8)])  # (the chain is read at q = 0)
-        self.clearance = ClearanceBound.from_scene(
-            self.plant, self.scene.scene_graph, self._context, self.chain,
-            self.scene.robot.arm_joints, self.scene.robot.base_joints)
-        if self.clearance is not None:
-            self._check_clearance()
-        # Compile (or load) the refinement's kernel now, not inside the first plan.
-        self.refine_dls(self.posture, self.chain.p0, np.array([0.0, 0.0, 1.0]), Face.FOREHAND,
-                        max_iterations=1)
-
-    def _check_clearance(self) -> None:
-        """The clearance bound at most Drake's distances, at the posture and two more."""
         lo, hi = self.limits.lower, self.limits.upper
         stance = np.array([0.3, -0.2]) if self.layout.base.size else np.zeros(2)
-        for q in (self.posture, lo + 0.3 * (hi - lo), lo + 0.8 * (hi - lo)):
-            self.plant.SetPositions(self._plant_context, self._at(q, stance))
-            query = self.scene.scene_graph.get_query_output_port().Eval(self._sg_context)
-            pairs = query.ComputeSignedDistancePairwiseClosestPoints(np.inf)
-            self.clearance.check(self.chain, q, stance, [p.distance for p in pairs])
-
+        self.clearance = ClearanceBound.from_scene(
+            self.plant, self.scene.scene_graph, self._context, self.chain, self.scene.robot,
+            [(q, stance, self._at(q, stance)) for q in (self.posture, lo + 0.3 * (hi - lo),
+                                                        lo + 0.8 * (hi - lo))])
+        # Compile (or load) the refinement's kernels now, not inside the first plan.
+        self.refine_dls(self.posture, self.chain.p0, np.array([0.0, 0.0, 1.0]), Face.FOREHAND,
+                        max_iterations=1)
 
     @property
     def solver_name(self) -> str:

@@ -5,7 +5,8 @@ null-space pull toward a posture; a knot the refinement cannot reach (or that co
 the table, the torso or, optionally, a joint limit) is solved by Drake's full IK
 (`ArmKinematics.solve_pose`, warm-started from the previous knot, with the continuity cost).
 A `KnotGuide` gives each knot its guess, pull and stop tolerances; the default extrapolates the
-previous two knots.
+previous two knots. A guide given as `GuideArrays` runs the refinements in one compiled loop
+(`pingpong.robot._guided_knots`), with the same knots.
 """
 
 from __future__ import annotations
@@ -18,6 +19,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from pydrake.trajectories import PiecewisePolynomial
 
+from ._guided_knots import GuideArrays, guided_knots
 from ._model import Face
 
 if TYPE_CHECKING:
@@ -140,7 +142,7 @@ def solve_knots(
     n_W: np.ndarray,
     face: Face,
     q_first: np.ndarray,
-    guide: KnotGuide = extrapolating_guide,
+    guide: KnotGuide | GuideArrays = extrapolating_guide,
     refinement: KnotRefinement | None = None,
     use_dls: bool = True,
 ) -> tuple[np.ndarray, int]:
@@ -152,7 +154,7 @@ def solve_knots(
         n_W: Outward normals of the striking face in W, shape (K, 3).
         face: The striking face.
         q_first: Joint angles of the first knot, shape (7,) [rad].
-        guide: Start, pull and tolerances of each knot's refinement.
+        guide: Start, pull and tolerances of each knot's refinement (as arrays: compiled).
         refinement: The refinement's settings (defaults if None).
         use_dls: Refine at all; False calls the full solver at every knot.
 
@@ -164,6 +166,8 @@ def solve_knots(
 
     """
     refinement = refinement or KnotRefinement()
+    if use_dls and isinstance(guide, GuideArrays):
+        return guided_knots(kin, p_WP, n_W, face, q_first, guide, refinement)
     K = p_WP.shape[0]
     q_knots = np.zeros((K, 7))
     q_knots[0] = q_first
@@ -213,7 +217,7 @@ def trajectory_ik(
     qd_start: np.ndarray | None = None,
     qd_end: np.ndarray | None = None,
     q_first: np.ndarray | None = None,
-    guide: KnotGuide = extrapolating_guide,
+    guide: KnotGuide | GuideArrays = extrapolating_guide,
     refinement: KnotRefinement | None = None,
 ) -> JointTrajectory:
     """Solve IK knot by knot along a Cartesian paddle path and fit a C2 spline.

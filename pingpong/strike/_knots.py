@@ -18,6 +18,7 @@ from pingpong.exceptions import UnreachablePoseError
 from pingpong.robot import (
     ArmKinematics,
     Face,
+    GuideArrays,
     JointTrajectory,
     KnotRefinement,
     KnotStart,
@@ -50,6 +51,16 @@ class SwingGuide:
         self.ik = ik
         self.blend = q_first + np.outer(sadmp.minimum_jerk((times - times[0]) / span),
                                         q_hit - q_first)
+
+    def arrays(self) -> GuideArrays:
+        """The same guide as arrays (`pingpong.robot.GuideArrays`: the compiled refinement)."""
+        before = self.times <= self.t_hit + 1e-9
+        pulls = np.where(before[:, None], self.blend, self.q_hit[None, :])
+        ik = self.ik
+        near = np.abs(self.times - self.t_hit) <= ik.impact_window
+        tolerances = np.where(near[:, None], [[ik.position_tol, ik.angle_tol]],
+                              [[ik.approach_position_tol, ik.approach_angle_tol]])
+        return GuideArrays(np.where(before, 0, 1), self.blend, pulls, tolerances)
 
     def __call__(self, k: int, q_knots: np.ndarray) -> KnotStart:
         """The start of knot k (>= 1) from the knots before it, shape (k, 7) [rad]."""
@@ -149,7 +160,7 @@ def solve_swing(kin: ArmKinematics, times: np.ndarray, p_knots: np.ndarray, n_kn
         UnreachablePoseError: A knot no solver reaches.
 
     """
-    guide = SwingGuide(times, q_first, q_hit, t_hit, ik)
+    guide = SwingGuide(times, q_first, q_hit, t_hit, ik).arrays()
     return trajectory_ik(kin, times, p_knots, n_knots, face, qd_start=qd_first,
                          q_first=q_first, guide=guide, refinement=_refinement(kin, ik))
 

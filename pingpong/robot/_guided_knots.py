@@ -1,0 +1,103 @@
+"""The knots of a swing refined in one compiled loop, for a guide given as arrays.
+
+`solve_knots` with a `GuideArrays` runs `pingpong.robot._dls.knots_kernel`: knot after knot,
+the guess from the knots before (a base path plus the previous knot's offset from it, or the
+extrapolation of the previous two), the damped least squares to the knot's tolerances, the
+clearance bound. The kernel returns to Python only at a knot it cannot settle: Drake's distance
+query then decides a knot the bound does not show clear, and Drake's full IK solves a knot whose
+refinement failed (or that is not clear). Each knot is computed as by the callable guide the
+arrays describe, with the same floating-point operations, so the knots are the same bits.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from ._dls import knots_kernel
+from ._model import Face, face_normal_sign
+
+if TYPE_CHECKING:
+    from ._kinematics import ArmKinematics
+    from ._trajectory import KnotRefinement
+
+__all__ = ["GuideArrays", "guided_knots"]
+
+_NO_BOUND = (np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64), np.zeros((0, 3, 3)),
+             np.zeros((0, 3)), np.zeros((0, 3)), np.zeros((0, 2), dtype=np.int64))
+
+
+@dataclasses.dataclass(frozen=True)
+class GuideArrays:
+    """A knot guide as arrays: knot k's guess, pull and stop tolerances.
+
+    Attributes:
+        modes: 0: the guess is ``bases[k] + (q[k-1] - bases[k-1])``; 1: ``2 q[k-1] - q[k-2]``
+            (``q[0]`` for k = 1), shape (K,).
+        bases: The base path of mode 0, shape (K, 7) [rad].
+        pulls: Null-space posture targets, shape (K, 7) [rad].
+        tolerances: Stop tolerances (position [m], angle [rad]), shape (K, 2).
+
+    """
+
+    modes: np.ndarray
+    bases: np.ndarray
+    pulls: np.ndarray
+    tolerances: np.ndarray
+
+    def __post_init__(self) -> None:
+        for name, dtype in (("modes", np.int64), ("bases", float), ("pulls", float),
+                            ("tolerances", float)):
+            object.__setattr__(self, name, np.ascontiguousarray(getattr(self, name), dtype))
+        K = self.modes.shape[0]
+        if (self.bases.shape != (K, 7) or self.pulls.shape != (K, 7)
+                or self.tolerances.shape != (K, 2)):
+            raise ValueError(f"GuideArrays: bases and pulls must be ({K}, 7) and tolerances "
+                             f"({K}, 2), got {self.bases.shape}, {self.pulls.shape}, "
+                             f"{self.tolerances.shape}")
+        if np.any((self.modes != 0) & (self.modes != 1)):
+            raise ValueError(f"GuideArrays: modes must be 0 or 1, got {self.modes}")
+
+
+def guided_knots(kin: ArmKinematics, p_WP: np.ndarray, n_W: np.ndarray, face: Face,
+                 q_first: np.ndarray, guide: GuideArrays, refinement: KnotRefinement
+                 ) -> tuple[np.ndarray, int]:
+    """`solve_knots` for a `GuideArrays` (module docstring); same arguments and returns."""
+    opts, limits = kin.options, kin.limits
+    K = p_WP.shape[0]
+    if guide.modes.shape[0] != K:
+        raise ValueError(f"GuideArrays: {guide.modes.shape[0]} knots for {K} targets")
+    q_knots = np.zeros((K, 7))
+    q_knots[0] = q_first
+    n_unit = np.array([n / np.linalg.norm(n) for n in n_W], dtype=float).reshape(K, 3)
+    bound = kin.clearance
+    clearance = (bound is not None, kin.stance,
+                 *(_NO_BOUND if bound is None else (bound.kinds, bound.carriers, bound.R_CG,
+                                                    bound.p_CG, bound.dims, bound.pairs)))
+    n_iter = (opts.dls_max_iterations + 1 if refinement.max_iterations is None
+              else refinement.max_iterations)
+    args = ((np.ascontiguousarray(p_WP, dtype=float), n_unit, float(face_normal_sign(face))),
+            (guide.modes, guide.bases, guide.pulls, guide.tolerances),
+            (np.ascontiguousarray(limits.lower, dtype=float),
+             np.ascontiguousarray(limits.upper, dtype=float), float(refinement.limit_zone)),
+            (float(refinement.limit_gain), float(opts.dls_posture_gain),
+             float(opts.dls_rotation_length), float(opts.dls_damping**2)),
+            (int(n_iter), int(opts.dls_clamp_iterations)),
+            (bool(refinement.check_limit_margin), float(opts.dls_limit_margin),
+             float(opts.min_distance)))
+    full, k = 0, 1
+    while k < K:
+        k, why, q = knots_kernel(kin.chain.arrays, clearance, q_knots, k, *args)
+        if k == K:
+            break
+        if why == 2 and kin.min_distance(q) >= opts.min_distance:
+            q_knots[k] = q
+        else:
+            q_prev = q_knots[k - 1]
+            q_knots[k] = kin.solve_pose(p_WP[k], n_W[k], face, q_seed=q_prev,
+                                        q_previous=q_prev, knot_index=k)
+            full += 1
+        k += 1
+    return q_knots, full

@@ -1,0 +1,103 @@
+"""The compiled knot loop gives the knots of the callable guide it describes, bit for bit.
+
+A swing guide (`pingpong.strike.SwingGuide`) called knot by knot, against the same guide as
+arrays (`SwingGuide.arrays`, run by `pingpong.robot._guided_knots`), on both shipped arms:
+swings through the air and swings that dip to the table, with the default clearance and with
+15 cm (Drake's distance query decides there), and swings whose knots jump aside (Drake's full IK
+solves those knots). Also the arrays'
+shape checks. No timing asserted here.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from pingpong.exceptions import UnreachablePoseError
+from pingpong.robot import ArmKinematics, Face, GuideArrays, IkOptions, solve_knots
+from pingpong.robot._trajectory import KnotRefinement
+from pingpong.scenario import load_scenario
+from pingpong.strike import KnotIkParams
+from pingpong.strike._knots import SwingGuide
+
+
+@pytest.fixture(scope="module", params=[("rally", 0.01), ("rally", 0.15),
+                                        ("rally_industrial", 0.1)],
+                ids=lambda p: f"{p[0]}-clearance{p[1]}")
+def kin(request: pytest.FixtureRequest) -> ArmKinematics:
+    """The humanoid with the default clearance and with 15 cm, the industrial arm with 10 cm.
+
+    (With more clearance the bound settles fewer knots, so Drake's query decides more.)
+    """
+    scenario, clearance = request.param
+    return ArmKinematics(IkOptions(min_distance=clearance), load_scenario(scenario).robot)
+
+
+def _swing(kin: ArmKinematics, rng: np.random.Generator, hit_z: tuple[float, float],
+           jump: float, K: int = 14
+           ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, float]:
+    """(times, blade centres, normals, q_hit, t_hit) of a random swing from the ready posture.
+
+    The impact is up to 0.35 m nearer the net than the ready point, ``hit_z`` [m] above the
+    table's surface; the knots from the fifth on jump ``jump`` [m] aside (more than a
+    refinement of a few iterations follows).
+    """
+    start = kin.forward_kinematics(kin.posture).translation()
+    hit = np.array([start[0] + rng.uniform(-0.3, 0.3), start[1] + rng.uniform(0.0, 0.35),
+                    rng.uniform(*hit_z)])
+    s = np.linspace(0.0, 1.0, K)[:, None]
+    p = start + s * (hit - start) + np.sin(np.pi * s) * rng.uniform(-0.1, 0.1, 3)
+    p[4:] += jump * np.array([1.0, 0.3, 0.2])
+    n = np.array([0.0, 1.0, 0.3]) + rng.normal(scale=0.1, size=(K, 3))
+    times = np.linspace(0.0, 0.02 * (K - 1), K)
+    i_hit = K - 4
+    q_hit, _ = kin.refine_dls(kin.posture, p[i_hit], n[i_hit], Face.FOREHAND, max_iterations=40)
+    return times, p, n, q_hit, float(times[i_hit])
+
+
+def test_compiled_knots_equal_the_guides(kin: ArmKinematics,
+                                         monkeypatch: pytest.MonkeyPatch) -> None:
+    """Same knots (bitwise), full solves and errors, over 36 random swings of three kinds.
+
+    The swings reach the full IK's fallback, and with 10 cm clearance or more Drake's distance
+    query.
+    """
+    queries = []
+    drake_distance = kin.min_distance
+    monkeypatch.setattr(kin, "min_distance", lambda q: queries.append(1) or drake_distance(q))
+    ik = KnotIkParams()
+    rng = np.random.default_rng(7)
+    compared = full_total = 0
+    for hit_z, jump in (((0.25, 0.5), 0.0), ((0.0, 0.12), 0.0), ((0.1, 0.4), 0.06)):
+        refinement = KnotRefinement(limit_zone=ik.limit_zone, limit_gain=ik.limit_gain,
+                                    max_iterations=kin.options.dls_max_iterations,
+                                    check_limit_margin=jump > 0.0)
+        for _ in range(12):
+            times, p, n, q_hit, t_hit = _swing(kin, rng, hit_z, jump)
+            kin.set_stance(rng.uniform(-0.3, 0.3, 2) if kin.layout.base.size else np.zeros(2))
+            guide = SwingGuide(times, kin.posture, q_hit, t_hit, ik)
+            try:
+                expected, full = solve_knots(kin, p, n, Face.FOREHAND, kin.posture, guide,
+                                             refinement)
+            except UnreachablePoseError as err:  # the compiled path raises the same
+                with pytest.raises(UnreachablePoseError, match=f"knot_index={err.knot_index} "):
+                    solve_knots(kin, p, n, Face.FOREHAND, kin.posture, guide.arrays(),
+                                refinement)
+                continue
+            got, full_got = solve_knots(kin, p, n, Face.FOREHAND, kin.posture, guide.arrays(),
+                                        refinement)
+            np.testing.assert_array_equal(got, expected)
+            assert full_got == full
+            compared, full_total = compared + 1, full_total + full
+    kin.set_stance(np.zeros(2))
+    assert compared >= 5 and full_total > 0
+    assert queries or kin.options.min_distance < 0.1
+
+
+def test_guide_arrays_refuse_wrong_shapes() -> None:
+    """Each mismatch is a ValueError naming GuideArrays."""
+    K = 5
+    with pytest.raises(ValueError, match="GuideArrays: bases and pulls"):
+        GuideArrays(np.zeros(K), np.zeros((K, 6)), np.zeros((K, 7)), np.zeros((K, 2)))
+    with pytest.raises(ValueError, match="GuideArrays: modes must be 0 or 1"):
+        GuideArrays(np.full(K, 2), np.zeros((K, 7)), np.zeros((K, 7)), np.zeros((K, 2)))
