@@ -67,8 +67,8 @@ def test_strike_point_stance_matches_the_reachable_box() -> None:
     to `reachable_box`, to the bisection's resolution; the move time is `axis_motion`'s."""
     from pingpong.robot import describe_robot
     from pingpong.scenario import load_scenario
+    from pingpong.strike._choice_kernel import stance_kernel, stepping_limits
     from pingpong.strike._footwork import axis_motion, move_duration, reachable_box
-    from pingpong.strike._strike_point import _stance
 
     step = describe_robot(load_scenario("rally").robot).stepping
     rng = np.random.default_rng(11)
@@ -78,8 +78,9 @@ def test_strike_point_stance_matches_the_reachable_box() -> None:
         desired = rng.uniform(-1.3, 1.3, 2) * [1.0, 0.4]
         T = float(rng.uniform(-0.1, 0.8))
         box = reachable_box(step, base, T)
-        np.testing.assert_allclose(_stance(step, base, T, desired, []),
-                                   np.clip(desired, box[:, 0], box[:, 1]), rtol=0.0, atol=1e-8)
+        stance = stance_kernel(stepping_limits(step), base, T, desired[0], desired[1])
+        np.testing.assert_allclose(stance, np.clip(desired, box[:, 0], box[:, 1]), rtol=0.0,
+                                   atol=1e-8)
         x1 = float(rng.uniform(-1.0, 1.0))
         assert move_duration(base[0], base[2], x1, step.v_max_x, step.a_max_x) == axis_motion(
             0.0, base[0], base[2], x1, step.v_max_x, step.a_max_x).duration

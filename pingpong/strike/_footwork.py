@@ -28,7 +28,7 @@ import numpy as np
 from pingpong.robot import SteppingParams
 
 __all__ = ["AxisMotion", "BaseMotion", "axis_motion", "gentlest_motion", "move_duration",
-           "reach_interval", "reachable_box", "stance_motion"]
+           "reach_bound", "reach_interval", "reachable_box", "stance_motion"]
 
 _BISECTIONS = 20  # of the gentlest acceleration: to 1e-6 of a_max
 
@@ -122,28 +122,51 @@ def move_duration(x0: float, v0: float, x1: float, v_max: float, a_max: float) -
     return (v_peak - sigma * v0) / a_max + coast + v_peak / a_max
 
 
+@numba.njit("float64(float64, float64, float64, float64, float64, float64, float64)",
+           cache=True, nogil=True)
+def reach_bound(x0: float, v0: float, T: float, v_max: float, a_max: float, stop: float,
+                end: float) -> float:
+    """One side of `reach_interval` [m].
+
+    How far from the braking point ``stop`` toward ``end`` the axis reaches at rest within T
+    [s]: ``end`` if it reaches it, else a 30-step bisection between them.
+    """
+    if move_duration(x0, v0, end, v_max, a_max) <= T:
+        return end
+    near, far = stop, end
+    for _ in range(30):
+        mid = 0.5 * (near + far)
+        if move_duration(x0, v0, mid, v_max, a_max) <= T:
+            near = mid
+        else:
+            far = mid
+    return near
+
+
+@numba.njit("UniTuple(float64, 2)(float64, float64, float64, float64, float64, float64, "
+           "float64)", cache=True, nogil=True)
+def _reach_interval(x0: float, v0: float, T: float, v_max: float, a_max: float, lo: float,
+                    hi: float) -> tuple[float, float]:
+    """`reach_interval`, compiled (the braking point clipped as ``np.clip`` clips a scalar)."""
+    stop = x0 + v0 * abs(v0) / (2.0 * a_max)
+    if not (math.isnan(stop) or stop >= lo):
+        stop = lo
+    if not (math.isnan(stop) or stop <= hi):
+        stop = hi
+    return (reach_bound(x0, v0, T, v_max, a_max, stop, lo),
+            reach_bound(x0, v0, T, v_max, a_max, stop, hi))
+
+
 def reach_interval(x0: float, v0: float, T: float, v_max: float, a_max: float,
                    lo: float, hi: float) -> tuple[float, float]:
     """The targets in [lo, hi] an axis reaches at rest within T seconds [m].
 
     The braking point is always in it (clipped to [lo, hi]); bisection finds how far either
-    side the minimum time stays <= T.
+    side the minimum time (`move_duration`, which is ``axis_motion(...).duration``) stays
+    <= T (`reach_bound`, compiled).
     """
-    stop = float(np.clip(x0 + v0 * abs(v0) / (2.0 * a_max), lo, hi))
-    out = []
-    for end in (lo, hi):
-        if axis_motion(0.0, x0, v0, end, v_max, a_max).duration <= T:
-            out.append(end)
-            continue
-        near, far = stop, end
-        for _ in range(30):
-            mid = 0.5 * (near + far)
-            if axis_motion(0.0, x0, v0, mid, v_max, a_max).duration <= T:
-                near = mid
-            else:
-                far = mid
-        out.append(near)
-    return out[0], out[1]
+    return _reach_interval(float(x0), float(v0), float(T), float(v_max), float(a_max),
+                           float(lo), float(hi))
 
 
 @dataclasses.dataclass(frozen=True)
@@ -225,11 +248,24 @@ def gentlest_motion(t0: float, x0: float, v0: float, x1: float, v_max: float, a_
     fast = axis_motion(t0, x0, v0, x1, v_max, a_max)
     if fast.duration >= T or fast.duration == 0.0:
         return fast
-    lo, hi = 0.0, a_max  # duration(a) decreases with a: bisect for duration(a) <= T
+    return axis_motion(t0, x0, v0, x1, v_max,
+                       _gentlest_acceleration(float(x0), float(v0), float(x1), float(v_max),
+                                              float(a_max), float(T)))
+
+
+@numba.njit("float64(float64, float64, float64, float64, float64, float64)", cache=True,
+           nogil=True)
+def _gentlest_acceleration(x0: float, v0: float, x1: float, v_max: float, a_max: float,
+                           T: float) -> float:
+    """The least acceleration in (0, a_max] whose move ends within T [s] [m/s^2].
+
+    duration(a) decreases with a: a bisection (``_BISECTIONS`` steps) for duration(a) <= T.
+    """
+    lo, hi = 0.0, a_max
     for _ in range(_BISECTIONS):
         mid = 0.5 * (lo + hi)
         if mid > 0.0 and move_duration(x0, v0, x1, v_max, mid) <= T:
             hi = mid
         else:
             lo = mid
-    return axis_motion(t0, x0, v0, x1, v_max, hi)
+    return hi

@@ -1,0 +1,232 @@
+"""The candidate x face loop of `choose_strike_point`, compiled (numba).
+
+One call scores every legal candidate plane for every face (the stance, the workspace margin,
+the score, the hysteresis of `pingpong.strike.choose_strike_point`) and returns the winner's
+numbers, or the code of the reason none is reachable (`REASONS`). The same expressions in the
+same order as the Python loop it replaces: the same bits. Python's ``max``/``min`` of two
+floats keep the first on a tie, ``np.clip`` of a scalar keeps the value on a tie, and a
+``np.minimum(...).min()`` keeps the smaller (the first on a tie); the helpers spell each out.
+The comfort distance is ``sqrt(dot(d, d))``, numpy's ``np.linalg.norm`` of a vector: numba's
+``np.dot`` calls the same BLAS ``ddot`` (numba's own ``np.linalg.norm`` differs in the last
+bit). Signatures are given, so the kernels compile (or load from numba's cache) at import.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+from pingpong.robot import Face, RobotDescription, SteppingParams
+
+from ._footwork import move_duration, reach_bound
+
+__all__ = ["REASONS", "choice_kernel", "choice_arrays", "stance_kernel", "stepping_limits"]
+
+#: The reasons `choice_kernel` reports by code (the index).
+REASONS = ("no_crossing", "no_bounce", "double_bounce", "late", "wide", "deep", "high", "low")
+MARGIN_CAP = 0.1  # m, a margin deeper than this scores no more
+COMFORT_WEIGHT = 0.5  # -, score per metre from the comfortable point
+
+_F = "float64"
+
+
+def stepping_limits(step: SteppingParams) -> np.ndarray:
+    """Per axis (x, y of W): [v_max m/s, a_max m/s^2, lo m, hi m], shape (2, 4)."""
+    return np.array([[step.v_max_x, step.a_max_x, *step.x_range],
+                     [step.v_max_y, step.a_max_y, *step.y_range]], dtype=float)
+
+
+def choice_arrays(robot: RobotDescription, faces: tuple[Face, ...]
+                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The robot as `choice_kernel` takes it.
+
+    Returns:
+        The faces' comfortable points, shape (n_faces, 3) [m]; the workspace box's
+        [lo, hi] corners (x, y, z), shape (2, 3) [m]; the stepping limits
+        (`stepping_limits`; zeros for a fixed base), shape (2, 4).
+
+    """
+    comfort = np.array([robot.comfort[f] for f in faces], dtype=float).reshape(len(faces), 3)
+    ws = robot.workspace
+    box = np.array([[ws.x_W[0], ws.y_range[0], ws.z_W[0]],
+                    [ws.x_W[1], ws.y_range[1], ws.z_W[1]]], dtype=float)
+    step = robot.stepping
+    limits = np.zeros((2, 4)) if step is None else stepping_limits(step)
+    return comfort, box, limits
+
+
+@numba.njit(f"{_F}({_F}, {_F}, {_F}, {_F}, {_F}, {_F}, {_F}, {_F})", cache=True, nogil=True)
+def _stance_axis(d: float, x0: float, v0: float, T: float, v_max: float, a_max: float,
+                 lo: float, hi: float) -> float:
+    """One axis of `stance_kernel`: d [m] clipped to what the axis reaches at rest in T [s].
+
+    Only what the clip needs: d when the axis reaches it, else the bound on its side of the
+    braking point; when the braking point is outside [lo, hi], the whole reach interval.
+    """
+    stop = x0 + v0 * abs(v0) / (2.0 * a_max)  # the braking point (reach_interval's start)
+    if not (lo <= stop and stop <= hi):
+        if not (math.isnan(stop) or stop >= lo):  # np.clip of a scalar
+            stop = lo
+        if not (math.isnan(stop) or stop <= hi):
+            stop = hi
+        a = reach_bound(x0, v0, T, v_max, a_max, stop, lo)
+        b = reach_bound(x0, v0, T, v_max, a_max, stop, hi)
+        if not (math.isnan(d) or d >= a):
+            d = a
+        if not (math.isnan(d) or d <= b):
+            d = b
+        return d
+    if lo <= d and d <= hi and move_duration(x0, v0, d, v_max, a_max) <= T:
+        return d
+    if d <= stop:
+        bound = reach_bound(x0, v0, T, v_max, a_max, stop, lo)
+        return bound if bound > d else d  # max(d, bound)
+    bound = reach_bound(x0, v0, T, v_max, a_max, stop, hi)
+    return bound if bound < d else d  # min(d, bound)
+
+
+@numba.njit(f"UniTuple({_F}, 2)({_F}[:, ::1], {_F}[::1], {_F}, {_F}, {_F})", cache=True,
+           nogil=True)
+def stance_kernel(limits: np.ndarray, base: np.ndarray, T: float, d_x: float, d_y: float
+                  ) -> tuple[float, float]:
+    """The desired stance (d_x, d_y) [m] clipped to what the base reaches at rest in T [s].
+
+    Args:
+        limits: `stepping_limits`, shape (2, 4).
+        base: [b (2) m, b-dot (2) m/s].
+        T: Time the base has [s] (at least 0).
+        d_x: Desired offset along x of W [m].
+        d_y: Desired offset along y of W [m].
+
+    Returns:
+        The stance (x, y) [m]: ``desired`` clipped to `pingpong.strike.reachable_box`, up to
+        the bisection's resolution (~1e-9 m).
+
+    """
+    if 0.0 > T:
+        T = 0.0
+    s_x = _stance_axis(d_x, base[0], base[2], T, limits[0, 0], limits[0, 1], limits[0, 2],
+                       limits[0, 3])
+    s_y = _stance_axis(d_y, base[1], base[3], T, limits[1, 0], limits[1, 1], limits[1, 2],
+                       limits[1, 3])
+    return s_x, s_y
+
+
+@numba.njit(f"{_F}({_F}[::1], {_F}[:, ::1])", cache=True, nogil=True)
+def _margin(r: np.ndarray, box: np.ndarray) -> float:
+    """`StrikingWorkspace.margin` of r (3,) [m]: ``np.minimum(r - lo, hi - r).min()``."""
+    out = 0.0
+    for i in range(3):
+        a, b = r[i] - box[0, i], box[1, i] - r[i]
+        m = a if (math.isnan(a) or a < b) else b
+        if i == 0 or not (math.isnan(out) or out < m):
+            out = m
+    return out
+
+
+@numba.njit(f"int64({_F}[::1], {_F}[:, ::1])", cache=True, nogil=True)
+def _reason(r: np.ndarray, box: np.ndarray) -> int:
+    """Code (`REASONS`) of what puts r (3,) outside the box: wide, deep, high or low."""
+    k, worst = 0, -math.inf
+    for i in range(3):
+        a, b = box[0, i] - r[i], r[i] - box[1, i]
+        out = a if (math.isnan(a) or a > b) else b  # np.maximum
+        if math.isnan(out):  # np.argmax: the first NaN
+            k = i
+            break
+        if out > worst:
+            k, worst = i, out
+    if k == 2:
+        return 6 if r[2] > box[1, 2] else 7
+    return 4 + k
+
+
+@numba.njit(f"{_F}({_F}[::1], {_F}[::1], {_F}, {_F}[::1])", cache=True, nogil=True)
+def _score(r: np.ndarray, c: np.ndarray, margin: float, d: np.ndarray) -> float:
+    """``min(margin, MARGIN_CAP) - COMFORT_WEIGHT * np.linalg.norm(r - c)`` (d: scratch, (3,))."""
+    for i in range(3):
+        d[i] = r[i] - c[i]
+    capped = MARGIN_CAP if MARGIN_CAP < margin else margin  # min(margin, MARGIN_CAP)
+    return capped - COMFORT_WEIGHT * math.sqrt(np.dot(d, d))
+
+
+_KERNEL = (f"Tuple((int64, int64, int64, {_F}, {_F}, {_F}, {_F}))(boolean[::1], {_F}[::1], "
+           f"{_F}[:, ::1], int64[::1], {_F}[::1], {_F}, int64, {_F}, {_F}, {_F}, boolean, "
+           f"{_F}[:, ::1], {_F}[::1], {_F}[:, ::1], {_F}[:, ::1], {_F}, boolean[::1], {_F})")
+
+
+@numba.njit(_KERNEL, cache=True, nogil=True)
+def choice_kernel(valid: np.ndarray, t: np.ndarray, X: np.ndarray, n_bounces: np.ndarray,
+                  ys: np.ndarray, t_now: float, need: int, min_time: float, t_base_free: float,
+                  settle: float, stepping: bool, limits: np.ndarray, base: np.ndarray,
+                  comfort: np.ndarray, box: np.ndarray, previous_y: float,
+                  previous_face: np.ndarray, hysteresis: float
+                  ) -> tuple[int, int, int, float, float, float, float]:
+    """The striking point among the candidate planes' crossings (`choose_strike_point`).
+
+    Args:
+        valid: The planes the flight crosses, shape (k,).
+        t: Crossing times from ``t_now`` [s], shape (k,).
+        X: Crossing states, shape (k, 9).
+        n_bounces: Bounces on the robot's half before each crossing, shape (k,).
+        ys: The planes' y of W, shape (k,) [m].
+        t_now: Now [s].
+        need: Bounces a crossing needs (0 or 1).
+        min_time: Shortest time to the crossing [s].
+        t_base_free: The base may not move before this time [s].
+        settle: The stance is reached this long before the impact [s].
+        stepping: The base steps (else it is fixed: zero stance).
+        limits: `stepping_limits`, shape (2, 4).
+        base: [b (2) m, b-dot (2) m/s].
+        comfort: The faces' comfortable points, shape (n_faces, 3) [m].
+        box: The workspace's [lo, hi] corners, shape (2, 3) [m].
+        previous_y: The previous choice's plane y [m] (NaN for none).
+        previous_face: Per face, it is the previous choice's face, shape (n_faces,).
+        hysteresis: Score margin a new choice needs over the previous one [m].
+
+    Returns:
+        (-1, plane index, face index, stance x [m], stance y [m], margin [m], score) of the
+        choice, or (reason code (`REASONS`), -1, -1, 0, 0, 0, 0) when none is reachable.
+
+    """
+    best = (-1, -1, 0.0, 0.0, 0.0, 0.0)  # plane, face, stance x, y, margin, score
+    same = best  # the first point on the previous choice's plane and face
+    reason = 1 if valid.any() else 0
+    nearest = -math.inf
+    free = t_base_free if t_base_free > t_now else t_now  # max(t_now, t_base_free)
+    r, d = np.empty(3), np.empty(3)
+    for k in range(t.shape[0]):
+        if not valid[k] or n_bounces[k] < need:
+            continue
+        if n_bounces[k] > need:
+            reason = 2 if nearest == -math.inf else reason
+            continue
+        t_k = t_now + t[k]
+        if t_k - t_now < min_time:
+            reason = 3
+            nearest = -1.0 if -1.0 > nearest else nearest  # max(nearest, -1.0)
+            continue
+        T_k = t_k - settle - free if stepping else 0.0
+        for f in range(comfort.shape[0]):
+            s_x, s_y = 0.0, 0.0
+            if stepping:
+                s_x, s_y = stance_kernel(limits, base, T_k, X[k, 0] - comfort[f, 0],
+                                         X[k, 1] - comfort[f, 1])
+            r[0], r[1], r[2] = X[k, 0] - s_x, X[k, 1] - s_y, X[k, 2] - 0.0
+            margin = _margin(r, box)
+            if margin < 0.0:
+                if margin > nearest:
+                    reason, nearest = _reason(r, box), margin
+                continue
+            point = (k, f, s_x, s_y, margin, _score(r, comfort[f], margin, d))
+            if best[0] < 0 or point[5] > best[5]:  # max(): the first of the best
+                best = point
+            if same[0] < 0 and abs(ys[k] - previous_y) < 1e-9 and previous_face[f]:
+                same = point
+    if best[0] < 0:
+        return reason, -1, -1, 0.0, 0.0, 0.0, 0.0
+    if same[0] >= 0 and best[5] < same[5] + hysteresis:
+        best = same
+    return -1, best[0], best[1], best[2], best[3], best[4], best[5]
