@@ -29,9 +29,11 @@ from ._shooting import (
     ShootingOptions,
     ShootingResult,
     ballistic_velocity,
+    events_residual,
     fly_for,
     fly_to_events,
     shoot,
+    shoot_events,
 )
 from ._sources import (
     PAPER_NEW_POINTS,
@@ -98,6 +100,7 @@ __all__ = [
     "advance",
     "ballistic_velocity",
     "connect_paddle",
+    "events_residual",
     "file_balls",
     "flight_jacobian",
     "fly_for",
@@ -115,6 +118,7 @@ __all__ = [
     "rk4_step",
     "rollout",
     "shoot",
+    "shoot_events",
     "shoot_velocity",
     "simulate",
     "state_from_record",

@@ -10,6 +10,10 @@ fallback, scipy's Levenberg-Marquardt on the same residual). The flights are eit
 - `fly_for`: flights of a fixed duration, with or without the table, net and floor events (the
   balls a launcher sends).
 
+`shoot_events` is `shoot` on one residual of `fly_to_events`'s flights (`events_residual`: the
+landing point and the net-crossing height) with its whole Newton loop compiled (the strike
+planner's fast shooting of the return).
+
 `ballistic_velocity` is the drag-free first guess of every shooting.
 """
 
@@ -25,6 +29,7 @@ from scipy.optimize import least_squares
 from ._advance import advance
 from ._flight import rk4_step
 from ._kernels import fly_events_kernel
+from ._shoot_kernel import CONVERGED, NO_EVENT, SINGULAR, shoot_events_kernel
 from ._table import BallModelError, BallParams
 
 __all__ = [
@@ -33,9 +38,11 @@ __all__ = [
     "ShootingOptions",
     "ShootingResult",
     "ballistic_velocity",
+    "events_residual",
     "fly_for",
     "fly_to_events",
     "shoot",
+    "shoot_events",
 ]
 
 
@@ -252,3 +259,90 @@ def _levenberg_marquardt(residuals: Callable[[np.ndarray], np.ndarray], v_guess:
                         ftol=options.lm_tolerance, max_nfev=options.max_iterations)
     converged = bool(np.linalg.norm(sol.fun, options.norm_ord) < options.tolerance)
     return ShootingResult(sol.x, sol.fun, converged, int(sol.nfev))
+
+
+def events_residual(p_W0: np.ndarray, w: np.ndarray, aim: np.ndarray, params: BallParams,
+                    step: float, horizon: float, newton_iterations: int = 0
+                    ) -> Callable[[np.ndarray], np.ndarray]:
+    """The residual of a free flight's landing point and net height, for `shoot`.
+
+    Args:
+        p_W0: Start of the flights, shape (3,) [m], W.
+        w: Their spin w_WB, shape (3,) [rad/s].
+        aim: Landing x, y (on z = radius) and height of the crossing of y = 0 aimed at, shape
+            (3,) [m].
+        params: Ball coefficients.
+        step: RK4 step of `fly_to_events` [s].
+        horizon: Longest flight [s].
+        newton_iterations: Newton steps of its event location.
+
+    Returns:
+        The map from velocities V, shape (N, 3) [m/s], to (landing x - aim[0], landing y -
+        aim[1], net height - aim[2]), shape (N, 3) [m] (NaN where the event is missed).
+
+    """
+
+    def residual(V: np.ndarray) -> np.ndarray:
+        X0 = np.empty((V.shape[0], 9))
+        X0[:, :3], X0[:, 3:6], X0[:, 6:] = p_W0, V, w
+        events = fly_to_events(X0, params, step, horizon, newton_iterations)
+        land = events.p_land
+        return np.column_stack([land[:, 0] - aim[0], land[:, 1] - aim[1],
+                                events.z_net - aim[2]])
+
+    return residual
+
+
+def shoot_events(p_W0: np.ndarray, w: np.ndarray, v_guess: np.ndarray, aim: np.ndarray,
+                 params: BallParams, step: float, horizon: float, options: ShootingOptions
+                 ) -> ShootingResult:
+    """`shoot` on `events_residual` (no Newton steps of the events), its Newton loop compiled.
+
+    The same result and errors as ``shoot(events_residual(p_W0, w, aim, params, step,
+    horizon), v_guess, options)``, bit for bit, from one call of a compiled kernel
+    (`pingpong.ball._shoot_kernel`); options it does not compile (``"lm"``, a norm other
+    than inf or 2) run that ``shoot``.
+
+    Args:
+        p_W0: Start of the flights, shape (3,) [m], W.
+        w: Their spin w_WB, shape (3,) [rad/s].
+        v_guess: First guess of the velocity, shape (3,) [m/s].
+        aim: Landing x, y and net-crossing height aimed at, shape (3,) [m].
+        params: Ball coefficients.
+        step: RK4 step of the flights [s].
+        horizon: Longest flight [s].
+        options: Step, iterations, tolerance, retries, damping.
+
+    Returns:
+        The `ShootingResult`.
+
+    Raises:
+        ShootingError: As `shoot`: a non-finite residual after the retries, or a singular
+            Jacobian.
+
+    """
+    def fallback() -> ShootingResult:
+        return shoot(events_residual(p_W0, w, aim, params, step, horizon), v_guess, options)
+
+    if options.solver != "newton" or options.norm_ord not in (math.inf, 2):
+        return fallback()
+    status, v, residual, iterations = shoot_events_kernel(
+        _vector(p_W0), _vector(w), _vector(v_guess), _vector(aim), float(step),
+        int(math.ceil(horizon / step)),
+        (float(params.radius), float(params.k_magnus), float(params.k_drag),
+         float(params.gravity)),
+        float(options.fd_step), int(options.max_iterations), float(options.tolerance),
+        options.norm_ord == math.inf, int(options.retries), float(options.max_step))
+    if status == NO_EVENT:
+        raise ShootingError(f"no flight event (non-finite residual) at v={np.round(v, 2)}")
+    if status == SINGULAR:
+        raise ShootingError(f"singular Jacobian at v={np.round(v, 2)}") from (
+            np.linalg.LinAlgError("Singular matrix"))
+    if status > SINGULAR:  # a Jacobian numba's solve refuses: numpy's decides
+        return fallback()
+    return ShootingResult(v, residual, status == CONVERGED, int(iterations))
+
+
+def _vector(a: np.ndarray) -> np.ndarray:
+    """A (3,) float64 C-contiguous copy of a (for the kernel)."""
+    return np.array(a, dtype=float).reshape(3)

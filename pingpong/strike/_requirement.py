@@ -2,13 +2,13 @@
 
 The outgoing velocity v_out is found by shooting (`pingpong.ball.shoot`: Newton's method on the
 landing point's x, y and the net-crossing height, through the drag/Magnus flight of
-`pingpong.ball.fly_to_events`), then the racket (mirror) law of DESIGN.md gives the paddle
-normal n = (v_out - v_in)/|v_out - v_in| and the paddle speed along n,
-(v_out.n + eps v_in.n)/(1 + eps). With paddle friction the full paddle velocity that makes
-`pingpong.ball.paddle_rebound` produce v_out is solved as well (or, ``face_rule:
-along_normal``, the face that gives v_out with the paddle moving along its normal: see
-``_contact``), and the spin it gives the ball (which bends the return flight) is iterated with
-the shooting.
+`pingpong.ball.fly_to_events`; `pingpong.ball.shoot_events` runs it compiled), then the
+racket (mirror) law of DESIGN.md gives the paddle normal n = (v_out - v_in)/|v_out - v_in| and
+the paddle speed along n, (v_out.n + eps v_in.n)/(1 + eps). With paddle friction the full
+paddle velocity that makes `pingpong.ball.paddle_rebound` produce v_out is solved as well (or,
+``face_rule: along_normal``, the face that gives v_out with the paddle moving along its normal:
+see ``_contact``), and the spin it gives the ball (which bends the return flight) is iterated
+with the shooting.
 
 Two solvers share these equations: `fast_requirement` (coarse flight steps, warm-started from the
 previous plan: the planner's) and `solve_strike` (fine steps, scipy least squares from a
@@ -49,9 +49,12 @@ from pingpong.ball import (
     ShootingError,
     ShootingOptions,
     ballistic_velocity,
+    events_residual,
     fly_to_events,
     paddle_rebound,
+    rebound_kernel,
     shoot,
+    shoot_events,
 )
 
 from ._contact import FACE_RULES, paddle_motion, paddle_motion_lm
@@ -178,16 +181,9 @@ def _target_xy(target_W: np.ndarray) -> np.ndarray:
 def _return_flights(p_WS: np.ndarray, w_out: np.ndarray, V: np.ndarray, ball_params: BallParams,
                     step: float, horizon: float, newton_iterations: int) -> FlightEvents:
     """Free flights from p_WS with the velocities V (N, 3) [m/s] and the spin w_out [rad/s]."""
-    n = V.shape[0]
-    X0 = np.hstack([np.tile(p_WS, (n, 1)), V, np.tile(w_out, (n, 1))])
+    X0 = np.empty((V.shape[0], 9))
+    X0[:, :3], X0[:, 3:6], X0[:, 6:] = p_WS, V, w_out
     return fly_to_events(X0, ball_params, step, horizon, newton_iterations)
-
-
-def _return_residuals(events: FlightEvents, target: np.ndarray, z_aim: float) -> np.ndarray:
-    """Landing error in x, y and net-crossing height error [m], shape (N, 3)."""
-    land = events.p_land
-    return np.column_stack([land[:, 0] - target[0], land[:, 1] - target[1],
-                            events.z_net - z_aim])
 
 
 def _drag_free_guess(p_WS: np.ndarray, target: np.ndarray, z_aim: float,
@@ -206,24 +202,42 @@ def _drag_free_guess(p_WS: np.ndarray, target: np.ndarray, z_aim: float,
     return ballistic_velocity(p_WS, [target[0], target[1], R], T, ball_params.gravity) * 1.1
 
 
-def _fast_shoot(residuals, v: np.ndarray, params: StrikingParams,
-                shooting: ReturnShootingParams, what: str, max_step: float = math.inf
-                ) -> np.ndarray:
-    """The fast shooting of v_out [m/s] (`pingpong.ball.shoot`), failures as `StrikeError`.
+def _fast_shoot(p_WS: np.ndarray, w_out: np.ndarray, v: np.ndarray, aim: np.ndarray,
+                ball_params: BallParams, params: StrikingParams,
+                shooting: ReturnShootingParams, max_step: float) -> np.ndarray:
+    """The fast shooting of v_out [m/s] (`pingpong.ball.shoot_events`), failures as `StrikeError`.
 
-    ``max_step`` [m/s] damps its Newton steps (`pingpong.ball.ShootingOptions.max_step`).
+    Flights from p_WS (3,) [m] with the spin w_out (3,) [rad/s] to aim = (target x, y, net
+    height) [m]; ``max_step`` [m/s] damps the Newton steps (`pingpong.ball.ShootingOptions`).
     """
     options = ShootingOptions(fd_step=shooting.fd_step, max_iterations=shooting.max_iterations,
                               tolerance=0.5 * params.landing_tolerance, retries=4,
                               max_step=max_step)
     try:
-        result = shoot(residuals, v, options)
+        result = shoot_events(p_WS, w_out, v, aim, ball_params, shooting.step, params.horizon,
+                              options)
     except ShootingError as err:
-        raise StrikeError(f"shooting {what}: {err}") from err
+        raise StrikeError(f"shooting {_what(aim, p_WS)}: {err}") from err
     miss = float(np.max(np.abs(result.residual)))
     if not result.converged and miss > params.landing_tolerance:
-        raise StrikeError(f"shooting missed the target {what} by {miss:.4f} m")
+        raise StrikeError(f"shooting missed the target {_what(aim, p_WS)} by {miss:.4f} m")
     return result.v
+
+
+def _what(aim: np.ndarray, p_WS: np.ndarray) -> str:
+    """The shooting's target and start, for its error messages."""
+    return f"to {aim[:2]} from p_WS={np.round(p_WS, 3)}"
+
+
+def _vec3(a: np.ndarray) -> np.ndarray:
+    """The vector a, shape (3,), as float64 C-contiguous (for `pingpong.ball.rebound_kernel`)."""
+    return np.ascontiguousarray(a, dtype=float).reshape(3)
+
+
+def _spin_settled(w_new: np.ndarray, w_out: np.ndarray) -> bool:
+    """``np.allclose(w_new, w_out, atol=0.5)`` (rtol 1e-5) of two (3,) spins [rad/s]."""
+    return all((abs(a - b) <= 0.5 + 1e-5 * abs(b) and math.isfinite(b)) or a == b
+               for a, b in zip(w_new.tolist(), w_out.tolist(), strict=True))
 
 
 def fast_requirement(
@@ -265,26 +279,26 @@ def fast_requirement(
     shooting = shooting or ReturnShootingParams()
     target = _target_xy(target_W)
     z_aim = NET_HEIGHT + ball_params.radius + params.net_clearance
+    aim = np.array([target[0], target[1], z_aim])
     v = (_drag_free_guess(p_WS, target, z_aim, ball_params) if v_out_guess is None
          else np.array(v_out_guess, dtype=float))
     w_out = np.array(w_in, dtype=float)
-
-    def flights(V: np.ndarray) -> FlightEvents:
-        return _return_flights(p_WS, w_out, V, ball_params, shooting.step, params.horizon, 0)
-
-    what = f"to {target} from p_WS={np.round(p_WS, 3)}"
+    # paddle_rebound's arguments for its one-ball kernel (the same bits, fewer array calls).
+    rebound = (_vec3(v_in), _vec3(w_in), float(ball_params.paddle_restitution),
+               float(ball_params.paddle_friction), float(ball_params.radius))
     for outer in range(_SPIN_UPDATES + 1):
         # The spin update corrects the last solution: damped steps stay on its branch.
-        v = _fast_shoot(lambda V: _return_residuals(flights(V), target, z_aim), v, params,
-                        shooting, what, math.inf if outer == 0 else _SPIN_UPDATE_STEP)
+        v = _fast_shoot(p_WS, w_out, v, aim, ball_params, params, shooting,
+                        math.inf if outer == 0 else _SPIN_UPDATE_STEP)
         n, v_P = paddle_motion(v_in, w_in, v, ball_params, params.face_rule, shooting.fd_step)
-        w_new = paddle_rebound(v_in, w_in, n, v_P, ball_params)[1]
-        if np.allclose(w_new, w_out, atol=0.5):
+        w_new = rebound_kernel(rebound[0], rebound[1], _vec3(n), _vec3(v_P), *rebound[2:])[1]
+        if _spin_settled(w_new, w_out):
             break
         w_out = w_new
     # The margin of the last spin (after the last update this is not the spin shot for).
-    events = flights(v[None])
-    margin = float(_return_residuals(events, target, z_aim)[0, 2] + params.net_clearance)
+    events = _return_flights(p_WS, w_out, v[None], ball_params, shooting.step, params.horizon,
+                             0)
+    margin = float((events.z_net[0] - z_aim) + params.net_clearance)
     if not margin >= params.min_net_margin:
         raise StrikeError(f"net_margin {margin:.4f} m is below min_net_margin "
                           f"{params.min_net_margin} m")
@@ -298,11 +312,10 @@ def _slow_shoot(p_WS: np.ndarray, w_out: np.ndarray, target: np.ndarray,
     """Outgoing velocity landing at target (x, y) and crossing the net at the aimed height."""
     z_aim = NET_HEIGHT + ball_params.radius + params.net_clearance
 
-    def flights(V: np.ndarray) -> FlightEvents:
-        return _return_flights(p_WS, w_out, V, ball_params, params.step, params.horizon, 2)
-
-    v = shoot(lambda V: _return_residuals(flights(V), target, z_aim), v_guess, _SLOW_SHOOTING).v
-    return v, flights(v[None])
+    residual = events_residual(p_WS, w_out, np.array([target[0], target[1], z_aim]),
+                               ball_params, params.step, params.horizon, 2)
+    v = shoot(residual, v_guess, _SLOW_SHOOTING).v
+    return v, _return_flights(p_WS, w_out, v[None], ball_params, params.step, params.horizon, 2)
 
 
 def solve_strike(
