@@ -107,6 +107,7 @@ class StrikePlanner:
         self.kin.set_stance(np.zeros(2))  # (a shared kinematics may hold another plan's stance)
         self.q_ready = self.kin.solve_pose(self.robot.ready_p_WP, self.robot.ready_n_forehand_W,
                                            Face.FOREHAND)
+        self._X_ready = self.kin.forward_kinematics(self.q_ready)  # (the stance does not move it)
 
     def _requirement(self, pred: StrikePrediction, previous: StrikePlan | None,
                      target: np.ndarray | None) -> FastRequirement:
@@ -126,7 +127,8 @@ class StrikePlanner:
             return fast_requirement(*args, slow.v_out, p.shooting)
 
     def _normal(self, q: np.ndarray, face: Face) -> np.ndarray:
-        return face_normal_sign(face) * self.kin.forward_kinematics(q).rotation().col(2)
+        X = self._X_ready if q is self.q_ready else self.kin.forward_kinematics(q)
+        return face_normal_sign(face) * X.rotation().col(2)
 
     def _knots(self, t_now: float, t_S: float, t_start: float, tau: float, goal: np.ndarray,
                req: FastRequirement, path: DmpPath, face: Face, reference: np.ndarray | None
@@ -250,7 +252,7 @@ class StrikePlanner:
             t_start, x_start = previous.swing_start
         else:
             t_start = max(t_now, pred.t_S - p.swing_time)
-            x_start = self.kin.forward_kinematics(self.q_ready).translation()
+            x_start = self._X_ready.translation()
         tau = pred.t_S - t_start
         try:
             path = dmp_path(self.model, self.method, goal, req.v_WP_W, x_start, tau, face,
