@@ -15,6 +15,7 @@ import pytest
 
 from pingpong.exceptions import UnreachablePoseError
 from pingpong.robot import ArmKinematics, Face, GuideArrays, IkOptions, solve_knots
+from pingpong.robot._dls import unit_rows
 from pingpong.robot._trajectory import KnotRefinement
 from pingpong.scenario import load_scenario
 from pingpong.strike import KnotIkParams
@@ -101,3 +102,12 @@ def test_guide_arrays_refuse_wrong_shapes() -> None:
         GuideArrays(np.zeros(K), np.zeros((K, 6)), np.zeros((K, 7)), np.zeros((K, 2)))
     with pytest.raises(ValueError, match="GuideArrays: modes must be 0 or 1"):
         GuideArrays(np.full(K, 2), np.zeros((K, 7)), np.zeros((K, 7)), np.zeros((K, 2)))
+
+
+def test_unit_rows_are_numpys_unit_vectors() -> None:
+    """The compiled row normalisation has the bits of ``v / np.linalg.norm(v)`` per row."""
+    rng = np.random.default_rng(9)
+    for scale in (1e-3, 1.0, 40.0):
+        n = rng.normal(size=(5000, 3)) * scale
+        expected = np.array([v / np.linalg.norm(v) for v in n])
+        assert unit_rows(n).tobytes() == expected.tobytes()

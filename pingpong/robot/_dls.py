@@ -19,7 +19,7 @@ import numpy as np
 from ._chain import chain_kinematics
 from ._clearance import clearance_bound
 
-__all__ = ["dls_loop", "knots_kernel"]
+__all__ = ["dls_loop", "knots_kernel", "unit_rows"]
 
 
 @numba.njit(cache=True, nogil=True)
@@ -162,6 +162,19 @@ def _refine_knot(chain: tuple, q_knots: np.ndarray, k: int, targets: tuple, guid
         q, done, _, _ = _loop(chain, q, p_WP[k], n_W[k], sign, stop, pulls[k], limits, gains,
                               iterations[1], True)
     return q, done
+
+
+@numba.njit("float64[:, ::1](float64[:, ::1])", cache=True, nogil=True)
+def unit_rows(n: np.ndarray) -> np.ndarray:
+    """Each row of n (K, 3) over its norm: numpy's ``v / np.linalg.norm(v)``, bit for bit.
+
+    (numpy's norm of a vector is ``sqrt(v.dot(v))``; numba's ``np.dot`` calls the same BLAS
+    ``ddot``.)
+    """
+    out = np.empty_like(n)
+    for k in range(n.shape[0]):
+        out[k] = n[k] / math.sqrt(np.dot(n[k], n[k]))
+    return out
 
 
 _CHAIN = ("Tuple((float64[:, ::1], float64[::1], float64[:, ::1], float64[:, :, ::1], "

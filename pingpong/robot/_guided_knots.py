@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ._dls import knots_kernel
+from ._dls import knots_kernel, unit_rows
 from ._model import Face, face_normal_sign
 
 if TYPE_CHECKING:
@@ -71,7 +71,7 @@ def guided_knots(kin: ArmKinematics, p_WP: np.ndarray, n_W: np.ndarray, face: Fa
         raise ValueError(f"GuideArrays: {guide.modes.shape[0]} knots for {K} targets")
     q_knots = np.zeros((K, 7))
     q_knots[0] = q_first
-    n_unit = np.array([n / np.linalg.norm(n) for n in n_W], dtype=float).reshape(K, 3)
+    n_unit = unit_rows(np.ascontiguousarray(n_W, dtype=float).reshape(K, 3))
     bound = kin.clearance
     clearance = (bound is not None, kin.stance,
                  *(_NO_BOUND if bound is None else (bound.kinds, bound.carriers, bound.R_CG,
