@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from pingpong.exceptions import UnreachablePoseError
-from pingpong.robot import ArmKinematics, Face, GuideArrays, IkOptions, solve_knots
+from pingpong.robot import ArmKinematics, Face, GuideArrays, IkOptions, solve_knots, trajectory_ik
 from pingpong.robot._dls import unit_rows
 from pingpong.robot._trajectory import KnotRefinement
 from pingpong.scenario import load_scenario
@@ -111,3 +111,26 @@ def test_unit_rows_are_numpys_unit_vectors() -> None:
         n = rng.normal(size=(5000, 3)) * scale
         expected = np.array([v / np.linalg.norm(v) for v in n])
         assert unit_rows(n).tobytes() == expected.tobytes()
+
+
+def test_read_only_targets_and_one_normal_for_all_knots(kin: ArmKinematics) -> None:
+    """`trajectory_ik` broadcasts one normal (a read-only view) over the knots: same knots.
+
+    (The first of 20 random swings that the arm reaches.)
+    """
+    ik = KnotIkParams()
+    rng = np.random.default_rng(12)
+    refinement = KnotRefinement(limit_zone=ik.limit_zone, limit_gain=ik.limit_gain)
+    for _ in range(20):
+        times, p, n, q_hit, t_hit = _swing(kin, rng, (0.25, 0.5), 0.0)
+        p.setflags(write=False)
+        guide = SwingGuide(times, kin.posture, q_hit, t_hit, ik)
+        kwargs = {"q_first": kin.posture, "refinement": refinement}
+        try:
+            expected = trajectory_ik(kin, times, p, n[-1], Face.FOREHAND, guide=guide, **kwargs)
+        except UnreachablePoseError:
+            continue
+        got = trajectory_ik(kin, times, p, n[-1], Face.FOREHAND, guide=guide.arrays(), **kwargs)
+        assert got.q_knots.tobytes() == expected.q_knots.tobytes()
+        return
+    pytest.fail("none of 20 swings reachable")

@@ -238,8 +238,8 @@ class ClearanceBound:
 
     def bound(self, chain: ArmChain, q: np.ndarray, stance: np.ndarray) -> float:
         """`clearance_bound` at q (7,) [rad] and the stance (2,) [m]."""
-        return clearance_bound(*chain.arrays, np.ascontiguousarray(q, dtype=float),
-                               np.ascontiguousarray(stance, dtype=float), self.kinds,
+        return clearance_bound(*chain.arrays, np.array(q, dtype=float, order="C"),
+                               np.array(stance, dtype=float, order="C"), self.kinds,
                                self.carriers, self.R_CG, self.p_CG, self.dims, self.pairs)
 
     def check(self, chain: ArmChain, q: np.ndarray, stance: np.ndarray,

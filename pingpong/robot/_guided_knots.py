@@ -50,7 +50,7 @@ class GuideArrays:
     def __post_init__(self) -> None:
         for name, dtype in (("modes", np.int64), ("bases", float), ("pulls", float),
                             ("tolerances", float)):
-            object.__setattr__(self, name, np.ascontiguousarray(getattr(self, name), dtype))
+            object.__setattr__(self, name, np.array(getattr(self, name), dtype, order="C"))
         K = self.modes.shape[0]
         if (self.bases.shape != (K, 7) or self.pulls.shape != (K, 7)
                 or self.tolerances.shape != (K, 2)):
@@ -71,17 +71,18 @@ def guided_knots(kin: ArmKinematics, p_WP: np.ndarray, n_W: np.ndarray, face: Fa
         raise ValueError(f"GuideArrays: {guide.modes.shape[0]} knots for {K} targets")
     q_knots = np.zeros((K, 7))
     q_knots[0] = q_first
-    n_unit = unit_rows(np.ascontiguousarray(n_W, dtype=float).reshape(K, 3))
+    # (Copies: the kernels take writable arrays, and the targets may be read-only views.)
+    n_unit = unit_rows(np.array(n_W, dtype=float, order="C").reshape(K, 3))
     bound = kin.clearance
     clearance = (bound is not None, kin.stance,
                  *(_NO_BOUND if bound is None else (bound.kinds, bound.carriers, bound.R_CG,
                                                     bound.p_CG, bound.dims, bound.pairs)))
     n_iter = (opts.dls_max_iterations + 1 if refinement.max_iterations is None
               else refinement.max_iterations)
-    args = ((np.ascontiguousarray(p_WP, dtype=float), n_unit, float(face_normal_sign(face))),
+    args = ((np.array(p_WP, dtype=float, order="C"), n_unit, float(face_normal_sign(face))),
             (guide.modes, guide.bases, guide.pulls, guide.tolerances),
-            (np.ascontiguousarray(limits.lower, dtype=float),
-             np.ascontiguousarray(limits.upper, dtype=float), float(refinement.limit_zone)),
+            (np.array(limits.lower, dtype=float, order="C"),
+             np.array(limits.upper, dtype=float, order="C"), float(refinement.limit_zone)),
             (float(refinement.limit_gain), float(opts.dls_posture_gain),
              float(opts.dls_rotation_length), float(opts.dls_damping**2)),
             (int(n_iter), int(opts.dls_clamp_iterations)),
