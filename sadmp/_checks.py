@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from .exceptions import InvalidDemonstrationError, InvalidParameterError
@@ -79,6 +81,6 @@ def finite_vector(arr: np.ndarray, name: str) -> np.ndarray:
 def positive(value: float, name: str) -> float:
     """Return ``value`` as float if it is finite and > 0, else raise."""
     v = float(value)
-    if not np.isfinite(v) or v <= 0.0:
+    if not math.isfinite(v) or v <= 0.0:
         raise InvalidParameterError(f"{name} must be a finite number > 0, got {value!r}")
     return v

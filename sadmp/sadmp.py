@@ -143,9 +143,22 @@ class StyleAdaptiveDMP:
 
     # -- goal to style ----------------------------------------------------------------------
     def style_coefficients(self, goal: object) -> np.ndarray:
-        """Eq. 13 coefficients per DoF, shape (D, M) (or (B, D, M) for goals (B, D))."""
+        """Eq. 13 coefficients per DoF, shape (D, M) (or (B, D, M) for goals (B, D)).
+
+        The last single goal's coefficients are remembered (a planner asks for the weights
+        and then for the coefficients of the same goal); a fresh copy is returned each time.
+        """
         self._fitted()
-        return style_coefficients(self.principal_goals_, np.asarray(goal, dtype=float))
+        g = np.asarray(goal, dtype=float)
+        G = np.asarray(self.principal_goals_)
+        if g.ndim != 1:
+            return style_coefficients(G, g)
+        key = (g.tobytes(), G.dtype.str, G.shape, G.tobytes())
+        last = self.__dict__.get("_last_coefficients")
+        if last is None or last[0] != key:
+            last = (key, style_coefficients(G, g))
+            self._last_coefficients = last
+        return last[1].copy()
 
     def blend_weights(self, goal: object) -> np.ndarray:
         """w_new of eq. 13, shape (D, N) (or (B, D, N) for goals (B, D))."""

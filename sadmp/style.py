@@ -13,6 +13,9 @@ terms (eq. 10–12). The coefficients are continuous in g_new.
 
 from __future__ import annotations
 
+import math
+from bisect import bisect_right
+
 import numpy as np
 
 from .exceptions import InvalidParameterError
@@ -34,6 +37,10 @@ def style_coefficients(principal_goals: np.ndarray, goals: np.ndarray) -> np.nda
     if G.ndim != 2 or G.shape[0] < 2:
         raise InvalidParameterError(f"principal_goals must be (M >= 2, D), got {G.shape}")
     g = np.asarray(goals, dtype=float)
+    if g.shape == (G.shape[1],):
+        fast = _one_goal(G, g)
+        if fast is not None:
+            return fast
     single = g.ndim == 1
     g = np.atleast_2d(g)
     if g.shape[1] != G.shape[1]:
@@ -66,6 +73,39 @@ def style_coefficients(principal_goals: np.ndarray, goals: np.ndarray) -> np.nda
         c[above & ~below, order[-1]] = 1.0  # eq. 13: g_new > g_M → w_M
         coeff[:, d, :] = c
     return coeff[0] if single else coeff
+
+
+def _one_goal(G: np.ndarray, g: np.ndarray) -> np.ndarray | None:
+    """:func:`style_coefficients` of one goal g (D,) in scalar arithmetic, shape (D, M).
+
+    The same IEEE operations as the vectorised form, so the same bits; None for a non-finite
+    goal or principal goal (the vectorised form reports or handles those).
+    """
+    goal = g.tolist()
+    cols = G.T.tolist()  # (D, M)
+    if not all(math.isfinite(v) for v in goal) or not all(
+            math.isfinite(v) for col in cols for v in col):
+        return None
+    M = G.shape[0]
+    rows = []
+    for gn, col, order in zip(goal, cols, np.argsort(G, axis=0, kind="stable").T.tolist(),
+                              strict=True):
+        gs = [col[i] for i in order]  # this DoF's principal goals, sorted
+        row = [0.0] * M
+        if gn <= gs[0]:
+            row[order[0]] = 1.0  # eq. 13: g_new < g_1 → w_1
+        elif gn >= gs[-1]:
+            row[order[-1]] = 1.0  # eq. 13: g_new > g_M → w_M
+        else:
+            k = min(max(bisect_right(gs, gn) - 1, 0), M - 2)
+            d_lo, d_hi = abs(gn - gs[k]), abs(gn - gs[k + 1])  # d(g_k), d(g_{k+1}), eq. 9
+            total = d_lo + d_hi
+            if total == 0.0:  # g_k = g_{k+1} = g_new: both styles equally
+                row[order[k]] = row[order[k + 1]] = 0.5
+            else:
+                row[order[k]], row[order[k + 1]] = d_hi / total, d_lo / total
+        rows.append(row)
+    return np.array(rows)
 
 
 def blend(coefficients: np.ndarray, principal_weights: np.ndarray) -> np.ndarray:

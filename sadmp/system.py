@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -17,9 +18,17 @@ from .canonical import CanonicalSystem, time_grid
 from .derivatives import Smoothing, derivatives
 from .exceptions import InvalidParameterError
 from .kernels import KernelBank
-from .transformation import Discretization, discretize, quintic, quintic_mt, solve
+from .transformation import (
+    Discretization,
+    QuinticBasis,
+    discretize,
+    quintic,
+    quintic_basis,
+    quintic_mt_stacked,
+    solve_stacked,
+)
 
-__all__ = ["DMPSystem", "Rollout", "DEFAULT_K", "FADE_ALPHA", "forcing_fade"]
+__all__ = ["DMPSystem", "Grid", "Rollout", "DEFAULT_K", "FADE_ALPHA", "forcing_fade"]
 
 #: Default spring constant K (the damping D defaults to critical, 2√K).
 DEFAULT_K = 156.25
@@ -35,6 +44,30 @@ FADE_ALPHA = 20.0
 def forcing_fade(t: np.ndarray | float, tau: float) -> np.ndarray:
     """Fade factor of the forcing term: 1 up to τ, exp(−FADE_ALPHA (t − τ)/τ) after it."""
     return np.exp(-FADE_ALPHA * np.maximum(np.asarray(t, dtype=float) - tau, 0.0) / tau)
+
+
+@dataclass(frozen=True)
+class Grid:
+    """What a rollout needs of its (τ, dt, extra time) alone, computed once per key.
+
+    Attributes:
+        tau: τ, the movement's duration, seconds.
+        t: Time stamps, shape (T,), seconds, read-only.
+        u: Phases u(t), shape (T,), read-only.
+        late: Samples after τ, boolean, shape (T,).
+        fade: :func:`forcing_fade` at those samples if the last sample is late, else None.
+    """
+
+    tau: float
+    t: np.ndarray
+    u: np.ndarray
+    late: np.ndarray
+    fade: np.ndarray | None
+
+    @cached_property
+    def quintic(self) -> QuinticBasis:
+        """The moving target's quintic basis on the grid (final-velocity form), memoised."""
+        return quintic_basis(self.tau, self.t)
 
 
 @dataclass(frozen=True)
@@ -166,7 +199,7 @@ class DMPSystem:
         """
         tau = positive(duration, "duration")
         dt = positive(dt, "dt")
-        if extra_time < 0 or not np.isfinite(extra_time):
+        if extra_time != 0.0 and (extra_time < 0 or not np.isfinite(extra_time)):
             raise InvalidParameterError(f"extra_time must be >= 0, got {extra_time!r}")
         w = finite_vector(np.asarray(weights, dtype=float), "weights")
         batched = w.ndim == 3
@@ -179,27 +212,28 @@ class DMPSystem:
 
         x0, goal = flat(x0, "x0"), flat(goal, "goal")
         v0 = np.zeros_like(x0) if v0 is None else flat(v0, "v0")
-        t, u = self._grid(tau, dt, float(extra_time))
+        grid = self.grid(tau, dt, float(extra_time))
         disc = discretize(self.K, self.D, tau, dt)
         gd = None
         if self.final_velocity:
             gd = np.zeros_like(goal) if goal_velocity is None else flat(goal_velocity,
                                                                         "goal_velocity")
+        n_t = grid.t.shape[0]
         if nb <= _CHUNK:
-            x, xd, xdd = self._solve_rows(disc, w, x0, goal, v0, gd, t, u)
-            shape = (nb, nd, t.shape[0]) if batched else (nd, t.shape[0])
-            x, xd, xdd = (np.swapaxes(arr.reshape(shape), -1, -2) for arr in (x, xd, xdd))
-            return Rollout(t.copy(), x, xd, xdd)
+            out = self._solve_rows(disc, w, x0, goal, v0, gd, grid)
+            shape = (nb, nd, n_t) if batched else (nd, n_t)
+            x, xd, xdd = (np.swapaxes(arr.reshape(shape), -1, -2) for arr in out)
+            return Rollout(grid.t.copy(), x, xd, xdd)
         # Large batches: work through blocks of rows that stay in the CPU cache.
-        outs = [np.empty((nb, nd, t.shape[0])) for _ in range(3)]  # time last, contiguous
+        outs = [np.empty((nb, nd, n_t)) for _ in range(3)]  # time last, contiguous
         for b0 in range(0, nb, _CHUNK):
             b1 = min(b0 + _CHUNK, nb)
             rows = slice(b0 * nd, b1 * nd)
             res = self._solve_rows(disc, w[b0:b1], x0[rows], goal[rows], v0[rows],
-                                   None if gd is None else gd[rows], t, u)
+                                   None if gd is None else gd[rows], grid)
             for out, arr in zip(outs, res, strict=True):
                 out[b0:b1] = arr.reshape(b1 - b0, nd, -1)
-        return Rollout(t.copy(), *(np.swapaxes(out, 1, 2) for out in outs))
+        return Rollout(grid.t.copy(), *(np.swapaxes(out, 1, 2) for out in outs))
 
     def _solve_rows(
         self,
@@ -209,29 +243,37 @@ class DMPSystem:
         goal: np.ndarray,
         v0: np.ndarray,
         gd: np.ndarray | None,
-        t: np.ndarray,
-        u: np.ndarray,
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """x, ẋ, ẍ with time last, (B·D, T), for weights (B, D, N) and flat (B·D,) states."""
-        f = self.kernels.forcing_mt(u, w).reshape(x0.shape[0], -1)  # (M, T)
-        late = t > disc.tau
-        if late[-1]:
-            f[:, late] *= forcing_fade(t[late], disc.tau)
+        grid: Grid,
+    ) -> np.ndarray:
+        """[x, ẋ, ẍ] with time last, (3, B·D, T), for weights (B, D, N) and flat (B·D,) states."""
+        f = self.forcing_rows(w, grid)
         if gd is not None:  # moving target: x = g_m(t) + e, e driven by f alone
-            p, v, a = quintic_mt(x0, v0, goal, gd, disc.tau, t)
+            out = quintic_mt_stacked(grid.quintic, x0, v0, goal, gd)
             zero = np.zeros_like(goal)
-            e, ed, edd = solve(disc, zero, zero, f)
-            p += e
-            v += ed
-            a += edd
-            return p, v, a
-        f -= (goal - x0)[:, None] * u  # r = f(u) − (g − x₀)u
-        e, ed, edd = solve(disc, x0 - goal, v0, f)
-        e += goal[:, None]
-        return e, ed, edd
+            out += solve_stacked(disc, zero, zero, f)
+            return out
+        f -= (goal - x0)[:, None] * grid.u  # r = f(u) − (g − x₀)u
+        out = solve_stacked(disc, x0 - goal, v0, f)
+        out[0] += goal[:, None]
+        return out
 
-    def _grid(self, tau: float, dt: float, extra: float) -> tuple[np.ndarray, np.ndarray]:
-        """Time grid and phases for (τ, dt, extra time), memoised."""
+    def forcing_rows(self, w: np.ndarray, grid: Grid) -> np.ndarray:
+        """Forcing terms f(u) on a grid, faded after τ, one row per batch member and DoF.
+
+        Args:
+            w: Weights, shape (B, D, N).
+            grid: From :meth:`grid`.
+
+        Returns:
+            f, shape (B·D, T), time last.
+        """
+        f = self.kernels.forcing_mt(grid.u, w).reshape(w.shape[0] * self.n_dims, -1)
+        if grid.fade is not None:
+            f[:, grid.late] *= grid.fade
+        return f
+
+    def grid(self, tau: float, dt: float, extra: float = 0.0) -> Grid:
+        """The :class:`Grid` of (τ, dt, extra time) in seconds, memoised (a few dozen keys)."""
         key = (tau, dt, extra)
         cache = self.__dict__.setdefault("_grid_cache", {})
         hit = cache.get(key)
@@ -240,7 +282,8 @@ class DMPSystem:
             u = self.canonical.phase(t, tau)
             t.flags.writeable = False
             u.flags.writeable = False
-            hit = (t, u)
+            late = t > tau
+            hit = Grid(tau, t, u, late, forcing_fade(t[late], tau) if late[-1] else None)
             if len(cache) > 64:
                 cache.clear()
             cache[key] = hit

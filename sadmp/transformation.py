@@ -19,6 +19,9 @@ batches of rollouts. There is no Euler drift and no per-step Python loop.
 
 from __future__ import annotations
 
+import threading
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -26,15 +29,59 @@ import numpy as np
 from scipy.linalg import expm
 from scipy.signal import lfilter
 
+try:  # a dependency of scikit-learn; without it expm simply runs with the BLAS's own threads
+    from threadpoolctl import ThreadpoolController
+except ImportError:  # pragma: no cover
+    ThreadpoolController = None
+
 __all__ = [
     "Discretization",
+    "QuinticBasis",
     "discretize",
-    "solve",
-    "step",
+    "filter_start",
     "quintic",
+    "quintic_basis",
     "quintic_mt",
+    "quintic_mt_stacked",
+    "serial_blas",
+    "solve",
+    "solve_stacked",
+    "step",
     "QuinticCoefficients",
 ]
+
+_BLAS_LOCK = threading.Lock()
+_BLAS_LIBS: list = []  # threadpoolctl controllers of the loaded BLAS libraries, found once
+_BLAS_FOUND = False
+
+
+@contextmanager
+def serial_blas() -> Iterator[None]:
+    """Run the body with every loaded BLAS limited to one thread, then restore the counts.
+
+    For tiny matrices only: OpenBLAS hands the 4×4 solve inside ``scipy.linalg.expm`` to its
+    thread pool, whose wake-up costs up to milliseconds on a busy machine; the result is the
+    same to the bit (each thread solves whole right-hand-side columns).
+    """
+    global _BLAS_FOUND
+    with _BLAS_LOCK:
+        if not _BLAS_FOUND:
+            _BLAS_FOUND = True
+            try:
+                if ThreadpoolController is not None:
+                    _BLAS_LIBS.extend(lib for lib in ThreadpoolController().lib_controllers
+                                      if lib.user_api == "blas")
+            except Exception:  # a library threadpoolctl cannot handle: leave the threads alone
+                _BLAS_LIBS.clear()
+        saved = [(lib, lib.num_threads) for lib in _BLAS_LIBS]
+        saved = [(lib, n) for lib, n in saved if n > 1]
+        for lib, _ in saved:
+            lib.set_num_threads(1)
+        try:
+            yield
+        finally:
+            for lib, n in saved:
+                lib.set_num_threads(n)
 
 
 @dataclass(frozen=True)
@@ -58,6 +105,7 @@ class Discretization:
     b_e: np.ndarray  # (3,)
     b_v: np.ndarray  # (3,)
     init: np.ndarray  # (2, 2)
+    b_ev: np.ndarray  # (2, 3, 1, 1): b_e and b_v, to broadcast over (M, T)
 
 
 @lru_cache(maxsize=256)
@@ -69,7 +117,8 @@ def discretize(K: float, D: float, tau: float, h: float) -> Discretization:
     M[:2, :2] = Ac
     M[:2, 2] = Bc
     M[2, 3] = 1.0
-    E = expm(M * h)
+    with serial_blas():
+        E = expm(M * h)
     Phi = E[:2, :2]
     gamma_a, gamma_b = E[:2, 2], E[:2, 3]
     B1 = gamma_b / h
@@ -90,7 +139,8 @@ def discretize(K: float, D: float, tau: float, h: float) -> Discretization:
     # y_0 − b0 r_0 = (b1 − b0 a1) w_{−1} + (b2 − b0 a2) w_{−2} for each output.
     rows = np.array([[b[1] - b[0] * a[1], b[2] - b[0] * a[2]] for b in (b_e, b_v)])
     return Discretization(K=K, D=D, tau=tau, h=h, Phi=Phi, B0=B0, B1=B1, a=a, b_e=b_e,
-                          b_v=b_v, init=np.linalg.inv(rows))
+                          b_v=b_v, init=np.linalg.inv(rows),
+                          b_ev=np.stack([b_e, b_v])[:, :, None, None])
 
 
 def solve(
@@ -107,26 +157,54 @@ def solve(
     Returns:
         (e, ė, ë), each shape (M, T), in units, units/s and units/s².
     """
-    be, bv, a = disc.b_e, disc.b_v, disc.a
-    r0 = r[:, 0]
-    s1, s2 = disc.init @ np.stack([e0 - be[0] * r0, ed0 - bv[0] * r0])  # w_{−1}, w_{−2}
-    zi = np.stack([-a[1] * s1 - a[2] * s2, -a[2] * s1], axis=1)
-    W = np.empty((r.shape[0], r.shape[1] + 2))
+    out = solve_stacked(disc, e0, ed0, r)
+    return out[0], out[1], out[2]
+
+
+def filter_start(disc: Discretization, e0: np.ndarray, ed0: np.ndarray, r0: np.ndarray
+                 ) -> np.ndarray:
+    """The all-pole filter's past values (w_{−1}, w_{−2}) for the start state, shape (2, M).
+
+    Args:
+        disc: From :func:`discretize`.
+        e0: Initial e, shape (M,).
+        ed0: Initial ė in units/s, shape (M,).
+        r0: Input at t = 0, shape (M,).
+
+    Returns:
+        Row 0 w_{−1}, row 1 w_{−2}; :func:`solve` runs the filter from them.
+    """
+    y0 = np.empty((2, r0.shape[0]))  # (e0 − b_e0 r0, ė0 − b_v0 r0)
+    np.subtract(e0, np.multiply(disc.b_e[0], r0, out=y0[0]), out=y0[0])
+    np.subtract(ed0, np.multiply(disc.b_v[0], r0, out=y0[1]), out=y0[1])
+    return disc.init @ y0
+
+
+def solve_stacked(disc: Discretization, e0: np.ndarray, ed0: np.ndarray, r: np.ndarray
+                  ) -> np.ndarray:
+    """:func:`solve` with its three outputs in one array [e, ė, ë], shape (3, M, T)."""
+    a = disc.a
+    m, n_t = r.shape
+    s1, s2 = filter_start(disc, e0, ed0, r[:, 0])
+    zi = np.empty((m, 2))
+    np.multiply(-a[1], s1, out=zi[:, 0])
+    zi[:, 0] -= a[2] * s2
+    np.multiply(-a[2], s1, out=zi[:, 1])
+    W = np.empty((m, n_t + 2))
     W[:, 0], W[:, 1] = s2, s1
     W[:, 2:], _ = lfilter(_ONE, a, r, axis=-1, zi=zi)
-    # [e, ė]_k = Σ_j b_j w_{k−j}, in place to keep memory traffic low.
-    w0, w1, w2 = W[:, 2:], W[:, 1:-1], W[:, :-2]
-    tmp = np.empty_like(r)
-    e = np.multiply(w0, be[0])
-    e += np.multiply(w1, be[1], out=tmp)
-    e += np.multiply(w2, be[2], out=tmp)
-    ed = np.multiply(w0, bv[0])
-    ed += np.multiply(w1, bv[1], out=tmp)
-    ed += np.multiply(w2, bv[2], out=tmp)
-    edd = np.subtract(r, e)
+    # [e, ė]_k = Σ_j b_j w_{k−j}, summed in the order j = 0, 1, 2, both outputs at once.
+    b = disc.b_ev
+    out = np.empty((3, m, n_t))
+    ev, edd = out[:2], out[2]
+    np.multiply(W[:, 2:], b[:, 0], out=ev)
+    tmp = np.multiply(W[:, 1:-1], b[:, 1])
+    ev += tmp
+    ev += np.multiply(W[:, :-2], b[:, 2], out=tmp)
+    np.subtract(r, out[0], out=edd)
     edd *= disc.K / disc.tau**2
-    edd -= np.multiply(ed, disc.D / disc.tau, out=tmp)
-    return e, ed, edd
+    edd -= np.multiply(out[1], disc.D / disc.tau, out=tmp[0])
+    return out
 
 
 _ONE = np.array([1.0])
@@ -171,6 +249,59 @@ class QuinticCoefficients:
         return p, v, acc
 
 
+#: (a, b, c) of the quadratics a + b s + c s² inside the Hermite basis functions, in the order
+#: h_p1, h_v0, h_v1, dh_v0, dh_v1, ddh_p1, ddh_v0, ddh_v1 (dh_p1 has none).
+_QUADRATICS = np.array([[10.0, -15.0, 6.0], [6.0, -8.0, 3.0], [-4.0, 7.0, -3.0],
+                        [18.0, -32.0, 15.0], [-12.0, 28.0, -15.0], [1.0, -3.0, 2.0],
+                        [36.0, -96.0, 60.0], [-24.0, 84.0, -60.0]])
+
+
+@dataclass(frozen=True)
+class QuinticBasis:
+    """The rest-to-(p1, v1) quintic's Hermite basis on a grid, for :func:`quintic_mt_stacked`.
+
+    Attributes:
+        T: End time in seconds.
+        basis: Shape (3, 3, T_): rows position, velocity·T, acceleration·T² of the basis
+            functions of (p1 − p0, v0·T, v1·T) at the normalised times min(t, T)/T.
+        late: Grid samples after T, boolean, shape (T_,).
+        dt_late: t − T at those samples, seconds.
+    """
+
+    T: float
+    basis: np.ndarray
+    late: np.ndarray
+    dt_late: np.ndarray
+
+
+def quintic_basis(T: float, t: np.ndarray) -> QuinticBasis:
+    """The :class:`QuinticBasis` of end time ``T`` [s] on times ``t`` (T_,) [s]."""
+    s = np.minimum(t, T) / T  # normalised time
+    s2 = s * s
+    s3 = s2 * s
+    # The eight quadratics a + b s + c s² of the basis (a − b s is a + (−b) s in IEEE
+    # arithmetic, so the signs live in _QUADRATICS), summed left to right.
+    q = _QUADRATICS[:, 1:2] * s
+    q += _QUADRATICS[:, :1]
+    q += _QUADRATICS[:, 2:] * s2
+    basis = np.empty((3, 3, s.shape[0]))
+    (h_p1, h_v0, h_v1), (dh_p1, dh_v0, dh_v1), (ddh_p1, ddh_v0, ddh_v1) = basis
+    np.multiply(s3, q[0], out=h_p1)  # s³ (10 − 15 s + 6 s²)
+    np.subtract(1.0, np.multiply(s2, q[1], out=h_v0), out=h_v0)
+    h_v0 *= s  # s (1 − s² (6 − 8 s + 3 s²))
+    np.multiply(s3, q[2], out=h_v1)  # s³ (−4 + 7 s − 3 s²)
+    np.subtract(1.0, s, out=dh_p1)
+    np.multiply(dh_p1, dh_p1, out=dh_p1)
+    dh_p1 *= 30 * s2  # 30 s² (1 − s)²
+    np.subtract(1.0, np.multiply(s2, q[3], out=dh_v0), out=dh_v0)  # 1 − s² (18 − 32 s + 15 s²)
+    np.multiply(s2, q[4], out=dh_v1)  # s² (−12 + 28 s − 15 s²)
+    np.multiply(60 * s, q[5], out=ddh_p1)  # 60 s (1 − 3 s + 2 s²)
+    np.multiply(-s, q[6], out=ddh_v0)  # −s (36 − 96 s + 60 s²)
+    np.multiply(s, q[7], out=ddh_v1)  # s (−24 + 84 s − 60 s²)
+    late = t > T
+    return QuinticBasis(T, basis, late, t[late] - T)
+
+
 def quintic_mt(
     p0: np.ndarray, v0: np.ndarray, p1: np.ndarray, v1: np.ndarray, T: float, t: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -179,28 +310,45 @@ def quintic_mt(
     Same polynomial as :func:`quintic` with a0 = a1 = 0, continued after T as the moving
     target p1 + v1 (t − T), in the (M, T_) layout: inputs (M,), outputs (M, T_).
     """
-    s = np.minimum(t, T) / T  # normalised time
-    # Basis of p(s) in terms of (p0, v0·T, p1, v1·T): Hermite quintic with zero accelerations.
-    s2, s3 = s * s, s * s * s
-    h_p1 = s3 * (10 - 15 * s + 6 * s2)
-    h_v0 = s * (1 - s2 * (6 - 8 * s + 3 * s2))
-    h_v1 = s3 * (-4 + 7 * s - 3 * s2)
-    dh_p1 = 30 * s2 * (1 - s) ** 2
-    dh_v0 = 1 - s2 * (18 - 32 * s + 15 * s2)
-    dh_v1 = s2 * (-12 + 28 * s - 15 * s2)
-    ddh_p1 = 60 * s * (1 - 3 * s + 2 * s2)
-    ddh_v0 = -s * (36 - 96 * s + 60 * s2)
-    ddh_v1 = s * (-24 + 84 * s - 60 * s2)
-    dp, v0T, v1T = (p1 - p0)[:, None], (v0 * T)[:, None], (v1 * T)[:, None]
-    p = p0[:, None] + dp * h_p1 + v0T * h_v0 + v1T * h_v1
-    v = (dp * dh_p1 + v0T * dh_v0 + v1T * dh_v1) / T
-    acc = (dp * ddh_p1 + v0T * ddh_v0 + v1T * ddh_v1) / T**2
-    late = t > T
-    if np.any(late):
-        p[:, late] = p1[:, None] + v1[:, None] * (t[late] - T)
-        v[:, late] = v1[:, None]
-        acc[:, late] = 0.0
-    return p, v, acc
+    out = quintic_mt_stacked(quintic_basis(T, t), p0, v0, p1, v1)
+    return out[0], out[1], out[2]
+
+
+def quintic_mt_stacked(basis: QuinticBasis, p0: np.ndarray, v0: np.ndarray, p1: np.ndarray,
+                       v1: np.ndarray) -> np.ndarray:
+    """:func:`quintic_mt` on a precomputed basis, outputs stacked [p, ṗ, p̈], shape (3, M, T_).
+
+    Args:
+        basis: From :func:`quintic_basis` (end time T and the grid).
+        p0: Start positions, shape (M,).
+        v0: Start velocities, shape (M,), units/s.
+        p1: End positions, shape (M,).
+        v1: End velocities, shape (M,), units/s.
+
+    Returns:
+        Position, velocity (units/s) and acceleration (units/s²), shape (3, M, T_).
+    """
+    T = basis.T
+    coef = np.empty((3, p0.shape[0]))  # dp, v0·T, v1·T
+    np.subtract(p1, p0, out=coef[0])
+    np.multiply(v0, T, out=coef[1])
+    np.multiply(v1, T, out=coef[2])
+    terms = coef[None, :, :, None] * basis.basis[:, :, None, :]  # (3, 3, M, T_)
+    out = np.empty((3,) + terms.shape[2:])
+    # Each output sums its three terms left to right: p0 + dp h_p1 + v0T h_v0 + v1T h_v1.
+    np.add(p0[:, None], terms[0, 0], out=out[0])
+    out[0] += terms[0, 1]
+    out[0] += terms[0, 2]
+    np.add(terms[1:, 0], terms[1:, 1], out=out[1:])
+    out[1:] += terms[1:, 2]
+    out[1] /= T
+    out[2] /= T**2
+    late = basis.late
+    if basis.dt_late.size:
+        out[0][:, late] = p1[:, None] + v1[:, None] * basis.dt_late
+        out[1][:, late] = v1[:, None]
+        out[2][:, late] = 0.0
+    return out
 
 
 def quintic(

@@ -14,11 +14,13 @@ from __future__ import annotations
 import dataclasses
 import math
 
+import numba
 import numpy as np
 
 import sadmp
 from pingpong.robot import Face
-from sadmp import StyleAdaptiveDMP
+from sadmp import DMPSystem, StyleAdaptiveDMP
+from sadmp.transformation import discretize, filter_start
 
 from ._methods import StrikeMethod
 from ._params import FollowThroughParams
@@ -56,6 +58,10 @@ def dmp_path(model: StyleAdaptiveDMP, method: StrikeMethod, p_goal_W: np.ndarray
              t_start: float = 0.0) -> DmpPath:
     """The swing's moving-target DMP rollout, on a grid that ends exactly at ``tau``.
 
+    The same floats as ``model.system_.rollout`` (sliced to t <= tau): for a moving-target
+    model and a well-formed request the filter and the target run in `_moving_target_kernel`,
+    anything else goes through the rollout itself (and its checks).
+
     Args:
         model: The strike model.
         method: The strike method (its weights for the goal).
@@ -76,10 +82,126 @@ def dmp_path(model: StyleAdaptiveDMP, method: StrikeMethod, p_goal_W: np.ndarray
     """
     n = max(2, int(round(tau / dt_max)))
     w = method.weights(model, p_goal_W, face)
-    r = model.system_.rollout(w, x0, p_goal_W, tau, tau / n, goal_velocity=v_goal_W)
-    t, x, xd = np.asarray(r.t), np.asarray(r.x), np.asarray(r.xd)
-    keep = t <= tau + 1e-9
-    return DmpPath(t[keep] + t_start, x[keep], xd[keep])
+    system = model.system_
+    rows = _kernel_rows(system, w, x0, p_goal_W, v_goal_W, tau, tau / n)
+    if rows is None:
+        r = system.rollout(w, x0, p_goal_W, tau, tau / n, goal_velocity=v_goal_W)
+        t = r.t
+        k = int(np.searchsorted(t, tau + 1e-9, side="right"))  # t increases: t <= tau + 1e-9
+        return DmpPath(t[:k] + t_start, np.ascontiguousarray(r.x[:k]),
+                       np.ascontiguousarray(r.xd[:k]))
+    tau, dt = float(tau), float(tau / n)
+    grid = system.grid(tau, dt)
+    disc = discretize(system.K, system.D, tau, dt)
+    f = system.forcing_rows(w[None], grid)  # (3, T)
+    zero = np.zeros(system.n_dims)
+    start = filter_start(disc, zero, zero, f[:, 0])
+    k = int(np.searchsorted(grid.t, tau + 1e-9, side="right"))
+    x, xd = _moving_target_kernel(f, start, disc.a, disc.b_e, disc.b_v, grid.t, *rows, tau, k)
+    return DmpPath(grid.t[:k] + t_start, x, xd)
+
+
+def _kernel_rows(system: DMPSystem, w: np.ndarray, x0: np.ndarray, goal: np.ndarray,
+                 v_goal: np.ndarray, tau: float, dt: float
+                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+    """(x0, goal, goal velocity) as float (D,) rows if `_moving_target_kernel` applies, else None.
+
+    It applies to a moving-target system, weights (D, N_max), states (D,) and everything
+    finite with tau and dt > 0; the rollout handles (or refuses, naming the argument) the rest.
+    """
+    if not system.final_velocity or not isinstance(w, np.ndarray) or w.dtype != np.float64:
+        return None
+    d = system.n_dims
+    rows = tuple(np.ascontiguousarray(v, dtype=float) for v in (x0, goal, v_goal))
+    if w.shape != (d, system.kernels.n_max) or any(r.shape != (d,) for r in rows):
+        return None
+    if not (math.isfinite(tau) and tau > 0.0 and math.isfinite(dt) and dt > 0.0
+            and np.isfinite(np.concatenate((w.ravel(), *rows))).all()):
+        return None
+    return rows
+
+
+@numba.njit("UniTuple(float64, 2)(float64, float64, float64, float64, float64, float64, "
+            "float64, float64)", cache=True, nogil=True)
+def _target_at(t: float, tau: float, p0: float, dp: float, v0T: float, v1T: float, p1: float,
+               v1: float) -> tuple[float, float]:
+    """The moving target g_m and its velocity at t [s] (`sadmp.transformation.quintic_mt`).
+
+    The rest-to-(p1, v1) quintic over [0, tau], continued after tau at the velocity v1; dp =
+    p1 - p0, v0T = v0 tau, v1T = v1 tau. The same operations in the same order as sadmp's basis
+    (and so the same floats).
+    """
+    if t > tau:
+        return p1 + v1 * (t - tau), v1
+    s = t / tau
+    s2 = s * s
+    s3 = s * s * s
+    h_p1 = s3 * (10.0 - 15.0 * s + 6.0 * s2)
+    h_v0 = s * (1.0 - s2 * (6.0 - 8.0 * s + 3.0 * s2))
+    h_v1 = s3 * (-4.0 + 7.0 * s - 3.0 * s2)
+    one_minus = 1.0 - s
+    dh_p1 = 30.0 * s2 * (one_minus * one_minus)
+    dh_v0 = 1.0 - s2 * (18.0 - 32.0 * s + 15.0 * s2)
+    dh_v1 = s2 * (-12.0 + 28.0 * s - 15.0 * s2)
+    return (p0 + dp * h_p1 + v0T * h_v0 + v1T * h_v1,
+            (dp * dh_p1 + v0T * dh_v0 + v1T * dh_v1) / tau)
+
+
+_IN1 = "Array(float64, 1, 'C', readonly=True)"  # read-only (writable arrays pass too)
+_IN2 = "Array(float64, 2, 'C', readonly=True)"
+
+
+@numba.njit(f"UniTuple(float64[:, ::1], 2)({_IN2}, {_IN2}, {_IN1}, {_IN1}, {_IN1}, {_IN1}, "
+            f"{_IN1}, {_IN1}, {_IN1}, float64, int64)", cache=True, nogil=True)
+def _moving_target_kernel(f: np.ndarray, start: np.ndarray, a: np.ndarray, b_e: np.ndarray,
+                          b_v: np.ndarray, t: np.ndarray, x0: np.ndarray, goal: np.ndarray,
+                          v_goal: np.ndarray, tau: float, n_keep: int
+                          ) -> tuple[np.ndarray, np.ndarray]:
+    """The moving-target rollout's positions and velocities at the first ``n_keep`` samples.
+
+    `sadmp.transformation.solve_stacked` from rest (scipy's lfilter recurrence, direct form II
+    transposed with b = (1, 0, 0), then the numerators b_e, b_v) plus the moving target,
+    operation for operation, so the floats are those of ``DMPSystem.rollout``.
+
+    Args:
+        f: Faded forcing terms, shape (D, T).
+        start: The filter's (w_-1, w_-2) per DoF, shape (2, D) (`sadmp.transformation.
+            filter_start`).
+        a: The filter's denominator, shape (3,).
+        b_e: Numerator of e, shape (3,).
+        b_v: Numerator of de/dt, shape (3,).
+        t: Grid times, shape (T,) [s].
+        x0: Start positions, shape (D,).
+        goal: Goal positions, shape (D,).
+        v_goal: Goal velocities, shape (D,) [/s].
+        tau: Duration [s].
+        n_keep: Samples to return (<= T).
+
+    Returns:
+        (positions (n_keep, D), velocities (n_keep, D) [/s]).
+
+    """
+    n_dof = f.shape[0]
+    x = np.empty((n_keep, n_dof))
+    xd = np.empty((n_keep, n_dof))
+    a1, a2 = a[1], a[2]
+    for j in range(n_dof):
+        w1, w2 = start[0, j], start[1, j]  # w_{k-1}, w_{k-2}
+        z0 = -a1 * w1 - a2 * w2  # lfilter's initial state
+        z1 = -a2 * w1
+        dp, v0T, v1T = goal[j] - x0[j], 0.0 * tau, v_goal[j] * tau
+        for k in range(n_keep):
+            r = f[j, k]
+            w0 = z0 + 1.0 * r
+            z0 = z1 + r * 0.0 - w0 * a1
+            z1 = r * 0.0 - w0 * a2
+            e = w0 * b_e[0] + w1 * b_e[1] + w2 * b_e[2]
+            ed = w0 * b_v[0] + w1 * b_v[1] + w2 * b_v[2]
+            w2, w1 = w1, w0
+            p, v = _target_at(t[k], tau, x0[j], dp, v0T, v1T, goal[j], v_goal[j])
+            x[k, j] = p + e
+            xd[k, j] = v + ed
+    return x, xd
 
 
 def approach_knots(path: DmpPath, t_first: float, t_S: float, knot_dt: float
