@@ -5,7 +5,8 @@ before and after the balls; the median of the samples):
 
 (a) the plan latency distribution (median, p95, p99, max over every plan of every ball, the
     first included) on the ``rally`` scenario, and its ratio to one full SNOPT IK solve
-    (``ArmKinematics.solve_pose``, warm-started; the reference for the machine's speed);
+    (``ArmKinematics.solve_pose``, warm-started; the reference for the machine's speed), and
+    how many planning attempts needed Drake's full IK once, or more often (the tail);
 (b) the per-ball wall time divided by the arm-only simulation of the same simulated time (the
     diagram of ``tests/benchmarks/bench_arm.py``: the arm tracking a forehand swing, 1 ms step,
     its real-time factor measured here);
@@ -53,6 +54,7 @@ from pingpong.robot import (  # noqa: E402
 )
 from pingpong.scenario import Scenario  # noqa: E402
 from pingpong.scenario import load_scenario as _load_scenario  # noqa: E402
+from pingpong.strike import StrikePlanner  # noqa: E402
 
 LATENCY_TARGET_MEDIAN_S = 2e-3
 LATENCY_TARGET_P99_S = 6.7e-3
@@ -120,14 +122,58 @@ def arm_real_time_factor(repeats: int = 5, duration: float = 2.0) -> list[float]
     return factors
 
 
-def rally_inline(scenario_name: str, count: int) -> tuple[dict, list]:
-    """Evaluate ``count`` balls in this process (1 worker): (summary, evaluated balls)."""
+@contextlib.contextmanager
+def counting_full_solves(counts: list[int]):
+    """Append to ``counts`` the full IK solves (``solve_pose`` calls) of each planning attempt.
+
+    (Wrappers around `ArmKinematics.solve_pose` and `StrikePlanner.plan_from_prediction` in
+    this process; they count and change nothing.)
+    """
+    solve, plan = ArmKinematics.solve_pose, StrikePlanner.plan_from_prediction
+    current = [0]
+
+    def counted_solve(self, *args, **kwargs):
+        current[0] += 1
+        return solve(self, *args, **kwargs)
+
+    def counted_plan(self, *args, **kwargs):
+        current[0] = 0
+        try:
+            return plan(self, *args, **kwargs)
+        finally:
+            counts.append(current[0])
+
+    ArmKinematics.solve_pose, StrikePlanner.plan_from_prediction = counted_solve, counted_plan
+    try:
+        yield
+    finally:
+        ArmKinematics.solve_pose, StrikePlanner.plan_from_prediction = solve, plan
+
+
+def rally_inline(scenario_name: str, count: int, full_solves: list[int]) -> tuple[dict, list]:
+    """Evaluate ``count`` balls in this process (1 worker): (summary, evaluated balls).
+
+    ``full_solves`` receives the full IK solves of each planning attempt.
+    """
     scenario = load_scenario(scenario_name)
     balls = balls_for(scenario, count=count)
     model = load_strike_model(scenario)
     progress(f"{scenario_name}: {len(balls)} balls in this process")
-    return evaluate(scenario, balls, jobs=1, progress=False, scenario_name=scenario_name,
-                    model=model)
+    with counting_full_solves(full_solves):
+        return evaluate(scenario, balls, jobs=1, progress=False, scenario_name=scenario_name,
+                        model=model)
+
+
+def full_solve_rows(counts: list[int]) -> tuple[list[tuple[str, str, str, str]], dict]:
+    """How many planning attempts needed Drake's full IK once, or more often."""
+    c = np.array(counts)
+    stats = {"attempts": int(c.size), "with_one": int(np.sum(c == 1)),
+             "with_more": int(np.sum(c >= 2)), "solves": int(c.sum())}
+    share = f"{100.0 * stats['with_one'] / max(c.size, 1):.1f} % / "
+    share += f"{100.0 * stats['with_more'] / max(c.size, 1):.1f} %"
+    return [(f"planning attempts with 1 / with >= 2 full IK solves (of {c.size})",
+             f"{stats['with_one']} / {stats['with_more']} ({stats['solves']} solves)", share,
+             "")], stats
 
 
 def latency_rows(done: list, t_ik: float) -> tuple[list[tuple[str, str, str, str]], dict]:
@@ -226,11 +272,14 @@ def main() -> None:
     # Both baselines are sampled before and after the balls (the median of all samples), so
     # that a load that changes during the run weighs on them as on the balls.
     ik_samples, rt_samples = full_ik_solve_s(args.scenario), arm_real_time_factor()
-    _, done = rally_inline(args.scenario, args.count)
+    full_solves: list[int] = []
+    _, done = rally_inline(args.scenario, args.count, full_solves)
     ik_samples += full_ik_solve_s(args.scenario)
     rt_samples += arm_real_time_factor()
     t_ik, rt_arm = statistics.median(ik_samples), statistics.median(rt_samples)
     rows_a, lat = latency_rows(done, t_ik)
+    rows_full, lat["full_ik"] = full_solve_rows(full_solves)
+    rows_a += rows_full
     rows_b, cost = cost_rows(done, rt_arm)
     rows_c, runs = [], []
     if not args.skip_throughput:
