@@ -4,6 +4,8 @@ The ball state [p_WB, v_WB_W, w_WB] (9,) is discrete and updated every ``time_st
 plant's step, e.g. 1 ms) with RK4 sub-steps of `pingpong.ball.advance`, which locates table
 bounces, stops the ball at the net or floor, and sweeps the ball against the paddle's blade plane
 (moving with the sampled spatial velocity over the step), so a fast stroke cannot pass through.
+A period in which nothing can happen (the ball in free flight, clear of the table, net, floor
+and paddle) is advanced in one compiled call with the same bits (`free_flight_kernel`).
 """
 
 from __future__ import annotations
@@ -29,9 +31,14 @@ from pydrake.systems.framework import Context, DiagramBuilder, LeafSystem, State
 from pingpong._immutable import Immutable
 
 from ._advance import advance
+from ._step_kernel import free_flight_kernel
 from ._table import BallEvent, BallModelError, BallParams, PaddleMotion
 
 __all__ = ["BallSystem", "PaddleSelector", "connect_paddle"]
+
+_ZERO3 = np.zeros(3)
+_EYE3 = np.eye(3)
+_ZERO3.flags.writeable = _EYE3.flags.writeable = False
 
 
 class _EventLog(Immutable, tuple):
@@ -147,7 +154,50 @@ class BallSystem(LeafSystem):
                             v, w)
 
     def _update(self, context: Context, state: State) -> None:
-        """Advance the ball by one period with sub-steps and record events."""
+        """Advance the ball by one period with sub-steps and record events.
+
+        A moving ball whose sub-steps are all uneventful flights the paddle cannot touch is
+        advanced by `free_flight_kernel` (the bits of `advance`'s sub-steps); any other
+        period by `advance_period`.
+        """
+        xd = context.get_discrete_state(self._state_index).get_value()
+        if xd[9] > 0.5:
+            x_next = self._free_flight(context, xd)
+            if x_next.shape[0]:
+                state.get_mutable_discrete_state(self._state_index).set_value(x_next)
+                return
+        self.advance_period(context, state)
+
+    def _free_flight(self, context: Context, xd: np.ndarray) -> np.ndarray:
+        """`free_flight_kernel` of the moving ball xd (10,): the state after the period.
+
+        Shape (10,), or (0,) if `advance` must decide. The paddle is the one `_paddle` picks,
+        read from the same ports: first its origin and velocity for the reach test, then its
+        rotation and angular velocity only if that test fails.
+        """
+        params = self.params
+        args = (xd, self._n_sub, self.time_step / self._n_sub,
+                (float(params.k_magnus), float(params.k_drag), float(params.gravity),
+                 float(params.radius), float(params.paddle_radius)))
+        X_port, V_port = self._paddle_ports[1 if xd[4] > 0.0 and len(self._paddle_ports) > 1
+                                            else 0]
+        X_WP = _eval_optional(X_port, context)
+        if X_WP is None:
+            return free_flight_kernel(*args, 0, _ZERO3, _ZERO3, _EYE3, _ZERO3)
+        V_WP = _eval_optional(V_port, context)
+        p_WP, v_WP_W = X_WP.translation(), _ZERO3 if V_WP is None else V_WP.translational()
+        x_next = free_flight_kernel(*args, 1, p_WP, v_WP_W, _EYE3, _ZERO3)
+        if x_next.shape[0]:
+            return x_next
+        return free_flight_kernel(*args, 2, p_WP, v_WP_W, X_WP.rotation().matrix(),
+                                  _ZERO3 if V_WP is None else V_WP.rotational())
+
+    def advance_period(self, context: Context, state: State) -> None:
+        """Advance the ball by one period with sub-steps of `advance`; record events.
+
+        The reference of `_update` (which calls it for every period its compiled path
+        does not take).
+        """
         xd = context.get_discrete_state(self._state_index).get_value()
         X = xd[0:9].reshape(1, 9).copy()
         alive = np.array([xd[9] > 0.5])
@@ -172,10 +222,23 @@ class BallSystem(LeafSystem):
         output.SetFromVector(context.get_discrete_state(self._state_index).get_value()[0:9])
 
     def _calc_pose(self, context: Context, output) -> None:
+        # The output's one pose set in place (a new vector per step costs more).
         p = context.get_discrete_state(self._state_index).get_value()[0:3]
-        poses = FramePoseVector()
-        poses.set_value(self.frame_id, RigidTransform(p))
-        output.set_value(poses)
+        output.get_mutable_value().set_value(self.frame_id, RigidTransform(p=p))
+
+
+def _eval_optional(port, context: Context) -> object | None:
+    """The value of an input port, or None if it has none (as ``HasValue``; one call less).
+
+    Evaluating a port with no value raises; only then is ``HasValue`` asked (so any other
+    error is raised as it would be by ``Eval``).
+    """
+    try:
+        return port.Eval(context)
+    except RuntimeError:
+        if port.HasValue(context):
+            raise
+        return None
 
 
 class PaddleSelector(LeafSystem):
@@ -207,11 +270,11 @@ class PaddleSelector(LeafSystem):
                                        self._calc_velocity)
 
     def _calc_pose(self, context: Context, output) -> None:
-        X_FP = self._poses.Eval(context)[self._index]
+        X_FP = self._poses.EvalAbstract(context).get_value()[self._index]
         output.set_value(X_FP if self._X_WF is None else self._X_WF @ X_FP)
 
     def _calc_velocity(self, context: Context, output) -> None:
-        V_FP_F = self._velocities.Eval(context)[self._index]
+        V_FP_F = self._velocities.EvalAbstract(context).get_value()[self._index]
         output.set_value(V_FP_F if self._X_WF is None
                          else V_FP_F.Rotate(self._X_WF.rotation()))
 
