@@ -290,7 +290,7 @@ def trajectory_ik(
             (defaults if None).
 
     Returns:
-        The knots and a ``CubicWithContinuousSecondDerivatives`` spline through them.
+        The knots and the C2 spline through them (`joint_spline`).
 
     Raises:
         UnreachablePoseError: Naming the first knot that cannot be reached.
