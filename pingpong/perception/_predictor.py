@@ -14,6 +14,8 @@ from dataclasses import dataclass
 
 import numpy as np
 from filterpy.kalman import MerweScaledSigmaPoints
+from scipy.linalg import LinAlgError
+from scipy.linalg.lapack import dpotrf
 
 from pingpong.ball import BallModelError, BallParams, planes_kernel, planes_rows_kernel
 
@@ -86,19 +88,92 @@ def cross_plane(
     X = np.array(X0, float, order="C")
     n = X.shape[0]
     ys = np.array(np.broadcast_to(np.asarray(y_strike, dtype=float), (n,)), order="C")
+    return _fly(X, ys, params, horizon, step, require_bounce)
+
+
+def _fly(X: np.ndarray, ys: np.ndarray, params: BallParams, horizon: float, step: float,
+         require_bounce: bool) -> PlaneCrossing:
+    """`cross_plane` of C-ordered float states X (N, 9) to the planes ys (N,) [m]."""
     phys = (float(params.k_magnus), float(params.k_drag), float(params.gravity),
             float(params.radius), float(params.table_restitution), float(params.table_friction))
     n_steps = int(math.ceil(horizon / step))
     args = (ys, float(step), n_steps, bool(require_bounce), phys)
-    if n > 1 and np.all(X == X[:1]):  # one flight to many planes: fly it once
+    # One flight to many planes: fly it once. (Rows 0 and 1 differ: not all rows are equal.)
+    if X.shape[0] > 1 and not X[1, 0] != X[0, 0] and np.all(X == X[:1]):
         return PlaneCrossing(*planes_kernel(X[0], *args))
     return PlaneCrossing(*planes_rows_kernel(X, *args))
 
 
+@dataclass(frozen=True)
+class SigmaWeights:
+    """Merwe scaled sigma points' constants for one (dim, alpha), beta 2 and kappa 0.
+
+    Attributes:
+        scale: lambda + n, the factor of P whose Cholesky factor spreads the points.
+        Wm: Weights of the mean, shape (2 dim + 1,).
+        Wc: Weights of the covariance, shape (2 dim + 1,).
+
+    """
+
+    scale: float
+    Wm: np.ndarray
+    Wc: np.ndarray
+
+
 @functools.lru_cache(maxsize=8)
-def _sigma_points(dim: int, alpha: float) -> MerweScaledSigmaPoints:
-    """Cached Merwe sigma-point generator (beta 2, kappa 0); weights depend only on dim, alpha."""
-    return MerweScaledSigmaPoints(dim, alpha=alpha, beta=2.0, kappa=0.0)
+def sigma_weights(dim: int, alpha: float) -> SigmaWeights:
+    """Filterpy's `MerweScaledSigmaPoints` (beta 2, kappa 0) constants, cached.
+
+    Args:
+        dim: State dimension n.
+        alpha: Spread alpha.
+
+    Returns:
+        The `SigmaWeights`; scale is computed as filterpy computes it (the same bits).
+
+    """
+    points = MerweScaledSigmaPoints(dim, alpha=alpha, beta=2.0, kappa=0.0)
+    lambda_ = points.alpha**2 * (points.n + points.kappa) - points.n
+    points.Wm.setflags(write=False)  # shared by every call
+    points.Wc.setflags(write=False)
+    return SigmaWeights(lambda_ + points.n, points.Wm, points.Wc)
+
+
+def merwe_sigma_points(x: np.ndarray, P: np.ndarray, scale: float, width: int) -> np.ndarray:
+    """Filterpy's `MerweScaledSigmaPoints.sigma_points` with its default scipy Cholesky.
+
+    The same operations (scipy's finiteness check, LAPACK ``dpotrf`` of scale P, upper,
+    cleaned; x - (-U[k]) and x - U[k]), hence the same bits, without the per-call checks.
+
+    Args:
+        x: Mean, shape (n,), float.
+        P: Covariance, shape (n, n), float, exactly symmetric.
+        scale: `SigmaWeights.scale`.
+        width: Columns of the result (>= n); columns n: are zero.
+
+    Returns:
+        The sigma points, shape (2n + 1, width): the mean, then x + U[k], then x - U[k].
+
+    Raises:
+        ValueError: P contains infs or NaNs (as scipy raises).
+        LinAlgError: scale P is not positive definite.
+
+    """
+    n = x.shape[0]
+    A = scale * P
+    if not np.isfinite(A).all():
+        raise ValueError("array must not contain infs or NaNs")
+    U, info = dpotrf(A, lower=False, overwrite_a=False, clean=True)
+    if info > 0:
+        raise LinAlgError(f"{info}-th leading minor of the array is not positive definite")
+    if info < 0:
+        raise ValueError(f'LAPACK reported an illegal value in {-info}-th argument '
+                         'on entry to "POTRF".')
+    sigmas = np.zeros((2 * n + 1, width))
+    sigmas[0, :n] = x
+    np.subtract(x, -U, out=sigmas[1:n + 1, :n])
+    np.subtract(x, U, out=sigmas[n + 1:, :n])
+    return sigmas
 
 
 @dataclass(frozen=True)
@@ -172,41 +247,45 @@ def predict_strike(
     if x.size not in (6, 9) or P.shape != (x.size, x.size):
         raise BallModelError(f"x must have 6 or 9 entries and P match, got {x.shape}, {P.shape}")
     dim = x.size
-    points = _sigma_points(dim, params.sigma_alpha)
+    weights = sigma_weights(dim, params.sigma_alpha)
     try:
-        sigmas = points.sigma_points(x, 0.5 * (P + P.T))
+        P_sym = P + P.T
+        P_sym *= 0.5  # 0.5 (P + P^T), in place
+        sigmas = merwe_sigma_points(x, P_sym, weights.scale, 9)
     except np.linalg.LinAlgError:
         _LOG.warning("predict_strike: covariance is not positive definite; using the mean only")
-        sigmas = x[None]
-    if dim == 6:
-        sigmas = np.hstack([sigmas, np.zeros((sigmas.shape[0], 3))])
-    crossing = cross_plane(sigmas, params.y_strike, ball_params, params.horizon, params.step,
-                           params.require_bounce and not bounced_before)
+        sigmas = np.zeros((1, 9))
+        sigmas[0, :dim] = x
+    m = sigmas.shape[0]
+    crossing = _fly(sigmas, np.full(m, params.y_strike, dtype=float), ball_params,
+                    params.horizon, params.step, params.require_bounce and not bounced_before)
     if not crossing.valid[0]:
         return None
-    Y = np.hstack([crossing.X[:, 0:6], crossing.t[:, None]])
-    wc = points.Wc if sigmas.shape[0] > 1 else np.ones(1)
-    wm = points.Wm if sigmas.shape[0] > 1 else np.ones(1)
-    n_failed = int((~crossing.valid).sum())
+    Y = np.empty((m, 7))
+    Y[:, 0:6] = crossing.X[:, 0:6]
+    Y[:, 6] = crossing.t
+    wc = weights.Wc if m > 1 else np.ones(1)
+    n_failed = m - int(np.count_nonzero(crossing.valid))
     if n_failed == 0:
-        mean = wm @ Y
+        mean = (weights.Wm if m > 1 else np.ones(1)) @ Y
         dev = Y - mean
         cov = (wc[:, None] * dev).T @ dev
     else:
         mean = Y[0]
         ok = crossing.valid.copy()
-        if sigmas.shape[0] > 1:
-            half = dim
-            pair = ok[1:1 + half] & ok[1 + half:]
-            ok[1:1 + half] = pair
-            ok[1 + half:] = pair
+        if m > 1:
+            pair = ok[1:1 + dim] & ok[1 + dim:]
+            ok[1:1 + dim] = pair
+            ok[1 + dim:] = pair
         dev = Y[ok] - mean
         cov = (wc[ok][:, None] * dev).T @ dev
+    cov_sym = cov + cov.T
+    cov_sym *= 0.5  # 0.5 (cov + cov^T), in place
     return StrikePrediction(
         t_S=t_now + float(mean[6]),
         p_WS=mean[0:3].copy(),
         v_in=mean[3:6].copy(),
         w_in=crossing.X[0, 6:9].copy(),
-        cov=0.5 * (cov + cov.T),
+        cov=cov_sym,
         n_sigma_failed=n_failed,
     )
