@@ -24,6 +24,18 @@ from sadmp.transformation import discretize, filter_start
 
 from ._methods import StrikeMethod
 from ._params import FollowThroughParams
+from ._path_kernels import (
+    approach_kernel,
+    clip_concat,
+    follow_through_kernel,
+    interp_rows,
+    replan_kernel,
+    slerp_args,
+    slerp_fill,
+)
+
+#: `sadmp.slerp`'s small angle [rad] (below it, and within it of pi, no sine formula).
+_SLERP_SMALL_ANGLE = 1e-6
 
 __all__ = ["DmpPath", "approach_knots", "dmp_path", "follow_through_knots", "normal_knots",
            "replan_correction"]
@@ -46,11 +58,11 @@ class DmpPath:
 
     def position(self, t: np.ndarray) -> np.ndarray:
         """Linear interpolation of the positions at times t (K,) [s], shape (K, 3) [m]."""
-        return np.column_stack([np.interp(t, self.t, self.x[:, k]) for k in range(3)])
+        return interp_rows(np.asarray(t, dtype=float).reshape(-1), self.t, self.x)
 
     def velocity(self, t: float) -> np.ndarray:
         """Linear interpolation of the velocity at time t [s], shape (3,) [m/s]."""
-        return np.array([np.interp(t, self.t, self.xd[:, k]) for k in range(3)])
+        return interp_rows(np.array([float(t)]), self.t, self.xd)[0]
 
 
 def dmp_path(model: StyleAdaptiveDMP, method: StrikeMethod, p_goal_W: np.ndarray,
@@ -219,8 +231,7 @@ def approach_knots(path: DmpPath, t_first: float, t_S: float, knot_dt: float
 
     """
     n = max(2, int(math.ceil((t_S - t_first) / knot_dt)))
-    times = np.linspace(t_first, t_S, n + 1)
-    return times, path.position(times)
+    return approach_kernel(t_first, t_S, n + 1, path.t, path.x)
 
 
 def replan_correction(times: np.ndarray, p_knots: np.ndarray, path: DmpPath, p_WP_now: np.ndarray,
@@ -239,10 +250,9 @@ def replan_correction(times: np.ndarray, p_knots: np.ndarray, path: DmpPath, p_W
         velocity and acceleration at the impact.
 
     """
-    zero = np.zeros(3)
-    c = sadmp.quintic(p_WP_now - p_knots[0], v_WP_now - path.velocity(times[0]), zero, zero,
-                      zero, zero, times[-1] - times[0])
-    return c.evaluate(times - times[0])[0]
+    T = times[-1] - times[0]  # its powers as sadmp.quintic takes them
+    return replan_kernel(times, p_knots, path.t, path.xd, p_WP_now, v_WP_now, T, T**2, T**3,
+                         T**4, T**5)
 
 
 def follow_through_knots(p_goal_W: np.ndarray, v_WP_W: np.ndarray, duration: float,
@@ -266,18 +276,19 @@ def follow_through_knots(p_goal_W: np.ndarray, v_WP_W: np.ndarray, duration: flo
     """
     dt1 = min(knot_dt, 0.5 * duration)
     n = max(1, int(math.ceil((duration - dt1) / (2.0 * knot_dt))))
-    times = np.concatenate([[dt1], np.linspace(dt1, duration, n + 1)[1:]])
-    p_end = p_goal_W + follow.travel * duration * v_WP_W * np.array([1.0, 0.0, 1.0]) - np.array(
-        [0.0, follow.pull_back, 0.0])
-    zero = np.zeros(3)
-    c = sadmp.quintic(p_goal_W, v_WP_W, zero, p_end, zero, zero, duration)
-    return times, c.evaluate(times)[0]
+    T = duration  # p_end = p_goal_W + travel T v_WP_W [1, 0, 1] - [0, pull_back, 0]
+    return follow_through_kernel(dt1, duration, n, p_goal_W, v_WP_W, follow.travel * duration,
+                                 follow.pull_back, T, T**2, T**3, T**4, T**5)
 
 
 def normal_knots(n_first: np.ndarray, n_W: np.ndarray, n_ready: np.ndarray,
                  phase_approach: np.ndarray, phase_follow: np.ndarray, normal_return: float
                  ) -> np.ndarray:
     """Face normals at the knots of the approach and of the follow-through.
+
+    The floats of `sadmp.minimum_jerk` and `sadmp.slerp`: numpy computes the dot products,
+    powers, arccos and sines (batched), the kernels of `._path_kernels` the arithmetic around
+    them; the small-angle and opposite-normal cases go through sadmp itself.
 
     Args:
         n_first: Face normal at the first knot (unit), shape (3,).
@@ -293,6 +304,44 @@ def normal_knots(n_first: np.ndarray, n_W: np.ndarray, n_ready: np.ndarray,
         timing (restarted at the first knot), then n_W -> the end normal.
 
     """
+    k = len(phase_approach)
+    omegas = [_clip_dot(n_W, n_ready), _clip_dot(n_first, n_W)]
+    omega_end, omega_a = (float(w) for w in np.arccos(np.array(omegas)))
+    if k == 0 or not (_regular(omega_end) and _regular(omega_a)):
+        return _normal_knots_numpy(n_first, n_W, n_ready, phase_approach, phase_follow,
+                                   normal_return)
+    w = normal_return * omega_end
+    n_end = np.empty((1, 3))
+    slerp_fill(n_end, 0, n_W, n_ready, np.sin(np.array([(1.0 - normal_return) * omega_end, w,
+                                                       omega_end])), 0, 1, 2)
+    omega_f = float(np.arccos(_clip_dot(n_W, n_end[0])))
+    if not _regular(omega_f):
+        return _normal_knots_numpy(n_first, n_W, n_ready, phase_approach, phase_follow,
+                                   normal_return)
+    s = clip_concat(phase_approach, phase_follow)
+    sines = np.sin(slerp_args(s**3, s**4, s**5, k, omega_a, omega_f))
+    n = len(s)
+    out = np.empty((n, 3))
+    slerp_fill(out, 0, n_first, n_W, sines, 0, k, 2 * n)
+    slerp_fill(out, k, n_W, n_end[0], sines, 2 * k, n - k, 2 * n + 1)
+    return out
+
+
+def _clip_dot(a: np.ndarray, b: np.ndarray) -> float:
+    """``np.clip(a @ b, -1.0, 1.0)`` of vectors (D,) (NaN stays NaN), as `sadmp.slerp` has it."""
+    d = float(a @ b)
+    return d if d != d else min(max(d, -1.0), 1.0)
+
+
+def _regular(omega: float) -> bool:
+    """Whether `sadmp.slerp` takes its sine formula at the angle omega [rad] (else nlerp/raise)."""
+    return _SLERP_SMALL_ANGLE <= omega <= math.pi - _SLERP_SMALL_ANGLE
+
+
+def _normal_knots_numpy(n_first: np.ndarray, n_W: np.ndarray, n_ready: np.ndarray,
+                        phase_approach: np.ndarray, phase_follow: np.ndarray,
+                        normal_return: float) -> np.ndarray:
+    """`normal_knots` in numpy and `sadmp.slerp` (its small-angle and opposite cases)."""
     m = sadmp.minimum_jerk(phase_approach)
     s = (m - m[0]) / max(1.0 - m[0], 1e-9)
     n_end = sadmp.slerp(n_W, n_ready, normal_return)[0]
