@@ -28,10 +28,12 @@ from scipy.optimize import least_squares
 
 from pingpong.ball import BallParams, paddle_rebound, rebound_kernel
 
-__all__ = ["FACE_RULES", "paddle_motion", "paddle_motion_lm", "racket_law"]
+__all__ = ["COS_MAX_FACE_TURN", "FACE_RULES", "along_kernel", "face_kernel", "mirror_kernel",
+           "paddle_motion", "paddle_motion_lm", "racket_law", "spin_update_kernel"]
 
 FACE_RULES = ("mirror", "along_normal")
 _MAX_FACE_TURN = math.radians(35.0)  # rad, largest turn of along_normal's face from the mirror
+COS_MAX_FACE_TURN = math.cos(_MAX_FACE_TURN)  # its cosine (the kernels' bound on n . n0)
 
 
 def _speed_along(v_in: np.ndarray, v_out: np.ndarray, n: np.ndarray, eps: float) -> float:
@@ -46,62 +48,160 @@ def racket_law(v_in: np.ndarray, v_out: np.ndarray, eps: float) -> tuple[np.ndar
     return n, _speed_along(v_in, v_out, n, eps)
 
 
-@numba.njit(cache=True, nogil=True)
-def _rebound_velocity(v_in: np.ndarray, w_in: np.ndarray, n: np.ndarray, v_P: np.ndarray,
-                      ball: tuple[float, float, float]) -> np.ndarray:
-    """The ball's velocity after the paddle rebound [m/s]; ball = (e, mu, radius)."""
-    return rebound_kernel(v_in, w_in, n, v_P, ball[0], ball[1], ball[2])[0]
+@numba.njit("UniTuple(float64, 3)(float64[::1], float64[::1], float64, float64, float64, float64, "
+            "float64, float64, UniTuple(float64, 3))", cache=True, nogil=True)
+def _rebound_scalar(v: np.ndarray, w: np.ndarray, n0: float, n1: float, n2: float, p0: float,
+                    p1: float, p2: float, ball: tuple[float, float, float]
+                    ) -> tuple[float, float, float]:
+    """`pingpong.ball.rebound_kernel`'s v' [m/s] on scalars: face n, paddle velocity p (m/s).
+
+    The kernel's expressions element by element (the same bits, no arrays); ball = (e, mu, r).
+    """
+    e, mu, radius = ball
+    u0, u1, u2 = v[0] - p0, v[1] - p1, v[2] - p2  # v_rel
+    r0, r1, r2 = -radius * n0, -radius * n1, -radius * n2
+    j_n = -(1.0 + e) * min((u0 * n0 + u2 * n2) + u1 * n1, 0.0)
+    s0 = u0 + (w[1] * r2 - w[2] * r1)
+    s1 = u1 + (w[2] * r0 - w[0] * r2)
+    s2 = u2 + (w[0] * r1 - w[1] * r0)
+    sn = (s0 * n0 + s2 * n2) + s1 * n1
+    t0, t1, t2 = s0 - sn * n0, s1 - sn * n1, s2 - sn * n2
+    slip_speed = math.sqrt((t0 * t0 + t2 * t2) + t1 * t1)
+    j_t_mag = min(mu * j_n, slip_speed / 2.5)
+    if slip_speed > 1e-12:
+        d0, d1, d2 = t0 / slip_speed, t1 / slip_speed, t2 / slip_speed
+    else:
+        d0, d1, d2 = 0.0, 0.0, 0.0
+    g = -j_t_mag
+    return ((v[0] + j_n * n0) + g * d0, (v[1] + j_n * n1) + g * d1,
+            (v[2] + j_n * n2) + g * d2)
 
 
 @numba.njit("float64[::1](float64[::1], float64[::1], float64[::1], float64[::1], float64[::1], "
             "UniTuple(float64, 3), float64)", cache=True, nogil=True)
-def _mirror_kernel(v_in: np.ndarray, w_in: np.ndarray, n: np.ndarray, v_out: np.ndarray,
-                   v_P: np.ndarray, ball: tuple[float, float, float], h: float) -> np.ndarray:
-    """`_mirror_velocity`'s Gauss-Newton on v_P (3,) [m/s]."""
+def mirror_kernel(v_in: np.ndarray, w_in: np.ndarray, n: np.ndarray, v_out: np.ndarray,
+                  v_P: np.ndarray, ball: tuple[float, float, float], h: float) -> np.ndarray:
+    """The mirror face's paddle velocity (3,) [m/s]: Gauss-Newton from v_P (`paddle_motion`).
+
+    Six steps at most, to 1e-4 m/s, on the rebound of the face n (3,) that gives v_out (3,);
+    v_in, w_in (3,) [m/s, rad/s]; ball = (e, mu, radius [m]); h the Jacobian's step [m/s].
+    """
     Jp = np.empty((3, 3))
+    f0 = np.empty(3)
     for _ in range(6):
-        f0 = _rebound_velocity(v_in, w_in, n, v_P, ball) - v_out
+        r = _rebound_scalar(v_in, w_in, n[0], n[1], n[2], v_P[0], v_P[1], v_P[2], ball)
+        for i in range(3):
+            f0[i] = r[i] - v_out[i]
         if np.max(np.abs(f0)) < 1e-4:
             break
         for k in range(3):
-            dv = v_P.copy()
-            dv[k] += h
-            Jp[:, k] = (_rebound_velocity(v_in, w_in, n, dv, ball) - v_out - f0) / h
+            p0, p1, p2 = v_P[0], v_P[1], v_P[2]
+            if k == 0:
+                p0 += h
+            elif k == 1:
+                p1 += h
+            else:
+                p2 += h
+            r = _rebound_scalar(v_in, w_in, n[0], n[1], n[2], p0, p1, p2, ball)
+            for i in range(3):
+                Jp[i, k] = (r[i] - v_out[i] - f0[i]) / h
         v_P = v_P - np.linalg.lstsq(Jp, f0)[0]  # (SVD: never singular)
     return v_P
 
 
-@numba.njit(cache=True, nogil=True)
-def _along_residual(x: np.ndarray, v_in: np.ndarray, w_in: np.ndarray, v_out: np.ndarray,
-                    ball: tuple[float, float, float]) -> np.ndarray:
-    """Rebound minus v_out (3) and |n|^2 - 1 of x = (n, s), the paddle moving at s n / |n|."""
-    n = x[:3] / math.sqrt(x[0] ** 2 + x[1] ** 2 + x[2] ** 2)
-    f = np.empty(4)
-    f[:3] = _rebound_velocity(v_in, w_in, n, x[3] * n, ball) - v_out
-    f[3] = x[0] ** 2 + x[1] ** 2 + x[2] ** 2 - 1.0
-    return f
+@numba.njit("void(float64, float64, float64, float64, float64[::1], float64[::1], float64[::1], "
+            "UniTuple(float64, 3), float64[::1])", cache=True, nogil=True)
+def _along_residual(x0: float, x1: float, x2: float, x3: float, v_in: np.ndarray,
+                    w_in: np.ndarray, v_out: np.ndarray, ball: tuple[float, float, float],
+                    f: np.ndarray) -> None:
+    """Write the rebound minus v_out [m/s] and |n|^2 - 1 of x = (n, s) into f (4,).
+
+    The paddle moves at s n / |n|; ball = (e, mu, radius [m]).
+    """
+    norm = math.sqrt(x0 ** 2 + x1 ** 2 + x2 ** 2)
+    n0, n1, n2 = x0 / norm, x1 / norm, x2 / norm
+    r = _rebound_scalar(v_in, w_in, n0, n1, n2, x3 * n0, x3 * n1, x3 * n2, ball)
+    for i in range(3):
+        f[i] = r[i] - v_out[i]
+    f[3] = x0 ** 2 + x1 ** 2 + x2 ** 2 - 1.0
 
 
 @numba.njit("Tuple((boolean, float64[::1], float64[::1]))(float64[::1], float64[::1], "
             "float64[::1], float64[::1], float64, UniTuple(float64, 3), float64, float64)",
             cache=True, nogil=True)
-def _along_kernel(v_in: np.ndarray, w_in: np.ndarray, v_out: np.ndarray, n0: np.ndarray,
-                  s0: float, ball: tuple[float, float, float], h: float, cos_max: float
-                  ) -> tuple[bool, np.ndarray, np.ndarray]:
-    """`_along_normal`'s Gauss-Newton: (found within the turn bound, n (3,), v_P (3,))."""
+def along_kernel(v_in: np.ndarray, w_in: np.ndarray, v_out: np.ndarray, n0: np.ndarray,
+                 s0: float, ball: tuple[float, float, float], h: float, cos_max: float
+                 ) -> tuple[bool, np.ndarray, np.ndarray]:
+    """The along-normal face: Gauss-Newton on x = (n, s) from the mirror law's (n0, s0).
+
+    v_in, w_in, v_out (3,) [m/s, rad/s, m/s]; ball = (e, mu, radius [m]); h the Jacobian's
+    step; cos_max the cosine of the largest turn from n0. Returns (found within the turn
+    bound, n (3,), v_P (3,) [m/s]); not found: (False, n0, s0 n0).
+    """
     x = np.array([n0[0], n0[1], n0[2], s0])
     J = np.empty((4, 4))
+    f0 = np.empty(4)
+    fk = np.empty(4)
     for _ in range(12):
-        f0 = _along_residual(x, v_in, w_in, v_out, ball)
+        _along_residual(x[0], x[1], x[2], x[3], v_in, w_in, v_out, ball, f0)
         if np.max(np.abs(f0)) < 1e-5:
             n = x[:3] / math.sqrt(x[0] ** 2 + x[1] ** 2 + x[2] ** 2)
             return n[0] * n0[0] + n[1] * n0[1] + n[2] * n0[2] >= cos_max, n, x[3] * n
         for k in range(4):
             xk = x.copy()
             xk[k] += h
-            J[:, k] = (_along_residual(xk, v_in, w_in, v_out, ball) - f0) / h
+            _along_residual(xk[0], xk[1], xk[2], xk[3], v_in, w_in, v_out, ball, fk)
+            for i in range(4):
+                J[i, k] = (fk[i] - f0[i]) / h
         x = x - np.linalg.lstsq(J, f0)[0]
     return False, n0, s0 * n0
+
+
+@numba.njit("UniTuple(float64[::1], 2)(float64[::1], float64[::1], float64[::1], "
+            "UniTuple(float64, 3), boolean, float64, float64)", cache=True, nogil=True)
+def face_kernel(v_in: np.ndarray, w_in: np.ndarray, v_out: np.ndarray,
+                ball: tuple[float, float, float], along: bool, h: float, cos_max: float
+                ) -> tuple[np.ndarray, np.ndarray]:
+    """`paddle_motion` compiled: (n (3,) unit, v_P (3,) [m/s]) whose rebound gives v_out.
+
+    The racket law (numpy's norm and dot: BLAS ddot), then without friction its v_P, else
+    `along_kernel` (``along``) and, where it finds none, `mirror_kernel`. v_in, w_in, v_out
+    (3,) [m/s, rad/s, m/s]; ball = (e, mu, radius [m]); h the Jacobians' step [m/s];
+    cos_max the cosine of along_normal's largest face turn.
+    """
+    eps = ball[0]
+    dv = v_out - v_in
+    n = dv / math.sqrt(np.dot(dv, dv))
+    speed = (np.dot(v_out, n) + eps * np.dot(v_in, n)) / (1.0 + eps)
+    if ball[1] <= 0.0:
+        return n, speed * n
+    if along:
+        found, n_along, v_P = along_kernel(v_in, w_in, v_out, n, speed, ball, h, cos_max)
+        if found:
+            return n_along, v_P
+    return n, mirror_kernel(v_in, w_in, n, v_out, speed * n, ball, h)
+
+
+@numba.njit("Tuple((float64[::1], float64[::1], float64[::1], boolean))(float64[::1], "
+            "float64[::1], float64[::1], float64[::1], UniTuple(float64, 3), boolean, float64, "
+            "float64)", cache=True, nogil=True)
+def spin_update_kernel(v_in: np.ndarray, w_in: np.ndarray, v_out: np.ndarray, w_out: np.ndarray,
+                       ball: tuple[float, float, float], along: bool, h: float, cos_max: float
+                       ) -> tuple[np.ndarray, np.ndarray, np.ndarray, bool]:
+    """One spin update of the fast requirement: the face, its rebound's spin, and settled?
+
+    `face_kernel`'s (n (3,), v_P (3,) [m/s]) for v_out (3,) [m/s], the spin w_new (3,)
+    [rad/s] that `pingpong.ball.rebound_kernel` gives with them, and whether w_new is within
+    ``np.allclose(w_new, w_out, atol=0.5)`` of the spin w_out (3,) [rad/s] shot with.
+    """
+    n, v_P = face_kernel(v_in, w_in, v_out, ball, along, h, cos_max)
+    w_new = rebound_kernel(v_in, w_in, n, v_P, ball[0], ball[1], ball[2])[1]
+    settled = True
+    for i in range(3):
+        a, b = w_new[i], w_out[i]
+        settled = settled and ((abs(a - b) <= 0.5 + 1e-5 * abs(b) and math.isfinite(b))
+                               or a == b)
+    return n, v_P, w_new, settled
 
 
 def _ball(ball_params: BallParams) -> tuple[float, float, float]:
@@ -120,8 +220,8 @@ def _mirror_velocity(v_in: np.ndarray, w_in: np.ndarray, n: np.ndarray, v_out: n
 
     Gauss-Newton from v_P, six steps at most, to 1e-4 m/s.
     """
-    return _mirror_kernel(_vec(v_in), _vec(w_in), _vec(n), _vec(v_out), _vec(v_P),
-                          _ball(ball_params), float(h))
+    return mirror_kernel(_vec(v_in), _vec(w_in), _vec(n), _vec(v_out), _vec(v_P),
+                         _ball(ball_params), float(h))
 
 
 def _along_normal(v_in: np.ndarray, w_in: np.ndarray, v_out: np.ndarray, n0: np.ndarray,
@@ -132,8 +232,8 @@ def _along_normal(v_in: np.ndarray, w_in: np.ndarray, v_out: np.ndarray, n0: np.
     Gauss-Newton on x = (n, s) (n kept unit by normalising; a fourth equation |n| = 1 fixes
     the scale), from the mirror law's (n0, s0); a compiled kernel.
     """
-    found, n, v_P = _along_kernel(_vec(v_in), _vec(w_in), _vec(v_out), _vec(n0), float(s0),
-                                  _ball(ball_params), float(h), math.cos(_MAX_FACE_TURN))
+    found, n, v_P = along_kernel(_vec(v_in), _vec(w_in), _vec(v_out), _vec(n0), float(s0),
+                                 _ball(ball_params), float(h), COS_MAX_FACE_TURN)
     return (n, v_P) if found else None
 
 
@@ -159,14 +259,8 @@ def paddle_motion(v_in: np.ndarray, w_in: np.ndarray, v_out: np.ndarray,
     """
     if rule not in FACE_RULES:
         raise ValueError(f"striking.face_rule: must be one of {FACE_RULES}, got {rule!r}")
-    n, speed = racket_law(v_in, v_out, ball_params.paddle_restitution)
-    if ball_params.paddle_friction <= 0.0:
-        return n, speed * n
-    if rule == "along_normal":
-        found = _along_normal(v_in, w_in, v_out, n, speed, ball_params, h)
-        if found is not None:
-            return found
-    return n, _mirror_velocity(v_in, w_in, n, v_out, speed * n, ball_params, h)
+    return face_kernel(_vec(v_in), _vec(w_in), _vec(v_out), _ball(ball_params),
+                       rule == "along_normal", float(h), COS_MAX_FACE_TURN)
 
 
 def paddle_motion_lm(v_in: np.ndarray, w_in: np.ndarray, v_out: np.ndarray,

@@ -52,12 +52,16 @@ from pingpong.ball import (
     events_residual,
     fly_to_events,
     paddle_rebound,
-    rebound_kernel,
     shoot,
     shoot_events,
 )
 
-from ._contact import FACE_RULES, paddle_motion, paddle_motion_lm
+from ._contact import (
+    COS_MAX_FACE_TURN,
+    FACE_RULES,
+    paddle_motion_lm,
+    spin_update_kernel,
+)
 from ._params import ReturnShootingParams
 
 __all__ = ["FastRequirement", "StrikeError", "StrikeRequirement", "StrikingParams",
@@ -202,25 +206,31 @@ def _drag_free_guess(p_WS: np.ndarray, target: np.ndarray, z_aim: float,
     return ballistic_velocity(p_WS, [target[0], target[1], R], T, ball_params.gravity) * 1.1
 
 
+def _shooting_options(params: StrikingParams, shooting: ReturnShootingParams,
+                      max_step: float) -> ShootingOptions:
+    """The fast shooting's options; ``max_step`` [m/s] damps the Newton steps."""
+    return ShootingOptions(fd_step=shooting.fd_step, max_iterations=shooting.max_iterations,
+                           tolerance=0.5 * params.landing_tolerance, retries=4,
+                           max_step=max_step)
+
+
 def _fast_shoot(p_WS: np.ndarray, w_out: np.ndarray, v: np.ndarray, aim: np.ndarray,
                 ball_params: BallParams, params: StrikingParams,
-                shooting: ReturnShootingParams, max_step: float) -> np.ndarray:
+                shooting: ReturnShootingParams, options: ShootingOptions) -> np.ndarray:
     """The fast shooting of v_out [m/s] (`pingpong.ball.shoot_events`), failures as `StrikeError`.
 
     Flights from p_WS (3,) [m] with the spin w_out (3,) [rad/s] to aim = (target x, y, net
-    height) [m]; ``max_step`` [m/s] damps the Newton steps (`pingpong.ball.ShootingOptions`).
+    height) [m], with the options of `_shooting_options`.
     """
-    options = ShootingOptions(fd_step=shooting.fd_step, max_iterations=shooting.max_iterations,
-                              tolerance=0.5 * params.landing_tolerance, retries=4,
-                              max_step=max_step)
     try:
         result = shoot_events(p_WS, w_out, v, aim, ball_params, shooting.step, params.horizon,
                               options)
     except ShootingError as err:
         raise StrikeError(f"shooting {_what(aim, p_WS)}: {err}") from err
-    miss = float(np.max(np.abs(result.residual)))
-    if not result.converged and miss > params.landing_tolerance:
-        raise StrikeError(f"shooting missed the target {_what(aim, p_WS)} by {miss:.4f} m")
+    if not result.converged:
+        miss = float(np.max(np.abs(result.residual)))
+        if miss > params.landing_tolerance:
+            raise StrikeError(f"shooting missed the target {_what(aim, p_WS)} by {miss:.4f} m")
     return result.v
 
 
@@ -230,14 +240,8 @@ def _what(aim: np.ndarray, p_WS: np.ndarray) -> str:
 
 
 def _vec3(a: np.ndarray) -> np.ndarray:
-    """The vector a, shape (3,), as float64 C-contiguous (for `pingpong.ball.rebound_kernel`)."""
+    """The vector a, shape (3,), as float64 C-contiguous (for the compiled kernels)."""
     return np.ascontiguousarray(a, dtype=float).reshape(3)
-
-
-def _spin_settled(w_new: np.ndarray, w_out: np.ndarray) -> bool:
-    """``np.allclose(w_new, w_out, atol=0.5)`` (rtol 1e-5) of two (3,) spins [rad/s]."""
-    return all((abs(a - b) <= 0.5 + 1e-5 * abs(b) and math.isfinite(b)) or a == b
-               for a, b in zip(w_new.tolist(), w_out.tolist(), strict=True))
 
 
 def fast_requirement(
@@ -283,16 +287,23 @@ def fast_requirement(
     v = (_drag_free_guess(p_WS, target, z_aim, ball_params) if v_out_guess is None
          else np.array(v_out_guess, dtype=float))
     w_out = np.array(w_in, dtype=float)
-    # paddle_rebound's arguments for its one-ball kernel (the same bits, fewer array calls).
-    rebound = (_vec3(v_in), _vec3(w_in), float(ball_params.paddle_restitution),
-               float(ball_params.paddle_friction), float(ball_params.radius))
+    # The face solve's and rebound's arguments for their kernels (the same bits).
+    face = (_vec3(v_in), _vec3(w_in))
+    ball = (float(ball_params.paddle_restitution), float(ball_params.paddle_friction),
+            float(ball_params.radius))
+    options = _shooting_options(params, shooting, math.inf)
     for outer in range(_SPIN_UPDATES + 1):
         # The spin update corrects the last solution: damped steps stay on its branch.
-        v = _fast_shoot(p_WS, w_out, v, aim, ball_params, params, shooting,
-                        math.inf if outer == 0 else _SPIN_UPDATE_STEP)
-        n, v_P = paddle_motion(v_in, w_in, v, ball_params, params.face_rule, shooting.fd_step)
-        w_new = rebound_kernel(rebound[0], rebound[1], _vec3(n), _vec3(v_P), *rebound[2:])[1]
-        if _spin_settled(w_new, w_out):
+        if outer == 1:
+            options = _shooting_options(params, shooting, _SPIN_UPDATE_STEP)
+        v = _fast_shoot(p_WS, w_out, v, aim, ball_params, params, shooting, options)
+        if params.face_rule not in FACE_RULES:
+            raise ValueError(f"striking.face_rule: must be one of {FACE_RULES}, got "
+                             f"{params.face_rule!r}")
+        n, v_P, w_new, settled = spin_update_kernel(
+            *face, _vec3(v), _vec3(w_out), ball, params.face_rule == "along_normal",
+            float(shooting.fd_step), COS_MAX_FACE_TURN)
+        if settled:
             break
         w_out = w_new
     # The margin of the last spin (after the last update this is not the spin shot for).
