@@ -12,10 +12,17 @@ import math
 import numpy as np
 
 from pingpong.ball import BallParams, paddle_rebound
-from pingpong.strike._contact import _MAX_FACE_TURN, _along_normal, _mirror_velocity, racket_law
+from pingpong.strike._contact import (
+    _MAX_FACE_TURN,
+    COS_MAX_FACE_TURN,
+    along_kernel,
+    mirror_kernel,
+    racket_law,
+)
 
 PARAMS = BallParams()
 H = 1e-4
+BALL = (PARAMS.paddle_restitution, PARAMS.paddle_friction, PARAMS.radius)
 
 
 def _mirror_reference(v_in, w_in, n, v_out, v_P):
@@ -56,14 +63,16 @@ def test_compiled_face_solves_match_the_numpy_loops() -> None:
         w_in = rng.normal(0.0, 300.0 if k % 4 == 0 else 100.0, 3)
         v_out = np.array([rng.normal(0.0, 0.7), rng.uniform(4.0, 8.0), rng.uniform(0.5, 2.5)])
         n0, s0 = racket_law(v_in, v_out, PARAMS.paddle_restitution)
-        got = _along_normal(v_in, w_in, v_out, n0, s0, PARAMS, H)
+        found_n, n, v_P = along_kernel(v_in, w_in, v_out, n0, float(s0), BALL, H,
+                                       COS_MAX_FACE_TURN)
+        got = (n, v_P) if found_n else None
         want = _along_reference(v_in, w_in, v_out, n0, s0)
         assert (got is None) == (want is None)
         if got is not None:
             found += 1
             np.testing.assert_allclose(got[0], want[0], rtol=0.0, atol=1e-9)
             np.testing.assert_allclose(got[1], want[1], rtol=0.0, atol=1e-9)
-        np.testing.assert_allclose(_mirror_velocity(v_in, w_in, n0, v_out, s0 * n0, PARAMS, H),
+        np.testing.assert_allclose(mirror_kernel(v_in, w_in, n0, v_out, s0 * n0, BALL, H),
                                    _mirror_reference(v_in, w_in, n0, v_out, s0 * n0),
                                    rtol=0.0, atol=1e-9)
     assert found >= 150  # (most returns have a solution along the normal)

@@ -38,9 +38,10 @@ from pingpong.strike import (
 )
 from pingpong.strike._contact import (
     _MAX_FACE_TURN,
+    COS_MAX_FACE_TURN,
     FACE_RULES,
-    _along_normal,
-    _mirror_velocity,
+    along_kernel,
+    mirror_kernel,
     paddle_motion,
     racket_law,
 )
@@ -164,16 +165,27 @@ def _ref_vec(a):
     return np.array(a, dtype=float, order="C").reshape(3)
 
 
-def _ref_mirror_velocity(v_in, w_in, n, v_out, v_P, ball_params, h):
-    return _ref_mirror_kernel(_ref_vec(v_in), _ref_vec(w_in), _ref_vec(n), _ref_vec(v_out),
-                              _ref_vec(v_P), _ref_ball(ball_params), float(h))
+def _mirror_velocity_by(kernel):
+    """The mirror face's paddle-velocity solve on ``kernel`` (old or new), numpy arguments."""
+    def solve(v_in, w_in, n, v_out, v_P, ball_params, h):
+        return kernel(_ref_vec(v_in), _ref_vec(w_in), _ref_vec(n), _ref_vec(v_out),
+                      _ref_vec(v_P), _ref_ball(ball_params), float(h))
+    return solve
 
 
-def _ref_along_normal(v_in, w_in, v_out, n0, s0, ball_params, h):
-    found, n, v_P = _ref_along_kernel(_ref_vec(v_in), _ref_vec(w_in), _ref_vec(v_out),
-                                      _ref_vec(n0), float(s0), _ref_ball(ball_params),
-                                      float(h), math.cos(_MAX_FACE_TURN))
-    return (n, v_P) if found else None
+def _along_normal_by(kernel, cos_max):
+    """The along-normal face solve on ``kernel`` (old or new): (n, v_P) or None."""
+    def solve(v_in, w_in, v_out, n0, s0, ball_params, h):
+        found, n, v_P = kernel(_ref_vec(v_in), _ref_vec(w_in), _ref_vec(v_out), _ref_vec(n0),
+                               float(s0), _ref_ball(ball_params), float(h), cos_max)
+        return (n, v_P) if found else None
+    return solve
+
+
+_ref_mirror_velocity = _mirror_velocity_by(_ref_mirror_kernel)
+_ref_along_normal = _along_normal_by(_ref_along_kernel, math.cos(_MAX_FACE_TURN))
+_mirror_velocity = _mirror_velocity_by(mirror_kernel)
+_along_normal = _along_normal_by(along_kernel, COS_MAX_FACE_TURN)
 
 
 def _ref_paddle_motion(v_in, w_in, v_out, ball_params, rule, h=1e-4):

@@ -214,29 +214,6 @@ def _vec(a: np.ndarray) -> np.ndarray:
     return np.array(a, dtype=float, order="C").reshape(3)
 
 
-def _mirror_velocity(v_in: np.ndarray, w_in: np.ndarray, n: np.ndarray, v_out: np.ndarray,
-                     v_P: np.ndarray, ball_params: BallParams, h: float) -> np.ndarray:
-    """Paddle velocity [m/s] whose rebound (with friction) gives v_out (a compiled kernel).
-
-    Gauss-Newton from v_P, six steps at most, to 1e-4 m/s.
-    """
-    return mirror_kernel(_vec(v_in), _vec(w_in), _vec(n), _vec(v_out), _vec(v_P),
-                         _ball(ball_params), float(h))
-
-
-def _along_normal(v_in: np.ndarray, w_in: np.ndarray, v_out: np.ndarray, n0: np.ndarray,
-                  s0: float, ball_params: BallParams, h: float
-                  ) -> tuple[np.ndarray, np.ndarray] | None:
-    """A normal n and paddle velocity s n [m/s] whose rebound gives v_out, or None.
-
-    Gauss-Newton on x = (n, s) (n kept unit by normalising; a fourth equation |n| = 1 fixes
-    the scale), from the mirror law's (n0, s0); a compiled kernel.
-    """
-    found, n, v_P = along_kernel(_vec(v_in), _vec(w_in), _vec(v_out), _vec(n0), float(s0),
-                                 _ball(ball_params), float(h), COS_MAX_FACE_TURN)
-    return (n, v_P) if found else None
-
-
 def paddle_motion(v_in: np.ndarray, w_in: np.ndarray, v_out: np.ndarray,
                   ball_params: BallParams, rule: str, h: float = 1e-4
                   ) -> tuple[np.ndarray, np.ndarray]:
