@@ -25,6 +25,7 @@ from pingpong.exceptions import ScenarioError
 from pingpong.perception import CameraParams, EstimatorParams, PredictorParams, StrikePrediction
 from pingpong.robot import humanoid
 from pingpong.strike import LatencyParams, PlannerParams, PlanOutcome, StrikeSystem
+from pingpong.strike._system_state import PlanningState
 
 _T_FINAL = 1.2  # s, long enough for every incoming rally ball to pass the hitting plane
 
@@ -225,6 +226,38 @@ def test_reference_is_the_ready_posture_before_the_first_plan() -> None:
     reference = strike.GetOutputPort("reference").Eval(strike.GetMyContextFromRoot(context))
     np.testing.assert_array_equal(reference, np.zeros(21))
     assert strike.current_plan(strike.GetMyContextFromRoot(context)) is None
+
+
+class _RampPlan:
+    """A plan whose reference is its own value times the time: [v t] * 21."""
+
+    def __init__(self, value: float) -> None:
+        self.value = value
+
+    def reference(self, t: float) -> np.ndarray:
+        return np.full(21, self.value * t)
+
+    def base_reference(self, t: float) -> np.ndarray:
+        return np.zeros(6)
+
+
+def test_the_reference_follows_the_time_and_the_planning_state() -> None:
+    """Evaluated again at the same time and state it is the same; a new time or a new planning
+    state (even at the same time) gives the new reference, never the last one kept."""
+    _, _, strike = _build()
+    context = strike.CreateDefaultContext()
+    port = strike.GetOutputPort("reference")
+    context.SetAbstractState(strike._planning_index, PlanningState(_RampPlan(1.0), 0.0))
+    context.SetTime(0.25)
+    np.testing.assert_array_equal(port.Eval(context), np.full(21, 0.25))
+    np.testing.assert_array_equal(port.Eval(context), np.full(21, 0.25))
+    context.SetTime(0.5)
+    np.testing.assert_array_equal(port.Eval(context), np.full(21, 0.5))
+    context.SetAbstractState(strike._planning_index, PlanningState(_RampPlan(2.0), 0.0))
+    np.testing.assert_array_equal(port.Eval(context), np.full(21, 1.0))
+    other = strike.CreateDefaultContext()  # another context at the same time: its own state
+    other.SetTime(0.5)
+    np.testing.assert_array_equal(port.Eval(other), np.zeros(21))
 
 
 def test_a_plan_is_made_for_the_instant_it_takes_effect_and_one_at_a_time() -> None:
