@@ -28,8 +28,9 @@ from scipy.optimize import least_squares
 
 from pingpong.ball import BallParams, paddle_rebound, rebound_kernel
 
-__all__ = ["COS_MAX_FACE_TURN", "FACE_RULES", "along_kernel", "face_kernel", "mirror_kernel",
-           "paddle_motion", "paddle_motion_lm", "racket_law", "spin_update_kernel"]
+__all__ = ["COS_MAX_FACE_TURN", "FACE_RULES", "along_kernel", "check_face_rule", "face_kernel",
+           "kernel_ball", "kernel_vector", "mirror_kernel", "paddle_motion", "paddle_motion_lm",
+           "racket_law", "spin_update_kernel"]
 
 FACE_RULES = ("mirror", "along_normal")
 _MAX_FACE_TURN = math.radians(35.0)  # rad, largest turn of along_normal's face from the mirror
@@ -204,14 +205,21 @@ def spin_update_kernel(v_in: np.ndarray, w_in: np.ndarray, v_out: np.ndarray, w_
     return n, v_P, w_new, settled
 
 
-def _ball(ball_params: BallParams) -> tuple[float, float, float]:
-    """(paddle restitution, paddle friction, radius) for the kernels."""
+def kernel_ball(ball_params: BallParams) -> tuple[float, float, float]:
+    """(paddle restitution, paddle friction, radius [m]): the kernels' ``ball``."""
     return (float(ball_params.paddle_restitution), float(ball_params.paddle_friction),
             float(ball_params.radius))
 
 
-def _vec(a: np.ndarray) -> np.ndarray:
+def kernel_vector(a: np.ndarray) -> np.ndarray:
+    """A 3-vector as the kernels take it: a float64 C-contiguous (writable) copy, shape (3,)."""
     return np.array(a, dtype=float, order="C").reshape(3)
+
+
+def check_face_rule(rule: str) -> None:
+    """ValueError naming ``striking.face_rule`` unless it is one of `FACE_RULES`."""
+    if rule not in FACE_RULES:
+        raise ValueError(f"striking.face_rule: must be one of {FACE_RULES}, got {rule!r}")
 
 
 def paddle_motion(v_in: np.ndarray, w_in: np.ndarray, v_out: np.ndarray,
@@ -234,9 +242,9 @@ def paddle_motion(v_in: np.ndarray, w_in: np.ndarray, v_out: np.ndarray,
         ValueError: An unknown rule.
 
     """
-    if rule not in FACE_RULES:
-        raise ValueError(f"striking.face_rule: must be one of {FACE_RULES}, got {rule!r}")
-    return face_kernel(_vec(v_in), _vec(w_in), _vec(v_out), _ball(ball_params),
+    check_face_rule(rule)
+    return face_kernel(kernel_vector(v_in), kernel_vector(w_in), kernel_vector(v_out),
+                       kernel_ball(ball_params),
                        rule == "along_normal", float(h), COS_MAX_FACE_TURN)
 
 

@@ -59,6 +59,9 @@ from pingpong.ball import (
 from ._contact import (
     COS_MAX_FACE_TURN,
     FACE_RULES,
+    check_face_rule,
+    kernel_ball,
+    kernel_vector,
     paddle_motion_lm,
     spin_update_kernel,
 )
@@ -239,11 +242,6 @@ def _what(aim: np.ndarray, p_WS: np.ndarray) -> str:
     return f"to {aim[:2]} from p_WS={np.round(p_WS, 3)}"
 
 
-def _vec3(a: np.ndarray) -> np.ndarray:
-    """The vector a, shape (3,), as float64 C-contiguous (for the compiled kernels)."""
-    return np.ascontiguousarray(a, dtype=float).reshape(3)
-
-
 def fast_requirement(
     p_WS: np.ndarray,
     v_in: np.ndarray,
@@ -288,20 +286,17 @@ def fast_requirement(
          else np.array(v_out_guess, dtype=float))
     w_out = np.array(w_in, dtype=float)
     # The face solve's and rebound's arguments for their kernels (the same bits).
-    face = (_vec3(v_in), _vec3(w_in))
-    ball = (float(ball_params.paddle_restitution), float(ball_params.paddle_friction),
-            float(ball_params.radius))
+    face = (kernel_vector(v_in), kernel_vector(w_in))
+    ball = kernel_ball(ball_params)
     options = _shooting_options(params, shooting, math.inf)
     for outer in range(_SPIN_UPDATES + 1):
         # The spin update corrects the last solution: damped steps stay on its branch.
         if outer == 1:
             options = _shooting_options(params, shooting, _SPIN_UPDATE_STEP)
         v = _fast_shoot(p_WS, w_out, v, aim, ball_params, params, shooting, options)
-        if params.face_rule not in FACE_RULES:
-            raise ValueError(f"striking.face_rule: must be one of {FACE_RULES}, got "
-                             f"{params.face_rule!r}")
+        check_face_rule(params.face_rule)
         n, v_P, w_new, settled = spin_update_kernel(
-            *face, _vec3(v), _vec3(w_out), ball, params.face_rule == "along_normal",
+            *face, kernel_vector(v), kernel_vector(w_out), ball, params.face_rule == "along_normal",
             float(shooting.fd_step), COS_MAX_FACE_TURN)
         if settled:
             break
