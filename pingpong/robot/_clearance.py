@@ -35,11 +35,13 @@ from pingpong.exceptions import ModelError
 from ._assembly import RobotHandles
 from ._chain import ArmChain, joint_frames
 
-__all__ = ["ClearanceBound", "clearance_bound"]
+__all__ = ["CLEAR_SLACK", "ClearanceBound", "clearance_bound"]
 
 _SPHERE, _BOX, _CYLINDER, _CAPSULE = 0, 1, 2, 3
 _WORLD, _ROBOT = -2, -1  # carriers that are not arm joints: W (moves by -stance), the robot
 _CHECK_TOLERANCE = 1e-9  # m, the bound may exceed Drake's distance by no more than this
+#: m, a bound shows the clearance only this far above the threshold (past its rounding)
+CLEAR_SLACK = 1e-9
 
 
 @numba.njit(cache=True, nogil=True)

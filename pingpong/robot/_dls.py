@@ -17,7 +17,7 @@ import numba
 import numpy as np
 
 from ._chain import chain_kinematics
-from ._clearance import clearance_bound
+from ._clearance import CLEAR_SLACK, clearance_bound
 
 __all__ = ["dls_loop", "knots_kernel", "unit_rows"]
 
@@ -108,10 +108,23 @@ def _loop(chain: tuple, q: np.ndarray, p_WP: np.ndarray, n_W: np.ndarray, sign: 
     return q, False, e_p, angle
 
 
+@numba.njit(cache=True, nogil=True)
+def _refine(chain: tuple, q: np.ndarray, p_WP: np.ndarray, n_W: np.ndarray, sign: float,
+            stop: tuple, target: np.ndarray, limits: tuple, gains: tuple,
+            iterations: tuple) -> tuple[np.ndarray, bool, np.ndarray, float]:
+    """`_loop`'s iterations[0] plain iterations, then, short of ``stop``, iterations[1] clamped."""
+    q, done, e_p, angle = _loop(chain, q, p_WP, n_W, sign, stop, target, limits, gains,
+                                iterations[0], False)
+    if not done and iterations[1] > 0:
+        q, done, e_p, angle = _loop(chain, q, p_WP, n_W, sign, stop, target, limits, gains,
+                                    iterations[1], True)
+    return q, done, e_p, angle
+
+
 def dls_loop(chain: tuple[np.ndarray, ...], q: np.ndarray, p_WP: np.ndarray, n_W: np.ndarray,
              sign: float, stop: tuple[float, float], target: np.ndarray,
              limits: tuple[np.ndarray, np.ndarray, float],
-             gains: tuple[float, float, float, float], n_iter: int, clamp: bool
+             gains: tuple[float, float, float, float], n_iter: int, n_clamp: int
              ) -> tuple[np.ndarray, bool, np.ndarray, float]:
     """Damped least squares from q toward the paddle target, on the compiled chain.
 
@@ -128,7 +141,8 @@ def dls_loop(chain: tuple[np.ndarray, ...], q: np.ndarray, p_WP: np.ndarray, n_W
         gains: (limit push per iteration [-], posture pull per iteration [-], length scaling
             the rotation rows [m], damping lambda^2 [-]).
         n_iter: Iteration cap.
-        clamp: Hold the joints at a limit that a step pushes beyond it.
+        n_clamp: Iterations more if those fall short of ``stop``, holding the joints at a limit
+            that a step pushes beyond it (0: none).
 
     Returns:
         (q (7,) [rad], whether ``stop`` was met, the last position error (3,) [m] and normal
@@ -138,10 +152,10 @@ def dls_loop(chain: tuple[np.ndarray, ...], q: np.ndarray, p_WP: np.ndarray, n_W
     def f64(a: np.ndarray) -> np.ndarray:
         return np.array(a, dtype=float, order="C")
 
-    q, done, e_p, angle = _loop(
+    q, done, e_p, angle = _refine(
         chain, f64(q), f64(p_WP), f64(n_W), float(sign), (float(stop[0]), float(stop[1])),
         f64(target), (f64(limits[0]), f64(limits[1]), float(limits[2])),
-        tuple(float(g) for g in gains), int(n_iter), bool(clamp))
+        tuple(float(g) for g in gains), (int(n_iter), int(n_clamp)))
     return q, bool(done), e_p, float(angle)
 
 
@@ -155,12 +169,8 @@ def _refine_knot(chain: tuple, q_knots: np.ndarray, k: int, targets: tuple, guid
     guess = (bases[k] + (q_prev - bases[k - 1]) if modes[k] == 0
              else 2.0 * q_prev - q_knots[max(k - 2, 0)])
     q = np.minimum(np.maximum(guess, limits[0]), limits[1])
-    stop = (tols[k, 0], tols[k, 1])
-    q, done, _, _ = _loop(chain, q, p_WP[k], n_W[k], sign, stop, pulls[k], limits, gains,
-                          iterations[0], False)
-    if not done and iterations[1] > 0:
-        q, done, _, _ = _loop(chain, q, p_WP[k], n_W[k], sign, stop, pulls[k], limits, gains,
-                              iterations[1], True)
+    q, done, _, _ = _refine(chain, q, p_WP[k], n_W[k], sign, (tols[k, 0], tols[k, 1]),
+                            pulls[k], limits, gains, iterations)
     return q, done
 
 
@@ -229,7 +239,7 @@ def knots_kernel(chain: tuple, clearance: tuple, q_knots: np.ndarray, k_from: in
             return k, 1, q
         if not (has_bound and clearance_bound(chain[0], chain[1], chain[2], chain[3], chain[4],
                                               q, stance, kinds, carriers, R_CG, p_CG, dims,
-                                              pairs) >= threshold + 1e-9):
+                                              pairs) >= threshold + CLEAR_SLACK):
             return k, 2, q
         q_knots[k] = q
     return q_knots.shape[0], 0, np.zeros(q_knots.shape[1])

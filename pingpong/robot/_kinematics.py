@@ -28,7 +28,7 @@ from pydrake.systems.framework import DiagramBuilder
 from pingpong.exceptions import UnreachablePoseError
 
 from ._chain import ArmChain
-from ._clearance import ClearanceBound
+from ._clearance import CLEAR_SLACK, ClearanceBound
 from ._dls import dls_loop
 from ._ik_options import IkOptions, select_solver, solver_options
 from ._model import Face, add_arm_and_table, face_normal_sign, joint_limits
@@ -216,7 +216,7 @@ class ArmKinematics:
         """
         threshold = self.options.min_distance
         if (self.clearance is not None
-                and self.clearance.bound(self.chain, q, self._stance) >= threshold + 1e-9):
+                and self.clearance.bound(self.chain, q, self._stance) >= threshold + CLEAR_SLACK):
             return True
         return self.min_distance(q) >= threshold
 
@@ -367,10 +367,8 @@ class ArmKinematics:
                 (self.limits.lower, self.limits.upper, limit_zone),
                 (limit_gain, opts.dls_posture_gain, opts.dls_rotation_length,
                  opts.dls_damping**2))
-        q, done, e_p, angle = dls_loop(self.chain.arrays, q, *args, n_iter, clamp=False)
-        if not done and opts.dls_clamp_iterations > 0:
-            q, done, e_p, angle = dls_loop(self.chain.arrays, q, *args,
-                                           opts.dls_clamp_iterations, clamp=True)
+        q, done, e_p, angle = dls_loop(self.chain.arrays, q, *args, n_iter,
+                                       opts.dls_clamp_iterations)
         if done:
             return q, True
         if stop_tolerances is not None:
