@@ -1,7 +1,8 @@
 """The compiled knot loop gives the knots of the callable guide it describes, bit for bit.
 
-A swing guide (`pingpong.strike.SwingGuide`) called knot by knot, against the same guide as
-arrays (`SwingGuide.arrays`, run by `pingpong.robot._guided_knots`), on both shipped arms:
+The swing's guide written as a callable knot guide (`pingpong.robot.KnotGuide`, below: the
+Python loop the kernel replaced) against the same guide as arrays (`swing_guide`, run by
+`pingpong.robot._guided_knots`), on both shipped arms:
 swings through the air and swings that dip to the table, with the default clearance and with
 15 cm (Drake's distance query decides there), and swings whose knots jump aside (Drake's full IK
 solves those knots). Also the arrays'
@@ -13,13 +14,47 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+import sadmp
 from pingpong.exceptions import UnreachablePoseError
-from pingpong.robot import ArmKinematics, Face, GuideArrays, IkOptions, solve_knots, trajectory_ik
+from pingpong.robot import (
+    ArmKinematics,
+    Face,
+    GuideArrays,
+    IkOptions,
+    KnotStart,
+    solve_knots,
+    trajectory_ik,
+)
 from pingpong.robot._dls import unit_rows
 from pingpong.robot._trajectory import KnotRefinement
 from pingpong.scenario import load_scenario
 from pingpong.strike import KnotIkParams
-from pingpong.strike._knots import SwingGuide
+from pingpong.strike._knots import swing_guide
+
+
+class _CallableSwingGuide:
+    """The swing's guide, knot by knot (the reference of `swing_guide`'s arrays)."""
+
+    def __init__(self, times: np.ndarray, q_first: np.ndarray, q_hit: np.ndarray, t_hit: float,
+                 ik: KnotIkParams) -> None:
+        span = max(t_hit - times[0], 1e-6)
+        self.times, self.q_hit, self.t_hit, self.ik = times, q_hit, t_hit, ik
+        self.blend = q_first + np.outer(sadmp.minimum_jerk((times - times[0]) / span),
+                                        q_hit - q_first)
+
+    def __call__(self, k: int, q_knots: np.ndarray) -> KnotStart:
+        q_prev = q_knots[k - 1]
+        if self.times[k] <= self.t_hit + 1e-9:
+            guess = self.blend[k] + (q_prev - self.blend[k - 1])
+            pull = self.blend[k]
+        else:
+            guess = 2.0 * q_prev - q_knots[k - 2]
+            pull = self.q_hit
+        ik = self.ik
+        near_hit = abs(self.times[k] - self.t_hit) <= ik.impact_window
+        tolerances = ((ik.position_tol, ik.angle_tol) if near_hit
+                      else (ik.approach_position_tol, ik.approach_angle_tol))
+        return KnotStart(guess, pull, tolerances)
 
 
 @pytest.fixture(scope="module", params=[("rally", 0.01), ("rally", 0.15),
@@ -76,16 +111,17 @@ def test_compiled_knots_equal_the_guides(kin: ArmKinematics,
         for _ in range(12):
             times, p, n, q_hit, t_hit = _swing(kin, rng, hit_z, jump)
             kin.set_stance(rng.uniform(-0.3, 0.3, 2) if kin.layout.base.size else np.zeros(2))
-            guide = SwingGuide(times, kin.posture, q_hit, t_hit, ik)
+            guide = _CallableSwingGuide(times, kin.posture, q_hit, t_hit, ik)
+            arrays = swing_guide(times, kin.posture, q_hit, t_hit, ik)
             try:
                 expected, full = solve_knots(kin, p, n, Face.FOREHAND, kin.posture, guide,
                                              refinement)
             except UnreachablePoseError as err:  # the compiled path raises the same
                 with pytest.raises(UnreachablePoseError, match=f"knot_index={err.knot_index} "):
-                    solve_knots(kin, p, n, Face.FOREHAND, kin.posture, guide.arrays(),
+                    solve_knots(kin, p, n, Face.FOREHAND, kin.posture, arrays,
                                 refinement)
                 continue
-            got, full_got = solve_knots(kin, p, n, Face.FOREHAND, kin.posture, guide.arrays(),
+            got, full_got = solve_knots(kin, p, n, Face.FOREHAND, kin.posture, arrays,
                                         refinement)
             np.testing.assert_array_equal(got, expected)
             assert full_got == full
@@ -124,13 +160,14 @@ def test_read_only_targets_and_one_normal_for_all_knots(kin: ArmKinematics) -> N
     for _ in range(20):
         times, p, n, q_hit, t_hit = _swing(kin, rng, (0.25, 0.5), 0.0)
         p.setflags(write=False)
-        guide = SwingGuide(times, kin.posture, q_hit, t_hit, ik)
+        guide = _CallableSwingGuide(times, kin.posture, q_hit, t_hit, ik)
+        arrays = swing_guide(times, kin.posture, q_hit, t_hit, ik)
         kwargs = {"q_first": kin.posture, "refinement": refinement}
         try:
             expected = trajectory_ik(kin, times, p, n[-1], Face.FOREHAND, guide=guide, **kwargs)
         except UnreachablePoseError:
             continue
-        got = trajectory_ik(kin, times, p, n[-1], Face.FOREHAND, guide=guide.arrays(), **kwargs)
+        got = trajectory_ik(kin, times, p, n[-1], Face.FOREHAND, guide=arrays, **kwargs)
         assert got.q_knots.tobytes() == expected.q_knots.tobytes()
         return
     pytest.fail("none of 20 swings reachable")

@@ -1,6 +1,6 @@
 """Joint angles of a swing: the impact posture and the IK of the paddle path's knots.
 
-The knots are solved by `pingpong.robot.trajectory_ik` with a `SwingGuide`:
+The knots are solved by `pingpong.robot.trajectory_ik` with the guide of `swing_guide`:
 up to the impact each knot's damped least squares starts from a joint-space minimum-jerk blend
 of the first knot's q to the impact's q_hit plus the previous knot's offset from that blend (and
 is pulled toward the blend in the null space), so the joint path stays on one IK branch; after
@@ -21,17 +21,17 @@ from pingpong.robot import (
     GuideArrays,
     JointTrajectory,
     KnotRefinement,
-    KnotStart,
     trajectory_ik,
 )
 
 from ._params import KnotIkParams
 
-__all__ = ["SwingGuide", "knot_speed_violation", "solve_hit", "solve_swing", "swing_on_branch"]
+__all__ = ["knot_speed_violation", "solve_hit", "solve_swing", "swing_guide", "swing_on_branch"]
 
 
-class SwingGuide:
-    """The `pingpong.robot.KnotGuide` of a swing (see the module docstring).
+def swing_guide(times: np.ndarray, q_first: np.ndarray, q_hit: np.ndarray, t_hit: float,
+                ik: KnotIkParams) -> GuideArrays:
+    """The swing's knot guide (the module docstring), as `pingpong.robot.GuideArrays`.
 
     Args:
         times: Knot times, shape (K,) [s].
@@ -40,42 +40,19 @@ class SwingGuide:
         t_hit: Impact time [s].
         ik: Tolerances near and away from the impact.
 
+    Returns:
+        Up to the impact: mode 0 on the minimum-jerk blend, pulled toward it; after it: mode 1
+        (extrapolation), pulled toward q_hit; the tight tolerances within ``impact_window``.
+
     """
-
-    def __init__(self, times: np.ndarray, q_first: np.ndarray, q_hit: np.ndarray, t_hit: float,
-                 ik: KnotIkParams) -> None:
-        span = max(t_hit - times[0], 1e-6)
-        self.times = times
-        self.q_hit = q_hit
-        self.t_hit = t_hit
-        self.ik = ik
-        self.blend = q_first + np.outer(sadmp.minimum_jerk((times - times[0]) / span),
-                                        q_hit - q_first)
-
-    def arrays(self) -> GuideArrays:
-        """The same guide as arrays (`pingpong.robot.GuideArrays`: the compiled refinement)."""
-        before = self.times <= self.t_hit + 1e-9
-        pulls = np.where(before[:, None], self.blend, self.q_hit[None, :])
-        ik = self.ik
-        near = np.abs(self.times - self.t_hit) <= ik.impact_window
-        tolerances = np.where(near[:, None], [[ik.position_tol, ik.angle_tol]],
-                              [[ik.approach_position_tol, ik.approach_angle_tol]])
-        return GuideArrays(np.where(before, 0, 1), self.blend, pulls, tolerances)
-
-    def __call__(self, k: int, q_knots: np.ndarray) -> KnotStart:
-        """The start of knot k (>= 1) from the knots before it, shape (k, 7) [rad]."""
-        q_prev = q_knots[k - 1]
-        if self.times[k] <= self.t_hit + 1e-9:
-            guess = self.blend[k] + (q_prev - self.blend[k - 1])
-            pull = self.blend[k]
-        else:
-            guess = 2.0 * q_prev - q_knots[k - 2]
-            pull = self.q_hit
-        ik = self.ik
-        near_hit = abs(self.times[k] - self.t_hit) <= ik.impact_window
-        tolerances = ((ik.position_tol, ik.angle_tol) if near_hit
-                      else (ik.approach_position_tol, ik.approach_angle_tol))
-        return KnotStart(guess, pull, tolerances)
+    span = max(t_hit - times[0], 1e-6)
+    blend = q_first + np.outer(sadmp.minimum_jerk((times - times[0]) / span), q_hit - q_first)
+    before = times <= t_hit + 1e-9
+    pulls = np.where(before[:, None], blend, q_hit[None, :])
+    near = np.abs(times - t_hit) <= ik.impact_window
+    tolerances = np.where(near[:, None], [[ik.position_tol, ik.angle_tol]],
+                          [[ik.approach_position_tol, ik.approach_angle_tol]])
+    return GuideArrays(np.where(before, 0, 1), blend, pulls, tolerances)
 
 
 def _refinement(kin: ArmKinematics, ik: KnotIkParams) -> KnotRefinement:
@@ -160,7 +137,7 @@ def solve_swing(kin: ArmKinematics, times: np.ndarray, p_knots: np.ndarray, n_kn
         UnreachablePoseError: A knot no solver reaches.
 
     """
-    guide = SwingGuide(times, q_first, q_hit, t_hit, ik).arrays()
+    guide = swing_guide(times, q_first, q_hit, t_hit, ik)
     return trajectory_ik(kin, times, p_knots, n_knots, face, qd_start=qd_first,
                          q_first=q_first, guide=guide, refinement=_refinement(kin, ik))
 
