@@ -4,8 +4,8 @@
 
 # Real rally balls (a subset of DeepMind's recorded rallies, see scenarios/data/README.md),
 # played by the humanoid with footwork: a stepping base (2 m/s, 10 m/s^2 across; the limits
-# and their sources in pingpong.robot.SteppingParams) and the striking point chosen on the
-# predicted flight.
+# and their sources in pingpong.robot.SteppingParams), a lean of the trunk over the table of
+# up to 30 deg for short balls, and the striking point chosen on the predicted flight.
 rally:
   random_seed: 0
   method: sadmp
@@ -16,6 +16,8 @@ rally:
     strike_point: flight
   robot:
     base: stepping
+    stepping:
+      lean_range_deg: [0.0, 30.0]
 
 # `rally` with the loop's latencies at 20 ms end to end: the camera's 10 ms (its default), a
 # modelled 5 ms of planning (a plan takes effect 5 ms after its capture), and a 5 ms actuation
@@ -30,6 +32,8 @@ rally_latency20:
     strike_point: flight
   robot:
     base: stepping
+    stepping:
+      lean_range_deg: [0.0, 30.0]
   camera:
     latency: 0.01
   latency:
@@ -48,6 +52,8 @@ rally_latency0:
     strike_point: flight
   robot:
     base: stepping
+    stepping:
+      lean_range_deg: [0.0, 30.0]
   camera:
     latency: 0.0
 

@@ -1,14 +1,17 @@
 <?xml version="1.0"?>
 <!--
-  Humanoid torso (welded to the world by the code, at X_WR) with a seven-DoF right arm holding a
-  table-tennis paddle.
+  Humanoid torso (welded to the world by the code, at X_WR, or carried by its stepping axes)
+  with a seven-DoF right arm holding a table-tennis paddle. The pelvis (legs), the torso (trunk
+  and head) and the shoulder girdle that carries the arm are joined by the two lean joints
+  (waist_pitch, shoulder_girdle); the code welds them at zero unless a scenario turns the lean
+  on (robot.stepping.lean_range_deg, pingpong.robot.SteppingParams).
   The paddle is the project's (models/paddle/paddle.urdf), welded by the code to the hand at
   X_FH (pingpong.robot.humanoid_spec; the shakehand grip of the hand's box).
 
   Frames:
     base  = R, the robot base frame: x forward (toward the opponent), y to the robot's left,
             z up. Its origin lies 0.45 m to the robot's right of the torso mid-plane, 0.1 m
-            behind the torso, at the torso's waist height (see pingpong/arm_model.py for X_WR).
+            behind the torso, at the torso's waist height (see pingpong/robot/_model.py for X_WR).
     paddle = P: origin at the blade centre, +z the normal of the forehand (red) face, +x from
             the handle toward the blade tip, y = z cross x.
   At q = 0 the arm hangs straight down, the forehand face looks to the robot's right (-y of R)
@@ -34,12 +37,12 @@
     </inertial>
   </link>
 
-  <!-- Torso frame: on the mid-plane, at waist height; legs below, trunk above. -->
-  <link name="torso">
+  <!-- Pelvis: the legs, on the mid-plane, its frame at waist height. -->
+  <link name="pelvis">
     <inertial>
-      <origin xyz="0 0 0.0"/>
-      <mass value="40.0"/>
-      <inertia ixx="3.0" ixy="0" ixz="0" iyy="2.8" iyz="0" izz="0.6"/>
+      <origin xyz="0 0 -0.305"/>
+      <mass value="16.0"/>
+      <inertia ixx="0.616" ixy="0" ixz="0" iyy="0.530" iyz="0" izz="0.154"/>
     </inertial>
     <visual name="legs">
       <origin xyz="0 0 -0.305"/>
@@ -50,6 +53,20 @@
       <origin xyz="0 0 -0.305"/>
       <geometry><box size="0.16 0.30 0.61"/></geometry>
     </collision>
+  </link>
+  <joint name="base_to_pelvis" type="fixed">
+    <parent link="base"/>
+    <child link="pelvis"/>
+    <origin xyz="0.10 0.45 0" rpy="0 0 0"/>
+  </joint>
+
+  <!-- Torso frame: on the mid-plane, at waist height; the trunk and head above it. -->
+  <link name="torso">
+    <inertial>
+      <origin xyz="0 0 0.32"/>
+      <mass value="23.0"/>
+      <inertia ixx="0.866" ixy="0" ixz="0" iyy="0.721" iyz="0" izz="0.298"/>
+    </inertial>
     <visual name="trunk">
       <origin xyz="0 0 0.29"/>
       <geometry><box size="0.20 0.34 0.58"/></geometry>
@@ -74,10 +91,34 @@
       <material name="joint_grey"/>
     </visual>
   </link>
-  <joint name="base_to_torso" type="fixed">
-    <parent link="base"/>
+  <!-- The lean (robot.stepping.lean_range_deg; welded at zero unless a scenario enables it):
+       the trunk pitches forward at the waist, and the shoulder girdle pitches back by as much,
+       so that the arm's mount stays level and moves forward by h sin(theta) and down by
+       h (1 - cos(theta)), h = 0.58 m. -->
+  <joint name="waist_pitch" type="revolute">
+    <parent link="pelvis"/>
     <child link="torso"/>
-    <origin xyz="0.10 0.45 0" rpy="0 0 0"/>
+    <origin xyz="0 0 0" rpy="0 0 0"/>
+    <axis xyz="0 1 0"/>
+    <limit lower="-0.1" upper="0.6" velocity="4.0" effort="400.0"/>
+  </joint>
+  <link name="girdle">
+    <inertial>
+      <mass value="1.0"/>
+      <inertia ixx="0.005" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.005"/>
+    </inertial>
+    <visual name="yoke">
+      <origin xyz="0 -0.11 0" rpy="1.5707963267948966 0 0"/>
+      <geometry><cylinder radius="0.03" length="0.22"/></geometry>
+      <material name="joint_grey"/>
+    </visual>
+  </link>
+  <joint name="shoulder_girdle" type="revolute">
+    <parent link="torso"/>
+    <child link="girdle"/>
+    <origin xyz="0 0 0.58" rpy="0 0 0"/>
+    <axis xyz="0 1 0"/>
+    <limit lower="-0.6" upper="0.1" velocity="4.0" effort="200.0"/>
   </joint>
 
   <!-- Shoulder: pitch (y), roll (x), yaw (z) about one point. -->
@@ -92,9 +133,9 @@
     </visual>
   </link>
   <joint name="shoulder_pitch" type="revolute">
-    <parent link="torso"/>
+    <parent link="girdle"/>
     <child link="shoulder_pitch_link"/>
-    <origin xyz="0 -0.22 0.58" rpy="0 0 0"/>
+    <origin xyz="0 -0.22 0" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
     <limit lower="-3.0" upper="1.0" velocity="12.0" effort="160.0"/>
     <dynamics damping="0.1"/>
@@ -284,7 +325,9 @@
   </drake:collision_filter_group>
   <drake:collision_filter_group name="body">
     <drake:member link="base"/>
+    <drake:member link="pelvis"/>
     <drake:member link="torso"/>
+    <drake:member link="girdle"/>
     <drake:ignored_collision_filter_group name="body"/>
     <drake:ignored_collision_filter_group name="upper"/>
   </drake:collision_filter_group>

@@ -241,6 +241,7 @@ def ball_metrics(result: BallResult, reach: Reachability, wall_time_s: float) ->
         "stance": json_vector(result.stance),
         "base_travel_m": _num(result.base_travel_m),
         "peak_base_speed": _num(result.peak_base_speed),
+        "lean_deg": _num(result.lean_deg, 2),
         "wall_time_s": _num(wall_time_s, 4),
     }
 

@@ -39,4 +39,6 @@ def draw_ball(meshcat: Meshcat, result: BallResult, record: PlannerRecord,
                         Rgba(0.2, 0.4, 1.0, 1.0))
     if result.p_WP_planned is not None and len(result.p_WP_planned) > 1:
         stance = np.zeros(3) if result.stance is None else np.array([*result.stance, 0.0])
+        if result.lean_deg is not None and robot.lean is not None:  # the mount with the trunk
+            stance = stance + robot.lean.offset_W(float(np.deg2rad(result.lean_deg)))
         draw_paddle_path(meshcat, result.p_WP_planned + stance)

@@ -41,6 +41,7 @@ class BallResult:
     stance: list[float] | None = None  # m, the stepping base's offset (x, y of W), final plan
     base_travel_m: float | None = None  # m, path length of the stepping base during the ball
     peak_base_speed: float | None = None  # m/s, largest speed of the stepping base
+    lean_deg: float | None = None  # deg, the lean of the final plan's stance (with a lean)
     # Logs for plots and recordings (not written to the JSON summary).
     t_log: np.ndarray | None = None  # (T,) s
     p_WB_log: np.ndarray | None = None  # (T, 3) m, true ball

@@ -249,6 +249,10 @@ class StrikeSimulation:
         offset = np.zeros((n, 3))
         if self.layout.base.size:
             offset[:, :2] = base_x[:n, :2]
+            lean = self.robot.lean
+            if lean is not None:  # the mount's move with the trunk
+                theta = self.layout.lean_state(slog.data().T)[:n, 0]
+                offset += np.array([lean.offset_W(float(a)) for a in theta]).reshape(n, 3)
             res.base_log = base_x[:n, :2].copy()
             res.base_travel_m = float(np.sum(np.linalg.norm(np.diff(base_x[:n, :2], axis=0),
                                                             axis=1)))
@@ -259,6 +263,8 @@ class StrikeSimulation:
         if plan is not None:
             if plan.base is not None:
                 res.stance = plan.base.stance.tolist()
+                if plan.base.lean is not None:
+                    res.lean_deg = float(np.rad2deg(plan.base.lean_angle))
             rlog = self._logs.reference.FindLog(context)
             q_ref = rlog.data().T[:, self.layout.arm]
             _fill_planned_path(res, self.kin, self.model, plan, rlog.sample_times(), q_ref,

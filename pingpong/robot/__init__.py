@@ -30,6 +30,7 @@ from ._kinematics import (
     Q_READY,
     ArmKinematics,
 )
+from ._lean import LeanGeometry, lean_geometry
 from ._model import (
     ARM_JOINT_NAMES,
     ARM_URL,
@@ -114,6 +115,8 @@ __all__ = [
     "RobotDescription",
     "StrikingWorkspace",
     "humanoid",
+    "LeanGeometry",
+    "lean_geometry",
     "ARM_JOINT_NAMES",
     "ARM_URL",
     "ArmController",

@@ -4,8 +4,10 @@
 actuated prismatic axes for ``base: stepping``), welds the project's paddle (its handle frame
 H) to the named frame at X_FH, and gives every arm joint without a transmission an actuator at
 the model's effort limit (read from the file: Drake keeps no effort limit on a joint). The
-positions of a plant that holds one robot (and no other moving body) are laid out by
-`RobotLayout`: the base axes (if any) and the seven arm joints, in the plant's order.
+lean joints (``robot.stepping.lean_joints``) are actuated the same way where the lean is on,
+and welded at zero elsewhere. The positions of a plant that holds one robot (and no other
+moving body) are laid out by `RobotLayout`: the base axes (if any), the lean joints (if on)
+and the seven arm joints, in the plant's order.
 """
 
 from __future__ import annotations
@@ -27,6 +29,7 @@ from pydrake.multibody.tree import (
     RevoluteJoint,
     SpatialInertia,
     UnitInertia,
+    WeldJoint,
 )
 
 from pingpong.exceptions import ModelError
@@ -48,22 +51,38 @@ class RobotLayout:
         n: Number of plant positions (= velocities).
         arm: Indices of the seven arm joints in q, root to tip, shape (7,).
         base: Indices of the base axes (x, y of W) in q, shape (0,) or (2,).
+        lean: Indices of the lean joints (waist, girdle) in q, shape (0,) or (2,).
 
     """
 
     n: int
     arm: np.ndarray
     base: np.ndarray
+    lean: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(0, dtype=int))
 
     def compose(self, arm_ref: np.ndarray, base_ref: np.ndarray | None) -> np.ndarray:
-        """The plant reference [q, v, v-dot] (3n,) from the arm's (21,) and the base's (6,)."""
+        """The plant reference [q, v, v-dot] (3n,) from the arm's (21,) and the base's.
+
+        ``base_ref`` is [b (2), b-dot (2), b-double-dot (2)] and, with a lean, the lean's
+        [theta, theta-dot, theta-double-dot] after them, shape (6,) or (9,) (None: at rest at
+        the nominal stance). The girdle joint is held at minus the waist's angle.
+        """
         out = np.zeros(3 * self.n)
         for k in range(3):
             out[k * self.n + self.arm] = arm_ref[7 * k:7 * k + 7]
             if self.base.size:
                 out[k * self.n + self.base] = (np.zeros(2) if base_ref is None
                                                else base_ref[2 * k:2 * k + 2])
+            if self.lean.size and base_ref is not None and len(base_ref) > 6:
+                out[k * self.n + self.lean] = (base_ref[6 + k], -base_ref[6 + k])
         return out
+
+    def lean_state(self, x: np.ndarray) -> np.ndarray:
+        """The lean's [theta, theta-dot] (..., 2) of plant states (..., 2n) (zeros: no lean)."""
+        x = np.asarray(x)
+        if not self.lean.size:
+            return np.zeros(x.shape[:-1] + (2,))
+        return np.stack([x[..., self.lean[0]], x[..., self.n + self.lean[0]]], axis=-1)
 
     def split(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The arm's [q, v] (..., 14) and the base's [p, v] (..., 4) of plant states (..., 2n)."""
@@ -83,6 +102,7 @@ class RobotHandles:
         paddle: The paddle body (frame P).
         arm_joints: The seven arm joints, root to tip.
         base_joints: The stepping base's prismatic axes (x, y), or none.
+        lean_joints: The lean's waist and girdle joints, or none (the lean is off).
         effort: Effort limits of the arm joints [N m] and the axes [N], by joint name.
         spec: The robot section it was built from.
         stepping: Whether the base is on the stepping axes (else welded at X_WB).
@@ -94,6 +114,7 @@ class RobotHandles:
     paddle: Body
     arm_joints: list[Joint]
     base_joints: list[Joint]
+    lean_joints: list[Joint]
     effort: dict[str, float]
     spec: RobotSpec
     stepping: bool
@@ -102,7 +123,8 @@ class RobotHandles:
         """The position layout in a finalised plant."""
         arm = np.array([j.position_start() for j in self.arm_joints], dtype=int)
         base = np.array([j.position_start() for j in self.base_joints], dtype=int)
-        return RobotLayout(plant.num_positions(), arm, base)
+        lean = np.array([j.position_start() for j in self.lean_joints], dtype=int)
+        return RobotLayout(plant.num_positions(), arm, base, lean)
 
 
 def resolve_model(parser: Parser, model: str) -> Path:
@@ -136,9 +158,15 @@ def model_effort_limits(path: Path) -> dict[str, float]:
     return out
 
 
-def _arm_joints(plant: MultibodyPlant, arm: ModelInstanceIndex, spec: RobotSpec) -> list[Joint]:
-    """The seven arm joints: named in the spec, else the first seven revolute joints."""
-    joints = [plant.get_joint(i) for i in plant.GetJointIndices(arm)]
+def _arm_joints(plant: MultibodyPlant, arm: ModelInstanceIndex, spec: RobotSpec,
+                lean: list[Joint]) -> list[Joint]:
+    """The seven arm joints: named in the spec, else the first seven revolute joints.
+
+    The lean joints ``lean`` are not arm joints.
+    """
+    skip = {int(j.index()) for j in lean}
+    joints = [plant.get_joint(i) for i in plant.GetJointIndices(arm)
+              if int(i) not in skip]
     revolute = [j for j in joints if isinstance(j, RevoluteJoint)]
     if not spec.arm_joints:
         if len(revolute) < 7:
@@ -159,6 +187,46 @@ def _arm_joints(plant: MultibodyPlant, arm: ModelInstanceIndex, spec: RobotSpec)
                              " joint, a seven-DoF arm needs revolute ones")
         chosen.append(by_name[name])
     return chosen
+
+
+def _lean_joints(plant: MultibodyPlant, arm: ModelInstanceIndex, spec: RobotSpec, on: bool
+                 ) -> list[Joint]:
+    """The lean's [waist, girdle] joints where it is on (checked); else weld them at zero.
+
+    Raises:
+        ModelError: The lean is on and a lean joint is missing or not revolute, or the lean's
+            range exceeds the joints' limits (the girdle's range is minus the waist's).
+
+    """
+    step = spec.stepping
+    found = {n: plant.GetJointByName(n, arm) for n in step.lean_joints
+             if plant.HasJointNamed(n, arm)}
+    if not on:
+        for name, joint in found.items():
+            if joint.num_positions() > 0:
+                parent, child = joint.frame_on_parent(), joint.frame_on_child()
+                plant.RemoveJoint(joint)
+                plant.AddJoint(WeldJoint(name, parent, child, RigidTransform()))
+        return []
+    for name in step.lean_joints:
+        if name not in found:
+            names = ", ".join(plant.get_joint(i).name() for i in plant.GetJointIndices(arm))
+            raise ModelError(f"robot.stepping.lean_joints: no joint {name!r} in "
+                             f"{spec.model!r} (joints: {names})")
+        if not isinstance(found[name], RevoluteJoint):
+            raise ModelError(f"robot.stepping.lean_joints: joint {name!r} is a "
+                             f"{found[name].type_name()} joint, the lean needs revolute ones")
+    waist, girdle = (found[n] for n in step.lean_joints)
+    lo, hi = step.lean_range
+    if not (waist.position_lower_limit() <= lo and hi <= waist.position_upper_limit()
+            and girdle.position_lower_limit() <= -hi and -lo <= girdle.position_upper_limit()):
+        raise ModelError(
+            f"robot.stepping.lean_range_deg: {step.lean_range_deg} deg exceeds the limits of "
+            f"{waist.name()!r} [{np.rad2deg(waist.position_lower_limit()):.1f}, "
+            f"{np.rad2deg(waist.position_upper_limit()):.1f}] deg or of {girdle.name()!r} "
+            f"(minus the lean) [{np.rad2deg(girdle.position_lower_limit()):.1f}, "
+            f"{np.rad2deg(girdle.position_upper_limit()):.1f}] deg")
+    return [waist, girdle]
 
 
 def _frame(plant: MultibodyPlant, arm: ModelInstanceIndex, field: str, name: str):
@@ -227,17 +295,19 @@ def add_robot(plant: MultibodyPlant, parser: Parser, spec: RobotSpec, *,
         raise ModelError(f"robot.model: cannot parse {spec.model!r}: {err}") from err
     base_frame = _frame(plant, arm, "base_frame", spec.base_frame)
     paddle_frame = _frame(plant, arm, "paddle_frame", spec.paddle_frame)
-    arm_joints = _arm_joints(plant, arm, spec)
-    arm_ids = {int(j.index()) for j in arm_joints}
+    stepping = spec.base == "stepping" if stepping is None else stepping
+    lean_joints = _lean_joints(plant, arm, spec, stepping and spec.stepping.leans)
+    arm_joints = _arm_joints(plant, arm, spec, lean_joints)
+    arm_ids = {int(j.index()) for j in arm_joints + lean_joints}
     extra = [plant.get_joint(i).name() for i in plant.GetJointIndices(arm)
              if plant.get_joint(i).num_positions() > 0 and int(i) not in arm_ids]
     if extra:
         raise ModelError(f"robot.model: the arm model may move only its seven arm joints; "
                          f"{spec.model!r} also has {', '.join(extra)}")
     X_WB = spec.X_WB.GetDeterministicValue()
-    effort = _arm_actuators(plant, arm, arm_joints, model_effort_limits(path), spec.model)
+    effort = _arm_actuators(plant, arm, arm_joints + lean_joints, model_effort_limits(path),
+                            spec.model)
     base_joints: list[Joint] = []
-    stepping = spec.base == "stepping" if stepping is None else stepping
     if stepping:
         mass = sum(plant.get_body(i).default_mass() for i in plant.GetBodyIndices(arm))
         base_joints, top, base_effort = _add_stepping_base(plant, spec, mass)
@@ -251,8 +321,8 @@ def add_robot(plant: MultibodyPlant, parser: Parser, spec: RobotSpec, *,
     plant.WeldFrames(paddle_frame, plant.GetFrameByName("handle", paddle_instance),
                      spec.X_FH.GetDeterministicValue())
     paddle = plant.GetBodyByName("paddle", paddle_instance)
-    return RobotHandles(arm, paddle_instance, paddle, arm_joints, base_joints, effort, spec,
-                        stepping)
+    return RobotHandles(arm, paddle_instance, paddle, arm_joints, base_joints, lean_joints,
+                        effort, spec, stepping)
 
 
 def _arm_actuators(plant: MultibodyPlant, arm: ModelInstanceIndex, joints: list[Joint],

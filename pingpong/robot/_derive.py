@@ -33,6 +33,7 @@ from pingpong.exceptions import ModelError, UnreachablePoseError
 from ._assembly import resolve_model
 from ._description import RobotDescription, StrikingWorkspace, humanoid
 from ._kinematics import ArmKinematics
+from ._lean import lean_geometry
 from ._model import READY_N_FOREHAND_W, Face, add_arm_and_table, make_parser
 from ._spec import RobotSpec
 from ._strokes import feasible_stroke
@@ -184,6 +185,7 @@ def describe_robot(spec: RobotSpec | None = None, *, use_cache: bool = True
 
     """
     spec = spec or RobotSpec()
+    lean_geometry(spec)  # (a bad lean section fails here, before any ball)
     if spec.is_humanoid():
         return humanoid(spec)
     model_file = resolve_model(_package_parser(), spec.model)

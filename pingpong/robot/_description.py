@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from pydrake.math import RigidTransform
 
+from ._lean import LeanGeometry, lean_geometry
 from ._model import (
     PAPER_STRIKING_POINTS_R,
     READY_N_FOREHAND_W,
@@ -117,6 +118,11 @@ class RobotDescription:
     def stepping(self) -> SteppingParams | None:
         """The stepping base's limits, or None for a fixed base."""
         return self.spec.stepping if self.spec.base == "stepping" else None
+
+    @property
+    def lean(self) -> LeanGeometry | None:
+        """The stepping base's lean, or None (a fixed base, or the lean off)."""
+        return lean_geometry(self.spec)
 
     @property
     def reaction_time(self) -> float:

@@ -6,8 +6,8 @@ in W; ``n_W`` the requested outward normal of the striking face in W (unit); the
 about its normal is left free: only the blade centre and the face normal are constrained.
 
 Solvers: the full problem (position and normal constraints, joint limits, minimum distance to
-the table and the robot's own torso, a posture cost and a continuity cost to the previous knot)
-is solved by Drake's ``InverseKinematics`` with SNOPT when the pydrake build has it, else IPOPT.
+the table and the robot's own torso, posture and continuity costs) is solved by Drake's
+``InverseKinematics`` with SNOPT when the pydrake build has it, else IPOPT.
 Along a trajectory (`pingpong.robot.solve_knots`), each knot is first refined by damped least
 squares (a compiled kernel on the arm's chain read from the plant, `pingpong.robot._chain`,
 which the construction checks against the plant's kinematics); the full solver is called only
@@ -31,6 +31,7 @@ from ._chain import ArmChain
 from ._clearance import CLEAR_SLACK, ClearanceBound
 from ._dls import dls_loop
 from ._ik_options import IkOptions, select_solver, solver_options
+from ._lean import lean_geometry
 from ._model import Face, add_arm_and_table, face_normal_sign, joint_limits
 from ._spec import RobotSpec
 
@@ -63,10 +64,11 @@ def _unit(v: np.ndarray, name: str) -> np.ndarray:
 class ArmKinematics:
     """Kinematics of the arm in its scene (table and torso for the distance constraints).
 
-    Poses are in the nominal-stance frame: W shifted by the stance b of a stepping base
-    (`set_stance`; zero for a fixed base), so forward kinematics and Jacobians do not depend on
-    b. The IK scene holds a stepping robot's base axes at b, so the distance constraints see
-    the table where it is relative to the arm.
+    Poses are in the nominal-stance frame: W shifted by where the stance b and the lean put
+    the arm's mount (`set_stance`, `mount_offset_W`; zero for a fixed base), so forward
+    kinematics and Jacobians do not depend on them. The IK scene holds a stepping robot's base
+    axes at b and its lean joints at the lean, so the distance constraints see the table and
+    the trunk where they are relative to the arm.
 
     Args:
         options: IK tolerances and weights.
@@ -88,6 +90,8 @@ class ArmKinematics:
         self.plant = self.scene.plant
         self.layout = self.scene.layout
         self._stance = np.zeros(2)
+        self._lean = 0.0
+        self.lean = lean_geometry(robot) if robot is not None else None
         self._diagram = builder.Build()
         self._context = self._diagram.CreateDefaultContext()
         self._plant_context = self.plant.GetMyMutableContextFromRoot(self._context)
@@ -122,21 +126,34 @@ class ArmKinematics:
         """The stepping base's offset (x, y of W) the IK scene holds, shape (2,) [m]."""
         return self._stance.copy()
 
-    def set_stance(self, stance: np.ndarray) -> None:
-        """Hold a stepping base at ``stance`` (x, y of W), shape (2,) [m] (no-op when fixed)."""
+    lean_angle = property(lambda self: self._lean, doc="The lean the IK scene holds [rad].")
+
+    @property
+    def mount_offset_W(self) -> np.ndarray:
+        """Where the stance and the lean put the arm's mount, shape (3,) [m], W."""
+        out = np.array([*self._stance, 0.0])
+        return out if self._lean == 0.0 else out + self.lean.offset_W(self._lean)
+
+    def set_stance(self, stance: np.ndarray, lean: float = 0.0) -> None:
+        """Hold the base at ``stance`` (x, y of W), shape (2,) [m], leaning ``lean`` [rad]."""
         self._stance = np.asarray(stance, dtype=float).reshape(2).copy()
+        if lean != 0.0 and self.lean is None:
+            raise ValueError(f"lean: the robot has no lean, got {lean} rad")
+        self._lean = float(lean)
 
     def _full(self, q: np.ndarray, at_stance: bool = True) -> np.ndarray:
-        """The plant positions: the arm's q (7,) and the base axes at the stance (or zero)."""
-        return self._at(q, self._stance if at_stance else np.zeros(2))
+        """The plant positions: the arm's q (7,), the base and lean at the stance (or zero)."""
+        return self._at(q, self._stance, self._lean) if at_stance else self._at(q, np.zeros(2))
 
-    def _at(self, q: np.ndarray, stance: np.ndarray) -> np.ndarray:
-        """The plant positions for arm angles q (7,) and the base axes at ``stance`` (2,) [m]."""
+    def _at(self, q: np.ndarray, stance: np.ndarray, lean: float = 0.0) -> np.ndarray:
+        """Plant positions: arm q (7,), base at ``stance`` (2,) [m], lean ``lean`` [rad]."""
         if not self.layout.base.size:
             return q
         full = np.zeros(self.layout.n)
         full[self.layout.arm] = q
         full[self.layout.base] = stance
+        if self.layout.lean.size:
+            full[self.layout.lean] = (lean, -lean)
         return full
 
     def _set_q(self, q: np.ndarray, at_stance: bool = False) -> None:
@@ -216,6 +233,7 @@ class ArmKinematics:
         """
         threshold = self.options.min_distance
         if (self.clearance is not None
+                and self._lean == 0.0  # (the bound holds the trunk upright)
                 and self.clearance.bound(self.chain, q, self._stance) >= threshold + CLEAR_SLACK):
             return True
         return self.min_distance(q) >= threshold
@@ -277,7 +295,7 @@ class ArmKinematics:
         for seed in seeds:
             ik = InverseKinematics(self.plant, self._plant_context, with_joint_limits=True)
             q_var = ik.q()
-            target = p_WP + [*self._stance, 0.0] if self.layout.base.size else p_WP
+            target = p_WP + self.mount_offset_W if self.layout.base.size else p_WP
             tol = opts.position_tolerance
             ik.AddPositionConstraint(
                 self.paddle_frame, np.zeros(3), self.world_frame, target - tol, target + tol
@@ -299,6 +317,9 @@ class ArmKinematics:
                 q_arm = q_var[self.layout.arm]
                 prog.AddBoundingBoxConstraint(self._stance, self._stance,
                                               q_var[self.layout.base])
+                if self.layout.lean.size:  # and the lean at its angle
+                    lean = np.array([self._lean, -self._lean])
+                    prog.AddBoundingBoxConstraint(lean, lean, q_var[self.layout.lean])
             prog.AddQuadraticErrorCost(opts.posture_weight * np.eye(7), self.posture, q_arm)
             if q_previous is not None:
                 prog.AddQuadraticErrorCost(

@@ -14,6 +14,14 @@ the chasse step measure a mean lateral ground reaction force of 0.46 +- 0.29 bod
 cross-step and chasse step", JoVE 2021, doi:10.3791/62571), so 10 m/s^2 is near the upper end
 of what players use. Along the table the axis is shorter and slower (half the speed and
 acceleration). A gantry is the same mechanism with other limits.
+
+The lean (``stepping.lean_range_deg``, off unless a scenario sets it): a model with the two
+``lean_joints`` (the humanoid: the waist pitch and the shoulder girdle that pitches back by as
+much) leans its trunk forward, so that the arm's mount moves level, h sin(theta) forward and
+h (1 - cos(theta)) down (h the girdle's height above the waist), over the table for balls that
+the step alone does not reach. Its speed and acceleration limits are our choice, not a
+measurement: 2 rad/s and 10 rad/s^2 lean 30 deg in 0.46 s. Where the lean is off, the lean
+joints are welded at zero.
 """
 
 from __future__ import annotations
@@ -21,6 +29,7 @@ from __future__ import annotations
 import copyreg
 from dataclasses import dataclass, field
 
+import numpy as np
 from pydrake.common.schema import Rotation, Transform
 from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 
@@ -75,16 +84,39 @@ class SteppingParams:
     mass: float = 18.0  # kg moved by the axes besides the robot's own model (legs and hips)
     # -, the axes' force limits are this times (mass + robot) times their acceleration limit.
     force_margin: float = 2.0
+    # deg, the lean's range ([0, 0]: no lean; the lean joints are then welded at zero).
+    lean_range_deg: list[float] = field(default_factory=lambda: [0.0, 0.0])
+    lean_v_max: float = 2.0  # rad/s (chosen, module docstring)
+    lean_a_max: float = 10.0  # rad/s^2 (chosen, module docstring)
+    # The waist joint, then the girdle joint that the controller holds at minus the waist's.
+    lean_joints: list[str] = field(default_factory=lambda: ["waist_pitch", "shoulder_girdle"])
     settle_time: float = 0.05  # s, the stance is reached this long before the impact
     reaction_time: float = 0.05  # s after the first prediction before the base can move
 
     def validate(self) -> None:
         """Raise ValueError naming a range that does not hold the nominal stance (0)."""
-        for name in ("x_range", "y_range"):
-            lo, hi = getattr(self, name)
-            if not lo <= 0.0 <= hi:
+        for name in ("x_range", "y_range", "lean_range_deg"):
+            value = getattr(self, name)
+            if len(value) != 2 or not value[0] <= 0.0 <= value[1]:
                 raise ValueError(f"robot.stepping.{name}: must hold 0 (the nominal stance) "
-                                 f"as [min <= 0 <= max], got {[lo, hi]} m")
+                                 f"as [min, max] with min <= 0 <= max, got {value}")
+        if self.leans and len(self.lean_joints) != 2:
+            raise ValueError(f"robot.stepping.lean_joints: needs the waist and the girdle "
+                             f"joint, got {self.lean_joints}")
+        for name in ("lean_v_max", "lean_a_max"):
+            if not getattr(self, name) > 0.0:
+                raise ValueError(f"robot.stepping.{name}: must be > 0, got {getattr(self, name)}")
+
+    @property
+    def leans(self) -> bool:
+        """Whether the lean is on (its range is not [0, 0])."""
+        return self.lean_range_deg[0] < 0.0 or self.lean_range_deg[1] > 0.0
+
+    @property
+    def lean_range(self) -> tuple[float, float]:
+        """The lean's range [rad]."""
+        lo, hi = self.lean_range_deg
+        return float(np.deg2rad(lo)), float(np.deg2rad(hi))
 
 
 @dataclass

@@ -61,7 +61,8 @@ _RANGE_TEXT = {
     "robot.stepping": "x_range [-3, 3] m; y_range [-3, 3] m; v_max_x (0, 20] m/s; "
                       "a_max_x (0, 200] m/s^2; v_max_y (0, 20] m/s; a_max_y (0, 200] m/s^2; "
                       "mass [0, 1000] kg; force_margin [1, 100]; settle_time [0, 1] s; "
-                      "reaction_time [0, 1] s",
+                      "reaction_time [0, 1] s; lean_range_deg [-45, 45] deg; "
+                      "lean_v_max (0, 20] rad/s; lean_a_max (0, 500] rad/s^2",
     "rally": "seconds_per_hit (0, 100] s",
     "RallyFile": "count [0, inf); first [0, inf)",
     "Launcher": "count [1, inf); p_min (-inf, inf) m; p_max (-inf, inf) m; "
@@ -77,7 +78,7 @@ _RANGES = {f"{section}.{m[1]}".lstrip("."): (float(m[3]), float(m[4]), m[2] + m[
 _LENGTHS = {"planner.landing_target": 3, **{f"{c}.{n}": 3 for c in ("Launcher", "PaperPoints")
                                             for n in ("p_min", "p_max")},
             "Launcher.bounce_min": 2, "Launcher.bounce_max": 2, "robot.stepping.x_range": 2,
-            "robot.stepping.y_range": 2}
+            "robot.stepping.y_range": 2, "robot.stepping.lean_range_deg": 2}
 _NOTES = {"planner.landing_target": " (on the opponent's half of the table: "
                                     f"|x| <= {TABLE_HALF_WIDTH} m, 0 < y <= {TABLE_HALF_LENGTH} m)"}
 #: Pairs of fields (low, high) that must be ordered, component by component for lists.

@@ -20,7 +20,7 @@ import numpy as np
 
 from pingpong.robot import Face, RobotDescription, SteppingParams
 
-from ._footwork import move_duration, reach_bound
+from ._footwork import lean_angle, lean_offset, lean_slack, move_duration, reach_bound
 
 __all__ = ["REASONS", "choice_kernel", "choice_arrays", "stance_kernel", "stepping_limits"]
 
@@ -152,9 +152,10 @@ def _score(r: np.ndarray, c: np.ndarray, margin: float, d: np.ndarray) -> float:
     return capped - COMFORT_WEIGHT * math.sqrt(np.dot(d, d))
 
 
-_KERNEL = (f"Tuple((int64, int64, int64, {_F}, {_F}, {_F}, {_F}))(boolean[::1], {_F}[::1], "
-           f"{_F}[:, ::1], int64[::1], {_F}[::1], {_F}, int64, {_F}, {_F}, {_F}, boolean, "
-           f"{_F}[:, ::1], {_F}[::1], {_F}[:, ::1], {_F}[:, ::1], {_F}, boolean[::1], {_F})")
+_KERNEL = (f"Tuple((int64, int64, int64, {_F}, {_F}, {_F}, {_F}, {_F}))(boolean[::1], "
+           f"{_F}[::1], {_F}[:, ::1], int64[::1], {_F}[::1], {_F}, int64, {_F}, {_F}, {_F}, "
+           f"boolean, {_F}[:, ::1], {_F}[::1], {_F}[:, ::1], {_F}[:, ::1], {_F}, boolean[::1], "
+           f"{_F}, {_F}[::1])")
 
 
 @numba.njit(_KERNEL, cache=True, nogil=True)
@@ -162,8 +163,8 @@ def choice_kernel(valid: np.ndarray, t: np.ndarray, X: np.ndarray, n_bounces: np
                   ys: np.ndarray, t_now: float, need: int, min_time: float, t_base_free: float,
                   settle: float, stepping: bool, limits: np.ndarray, base: np.ndarray,
                   comfort: np.ndarray, box: np.ndarray, previous_y: float,
-                  previous_face: np.ndarray, hysteresis: float
-                  ) -> tuple[int, int, int, float, float, float, float]:
+                  previous_face: np.ndarray, hysteresis: float, lean: np.ndarray
+                  ) -> tuple[int, int, int, float, float, float, float, float]:
     """The striking point among the candidate planes' crossings (`choose_strike_point`).
 
     Args:
@@ -179,19 +180,22 @@ def choice_kernel(valid: np.ndarray, t: np.ndarray, X: np.ndarray, n_bounces: np
         settle: The stance is reached this long before the impact [s].
         stepping: The base steps (else it is fixed: zero stance).
         limits: `stepping_limits`, shape (2, 4).
-        base: [b (2) m, b-dot (2) m/s].
+        base: [b (2) m, b-dot (2) m/s, theta rad, theta-dot rad/s] (the lean's zero
+            without one), shape (6,).
         comfort: The faces' comfortable points, shape (n_faces, 3) [m].
         box: The workspace's [lo, hi] corners, shape (2, 3) [m].
         previous_y: The previous choice's plane y [m] (NaN for none).
         previous_face: Per face, it is the previous choice's face, shape (n_faces,).
         hysteresis: Score margin a new choice needs over the previous one [m].
+        lean: `pingpong.robot.LeanGeometry.arrays`, shape (11,); h = lean[0] = 0: no lean.
 
     Returns:
-        (-1, plane index, face index, stance x [m], stance y [m], margin [m], score) of the
-        choice, or (reason code (`REASONS`), -1, -1, 0, 0, 0, 0) when none is reachable.
+        (-1, plane index, face index, stance x [m], stance y [m], margin [m], score, lean
+        [rad]) of the choice, or (reason code (`REASONS`), -1, -1, 0, 0, 0, 0, 0) when none
+        is reachable.
 
     """
-    best = (-1, -1, 0.0, 0.0, 0.0, 0.0)  # plane, face, stance x, y, margin, score
+    best = (-1, -1, 0.0, 0.0, 0.0, 0.0, 0.0)  # plane, face, stance x, y, margin, score, lean
     same = best  # the first point on the previous choice's plane and face
     reason = 1 if valid.any() else 0
     nearest = -math.inf
@@ -210,23 +214,30 @@ def choice_kernel(valid: np.ndarray, t: np.ndarray, X: np.ndarray, n_bounces: np
             continue
         T_k = t_k - settle - free if stepping else 0.0
         for f in range(comfort.shape[0]):
-            s_x, s_y = 0.0, 0.0
+            s_x, s_y, theta = 0.0, 0.0, 0.0
             if stepping:
-                s_x, s_y = stance_kernel(limits, base, T_k, X[k, 0] - comfort[f, 0],
-                                         X[k, 1] - comfort[f, 1])
-            r[0], r[1], r[2] = X[k, 0] - s_x, X[k, 1] - s_y, X[k, 2] - 0.0
+                d_x, d_y = X[k, 0] - comfort[f, 0], X[k, 1] - comfort[f, 1]
+                s_x, s_y = stance_kernel(limits, base, T_k, d_x, d_y)
+                if lean[0] > 0.0:
+                    theta = lean_angle(lean, base[4], base[5], T_k, d_x - s_x,
+                                       d_y - s_y - lean_slack(box[1, 1], comfort[f, 1]))
+            if theta != 0.0:
+                o = lean_offset(lean, theta)
+                r[0], r[1], r[2] = X[k, 0] - (s_x + o[0]), X[k, 1] - (s_y + o[1]), X[k, 2] - o[2]
+            else:
+                r[0], r[1], r[2] = X[k, 0] - s_x, X[k, 1] - s_y, X[k, 2] - 0.0
             margin = _margin(r, box)
             if margin < 0.0:
                 if margin > nearest:
                     reason, nearest = _reason(r, box), margin
                 continue
-            point = (k, f, s_x, s_y, margin, _score(r, comfort[f], margin, d))
+            point = (k, f, s_x, s_y, margin, _score(r, comfort[f], margin, d), theta)
             if best[0] < 0 or point[5] > best[5]:  # max(): the first of the best
                 best = point
             if same[0] < 0 and abs(ys[k] - previous_y) < 1e-9 and previous_face[f]:
                 same = point
     if best[0] < 0:
-        return reason, -1, -1, 0.0, 0.0, 0.0, 0.0
+        return reason, -1, -1, 0.0, 0.0, 0.0, 0.0, 0.0
     if same[0] >= 0 and best[5] < same[5] + hysteresis:
         best = same
-    return -1, best[0], best[1], best[2], best[3], best[4], best[5]
+    return -1, best[0], best[1], best[2], best[3], best[4], best[5], best[6]

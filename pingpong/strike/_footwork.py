@@ -15,6 +15,14 @@ striking point p_WS at the chosen face's comfortable point c_face of the robot (
 front of the right shoulder, backhand in front of the chest): b = p_WS - c_face, within the
 axes' ranges and what they reach at rest by ``settle_time`` before the impact. The arm covers
 the rest (the relative goal p_WS - b is where SADMP blends).
+
+With a lean (`pingpong.robot.LeanGeometry`) the trunk leans only as far as the arm needs: for
+the forward part of what the step leaves of the desired stance, beyond what the arm covers
+itself (the box's front less ``LEAN_MARGIN``, in front of the comfortable point: `lean_slack`),
+theta = asin(d_f / h) (upright below ``LEAN_DEADBAND``),
+within the lean's range and what it reaches at rest by the same deadline (`lean_angle`); its
+move is the same gentlest profile, in radians. The arm's mount then stands at
+b + offset(theta) (`BaseMotion.offset_W`).
 """
 
 from __future__ import annotations
@@ -25,12 +33,16 @@ import math
 import numba
 import numpy as np
 
-from pingpong.robot import SteppingParams
+from pingpong.robot import LeanGeometry, SteppingParams
 
-__all__ = ["AxisMotion", "BaseMotion", "axis_motion", "gentlest_motion", "move_duration",
-           "reach_bound", "reach_interval", "reachable_box", "stance_motion"]
+__all__ = ["LEAN_MARGIN", "AxisMotion", "BaseMotion", "axis_motion", "base_state",
+           "gentlest_motion", "lean_angle", "lean_slack",
+           "lean_offset", "move_duration", "reach_bound", "reach_interval", "reachable_box",
+           "stance_motion"]
 
 _BISECTIONS = 20  # of the gentlest acceleration: to 1e-6 of a_max
+LEAN_DEADBAND = 0.005  # m, the lean stays upright for less forward than this
+LEAN_MARGIN = 0.05  # m, the lean keeps the point this far inside the front of the arm's box
 
 
 @dataclasses.dataclass(frozen=True)
@@ -169,33 +181,104 @@ def reach_interval(x0: float, v0: float, T: float, v_max: float, a_max: float,
                            float(lo), float(hi))
 
 
+@numba.njit("float64(float64[::1], float64, float64, float64, float64, float64)", cache=True,
+           nogil=True)
+def lean_angle(lean: np.ndarray, theta0: float, theta_dot0: float, T: float, d_x: float,
+               d_y: float) -> float:
+    """The lean [rad] toward the rest (d_x, d_y) [m] of the desired stance (module docstring).
+
+    Args:
+        lean: `pingpong.robot.LeanGeometry.arrays`, shape (11,).
+        theta0: The lean now [rad].
+        theta_dot0: Its rate now [rad/s].
+        T: Time it has [s].
+        d_x: What the step leaves of the desired stance, x of W [m].
+        d_y: The same, y of W [m].
+
+    """
+    h = lean[0]
+    forward = d_x * lean[1] + d_y * lean[2]
+    want = math.asin(min(forward / h, 1.0)) if forward > LEAN_DEADBAND else 0.0
+    lo, hi = _reach_interval(theta0, theta_dot0, max(T, 0.0), lean[9], lean[10], lean[7],
+                             lean[8])
+    return min(max(want, lo), hi) + 0.0  # (no -0.0)
+
+
+@numba.njit("float64[::1](float64[::1], float64)", cache=True, nogil=True)
+def lean_offset(lean: np.ndarray, theta: float) -> np.ndarray:
+    """`pingpong.robot.LeanGeometry.offset_W` from its arrays (11,): shape (3,) [m], W."""
+    s, c = math.sin(theta), 1.0 - math.cos(theta)
+    out = np.empty(3)
+    for i in range(3):
+        out[i] = lean[0] * s * lean[1 + i] - c * lean[4 + i]
+    return out
+
+
 @dataclasses.dataclass(frozen=True)
 class BaseMotion:
-    """Both axes' moves to a stance (x, y offsets of W from the nominal stance).
+    """Both axes' moves to a stance (x, y offsets of W from the nominal stance), and the lean's.
 
     Attributes:
         stance: The target offset, shape (2,) [m].
         axes: The x and y moves.
+        lean: The lean's move [rad], or None (no lean).
+        lean_arrays: `pingpong.robot.LeanGeometry.arrays` of the lean, shape (11,), or None.
 
     """
 
     stance: np.ndarray
     axes: tuple[AxisMotion, AxisMotion]
+    lean: AxisMotion | None = None
+    lean_arrays: np.ndarray | None = None
 
     def reference(self, t: float) -> np.ndarray:
-        """[b (2) m, b-dot (2) m/s, b-double-dot (2) m/s^2] at time t."""
+        """The base's reference at time t, shape (6,) or (9,).
+
+        [b (2) m, b-dot (2) m/s, b-double-dot (2) m/s^2], and with a lean its [theta rad,
+        theta-dot rad/s, theta-double-dot rad/s^2] after them.
+        """
         (x, vx, ax), (y, vy, ay) = (a.state(t) for a in self.axes)
-        return np.array([x, y, vx, vy, ax, ay])
+        if self.lean is None:
+            return np.array([x, y, vx, vy, ax, ay])
+        return np.array([x, y, vx, vy, ax, ay, *self.lean.state(t)])
+
+    @property
+    def lean_angle(self) -> float:
+        """The lean at the stance [rad] (0 without one)."""
+        return 0.0 if self.lean is None else self.lean.state(math.inf)[0]
 
     @property
     def offset_W(self) -> np.ndarray:
-        """The stance as a translation of W, shape (3,) [m]."""
-        return np.array([self.stance[0], self.stance[1], 0.0])
+        """Where the stance puts the arm's mount: a translation of W, shape (3,) [m]."""
+        out = np.array([self.stance[0], self.stance[1], 0.0])
+        if self.lean is not None and self.lean_arrays is not None:
+            out = out + lean_offset(self.lean_arrays, self.lean_angle)
+        return out
 
     @property
     def t_arrive(self) -> float:
-        """Time both axes are at rest at the stance [s]."""
-        return max(a.t0 + a.duration for a in self.axes)
+        """Time both axes (and the lean) are at rest at the stance [s]."""
+        moves = self.axes if self.lean is None else (*self.axes, self.lean)
+        return max(a.t0 + a.duration for a in moves)
+
+
+@numba.njit("float64(float64, float64)", cache=True, nogil=True)
+def lean_slack(box_front_y: float, comfort_y: float) -> float:
+    """How far forward of the comfortable point y [m] the arm reaches without a lean [m].
+
+    The workspace box's front ``box_front_y`` [m] less ``LEAN_MARGIN`` (at least 0).
+    """
+    return max(box_front_y - LEAN_MARGIN - comfort_y, 0.0)
+
+
+def base_state(base_ref: np.ndarray) -> np.ndarray:
+    """The base's state of a base reference (`BaseMotion.reference`), shape (4,) or (6,).
+
+    [b (2), b-dot (2)] and, with a lean, [theta, theta-dot] after them.
+    """
+    if len(base_ref) > 6:
+        return np.concatenate([base_ref[:4], base_ref[6:8]])
+    return np.asarray(base_ref[:4])
 
 
 def _limits(step: SteppingParams) -> tuple[tuple[float, float, float, float], ...]:
@@ -216,18 +299,22 @@ def reachable_box(step: SteppingParams, base: np.ndarray, T: float) -> np.ndarra
 
 
 def stance_motion(step: SteppingParams, t_now: float, base: np.ndarray, desired: np.ndarray,
-                  t_deadline: float) -> BaseMotion:
+                  t_deadline: float, lean: LeanGeometry | None = None, slack: float = 0.0
+                  ) -> BaseMotion:
     """The move to the stance nearest ``desired`` that the axes reach by ``t_deadline``.
 
     Args:
         step: The axes' limits.
         t_now: Now [s].
-        base: Current base reference [b (2) m, b-dot (2) m/s].
+        base: Current base reference [b (2) m, b-dot (2) m/s], and with a lean
+            [theta rad, theta-dot rad/s] after them: shape (4,) or (6,).
         desired: Desired stance offset, shape (2,) [m].
         t_deadline: Time by which the base must be at rest [s].
+        lean: The robot's lean, or None.
+        slack: What of the rest the arm covers forward itself (`lean_slack`) [m].
 
     Returns:
-        The move (its ``stance`` is the clipped target).
+        The move (its ``stance`` is the clipped target; the lean takes the rest, forward).
 
     """
     box = reachable_box(step, base, t_deadline - t_now)
@@ -235,7 +322,16 @@ def stance_motion(step: SteppingParams, t_now: float, base: np.ndarray, desired:
     axes = tuple(gentlest_motion(t_now, base[k], base[2 + k], stance[k], lim[0], lim[1],
                                  t_deadline - t_now)
                  for k, lim in enumerate(_limits(step)))
-    return BaseMotion(stance, axes)
+    if lean is None:
+        return BaseMotion(stance, axes)
+    arrays = lean.arrays()
+    theta0, rate0 = (float(base[4]), float(base[5])) if len(base) >= 6 else (0.0, 0.0)
+    rest = np.asarray(desired, dtype=float) - stance
+    theta = lean_angle(arrays, theta0, rate0, float(t_deadline - t_now), float(rest[0]),
+                       float(rest[1]) - slack)
+    move = gentlest_motion(t_now, theta0, rate0, theta, lean.v_max, lean.a_max,
+                           t_deadline - t_now)
+    return BaseMotion(stance, axes, move, arrays)
 
 
 def gentlest_motion(t0: float, x0: float, v0: float, x1: float, v_max: float, a_max: float,

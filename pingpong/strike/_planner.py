@@ -36,7 +36,7 @@ from pingpong.robot import (
 )
 from sadmp import SADMPError, StyleAdaptiveDMP
 
-from ._footwork import BaseMotion, stance_motion
+from ._footwork import BaseMotion, lean_slack, stance_motion
 from ._knots import knot_speed_violation, solve_hit, solve_swing, swing_on_branch
 from ._methods import StrikeMethod, strike_method
 from ._params import PlannerParams
@@ -192,7 +192,9 @@ class StrikePlanner:
         if face is None:
             face = self.method.face(self.model, pred.p_WS)
         desired = pred.p_WS[:2] - self.robot.comfort[face][:2]
-        return stance_motion(step, t_now, base, desired, pred.t_S - step.settle_time)
+        slack = lean_slack(self.robot.workspace.y_range[1], self.robot.comfort[face][1])
+        return stance_motion(step, t_now, base, desired, pred.t_S - step.settle_time,
+                             self.robot.lean, slack)
 
     def plan_from_prediction(
         self,
@@ -216,8 +218,9 @@ class StrikePlanner:
             reference: Current arm reference [q, q-dot, q-double-dot], shape (21,).
             previous: The plan being executed (its swing start is kept once the swing has
                 started), or None.
-            base: Current base reference [b (2) m, b-dot (2) m/s] (a stepping base; None:
-                the base stays at the nominal stance).
+            base: Current base reference [b (2) m, b-dot (2) m/s] and, with a lean,
+                [theta rad, theta-dot rad/s] after them (a stepping base; None: the base
+                stays at the nominal stance).
             face: The face the stance is chosen for (e.g. by `choose_strike_point`).
             target: The landing target (3,) [m] in W (None: ``planner.landing_target``).
 
@@ -245,7 +248,9 @@ class StrikePlanner:
         if self.robot.stepping is not None and base is not None:
             motion = self.stance(t_now, pred, base, face)
         offset = np.zeros(3) if motion is None else motion.offset_W
-        self.kin.set_stance(offset[:2])  # the IK scene sees the table from the stance
+        # The IK scene sees the table from the stance (and the trunk at the lean).
+        self.kin.set_stance(np.zeros(2) if motion is None else motion.stance,
+                            0.0 if motion is None else motion.lean_angle)
         goal = pred.p_WS - offset - self.ball_params.radius * req.paddle_normal_W
         face = self.method.face(self.model, goal)
         if started:

@@ -48,6 +48,7 @@ class StrikePoint:
         face: The face the stance was chosen for.
         stance: Base offset (x, y of W) that puts it nearest the face's comfortable point,
             shape (2,) [m] (zeros for a fixed base).
+        lean: The lean that takes the rest, forward [rad] (0 without one).
         margin: Depth of p_WS - stance in the workspace box [m].
         score: The score (module docstring).
 
@@ -60,6 +61,7 @@ class StrikePoint:
     stance: np.ndarray
     margin: float
     score: float
+    lean: float = 0.0
 
 
 def candidate_planes(robot: RobotDescription, dy: float) -> np.ndarray:
@@ -68,6 +70,9 @@ def candidate_planes(robot: RobotDescription, dy: float) -> np.ndarray:
     step = robot.stepping
     if step is not None:
         lo, hi = lo + step.y_range[0], hi + step.y_range[1]
+        lean = robot.lean
+        if lean is not None:  # the lean's farthest reach, in whole steps (the same grid)
+            hi += dy * np.ceil(max(0.0, float(lean.offset_W(lean.hi)[1])) / dy - 1e-9)
     n = int(np.floor((hi - lo) / dy + 1e-9)) + 1
     return hi - dy * np.arange(n)
 
@@ -86,7 +91,8 @@ def choose_strike_point(
         bounced_near: The ball has already bounced on the robot's half.
         robot: The robot (workspace, comfortable points, stepping limits).
         faces: The faces the strike method may use.
-        base: Current base reference [b (2) m, b-dot (2) m/s] (ignored for a fixed base).
+        base: Current base reference [b (2) m, b-dot (2) m/s], and with a lean [theta rad,
+            theta-dot rad/s] after them (ignored for a fixed base).
         ball_params: Ball coefficients.
         predictor: Horizon, step and ``flight_dy``.
         min_time: Shortest time to the crossing [s].
@@ -105,18 +111,23 @@ def choose_strike_point(
     step = robot.stepping
     comfort, box, limits = choice_arrays(robot, faces)
     stepping = step is not None
-    base_arr = (np.ascontiguousarray(base[:4], dtype=float) if stepping else np.zeros(4))
+    base_arr = np.zeros(6)
+    if stepping:
+        base_arr[:min(len(base), 6)] = np.asarray(base, dtype=float)[:6]
+    lean = robot.lean
+    lean_arr = np.zeros(11) if lean is None else lean.arrays()
     previous_face = np.array([previous is not None and f is previous.face for f in faces],
                              dtype=bool)
-    code, k, f, s_x, s_y, margin, score = choice_kernel(
+    code, k, f, s_x, s_y, margin, score, theta = choice_kernel(
         np.ascontiguousarray(cross.valid, dtype=bool), np.ascontiguousarray(cross.t, dtype=float),
         np.ascontiguousarray(cross.X, dtype=float),
         np.ascontiguousarray(cross.n_bounces, dtype=np.int64), np.ascontiguousarray(ys),
         float(t_now), 0 if bounced_near else 1, float(min_time), float(t_base_free),
         float(step.settle_time) if stepping else 0.0, stepping, limits, base_arr, comfort, box,
-        np.nan if previous is None else float(previous.y), previous_face, float(hysteresis))
+        np.nan if previous is None else float(previous.y), previous_face, float(hysteresis),
+        lean_arr)
     if code >= 0:
         return REASONS[code]
     stance = np.array([s_x, s_y]) if stepping else np.zeros(2)
     return StrikePoint(float(ys[k]), t_now + float(cross.t[k]), cross.X[k, 0:3].copy(), faces[f],
-                       stance, margin, score)
+                       stance, margin, score, float(theta))

@@ -53,6 +53,7 @@ from pingpong.perception import (
 from pingpong.robot import RobotLayout
 from sadmp import SADMPError
 
+from ._footwork import base_state
 from ._latency import LatencyParams
 from ._plan import StrikePlan
 from ._planner import StrikePlanner
@@ -310,7 +311,7 @@ class StrikeSystem(LeafSystem):
         planning = dataclasses.replace(planning, t_last=t, t_first=min(planning.t_first, t))
         stepping = self.planner.robot.stepping is not None and self.layout is not None
         reference, base_ref = planning.reference(t_plan, self._ready)
-        base = base_ref[:4] if stepping else np.zeros(4)
+        base = base_state(base_ref) if stepping else np.zeros(4)
         record = self.record(context)
         pred, planning = self._predict(state, planning, predictor, est, base, t, record)
         if pred is None:
