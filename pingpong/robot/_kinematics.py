@@ -12,7 +12,9 @@ Along a trajectory (`pingpong.robot.solve_knots`), each knot is first refined by
 squares (a compiled kernel on the arm's chain read from the plant, `pingpong.robot._chain`,
 which the construction checks against the plant's kinematics); the full solver is called only
 for the first knot and for a knot where the refinement does not converge, leaves the joint
-limits or violates the minimum distance.
+limits or violates the minimum distance. A pose whose wrist lies out of the arm's reach
+(`pingpong.robot._reach`) is reported unreachable without running the solver; the seeds are
+tried in turn on one program, a seed equal to an earlier one skipped.
 """
 
 from __future__ import annotations
@@ -32,6 +34,7 @@ from ._clearance import CLEAR_SLACK, ClearanceBound
 from ._dls import dls_loop
 from ._ik_options import IkOptions, select_solver, solver_options
 from ._model import Face, add_arm_and_table, face_normal_sign, joint_limits
+from ._reach import ReachBound
 from ._spec import RobotSpec
 
 __all__ = [
@@ -108,6 +111,8 @@ class ArmKinematics:
             self.plant, self.scene.scene_graph, self._context, self.chain, self.scene.robot,
             [(q, stance, self._at(q, stance)) for q in (self.posture, lo + 0.3 * (hi - lo),
                                                         lo + 0.8 * (hi - lo))])
+        self.reach = ReachBound.from_chain(self.chain, lo, hi, [self.posture, lo + 0.3 * (hi - lo),
+                                                                lo + 0.8 * (hi - lo)])
         # Compile (or load) the refinement's kernels now, not inside the first plan.
         self.refine_dls(self.posture, self.chain.p0, np.array([0.0, 0.0, 1.0]), Face.FOREHAND,
                         max_iterations=1)
@@ -265,45 +270,27 @@ class ArmKinematics:
             q, shape (7,) [rad].
 
         Raises:
-            UnreachablePoseError: If no seed gives a feasible solution.
+            UnreachablePoseError: If no seed gives a feasible solution, or the wrist is out of
+                reach (`ReachBound`: the position residual is then how far, unsolved).
 
         """
         opts = self.options
         p_WP = np.asarray(p_WP, dtype=float)
         n_W = _unit(n_W, "n_W")
-        seeds = [self.posture if q_seed is None else np.asarray(q_seed, dtype=float)]
-        seeds += [self.posture, *self.seeds]
+        if self.reach is not None:
+            gap = self.reach.gap(p_WP, n_W, face_normal_sign(face))
+            if gap > self.reach.slack(opts.position_tolerance, opts.angle_tolerance):
+                raise UnreachablePoseError(knot_index, gap, 0.0, "the wrist is out of the "
+                                           "arm's reach by this much; not solved")
+        seeds: list[np.ndarray] = []
+        for seed in [self.posture if q_seed is None else np.asarray(q_seed, dtype=float),
+                     self.posture, *self.seeds]:
+            if not any(np.array_equal(seed, s) for s in seeds):  # (a repeat fails again)
+                seeds.append(seed)
+        ik, q_arm = self._program(p_WP, n_W, face, q_previous)
+        prog = ik.prog()
         best: tuple[float, float] = (np.inf, np.inf)
         for seed in seeds:
-            ik = InverseKinematics(self.plant, self._plant_context, with_joint_limits=True)
-            q_var = ik.q()
-            target = p_WP + [*self._stance, 0.0] if self.layout.base.size else p_WP
-            tol = opts.position_tolerance
-            ik.AddPositionConstraint(
-                self.paddle_frame, np.zeros(3), self.world_frame, target - tol, target + tol
-            )
-            ik.AddAngleBetweenVectorsConstraint(
-                self.world_frame,
-                n_W,
-                self.paddle_frame,
-                np.array([0.0, 0.0, face_normal_sign(face)]),
-                0.0,
-                opts.angle_tolerance,
-            )
-            ik.AddMinimumDistanceLowerBoundConstraint(
-                opts.min_distance, opts.influence_distance_offset
-            )
-            prog = ik.get_mutable_prog()
-            q_arm = q_var
-            if self.layout.base.size:  # the base axes held at the stance
-                q_arm = q_var[self.layout.arm]
-                prog.AddBoundingBoxConstraint(self._stance, self._stance,
-                                              q_var[self.layout.base])
-            prog.AddQuadraticErrorCost(opts.posture_weight * np.eye(7), self.posture, q_arm)
-            if q_previous is not None:
-                prog.AddQuadraticErrorCost(
-                    opts.continuity_weight * np.eye(7), np.asarray(q_previous), q_arm
-                )
             result = self.solver.Solve(prog, self._full(seed), self._solver_options)
             q = np.clip(result.GetSolution(q_arm), self.limits.lower, self.limits.upper)
             res = self.residuals(q, p_WP, n_W, face)
@@ -315,6 +302,36 @@ class ArmKinematics:
             if res[0] + res[1] * opts.dls_rotation_length < best[0] + best[1] * 0.1:
                 best = res
         raise UnreachablePoseError(knot_index, best[0], best[1], f"solver {self.solver_name}")
+
+    def _program(self, p_WP: np.ndarray, n_W: np.ndarray, face: Face,
+                 q_previous: np.ndarray | None) -> tuple[InverseKinematics, np.ndarray]:
+        """The full IK's program for one pose (`solve_pose`): its IK and the arm's variables.
+
+        Every seed solves the same program (only the initial guess differs).
+        """
+        opts = self.options
+        ik = InverseKinematics(self.plant, self._plant_context, with_joint_limits=True)
+        q_var = ik.q()
+        target = p_WP + [*self._stance, 0.0] if self.layout.base.size else p_WP
+        tol = opts.position_tolerance
+        ik.AddPositionConstraint(self.paddle_frame, np.zeros(3), self.world_frame,
+                                 target - tol, target + tol)
+        ik.AddAngleBetweenVectorsConstraint(self.world_frame, n_W, self.paddle_frame,
+                                            np.array([0.0, 0.0, face_normal_sign(face)]),
+                                            0.0, opts.angle_tolerance)
+        ik.AddMinimumDistanceLowerBoundConstraint(opts.min_distance,
+                                                  opts.influence_distance_offset)
+        prog = ik.get_mutable_prog()
+        q_arm = q_var
+        if self.layout.base.size:  # the base axes held at the stance
+            q_arm = q_var[self.layout.arm]
+            prog.AddBoundingBoxConstraint(self._stance, self._stance,
+                                          q_var[self.layout.base])
+        prog.AddQuadraticErrorCost(opts.posture_weight * np.eye(7), self.posture, q_arm)
+        if q_previous is not None:
+            prog.AddQuadraticErrorCost(opts.continuity_weight * np.eye(7),
+                                       np.asarray(q_previous), q_arm)
+        return ik, q_arm
 
     def refine_dls(
         self,
