@@ -12,8 +12,9 @@ Along a trajectory (`pingpong.robot.solve_knots`), each knot is first refined by
 squares (a compiled kernel on the arm's chain read from the plant, `pingpong.robot._chain`,
 which the construction checks against the plant's kinematics); the full solver is called only
 for the first knot and for a knot where the refinement does not converge, leaves the joint
-limits or violates the minimum distance. A pose whose wrist lies out of the arm's reach
-(`pingpong.robot._reach`) is reported unreachable without running the solver; the seeds are
+limits or violates the minimum distance. A pose whose wrist lies out of the arm's reach, or
+whose blade alone comes too near the table or the robot (`pingpong.robot._reach`), is reported
+unreachable without running the solver; the seeds are
 tried in turn on one program, a seed equal to an earlier one skipped.
 """
 
@@ -29,12 +30,13 @@ from pydrake.systems.framework import DiagramBuilder
 
 from pingpong.exceptions import UnreachablePoseError
 
+from ._blade import BladeClash
 from ._chain import ArmChain
 from ._clearance import CLEAR_SLACK, ClearanceBound
 from ._dls import dls_loop
 from ._ik_options import IkOptions, select_solver, solver_options
 from ._model import Face, add_arm_and_table, face_normal_sign, joint_limits
-from ._reach import ReachBound
+from ._reach import ReachBound, pose_exclusion
 from ._spec import RobotSpec
 
 __all__ = [
@@ -113,6 +115,7 @@ class ArmKinematics:
                                                         lo + 0.8 * (hi - lo))])
         self.reach = ReachBound.from_chain(self.chain, lo, hi, [self.posture, lo + 0.3 * (hi - lo),
                                                                 lo + 0.8 * (hi - lo)])
+        self.blade = BladeClash.from_clearance(self.clearance, self.chain)
         # Compile (or load) the refinement's kernels now, not inside the first plan.
         self.refine_dls(self.posture, self.chain.p0, np.array([0.0, 0.0, 1.0]), Face.FOREHAND,
                         max_iterations=1)
@@ -270,18 +273,17 @@ class ArmKinematics:
             q, shape (7,) [rad].
 
         Raises:
-            UnreachablePoseError: If no seed gives a feasible solution, or the wrist is out of
-                reach (`ReachBound`: the position residual is then how far, unsolved).
+            UnreachablePoseError: If no seed gives a feasible solution, or the pose is
+                excluded unsolved (`pose_exclusion`: the position residual is then how far).
 
         """
         opts = self.options
         p_WP = np.asarray(p_WP, dtype=float)
         n_W = _unit(n_W, "n_W")
-        if self.reach is not None:
-            gap = self.reach.gap(p_WP, n_W, face_normal_sign(face))
-            if gap > self.reach.slack(opts.position_tolerance, opts.angle_tolerance):
-                raise UnreachablePoseError(knot_index, gap, 0.0, "the wrist is out of the "
-                                           "arm's reach by this much; not solved")
+        excluded = pose_exclusion(self.reach, self.blade, p_WP, n_W, face_normal_sign(face),
+                                  self._stance, opts)
+        if excluded is not None:
+            raise UnreachablePoseError(knot_index, excluded[0], 0.0, excluded[1])
         seeds: list[np.ndarray] = []
         for seed in [self.posture if q_seed is None else np.asarray(q_seed, dtype=float),
                      self.posture, *self.seeds]:

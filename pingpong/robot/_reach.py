@@ -19,6 +19,7 @@ tolerance, far below ``slack``), cannot succeed from any seed.
 
 `ReachBound.from_chain` finds e, S and W from the compiled chain (`pingpong.robot._chain`) and
 checks them at sample postures; a chain without such a shoulder and wrist gets no bound (None).
+`pose_exclusion` applies it and the blade's clash test (`pingpong.robot._blade`).
 """
 
 from __future__ import annotations
@@ -28,9 +29,11 @@ import math
 
 import numpy as np
 
+from ._blade import BladeClash
 from ._chain import ArmChain, joint_frames
+from ._ik_options import IkOptions
 
-__all__ = ["REACH_SLACK", "ReachBound"]
+__all__ = ["REACH_SLACK", "ReachBound", "pose_exclusion"]
 
 _CHECK_TOLERANCE = 1e-9  # m, the shoulder, wrist and reach at the sample postures
 #: m, besides the IK tolerances a pose counts as out of reach only this far outside it
@@ -172,3 +175,35 @@ class ReachBound:
         """
         return (math.sqrt(3.0) * position_tolerance
                 + float(np.linalg.norm(self.blade_P)) * angle_tolerance + REACH_SLACK)
+
+
+def pose_exclusion(reach: ReachBound | None, blade: BladeClash | None, p_WP: np.ndarray,
+                   n_W: np.ndarray, sign: float, stance: np.ndarray, options: IkOptions
+                   ) -> tuple[float, str] | None:
+    """Why no posture can reach a paddle pose, or None if the reach and blade tests allow it.
+
+    Args:
+        reach: The arm's reach (None: not tested).
+        blade: The blade's clash test (`pingpong.robot._blade`; None: not tested).
+        p_WP: Blade centre, shape (3,) [m], nominal-stance frame.
+        n_W: Outward normal of the striking face, shape (3,) (unit).
+        sign: +1 for the forehand face (+z of P), -1 for the backhand.
+        stance: The base's offset (x, y of W), shape (2,) [m].
+        options: The IK's tolerances and minimum distance.
+
+    Returns:
+        (how far the pose is out [m], why), or None.
+
+    """
+    tol = (options.position_tolerance, options.angle_tolerance)
+    if reach is not None:
+        gap = reach.gap(p_WP, n_W, sign)
+        if gap > reach.slack(*tol):
+            return gap, "the wrist is out of the arm's reach by this much; not solved"
+    if blade is not None:
+        distance = blade.distance_bound(p_WP, sign * np.asarray(n_W, dtype=float), stance)
+        if distance < options.min_distance - blade.slack(*tol):
+            return (options.min_distance - distance,
+                    "the blade is this much closer to the table or the robot than the minimum "
+                    "distance; not solved")
+    return None
