@@ -12,7 +12,10 @@ Along a trajectory (`pingpong.robot.solve_knots`), each knot is first refined by
 squares (a compiled kernel on the arm's chain read from the plant, `pingpong.robot._chain`,
 which the construction checks against the plant's kinematics); the full solver is called only
 for the first knot and for a knot where the refinement does not converge, leaves the joint
-limits or violates the minimum distance.
+limits or violates the minimum distance. A pose whose wrist lies out of the arm's reach, or
+whose blade alone comes too near the table or the robot (`pingpong.robot._reach`), is reported
+unreachable without running the solver; the seeds are
+tried in turn on one program, a seed equal to an earlier one skipped.
 """
 
 from __future__ import annotations
@@ -21,18 +24,20 @@ import logging
 
 import numpy as np
 from pydrake.math import RigidTransform
-from pydrake.multibody.inverse_kinematics import InverseKinematics
 from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.framework import DiagramBuilder
 
 from pingpong.exceptions import UnreachablePoseError
 
+from ._blade import BladeClash
 from ._chain import ArmChain
 from ._clearance import CLEAR_SLACK, ClearanceBound
 from ._dls import dls_loop
 from ._ik_options import IkOptions, select_solver, solver_options
+from ._ik_program import full_ik_program
 from ._lean import lean_geometry
 from ._model import Face, add_arm_and_table, face_normal_sign, joint_limits
+from ._reach import ReachBound, pose_exclusion
 from ._spec import RobotSpec
 
 __all__ = [
@@ -112,6 +117,9 @@ class ArmKinematics:
             self.plant, self.scene.scene_graph, self._context, self.chain, self.scene.robot,
             [(q, stance, self._at(q, stance)) for q in (self.posture, lo + 0.3 * (hi - lo),
                                                         lo + 0.8 * (hi - lo))])
+        self.reach = ReachBound.from_chain(self.chain, lo, hi, [self.posture, lo + 0.3 * (hi - lo),
+                                                                lo + 0.8 * (hi - lo)])
+        self.blade = BladeClash.from_clearance(self.clearance, self.chain)
         # Compile (or load) the refinement's kernels now, not inside the first plan.
         self.refine_dls(self.posture, self.chain.p0, np.array([0.0, 0.0, 1.0]), Face.FOREHAND,
                         max_iterations=1)
@@ -283,48 +291,26 @@ class ArmKinematics:
             q, shape (7,) [rad].
 
         Raises:
-            UnreachablePoseError: If no seed gives a feasible solution.
+            UnreachablePoseError: If no seed gives a feasible solution, or the pose is
+                excluded unsolved (`pose_exclusion`: the position residual is then how far).
 
         """
         opts = self.options
         p_WP = np.asarray(p_WP, dtype=float)
         n_W = _unit(n_W, "n_W")
-        seeds = [self.posture if q_seed is None else np.asarray(q_seed, dtype=float)]
-        seeds += [self.posture, *self.seeds]
+        excluded = pose_exclusion(self.reach, self.blade if self._lean == 0.0 else None, p_WP,
+                                  n_W, face_normal_sign(face), self._stance, opts)  # (upright)
+        if excluded is not None:
+            raise UnreachablePoseError(knot_index, excluded[0], 0.0, excluded[1])
+        seeds: list[np.ndarray] = []
+        for seed in [self.posture if q_seed is None else np.asarray(q_seed, dtype=float),
+                     self.posture, *self.seeds]:
+            if not any(np.array_equal(seed, s) for s in seeds):  # (a repeat fails again)
+                seeds.append(seed)
+        ik, q_arm = full_ik_program(self, self._plant_context, p_WP, n_W, face, q_previous)
+        prog = ik.prog()
         best: tuple[float, float] = (np.inf, np.inf)
         for seed in seeds:
-            ik = InverseKinematics(self.plant, self._plant_context, with_joint_limits=True)
-            q_var = ik.q()
-            target = p_WP + self.mount_offset_W if self.layout.base.size else p_WP
-            tol = opts.position_tolerance
-            ik.AddPositionConstraint(
-                self.paddle_frame, np.zeros(3), self.world_frame, target - tol, target + tol
-            )
-            ik.AddAngleBetweenVectorsConstraint(
-                self.world_frame,
-                n_W,
-                self.paddle_frame,
-                np.array([0.0, 0.0, face_normal_sign(face)]),
-                0.0,
-                opts.angle_tolerance,
-            )
-            ik.AddMinimumDistanceLowerBoundConstraint(
-                opts.min_distance, opts.influence_distance_offset
-            )
-            prog = ik.get_mutable_prog()
-            q_arm = q_var
-            if self.layout.base.size:  # the base axes held at the stance
-                q_arm = q_var[self.layout.arm]
-                prog.AddBoundingBoxConstraint(self._stance, self._stance,
-                                              q_var[self.layout.base])
-                if self.layout.lean.size:  # and the lean at its angle
-                    lean = np.array([self._lean, -self._lean])
-                    prog.AddBoundingBoxConstraint(lean, lean, q_var[self.layout.lean])
-            prog.AddQuadraticErrorCost(opts.posture_weight * np.eye(7), self.posture, q_arm)
-            if q_previous is not None:
-                prog.AddQuadraticErrorCost(
-                    opts.continuity_weight * np.eye(7), np.asarray(q_previous), q_arm
-                )
             result = self.solver.Solve(prog, self._full(seed), self._solver_options)
             q = np.clip(result.GetSolution(q_arm), self.limits.lower, self.limits.upper)
             res = self.residuals(q, p_WP, n_W, face)

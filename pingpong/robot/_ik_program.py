@@ -1,0 +1,65 @@
+"""The full IK's program for one paddle pose (`ArmKinematics.solve_pose`).
+
+Drake's ``InverseKinematics`` on the arm's scene: the blade centre within the position tolerance
+of the target, the face normal within the angle tolerance, the minimum distance to the table,
+net and torso, the base axes and the lean joints held where the stance puts them, a posture
+cost and (optionally) a continuity cost. Every seed solves the same program; only the initial
+guess differs.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+from pydrake.multibody.inverse_kinematics import InverseKinematics
+from pydrake.systems.framework import Context
+
+from ._model import Face, face_normal_sign
+
+if TYPE_CHECKING:
+    from ._kinematics import ArmKinematics
+
+__all__ = ["full_ik_program"]
+
+
+def full_ik_program(kin: ArmKinematics, plant_context: Context, p_WP: np.ndarray,
+                    n_W: np.ndarray, face: Face, q_previous: np.ndarray | None
+                    ) -> tuple[InverseKinematics, np.ndarray]:
+    """The program (module docstring): its IK and the arm's seven decision variables.
+
+    Args:
+        kin: The arm's kinematics (its plant, frames, layout, options, posture and stance).
+        plant_context: Its plant's context.
+        p_WP: Target blade centre, shape (3,) [m], nominal-stance frame.
+        n_W: Target outward normal of the striking face, unit, shape (3,).
+        face: The striking face.
+        q_previous: The continuity cost's target, shape (7,) [rad], or None.
+
+    """
+    opts = kin.options
+    ik = InverseKinematics(kin.plant, plant_context, with_joint_limits=True)
+    q_var = ik.q()
+    target = p_WP + kin.mount_offset_W if kin.layout.base.size else p_WP
+    tol = opts.position_tolerance
+    ik.AddPositionConstraint(kin.paddle_frame, np.zeros(3), kin.world_frame,
+                             target - tol, target + tol)
+    ik.AddAngleBetweenVectorsConstraint(kin.world_frame, n_W, kin.paddle_frame,
+                                        np.array([0.0, 0.0, face_normal_sign(face)]),
+                                        0.0, opts.angle_tolerance)
+    ik.AddMinimumDistanceLowerBoundConstraint(opts.min_distance,
+                                              opts.influence_distance_offset)
+    prog = ik.get_mutable_prog()
+    q_arm = q_var
+    if kin.layout.base.size:  # the base axes held at the stance
+        q_arm = q_var[kin.layout.arm]
+        stance = kin.stance
+        prog.AddBoundingBoxConstraint(stance, stance, q_var[kin.layout.base])
+        if kin.layout.lean.size:  # and the lean at its angle
+            lean = np.array([kin.lean_angle, -kin.lean_angle])
+            prog.AddBoundingBoxConstraint(lean, lean, q_var[kin.layout.lean])
+    prog.AddQuadraticErrorCost(opts.posture_weight * np.eye(7), kin.posture, q_arm)
+    if q_previous is not None:
+        prog.AddQuadraticErrorCost(opts.continuity_weight * np.eye(7),
+                                   np.asarray(q_previous), q_arm)
+    return ik, q_arm
