@@ -6,7 +6,9 @@ before and after the balls; the median of the samples):
 (a) the plan latency distribution (median, p95, p99, max over every plan of every ball, the
     first included) on the ``rally`` scenario, and its ratio to one full SNOPT IK solve
     (``ArmKinematics.solve_pose``, warm-started; the reference for the machine's speed), and
-    how many planning attempts needed Drake's full IK once, or more often (the tail);
+    how many planning attempts needed Drake's full IK once, or more often (the tail), and the
+    latency over every planning attempt, the failed ones (no plan) included: a real loop's
+    planner is busy for those too;
 (b) the per-ball wall time divided by the arm-only simulation of the same simulated time (the
     diagram of ``tests/benchmarks/bench_arm.py``: the arm tracking a forehand swing, 1 ms step,
     its real-time factor measured here);
@@ -123,8 +125,9 @@ def arm_real_time_factor(repeats: int = 5, duration: float = 2.0) -> list[float]
 
 
 @contextlib.contextmanager
-def counting_full_solves(counts: list[int]):
-    """Append to ``counts`` the full IK solves (``solve_pose`` calls) of each planning attempt.
+def counting_full_solves(counts: list[int], attempts: list[tuple[float, bool]]):
+    """Append to ``counts`` the full IK solves (``solve_pose`` calls) of each planning attempt,
+    and to ``attempts`` its latency [s] and whether it gave a plan.
 
     (Wrappers around `ArmKinematics.solve_pose` and `StrikePlanner.plan_from_prediction` in
     this process; they count and change nothing.)
@@ -138,10 +141,15 @@ def counting_full_solves(counts: list[int]):
 
     def counted_plan(self, *args, **kwargs):
         current[0] = 0
+        t0 = time.perf_counter()
+        out = None
         try:
-            return plan(self, *args, **kwargs)
+            out = plan(self, *args, **kwargs)
+            return out
         finally:
             counts.append(current[0])
+            attempts.append((time.perf_counter() - t0 if out is None else out.latency_s,
+                             out is not None and out.plan is not None))
 
     ArmKinematics.solve_pose, StrikePlanner.plan_from_prediction = counted_solve, counted_plan
     try:
@@ -150,16 +158,18 @@ def counting_full_solves(counts: list[int]):
         ArmKinematics.solve_pose, StrikePlanner.plan_from_prediction = solve, plan
 
 
-def rally_inline(scenario_name: str, count: int, full_solves: list[int]) -> tuple[dict, list]:
+def rally_inline(scenario_name: str, count: int, full_solves: list[int],
+                 attempts: list[tuple[float, bool]]) -> tuple[dict, list]:
     """Evaluate ``count`` balls in this process (1 worker): (summary, evaluated balls).
 
-    ``full_solves`` receives the full IK solves of each planning attempt.
+    ``full_solves`` and ``attempts`` receive each planning attempt's full IK solves, latency
+    and success (`counting_full_solves`).
     """
     scenario = load_scenario(scenario_name)
     balls = balls_for(scenario, count=count)
     model = load_strike_model(scenario)
     progress(f"{scenario_name}: {len(balls)} balls in this process")
-    with counting_full_solves(full_solves):
+    with counting_full_solves(full_solves, attempts):
         return evaluate(scenario, balls, jobs=1, progress=False, scenario_name=scenario_name,
                         model=model)
 
@@ -174,6 +184,19 @@ def full_solve_rows(counts: list[int]) -> tuple[list[tuple[str, str, str, str]],
     return [(f"planning attempts with 1 / with >= 2 full IK solves (of {c.size})",
              f"{stats['with_one']} / {stats['with_more']} ({stats['solves']} solves)", share,
              "")], stats
+
+
+def attempt_rows(attempts: list[tuple[float, bool]], t_ik: float
+                 ) -> tuple[list[tuple[str, str, str, str]], dict]:
+    """The latency over every planning attempt, failed ones included (no target of its own)."""
+    lat = np.array([a[0] for a in attempts])
+    failed = int(sum(not a[1] for a in attempts))
+    stats = {"attempts": int(lat.size), "failed": failed, "median_s": float(np.median(lat)),
+             "p95_s": float(np.percentile(lat, 95)), "p99_s": float(np.percentile(lat, 99)),
+             "max_s": float(lat.max())}
+    figure = " / ".join(f"{stats[k] * 1e3:.2f}" for k in ("median_s", "p95_s", "p99_s", "max_s"))
+    return [(f"planning attempts, failed ones included: median / p95 / p99 / max ({lat.size}, "
+             f"{failed} failed)", f"{figure} ms", f"{stats['p99_s'] / t_ik:.1f}x (p99)", "")], stats
 
 
 def latency_rows(done: list, t_ik: float) -> tuple[list[tuple[str, str, str, str]], dict]:
@@ -273,13 +296,16 @@ def main() -> None:
     # that a load that changes during the run weighs on them as on the balls.
     ik_samples, rt_samples = full_ik_solve_s(args.scenario), arm_real_time_factor()
     full_solves: list[int] = []
-    _, done = rally_inline(args.scenario, args.count, full_solves)
+    attempts: list[tuple[float, bool]] = []
+    _, done = rally_inline(args.scenario, args.count, full_solves, attempts)
     ik_samples += full_ik_solve_s(args.scenario)
     rt_samples += arm_real_time_factor()
     t_ik, rt_arm = statistics.median(ik_samples), statistics.median(rt_samples)
     rows_a, lat = latency_rows(done, t_ik)
     rows_full, lat["full_ik"] = full_solve_rows(full_solves)
     rows_a += rows_full
+    rows_att, lat["attempts"] = attempt_rows(attempts, t_ik)
+    rows_a += rows_att
     rows_b, cost = cost_rows(done, rt_arm)
     rows_c, runs = [], []
     if not args.skip_throughput:
