@@ -5,7 +5,7 @@ Python loop the kernel replaced) against the same guide as arrays (`swing_guide`
 `pingpong.robot._guided_knots`), on both shipped arms:
 swings through the air and swings that dip to the table, with the default clearance and with
 15 cm (Drake's distance query decides there), and swings whose knots jump aside (Drake's full IK
-solves those knots). Also the arrays'
+solves those knots, to the IK's tolerances or to the knots' own). Also the arrays'
 shape checks. No timing asserted here.
 """
 
@@ -129,6 +129,40 @@ def test_compiled_knots_equal_the_guides(kin: ArmKinematics,
     kin.set_stance(np.zeros(2))
     assert compared >= 5 and full_total > 0
     assert queries or kin.options.min_distance < 0.1
+
+
+def test_full_ik_at_the_knots_tolerances_in_both_loops(arm_kinematics: ArmKinematics) -> None:
+    """With `KnotRefinement.full_at_knot_tolerances` both loops give the same knots, and every
+    knot the full IK solves meets its own (the guide's) tolerances, not the IK's.
+
+    (Swings whose knots jump aside, so that the full IK solves some; at most 6 swings.)
+    """
+    kin, ik = arm_kinematics, KnotIkParams()
+    rng = np.random.default_rng(3)
+    refinement = KnotRefinement(limit_zone=ik.limit_zone, limit_gain=ik.limit_gain,
+                                max_iterations=kin.options.dls_max_iterations,
+                                check_limit_margin=True, full_at_knot_tolerances=True)
+    full_total = 0
+    for _ in range(6):
+        times, p, n, q_hit, t_hit = _swing(kin, rng, (0.1, 0.4), 0.06)
+        guide = _CallableSwingGuide(times, kin.posture, q_hit, t_hit, ik)
+        arrays = swing_guide(times, kin.posture, q_hit, t_hit, ik)
+        try:
+            expected, full = solve_knots(kin, p, n, Face.FOREHAND, kin.posture, guide,
+                                         refinement)
+        except UnreachablePoseError:
+            continue
+        got, full_got = solve_knots(kin, p, n, Face.FOREHAND, kin.posture, arrays, refinement)
+        np.testing.assert_array_equal(got, expected)
+        assert full_got == full
+        for k in range(1, len(times)):
+            position, angle = kin.residuals(got[k], p[k], n[k], Face.FOREHAND)
+            assert position <= np.sqrt(3.0) * arrays.tolerances[k, 0] + 1e-9
+            assert angle <= arrays.tolerances[k, 1] + 1e-6
+        full_total += full
+        if full_total >= 3:
+            break
+    assert full_total > 0
 
 
 def test_guide_arrays_refuse_wrong_shapes() -> None:

@@ -5,7 +5,8 @@ the guess from the knots before (a base path plus the previous knot's offset fro
 extrapolation of the previous two), the damped least squares to the knot's tolerances, the
 clearance bound. The kernel returns to Python only at a knot it cannot settle: Drake's distance
 query then decides a knot the bound does not show clear, and Drake's full IK solves a knot whose
-refinement failed (or that is not clear). Each knot is computed as by the callable guide the
+refinement failed (or that is not clear), to the IK's tolerances or to the knot's own
+(`KnotRefinement.full_at_knot_tolerances`). Each knot is computed as by the callable guide the
 arrays describe, with the same floating-point operations, so the knots are the same bits.
 """
 
@@ -97,8 +98,10 @@ def guided_knots(kin: ArmKinematics, p_WP: np.ndarray, n_W: np.ndarray, face: Fa
             q_knots[k] = q
         else:
             q_prev = q_knots[k - 1]
+            tolerances = (tuple(guide.tolerances[k]) if refinement.full_at_knot_tolerances
+                          else None)
             q_knots[k] = kin.solve_pose(p_WP[k], n_W[k], face, q_seed=q_prev,
-                                        q_previous=q_prev, knot_index=k)
+                                        q_previous=q_prev, knot_index=k, tolerances=tolerances)
             full += 1
         k += 1
     return q_knots, full

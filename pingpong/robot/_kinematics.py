@@ -250,6 +250,7 @@ class ArmKinematics:
         q_seed: np.ndarray | None = None,
         q_previous: np.ndarray | None = None,
         knot_index: int = 0,
+        tolerances: tuple[float, float] | None = None,
     ) -> np.ndarray:
         """Solve the full IK for one paddle pose.
 
@@ -260,6 +261,9 @@ class ArmKinematics:
             q_seed: Initial guess, shape (7,) [rad]; ``Q_READY`` if None.
             q_previous: If given, a continuity cost pulls q toward it, shape (7,) [rad].
             knot_index: Reported in the exception if the pose is unreachable.
+            tolerances: (half-width of the blade-centre box [m], normal angle [rad]) of the
+                constraints, and the polish then stops at ``dls_polish`` times them; None: the
+                options' ``position_tolerance`` and ``angle_tolerance``.
 
         Returns:
             q, shape (7,) [rad].
@@ -271,6 +275,10 @@ class ArmKinematics:
         opts = self.options
         p_WP = np.asarray(p_WP, dtype=float)
         n_W = _unit(n_W, "n_W")
+        tol, tol_angle = ((opts.position_tolerance, opts.angle_tolerance) if tolerances is None
+                          else (float(tolerances[0]), float(tolerances[1])))
+        polish = (None if tolerances is None
+                  else (opts.dls_polish * tol, opts.dls_polish * tol_angle))
         seeds = [self.posture if q_seed is None else np.asarray(q_seed, dtype=float)]
         seeds += [self.posture, *self.seeds]
         best: tuple[float, float] = (np.inf, np.inf)
@@ -278,7 +286,6 @@ class ArmKinematics:
             ik = InverseKinematics(self.plant, self._plant_context, with_joint_limits=True)
             q_var = ik.q()
             target = p_WP + [*self._stance, 0.0] if self.layout.base.size else p_WP
-            tol = opts.position_tolerance
             ik.AddPositionConstraint(
                 self.paddle_frame, np.zeros(3), self.world_frame, target - tol, target + tol
             )
@@ -288,7 +295,7 @@ class ArmKinematics:
                 self.paddle_frame,
                 np.array([0.0, 0.0, face_normal_sign(face)]),
                 0.0,
-                opts.angle_tolerance,
+                tol_angle,
             )
             ik.AddMinimumDistanceLowerBoundConstraint(
                 opts.min_distance, opts.influence_distance_offset
@@ -310,7 +317,7 @@ class ArmKinematics:
             if result.is_success():
                 # Polish to the tight DLS tolerance, so that consecutive knots (some from the
                 # full solver, most from DLS) carry no tolerance-sized jitter.
-                q_polished, ok = self.refine_dls(q, p_WP, n_W, face)
+                q_polished, ok = self.refine_dls(q, p_WP, n_W, face, stop_tolerances=polish)
                 return q_polished if ok else q
             if res[0] + res[1] * opts.dls_rotation_length < best[0] + best[1] * 0.1:
                 best = res

@@ -3,7 +3,8 @@
 Each knot is refined by damped least squares (`ArmKinematics.refine_dls`) from a guess, with a
 null-space pull toward a posture; a knot the refinement cannot reach (or that comes too close to
 the table, the torso or, optionally, a joint limit) is solved by Drake's full IK
-(`ArmKinematics.solve_pose`, warm-started from the previous knot, with the continuity cost).
+(`ArmKinematics.solve_pose`, warm-started from the previous knot, with the continuity cost), to
+the IK's tolerances or, with `KnotRefinement.full_at_knot_tolerances`, to the knot's own.
 A `KnotGuide` gives each knot its guess, pull and stop tolerances; the default extrapolates the
 previous two knots. A guide given as `GuideArrays` runs the refinements in one compiled loop
 (`pingpong.robot._guided_knots`), with the same knots.
@@ -114,6 +115,11 @@ class KnotRefinement:
         max_iterations: Iteration cap of one refinement (None: ``dls_max_iterations`` + 1).
         check_limit_margin: A refined knot closer than ``IkOptions.dls_limit_margin`` to a joint
             limit is re-solved by the full solver.
+        full_at_knot_tolerances: The full solver of a knot solves to that knot's own stop
+            tolerances (its guide's, where they are given) instead of the IK's: a knot far
+            from the impact then keeps the slack its refinement had (e.g. a face normal that
+            lags the path's by up to the approach's tolerance, near a joint limit), where the
+            IK's tolerances may leave only a posture on another branch, or none.
 
     """
 
@@ -121,6 +127,7 @@ class KnotRefinement:
     limit_gain: float = 0.0
     max_iterations: int | None = None
     check_limit_margin: bool = True
+    full_at_knot_tolerances: bool = False
 
 
 def _refined(kin: ArmKinematics, start: KnotStart, p_WP: np.ndarray, n_W: np.ndarray,
@@ -176,12 +183,14 @@ def solve_knots(
     full = 0
     for k in range(1, K):
         q = None
+        start = guide(k, q_knots[:k]) if use_dls or refinement.full_at_knot_tolerances else None
         if use_dls:
-            q = _refined(kin, guide(k, q_knots[:k]), p_WP[k], n_W[k], face, refinement)
+            q = _refined(kin, start, p_WP[k], n_W[k], face, refinement)
         if q is None:
             q_prev = q_knots[k - 1]
+            tolerances = start.stop_tolerances if refinement.full_at_knot_tolerances else None
             q = kin.solve_pose(p_WP[k], n_W[k], face, q_seed=q_prev, q_previous=q_prev,
-                               knot_index=k)
+                               knot_index=k, tolerances=tolerances)
             full += 1
         q_knots[k] = q
     return q_knots, full
