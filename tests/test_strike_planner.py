@@ -141,6 +141,26 @@ def test_replan_keeps_the_swing_start_and_a_continuous_reference(planner: Strike
     _assert_strikes(planner, plan, p_WS + np.array([0.04, 0.01, -0.03]))
 
 
+def test_a_plan_in_force_misses_a_ball_it_meets_beyond_the_blade(planner: StrikePlanner
+                                                                  ) -> None:
+    """The planner's last resort replaces only a plan that misses the predicted ball.
+
+    A plan misses when the predicted ball, at the plan's impact time, passes farther than the
+    blade's radius from its striking point; no plan in force misses.
+    """
+    p_WS, t_S = paper_striking_points_W()["new_2"], 0.5
+    plan = planner.plan_from_prediction(0.0, _prediction(p_WS, t_S), _ready(planner)).plan
+    assert plan is not None
+    r = planner.ball_params.paddle_radius
+    assert planner._misses(None, _prediction(p_WS, t_S))
+    assert not planner._misses(plan, _prediction(p_WS, t_S))
+    assert not planner._misses(plan, _prediction(p_WS + [0.8 * r, 0.0, 0.0], t_S))
+    assert planner._misses(plan, _prediction(p_WS + [0.0, 0.0, 1.2 * r], t_S))
+    dt = 1.5 * r / np.linalg.norm(V_IN)  # the same flight, later: the ball meets the plan
+    assert not planner._misses(plan, _prediction(p_WS + V_IN * dt, t_S + dt))
+    assert planner._misses(plan, _prediction(p_WS, t_S + dt))  # later on the same point
+
+
 def test_invalid_planner_parameters_are_refused(strike_model, arm_kinematics) -> None:
     """PlannerParams.validate (called by the planner) names the first bad field and value."""
     with pytest.raises(ScenarioError, match=r"planner.knot_dt: must be > 0, got -0.01"):

@@ -1,4 +1,5 @@
-"""A swing whose knots jump between IK branches is tried again on another impact posture."""
+"""A swing whose knots jump between IK branches is tried again: on another impact posture, then
+with the approach's knots solved to their own tolerances."""
 
 from __future__ import annotations
 
@@ -6,7 +7,14 @@ import numpy as np
 
 from pingpong.robot import ArmKinematics, Face, face_normal_sign, humanoid
 from pingpong.strike import PlannerParams
-from pingpong.strike._knots import knot_speed_violation, solve_swing, swing_on_branch
+from pingpong.strike._knots import (
+    knot_speed_violation,
+    solve_hit,
+    solve_swing,
+    strike_swing,
+    swing_guide,
+    swing_on_branch,
+)
 
 # A forehand approach to a closed face (the face tilted 5 deg toward the table, against
 # topspin), from a traced rally ball: knot times [s], blade centres [m] and normals, W.
@@ -76,3 +84,87 @@ def test_no_retry_without_a_jump(arm_kinematics: ArmKinematics) -> None:
     swing = solve_swing(kin, t, p, n, Face.FOREHAND, q_ready, np.zeros(7), q_hit, t[-1], ik)
     assert knot_speed_violation(swing, kin.limits.velocity, ik.knot_speed_factor) is None
     assert swing_on_branch(kin, swing, (t, p, n), Face.FOREHAND, np.zeros(7), t[-1], ik) is None
+
+
+# The forehand approach of a fast topspin serve (real serve 11614: 3.8 m/s, 190 rad/s of topspin
+# at the striking point) at the forehand's comfortable point, in the nominal-stance frame: the
+# face closed and turned toward the middle. On the ready posture's branch the wrist-pitch joint
+# reaches its limit 0.12-0.16 s before the impact, where the blade swings out widest.
+_SERVE_KNOTS = np.array([
+    [0.316, 0.120, -1.620, 0.400, -0.62, 0.31, 0.72],
+    [0.336, 0.121, -1.619, 0.396, -0.62, 0.31, 0.72],
+    [0.355, 0.127, -1.617, 0.392, -0.62, 0.32, 0.72],
+    [0.375, 0.143, -1.611, 0.388, -0.62, 0.33, 0.71],
+    [0.395, 0.169, -1.602, 0.385, -0.61, 0.35, 0.71],
+    [0.414, 0.202, -1.590, 0.384, -0.61, 0.39, 0.69],
+    [0.434, 0.239, -1.576, 0.385, -0.60, 0.43, 0.67],
+    [0.453, 0.275, -1.560, 0.388, -0.59, 0.49, 0.64],
+    [0.473, 0.306, -1.544, 0.394, -0.58, 0.55, 0.60],
+    [0.492, 0.330, -1.529, 0.402, -0.56, 0.62, 0.56],
+    [0.512, 0.343, -1.515, 0.413, -0.53, 0.68, 0.50],
+    [0.532, 0.346, -1.504, 0.425, -0.50, 0.75, 0.44],
+    [0.551, 0.343, -1.495, 0.437, -0.46, 0.80, 0.38],
+    [0.571, 0.338, -1.489, 0.448, -0.42, 0.85, 0.31],
+    [0.590, 0.332, -1.488, 0.457, -0.37, 0.89, 0.24],
+    [0.610, 0.323, -1.492, 0.463, -0.33, 0.93, 0.18],
+    [0.629, 0.311, -1.502, 0.466, -0.29, 0.95, 0.12],
+    [0.649, 0.296, -1.513, 0.467, -0.26, 0.96, 0.07],
+    [0.668, 0.280, -1.523, 0.466, -0.23, 0.97, 0.03],
+    [0.688, 0.264, -1.530, 0.464, -0.21, 0.98, 0.00],
+    [0.708, 0.250, -1.528, 0.462, -0.19, 0.98, -0.02],
+    [0.727, 0.238, -1.517, 0.460, -0.18, 0.98, -0.03],
+    [0.747, 0.230, -1.499, 0.458, -0.18, 0.98, -0.03],
+    [0.766, 0.224, -1.474, 0.456, -0.18, 0.98, -0.04],  # the impact
+    [0.786, 0.221, -1.455, 0.453, -0.19, 0.98, -0.02],
+    [0.820, 0.219, -1.468, 0.450, -0.29, 0.95, 0.11],
+    [0.853, 0.219, -1.510, 0.450, -0.40, 0.87, 0.28],
+    [0.886, 0.219, -1.524, 0.450, -0.43, 0.84, 0.33],
+])
+_SERVE_HIT = 23
+
+
+def test_a_swing_where_the_wrist_limit_binds_keeps_the_approach_slack(
+        arm_kinematics: ArmKinematics) -> None:
+    """Where the IK's tolerances leave only a jump, the swing comes within the knots' own.
+
+    Solved to the IK's tolerances, the knot after the wrist's limit lies on another branch (a
+    joint jumps); `strike_swing` returns a swing without a jump whose every knot meets its
+    own tolerance (the approach's away from the impact, the tight ones near it).
+    """
+    kin, ik = arm_kinematics, PlannerParams().ik
+    t, p = _SERVE_KNOTS[:, 0], _SERVE_KNOTS[:, 1:4]
+    n = _SERVE_KNOTS[:, 4:7] / np.linalg.norm(_SERVE_KNOTS[:, 4:7], axis=1, keepdims=True)
+    robot, t_hit = humanoid(), t[_SERVE_HIT]
+    q_ready = kin.solve_pose(robot.ready_p_WP, robot.ready_n_forehand_W, Face.FOREHAND)
+    q_hit = solve_hit(kin, q_ready, p[_SERVE_HIT], n[_SERVE_HIT], Face.FOREHAND, None, ik)
+    plain = solve_swing(kin, t, p, n, Face.FOREHAND, q_ready, np.zeros(7), q_hit, t_hit, ik)
+    assert knot_speed_violation(plain, kin.limits.velocity, ik.knot_speed_factor) is not None
+
+    out = strike_swing(kin, (t, p, n), Face.FOREHAND, q_ready, np.zeros(7), q_hit, t_hit, ik)
+    assert not isinstance(out, str), out
+    swing = out[1]
+    assert knot_speed_violation(swing, kin.limits.velocity, ik.knot_speed_factor) is None
+    np.testing.assert_allclose(swing.q_knots[0], q_ready)
+    tolerances = swing_guide(t, q_ready, out[0], t_hit, ik).tolerances
+    for k in range(1, len(t)):
+        X_WP = kin.forward_kinematics(swing.q_knots[k])
+        n_face = face_normal_sign(Face.FOREHAND) * X_WP.rotation().col(2)
+        angle = np.arccos(np.clip(n_face @ n[k], -1.0, 1.0))
+        assert np.max(np.abs(X_WP.translation() - p[k])) <= tolerances[k, 0] + 1e-6, k
+        assert angle <= tolerances[k, 1] + 1e-6, k
+
+
+def test_a_swing_without_a_jump_is_kept_as_solved(arm_kinematics: ArmKinematics) -> None:
+    """`strike_swing` returns the first solve's knots where they do not jump (no retry)."""
+    kin, ik = arm_kinematics, PlannerParams().ik
+    t, p = _KNOTS[:, 0], _KNOTS[:, 1:4]
+    n = _KNOTS[:, 4:7] / np.linalg.norm(_KNOTS[:, 4:7], axis=1, keepdims=True)
+    robot = humanoid()
+    q_ready = kin.solve_pose(robot.ready_p_WP, robot.ready_n_forehand_W, Face.FOREHAND)
+    seed = np.radians([-65.0, -64.0, 84.0, -97.0, -61.0, 57.0, 35.0])  # the other branch
+    q_hit = kin.solve_pose(p[-1], n[-1], Face.FOREHAND, q_seed=seed, q_previous=seed)
+    swing = solve_swing(kin, t, p, n, Face.FOREHAND, q_ready, np.zeros(7), q_hit, t[-1], ik)
+    out = strike_swing(kin, (t, p, n), Face.FOREHAND, q_ready, np.zeros(7), q_hit, t[-1], ik)
+    assert not isinstance(out, str)
+    np.testing.assert_array_equal(out[0], q_hit)
+    np.testing.assert_array_equal(out[1].q_knots, swing.q_knots)

@@ -26,7 +26,8 @@ from pingpong.robot import (
 
 from ._params import KnotIkParams
 
-__all__ = ["knot_speed_violation", "solve_hit", "solve_swing", "swing_guide", "swing_on_branch"]
+__all__ = ["knot_speed_violation", "solve_hit", "solve_swing", "strike_swing", "swing_guide",
+           "swing_on_branch"]
 
 
 def swing_guide(times: np.ndarray, q_first: np.ndarray, q_hit: np.ndarray, t_hit: float,
@@ -55,11 +56,16 @@ def swing_guide(times: np.ndarray, q_first: np.ndarray, q_hit: np.ndarray, t_hit
     return GuideArrays(np.where(before, 0, 1), blend, pulls, tolerances)
 
 
-def _refinement(kin: ArmKinematics, ik: KnotIkParams) -> KnotRefinement:
-    """The planner's refinement: joint-limit push, no limit-margin check."""
+def _refinement(kin: ArmKinematics, ik: KnotIkParams, at_knot_tolerances: bool = False
+                ) -> KnotRefinement:
+    """The planner's refinement: joint-limit push, no limit-margin check.
+
+    ``at_knot_tolerances``: a knot the refinement misses is solved by the full IK to its own
+    tolerances (`KnotRefinement.full_at_knot_tolerances`), not the IK's.
+    """
     return KnotRefinement(limit_zone=ik.limit_zone, limit_gain=ik.limit_gain,
                           max_iterations=kin.options.dls_max_iterations,
-                          check_limit_margin=False)
+                          check_limit_margin=False, full_at_knot_tolerances=at_knot_tolerances)
 
 
 def _refine(kin: ArmKinematics, q: np.ndarray, p_WP: np.ndarray, n_W: np.ndarray, face: Face,
@@ -115,7 +121,8 @@ def solve_hit(kin: ArmKinematics, q_ready: np.ndarray, p_goal_W: np.ndarray, n_W
 
 def solve_swing(kin: ArmKinematics, times: np.ndarray, p_knots: np.ndarray, n_knots: np.ndarray,
                 face: Face, q_first: np.ndarray, qd_first: np.ndarray, q_hit: np.ndarray,
-                t_hit: float, ik: KnotIkParams) -> JointTrajectory:
+                t_hit: float, ik: KnotIkParams, at_knot_tolerances: bool = False
+                ) -> JointTrajectory:
     """IK of the swing's knots (the first fixed to q_first) and the C2 spline through them.
 
     Args:
@@ -129,6 +136,8 @@ def solve_swing(kin: ArmKinematics, times: np.ndarray, p_knots: np.ndarray, n_kn
         q_hit: Joint angles at the impact, shape (7,) [rad].
         t_hit: Impact time [s].
         ik: Tolerances and joint-limit push.
+        at_knot_tolerances: A knot the refinement misses is solved by Drake's full IK to the
+            knot's own tolerances (the approach's away from the impact), not the IK's.
 
     Returns:
         The knots and spline.
@@ -139,7 +148,8 @@ def solve_swing(kin: ArmKinematics, times: np.ndarray, p_knots: np.ndarray, n_kn
     """
     guide = swing_guide(times, q_first, q_hit, t_hit, ik)
     return trajectory_ik(kin, times, p_knots, n_knots, face, qd_start=qd_first,
-                         q_first=q_first, guide=guide, refinement=_refinement(kin, ik))
+                         q_first=q_first, guide=guide,
+                         refinement=_refinement(kin, ik, at_knot_tolerances))
 
 
 def _jump(trajectory: JointTrajectory, velocity_limits: np.ndarray, factor: float
@@ -231,3 +241,57 @@ def swing_on_branch(kin: ArmKinematics, trajectory: JointTrajectory,
         if _jump(swing, kin.limits.velocity, ik.knot_speed_factor) is None:
             return q_hit, swing
     return None
+
+
+def strike_swing(kin: ArmKinematics, knots: tuple[np.ndarray, np.ndarray, np.ndarray],
+                 face: Face, q_first: np.ndarray, qd_first: np.ndarray, q_hit: np.ndarray,
+                 t_hit: float, ik: KnotIkParams, at_knot_tolerances: bool = True
+                 ) -> tuple[np.ndarray, JointTrajectory] | str:
+    """The swing to an impact posture, or why there is none.
+
+    The knots are solved (`solve_swing`); a swing whose knots jump between IK branches is
+    tried once more with another impact posture (`swing_on_branch`). When neither gives a
+    swing (a jump, or a knot the full IK does not reach at the IK's tolerances) and
+    ``at_knot_tolerances``, the knots are solved once more with the full IK of a missed knot
+    at that knot's own tolerances: away from the impact the approach's, whose slack (the face
+    normal may lag by ``approach_angle_tol``) keeps the arm on its branch where a joint limit
+    binds. That swing stalls there and catches up after (more torque): a last resort. The
+    first swing without a jump is returned.
+
+    Args:
+        kin: The arm's kinematics.
+        knots: The knot times (K,) [s], blade centres (K, 3) [m] and normals (K, 3), W.
+        face: The striking face.
+        q_first: Joint angles of the first knot, shape (7,) [rad].
+        qd_first: Joint velocity there, shape (7,) [rad/s].
+        q_hit: The impact posture (`solve_hit`), shape (7,) [rad].
+        t_hit: Impact time [s].
+        ik: Tolerances, joint-limit push and the jump factor.
+        at_knot_tolerances: Try the knots at their own tolerances last.
+
+    Returns:
+        (q_hit (7,) [rad], the swing), or the reason of the first attempt: ``"ik_jump: ..."``
+        or ``"unreachable: ..."``.
+
+    """
+    limits = kin.limits.velocity
+    try:
+        traj = solve_swing(kin, *knots, face, q_first, qd_first, q_hit, t_hit, ik)
+        reason = knot_speed_violation(traj, limits, ik.knot_speed_factor)
+        if reason is None:
+            return q_hit, traj
+        retry = swing_on_branch(kin, traj, knots, face, qd_first, t_hit, ik)
+        if retry is not None:
+            return retry
+    except UnreachablePoseError as err:
+        reason = f"unreachable: {err}"
+    if not at_knot_tolerances:
+        return reason
+    try:
+        traj = solve_swing(kin, *knots, face, q_first, qd_first, q_hit, t_hit, ik,
+                           at_knot_tolerances=True)
+    except UnreachablePoseError:
+        return reason
+    if knot_speed_violation(traj, limits, ik.knot_speed_factor) is None:
+        return q_hit, traj
+    return reason

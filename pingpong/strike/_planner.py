@@ -37,7 +37,7 @@ from pingpong.robot import (
 from sadmp import SADMPError, StyleAdaptiveDMP
 
 from ._footwork import BaseMotion, stance_motion
-from ._knots import knot_speed_violation, solve_hit, solve_swing, swing_on_branch
+from ._knots import solve_hit, strike_swing
 from ._methods import StrikeMethod, strike_method
 from ._params import PlannerParams
 from ._paths import (
@@ -153,16 +153,29 @@ class StrikePlanner:
                                (t_app - t_start) / tau, t_ft / T_f, p.follow.normal_return)
         return np.concatenate([t_app, t_S + t_ft]), np.vstack([p_app, p_ft]), n_knots
 
+    def _misses(self, previous: StrikePlan | None, pred: StrikePrediction) -> bool:
+        """Whether the plan in force misses the predicted ball (none in force: it misses).
+
+        It misses when the ball, at the plan's impact time (its flight near t_S taken as
+        straight), lies farther than the blade's radius from the plan's striking point.
+        """
+        if previous is None:
+            return True
+        p_ball = pred.p_WS + pred.v_in * (previous.t_hit - pred.t_S)
+        return float(np.linalg.norm(p_ball - previous.p_WS)) > self.ball_params.paddle_radius
+
     def _joints(self, knots: tuple[np.ndarray, np.ndarray, np.ndarray], t_S: float,
                 goal: np.ndarray, n_W: np.ndarray, face: Face, previous: StrikePlan | None,
-                reference: np.ndarray | None) -> tuple[np.ndarray, JointTrajectory] | str:
+                reference: np.ndarray | None, last_resort: bool
+                ) -> tuple[np.ndarray, JointTrajectory] | str:
         """The impact posture and the swing's joint knots, or why there are none.
 
         ``knots`` are the swing's times (K,) [s], blade centres (K, 3) [m] and normals (K, 3);
         ``goal`` (3,) [m] and ``n_W`` are the blade centre and face normal at t_S.
         ``reference`` is the arm reference (21,) a started swing continues from (None: from
         the ready posture, at rest). A swing whose knots jump between IK branches is tried
-        once more with another impact posture (`swing_on_branch`).
+        again on another impact posture and, with ``last_resort``, with the approach's knots
+        at their own tolerances (`strike_swing`).
         """
         p = self.params
         q_first = self.q_ready if reference is None else reference[:7]
@@ -171,15 +184,10 @@ class StrikePlanner:
             q_hit = solve_hit(self.kin, self.q_ready, goal, n_W, face,
                               previous.q_hit if previous is not None and previous.face is face
                               else None, p.ik)
-            traj = solve_swing(self.kin, *knots, face, q_first, qd_first, q_hit, t_S, p.ik)
-            jump = knot_speed_violation(traj, self.kin.limits.velocity, p.ik.knot_speed_factor)
-            retry = None if jump is None else swing_on_branch(self.kin, traj, knots, face,
-                                                              qd_first, t_S, p.ik)
         except UnreachablePoseError as err:
             return f"unreachable: {err}"
-        if jump is None:
-            return q_hit, traj
-        return jump if retry is None else retry
+        return strike_swing(self.kin, knots, face, q_first, qd_first, q_hit, t_S, p.ik,
+                            at_knot_tolerances=last_resort)
 
     def stance(self, t_now: float, pred: StrikePrediction, base: np.ndarray,
                face: Face | None) -> BaseMotion:
@@ -223,7 +231,10 @@ class StrikePlanner:
 
         Returns:
             The outcome (a plan, or the reason there is none: ``too_late``, ``no_return``,
-            ``dmp_failed``, ``unreachable``, ``ik_jump``); its latency covers this call.
+            ``dmp_failed``, ``unreachable``, ``ik_jump``); its latency covers this call. A
+            swing not yet started whose knots jump or do not reach, while the plan in force
+            misses the predicted ball (`_misses`), is tried last with its knots at their own
+            tolerances (`strike_swing`).
 
         """
         t0 = time.perf_counter()
@@ -262,8 +273,11 @@ class StrikePlanner:
         times, p_knots, n_knots = self._knots(t_now, pred.t_S, t_start, tau, goal, req, path,
                                               face, reference if started else None)
         q_first = reference[:7] if started else self.q_ready
+        # The last resort (a swing that stalls where a joint limit binds) only for a swing
+        # from the ready posture that replaces a plan missing the ball (or none).
         swing = self._joints((times, p_knots, n_knots), pred.t_S, goal, req.paddle_normal_W,
-                             face, previous, reference if started else None)
+                             face, previous, reference if started else None,
+                             not started and self._misses(previous, pred))
         if isinstance(swing, str):
             return done(None, swing)
         q_hit, traj = swing
