@@ -24,7 +24,8 @@ __all__ = ["full_ik_program"]
 
 
 def full_ik_program(kin: ArmKinematics, plant_context: Context, p_WP: np.ndarray,
-                    n_W: np.ndarray, face: Face, q_previous: np.ndarray | None
+                    n_W: np.ndarray, face: Face, q_previous: np.ndarray | None,
+                    tolerances: tuple[float, float] | None = None
                     ) -> tuple[InverseKinematics, np.ndarray]:
     """The program (module docstring): its IK and the arm's seven decision variables.
 
@@ -35,18 +36,21 @@ def full_ik_program(kin: ArmKinematics, plant_context: Context, p_WP: np.ndarray
         n_W: Target outward normal of the striking face, unit, shape (3,).
         face: The striking face.
         q_previous: The continuity cost's target, shape (7,) [rad], or None.
+        tolerances: (half-width of the blade-centre box [m], normal angle [rad]); None: the
+            options' ``position_tolerance`` and ``angle_tolerance``.
 
     """
     opts = kin.options
     ik = InverseKinematics(kin.plant, plant_context, with_joint_limits=True)
     q_var = ik.q()
     target = p_WP + kin.mount_offset_W if kin.layout.base.size else p_WP
-    tol = opts.position_tolerance
+    tol, tol_angle = ((opts.position_tolerance, opts.angle_tolerance) if tolerances is None
+                      else tolerances)
     ik.AddPositionConstraint(kin.paddle_frame, np.zeros(3), kin.world_frame,
                              target - tol, target + tol)
     ik.AddAngleBetweenVectorsConstraint(kin.world_frame, n_W, kin.paddle_frame,
                                         np.array([0.0, 0.0, face_normal_sign(face)]),
-                                        0.0, opts.angle_tolerance)
+                                        0.0, tol_angle)
     ik.AddMinimumDistanceLowerBoundConstraint(opts.min_distance,
                                               opts.influence_distance_offset)
     prog = ik.get_mutable_prog()

@@ -20,6 +20,7 @@ tried in turn on one program, a seed equal to an earlier one skipped.
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 
 import numpy as np
@@ -276,6 +277,7 @@ class ArmKinematics:
         q_seed: np.ndarray | None = None,
         q_previous: np.ndarray | None = None,
         knot_index: int = 0,
+        tolerances: tuple[float, float] | None = None,
     ) -> np.ndarray:
         """Solve the full IK for one paddle pose.
 
@@ -286,6 +288,9 @@ class ArmKinematics:
             q_seed: Initial guess, shape (7,) [rad]; ``Q_READY`` if None.
             q_previous: If given, a continuity cost pulls q toward it, shape (7,) [rad].
             knot_index: Reported in the exception if the pose is unreachable.
+            tolerances: (half-width of the blade-centre box [m], normal angle [rad]) of the
+                constraints, and the polish then stops at ``dls_polish`` times them; None: the
+                options' ``position_tolerance`` and ``angle_tolerance``.
 
         Returns:
             q, shape (7,) [rad].
@@ -298,8 +303,14 @@ class ArmKinematics:
         opts = self.options
         p_WP = np.asarray(p_WP, dtype=float)
         n_W = _unit(n_W, "n_W")
+        tol, tol_angle = ((opts.position_tolerance, opts.angle_tolerance) if tolerances is None
+                          else (float(tolerances[0]), float(tolerances[1])))
+        polish = (None if tolerances is None
+                  else (opts.dls_polish * tol, opts.dls_polish * tol_angle))
+        checked = opts if tolerances is None else dataclasses.replace(
+            opts, position_tolerance=tol, angle_tolerance=tol_angle)
         excluded = pose_exclusion(self.reach, self.blade if self._lean == 0.0 else None, p_WP,
-                                  n_W, face_normal_sign(face), self._stance, opts)  # (upright)
+                                  n_W, face_normal_sign(face), self._stance, checked)  # (upright)
         if excluded is not None:
             raise UnreachablePoseError(knot_index, excluded[0], 0.0, excluded[1])
         seeds: list[np.ndarray] = []
@@ -307,7 +318,8 @@ class ArmKinematics:
                      self.posture, *self.seeds]:
             if not any(np.array_equal(seed, s) for s in seeds):  # (a repeat fails again)
                 seeds.append(seed)
-        ik, q_arm = full_ik_program(self, self._plant_context, p_WP, n_W, face, q_previous)
+        ik, q_arm = full_ik_program(self, self._plant_context, p_WP, n_W, face, q_previous,
+                                    (tol, tol_angle))
         prog = ik.prog()
         best: tuple[float, float] = (np.inf, np.inf)
         for seed in seeds:
@@ -317,7 +329,7 @@ class ArmKinematics:
             if result.is_success():
                 # Polish to the tight DLS tolerance, so that consecutive knots (some from the
                 # full solver, most from DLS) carry no tolerance-sized jitter.
-                q_polished, ok = self.refine_dls(q, p_WP, n_W, face)
+                q_polished, ok = self.refine_dls(q, p_WP, n_W, face, stop_tolerances=polish)
                 return q_polished if ok else q
             if res[0] + res[1] * opts.dls_rotation_length < best[0] + best[1] * 0.1:
                 best = res
