@@ -72,9 +72,10 @@ def test_a_jumping_swing_is_replanned_onto_a_branch_without_a_jump(
     np.testing.assert_allclose(swing_new.q_knots[0], q_ready)
 
 
-def test_no_retry_without_a_jump(arm_kinematics: ArmKinematics) -> None:
-    """A swing that does not jump is not re-planned (None)."""
-    kin, ik = arm_kinematics, PlannerParams().ik
+def _swing_on_the_other_branch(kin: ArmKinematics):
+    """`_KNOTS` solved from the ready posture to an impact posture on the other branch:
+    (ik options, t, p, n, q_ready, q_hit, the swing), a swing that does not jump."""
+    ik = PlannerParams().ik
     t, p = _KNOTS[:, 0], _KNOTS[:, 1:4]
     n = _KNOTS[:, 4:7] / np.linalg.norm(_KNOTS[:, 4:7], axis=1, keepdims=True)
     robot = humanoid()
@@ -82,6 +83,13 @@ def test_no_retry_without_a_jump(arm_kinematics: ArmKinematics) -> None:
     seed = np.radians([-65.0, -64.0, 84.0, -97.0, -61.0, 57.0, 35.0])  # the other branch
     q_hit = kin.solve_pose(p[-1], n[-1], Face.FOREHAND, q_seed=seed, q_previous=seed)
     swing = solve_swing(kin, t, p, n, Face.FOREHAND, q_ready, np.zeros(7), q_hit, t[-1], ik)
+    return ik, t, p, n, q_ready, q_hit, swing
+
+
+def test_no_retry_without_a_jump(arm_kinematics: ArmKinematics) -> None:
+    """A swing that does not jump is not re-planned (None)."""
+    kin = arm_kinematics
+    ik, t, p, n, q_ready, q_hit, swing = _swing_on_the_other_branch(kin)
     assert knot_speed_violation(swing, kin.limits.velocity, ik.knot_speed_factor) is None
     assert swing_on_branch(kin, swing, (t, p, n), Face.FOREHAND, np.zeros(7), t[-1], ik) is None
 
@@ -156,14 +164,8 @@ def test_a_swing_where_the_wrist_limit_binds_keeps_the_approach_slack(
 
 def test_a_swing_without_a_jump_is_kept_as_solved(arm_kinematics: ArmKinematics) -> None:
     """`strike_swing` returns the first solve's knots where they do not jump (no retry)."""
-    kin, ik = arm_kinematics, PlannerParams().ik
-    t, p = _KNOTS[:, 0], _KNOTS[:, 1:4]
-    n = _KNOTS[:, 4:7] / np.linalg.norm(_KNOTS[:, 4:7], axis=1, keepdims=True)
-    robot = humanoid()
-    q_ready = kin.solve_pose(robot.ready_p_WP, robot.ready_n_forehand_W, Face.FOREHAND)
-    seed = np.radians([-65.0, -64.0, 84.0, -97.0, -61.0, 57.0, 35.0])  # the other branch
-    q_hit = kin.solve_pose(p[-1], n[-1], Face.FOREHAND, q_seed=seed, q_previous=seed)
-    swing = solve_swing(kin, t, p, n, Face.FOREHAND, q_ready, np.zeros(7), q_hit, t[-1], ik)
+    kin = arm_kinematics
+    ik, t, p, n, q_ready, q_hit, swing = _swing_on_the_other_branch(kin)
     out = strike_swing(kin, (t, p, n), Face.FOREHAND, q_ready, np.zeros(7), q_hit, t[-1], ik)
     assert not isinstance(out, str)
     np.testing.assert_array_equal(out[0], q_hit)
