@@ -11,6 +11,7 @@ geometry is derived by `describe_robot` (module `_derive`), cached per model fil
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -119,9 +120,9 @@ class RobotDescription:
         """The stepping base's limits, or None for a fixed base."""
         return self.spec.stepping if self.spec.base == "stepping" else None
 
-    @property
+    @functools.cached_property
     def lean(self) -> LeanGeometry | None:
-        """The stepping base's lean, or None (a fixed base, or the lean off)."""
+        """The stepping base's lean, or None (a fixed base, or the lean off); read once."""
         return lean_geometry(self.spec)
 
     @property
