@@ -252,7 +252,7 @@ class StrikeSimulation:
             lean = self.robot.lean
             if lean is not None:  # the mount's move with the trunk
                 theta = self.layout.lean_state(slog.data().T)[:n, 0]
-                offset += np.array([lean.offset_W(float(a)) for a in theta]).reshape(n, 3)
+                offset += lean.offsets_W(theta)
             res.base_log = base_x[:n, :2].copy()
             res.base_travel_m = float(np.sum(np.linalg.norm(np.diff(base_x[:n, :2], axis=0),
                                                             axis=1)))

@@ -51,18 +51,24 @@ class LeanGeometry:
 
     @property
     def height(self) -> float:
-        """H = |l| [m]."""
+        """The lever's length h = |l| [m]."""
         return float(np.linalg.norm(self.lever_W))
 
-    @property
+    @functools.cached_property
     def forward_W(self) -> np.ndarray:
-        """F = a x l / |l|, unit, shape (3,), W."""
+        """The forward direction f = a x l / |l|, unit, shape (3,), W."""
         return np.cross(self.axis_W, self.lever_W) / self.height
 
     def offset_W(self, theta: float) -> np.ndarray:
         """The mount's move at lean angle theta [rad], shape (3,) [m], W."""
         return (self.height * math.sin(theta) * self.forward_W
                 - (1.0 - math.cos(theta)) * self.lever_W)
+
+    def offsets_W(self, theta: np.ndarray) -> np.ndarray:
+        """`offset_W` of each angle of ``theta`` (n,) [rad]: shape (n, 3) [m], W."""
+        theta = np.asarray(theta, dtype=float).reshape(-1, 1)
+        return (self.height * np.sin(theta) * self.forward_W
+                - (1.0 - np.cos(theta)) * self.lever_W)
 
     def arrays(self) -> np.ndarray:
         """[h, f (3), l (3), lo, hi, v_max, a_max] as the compiled kernels take it, shape (11,)."""
