@@ -19,6 +19,22 @@ rally:
     stepping:
       lean_range_deg: [0.0, 30.0]
 
+# The 11 real serves of the full rally data (data/serves.json, see data/README.md) against
+# `rally`'s robot. Three are short serves that bounce twice on the robot's half unless taken
+# over the table: the robot steps toward it and leans (the first serve, 5509, is one).
+rally_serves:
+  random_seed: 0
+  method: sadmp
+  balls: !RallyFile
+    file: data/serves.json
+    count: 11
+  predictor:
+    strike_point: flight
+  robot:
+    base: stepping
+    stepping:
+      lean_range_deg: [0.0, 30.0]
+
 # `rally` with the loop's latencies at 20 ms end to end: the camera's 10 ms (its default), a
 # modelled 5 ms of planning (a plan takes effect 5 ms after its capture), and a 5 ms actuation
 # delay (the reference reaches the controller 5 ms after it is sent).
