@@ -117,3 +117,20 @@ def test_a_bad_lean_names_its_field(spec: RobotSpec, field: str) -> None:
 def test_a_lean_range_without_the_upright_stance_names_its_field() -> None:
     with pytest.raises(ValueError, match="robot.stepping.lean_range_deg"):
         SteppingParams(lean_range_deg=[5.0, 30.0]).validate()
+
+
+def test_the_rally_robot_leans_over_the_table_and_returns_a_short_serve(strike_model) -> None:
+    """End to end (`rally_serves`, serve 5509): the base steps toward the table, the trunk
+    leans, the ball is struck over the table before its second bounce and returned."""
+    from pingpong.evaluation import run_ball
+    from pingpong.scenario import load_scenario
+
+    scenario = load_scenario("rally_serves")
+    serves = json.loads((data_path("scenarios") / "data" / "serves.json").read_text())
+    record = next(r for r in serves if r["id"] == SHORT_SERVE)
+    out = run_ball(scenario, strike_model, 0, str(SHORT_SERVE), record)
+    res, rec = out.result, out.record
+    assert rec["reachable"] and res.hit and res.returned, res.skipped_reason
+    assert rec["lean_deg"] > 10.0 and res.stance[1] == pytest.approx(0.3)
+    assert -1.04 < res.p_W_contact[1] < -0.45  # over the table, before the second bounce
+    assert res.peak_torque_ratio <= 1.0 + 1e-9  # applied efforts within the limits
