@@ -112,6 +112,10 @@ class Scenario:
         if self.robot.base not in BASE_KINDS:
             raise ScenarioError(f"robot.base: must be one of {', '.join(BASE_KINDS)}, "
                                 f"got {self.robot.base!r}")
+        if self.robot.base != "stepping" and self.robot.stepping.leans:
+            raise ScenarioError(f"robot.stepping.lean_range_deg: the lean needs "
+                                f"robot.base: stepping (the base is {self.robot.base!r}), got "
+                                f"{self.robot.stepping.lean_range_deg} deg")
         for path, key, value in numbers(self):
             check_number(path, key, value)
         check_order(self)
