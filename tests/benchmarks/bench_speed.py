@@ -186,17 +186,25 @@ def full_solve_rows(counts: list[int]) -> tuple[list[tuple[str, str, str, str]],
              "")], stats
 
 
-def attempt_rows(attempts: list[tuple[float, bool]], t_ik: float
+def attempt_rows(attempts: list[tuple[float, bool]], solves: list[int], t_ik: float
                  ) -> tuple[list[tuple[str, str, str, str]], dict]:
-    """The latency over every planning attempt, failed ones included (no target of its own)."""
+    """The latency over every planning attempt, failed ones included (no target of its own),
+    and the attempts longer than one camera period with their full IK solves."""
     lat = np.array([a[0] for a in attempts])
     failed = int(sum(not a[1] for a in attempts))
     stats = {"attempts": int(lat.size), "failed": failed, "median_s": float(np.median(lat)),
              "p95_s": float(np.percentile(lat, 95)), "p99_s": float(np.percentile(lat, 99)),
              "max_s": float(lat.max())}
     figure = " / ".join(f"{stats[k] * 1e3:.2f}" for k in ("median_s", "p95_s", "p99_s", "max_s"))
+    slow = {ok: sorted((n for (t, good), n in zip(attempts, solves, strict=True)
+                        if good == ok and t > LATENCY_TARGET_P99_S), reverse=True)
+            for ok in (True, False)}
+    stats["slow_plans_solves"], stats["slow_failed_solves"] = slow[True], slow[False]
     return [(f"planning attempts, failed ones included: median / p95 / p99 / max ({lat.size}, "
-             f"{failed} failed)", f"{figure} ms", f"{stats['p99_s'] / t_ik:.1f}x (p99)", "")], stats
+             f"{failed} failed)", f"{figure} ms", f"{stats['p99_s'] / t_ik:.1f}x (p99)", ""),
+            (f"attempts over {LATENCY_TARGET_P99_S * 1e3:.1f} ms: plans / failed (full IK "
+             "solves of each)", f"{len(slow[True])} {slow[True]} / {len(slow[False])} "
+             f"{slow[False]}", "", "")], stats
 
 
 def latency_rows(done: list, t_ik: float) -> tuple[list[tuple[str, str, str, str]], dict]:
@@ -304,7 +312,7 @@ def main() -> None:
     rows_a, lat = latency_rows(done, t_ik)
     rows_full, lat["full_ik"] = full_solve_rows(full_solves)
     rows_a += rows_full
-    rows_att, lat["attempts"] = attempt_rows(attempts, t_ik)
+    rows_att, lat["attempts"] = attempt_rows(attempts, full_solves, t_ik)
     rows_a += rows_att
     rows_b, cost = cost_rows(done, rt_arm)
     rows_c, runs = [], []
