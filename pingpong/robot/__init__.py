@@ -30,7 +30,7 @@ from ._kinematics import (
     Q_READY,
     ArmKinematics,
 )
-from ._lean import LeanGeometry, lean_geometry
+from ._lean import LeanGeometry, lean_geometry, lean_offset
 from ._model import (
     ARM_JOINT_NAMES,
     ARM_URL,
@@ -117,6 +117,7 @@ __all__ = [
     "humanoid",
     "LeanGeometry",
     "lean_geometry",
+    "lean_offset",
     "ARM_JOINT_NAMES",
     "ARM_URL",
     "ArmController",

@@ -74,8 +74,8 @@ def guided_knots(kin: ArmKinematics, p_WP: np.ndarray, n_W: np.ndarray, face: Fa
     q_knots[0] = q_first
     # (Copies: the kernels take writable arrays, and the targets may be read-only views.)
     n_unit = unit_rows(np.array(n_W, dtype=float, order="C").reshape(K, 3))
-    bound = kin.clearance
-    clearance = (bound is not None and kin.lean_angle == 0.0, kin.stance,  # (upright only)
+    bound = kin.upright_bounds[0]
+    clearance = (bound is not None, kin.stance,
                  *(_NO_BOUND if bound is None else (bound.kinds, bound.carriers, bound.R_CG,
                                                     bound.p_CG, bound.dims, bound.pairs)))
     n_iter = (opts.dls_max_iterations + 1 if refinement.max_iterations is None

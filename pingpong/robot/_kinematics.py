@@ -14,8 +14,7 @@ which the construction checks against the plant's kinematics); the full solver i
 for the first knot and for a knot where the refinement does not converge, leaves the joint
 limits or violates the minimum distance. A pose whose wrist lies out of the arm's reach, or
 whose blade alone comes too near the table or the robot (`pingpong.robot._reach`), is reported
-unreachable without running the solver; the seeds are
-tried in turn on one program, a seed equal to an earlier one skipped.
+unreachable unsolved; the seeds share one program, a seed equal to an earlier one skipped.
 """
 
 from __future__ import annotations
@@ -138,6 +137,11 @@ class ArmKinematics:
     lean_angle = property(lambda self: self._lean, doc="The lean the IK scene holds [rad].")
 
     @property
+    def upright_bounds(self) -> tuple[ClearanceBound | None, BladeClash | None]:
+        """The compiled clearance bound and blade test; None each while leaning (upright only)."""
+        return (self.clearance, self.blade) if self._lean == 0.0 else (None, None)
+
+    @property
     def mount_offset_W(self) -> np.ndarray:
         """Where the stance and the lean put the arm's mount, shape (3,) [m], W."""
         out = np.array([*self._stance, 0.0])
@@ -240,12 +244,10 @@ class ArmKinematics:
             ``min_distance(q) >= options.min_distance``.
 
         """
-        threshold = self.options.min_distance
-        if (self.clearance is not None
-                and self._lean == 0.0  # (the bound holds the trunk upright)
-                and self.clearance.bound(self.chain, q, self._stance) >= threshold + CLEAR_SLACK):
+        bound, least = self.upright_bounds[0], self.options.min_distance + CLEAR_SLACK
+        if bound is not None and bound.bound(self.chain, q, self._stance) >= least:
             return True
-        return self.min_distance(q) >= threshold
+        return self.min_distance(q) >= self.options.min_distance
 
     def residuals(
         self, q: np.ndarray, p_WP: np.ndarray, n_W: np.ndarray, face: Face
@@ -309,8 +311,8 @@ class ArmKinematics:
                   else (opts.dls_polish * tol, opts.dls_polish * tol_angle))
         checked = opts if tolerances is None else dataclasses.replace(
             opts, position_tolerance=tol, angle_tolerance=tol_angle)
-        excluded = pose_exclusion(self.reach, self.blade if self._lean == 0.0 else None, p_WP,
-                                  n_W, face_normal_sign(face), self._stance, checked)  # (upright)
+        excluded = pose_exclusion(self.reach, self.upright_bounds[1], p_WP, n_W,
+                                  face_normal_sign(face), self._stance, checked)
         if excluded is not None:
             raise UnreachablePoseError(knot_index, excluded[0], 0.0, excluded[1])
         seeds: list[np.ndarray] = []

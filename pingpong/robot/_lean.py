@@ -19,13 +19,14 @@ import functools
 import math
 import pickle
 
+import numba
 import numpy as np
 
 from pingpong.exceptions import ModelError
 
 from ._spec import RobotSpec
 
-__all__ = ["LeanGeometry", "lean_geometry"]
+__all__ = ["LeanGeometry", "lean_geometry", "lean_offset"]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -60,20 +61,37 @@ class LeanGeometry:
         return np.cross(self.axis_W, self.lever_W) / self.height
 
     def offset_W(self, theta: float) -> np.ndarray:
-        """The mount's move at lean angle theta [rad], shape (3,) [m], W."""
-        return (self.height * math.sin(theta) * self.forward_W
-                - (1.0 - math.cos(theta)) * self.lever_W)
+        """The mount's move at lean angle theta [rad], shape (3,) [m], W (`lean_offset`)."""
+        return lean_offset(self._arrays, float(theta))
 
     def offsets_W(self, theta: np.ndarray) -> np.ndarray:
         """`offset_W` of each angle of ``theta`` (n,) [rad]: shape (n, 3) [m], W."""
-        theta = np.asarray(theta, dtype=float).reshape(-1, 1)
-        return (self.height * np.sin(theta) * self.forward_W
-                - (1.0 - np.cos(theta)) * self.lever_W)
+        out = np.empty((np.size(theta), 3))
+        for i, angle in enumerate(np.asarray(theta, dtype=float).ravel()):
+            out[i] = lean_offset(self._arrays, float(angle))
+        return out
 
     def arrays(self) -> np.ndarray:
         """[h, f (3), l (3), lo, hi, v_max, a_max] as the compiled kernels take it, shape (11,)."""
+        return self._arrays.copy()
+
+    @functools.cached_property
+    def _arrays(self) -> np.ndarray:
         return np.array([self.height, *self.forward_W, *self.lever_W, self.lo, self.hi,
                          self.v_max, self.a_max], dtype=float)
+
+
+@numba.njit("float64[::1](float64[::1], float64)", cache=True, nogil=True)
+def lean_offset(lean: np.ndarray, theta: float) -> np.ndarray:
+    """The mount's move offset(theta) (module docstring), shape (3,) [m], W.
+
+    ``lean`` is `LeanGeometry.arrays` (11,), ``theta`` the lean angle [rad].
+    """
+    s, c = math.sin(theta), 1.0 - math.cos(theta)
+    out = np.empty(3)
+    for i in range(3):
+        out[i] = lean[0] * s * lean[1 + i] - c * lean[4 + i]
+    return out
 
 
 def lean_geometry(spec: RobotSpec) -> LeanGeometry | None:

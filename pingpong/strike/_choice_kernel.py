@@ -18,9 +18,9 @@ import math
 import numba
 import numpy as np
 
-from pingpong.robot import Face, RobotDescription, SteppingParams
+from pingpong.robot import Face, RobotDescription, SteppingParams, lean_offset
 
-from ._footwork import lean_angle, lean_offset, lean_slack, move_duration, reach_bound
+from ._footwork import lean_angle, lean_slack, move_duration, reach_bound
 
 __all__ = ["REASONS", "choice_kernel", "choice_arrays", "stance_kernel", "stepping_limits"]
 

@@ -33,12 +33,11 @@ import math
 import numba
 import numpy as np
 
-from pingpong.robot import LeanGeometry, SteppingParams
+from pingpong.robot import LeanGeometry, SteppingParams, lean_offset
 
 __all__ = ["LEAN_MARGIN", "AxisMotion", "BaseMotion", "axis_motion", "base_state",
-           "gentlest_motion", "lean_angle", "lean_slack",
-           "lean_offset", "move_duration", "reach_bound", "reach_interval", "reachable_box",
-           "stance_motion"]
+           "gentlest_motion", "lean_angle", "lean_slack", "move_duration", "reach_bound",
+           "reach_interval", "reachable_box", "stance_motion"]
 
 _BISECTIONS = 20  # of the gentlest acceleration: to 1e-6 of a_max
 LEAN_DEADBAND = 0.005  # m, the lean stays upright for less forward than this
@@ -202,16 +201,6 @@ def lean_angle(lean: np.ndarray, theta0: float, theta_dot0: float, T: float, d_x
     lo, hi = _reach_interval(theta0, theta_dot0, max(T, 0.0), lean[9], lean[10], lean[7],
                              lean[8])
     return min(max(want, lo), hi) + 0.0  # (no -0.0)
-
-
-@numba.njit("float64[::1](float64[::1], float64)", cache=True, nogil=True)
-def lean_offset(lean: np.ndarray, theta: float) -> np.ndarray:
-    """`pingpong.robot.LeanGeometry.offset_W` from its arrays (11,): shape (3,) [m], W."""
-    s, c = math.sin(theta), 1.0 - math.cos(theta)
-    out = np.empty(3)
-    for i in range(3):
-        out[i] = lean[0] * s * lean[1 + i] - c * lean[4 + i]
-    return out
 
 
 @dataclasses.dataclass(frozen=True)
