@@ -240,7 +240,8 @@ class StrikeSimulation:
             res.torque_over_limit = bool(np.any(np.abs(cmd) > self._effort * (1.0 + 1e-9)))
         slog = self._logs.state.FindLog(context)
         t_log = slog.sample_times()
-        arm_x, base_x = self.layout.split(slog.data().T)
+        x_log = slog.data().T
+        arm_x, base_x = self.layout.split(x_log)
         q_log = arm_x[:, :7]
         blog = self._logs.ball.FindLog(context).data().T
         n = min(len(t_log), len(blog))
@@ -251,7 +252,7 @@ class StrikeSimulation:
             offset[:, :2] = base_x[:n, :2]
             lean = self.robot.lean
             if lean is not None:  # the mount's move with the trunk
-                theta = self.layout.lean_state(slog.data().T)[:n, 0]
+                theta = self.layout.lean_state(x_log)[:n, 0]
                 offset += lean.offsets_W(theta)
             res.base_log = base_x[:n, :2].copy()
             res.base_travel_m = float(np.sum(np.linalg.norm(np.diff(base_x[:n, :2], axis=0),
