@@ -98,6 +98,8 @@ CASES = [
     ([], "robot: {stepping: {x_range: [0.1, 0.5]}}", "robot.stepping.x_range"),
     ([], "robot: {stepping: {v_max_x: 0.0}}", "robot.stepping.v_max_x"),
     ([], "robot: {stepping: {lean_range_deg: [0.0, 20.0]}}", "robot.stepping.lean_range_deg"),
+    ([], "robot: {base: stepping, stepping: {lean_range_deg: [0.0, 20.0], "
+         "lean_joints: [waist_pitch, elbow]}}", "robot.stepping.lean_joints"),
     ([], "robot: {base: stepping, stepping: {lean_range_deg: [0.0, 60.0]}}",
      "robot.stepping.lean_range_deg"),
     ([], "robot: {base: stepping, stepping: {lean_range_deg: [0.0, 40.0]}}",

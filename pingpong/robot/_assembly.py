@@ -229,6 +229,25 @@ def _lean_joints(plant: MultibodyPlant, arm: ModelInstanceIndex, spec: RobotSpec
     return [waist, girdle]
 
 
+def _check_lean_chain(lean: list[Joint], arm_joints: list[Joint]) -> None:
+    """The lean's joints must carry the arm: waist, then the girdle, then the arm's first joint.
+
+    Raises:
+        ModelError: They do not (the message names ``robot.stepping.lean_joints``).
+
+    """
+    if not lean:
+        return
+    waist, girdle = lean
+    chain = ((waist, girdle), (girdle, arm_joints[0]))
+    for upper, lower in chain:
+        if lower.parent_body().index() != upper.child_body().index():
+            raise ModelError(
+                f"robot.stepping.lean_joints: [waist, girdle] must carry the arm in turn, but "
+                f"joint {lower.name()!r} hangs from {lower.parent_body().name()!r}, not from "
+                f"{upper.name()!r}'s child {upper.child_body().name()!r}")
+
+
 def _frame(plant: MultibodyPlant, arm: ModelInstanceIndex, field: str, name: str):
     """The model's frame ``name``; ModelError naming the field and listing the frames."""
     if not plant.HasFrameNamed(name, arm):
@@ -298,6 +317,7 @@ def add_robot(plant: MultibodyPlant, parser: Parser, spec: RobotSpec, *,
     stepping = spec.base == "stepping" if stepping is None else stepping
     lean_joints = _lean_joints(plant, arm, spec, stepping and spec.stepping.leans)
     arm_joints = _arm_joints(plant, arm, spec, lean_joints)
+    _check_lean_chain(lean_joints, arm_joints)
     arm_ids = {int(j.index()) for j in arm_joints + lean_joints}
     extra = [plant.get_joint(i).name() for i in plant.GetJointIndices(arm)
              if plant.get_joint(i).num_positions() > 0 and int(i) not in arm_ids]
