@@ -165,9 +165,49 @@ def test_full_ik_at_the_knots_tolerances_in_both_loops(arm_kinematics: ArmKinema
     assert full_total > 0
 
 
+def test_second_starts_settle_knots_the_full_ik_solved(arm_kinematics: ArmKinematics) -> None:
+    """A knot the refinement misses from its guess is refined from its second start first.
+
+    Swings whose knots jump aside (the full IK solves some): with the solved knots as second
+    starts no full solve is left, and each knot meets its tolerances; with second starts of
+    NaN (none) the knots are the bits of no second starts.
+    """
+    kin, ik = arm_kinematics, KnotIkParams()
+    rng = np.random.default_rng(3)
+    refinement = KnotRefinement(limit_zone=ik.limit_zone, limit_gain=ik.limit_gain,
+                                max_iterations=kin.options.dls_max_iterations,
+                                check_limit_margin=False)
+    settled = 0
+    for _ in range(8):
+        times, p, n, q_hit, t_hit = _swing(kin, rng, (0.1, 0.4), 0.06)
+        arrays = swing_guide(times, kin.posture, q_hit, t_hit, ik)
+        try:
+            first, full = solve_knots(kin, p, n, Face.FOREHAND, kin.posture, arrays, refinement)
+        except UnreachablePoseError:
+            continue
+        none = swing_guide(times, kin.posture, q_hit, t_hit, ik, np.full((len(times), 7), np.nan))
+        same, full_same = solve_knots(kin, p, n, Face.FOREHAND, kin.posture, none, refinement)
+        assert same.tobytes() == first.tobytes() and full_same == full
+        if full == 0:
+            continue
+        retry = swing_guide(times, kin.posture, q_hit, t_hit, ik, first)
+        got, full_got = solve_knots(kin, p, n, Face.FOREHAND, kin.posture, retry, refinement)
+        assert full_got == 0
+        for k in range(1, len(times)):
+            position, angle = kin.residuals(got[k], p[k], n[k], Face.FOREHAND)
+            assert position <= np.sqrt(3.0) * retry.tolerances[k, 0] + 1e-9
+            assert angle <= retry.tolerances[k, 1] + 1e-6
+            assert kin.is_clear(got[k])
+        settled += full
+    assert settled > 0
+
+
 def test_guide_arrays_refuse_wrong_shapes() -> None:
     """Each mismatch is a ValueError naming GuideArrays."""
     K = 5
+    with pytest.raises(ValueError, match="GuideArrays: retries must be"):
+        GuideArrays(np.zeros(K), np.zeros((K, 7)), np.zeros((K, 7)), np.zeros((K, 2)),
+                    np.zeros((K, 6)))
     with pytest.raises(ValueError, match="GuideArrays: bases and pulls"):
         GuideArrays(np.zeros(K), np.zeros((K, 6)), np.zeros((K, 7)), np.zeros((K, 2)))
     with pytest.raises(ValueError, match="GuideArrays: modes must be 0 or 1"):

@@ -6,8 +6,10 @@ extrapolation of the previous two), the damped least squares to the knot's toler
 clearance bound. The kernel returns to Python only at a knot it cannot settle: Drake's distance
 query then decides a knot the bound does not show clear, and Drake's full IK solves a knot whose
 refinement failed (or that is not clear), to the IK's tolerances or to the knot's own
-(`KnotRefinement.full_at_knot_tolerances`). Each knot is computed as by the callable guide the
-arrays describe, with the same floating-point operations, so the knots are the same bits.
+(`KnotRefinement.full_at_knot_tolerances`) — unless the guide gives the knot a second start
+(``retries``, e.g. the plan in force at that time) from which the refinement settles it.
+Each knot is computed as by the callable guide the arrays describe, with the same
+floating-point operations, so the knots are the same bits.
 """
 
 from __future__ import annotations
@@ -40,6 +42,9 @@ class GuideArrays:
         bases: The base path of mode 0, shape (K, 7) [rad].
         pulls: Null-space posture targets, shape (K, 7) [rad].
         tolerances: Stop tolerances (position [m], angle [rad]), shape (K, 2).
+        retries: A second start of each knot's refinement, tried where the first fails
+            before the full IK is, shape (K, 7) [rad]; a row of NaN (or None: every row)
+            has none.
 
     """
 
@@ -47,6 +52,7 @@ class GuideArrays:
     bases: np.ndarray
     pulls: np.ndarray
     tolerances: np.ndarray
+    retries: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         for name, dtype in (("modes", np.int64), ("bases", float), ("pulls", float),
@@ -58,6 +64,11 @@ class GuideArrays:
             raise ValueError(f"GuideArrays: bases and pulls must be ({K}, 7) and tolerances "
                              f"({K}, 2), got {self.bases.shape}, {self.pulls.shape}, "
                              f"{self.tolerances.shape}")
+        if self.retries is not None:
+            object.__setattr__(self, "retries", np.array(self.retries, float, order="C"))
+            if self.retries.shape != (K, 7):
+                raise ValueError(f"GuideArrays: retries must be ({K}, 7), got "
+                                 f"{self.retries.shape}")
         if np.any((self.modes != 0) & (self.modes != 1)):
             raise ValueError(f"GuideArrays: modes must be 0 or 1, got {self.modes}")
 
@@ -96,6 +107,8 @@ def guided_knots(kin: ArmKinematics, p_WP: np.ndarray, n_W: np.ndarray, face: Fa
             break
         if why == 2 and kin.min_distance(q) >= opts.min_distance:
             q_knots[k] = q
+        elif (retried := _retried(kin, p_WP[k], n_W[k], face, guide, k, refinement)) is not None:
+            q_knots[k] = retried
         else:
             q_prev = q_knots[k - 1]
             tolerances = (tuple(guide.tolerances[k]) if refinement.full_at_knot_tolerances
@@ -105,3 +118,24 @@ def guided_knots(kin: ArmKinematics, p_WP: np.ndarray, n_W: np.ndarray, face: Fa
             full += 1
         k += 1
     return q_knots, full
+
+
+def _retried(kin: ArmKinematics, p_WP: np.ndarray, n_W: np.ndarray, face: Face,
+             guide: GuideArrays, k: int, refinement: KnotRefinement) -> np.ndarray | None:
+    """Knot k refined from the guide's second start (its tolerances, pull and checks), or None.
+
+    None where there is no second start, or the refinement from it misses, leaves the limit
+    margin (if checked) or comes nearer the table, net or torso than the minimum distance.
+    """
+    if guide.retries is None or not np.all(np.isfinite(guide.retries[k])):
+        return None
+    q, ok = kin.refine_dls(guide.retries[k], p_WP, n_W, face,
+                           stop_tolerances=(float(guide.tolerances[k, 0]),
+                                            float(guide.tolerances[k, 1])),
+                           q_pull=guide.pulls[k], limit_zone=refinement.limit_zone,
+                           limit_gain=refinement.limit_gain,
+                           max_iterations=refinement.max_iterations)
+    if ok and refinement.check_limit_margin:
+        margin = kin.options.dls_limit_margin
+        ok = bool(np.all(q >= kin.limits.lower + margin) and np.all(q <= kin.limits.upper - margin))
+    return q if ok and kin.is_clear(q) else None

@@ -31,7 +31,7 @@ __all__ = ["knot_speed_violation", "solve_hit", "solve_swing", "strike_swing", "
 
 
 def swing_guide(times: np.ndarray, q_first: np.ndarray, q_hit: np.ndarray, t_hit: float,
-                ik: KnotIkParams) -> GuideArrays:
+                ik: KnotIkParams, retries: np.ndarray | None = None) -> GuideArrays:
     """The swing's knot guide (the module docstring), as `pingpong.robot.GuideArrays`.
 
     Args:
@@ -40,6 +40,8 @@ def swing_guide(times: np.ndarray, q_first: np.ndarray, q_hit: np.ndarray, t_hit
         q_hit: Joint angles at the impact, shape (7,) [rad].
         t_hit: Impact time [s].
         ik: Tolerances near and away from the impact.
+        retries: Second starts of the knots (`pingpong.robot.GuideArrays`), shape (K, 7)
+            [rad], or None.
 
     Returns:
         Up to the impact: mode 0 on the minimum-jerk blend, pulled toward it; after it: mode 1
@@ -53,7 +55,7 @@ def swing_guide(times: np.ndarray, q_first: np.ndarray, q_hit: np.ndarray, t_hit
     near = np.abs(times - t_hit) <= ik.impact_window
     tolerances = np.where(near[:, None], [[ik.position_tol, ik.angle_tol]],
                           [[ik.approach_position_tol, ik.approach_angle_tol]])
-    return GuideArrays(np.where(before, 0, 1), blend, pulls, tolerances)
+    return GuideArrays(np.where(before, 0, 1), blend, pulls, tolerances, retries)
 
 
 def _refinement(kin: ArmKinematics, ik: KnotIkParams, at_knot_tolerances: bool = False
@@ -121,8 +123,8 @@ def solve_hit(kin: ArmKinematics, q_ready: np.ndarray, p_goal_W: np.ndarray, n_W
 
 def solve_swing(kin: ArmKinematics, times: np.ndarray, p_knots: np.ndarray, n_knots: np.ndarray,
                 face: Face, q_first: np.ndarray, qd_first: np.ndarray, q_hit: np.ndarray,
-                t_hit: float, ik: KnotIkParams, at_knot_tolerances: bool = False
-                ) -> JointTrajectory:
+                t_hit: float, ik: KnotIkParams, at_knot_tolerances: bool = False,
+                retries: np.ndarray | None = None) -> JointTrajectory:
     """IK of the swing's knots (the first fixed to q_first) and the C2 spline through them.
 
     Args:
@@ -138,6 +140,7 @@ def solve_swing(kin: ArmKinematics, times: np.ndarray, p_knots: np.ndarray, n_kn
         ik: Tolerances and joint-limit push.
         at_knot_tolerances: A knot the refinement misses is solved by Drake's full IK to the
             knot's own tolerances (the approach's away from the impact), not the IK's.
+        retries: Second starts of the knots' refinement (`swing_guide`), or None.
 
     Returns:
         The knots and spline.
@@ -146,7 +149,7 @@ def solve_swing(kin: ArmKinematics, times: np.ndarray, p_knots: np.ndarray, n_kn
         UnreachablePoseError: A knot no solver reaches.
 
     """
-    guide = swing_guide(times, q_first, q_hit, t_hit, ik)
+    guide = swing_guide(times, q_first, q_hit, t_hit, ik, retries)
     return trajectory_ik(kin, times, p_knots, n_knots, face, qd_start=qd_first,
                          q_first=q_first, guide=guide,
                          refinement=_refinement(kin, ik, at_knot_tolerances))
@@ -245,8 +248,8 @@ def swing_on_branch(kin: ArmKinematics, trajectory: JointTrajectory,
 
 def strike_swing(kin: ArmKinematics, knots: tuple[np.ndarray, np.ndarray, np.ndarray],
                  face: Face, q_first: np.ndarray, qd_first: np.ndarray, q_hit: np.ndarray,
-                 t_hit: float, ik: KnotIkParams, at_knot_tolerances: bool = True
-                 ) -> tuple[np.ndarray, JointTrajectory] | str:
+                 t_hit: float, ik: KnotIkParams, at_knot_tolerances: bool = True,
+                 retries: np.ndarray | None = None) -> tuple[np.ndarray, JointTrajectory] | str:
     """The swing to an impact posture, or why there is none.
 
     The knots are solved (`solve_swing`); a swing whose knots jump between IK branches is
@@ -268,6 +271,8 @@ def strike_swing(kin: ArmKinematics, knots: tuple[np.ndarray, np.ndarray, np.nda
         t_hit: Impact time [s].
         ik: Tolerances, joint-limit push and the jump factor.
         at_knot_tolerances: Try the knots at their own tolerances last.
+        retries: Second starts of the first swing's knots (`swing_guide`; e.g. the plan in
+            force at the knots' times), or None.
 
     Returns:
         (q_hit (7,) [rad], the swing), or the reason of the first attempt: ``"ik_jump: ..."``
@@ -276,7 +281,8 @@ def strike_swing(kin: ArmKinematics, knots: tuple[np.ndarray, np.ndarray, np.nda
     """
     limits = kin.limits.velocity
     try:
-        traj = solve_swing(kin, *knots, face, q_first, qd_first, q_hit, t_hit, ik)
+        traj = solve_swing(kin, *knots, face, q_first, qd_first, q_hit, t_hit, ik,
+                           retries=retries)
         reason = knot_speed_violation(traj, limits, ik.knot_speed_factor)
         if reason is None:
             return q_hit, traj

@@ -78,6 +78,19 @@ class StrikePlan:
         """The base's reference [b (2) m, b-dot (2) m/s, b-double-dot (2) m/s^2] at time t."""
         return np.zeros(6) if self.base is None else self.base.reference(t)
 
+    def swing_at(self, times: np.ndarray, face: Face) -> np.ndarray:
+        """The swing's joint angles at ``times`` (K,) [s], shape (K, 7) [rad].
+
+        Rows outside the swing [t_start, t_end], and every row for another face, are NaN.
+        """
+        q = np.full((len(times), 7), np.nan)
+        if face is not self.face:
+            return q
+        for k, t in enumerate(times):
+            if self.t_start <= t <= self.t_end:
+                q[k] = self.spline.value(t).ravel()
+        return q
+
     def reference(self, t: float) -> np.ndarray:
         """Joint reference [q (7) rad, q-dot (7) rad/s, q-double-dot (7) rad/s^2] at time t."""
         if t < self.t_start:

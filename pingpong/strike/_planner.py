@@ -175,7 +175,8 @@ class StrikePlanner:
         ``reference`` is the arm reference (21,) a started swing continues from (None: from
         the ready posture, at rest). A swing whose knots jump between IK branches is tried
         again on another impact posture and, with ``last_resort``, with the approach's knots
-        at their own tolerances (`strike_swing`).
+        at their own tolerances (`strike_swing`). A knot the refinement misses is refined once
+        more from the previous plan's posture at its time (the same face), before the full IK.
         """
         p = self.params
         q_first = self.q_ready if reference is None else reference[:7]
@@ -187,7 +188,8 @@ class StrikePlanner:
         except UnreachablePoseError as err:
             return f"unreachable: {err}"
         return strike_swing(self.kin, knots, face, q_first, qd_first, q_hit, t_S, p.ik,
-                            at_knot_tolerances=last_resort)
+                            at_knot_tolerances=last_resort,
+                            retries=None if previous is None else previous.swing_at(knots[0], face))
 
     def stance(self, t_now: float, pred: StrikePrediction, base: np.ndarray,
                face: Face | None) -> BaseMotion:
