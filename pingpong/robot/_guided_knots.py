@@ -114,7 +114,8 @@ def guided_knots(kin: ArmKinematics, p_WP: np.ndarray, n_W: np.ndarray, face: Fa
             tolerances = (tuple(guide.tolerances[k]) if refinement.full_at_knot_tolerances
                           else None)
             q_knots[k] = kin.solve_pose(p_WP[k], n_W[k], face, q_seed=q_prev,
-                                        q_previous=q_prev, knot_index=k, tolerances=tolerances)
+                                        q_previous=q_prev, knot_index=k, tolerances=tolerances,
+                                        max_seeds=refinement.full_seeds)
             full += 1
         k += 1
     return q_knots, full

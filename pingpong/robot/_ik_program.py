@@ -20,7 +20,7 @@ from ._model import Face, face_normal_sign
 if TYPE_CHECKING:
     from ._kinematics import ArmKinematics
 
-__all__ = ["full_ik_program"]
+__all__ = ["distinct_seeds", "full_ik_program"]
 
 
 def full_ik_program(kin: ArmKinematics, plant_context: Context, p_WP: np.ndarray,
@@ -67,3 +67,12 @@ def full_ik_program(kin: ArmKinematics, plant_context: Context, p_WP: np.ndarray
         prog.AddQuadraticErrorCost(opts.continuity_weight * np.eye(7),
                                    np.asarray(q_previous), q_arm)
     return ik, q_arm
+
+
+def distinct_seeds(seeds: list[np.ndarray]) -> list[np.ndarray]:
+    """The seeds in order, each once (a repeated seed would fail again), shapes (7,) [rad]."""
+    out: list[np.ndarray] = []
+    for seed in seeds:
+        if not any(np.array_equal(seed, s) for s in out):
+            out.append(seed)
+    return out

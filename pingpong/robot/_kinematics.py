@@ -34,7 +34,7 @@ from ._chain import ArmChain
 from ._clearance import CLEAR_SLACK, ClearanceBound
 from ._dls import dls_loop
 from ._ik_options import IkOptions, select_solver, solver_options
-from ._ik_program import full_ik_program
+from ._ik_program import distinct_seeds, full_ik_program
 from ._lean import lean_geometry
 from ._model import Face, add_arm_and_table, face_normal_sign, joint_limits
 from ._reach import ReachBound, pose_exclusion
@@ -280,6 +280,7 @@ class ArmKinematics:
         q_previous: np.ndarray | None = None,
         knot_index: int = 0,
         tolerances: tuple[float, float] | None = None,
+        max_seeds: int | None = None,
     ) -> np.ndarray:
         """Solve the full IK for one paddle pose.
 
@@ -293,6 +294,8 @@ class ArmKinematics:
             tolerances: (half-width of the blade-centre box [m], normal angle [rad]) of the
                 constraints, and the polish then stops at ``dls_polish`` times them; None: the
                 options' ``position_tolerance`` and ``angle_tolerance``.
+            max_seeds: Try at most this many of the seeds (``q_seed``, the posture, then the
+                robot's seeds; None: all).
 
         Returns:
             q, shape (7,) [rad].
@@ -315,11 +318,8 @@ class ArmKinematics:
                                   face_normal_sign(face), self._stance, checked)
         if excluded is not None:
             raise UnreachablePoseError(knot_index, excluded[0], 0.0, excluded[1])
-        seeds: list[np.ndarray] = []
-        for seed in [self.posture if q_seed is None else np.asarray(q_seed, dtype=float),
-                     self.posture, *self.seeds]:
-            if not any(np.array_equal(seed, s) for s in seeds):  # (a repeat fails again)
-                seeds.append(seed)
+        seeds = distinct_seeds([self.posture if q_seed is None else np.asarray(q_seed, float),
+                                self.posture, *self.seeds])[:max_seeds]
         ik, q_arm = full_ik_program(self, self._plant_context, p_WP, n_W, face, q_previous,
                                     (tol, tol_angle))
         prog = ik.prog()

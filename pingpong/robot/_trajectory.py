@@ -120,6 +120,8 @@ class KnotRefinement:
             from the impact then keeps the slack its refinement had (e.g. a face normal that
             lags the path's by up to the approach's tolerance, near a joint limit), where the
             IK's tolerances may leave only a posture on another branch, or none.
+        full_seeds: The full solver of a knot tries at most this many seeds (the previous
+            knot first; None: all, `ArmKinematics.solve_pose`).
 
     """
 
@@ -128,6 +130,7 @@ class KnotRefinement:
     max_iterations: int | None = None
     check_limit_margin: bool = True
     full_at_knot_tolerances: bool = False
+    full_seeds: int | None = None
 
 
 def _refined(kin: ArmKinematics, start: KnotStart, p_WP: np.ndarray, n_W: np.ndarray,
@@ -190,7 +193,8 @@ def solve_knots(
             q_prev = q_knots[k - 1]
             tolerances = start.stop_tolerances if refinement.full_at_knot_tolerances else None
             q = kin.solve_pose(p_WP[k], n_W[k], face, q_seed=q_prev, q_previous=q_prev,
-                               knot_index=k, tolerances=tolerances)
+                               knot_index=k, tolerances=tolerances,
+                               max_seeds=refinement.full_seeds)
             full += 1
         q_knots[k] = q
     return q_knots, full

@@ -58,16 +58,18 @@ def swing_guide(times: np.ndarray, q_first: np.ndarray, q_hit: np.ndarray, t_hit
     return GuideArrays(np.where(before, 0, 1), blend, pulls, tolerances, retries)
 
 
-def _refinement(kin: ArmKinematics, ik: KnotIkParams, at_knot_tolerances: bool = False
-                ) -> KnotRefinement:
+def _refinement(kin: ArmKinematics, ik: KnotIkParams, at_knot_tolerances: bool = False,
+                improving: bool = False) -> KnotRefinement:
     """The planner's refinement: joint-limit push, no limit-margin check.
 
     ``at_knot_tolerances``: a knot the refinement misses is solved by the full IK to its own
-    tolerances (`KnotRefinement.full_at_knot_tolerances`), not the IK's.
+    tolerances (`KnotRefinement.full_at_knot_tolerances`), not the IK's. ``improving``: the
+    full IK of a knot tries its warm start only (`KnotRefinement.full_seeds`).
     """
     return KnotRefinement(limit_zone=ik.limit_zone, limit_gain=ik.limit_gain,
                           max_iterations=kin.options.dls_max_iterations,
-                          check_limit_margin=False, full_at_knot_tolerances=at_knot_tolerances)
+                          check_limit_margin=False, full_at_knot_tolerances=at_knot_tolerances,
+                          full_seeds=1 if improving else None)
 
 
 def _refine(kin: ArmKinematics, q: np.ndarray, p_WP: np.ndarray, n_W: np.ndarray, face: Face,
@@ -80,7 +82,8 @@ def _refine(kin: ArmKinematics, q: np.ndarray, p_WP: np.ndarray, n_W: np.ndarray
 
 
 def solve_hit(kin: ArmKinematics, q_ready: np.ndarray, p_goal_W: np.ndarray, n_W: np.ndarray,
-              face: Face, q_hit_previous: np.ndarray | None, ik: KnotIkParams) -> np.ndarray:
+              face: Face, q_hit_previous: np.ndarray | None, ik: KnotIkParams,
+              improving: bool = False) -> np.ndarray:
     """Joint angles at the impact.
 
     With the previous plan's impact posture (same face): DLS from it, else Drake's full IK
@@ -96,6 +99,7 @@ def solve_hit(kin: ArmKinematics, q_ready: np.ndarray, p_goal_W: np.ndarray, n_W
         face: The striking face.
         q_hit_previous: The previous plan's impact posture if it used this face, or None.
         ik: Tolerances and joint-limit push.
+        improving: Drake's full IK seeded at the previous posture tries that seed only.
 
     Returns:
         q_hit, shape (7,) [rad].
@@ -109,7 +113,7 @@ def solve_hit(kin: ArmKinematics, q_ready: np.ndarray, p_goal_W: np.ndarray, n_W
         if ok and kin.is_clear(q):
             return q
         return kin.solve_pose(p_goal_W, n_W, face, q_seed=q_hit_previous,
-                              q_previous=q_hit_previous)
+                              q_previous=q_hit_previous, max_seeds=1 if improving else None)
     candidates = [kin.solve_pose(p_goal_W, n_W, face, q_seed=q_ready, q_previous=q_ready)]
     q = q_ready
     for _ in range(4):
@@ -124,7 +128,8 @@ def solve_hit(kin: ArmKinematics, q_ready: np.ndarray, p_goal_W: np.ndarray, n_W
 def solve_swing(kin: ArmKinematics, times: np.ndarray, p_knots: np.ndarray, n_knots: np.ndarray,
                 face: Face, q_first: np.ndarray, qd_first: np.ndarray, q_hit: np.ndarray,
                 t_hit: float, ik: KnotIkParams, at_knot_tolerances: bool = False,
-                retries: np.ndarray | None = None) -> JointTrajectory:
+                retries: np.ndarray | None = None, improving: bool = False
+                ) -> JointTrajectory:
     """IK of the swing's knots (the first fixed to q_first) and the C2 spline through them.
 
     Args:
@@ -141,6 +146,7 @@ def solve_swing(kin: ArmKinematics, times: np.ndarray, p_knots: np.ndarray, n_kn
         at_knot_tolerances: A knot the refinement misses is solved by Drake's full IK to the
             knot's own tolerances (the approach's away from the impact), not the IK's.
         retries: Second starts of the knots' refinement (`swing_guide`), or None.
+        improving: A knot's full IK tries its warm start only (`_refinement`).
 
     Returns:
         The knots and spline.
@@ -152,7 +158,7 @@ def solve_swing(kin: ArmKinematics, times: np.ndarray, p_knots: np.ndarray, n_kn
     guide = swing_guide(times, q_first, q_hit, t_hit, ik, retries)
     return trajectory_ik(kin, times, p_knots, n_knots, face, qd_start=qd_first,
                          q_first=q_first, guide=guide,
-                         refinement=_refinement(kin, ik, at_knot_tolerances))
+                         refinement=_refinement(kin, ik, at_knot_tolerances, improving))
 
 
 def _jump(trajectory: JointTrajectory, velocity_limits: np.ndarray, factor: float
@@ -249,7 +255,8 @@ def swing_on_branch(kin: ArmKinematics, trajectory: JointTrajectory,
 def strike_swing(kin: ArmKinematics, knots: tuple[np.ndarray, np.ndarray, np.ndarray],
                  face: Face, q_first: np.ndarray, qd_first: np.ndarray, q_hit: np.ndarray,
                  t_hit: float, ik: KnotIkParams, at_knot_tolerances: bool = True,
-                 retries: np.ndarray | None = None) -> tuple[np.ndarray, JointTrajectory] | str:
+                 retries: np.ndarray | None = None, improving: bool = False
+                 ) -> tuple[np.ndarray, JointTrajectory] | str:
     """The swing to an impact posture, or why there is none.
 
     The knots are solved (`solve_swing`); a swing whose knots jump between IK branches is
@@ -273,6 +280,8 @@ def strike_swing(kin: ArmKinematics, knots: tuple[np.ndarray, np.ndarray, np.nda
         at_knot_tolerances: Try the knots at their own tolerances last.
         retries: Second starts of the first swing's knots (`swing_guide`; e.g. the plan in
             force at the knots' times), or None.
+        improving: The attempt improves a plan in force that meets the ball: a knot's full IK
+            tries its warm start only, and a swing that jumps is not tried on another branch.
 
     Returns:
         (q_hit (7,) [rad], the swing), or the reason of the first attempt: ``"ik_jump: ..."``
@@ -282,10 +291,10 @@ def strike_swing(kin: ArmKinematics, knots: tuple[np.ndarray, np.ndarray, np.nda
     limits = kin.limits.velocity
     try:
         traj = solve_swing(kin, *knots, face, q_first, qd_first, q_hit, t_hit, ik,
-                           retries=retries)
+                           retries=retries, improving=improving)
         reason = knot_speed_violation(traj, limits, ik.knot_speed_factor)
-        if reason is None:
-            return q_hit, traj
+        if reason is None or improving:
+            return (q_hit, traj) if reason is None else reason
         retry = swing_on_branch(kin, traj, knots, face, qd_first, t_hit, ik)
         if retry is not None:
             return retry

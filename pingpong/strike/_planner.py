@@ -166,7 +166,7 @@ class StrikePlanner:
 
     def _joints(self, knots: tuple[np.ndarray, np.ndarray, np.ndarray], t_S: float,
                 goal: np.ndarray, n_W: np.ndarray, face: Face, previous: StrikePlan | None,
-                reference: np.ndarray | None, last_resort: bool
+                reference: np.ndarray | None, last_resort: bool, improving: bool
                 ) -> tuple[np.ndarray, JointTrajectory] | str:
         """The impact posture and the swing's joint knots, or why there are none.
 
@@ -177,6 +177,8 @@ class StrikePlanner:
         again on another impact posture and, with ``last_resort``, with the approach's knots
         at their own tolerances (`strike_swing`). A knot the refinement misses is refined once
         more from the previous plan's posture at its time (the same face), before the full IK.
+        ``improving`` (the plan in force meets the ball) keeps to the cheap tries: the full
+        IK from its warm start only, no other branch (`strike_swing`).
         """
         p = self.params
         q_first = self.q_ready if reference is None else reference[:7]
@@ -184,11 +186,11 @@ class StrikePlanner:
         try:
             q_hit = solve_hit(self.kin, self.q_ready, goal, n_W, face,
                               previous.q_hit if previous is not None and previous.face is face
-                              else None, p.ik)
+                              else None, p.ik, improving)
         except UnreachablePoseError as err:
             return f"unreachable: {err}"
         return strike_swing(self.kin, knots, face, q_first, qd_first, q_hit, t_S, p.ik,
-                            at_knot_tolerances=last_resort,
+                            at_knot_tolerances=last_resort, improving=improving,
                             retries=None if previous is None else previous.swing_at(knots[0], face))
 
     def stance(self, t_now: float, pred: StrikePrediction, base: np.ndarray,
@@ -239,7 +241,10 @@ class StrikePlanner:
             ``dmp_failed``, ``unreachable``, ``ik_jump``); its latency covers this call. A
             swing not yet started whose knots jump or do not reach, while the plan in force
             misses the predicted ball (`_misses`), is tried last with its knots at their own
-            tolerances (`strike_swing`).
+            tolerances (`strike_swing`). While the plan in force meets the ball, an attempt
+            only improves it and keeps to the cheap tries (a knot's full IK from its warm
+            start alone, no retry on another IK branch): a real loop's planner must not spend
+            camera periods on an improvement.
 
         """
         t0 = time.perf_counter()
@@ -281,10 +286,12 @@ class StrikePlanner:
                                               face, reference if started else None)
         q_first = reference[:7] if started else self.q_ready
         # The last resort (a swing that stalls where a joint limit binds) only for a swing
-        # from the ready posture that replaces a plan missing the ball (or none).
+        # from the ready posture that replaces a plan missing the ball (or none); a plan in
+        # force that meets the ball is improved by the cheap tries only.
+        misses = self._misses(previous, pred)
         swing = self._joints((times, p_knots, n_knots), pred.t_S, goal, req.paddle_normal_W,
                              face, previous, reference if started else None,
-                             not started and self._misses(previous, pred))
+                             not started and misses, not misses)
         if isinstance(swing, str):
             return done(None, swing)
         q_hit, traj = swing
