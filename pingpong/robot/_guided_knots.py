@@ -19,7 +19,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ._dls import knots_kernel, unit_rows
+from ._dls import dls_loop, knots_kernel, unit_rows
 from ._model import Face, face_normal_sign
 
 if TYPE_CHECKING:
@@ -27,6 +27,11 @@ if TYPE_CHECKING:
     from ._trajectory import KnotRefinement
 
 __all__ = ["GuideArrays", "guided_knots"]
+
+# Iterations holding the joints at a limit a step pushes beyond, after the plain ones of a
+# refinement from a knot's second start fall short (a second start is a posture the full IK
+# found, often with a joint at its limit, where plain steps stall).
+RETRY_CLAMP_ITERATIONS = 12
 
 _NO_BOUND = (np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64), np.zeros((0, 3, 3)),
              np.zeros((0, 3)), np.zeros((0, 3)), np.zeros((0, 2), dtype=np.int64))
@@ -130,12 +135,16 @@ def _retried(kin: ArmKinematics, p_WP: np.ndarray, n_W: np.ndarray, face: Face,
     """
     if guide.retries is None or not np.all(np.isfinite(guide.retries[k])):
         return None
-    q, ok = kin.refine_dls(guide.retries[k], p_WP, n_W, face,
-                           stop_tolerances=(float(guide.tolerances[k, 0]),
-                                            float(guide.tolerances[k, 1])),
-                           q_pull=guide.pulls[k], limit_zone=refinement.limit_zone,
-                           limit_gain=refinement.limit_gain,
-                           max_iterations=refinement.max_iterations)
+    opts, limits = kin.options, kin.limits
+    q, ok, _, _ = dls_loop(
+        kin.chain.arrays, np.clip(guide.retries[k], limits.lower, limits.upper), p_WP,
+        n_W / np.linalg.norm(n_W), float(face_normal_sign(face)),
+        (float(guide.tolerances[k, 0]), float(guide.tolerances[k, 1])), guide.pulls[k],
+        (limits.lower, limits.upper, refinement.limit_zone),
+        (refinement.limit_gain, opts.dls_posture_gain, opts.dls_rotation_length,
+         opts.dls_damping**2),
+        opts.dls_max_iterations + 1 if refinement.max_iterations is None
+        else refinement.max_iterations, RETRY_CLAMP_ITERATIONS)
     if ok and refinement.check_limit_margin:
         margin = kin.options.dls_limit_margin
         ok = bool(np.all(q >= kin.limits.lower + margin) and np.all(q <= kin.limits.upper - margin))
