@@ -83,6 +83,22 @@ def test_a_seed_equal_to_an_earlier_one_is_not_run_again():
     assert counting.runs == 1 + len(capped.seeds)
 
 
+def test_max_seeds_caps_the_seeds_run():
+    """``max_seeds=1``: a failing pose runs the solver from its warm start only, once."""
+    capped = ArmKinematics(options=IkOptions(major_iterations=1))
+    counting = _CountingSolver(capped.solver)
+    capped.solver = counting
+    seed = capped.posture + 0.1
+    with pytest.raises(UnreachablePoseError):
+        capped.solve_pose(paper_striking_points_W()["forehand"], N_FORWARD_W, Face.FOREHAND,
+                          q_seed=seed, max_seeds=1)
+    assert counting.runs == 1
+    with pytest.raises(UnreachablePoseError):
+        capped.solve_pose(paper_striking_points_W()["forehand"], N_FORWARD_W, Face.FOREHAND,
+                          q_seed=seed)
+    assert counting.runs == 1 + 2 + len(capped.seeds)  # the seed, the posture, the rest
+
+
 def test_a_chain_without_a_spherical_wrist_gets_no_bound(kin):
     """Offsetting the last joint from the wrist's other axes leaves no wrist point: no bound."""
     chain = kin.chain

@@ -141,6 +141,23 @@ def test_replan_keeps_the_swing_start_and_a_continuous_reference(planner: Strike
     _assert_strikes(planner, plan, p_WS + np.array([0.04, 0.01, -0.03]))
 
 
+def test_a_plan_gives_its_swing_at_knot_times_as_second_starts(planner: StrikePlanner
+                                                                ) -> None:
+    """`StrikePlan.swing_at`: the spline's joint angles inside the swing, NaN outside it and
+    for the other face."""
+    p_WS = paper_striking_points_W()["new_2"]
+    plan = planner.plan_from_prediction(0.0, _prediction(p_WS, 0.5), _ready(planner)).plan
+    assert plan is not None
+    times = np.array([plan.t_start - 0.01, plan.t_start, 0.5 * (plan.t_start + plan.t_end),
+                      plan.t_end, plan.t_end + 0.01])
+    q = plan.swing_at(times, plan.face)
+    assert np.all(np.isnan(q[[0, 4]]))
+    for k in (1, 2, 3):
+        np.testing.assert_array_equal(q[k], plan.spline.value(times[k]).ravel())
+    other = next(f for f in type(plan.face) if f is not plan.face)
+    assert np.all(np.isnan(plan.swing_at(times, other)))
+
+
 def test_a_plan_in_force_misses_a_ball_it_meets_beyond_the_blade(planner: StrikePlanner
                                                                   ) -> None:
     """The planner's last resort replaces only a plan that misses the predicted ball.

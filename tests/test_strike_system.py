@@ -23,7 +23,7 @@ from pingpong.ball import (
 )
 from pingpong.exceptions import ScenarioError
 from pingpong.perception import CameraParams, EstimatorParams, PredictorParams, StrikePrediction
-from pingpong.robot import humanoid
+from pingpong.robot import Face, humanoid
 from pingpong.strike import LatencyParams, PlannerParams, PlanOutcome, StrikeSystem
 from pingpong.strike._system_state import PlanningState
 
@@ -54,11 +54,16 @@ class _StubPlanner:
         self.q_ready = np.zeros(7)
         self.robot = humanoid()
         self.calls: list[tuple[float, StrikePrediction, _StubPlan | None]] = []
+        self.defer = False  # solve a cold posture first (as `StrikePlanner` with defer_cold)
+        self.postures: list[tuple[float, tuple, bool]] = []  # (t_now, postures, defer_cold)
 
     def plan_from_prediction(self, t_now: float, pred: StrikePrediction, reference: np.ndarray,
                              previous: _StubPlan | None = None, base: np.ndarray | None = None,
-                             face: object = None, *, target: np.ndarray | None = None
-                             ) -> PlanOutcome:
+                             face: object = None, *, target: np.ndarray | None = None,
+                             postures: tuple = (), defer_cold: bool = False) -> PlanOutcome:
+        self.postures.append((t_now, postures, defer_cold))
+        if self.defer and defer_cold and previous is None and not postures:
+            return PlanOutcome(None, "posture", 1e-3, pred, posture=(Face.FOREHAND, np.ones(7)))
         self.calls.append((t_now, pred, previous))
         return PlanOutcome(_StubPlan(pred.t_S, pred.p_WS.copy()), None, 0.0, pred)
 
@@ -125,6 +130,29 @@ def _run_fresh(x0: np.ndarray, seed: int) -> tuple:
     _start(diagram, ball, strike, simulator.get_mutable_context(), x0, seed)
     _advance(simulator, strike)
     return _fingerprint(strike, simulator.get_context())
+
+
+def test_a_cold_impact_posture_is_solved_one_attempt_ahead_of_the_plan() -> None:
+    """An attempt that solves only the impact posture makes no plan and does not hold the
+    next prediction back by replan_period; the next attempt plans with that posture; the
+    record keeps the posture attempt's time apart from the plans'."""
+    params = PlannerParams(replan_tolerance=0.01, replan_period=0.03, lock_time=0.0)
+    diagram, ball, strike = _build(params)
+    strike.planner.defer = True
+    simulator = Simulator(diagram)
+    context = simulator.get_mutable_context()
+    _start(diagram, ball, strike, context, _incoming(1)[0], 0)
+    _advance(simulator, strike, 0.026)  # past the first attempt (at 0.024 s)
+    (t0, postures0, defer0), = strike.planner.postures
+    planning = strike._planning(strike.GetMyContextFromRoot(context))
+    assert defer0 and postures0 == () and planning.plan is None
+    assert planning.t_last == -np.inf and planning.postures[0][0] is Face.FOREHAND
+    _advance(simulator, strike)
+    record = strike.record(strike.GetMyContextFromRoot(simulator.get_context()))
+    t1, postures1, _ = strike.planner.postures[1]
+    assert np.array_equal(postures1[0][1], np.ones(7)) and strike.planner.calls[0][0] == t1
+    assert len(record.postures_s) == 1 and record.predictions[0][0] == t0
+    assert record.n_plans == len(strike.planner.calls) >= 2 and record.reason is None
 
 
 def test_replans_only_when_the_striking_point_moves_and_not_too_often() -> None:

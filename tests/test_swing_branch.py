@@ -4,7 +4,9 @@ with the approach's knots solved to their own tolerances."""
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
+import pingpong.strike._knots as knots_module
 from pingpong.robot import ArmKinematics, Face, face_normal_sign, humanoid
 from pingpong.strike import PlannerParams
 from pingpong.strike._knots import (
@@ -70,6 +72,28 @@ def test_a_jumping_swing_is_replanned_onto_a_branch_without_a_jump(
     n_face = face_normal_sign(Face.FOREHAND) * X_WP.rotation().col(2)
     assert np.degrees(np.arccos(np.clip(n_face @ n[-1], -1.0, 1.0))) < 1.0
     np.testing.assert_allclose(swing_new.q_knots[0], q_ready)
+
+
+def test_an_improving_attempt_keeps_to_the_cheap_tries(arm_kinematics: ArmKinematics,
+                                                        monkeypatch: pytest.MonkeyPatch) -> None:
+    """``improving`` (a plan in force meets the ball): the jumping swing is not retried on
+    another branch (a reason, no swing); otherwise the retry gives a swing without a jump."""
+    kin, ik = arm_kinematics, PlannerParams().ik
+    t, p = _KNOTS[:, 0], _KNOTS[:, 1:4]
+    n = _KNOTS[:, 4:7] / np.linalg.norm(_KNOTS[:, 4:7], axis=1, keepdims=True)
+    robot = humanoid()
+    q_ready = kin.solve_pose(robot.ready_p_WP, robot.ready_n_forehand_W, Face.FOREHAND)
+    seed = np.radians(_Q_HIT_SEED_DEG)
+    q_hit = kin.solve_pose(p[-1], n[-1], Face.FOREHAND, q_seed=seed, q_previous=seed)
+    retries = []
+    monkeypatch.setattr(knots_module, "swing_on_branch",
+                        lambda *a: retries.append(1) or swing_on_branch(*a))
+    args = (kin, (t, p, n), Face.FOREHAND, q_ready, np.zeros(7), q_hit, t[-1], ik)
+    assert isinstance(strike_swing(*args, at_knot_tolerances=False, improving=True), str)
+    assert not retries
+    retried = strike_swing(*args, at_knot_tolerances=False)
+    assert retries and not isinstance(retried, str)
+    assert knot_speed_violation(retried[1], kin.limits.velocity, ik.knot_speed_factor) is None
 
 
 def _swing_on_the_other_branch(kin: ArmKinematics):

@@ -115,6 +115,8 @@ class PlanOutcome:
         reason: Why no plan was made (None if planned).
         latency_s: Wall-clock time of the attempt [s].
         prediction: The prediction used, or None.
+        posture: (face, impact posture (7,) [rad]) of an attempt that only solved a cold
+            impact posture (``defer_cold``: the plan follows at the next attempt), or None.
 
     """
 
@@ -122,3 +124,4 @@ class PlanOutcome:
     reason: str | None
     latency_s: float
     prediction: StrikePrediction | None = None
+    posture: tuple[Face, np.ndarray] | None = None

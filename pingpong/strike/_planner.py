@@ -18,6 +18,7 @@ Before the swing starts (``swing_time`` before t_S) the arm holds the ready post
 
 from __future__ import annotations
 
+import dataclasses
 import time
 
 import numpy as np
@@ -166,8 +167,8 @@ class StrikePlanner:
 
     def _joints(self, knots: tuple[np.ndarray, np.ndarray, np.ndarray], t_S: float,
                 goal: np.ndarray, n_W: np.ndarray, face: Face, previous: StrikePlan | None,
-                reference: np.ndarray | None, last_resort: bool, improving: bool
-                ) -> tuple[np.ndarray, JointTrajectory] | str:
+                reference: np.ndarray | None, last_resort: bool, improving: bool,
+                q_hit_near: np.ndarray | None) -> tuple[np.ndarray, JointTrajectory] | str:
         """The impact posture and the swing's joint knots, or why there are none.
 
         ``knots`` are the swing's times (K,) [s], blade centres (K, 3) [m] and normals (K, 3);
@@ -178,20 +179,52 @@ class StrikePlanner:
         at their own tolerances (`strike_swing`). A knot the refinement misses is refined once
         more from the previous plan's posture at its time (the same face), before the full IK.
         ``improving`` (the plan in force meets the ball) keeps to the cheap tries: the full
-        IK from its warm start only, no other branch (`strike_swing`).
+        IK from its warm start only, no other branch (`strike_swing`). ``q_hit_near`` is an
+        impact posture of this face from an earlier attempt (None: the previous plan's, if
+        of this face).
         """
         p = self.params
         q_first = self.q_ready if reference is None else reference[:7]
         qd_first = np.zeros(7) if reference is None else reference[7:14]
         try:
             q_hit = solve_hit(self.kin, self.q_ready, goal, n_W, face,
-                              previous.q_hit if previous is not None and previous.face is face
-                              else None, p.ik, improving)
+                              q_hit_near, p.ik, improving)
         except UnreachablePoseError as err:
             return f"unreachable: {err}"
         return strike_swing(self.kin, knots, face, q_first, qd_first, q_hit, t_S, p.ik,
                             at_knot_tolerances=last_resort, improving=improving,
                             retries=None if previous is None else previous.swing_at(knots[0], face))
+
+    def _stance_goal(self, t_now: float, pred: StrikePrediction, base: np.ndarray | None,
+                     face: Face | None, req: FastRequirement
+                     ) -> tuple[BaseMotion | None, np.ndarray]:
+        """The stance's move and the blade centre's goal.
+
+        Returns the move (None: no stepping base) and the goal (3,) [m] in the nominal-stance
+        frame; the IK scene is set to the stance (and the trunk's lean).
+        """
+        motion = None
+        if self.robot.stepping is not None and base is not None:
+            motion = self.stance(t_now, pred, base, face)
+        offset = np.zeros(3) if motion is None else motion.offset_W
+        self.kin.set_stance(np.zeros(2) if motion is None else motion.stance,
+                            0.0 if motion is None else motion.lean_angle)
+        return motion, pred.p_WS - offset - self.ball_params.radius * req.paddle_normal_W
+
+    def _cold_posture(self, goal: np.ndarray, req: FastRequirement, face: Face
+                      ) -> dict[str, object]:
+        """The fields of an outcome that solves only a cold impact posture.
+
+        The posture is `solve_hit`'s from the ready posture: the ``posture`` field, or the
+        ``reason`` it is unreachable.
+        """
+        try:
+            q_hit = solve_hit(self.kin, self.q_ready, goal, req.paddle_normal_W, face, None,
+                              self.params.ik)
+        except UnreachablePoseError as err:
+            return {"reason": f"unreachable: {err}"}
+        return {"reason": "posture: the impact posture solved; the plan follows",
+                "posture": (face, q_hit)}
 
     def stance(self, t_now: float, pred: StrikePrediction, base: np.ndarray,
                face: Face | None) -> BaseMotion:
@@ -218,6 +251,8 @@ class StrikePlanner:
         face: Face | None = None,
         *,
         target: np.ndarray | None = None,
+        postures: tuple[tuple[Face, np.ndarray], ...] = (),
+        defer_cold: bool = False,
     ) -> PlanOutcome:
         """Plan (or re-plan) a strike for a striking-point prediction.
 
@@ -235,6 +270,14 @@ class StrikePlanner:
                 stays at the nominal stance).
             face: The face the stance is chosen for (e.g. by `choose_strike_point`).
             target: The landing target (3,) [m] in W (None: ``planner.landing_target``).
+            postures: Impact postures (face, q (7,) [rad]) of earlier attempts of this ball
+                (`PlanOutcome.posture`); the impact posture starts from the face's (unless the
+                previous plan is of that face).
+            defer_cold: An attempt whose impact posture would be solved cold (no previous
+                plan of the face, no posture of it) solves only that posture and returns it
+                (`PlanOutcome.posture`, no plan): the next attempt plans from it. A real
+                loop's planner then spends one camera period on Drake's full IK and the
+                next on the plan.
 
         Returns:
             The outcome (a plan, or the reason there is none: ``too_late``, ``no_return``,
@@ -262,15 +305,12 @@ class StrikePlanner:
             req = self._requirement(pred, previous, target)
         except StrikeError as err:
             return done(None, f"no_return: {err}")
-        motion = None
-        if self.robot.stepping is not None and base is not None:
-            motion = self.stance(t_now, pred, base, face)
-        offset = np.zeros(3) if motion is None else motion.offset_W
-        # The IK scene sees the table from the stance (and the trunk at the lean).
-        self.kin.set_stance(np.zeros(2) if motion is None else motion.stance,
-                            0.0 if motion is None else motion.lean_angle)
-        goal = pred.p_WS - offset - self.ball_params.radius * req.paddle_normal_W
+        motion, goal = self._stance_goal(t_now, pred, base, face, req)
         face = self.method.face(self.model, goal)
+        q_hit_near = (previous.q_hit if previous is not None and previous.face is face
+                      else next((q for f, q in postures if f is face), None))
+        if defer_cold and q_hit_near is None:
+            return dataclasses.replace(done(None), **self._cold_posture(goal, req, face))
         if started:
             t_start, x_start = previous.swing_start
         else:
@@ -291,7 +331,7 @@ class StrikePlanner:
         misses = self._misses(previous, pred)
         swing = self._joints((times, p_knots, n_knots), pred.t_S, goal, req.paddle_normal_W,
                              face, previous, reference if started else None,
-                             not started and misses, not misses)
+                             not started and misses, not misses, q_hit_near)
         if isinstance(swing, str):
             return done(None, swing)
         q_hit, traj = swing

@@ -27,6 +27,8 @@ class PlannerRecord(Immutable):
         plans: Every accepted plan, in order.
         predictions: (time [s], prediction) of every prediction made.
         last_estimate: (time [s], ball estimate (9,)) behind the last prediction, or None.
+        postures_s: Wall-clock time of each attempt that solved only an impact posture, the
+            plan following at the next attempt (`pingpong.strike.PlanOutcome.posture`) [s].
 
     """
 
@@ -37,6 +39,7 @@ class PlannerRecord(Immutable):
     plans: tuple[StrikePlan, ...] = ()
     predictions: tuple[tuple[float, StrikePrediction], ...] = ()
     last_estimate: tuple[float, np.ndarray] | None = None
+    postures_s: tuple[float, ...] = ()
 
     def failed(self, reason: str | None) -> PlannerRecord:
         """This record after an attempt that made no plan, for ``reason``."""
@@ -50,6 +53,10 @@ class PlannerRecord(Immutable):
         """This record after a prediction at time t [s] from the estimate x_est (9,) at t_est."""
         return dataclasses.replace(self, predictions=(*self.predictions, (t, pred)),
                                    last_estimate=(t_est, x_est))
+
+    def posture_solved(self, latency_s: float) -> PlannerRecord:
+        """This record after an attempt that solved only an impact posture in ``latency_s``."""
+        return dataclasses.replace(self, postures_s=(*self.postures_s, latency_s))
 
     def planned(self, plan: StrikePlan, latency_s: float) -> PlannerRecord:
         """This record after an accepted plan that took ``latency_s`` [s]."""

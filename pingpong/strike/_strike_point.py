@@ -25,6 +25,7 @@ them), ``no_bounce`` (no crossing after a bounce on the robot's half), ``double_
 from __future__ import annotations
 
 import dataclasses
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -34,7 +35,12 @@ from pingpong.robot import Face, RobotDescription
 
 from ._choice_kernel import REASONS, choice_arrays, choice_kernel
 
-__all__ = ["StrikePoint", "candidate_planes", "choose_strike_point"]
+if TYPE_CHECKING:
+    from pingpong.perception import BallEstimator
+
+    from ._planner import StrikePlanner
+
+__all__ = ["StrikePoint", "candidate_planes", "choose_on_estimate", "choose_strike_point"]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -131,3 +137,20 @@ def choose_strike_point(
     stance = np.array([s_x, s_y]) if stepping else np.zeros(2)
     return StrikePoint(float(ys[k]), t_now + float(cross.t[k]), cross.X[k, 0:3].copy(), faces[f],
                        stance, margin, score, float(theta))
+
+
+def choose_on_estimate(planner: StrikePlanner, predictor: PredictorParams, est: BallEstimator,
+                       base: np.ndarray, t_first: float, previous: StrikePoint | None
+                       ) -> StrikePoint | str:
+    """The striking point on a ball filter's flight (`choose_strike_point`), for a planner.
+
+    A ball the estimate saw bounce twice on the robot's half is no longer playable. The base
+    (as ``choose_strike_point``'s) may move from the first prediction's time ``t_first`` [s]
+    plus the robot's reaction time.
+    """
+    if est.n_bounces_near > 1:
+        return "double_bounce"
+    return choose_strike_point(
+        est.x, float(est.t), est.n_bounces_near > 0, planner.robot, planner.method.faces(),
+        base, planner.ball_params, predictor, planner.params.min_swing_time,
+        t_base_free=t_first + planner.robot.reaction_time, previous=previous)

@@ -50,7 +50,7 @@ from pingpong.perception import (
     predict_strike,
     sample_camera,
 )
-from pingpong.robot import RobotLayout
+from pingpong.robot import Face, RobotLayout
 from sadmp import SADMPError
 
 from ._footwork import base_state
@@ -58,7 +58,7 @@ from ._latency import LatencyParams
 from ._plan import StrikePlan
 from ._planner import StrikePlanner
 from ._record import PlannerRecord
-from ._strike_point import StrikePoint, choose_strike_point
+from ._strike_point import choose_on_estimate
 from ._system_state import (
     CameraState,
     EstimateState,
@@ -307,7 +307,7 @@ class StrikeSystem(LeafSystem):
         if est.x[4] >= 0.0 or (predictor.strike_point != "flight"
                                and est.x[1] < predictor.y_strike):
             return  # the ball moves away from the robot, or has passed the hitting plane
-        t0 = time.perf_counter()
+        t0, t_last = time.perf_counter(), planning.t_last
         planning = dataclasses.replace(planning, t_last=t, t_first=min(planning.t_first, t))
         stepping = self.planner.robot.stepping is not None and self.layout is not None
         reference, base_ref = planning.reference(t_plan, self._ready)
@@ -327,12 +327,17 @@ class StrikeSystem(LeafSystem):
         try:
             out = self.planner.plan_from_prediction(
                 t_plan, pred, reference, plan, base if stepping else None,
-                None if choice is None else choice.face, target=planning.target)
+                None if choice is None else choice.face, target=planning.target,
+                postures=planning.postures,
+                defer_cold=pred.t_S - t_plan - self.period >= p.min_swing_time)
         except _PLANNER_ERRORS as err:  # a bug must not end the simulation
             _LOG.warning("planner failed at t=%.4f s: %r", t, err, exc_info=True)
             self._fail(state, record, f"planner_error: {err!r}")
             return
         latency = time.perf_counter() - t0
+        if out.posture is not None:  # the plan follows at the next attempt
+            self._keep_posture(state, planning, t_last, out.posture, record, latency)
+            return
         if out.plan is None:
             self._fail(state, record, out.reason)
             return
@@ -359,7 +364,8 @@ class StrikeSystem(LeafSystem):
         """
         choice, bounced = None, est.n_bounces > 0
         if predictor.strike_point == "flight":
-            choice = self._choose(predictor, est, base, planning.t_first, planning.choice)
+            choice = choose_on_estimate(self.planner, predictor, est, base,
+                                        planning.t_first, planning.choice)
             bounced = est.n_bounces_near > 0
             if isinstance(choice, str):
                 state.get_mutable_abstract_state(self._planning_index).set_value(planning)
@@ -376,19 +382,14 @@ class StrikeSystem(LeafSystem):
                        "hitting plane after a bounce")
         return pred, planning
 
-    def _choose(self, predictor: PredictorParams, est: BallEstimator, base: np.ndarray,
-                t_first: float, previous: StrikePoint | None) -> StrikePoint | str:
-        """The striking point on the estimate's flight (`choose_strike_point`).
-
-        A ball the estimate saw bounce twice on the robot's half is no longer playable.
-        """
-        if est.n_bounces_near > 1:
-            return "double_bounce"
-        planner = self.planner
-        return choose_strike_point(
-            est.x, float(est.t), est.n_bounces_near > 0, planner.robot, planner.method.faces(),
-            base, planner.ball_params, predictor, planner.params.min_swing_time,
-            t_base_free=t_first + planner.robot.reaction_time, previous=previous)
+    def _keep_posture(self, state: State, planning: PlanningState, t_last: float,
+                      posture: tuple[Face, np.ndarray], record: PlannerRecord, latency: float
+                      ) -> None:
+        """Keep a posture solved ahead of its plan; ``t_last`` stays (not a replan_period)."""
+        self._set_record(state, record.posture_solved(latency))
+        state.get_mutable_abstract_state(self._planning_index).set_value(dataclasses.replace(
+            planning, t_last=t_last,
+            postures=(*(x for x in planning.postures if x[0] is not posture[0]), posture)))
 
     def _set_record(self, state: State, record: PlannerRecord) -> None:
         state.get_mutable_abstract_state(self._record_index).set_value(record)

@@ -10,6 +10,7 @@ import numpy as np
 
 from pingpong._immutable import Immutable
 from pingpong.perception import BallEstimator
+from pingpong.robot import Face
 
 from ._plan import StrikePlan
 from ._strike_point import StrikePoint
@@ -51,6 +52,8 @@ class PlanningState(Immutable):
         pending: A plan computed but not yet in effect, and the time it takes effect [s]
             (the planning latency and the actuation delay), or None.
         target: This ball's landing target (x, y, z) [m] in W (None: the planner's).
+        postures: Impact postures (face, q (7,) [rad]) solved ahead of a plan
+            (`pingpong.strike.PlanOutcome.posture`).
     """
 
     plan: StrikePlan | None
@@ -60,6 +63,7 @@ class PlanningState(Immutable):
     hold: StrikePlan | None = None
     pending: tuple[float, StrikePlan] | None = None
     target: np.ndarray | None = None
+    postures: tuple[tuple[Face, np.ndarray], ...] = ()
 
     def _due(self, t: float) -> bool:
         """A pending plan's time has come at t [s]."""
