@@ -125,9 +125,10 @@ def arm_real_time_factor(repeats: int = 5, duration: float = 2.0) -> list[float]
 
 
 @contextlib.contextmanager
-def counting_full_solves(counts: list[int], attempts: list[tuple[float, bool]]):
+def counting_full_solves(counts: list[int], attempts: list[tuple[float, str]]):
     """Append to ``counts`` the full IK solves (``solve_pose`` calls) of each planning attempt,
-    and to ``attempts`` its latency [s] and whether it gave a plan.
+    and to ``attempts`` its latency [s] and what it gave: "plan", "posture" (an impact posture
+    solved ahead of its plan, `PlanOutcome.posture`) or "none".
 
     (Wrappers around `ArmKinematics.solve_pose` and `StrikePlanner.plan_from_prediction` in
     this process; they count and change nothing.)
@@ -148,8 +149,9 @@ def counting_full_solves(counts: list[int], attempts: list[tuple[float, bool]]):
             return out
         finally:
             counts.append(current[0])
-            attempts.append((time.perf_counter() - t0 if out is None else out.latency_s,
-                             out is not None and out.plan is not None))
+            kind = ("none" if out is None or (out.plan is None and out.posture is None)
+                    else "plan" if out.plan is not None else "posture")
+            attempts.append((time.perf_counter() - t0 if out is None else out.latency_s, kind))
 
     ArmKinematics.solve_pose, StrikePlanner.plan_from_prediction = counted_solve, counted_plan
     try:
@@ -159,7 +161,7 @@ def counting_full_solves(counts: list[int], attempts: list[tuple[float, bool]]):
 
 
 def rally_inline(scenario_name: str, count: int, full_solves: list[int],
-                 attempts: list[tuple[float, bool]]) -> tuple[dict, list]:
+                 attempts: list[tuple[float, str]]) -> tuple[dict, list]:
     """Evaluate ``count`` balls in this process (1 worker): (summary, evaluated balls).
 
     ``full_solves`` and ``attempts`` receive each planning attempt's full IK solves, latency
@@ -186,25 +188,44 @@ def full_solve_rows(counts: list[int]) -> tuple[list[tuple[str, str, str, str]],
              "")], stats
 
 
-def attempt_rows(attempts: list[tuple[float, bool]], solves: list[int], t_ik: float
+def attempt_rows(attempts: list[tuple[float, str]], solves: list[int], t_ik: float
                  ) -> tuple[list[tuple[str, str, str, str]], dict]:
-    """The latency over every planning attempt, failed ones included (no target of its own),
-    and the attempts longer than one camera period with their full IK solves."""
+    """The latency over every planning attempt (no target of its own): plans, impact postures
+    solved ahead of their plan, and failed attempts; and the attempts longer than one camera
+    period with their full IK solves."""
     lat = np.array([a[0] for a in attempts])
-    failed = int(sum(not a[1] for a in attempts))
-    stats = {"attempts": int(lat.size), "failed": failed, "median_s": float(np.median(lat)),
-             "p95_s": float(np.percentile(lat, 95)), "p99_s": float(np.percentile(lat, 99)),
-             "max_s": float(lat.max())}
+    kinds = [a[1] for a in attempts]
+    failed, postures = kinds.count("none"), kinds.count("posture")
+    stats = {"attempts": int(lat.size), "failed": failed, "postures": postures,
+             "median_s": float(np.median(lat)), "p95_s": float(np.percentile(lat, 95)),
+             "p99_s": float(np.percentile(lat, 99)), "max_s": float(lat.max())}
     figure = " / ".join(f"{stats[k] * 1e3:.2f}" for k in ("median_s", "p95_s", "p99_s", "max_s"))
-    slow = {ok: sorted((n for (t, good), n in zip(attempts, solves, strict=True)
-                        if good == ok and t > LATENCY_TARGET_P99_S), reverse=True)
-            for ok in (True, False)}
-    stats["slow_plans_solves"], stats["slow_failed_solves"] = slow[True], slow[False]
-    return [(f"planning attempts, failed ones included: median / p95 / p99 / max ({lat.size}, "
-             f"{failed} failed)", f"{figure} ms", f"{stats['p99_s'] / t_ik:.1f}x (p99)", ""),
-            (f"attempts over {LATENCY_TARGET_P99_S * 1e3:.1f} ms: plans / failed (full IK "
-             "solves of each)", f"{len(slow[True])} {slow[True]} / {len(slow[False])} "
-             f"{slow[False]}", "", "")], stats
+    slow = {kind: sorted((n for (t, k), n in zip(attempts, solves, strict=True)
+                          if k == kind and t > LATENCY_TARGET_P99_S), reverse=True)
+            for kind in ("plan", "posture", "none")}
+    stats["slow_plans_solves"], stats["slow_failed_solves"] = slow["plan"], slow["none"]
+    stats["slow_postures"] = len(slow["posture"])
+    post = np.array([t for t, k in attempts if k == "posture"])
+    rows = [(f"planning attempts, all: median / p95 / p99 / max ({lat.size}: {failed} failed, "
+             f"{postures} impact postures ahead of their plan)", f"{figure} ms",
+             f"{stats['p99_s'] / t_ik:.1f}x (p99)", "")]
+    if post.size:
+        stats["posture_median_s"] = float(np.median(post))
+        stats["posture_max_s"] = float(post.max())
+        rows.append((f"impact postures ahead of their plan: median / max ({post.size})",
+                     f"{np.median(post) * 1e3:.2f} / {post.max() * 1e3:.2f} ms",
+                     f"{np.median(post) / t_ik:.1f}x", ""))
+    rows.append((f"attempts over {LATENCY_TARGET_P99_S * 1e3:.1f} ms: plans / postures / failed "
+                 "(how many had n full IK solves: n x count)",
+                 f"{len(slow['plan'])} ({_tally(slow['plan'])}) / {len(slow['posture'])} / "
+                 f"{len(slow['none'])} ({_tally(slow['none'])})", "", ""))
+    return rows, stats
+
+
+def _tally(counts: list[int]) -> str:
+    """"n x count" for each number n of full IK solves, fewest first ("-" if none)."""
+    values, tallies = np.unique(np.array(counts, dtype=int), return_counts=True)
+    return ", ".join(f"{v} x {c}" for v, c in zip(values, tallies, strict=True)) or "-"
 
 
 def latency_rows(done: list, t_ik: float) -> tuple[list[tuple[str, str, str, str]], dict]:
@@ -304,7 +325,7 @@ def main() -> None:
     # that a load that changes during the run weighs on them as on the balls.
     ik_samples, rt_samples = full_ik_solve_s(args.scenario), arm_real_time_factor()
     full_solves: list[int] = []
-    attempts: list[tuple[float, bool]] = []
+    attempts: list[tuple[float, str]] = []
     _, done = rally_inline(args.scenario, args.count, full_solves, attempts)
     ik_samples += full_ik_solve_s(args.scenario)
     rt_samples += arm_real_time_factor()
