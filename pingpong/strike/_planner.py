@@ -310,7 +310,8 @@ class StrikePlanner:
         q_hit_near = (previous.q_hit if previous is not None and previous.face is face
                       else next((q for f, q in postures if f is face), None))
         if defer_cold and q_hit_near is None:
-            return dataclasses.replace(done(None), **self._cold_posture(goal, req, face))
+            fields = self._cold_posture(goal, req, face)  # (before the latency is taken)
+            return dataclasses.replace(done(None), **fields)
         if started:
             t_start, x_start = previous.swing_start
         else:
