@@ -25,14 +25,20 @@ def select_solver() -> SolverInterface:
     raise RuntimeError("neither SNOPT nor IPOPT is available in this pydrake build")
 
 
-def solver_options(solver: SolverInterface, major_iterations: int) -> SolverOptions:
-    """The solver's iteration cap (`IkOptions.major_iterations`) as Drake solver options."""
-    options = SolverOptions()
+def solver_options(solver: SolverInterface, options: IkOptions) -> SolverOptions:
+    """The full solver's options from `IkOptions`.
+
+    The iteration cap (``major_iterations``) and, for SNOPT, the optimality tolerance
+    (``optimality_tolerance``), as Drake solver options.
+    """
+    out = SolverOptions()
     if solver.solver_id() == SnoptSolver.id():
-        options.SetOption(solver.solver_id(), "Major iterations limit", int(major_iterations))
+        out.SetOption(solver.solver_id(), "Major iterations limit", int(options.major_iterations))
+        out.SetOption(solver.solver_id(), "Major optimality tolerance",
+                      float(options.optimality_tolerance))
     else:
-        options.SetOption(solver.solver_id(), "max_iter", int(major_iterations))
-    return options
+        out.SetOption(solver.solver_id(), "max_iter", int(options.major_iterations))
+    return out
 
 
 @dataclasses.dataclass
@@ -64,6 +70,13 @@ class IkOptions:
             below it, while the runs that fail (the next seed is tried, or the pose is
             unreachable) ran on for up to 0.3 s each at the solver's own cap; a cap of 100
             already stops a cold solve of a paper striking point short of its tolerance.
+        optimality_tolerance: SNOPT's "Major optimality tolerance" (its own default is
+            1e-6; IPOPT keeps its own). The
+            constraints (blade box, normal angle, distance) are met to the feasibility
+            tolerance either way and the solution is then polished by the refinement; only
+            the posture and continuity costs are minimised less finely. At 1e-4 a replay of
+            the 2043 full solves of 100 rally balls (`tests/benchmarks/bench_ik_tolerance.py`)
+            takes 8 % less time in the successful runs and less than half in the failed ones.
 
     """
 
@@ -81,5 +94,6 @@ class IkOptions:
     dls_limit_margin: float = 0.05
     dls_clamp_iterations: int = 0
     major_iterations: int = 300
+    optimality_tolerance: float = 1e-4
 
 

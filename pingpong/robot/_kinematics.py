@@ -105,7 +105,7 @@ class ArmKinematics:
         self.world_frame = self.plant.world_frame()
         self.limits = joint_limits(self.plant, self.scene.robot)
         self.solver = select_solver()
-        self._solver_options = solver_options(self.solver, self.options.major_iterations)
+        self._solver_options = solver_options(self.solver, self.options)
         _LOGGER.info("arm IK solver: %s", self.solver.solver_id().name())
         self.chain = ArmChain.from_plant(
             self.plant, self._plant_context, self.scene.robot.arm_joints, self.paddle_frame,
