@@ -161,20 +161,6 @@ def solve_swing(kin: ArmKinematics, times: np.ndarray, p_knots: np.ndarray, n_kn
                          refinement=_refinement(kin, ik, at_knot_tolerances, improving))
 
 
-def _starts_on_side(trajectory: JointTrajectory, k: int, side: int) -> np.ndarray:
-    """A swing's knots on one side of its jump as second starts of another swing's knots.
-
-    The jump lies between knots k and k + 1; side 0 keeps the knots up to k, side 1 those from
-    k + 1; the rest are NaN. Shape (K, 7) [rad].
-    """
-    starts = np.array(trajectory.q_knots, dtype=float)
-    if side == 0:
-        starts[k + 1:] = np.nan
-    else:
-        starts[:k + 1] = np.nan
-    return starts
-
-
 def _jump(trajectory: JointTrajectory, velocity_limits: np.ndarray, factor: float
           ) -> tuple[int, int, float] | None:
     """The fastest joint move between knots over ``factor`` x its limit: (knot k, joint, speed)."""
@@ -230,9 +216,8 @@ def swing_on_branch(kin: ArmKinematics, trajectory: JointTrajectory,
     branch than the impact posture chosen alone (`solve_hit`), or into a joint limit where
     only the other branch goes on. The impact posture is solved again near knot k (the
     approach's branch), then near knot k + 1 (the branch the knots jumped to), and the knots
-    with it (`solve_swing`, the jumping swing's knots on that side of the jump their second
-    starts); the first swing without a jump is returned. None when the jump lies after the
-    impact, or every candidate still jumps or has no posture.
+    with it (`solve_swing`); the first swing without a jump is returned. None when the jump
+    lies after the impact, or every candidate still jumps or has no posture.
 
     Args:
         kin: The arm's kinematics.
@@ -256,13 +241,12 @@ def swing_on_branch(kin: ArmKinematics, trajectory: JointTrajectory,
         return None
     times, p_knots, n_knots = knots
     i_hit = int(np.argmin(np.abs(times - t_hit)))
-    for side, q_seed in enumerate(trajectory.q_knots[jump[0]:jump[0] + 2]):
+    for q_seed in trajectory.q_knots[jump[0]:jump[0] + 2]:
         q_hit = _hit_near(kin, q_seed, p_knots[i_hit], n_knots[i_hit], face, ik)
         if q_hit is None:
             continue
         swing = solve_swing(kin, times, p_knots, n_knots, face, trajectory.q_knots[0],
-                            qd_first, q_hit, t_hit, ik,
-                            retries=_starts_on_side(trajectory, jump[0], side))
+                            qd_first, q_hit, t_hit, ik)
         if _jump(swing, kin.limits.velocity, ik.knot_speed_factor) is None:
             return q_hit, swing
     return None
@@ -320,7 +304,7 @@ def strike_swing(kin: ArmKinematics, knots: tuple[np.ndarray, np.ndarray, np.nda
         return reason
     try:
         traj = solve_swing(kin, *knots, face, q_first, qd_first, q_hit, t_hit, ik,
-                           at_knot_tolerances=True, retries=retries)
+                           at_knot_tolerances=True)
     except UnreachablePoseError:
         return reason
     if knot_speed_violation(traj, limits, ik.knot_speed_factor) is None:
