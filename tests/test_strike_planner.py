@@ -7,6 +7,7 @@ import dataclasses
 import numpy as np
 import pytest
 
+import pingpong.strike._planner as planner_module
 from pingpong.ball import DEFAULT_SUBSET, BallParams, load_ball_states, state_from_record
 from pingpong.exceptions import ScenarioError
 from pingpong.perception import StrikePrediction, predict_strike
@@ -156,6 +157,34 @@ def test_a_plan_gives_its_swing_at_knot_times_as_second_starts(planner: StrikePl
         np.testing.assert_array_equal(q[k], plan.spline.value(times[k]).ravel())
     other = next(f for f in type(plan.face) if f is not plan.face)
     assert np.all(np.isnan(plan.swing_at(times, other)))
+
+
+def test_a_cold_impact_posture_is_solved_first_and_the_plan_follows_from_it(
+        planner: StrikePlanner, monkeypatch: pytest.MonkeyPatch) -> None:
+    """``defer_cold`` without a posture of the face: only the impact posture (`solve_hit` from
+    the ready posture), its time in the latency; with it, the plan starts its impact posture
+    there (and is the plan made without deferring, to the refinement's tolerance)."""
+    p_WS = paper_striking_points_W()["new_2"]
+    clock = [0.0]
+    solve_hit = planner_module.solve_hit
+
+    def slow_solve_hit(*args, **kwargs):
+        clock[0] += 1.0  # one "second" per impact posture
+        return solve_hit(*args, **kwargs)
+
+    monkeypatch.setattr(planner_module, "solve_hit", slow_solve_hit)
+    monkeypatch.setattr(planner_module.time, "perf_counter", lambda: clock[0])
+    pred = _prediction(p_WS, 0.5)
+    out = planner.plan_from_prediction(0.0, pred, _ready(planner), defer_cold=True)
+    assert out.plan is None and out.posture is not None and out.reason.startswith("posture")
+    assert out.latency_s == 1.0
+    face, q_hit = out.posture
+    plan = planner.plan_from_prediction(0.0, pred, _ready(planner), postures=(out.posture,),
+                                        defer_cold=True).plan
+    direct = planner.plan_from_prediction(0.0, pred, _ready(planner)).plan
+    assert plan is not None and plan.face is face is direct.face
+    np.testing.assert_allclose(plan.q_hit, q_hit, atol=1e-3)
+    np.testing.assert_allclose(plan.q_hit, direct.q_hit, atol=1e-3)
 
 
 def test_a_plan_in_force_misses_a_ball_it_meets_beyond_the_blade(planner: StrikePlanner
