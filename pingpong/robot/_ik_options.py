@@ -70,14 +70,17 @@ class IkOptions:
             below it, while the runs that fail (the next seed is tried, or the pose is
             unreachable) ran on for up to 0.3 s each at the solver's own cap; a cap of 100
             already stops a cold solve of a paper striking point short of its tolerance.
-        optimality_tolerance: SNOPT's "Major optimality tolerance" (its own default is
-            1e-6; IPOPT keeps its own). The
-            constraints (blade box, normal angle, distance) are met to the feasibility
-            tolerance either way and the solution is then polished by the refinement; only
-            the posture and continuity costs are minimised less finely. At 1e-4 a replay of
-            the 2043 full solves of 100 rally balls (`tests/benchmarks/bench_ik_tolerance.py`)
-            takes 8 % less time in the successful runs and less than half in the failed ones.
-
+        optimality_tolerance: SNOPT's "Major optimality tolerance" (IPOPT keeps its own).
+            The default is SNOPT's own, 1e-6. The constraints (blade box, normal angle,
+            distance) are met to the feasibility tolerance either way, and the solution is
+            polished by the refinement; a looser tolerance minimises only the posture and
+            continuity costs less finely. `tests/benchmarks/bench_ik_tolerance.py` replays
+            the full solves of 100 rally balls under tolerances: at 1e-4 the successful runs
+            take 8 % less time and the failed ones less than half, but the solutions move
+            (by over 0.1 rad in 1 % of them) and so do outcomes: the 100 balls of `rally`,
+            `rally_fixed`, `rally_industrial` and the 11 serves keep their rates, while one
+            of the three balls of ``tests/test_aim.py`` with the mirror face is no longer
+            returned.
     """
 
     position_tolerance: float = 2e-4
@@ -94,6 +97,6 @@ class IkOptions:
     dls_limit_margin: float = 0.05
     dls_clamp_iterations: int = 0
     major_iterations: int = 300
-    optimality_tolerance: float = 1e-4
+    optimality_tolerance: float = 1e-6
 
 
