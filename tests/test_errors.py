@@ -109,7 +109,7 @@ CASES = [
     ([], "predictor: {strike_point: everywhere}", "predictor.strike_point"),
     ([], "striking: {face_rule: brush}", "striking.face_rule"),
     ([], "ik: {major_iterations: 0}", "ik.major_iterations"),
-    ([], "ik: {optimality_tolerance: 0}", "ik.optimality_tolerance"),
+    ([], "ik: {optimality_tolerance: -1}", "ik.optimality_tolerance"),
     (["--jobs", "2"], "model: {CORRUPT_MODEL}", "model"),
     # Ball files.
     (["rally", "--balls", "{EMPTY}"], None, "--balls"),

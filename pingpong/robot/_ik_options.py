@@ -34,8 +34,9 @@ def solver_options(solver: SolverInterface, options: IkOptions) -> SolverOptions
     out = SolverOptions()
     if solver.solver_id() == SnoptSolver.id():
         out.SetOption(solver.solver_id(), "Major iterations limit", int(options.major_iterations))
-        out.SetOption(solver.solver_id(), "Major optimality tolerance",
-                      float(options.optimality_tolerance))
+        if options.optimality_tolerance > 0.0:
+            out.SetOption(solver.solver_id(), "Major optimality tolerance",
+                          float(options.optimality_tolerance))
     else:
         out.SetOption(solver.solver_id(), "max_iter", int(options.major_iterations))
     return out
@@ -70,17 +71,12 @@ class IkOptions:
             below it, while the runs that fail (the next seed is tried, or the pose is
             unreachable) ran on for up to 0.3 s each at the solver's own cap; a cap of 100
             already stops a cold solve of a paper striking point short of its tolerance.
-        optimality_tolerance: SNOPT's "Major optimality tolerance" (IPOPT keeps its own).
-            The default is SNOPT's own, 1e-6. The constraints (blade box, normal angle,
-            distance) are met to the feasibility tolerance either way, and the solution is
-            polished by the refinement; a looser tolerance minimises only the posture and
-            continuity costs less finely. `tests/benchmarks/bench_ik_tolerance.py` replays
-            the full solves of 100 rally balls under tolerances: at 1e-4 the successful runs
-            take 8 % less time and the failed ones less than half, but the solutions move
-            (by over 0.1 rad in 1 % of them) and so do outcomes: the 100 balls of `rally`,
-            `rally_fixed`, `rally_industrial` and the 11 serves keep their rates, while one
-            of the three balls of ``tests/test_aim.py`` with the mirror face is no longer
-            returned.
+        optimality_tolerance: SNOPT's "Major optimality tolerance" (IPOPT keeps its own);
+            0 (the default) leaves SNOPT's own (documented as 1e-6). The constraints (blade
+            box, normal angle, distance) are met to the feasibility tolerance either way and
+            the solution is polished by the refinement: a looser tolerance minimises only the
+            posture and continuity costs less finely. It saves little and moves outcomes
+            (README, "Benchmarks": `tests/benchmarks/bench_ik_tolerance.py`).
     """
 
     position_tolerance: float = 2e-4
@@ -97,6 +93,6 @@ class IkOptions:
     dls_limit_margin: float = 0.05
     dls_clamp_iterations: int = 0
     major_iterations: int = 300
-    optimality_tolerance: float = 1e-6
+    optimality_tolerance: float = 0.0
 
 

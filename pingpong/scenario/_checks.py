@@ -58,7 +58,7 @@ _RANGE_TEXT = {
           "continuity_weight [0, inf) 1/rad^2; dls_damping (0, 1]; dls_max_iterations [1, 1000]; "
           "dls_rotation_length (0, 10] m; dls_posture_gain [0, 1]; dls_polish (0, 1]; "
           "dls_limit_margin [0, 1] rad; major_iterations [1, 100000]; "
-          "optimality_tolerance (0, 0.1]",
+          "optimality_tolerance [0, 0.1]",
     "robot.stepping": "x_range [-3, 3] m; y_range [-3, 3] m; v_max_x (0, 20] m/s; "
                       "a_max_x (0, 200] m/s^2; v_max_y (0, 20] m/s; a_max_y (0, 200] m/s^2; "
                       "mass [0, 1000] kg; force_margin [1, 100]; settle_time [0, 1] s; "

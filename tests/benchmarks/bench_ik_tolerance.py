@@ -4,11 +4,11 @@ Records every full IK solve (`ArmKinematics.solve_pose`: target, seed, continuit
 tolerances, seed cap, the IK scene's stance and lean) of N evaluated balls of a scenario, then
 replays the same solves, one tolerance after another (`IkOptions.optimality_tolerance`), in this
 process. Prints, per tolerance: the solves that succeed and fail, their total and typical times,
-the successes that flip against the first tolerance (the baseline, SNOPT's own default 1e-6)
+the successes that flip against the first tolerance (the baseline; 0 leaves SNOPT's own)
 and how far the solutions move from the baseline's (max |dq| per solve).
 
 Run:  python tests/benchmarks/bench_ik_tolerance.py [--scenario rally] [--count 100]
-          [--tolerances 1e-6,1e-4,1e-3]
+          [--tolerances 0,1e-4,1e-3]
 Progress goes to stderr, the table to stdout.
 """
 
@@ -99,7 +99,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--scenario", default="rally")
     parser.add_argument("--count", type=int, default=100)
-    parser.add_argument("--tolerances", default="1e-6,1e-4,1e-3")
+    parser.add_argument("--tolerances", default="0,1e-4,1e-3")
     args = parser.parse_args()
     tolerances = [float(x) for x in args.tolerances.split(",")]
     calls = record_solves(args.scenario, args.count)
