@@ -50,16 +50,24 @@ _KNOTS = np.array([
 _Q_HIT_SEED_DEG = [-122.0, -70.0, 115.0, -84.0, 33.0, 103.0, 76.0]
 
 
-def test_a_jumping_swing_is_replanned_onto_a_branch_without_a_jump(
-        arm_kinematics: ArmKinematics) -> None:
-    """The retry's swing has no knot jump and still meets the impact pose."""
-    kin, ik = arm_kinematics, PlannerParams().ik
+def _jumping_swing(kin: ArmKinematics):
+    """`_KNOTS` from the ready posture to an impact posture where the approach meets the
+    wrist-pitch limit (a swing that jumps): (ik options, t, p, n, q_ready, q_hit)."""
+    ik = PlannerParams().ik
     t, p = _KNOTS[:, 0], _KNOTS[:, 1:4]
     n = _KNOTS[:, 4:7] / np.linalg.norm(_KNOTS[:, 4:7], axis=1, keepdims=True)
     robot = humanoid()
     q_ready = kin.solve_pose(robot.ready_p_WP, robot.ready_n_forehand_W, Face.FOREHAND)
     seed = np.radians(_Q_HIT_SEED_DEG)
     q_hit = kin.solve_pose(p[-1], n[-1], Face.FOREHAND, q_seed=seed, q_previous=seed)
+    return ik, t, p, n, q_ready, q_hit
+
+
+def test_a_jumping_swing_is_replanned_onto_a_branch_without_a_jump(
+        arm_kinematics: ArmKinematics) -> None:
+    """The retry's swing has no knot jump and still meets the impact pose."""
+    kin = arm_kinematics
+    ik, t, p, n, q_ready, q_hit = _jumping_swing(kin)
     swing = solve_swing(kin, t, p, n, Face.FOREHAND, q_ready, np.zeros(7), q_hit, t[-1], ik)
     assert knot_speed_violation(swing, kin.limits.velocity, ik.knot_speed_factor) is not None
 
@@ -78,13 +86,8 @@ def test_an_improving_attempt_keeps_to_the_cheap_tries(arm_kinematics: ArmKinema
                                                         monkeypatch: pytest.MonkeyPatch) -> None:
     """``improving`` (a plan in force meets the ball): the jumping swing is not retried on
     another branch (a reason, no swing); otherwise the retry gives a swing without a jump."""
-    kin, ik = arm_kinematics, PlannerParams().ik
-    t, p = _KNOTS[:, 0], _KNOTS[:, 1:4]
-    n = _KNOTS[:, 4:7] / np.linalg.norm(_KNOTS[:, 4:7], axis=1, keepdims=True)
-    robot = humanoid()
-    q_ready = kin.solve_pose(robot.ready_p_WP, robot.ready_n_forehand_W, Face.FOREHAND)
-    seed = np.radians(_Q_HIT_SEED_DEG)
-    q_hit = kin.solve_pose(p[-1], n[-1], Face.FOREHAND, q_seed=seed, q_previous=seed)
+    kin = arm_kinematics
+    ik, t, p, n, q_ready, q_hit = _jumping_swing(kin)
     retries = []
     monkeypatch.setattr(knots_module, "swing_on_branch",
                         lambda *a: retries.append(1) or swing_on_branch(*a))
