@@ -28,34 +28,39 @@ _CHECK_TOLERANCE = 1e-9  # m and -, FK and Jacobian against Drake's
 
 
 @numba.njit(cache=True, nogil=True)
-def _rotation(axis: np.ndarray, angle: float) -> np.ndarray:
-    """Rotation (3, 3) by angle [rad] about the unit axis (3,) (Rodrigues)."""
+def _rotation_into(R: np.ndarray, axis: np.ndarray, angle: float) -> None:
+    """R (3, 3) := the rotation by angle [rad] about the unit axis (3,) (Rodrigues)."""
     x, y, z = axis[0], axis[1], axis[2]
     c, s = np.cos(angle), np.sin(angle)
     t = 1.0 - c
-    R = np.empty((3, 3))
     R[0, 0], R[0, 1], R[0, 2] = c + t * x * x, t * x * y - s * z, t * x * z + s * y
     R[1, 0], R[1, 1], R[1, 2] = t * x * y + s * z, c + t * y * y, t * y * z - s * x
     R[2, 0], R[2, 1], R[2, 2] = t * x * z - s * y, t * y * z + s * x, c + t * z * z
-    return R
 
 
 @numba.njit(cache=True, nogil=True)
-def _times(A: np.ndarray, B: np.ndarray) -> np.ndarray:
-    """A B for (3, 3) matrices."""
-    C = np.empty((3, 3))
+def _times_into(C: np.ndarray, A: np.ndarray, B: np.ndarray) -> None:
+    """C := A B for (3, 3) matrices (C distinct from A and B)."""
     for r in range(3):
         for c in range(3):
             C[r, c] = A[r, 0] * B[0, c] + A[r, 1] * B[1, c] + A[r, 2] * B[2, c]
-    return C
 
 
 @numba.njit(cache=True, nogil=True)
-def _apply(A: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """A v for a (3, 3) matrix and a (3,) vector."""
-    return np.array([A[0, 0] * v[0] + A[0, 1] * v[1] + A[0, 2] * v[2],
-                     A[1, 0] * v[0] + A[1, 1] * v[1] + A[1, 2] * v[2],
-                     A[2, 0] * v[0] + A[2, 1] * v[1] + A[2, 2] * v[2]])
+def _advance(R: np.ndarray, p: np.ndarray, work: np.ndarray, axis: np.ndarray, angle: float,
+             link_R: np.ndarray, link_p: np.ndarray) -> None:
+    """One joint in place: R := R R(axis, angle) X_MF.R, p := p + (R R(axis, angle)) X_MF.p.
+
+    ``work`` is scratch (2, 3, 3); the operations are those of `joint_frames`' loop body.
+    """
+    _rotation_into(work[0], axis, angle)
+    _times_into(work[1], R, work[0])  # R after the joint
+    M = work[1]
+    p0 = p[0] + (M[0, 0] * link_p[0] + M[0, 1] * link_p[1] + M[0, 2] * link_p[2])
+    p1 = p[1] + (M[1, 0] * link_p[0] + M[1, 1] * link_p[1] + M[1, 2] * link_p[2])
+    p2 = p[2] + (M[2, 0] * link_p[0] + M[2, 1] * link_p[1] + M[2, 2] * link_p[2])
+    p[0], p[1], p[2] = p0, p1, p2
+    _times_into(R, M, link_R)
 
 
 @numba.njit("Tuple((float64[:, ::1], float64[::1], float64[:, ::1]))(float64[:, ::1], "
@@ -82,21 +87,21 @@ def chain_kinematics(R0: np.ndarray, p0: np.ndarray, axes: np.ndarray, link_R: n
     n = q.shape[0]
     R = R0.copy()
     p = p0.copy()
-    w = np.empty((n, 3))
+    work = np.empty((2, 3, 3))
+    J = np.empty((6, n))
     origins = np.empty((n, 3))
     for j in range(n):
-        w[j] = _apply(R, axes[j])
-        origins[j] = p
-        R = _times(R, _rotation(axes[j], q[j]))
-        p = p + _apply(R, link_p[j])
-        R = _times(R, link_R[j])
-    J = np.empty((6, n))
+        a = axes[j]
+        for r in range(3):
+            J[r, j] = R[r, 0] * a[0] + R[r, 1] * a[1] + R[r, 2] * a[2]
+            origins[j, r] = p[r]
+        _advance(R, p, work, a, q[j], link_R[j], link_p[j])
     for j in range(n):
-        r = p - origins[j]
-        J[0, j], J[1, j], J[2, j] = w[j, 0], w[j, 1], w[j, 2]
-        J[3, j] = w[j, 1] * r[2] - w[j, 2] * r[1]
-        J[4, j] = w[j, 2] * r[0] - w[j, 0] * r[2]
-        J[5, j] = w[j, 0] * r[1] - w[j, 1] * r[0]
+        r0, r1, r2 = p[0] - origins[j, 0], p[1] - origins[j, 1], p[2] - origins[j, 2]
+        w0, w1, w2 = J[0, j], J[1, j], J[2, j]
+        J[3, j] = w1 * r2 - w2 * r1
+        J[4, j] = w2 * r0 - w0 * r2
+        J[5, j] = w0 * r1 - w1 * r0
     return R, p, J
 
 
@@ -114,12 +119,11 @@ def joint_frames(R0: np.ndarray, p0: np.ndarray, axes: np.ndarray, link_R: np.nd
     ps = np.empty((n, 3))
     R = R0.copy()
     p = p0.copy()
+    work = np.empty((2, 3, 3))
     for j in range(n):
-        R = _times(R, _rotation(axes[j], q[j]))
-        Rs[j] = R
         ps[j] = p
-        p = p + _apply(R, link_p[j])
-        R = _times(R, link_R[j])
+        _advance(R, p, work, axes[j], q[j], link_R[j], link_p[j])
+        Rs[j] = work[1]
     return Rs, ps
 
 

@@ -69,6 +69,50 @@ def _clamped_step(A: np.ndarray, e: np.ndarray, null: np.ndarray, damping: float
 
 
 @numba.njit(cache=True, nogil=True)
+def _np_max(a: float, b: float) -> float:
+    """``np.maximum`` of two floats (a NaN wins, the first one first)."""
+    if a != a:
+        return a
+    if b != b:
+        return b
+    return a if a >= b else b
+
+
+@numba.njit(cache=True, nogil=True)
+def _np_min(a: float, b: float) -> float:
+    """``np.minimum`` of two floats (a NaN wins, the first one first)."""
+    if a != a:
+        return a
+    if b != b:
+        return b
+    return a if a <= b else b
+
+
+@numba.njit(cache=True, nogil=True)
+def _plain_step(A: np.ndarray, e: np.ndarray, null: np.ndarray, damped: np.ndarray,
+                eye: np.ndarray) -> np.ndarray:
+    """`_step` with every joint free, ``damped`` = damping I (6, 6), ``eye`` = I (n, n).
+
+    (A free mask of ones multiplies by 1.0, which changes no float: the same BLAS products.)
+    """
+    M = A @ A.T + damped
+    pinv = A.T @ np.linalg.inv(M)
+    return pinv @ e + (eye - pinv @ A) @ null
+
+
+@numba.njit(cache=True, nogil=True)
+def _null_motion(null: np.ndarray, q: np.ndarray, target: np.ndarray, lo_zone: np.ndarray,
+                 hi_zone: np.ndarray, posture_gain: float, limit_gain: float) -> None:
+    """Fill null (n,) with the posture pull plus (limit_gain > 0) the limit push [rad]."""
+    for i in range(q.shape[0]):
+        v = posture_gain * (target[i] - q[i])
+        if limit_gain > 0.0:
+            v = v + limit_gain * (_np_max(lo_zone[i] - q[i], 0.0)
+                                  - _np_max(q[i] - hi_zone[i], 0.0))
+        null[i] = v
+
+
+@numba.njit(cache=True, nogil=True)
 def _loop(chain: tuple, q: np.ndarray, p_WP: np.ndarray, n_W: np.ndarray, sign: float,
           stop: tuple, target: np.ndarray, limits: tuple, gains: tuple, n_iter: int,
           clamp: bool) -> tuple[np.ndarray, bool, np.ndarray, float]:
@@ -77,34 +121,39 @@ def _loop(chain: tuple, q: np.ndarray, p_WP: np.ndarray, n_W: np.ndarray, sign: 
     lower, upper, limit_zone = limits
     limit_gain, posture_gain, rotation_length, damping = gains
     lo_zone, hi_zone = lower + limit_zone, upper - limit_zone
-    ones = np.ones(q.shape[0])
-    e = np.empty(6)
+    n = q.shape[0]
+    q = q.copy()
+    e, n_now, null = np.empty(6), np.empty(3), np.empty(n)
     e_p = np.full(3, np.inf)
+    damped, eye = damping * np.eye(6), np.eye(n)
     angle = np.inf
     for _ in range(n_iter):
         R, p, J = chain_kinematics(R0, p0, axes, link_R, link_p, q)
-        n_now = sign * R[:, 2]
-        e_p = p_WP - p
-        axis = np.array([n_now[1] * n_W[2] - n_now[2] * n_W[1],
-                         n_now[2] * n_W[0] - n_now[0] * n_W[2],
-                         n_now[0] * n_W[1] - n_now[1] * n_W[0]])
-        sin_a = math.sqrt(axis[0] ** 2 + axis[1] ** 2 + axis[2] ** 2)
+        for r in range(3):
+            n_now[r] = sign * R[r, 2]
+            e_p[r] = p_WP[r] - p[r]
+        a0 = n_now[1] * n_W[2] - n_now[2] * n_W[1]
+        a1 = n_now[2] * n_W[0] - n_now[0] * n_W[2]
+        a2 = n_now[0] * n_W[1] - n_now[1] * n_W[0]
+        sin_a = math.sqrt(a0 ** 2 + a1 ** 2 + a2 ** 2)
         angle = math.atan2(sin_a, n_now[0] * n_W[0] + n_now[1] * n_W[1] + n_now[2] * n_W[2])
-        if np.max(np.abs(e_p)) <= stop[0] and angle <= stop[1]:
+        # (max |e_p| <= stop, NaN failing, as np.max(np.abs(e_p)) has it)
+        if (abs(e_p[0]) <= stop[0] and abs(e_p[1]) <= stop[0] and abs(e_p[2]) <= stop[0]
+                and angle <= stop[1]):
             return q, True, e_p, angle
         if sin_a > 1e-12:
-            e[:3] = rotation_length * axis * (angle / sin_a)
+            ratio = angle / sin_a
+            e[0], e[1], e[2] = (rotation_length * a0 * ratio, rotation_length * a1 * ratio,
+                                rotation_length * a2 * ratio)
         else:
-            e[:3] = 0.0
-        e[3:] = e_p
-        null = posture_gain * (target - q)
-        if limit_gain > 0.0:
-            null = null + limit_gain * (np.maximum(lo_zone - q, 0.0)
-                                        - np.maximum(q - hi_zone, 0.0))
+            e[0], e[1], e[2] = 0.0, 0.0, 0.0
+        e[3], e[4], e[5] = e_p[0], e_p[1], e_p[2]
+        _null_motion(null, q, target, lo_zone, hi_zone, posture_gain, limit_gain)
         A = _task_matrix(J, n_now, rotation_length)
         step = (_clamped_step(A, e, null, damping, q, lower, upper) if clamp
-                else _step(A, e, null, damping, ones))
-        q = np.minimum(np.maximum(q + step, lower), upper)
+                else _plain_step(A, e, null, damped, eye))
+        for i in range(n):
+            q[i] = _np_min(_np_max(q[i] + step[i], lower[i]), upper[i])
     return q, False, e_p, angle
 
 
