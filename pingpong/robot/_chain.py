@@ -28,39 +28,29 @@ _CHECK_TOLERANCE = 1e-9  # m and -, FK and Jacobian against Drake's
 
 
 @numba.njit(cache=True, nogil=True)
-def _rotation_into(R: np.ndarray, axis: np.ndarray, angle: float) -> None:
-    """R (3, 3) := the rotation by angle [rad] about the unit axis (3,) (Rodrigues)."""
+def _advance(R: np.ndarray, p: np.ndarray, M: np.ndarray, axis: np.ndarray, angle: float,
+             link_R: np.ndarray, link_p: np.ndarray) -> None:
+    """One joint in place: M := R R(axis, angle), p := p + M X_MF.p, R := M X_MF.R.
+
+    R(axis, angle) is the rotation about the unit axis (Rodrigues); each product entry is
+    ``A[r, 0] B[0, c] + A[r, 1] B[1, c] + A[r, 2] B[2, c]``, summed left to right. R and M
+    are (3, 3), p (3,) [m], link_R (3, 3) and link_p (3,) [m] the fixed pose to the next frame.
+    """
     x, y, z = axis[0], axis[1], axis[2]
     c, s = np.cos(angle), np.sin(angle)
     t = 1.0 - c
-    R[0, 0], R[0, 1], R[0, 2] = c + t * x * x, t * x * y - s * z, t * x * z + s * y
-    R[1, 0], R[1, 1], R[1, 2] = t * x * y + s * z, c + t * y * y, t * y * z - s * x
-    R[2, 0], R[2, 1], R[2, 2] = t * x * z - s * y, t * y * z + s * x, c + t * z * z
-
-
-@numba.njit(cache=True, nogil=True)
-def _times_into(C: np.ndarray, A: np.ndarray, B: np.ndarray) -> None:
-    """C := A B for (3, 3) matrices (C distinct from A and B)."""
+    g00, g01, g02 = c + t * x * x, t * x * y - s * z, t * x * z + s * y
+    g10, g11, g12 = t * x * y + s * z, c + t * y * y, t * y * z - s * x
+    g20, g21, g22 = t * x * z - s * y, t * y * z + s * x, c + t * z * z
     for r in range(3):
-        for c in range(3):
-            C[r, c] = A[r, 0] * B[0, c] + A[r, 1] * B[1, c] + A[r, 2] * B[2, c]
-
-
-@numba.njit(cache=True, nogil=True)
-def _advance(R: np.ndarray, p: np.ndarray, work: np.ndarray, axis: np.ndarray, angle: float,
-             link_R: np.ndarray, link_p: np.ndarray) -> None:
-    """One joint in place: R := R R(axis, angle) X_MF.R, p := p + (R R(axis, angle)) X_MF.p.
-
-    ``work`` is scratch (2, 3, 3); the operations are those of `joint_frames`' loop body.
-    """
-    _rotation_into(work[0], axis, angle)
-    _times_into(work[1], R, work[0])  # R after the joint
-    M = work[1]
-    p0 = p[0] + (M[0, 0] * link_p[0] + M[0, 1] * link_p[1] + M[0, 2] * link_p[2])
-    p1 = p[1] + (M[1, 0] * link_p[0] + M[1, 1] * link_p[1] + M[1, 2] * link_p[2])
-    p2 = p[2] + (M[2, 0] * link_p[0] + M[2, 1] * link_p[1] + M[2, 2] * link_p[2])
-    p[0], p[1], p[2] = p0, p1, p2
-    _times_into(R, M, link_R)
+        a0, a1, a2 = R[r, 0], R[r, 1], R[r, 2]
+        m0 = a0 * g00 + a1 * g10 + a2 * g20
+        m1 = a0 * g01 + a1 * g11 + a2 * g21
+        m2 = a0 * g02 + a1 * g12 + a2 * g22
+        M[r, 0], M[r, 1], M[r, 2] = m0, m1, m2
+        p[r] = p[r] + (m0 * link_p[0] + m1 * link_p[1] + m2 * link_p[2])
+        for col in range(3):
+            R[r, col] = m0 * link_R[0, col] + m1 * link_R[1, col] + m2 * link_R[2, col]
 
 
 @numba.njit("Tuple((float64[:, ::1], float64[::1], float64[:, ::1]))(float64[:, ::1], "
@@ -87,7 +77,7 @@ def chain_kinematics(R0: np.ndarray, p0: np.ndarray, axes: np.ndarray, link_R: n
     n = q.shape[0]
     R = R0.copy()
     p = p0.copy()
-    work = np.empty((2, 3, 3))
+    M = np.empty((3, 3))
     J = np.empty((6, n))
     origins = np.empty((n, 3))
     for j in range(n):
@@ -95,7 +85,7 @@ def chain_kinematics(R0: np.ndarray, p0: np.ndarray, axes: np.ndarray, link_R: n
         for r in range(3):
             J[r, j] = R[r, 0] * a[0] + R[r, 1] * a[1] + R[r, 2] * a[2]
             origins[j, r] = p[r]
-        _advance(R, p, work, a, q[j], link_R[j], link_p[j])
+        _advance(R, p, M, a, q[j], link_R[j], link_p[j])
     for j in range(n):
         r0, r1, r2 = p[0] - origins[j, 0], p[1] - origins[j, 1], p[2] - origins[j, 2]
         w0, w1, w2 = J[0, j], J[1, j], J[2, j]
@@ -119,11 +109,9 @@ def joint_frames(R0: np.ndarray, p0: np.ndarray, axes: np.ndarray, link_R: np.nd
     ps = np.empty((n, 3))
     R = R0.copy()
     p = p0.copy()
-    work = np.empty((2, 3, 3))
     for j in range(n):
         ps[j] = p
-        _advance(R, p, work, axes[j], q[j], link_R[j], link_p[j])
-        Rs[j] = work[1]
+        _advance(R, p, Rs[j], axes[j], q[j], link_R[j], link_p[j])
     return Rs, ps
 
 
