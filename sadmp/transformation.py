@@ -361,6 +361,11 @@ def quintic(
     T: float,
 ) -> QuinticCoefficients:
     """Fifth-order polynomial from (p0, v0, a0) at 0 to (p1, v1, a1) at T, per entry (...,)."""
+    args = (p0, v0, a0, p1, v1, a1)
+    if all(isinstance(a, np.ndarray) and a.dtype == np.float64 and a.ndim == 1
+           and a.shape == p0.shape for a in args) and T**5 != 0.0:
+        rows = _quintic_entries(*(a.tolist() for a in args), T, T**2, T**3, T**4, T**5)
+        return QuinticCoefficients(np.array(rows), float(T), p1.copy(), v1.copy())
     c0, c1, c2 = p0, v0, a0 / 2.0
     dp = p1 - (c0 + c1 * T + c2 * T**2)
     dv = v1 - (c1 + 2 * c2 * T)
@@ -369,3 +374,23 @@ def quintic(
     c4 = (-15 * dp + 7 * dv * T - da * T**2) / T**4
     c5 = (6 * dp - 3 * dv * T + 0.5 * da * T**2) / T**5
     return QuinticCoefficients(np.stack([c0, c1, c2, c3, c4, c5]), float(T), p1.copy(), v1.copy())
+
+
+def _quintic_entries(p0: list[float], v0: list[float], a0: list[float], p1: list[float],
+                     v1: list[float], a1: list[float], T: float, T2: float, T3: float,
+                     T4: float, T5: float) -> list[list[float]]:
+    """:func:`quintic`'s coefficient rows c0..c5 (6 lists of the entries) in Python floats.
+
+    The same IEEE operations, in the same order, as its array form (so the same bits); T2..T5
+    are T's powers as that form takes them (T5 nonzero).
+    """
+    c2 = [a / 2.0 for a in a0]
+    rows: list[list[float]] = [list(p0), list(v0), c2, [], [], []]
+    for x0, x1, x2, y0, y1, y2 in zip(p0, v0, c2, p1, v1, a1, strict=True):
+        dp = y0 - (x0 + x1 * T + x2 * T2)
+        dv = y1 - (x1 + 2 * x2 * T)
+        da = y2 - 2 * x2
+        rows[3].append((10 * dp - 4 * dv * T + 0.5 * da * T2) / T3)
+        rows[4].append((-15 * dp + 7 * dv * T - da * T2) / T4)
+        rows[5].append((6 * dp - 3 * dv * T + 0.5 * da * T2) / T5)
+    return rows
