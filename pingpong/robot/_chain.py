@@ -28,34 +28,29 @@ _CHECK_TOLERANCE = 1e-9  # m and -, FK and Jacobian against Drake's
 
 
 @numba.njit(cache=True, nogil=True)
-def _rotation(axis: np.ndarray, angle: float) -> np.ndarray:
-    """Rotation (3, 3) by angle [rad] about the unit axis (3,) (Rodrigues)."""
+def _advance(R: np.ndarray, p: np.ndarray, M: np.ndarray, axis: np.ndarray, angle: float,
+             link_R: np.ndarray, link_p: np.ndarray) -> None:
+    """One joint in place: M := R R(axis, angle), p := p + M X_MF.p, R := M X_MF.R.
+
+    R(axis, angle) is the rotation about the unit axis (Rodrigues); each product entry is
+    ``A[r, 0] B[0, c] + A[r, 1] B[1, c] + A[r, 2] B[2, c]``, summed left to right. R and M
+    are (3, 3), p (3,) [m], link_R (3, 3) and link_p (3,) [m] the fixed pose to the next frame.
+    """
     x, y, z = axis[0], axis[1], axis[2]
     c, s = np.cos(angle), np.sin(angle)
     t = 1.0 - c
-    R = np.empty((3, 3))
-    R[0, 0], R[0, 1], R[0, 2] = c + t * x * x, t * x * y - s * z, t * x * z + s * y
-    R[1, 0], R[1, 1], R[1, 2] = t * x * y + s * z, c + t * y * y, t * y * z - s * x
-    R[2, 0], R[2, 1], R[2, 2] = t * x * z - s * y, t * y * z + s * x, c + t * z * z
-    return R
-
-
-@numba.njit(cache=True, nogil=True)
-def _times(A: np.ndarray, B: np.ndarray) -> np.ndarray:
-    """A B for (3, 3) matrices."""
-    C = np.empty((3, 3))
+    g00, g01, g02 = c + t * x * x, t * x * y - s * z, t * x * z + s * y
+    g10, g11, g12 = t * x * y + s * z, c + t * y * y, t * y * z - s * x
+    g20, g21, g22 = t * x * z - s * y, t * y * z + s * x, c + t * z * z
     for r in range(3):
-        for c in range(3):
-            C[r, c] = A[r, 0] * B[0, c] + A[r, 1] * B[1, c] + A[r, 2] * B[2, c]
-    return C
-
-
-@numba.njit(cache=True, nogil=True)
-def _apply(A: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """A v for a (3, 3) matrix and a (3,) vector."""
-    return np.array([A[0, 0] * v[0] + A[0, 1] * v[1] + A[0, 2] * v[2],
-                     A[1, 0] * v[0] + A[1, 1] * v[1] + A[1, 2] * v[2],
-                     A[2, 0] * v[0] + A[2, 1] * v[1] + A[2, 2] * v[2]])
+        a0, a1, a2 = R[r, 0], R[r, 1], R[r, 2]
+        m0 = a0 * g00 + a1 * g10 + a2 * g20
+        m1 = a0 * g01 + a1 * g11 + a2 * g21
+        m2 = a0 * g02 + a1 * g12 + a2 * g22
+        M[r, 0], M[r, 1], M[r, 2] = m0, m1, m2
+        p[r] = p[r] + (m0 * link_p[0] + m1 * link_p[1] + m2 * link_p[2])
+        for col in range(3):
+            R[r, col] = m0 * link_R[0, col] + m1 * link_R[1, col] + m2 * link_R[2, col]
 
 
 @numba.njit("Tuple((float64[:, ::1], float64[::1], float64[:, ::1]))(float64[:, ::1], "
@@ -82,21 +77,21 @@ def chain_kinematics(R0: np.ndarray, p0: np.ndarray, axes: np.ndarray, link_R: n
     n = q.shape[0]
     R = R0.copy()
     p = p0.copy()
-    w = np.empty((n, 3))
+    M = np.empty((3, 3))
+    J = np.empty((6, n))
     origins = np.empty((n, 3))
     for j in range(n):
-        w[j] = _apply(R, axes[j])
-        origins[j] = p
-        R = _times(R, _rotation(axes[j], q[j]))
-        p = p + _apply(R, link_p[j])
-        R = _times(R, link_R[j])
-    J = np.empty((6, n))
+        a = axes[j]
+        for r in range(3):
+            J[r, j] = R[r, 0] * a[0] + R[r, 1] * a[1] + R[r, 2] * a[2]
+            origins[j, r] = p[r]
+        _advance(R, p, M, a, q[j], link_R[j], link_p[j])
     for j in range(n):
-        r = p - origins[j]
-        J[0, j], J[1, j], J[2, j] = w[j, 0], w[j, 1], w[j, 2]
-        J[3, j] = w[j, 1] * r[2] - w[j, 2] * r[1]
-        J[4, j] = w[j, 2] * r[0] - w[j, 0] * r[2]
-        J[5, j] = w[j, 0] * r[1] - w[j, 1] * r[0]
+        r0, r1, r2 = p[0] - origins[j, 0], p[1] - origins[j, 1], p[2] - origins[j, 2]
+        w0, w1, w2 = J[0, j], J[1, j], J[2, j]
+        J[3, j] = w1 * r2 - w2 * r1
+        J[4, j] = w2 * r0 - w0 * r2
+        J[5, j] = w0 * r1 - w1 * r0
     return R, p, J
 
 
@@ -115,11 +110,8 @@ def joint_frames(R0: np.ndarray, p0: np.ndarray, axes: np.ndarray, link_R: np.nd
     R = R0.copy()
     p = p0.copy()
     for j in range(n):
-        R = _times(R, _rotation(axes[j], q[j]))
-        Rs[j] = R
         ps[j] = p
-        p = p + _apply(R, link_p[j])
-        R = _times(R, link_R[j])
+        _advance(R, p, Rs[j], axes[j], q[j], link_R[j], link_p[j])
     return Rs, ps
 
 
