@@ -86,9 +86,10 @@ class StrikePlan:
         q = np.full((len(times), 7), np.nan)
         if face is not self.face:
             return q
-        for k, t in enumerate(times):
-            if self.t_start <= t <= self.t_end:
-                q[k] = self.spline.value(t).ravel()
+        inside = np.flatnonzero((np.asarray(times) >= self.t_start)
+                                & (np.asarray(times) <= self.t_end))
+        if inside.size:
+            q[inside] = self.spline.vector_values([float(times[k]) for k in inside]).T
         return q
 
     def reference(self, t: float) -> np.ndarray:
