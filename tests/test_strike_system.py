@@ -56,6 +56,7 @@ class _StubPlanner:
         self.calls: list[tuple[float, StrikePrediction, _StubPlan | None]] = []
         self.defer = False  # solve a cold posture first (as `StrikePlanner` with defer_cold)
         self.postures: list[tuple[float, tuple, bool]] = []  # (t_now, postures, defer_cold)
+        self.fail_with_posture = 0  # attempts with a posture that fail (no plan) first
 
     def plan_from_prediction(self, t_now: float, pred: StrikePrediction, reference: np.ndarray,
                              previous: _StubPlan | None = None, base: np.ndarray | None = None,
@@ -64,6 +65,9 @@ class _StubPlanner:
         self.postures.append((t_now, postures, defer_cold))
         if self.defer and defer_cold and previous is None and not postures:
             return PlanOutcome(None, "posture", 1e-3, pred, posture=(Face.FOREHAND, np.ones(7)))
+        if postures and self.fail_with_posture > 0:
+            self.fail_with_posture -= 1
+            return PlanOutcome(None, "ik_jump: stub", 1e-3, pred)
         self.calls.append((t_now, pred, previous))
         return PlanOutcome(_StubPlan(pred.t_S, pred.p_WS.copy()), None, 0.0, pred)
 
@@ -153,6 +157,21 @@ def test_a_cold_impact_posture_is_solved_one_attempt_ahead_of_the_plan() -> None
     assert np.array_equal(postures1[0][1], np.ones(7)) and strike.planner.calls[0][0] == t1
     assert len(record.postures_s) == 1 and record.predictions[0][0] == t0
     assert record.n_plans == len(strike.planner.calls) >= 2 and record.reason is None
+
+
+def test_a_posture_serves_the_next_attempt_only() -> None:
+    """A plan attempt that fails with the posture of the attempt before drops it: the attempt
+    after solves a cold posture again (and its next attempt plans)."""
+    params = PlannerParams(replan_tolerance=0.01, replan_period=0.03, lock_time=0.0)
+    diagram, ball, strike = _build(params)
+    strike.planner.defer, strike.planner.fail_with_posture = True, 1
+    simulator = Simulator(diagram)
+    _start(diagram, ball, strike, simulator.get_mutable_context(), _incoming(1)[0], 0)
+    _advance(simulator, strike)
+    record = strike.record(strike.GetMyContextFromRoot(simulator.get_context()))
+    given = [len(postures) for _, postures, _ in strike.planner.postures[:4]]
+    assert given == [0, 1, 0, 1]  # posture, failed plan, posture again, plan
+    assert len(record.postures_s) == 2 and record.n_plans == len(strike.planner.calls) >= 1
 
 
 def test_replans_only_when_the_striking_point_moves_and_not_too_often() -> None:

@@ -22,11 +22,11 @@ noise, in capture order) and resets the rest. The values are immutable: an updat
 ones from copies, so Drake's copies of the state (at every step, and when cloning a context)
 may share them.
 
-Capture timing: Drake's periodic events have a phase fixed when the system is built (and
-pydrake cannot override ``DoCalcNextUpdateTime``), but the phase here is drawn per ball. A
-per-step unrestricted update takes the capture at the first step that starts at or after t_k;
-a simulator stopped at each `StrikeSystem.next_capture_time` (as `pingpong.evaluation` does)
-therefore samples exactly at t_k.
+Capture timing: Drake's periodic events have a phase fixed when the system is built (pydrake
+cannot override ``DoCalcNextUpdateTime``), the phase here is drawn per ball: a per-step
+unrestricted update takes the capture at the first step that starts at or after t_k, so a
+simulator stopped at each `StrikeSystem.next_capture_time` (as `pingpong.evaluation` does)
+samples exactly at t_k.
 """
 
 from __future__ import annotations
@@ -317,10 +317,8 @@ class StrikeSystem(LeafSystem):
         if pred is None:
             return
         record = record.predicted(t, pred, float(est.t), est.x)
-        if plan is not None and (
-            np.linalg.norm(pred.p_WS - plan.p_WS) < p.replan_tolerance
-            and abs(pred.t_S - plan.t_hit) * 1.0 < p.replan_tolerance
-        ):
+        if plan is not None and (np.linalg.norm(pred.p_WS - plan.p_WS) < p.replan_tolerance
+                                 and abs(pred.t_S - plan.t_hit) < p.replan_tolerance):
             self._set_record(state, record)
             return
         choice = planning.choice
@@ -338,6 +336,8 @@ class StrikeSystem(LeafSystem):
         if out.posture is not None:  # the plan follows at the next attempt
             self._keep_posture(state, planning, t_last, out.posture, record, latency)
             return
+        planning = dataclasses.replace(planning, postures=())  # (used by this attempt only)
+        state.get_mutable_abstract_state(self._planning_index).set_value(planning)
         if out.plan is None:
             self._fail(state, record, out.reason)
             return
@@ -382,9 +382,8 @@ class StrikeSystem(LeafSystem):
                        "hitting plane after a bounce")
         return pred, planning
 
-    def _keep_posture(self, state: State, planning: PlanningState, t_last: float,
-                      posture: tuple[Face, np.ndarray], record: PlannerRecord, latency: float
-                      ) -> None:
+    def _keep_posture(self, state: State, planning: PlanningState, t_last: float, posture:
+                      tuple[Face, np.ndarray], record: PlannerRecord, latency: float) -> None:
         """Keep a posture solved ahead of its plan; ``t_last`` stays (not a replan_period)."""
         self._set_record(state, record.posture_solved(latency))
         state.get_mutable_abstract_state(self._planning_index).set_value(dataclasses.replace(

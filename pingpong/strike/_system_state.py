@@ -53,7 +53,7 @@ class PlanningState(Immutable):
             (the planning latency and the actuation delay), or None.
         target: This ball's landing target (x, y, z) [m] in W (None: the planner's).
         postures: Impact postures (face, q (7,) [rad]) solved ahead of a plan
-            (`pingpong.strike.PlanOutcome.posture`).
+            (`pingpong.strike.PlanOutcome.posture`), for the next attempt only.
     """
 
     plan: StrikePlan | None
