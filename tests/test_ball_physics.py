@@ -195,3 +195,18 @@ def test_real_rally_states_give_plausible_flights() -> None:
     assert landed / len(incoming) > 0.8
     assert 0.3 < float(np.median(times)) < 0.55
     assert min(times) > 0.1 and max(times) < 1.0
+
+
+def test_simulate_until_its_first_event_gives_the_same_bits() -> None:
+    """``until_event``: the rollout stops at the step of its first event (here a table
+    bounce), with the states, times and event of the full rollout up to it, bit for bit."""
+    x0 = np.array([0.1, -0.6, 0.5, 0.2, 3.0, 1.0, 30.0, -10.0, 5.0])
+    t, states, events = simulate(x0, 2.0, 0.002)
+    t_cut, states_cut, events_cut = simulate(x0, 2.0, 0.002, until_event=True)
+    assert events and events[0].kind == "table" and len(events_cut) == 1
+    i = int(np.searchsorted(t, events[0].t))  # the step the bounce falls in
+    assert t_cut.size == i + 1 < t.size
+    assert t_cut.tobytes() == t[:i + 1].tobytes()
+    assert states_cut.tobytes() == states[:i + 1].tobytes()
+    assert (events_cut[0].kind, events_cut[0].t) == (events[0].kind, events[0].t)
+    assert np.asarray(events_cut[0].p_WB).tobytes() == np.asarray(events[0].p_WB).tobytes()

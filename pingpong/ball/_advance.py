@@ -287,6 +287,7 @@ def simulate(
     duration: float,
     dt: float,
     params: BallParams | None = None,
+    until_event: bool = False,
 ) -> tuple[np.ndarray, np.ndarray, list[BallEvent]]:
     """Simulate one ball (no paddle) on the integer time grid t_i = i dt.
 
@@ -295,9 +296,13 @@ def simulate(
         duration: Simulated time, s (>= 0).
         dt: Output step, s (> 0); each step uses ceil(dt / max_substep) RK4 sub-steps.
         params: Coefficients (defaults if None).
+        until_event: Stop after the step of the first event (a table bounce, the net or the
+            floor): T is then that step's index + 1; the states and events up to it are the
+            same bits as without.
 
     Returns:
-        (t (T,), states (T, 9), events), with T = round(duration / dt) + 1.
+        (t (T,), states (T, 9), events), with T = round(duration / dt) + 1 (or fewer, with
+        ``until_event``).
 
     Raises:
         BallModelError: Invalid duration, dt or coefficients.
@@ -322,6 +327,8 @@ def simulate(
         for j in range(n_sub):
             X = advance(X, h, params, alive, t0=i * dt + j * h, events=events)
         states[i + 1] = X[0]
+        if until_event and events:
+            return t[:i + 2], states[:i + 2], events
     return t, states, events
 
 

@@ -348,8 +348,9 @@ def _landing(events: list[ballmod.BallEvent], x_end: np.ndarray, t_end: float,
     """First table bounce after the contact and whether the ball crossed y = 0 above the net."""
     after = [e for e in events if e.t > t_contact]
     if not any(e.kind in ("table", "net", "floor") for e in after):
+        # (Only the first event counts, and the states up to it: the rollout stops there.)
         _, states, more = ballmod.simulate(x_end, scenario.simulation.landing_horizon, 0.002,
-                                           scenario.ball)
+                                           scenario.ball, until_event=True)
         after += [ballmod.BallEvent(e.kind, e.t + t_end, e.p_WB) for e in more]
         crossed = bool(np.any(states[:, 1] > 0.0)) or x_end[1] > 0.0
     else:
