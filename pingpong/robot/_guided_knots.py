@@ -19,14 +19,14 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ._dls import dls_loop, knots_kernel, unit_rows
+from ._dls import knots_kernel, unit_rows
 from ._model import Face, face_normal_sign
 
 if TYPE_CHECKING:
     from ._kinematics import ArmKinematics
     from ._trajectory import KnotRefinement
 
-__all__ = ["GuideArrays", "guided_knots"]
+__all__ = ["GuideArrays", "KnotStart", "guided_knots", "refine_knot"]
 
 # Iterations holding the joints at a limit a step pushes beyond, after the plain ones of a
 # refinement from a knot's second start fall short (a second start is a posture the full IK
@@ -35,6 +35,24 @@ RETRY_CLAMP_ITERATIONS = 12
 
 _NO_BOUND = (np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64), np.zeros((0, 3, 3)),
              np.zeros((0, 3)), np.zeros((0, 3)), np.zeros((0, 2), dtype=np.int64))
+
+
+@dataclasses.dataclass(frozen=True)
+class KnotStart:
+    """Where the refinement of one knot starts, and what it aims at.
+
+    Attributes:
+        q_guess: Initial joint angles of the refinement, shape (7,) [rad].
+        q_pull: Null-space posture target, shape (7,) [rad] (None: ``Q_READY``).
+        stop_tolerances: (position [m], angle [rad]) at which the refinement stops and the knot
+            is accepted; None polishes to ``IkOptions.dls_polish`` × the IK tolerances.
+
+    """
+
+    q_guess: np.ndarray
+    q_pull: np.ndarray | None = None
+    stop_tolerances: tuple[float, float] | None = None
+
 
 
 @dataclasses.dataclass(frozen=True)
@@ -126,26 +144,36 @@ def guided_knots(kin: ArmKinematics, p_WP: np.ndarray, n_W: np.ndarray, face: Fa
     return q_knots, full
 
 
+def refine_knot(kin: ArmKinematics, start: KnotStart, p_WP: np.ndarray, n_W: np.ndarray,
+                face: Face, refinement: KnotRefinement, clamp_iterations: int | None = None
+                ) -> np.ndarray | None:
+    """One knot by damped least squares from ``start``, or None where the full IK must solve it.
+
+    None where the refinement misses, leaves the limit margin (if checked) or comes nearer the
+    table, net or torso than the minimum distance. ``clamp_iterations``: those of
+    `ArmKinematics.refine_dls` (None: the options').
+    """
+    q, ok = kin.refine_dls(start.q_guess, p_WP, n_W, face,
+                           stop_tolerances=start.stop_tolerances, q_pull=start.q_pull,
+                           limit_zone=refinement.limit_zone, limit_gain=refinement.limit_gain,
+                           max_iterations=refinement.max_iterations,
+                           clamp_iterations=clamp_iterations)
+    if ok and refinement.check_limit_margin:
+        margin = kin.options.dls_limit_margin
+        ok = bool(np.all(q >= kin.limits.lower + margin)
+                  and np.all(q <= kin.limits.upper - margin))
+    ok = ok and kin.is_clear(q)
+    return q if ok else None
+
+
 def _retried(kin: ArmKinematics, p_WP: np.ndarray, n_W: np.ndarray, face: Face,
              guide: GuideArrays, k: int, refinement: KnotRefinement) -> np.ndarray | None:
-    """Knot k refined from the guide's second start (its tolerances, pull and checks), or None.
+    """Knot k refined from the guide's second start, or None (none, or it does not settle).
 
-    None where there is no second start, or the refinement from it misses, leaves the limit
-    margin (if checked) or comes nearer the table, net or torso than the minimum distance.
+    `refine_knot` with the knot's tolerances and pull and `RETRY_CLAMP_ITERATIONS`.
     """
     if guide.retries is None or not np.all(np.isfinite(guide.retries[k])):
         return None
-    opts, limits = kin.options, kin.limits
-    q, ok, _, _ = dls_loop(
-        kin.chain.arrays, np.clip(guide.retries[k], limits.lower, limits.upper), p_WP,
-        n_W / np.linalg.norm(n_W), float(face_normal_sign(face)),
-        (float(guide.tolerances[k, 0]), float(guide.tolerances[k, 1])), guide.pulls[k],
-        (limits.lower, limits.upper, refinement.limit_zone),
-        (refinement.limit_gain, opts.dls_posture_gain, opts.dls_rotation_length,
-         opts.dls_damping**2),
-        opts.dls_max_iterations + 1 if refinement.max_iterations is None
-        else refinement.max_iterations, RETRY_CLAMP_ITERATIONS)
-    if ok and refinement.check_limit_margin:
-        margin = kin.options.dls_limit_margin
-        ok = bool(np.all(q >= kin.limits.lower + margin) and np.all(q <= kin.limits.upper - margin))
-    return q if ok and kin.is_clear(q) else None
+    start = KnotStart(guide.retries[k], guide.pulls[k],
+                      (float(guide.tolerances[k, 0]), float(guide.tolerances[k, 1])))
+    return refine_knot(kin, start, p_WP, n_W, face, refinement, RETRY_CLAMP_ITERATIONS)

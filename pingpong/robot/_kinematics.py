@@ -349,6 +349,7 @@ class ArmKinematics:
         limit_zone: float = 0.0,
         limit_gain: float = 0.0,
         max_iterations: int | None = None,
+        clamp_iterations: int | None = None,
     ) -> tuple[np.ndarray, bool]:
         """Refine q toward a paddle target by damped least squares (no collision check).
 
@@ -369,15 +370,15 @@ class ArmKinematics:
             limit_zone: Width of the band inside each joint limit that is pushed out of [rad].
             limit_gain: Fraction of the intrusion into that band removed per iteration [-].
             max_iterations: Iteration cap (default ``dls_max_iterations`` + 1).
+            clamp_iterations: Iterations holding the joints at a limit a step pushes beyond,
+                after the plain ones fall short (default ``dls_clamp_iterations``).
 
         Returns:
             (q, shape (7,) [rad], whether the tolerances were met within the joint limits).
 
         """
-        opts = self.options
-        n_W = _unit(n_W, "n_W")
-        sign = face_normal_sign(face)
-        lo, hi = self.limits.lower, self.limits.upper
+        opts, n_W = self.options, _unit(n_W, "n_W")
+        sign, lo, hi = face_normal_sign(face), self.limits.lower, self.limits.upper
         q = np.clip(np.asarray(q, dtype=float), lo, hi)
         stop_p, stop_a = ((opts.dls_polish * opts.position_tolerance,
                            opts.dls_polish * opts.angle_tolerance)
@@ -388,13 +389,12 @@ class ArmKinematics:
                 (self.limits.lower, self.limits.upper, limit_zone),
                 (limit_gain, opts.dls_posture_gain, opts.dls_rotation_length,
                  opts.dls_damping**2))
-        q, done, e_p, angle = dls_loop(self.chain.arrays, q, *args, n_iter,
-                                       opts.dls_clamp_iterations)
+        q, done, e_p, angle = dls_loop(self.chain.arrays, q, *args, n_iter, (
+            opts.dls_clamp_iterations if clamp_iterations is None else clamp_iterations))
         if done:
             return q, True
         if stop_tolerances is not None:
             return q, False
-        return q, bool(
-            np.max(np.abs(e_p)) <= opts.position_tolerance and angle <= opts.angle_tolerance
-        )
+        return q, bool(np.max(np.abs(e_p)) <= opts.position_tolerance
+                       and angle <= opts.angle_tolerance)
 

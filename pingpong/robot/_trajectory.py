@@ -21,7 +21,7 @@ import numba
 import numpy as np
 from pydrake.trajectories import PiecewisePolynomial
 
-from ._guided_knots import GuideArrays, guided_knots
+from ._guided_knots import GuideArrays, KnotStart, guided_knots, refine_knot
 from ._model import Face
 
 if TYPE_CHECKING:
@@ -77,23 +77,6 @@ class JointTrajectory:
         return float(self.times[-1] - self.times[0])
 
 
-@dataclasses.dataclass(frozen=True)
-class KnotStart:
-    """Where the refinement of one knot starts, and what it aims at.
-
-    Attributes:
-        q_guess: Initial joint angles of the refinement, shape (7,) [rad].
-        q_pull: Null-space posture target, shape (7,) [rad] (None: ``Q_READY``).
-        stop_tolerances: (position [m], angle [rad]) at which the refinement stops and the knot
-            is accepted; None polishes to ``IkOptions.dls_polish`` × the IK tolerances.
-
-    """
-
-    q_guess: np.ndarray
-    q_pull: np.ndarray | None = None
-    stop_tolerances: tuple[float, float] | None = None
-
-
 KnotGuide = Callable[[int, np.ndarray], KnotStart]
 """(knot index k >= 1, the knots solved so far, shape (k, 7) [rad]) -> its `KnotStart`."""
 
@@ -131,21 +114,6 @@ class KnotRefinement:
     check_limit_margin: bool = True
     full_at_knot_tolerances: bool = False
     full_seeds: int | None = None
-
-
-def _refined(kin: ArmKinematics, start: KnotStart, p_WP: np.ndarray, n_W: np.ndarray,
-             face: Face, refinement: KnotRefinement) -> np.ndarray | None:
-    """One knot by damped least squares, or None where the full solver must solve it."""
-    q, ok = kin.refine_dls(start.q_guess, p_WP, n_W, face,
-                           stop_tolerances=start.stop_tolerances, q_pull=start.q_pull,
-                           limit_zone=refinement.limit_zone, limit_gain=refinement.limit_gain,
-                           max_iterations=refinement.max_iterations)
-    if ok and refinement.check_limit_margin:
-        margin = kin.options.dls_limit_margin
-        ok = bool(np.all(q >= kin.limits.lower + margin)
-                  and np.all(q <= kin.limits.upper - margin))
-    ok = ok and kin.is_clear(q)
-    return q if ok else None
 
 
 def solve_knots(
@@ -188,7 +156,7 @@ def solve_knots(
         q = None
         start = guide(k, q_knots[:k]) if use_dls or refinement.full_at_knot_tolerances else None
         if use_dls:
-            q = _refined(kin, start, p_WP[k], n_W[k], face, refinement)
+            q = refine_knot(kin, start, p_WP[k], n_W[k], face, refinement)
         if q is None:
             q_prev = q_knots[k - 1]
             tolerances = start.stop_tolerances if refinement.full_at_knot_tolerances else None
