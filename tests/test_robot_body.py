@@ -12,7 +12,7 @@ import pytest
 from pingpong.ball import DEFAULT_SUBSET, load_ball_states
 from pingpong.evaluation import load_strike_model, reachability, run_ball
 from pingpong.learning import load_demonstrations, robot_demonstrations
-from pingpong.robot import Face, RobotSpec, describe_robot, humanoid
+from pingpong.robot import Face, RobotLayout, RobotSpec, describe_robot, humanoid
 from pingpong.scenario import load_scenario
 
 WIDE_BALL = "3560"  # bounces at x = -0.62 m and leaves the table's left side
@@ -105,3 +105,27 @@ def test_another_arm_strikes_with_its_own_demonstrations(industrial) -> None:
     model = load_strike_model(scenario)
     out = run_ball(scenario, model, 0, "2739", _ball("2739"))
     assert out.record["reachable"] and out.result.hit and out.result.returned
+
+
+@pytest.mark.parametrize("layout", [
+    RobotLayout(7, np.arange(7), np.zeros(0, dtype=int)),
+    RobotLayout(9, np.arange(2, 9), np.array([0, 1])),
+    RobotLayout(11, np.array([2, 5, 6, 7, 8, 9, 10]), np.array([0, 1]), np.array([3, 4])),
+])
+def test_the_plant_reference_puts_each_part_at_its_coordinates(layout: RobotLayout) -> None:
+    """compose: block k (q, v, v-dot) holds the arm's k-th seven at the arm's indices, the
+    base's k-th pair at the base's, the lean's k-th value at the waist and its negative at
+    the girdle; without a base reference the base and lean rest at zero."""
+    rng = np.random.default_rng(3)
+    arm, base = rng.normal(size=21), rng.normal(size=9)
+    for base_ref in (base[:6 + 3 * bool(layout.lean.size)], None):
+        out = layout.compose(arm, base_ref).reshape(3, layout.n)
+        for k in range(3):
+            np.testing.assert_array_equal(out[k, layout.arm], arm[7 * k:7 * k + 7])
+            want_base = np.zeros(2) if base_ref is None else base[2 * k:2 * k + 2]
+            if layout.base.size:
+                np.testing.assert_array_equal(out[k, layout.base], want_base)
+            if layout.lean.size:
+                waist = 0.0 if base_ref is None else base[6 + k]
+                np.testing.assert_array_equal(out[k, layout.lean], [waist, -waist])
+        assert np.count_nonzero(out) <= 3 * (7 + layout.base.size + layout.lean.size)

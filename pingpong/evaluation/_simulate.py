@@ -95,11 +95,12 @@ class StrikeSimulation:
         self.robot, self.kin, self.scene = self.player.robot, self.player.kin, self.player.scene
         plant = self.scene.plant
         self.layout = self.scene.layout
-        # The ball's default state is a placeholder: run() sets each ball's.
+        # The ball's default state is a placeholder: run() sets each ball's. Its geometry is
+        # registered only to be drawn (SceneGraph evaluates its pose at every plant step).
+        drawn = self.scene.scene_graph if meshcat is not None else None
         self.ball = builder.AddNamedSystem(
-            "ball", BallSystem(np.zeros(9), scenario.ball, sim.time_step, self.scene.scene_graph))
-        connect_paddle(builder, plant, self.ball, self.scene.paddle.index(),
-                       self.scene.scene_graph)
+            "ball", BallSystem(np.zeros(9), scenario.ball, sim.time_step, drawn))
+        connect_paddle(builder, plant, self.ball, self.scene.paddle.index(), drawn)
         self.strike = self.player.strike
         builder.Connect(self.ball.GetOutputPort("ball_state"),
                         self.strike.GetInputPort("ball_state"))

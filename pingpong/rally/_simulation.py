@@ -78,10 +78,10 @@ class RallySimulation:
             add_player(builder, self.scenarios[0], models[0]),
             add_player(builder, self.scenarios[1], models[1], FAR_PREFIX))
         near, far = self.players
+        drawn = near.scene.scene_graph if meshcat is not None else None  # (see StrikeSimulation)
         self.ball = builder.AddNamedSystem("ball", BallSystem(
-            np.zeros(9), scenario.ball, dt, near.scene.scene_graph, n_paddles=2))
-        connect_paddle(builder, near.scene.plant, self.ball, near.scene.paddle.index(),
-                       near.scene.scene_graph)
+            np.zeros(9), scenario.ball, dt, drawn, n_paddles=2))
+        connect_paddle(builder, near.scene.plant, self.ball, near.scene.paddle.index(), drawn)
         connect_paddle(builder, far.scene.plant, self.ball, far.scene.paddle.index(),
                        paddle=1, X_WF=X_WF)
         builder.Connect(self.ball.GetOutputPort("ball_state"),

@@ -13,6 +13,7 @@ and the seven arm joints, in the plant's order.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
@@ -67,15 +68,23 @@ class RobotLayout:
         [theta, theta-dot, theta-double-dot] after them, shape (6,) or (9,) (None: at rest at
         the nominal stance). The girdle joint is held at minus the waist's angle.
         """
+        arm, base, waist, girdle = self._scatter
         out = np.zeros(3 * self.n)
-        for k in range(3):
-            out[k * self.n + self.arm] = arm_ref[7 * k:7 * k + 7]
-            if self.base.size:
-                out[k * self.n + self.base] = (np.zeros(2) if base_ref is None
-                                               else base_ref[2 * k:2 * k + 2])
-            if self.lean.size and base_ref is not None and len(base_ref) > 6:
-                out[k * self.n + self.lean] = (base_ref[6 + k], -base_ref[6 + k])
+        out[arm] = arm_ref
+        if base_ref is not None and self.base.size:
+            out[base] = base_ref[0:6]
+            if self.lean.size and len(base_ref) > 6:
+                out[waist] = base_ref[6:9]
+                out[girdle] = -base_ref[6:9]
         return out
+
+    @functools.cached_property
+    def _scatter(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Where `compose` puts the arm's (21,), the base's (6,) and the lean's (3,) entries."""
+        rows = np.arange(3)[:, None] * self.n
+        lean = self.lean if self.lean.size else np.zeros(2, dtype=int)
+        return ((rows + self.arm).ravel(), (rows + self.base).ravel(),
+                (rows + lean[0]).ravel(), (rows + lean[1]).ravel())
 
     def lean_state(self, x: np.ndarray) -> np.ndarray:
         """The lean's [theta, theta-dot] (..., 2) of plant states (..., 2n) (zeros: no lean)."""
