@@ -15,6 +15,7 @@ from pingpong.robot import PAPER_STRIKING_FACES, face_normal_sign, paper_strikin
 from pingpong.strike import (
     KnotIkParams,
     PlannerParams,
+    StrikeError,
     StrikePlan,
     StrikePlanner,
     StrikingParams,
@@ -205,6 +206,28 @@ def test_a_plan_in_force_misses_a_ball_it_meets_beyond_the_blade(planner: Strike
     dt = 1.5 * r / np.linalg.norm(V_IN)  # the same flight, later: the ball meets the plan
     assert not planner._misses(plan, _prediction(p_WS + V_IN * dt, t_S + dt))
     assert planner._misses(plan, _prediction(p_WS, t_S + dt))  # later on the same point
+
+
+def test_a_warm_start_off_the_table_falls_back_to_the_cold_shooting(
+        planner: StrikePlanner, monkeypatch: pytest.MonkeyPatch) -> None:
+    """A previous plan whose outgoing velocity sends the shooting off the table: the
+    requirement is the cold-started fast one, the slow solver is not called."""
+    pred = _prediction(np.array([0.3, -1.75, 0.3]), 0.5)
+    previous = dataclasses.make_dataclass("Previous", ["v_out_guess"])(np.array([0.0, -5.0, 0.0]))
+    with pytest.raises(StrikeError):
+        fast_requirement(pred.p_WS, pred.v_in, pred.w_in, planner.params.landing_target,
+                         planner.ball_params, planner.striking, previous.v_out_guess,
+                         planner.params.shooting)
+
+    def no_slow(*args: object) -> None:
+        raise AssertionError("the slow solver was called")
+
+    monkeypatch.setattr(planner_module, "solve_strike", no_slow)
+    req = planner._requirement(pred, previous, None)
+    cold = fast_requirement(pred.p_WS, pred.v_in, pred.w_in, planner.params.landing_target,
+                            planner.ball_params, planner.striking, None, planner.params.shooting)
+    np.testing.assert_array_equal(req.v_out, cold.v_out)
+    np.testing.assert_array_equal(req.paddle_normal_W, cold.paddle_normal_W)
 
 
 def test_invalid_planner_parameters_are_refused(strike_model, arm_kinematics) -> None:

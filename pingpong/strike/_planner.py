@@ -112,20 +112,24 @@ class StrikePlanner:
 
     def _requirement(self, pred: StrikePrediction, previous: StrikePlan | None,
                      target: np.ndarray | None) -> FastRequirement:
-        """The fast requirement (warm-started), else the slow solver's result refined by it.
+        """The fast requirement (warm, then cold), else the slow solver's refined by it.
 
-        ``target`` is the landing target (3,) [m] in W (None: ``planner.landing_target``).
+        A warm start from the previous plan's outgoing velocity can lead the shooting off the
+        table where its drag-free guess does not (0.3-0.5 ms, against 10-20 ms for the slow
+        solver). ``target`` is the landing target (3,) [m] in W (None:
+        ``planner.landing_target``).
         """
         p = self.params
         target = p.landing_target if target is None else target
         args = (pred.p_WS, pred.v_in, pred.w_in, target, self.ball_params, self.striking)
-        try:
-            return fast_requirement(*args, None if previous is None else previous.v_out_guess,
-                                    p.shooting)
-        except StrikeError:
-            slow = solve_strike(pred.p_WS, pred.v_in, target, pred.w_in,
-                                self.ball_params, self.striking)
-            return fast_requirement(*args, slow.v_out, p.shooting)
+        for guess in ([] if previous is None else [previous.v_out_guess]) + [None]:
+            try:
+                return fast_requirement(*args, guess, p.shooting)
+            except StrikeError:
+                pass
+        slow = solve_strike(pred.p_WS, pred.v_in, target, pred.w_in, self.ball_params,
+                            self.striking)
+        return fast_requirement(*args, slow.v_out, p.shooting)
 
     def _normal(self, q: np.ndarray, face: Face) -> np.ndarray:
         X = self._X_ready if q is self.q_ready else self.kin.forward_kinematics(q)
