@@ -34,7 +34,7 @@ from ._chain import ArmChain
 from ._clearance import CLEAR_SLACK, ClearanceBound
 from ._dls import dls_loop
 from ._ik_options import IkOptions, select_solver, solver_options
-from ._ik_program import distinct_seeds, full_ik_program
+from ._ik_program import FullIkRuns, distinct_seeds, full_ik_program
 from ._lean import lean_geometry
 from ._model import Face, add_arm_and_table, face_normal_sign, joint_limits
 from ._reach import ReachBound, pose_exclusion
@@ -320,15 +320,14 @@ class ArmKinematics:
             raise UnreachablePoseError(knot_index, excluded[0], 0.0, excluded[1])
         seeds = distinct_seeds([self.posture if q_seed is None else np.asarray(q_seed, float),
                                 self.posture, *self.seeds])[:max_seeds]
-        ik, q_arm = full_ik_program(self, self._plant_context, p_WP, n_W, face, q_previous,
-                                    (tol, tol_angle))
-        prog = ik.prog()
+        runs = FullIkRuns(self, lambda clear: full_ik_program(
+            self, self._plant_context, p_WP, n_W, face, q_previous, (tol, tol_angle), clear),
+            lambda prog, seed: self.solver.Solve(prog, self._full(seed), self._solver_options))
         best: tuple[float, float] = (np.inf, np.inf)
         for seed in seeds:
-            result = self.solver.Solve(prog, self._full(seed), self._solver_options)
-            q = np.clip(result.GetSolution(q_arm), self.limits.lower, self.limits.upper)
+            success, q = runs.run(seed)
             res = self.residuals(q, p_WP, n_W, face)
-            if result.is_success():
+            if success:
                 # Polish to the tight DLS tolerance, so that consecutive knots (some from the
                 # full solver, most from DLS) carry no tolerance-sized jitter.
                 q_polished, ok = self.refine_dls(q, p_WP, n_W, face, stop_tolerances=polish)
