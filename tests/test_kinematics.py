@@ -7,12 +7,14 @@ from pingpong.robot import (
     Q_READY,
     ArmKinematics,
     Face,
+    IkOptions,
     KnotRefinement,
     KnotStart,
     face_normal_sign,
     paper_striking_points_W,
     trajectory_ik,
 )
+from pingpong.robot._ik_program import FullIkRuns, full_ik_program
 
 N_FORWARD_W = np.array([0.0, 1.0, 0.0])
 
@@ -158,3 +160,49 @@ def test_the_iteration_cap_reaches_the_solver(kin):
     capped = ArmKinematics(options=IkOptions(major_iterations=1))
     with pytest.raises(UnreachablePoseError):
         capped.solve_pose(p_WS, N_FORWARD_W, Face.FOREHAND)
+
+
+# A backhand knot of a rally_fixed ball: the knot's seed, solved without the distance
+# constraint, swings the arm into the torso; with it the arm keeps clear.
+_TIGHT_P = np.array([-0.19977441770643628, -1.6932473772501933, 0.216841056301658])
+_TIGHT_N = np.array([0.4988508601007079, 0.7240925467487879, 0.4762749238828754])
+_TIGHT_SEED = np.array([-2.0175522326457025, 0.6856522951008186, 1.803401267992284,
+                        -1.3199347848440635, 1.1548029294785973, 1.0653743551178518,
+                        0.4219593746281106])
+
+
+@pytest.mark.parametrize("lazy", [True, False])
+def test_the_full_ik_keeps_the_clearance_where_it_binds(lazy: bool) -> None:
+    """Where the program without the distance constraint leaves the clearance, the solution
+    (lazy: solved again with the constraint; eager: always with it) keeps ``min_distance``
+    and meets the pose's tolerances; its polish, which here would clash, is not taken."""
+    kin = ArmKinematics(IkOptions(lazy_clearance=lazy))
+    ik, q_arm = full_ik_program(kin, kin._plant_context, _TIGHT_P, _TIGHT_N, Face.BACKHAND,
+                                _TIGHT_SEED, clearance=False)
+    free = kin.solver.Solve(ik.prog(), _TIGHT_SEED, kin._solver_options)
+    assert free.is_success() and not kin.is_clear(free.GetSolution(q_arm))
+    q = kin.solve_pose(_TIGHT_P, _TIGHT_N, Face.BACKHAND, q_seed=_TIGHT_SEED,
+                       q_previous=_TIGHT_SEED)
+    assert kin.min_distance(q) >= kin.options.min_distance - 1e-6  # (the solver's feasibility)
+    pos, ang = kin.residuals(q, _TIGHT_P, _TIGHT_N, Face.BACKHAND)
+    assert pos <= kin.options.position_tolerance * np.sqrt(3) * (1 + 1e-3)  # (feasibility)
+    assert ang <= kin.options.angle_tolerance * (1 + 1e-3)
+
+
+def test_the_lazy_full_ik_runs_once_where_the_clearance_does_not_bind(arm_kinematics) -> None:
+    """A pose in the open (a paper striking point) takes one run, without the constraint."""
+    runs: list[bool] = []
+    original = FullIkRuns._run
+
+    def counted(self: FullIkRuns, clearance: bool, seed: np.ndarray) -> tuple:
+        runs.append(clearance)
+        return original(self, clearance, seed)
+
+    name, point = next(iter(paper_striking_points_W().items()))
+    FullIkRuns._run = counted
+    try:
+        q = arm_kinematics.solve_pose(point, N_FORWARD_W, PAPER_STRIKING_FACES[name])
+    finally:
+        FullIkRuns._run = original
+    assert runs == [False]
+    assert arm_kinematics.is_clear(q)

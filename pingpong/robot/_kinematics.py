@@ -329,9 +329,9 @@ class ArmKinematics:
             res = self.residuals(q, p_WP, n_W, face)
             if success:
                 # Polish to the tight DLS tolerance, so that consecutive knots (some from the
-                # full solver, most from DLS) carry no tolerance-sized jitter.
+                # full solver, most from DLS) carry no tolerance-sized jitter; not into a clash.
                 q_polished, ok = self.refine_dls(q, p_WP, n_W, face, stop_tolerances=polish)
-                return q_polished if ok else q
+                return q_polished if ok and self.is_clear(q_polished) else q
             if res[0] + res[1] * opts.dls_rotation_length < best[0] + best[1] * 0.1:
                 best = res
         raise UnreachablePoseError(knot_index, best[0], best[1], f"solver {self.solver_name}")
