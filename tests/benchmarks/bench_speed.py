@@ -85,11 +85,14 @@ def full_ik_solve_s(scenario_name: str, repeats: int = 5) -> list[float]:
     """Times of full (SNOPT) IK solves of the scenario's arm, warm-started [s].
 
     The paper's three striking points, each solved from its own solution as seed toward a
-    target 3 mm away (as ``bench_arm.py`` does).
+    target 3 mm away (as ``bench_arm.py`` does), with the minimum-distance constraint in every
+    run (``ik.lazy_clearance`` off): the same computation whatever the planner's options, so
+    that it stays a reference for the machine's speed.
     """
     scenario = load_scenario(scenario_name)
     robot = describe_robot(scenario.robot)
-    kin = ArmKinematics(scenario.ik, robot.spec, robot.posture, robot.seeds)
+    kin = ArmKinematics(dataclasses.replace(scenario.ik, lazy_clearance=False), robot.spec,
+                        robot.posture, robot.seeds)
     n_W = np.array([0.0, 1.0, 0.0])
     offset = np.array([0.0, -0.003, 0.0])
     points = paper_striking_points_W()
