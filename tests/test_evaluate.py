@@ -20,10 +20,13 @@ from pingpong.ball import (
 from pingpong.evaluation import (
     BallResult,
     ball_metrics,
+    ball_seed,
     balls_for,
+    load_strike_model,
     plot_hit_map,
     plot_landing_map,
     reachability,
+    run_ball,
     summarize,
 )
 from pingpong.robot import humanoid, paper_striking_points_W
@@ -192,6 +195,34 @@ def test_evaluate_is_deterministic_and_independent_of_jobs() -> None:
     strip = [{k: v for k, v in e.record.items() if k not in timing} for e in one]
     assert strip == [{k: v for k, v in e.record.items() if k not in timing} for e in two]
     assert s1["hit_rate"] == s2["hit_rate"] and s1["balls"] == 2
+
+
+def test_a_process_warms_up_once_on_its_first_diagram(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The process's first diagram flies one warm-up ball before its first ball; a diagram
+    built later (another scenario) does not, and the balls' records are those of a diagram
+    that never warmed up."""
+    import pingpong.evaluation._evaluate as evaluate_module
+    from pingpong.evaluation import StrikeSimulation
+
+    monkeypatch.setattr(evaluate_module, "_WORKER", {})
+    flown: list[str] = []
+    run = StrikeSimulation.run
+
+    def counted(self: StrikeSimulation, ball_id: str, *args: object, **kwargs: object) -> object:
+        flown.append(ball_id)
+        return run(self, ball_id, *args, **kwargs)
+
+    monkeypatch.setattr(StrikeSimulation, "run", counted)
+    scenario = load_scenario("rally")
+    model = load_strike_model(scenario)
+    (ball_id, state), = balls_for(scenario, count=1)
+    first = run_ball(scenario, model, 0, ball_id, state)
+    other = dataclasses.replace(scenario, random_seed=1)
+    run_ball(other, model, 0, ball_id, state)
+    assert flown == ["warm-up", ball_id, ball_id]
+    cold = StrikeSimulation(scenario, model).run(ball_id, state, ball_seed(scenario.random_seed, 0))
+    assert first.result.p_W_landing == cold.p_W_landing
+    assert first.result.t_contact == cold.t_contact and first.result.n_plans == cold.n_plans
 
 
 def test_pca_figure_from_the_learned_model(tmp_path: Path, figures: list) -> None:

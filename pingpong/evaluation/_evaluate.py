@@ -51,6 +51,10 @@ _LOGGER = logging.getLogger(__name__)
 # Per process: the scenario and the model (learned once by a worker's initializer) and the
 # StrikeSimulation reused for every ball (see _simulation).
 _WORKER: dict = {}
+#: A typical rally ball (the first of the bundled subset, rounded; frame W, SI units).
+_WARM_UP_BALL = {"id": "warm-up", "pos_x": -0.03, "pos_y": 1.12, "pos_z": 0.48, "vel_x": 1.1,
+                 "vel_y": -5.78, "vel_z": 1.61, "w_vel_x": 57.94, "w_vel_y": -0.37,
+                 "w_vel_z": 3.31}
 
 
 @dataclasses.dataclass
@@ -162,12 +166,23 @@ def _work(index: int, ball_id: str, state: dict) -> tuple[int, EvaluatedBall]:
 
 
 def _simulation(scenario: Scenario, model: StyleAdaptiveDMP) -> StrikeSimulation:
-    """This process's `StrikeSimulation` of ``scenario`` and ``model`` (built if they changed)."""
+    """This process's `StrikeSimulation` of ``scenario`` and ``model`` (built if they changed).
+
+    The process's first diagram flies `_WARM_UP_BALL` once and drops its result: the first
+    ball of a process loads the compiled kernels and warms the solvers (its plans took up to
+    12 ms against 2 ms for the next ball's), as a real robot warms up before play. Every
+    ball's result is the same with or without it (a ball's run starts from a reset context).
+    """
     from ._simulate import StrikeSimulation
 
     sim = _WORKER.get("simulation")
     if sim is None or sim.model is not model or sim.scenario != scenario:
         sim = _WORKER["simulation"] = StrikeSimulation(scenario, model)
+        if not _WORKER.get("warmed"):
+            t0 = time.perf_counter()
+            sim.run("warm-up", _WARM_UP_BALL, 0)
+            _WORKER["warmed"] = True
+            _LOGGER.debug("warm-up ball: %.2f s", time.perf_counter() - t0)
     return sim
 
 
