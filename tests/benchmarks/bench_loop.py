@@ -6,11 +6,12 @@ the ball's update, state and geometry outputs, the paddle selector, the simulato
 the result collection) and, inside the strike step, around planning, prediction and the
 estimator. The wrappers change no result; each costs well under a microsecond a call.
 
-It prints, per plant step of the balls (the 1 ms steps plus the camera's partial ones): the
-wall time of each part [us], its share, and the rest (Drake's C++ and the calls into Python),
-beside two baselines measured in the same run: the arm-only diagram of ``bench_speed.py``
-(the fixed humanoid tracking a forehand swing) and the scenario's own robot (its stepping base
-and lean, the same controller) holding its ready posture, both without ball or planning.
+It prints, per 1 ms plant step of the balls' simulated time: the wall time of each part [us]
+(the camera's captures add partial simulator steps, counted in), its share, and the rest
+(Drake's C++ and the calls into Python), beside two baselines measured in the same run: the
+arm-only diagram of ``bench_speed.py`` (the fixed humanoid tracking a forehand swing) and the
+scenario's own robot (its stepping base and lean, the same controller) holding its ready
+posture, both without ball or planning.
 
 Run:  python tests/benchmarks/bench_loop.py [--scenario rally] [--count 10]
 Progress goes to stderr, the table to stdout.
@@ -52,7 +53,7 @@ _PARTS = (
     (ball_system.PaddleSelector, "_calc_velocity", "  of which the paddle selector's velocity",
      True),
     (ball_system.BallSystem, "_calc_state", "ball: state output", False),
-    (ball_system.BallSystem, "_calc_pose", "ball: geometry pose output (Meshcat only)", False),
+    (ball_system.BallSystem, "_calc_pose", "ball: geometry pose output", False),
     (simulate.StrikeSimulation, "_monitor", "simulator monitor", False),
     (simulate.StrikeSimulation, "_collect", "result collection (once per ball)", False),
 )
@@ -123,16 +124,14 @@ def main() -> None:
     totals.clear()
     calls.clear()
     progress(f"{len(balls) - 2} balls of {args.scenario}")
-    steps, simulated, t0 = 0, 0.0, time.perf_counter()
+    simulated, t0 = 0.0, time.perf_counter()
     for i, (ball_id, state) in enumerate(balls[2:], start=2):
         done = run_ball(scenario, model, i, ball_id, state)
-        steps += len(done.result.t_log)
         simulated += float(done.result.t_log[-1])
     wall = time.perf_counter() - t0
     progress("baselines")
     arm = float(np.median(arm_real_time_factor(repeats=3)))
     own = float(np.median(robot_hold_factor(scenario)))
-    per_step = wall / steps * 1e6
     ms = simulated * 1e3  # plant steps of 1 ms
     print(f"{len(balls) - 2} balls of `{args.scenario}`, {simulated:.2f} s simulated, "
           f"{wall:.2f} s wall: {wall / len(balls[2:]):.3f} s a ball, "
@@ -154,9 +153,11 @@ def main() -> None:
     print(f"| arm-only diagram of bench_speed (baseline) | {1e3 / arm:.1f} | — | — |")
     print(f"| the scenario's robot holding its posture, no ball or planning | {1e3 / own:.1f} "
           f"| — | — |")
+    sim_steps = calls[_PARTS[0][2]]  # the strike system's step runs at every simulator step
     print(f"\nThe closed loop costs {wall / simulated * arm:.1f}x the arm-only diagram and "
           f"{wall / simulated * own:.1f}x the scenario's robot alone per simulated second "
-          f"({per_step:.0f} us per simulator step, {steps / ms:.2f} steps per ms).")
+          f"({wall / sim_steps * 1e6:.0f} us per simulator step, {sim_steps / ms:.2f} "
+          "simulator steps per plant step: the camera's captures add partial steps).")
 
 
 if __name__ == "__main__":
