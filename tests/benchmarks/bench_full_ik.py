@@ -1,0 +1,109 @@
+"""Benchmark: the full IK's calls with the distance constraint lazy or always on.
+
+Evaluates the first ``--count`` balls of a scenario in this process once per setting of
+``ik.lazy_clearance`` (on: each seed first solved without the minimum-distance constraint; off:
+always with it), with a timing wrapper around ``ArmKinematics.solve_pose`` and around the
+nonlinear solver, and prints per setting: the calls, how many solver runs each took, the
+median call and run, and the balls' hit and return rates and landing error median (so that
+what the setting changes in the outcomes shows beside what it saves).
+
+Run:  python tests/benchmarks/bench_full_ik.py [--scenario rally] [--count 30]
+Progress goes to stderr, the table to stdout.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
+
+from pingpong.evaluation import balls_for, evaluate, load_strike_model  # noqa: E402
+from pingpong.robot import ArmKinematics  # noqa: E402
+from pingpong.scenario import load_scenario  # noqa: E402
+
+
+class _TimedSolver:
+    """A solver that appends the wall time [s] of every run to the current call's list."""
+
+    def __init__(self, inner: object, calls: list[dict]) -> None:
+        self._inner, self._calls = inner, calls
+
+    def __getattr__(self, name: str) -> object:
+        return getattr(self._inner, name)
+
+    def Solve(self, *args: object) -> object:  # noqa: N802 (Drake's name)
+        t0 = time.perf_counter()
+        result = self._inner.Solve(*args)
+        if self._calls:
+            self._calls[-1]["runs"].append(time.perf_counter() - t0)
+        return result
+
+
+def run(scenario_name: str, count: int, lazy: bool) -> dict:
+    """Evaluate ``count`` balls with ``ik.lazy_clearance`` = ``lazy``; the calls' figures."""
+    scenario = load_scenario(scenario_name)
+    scenario = dataclasses.replace(scenario, ik=dataclasses.replace(scenario.ik,
+                                                                    lazy_clearance=lazy))
+    calls: list[dict] = []
+    solve = ArmKinematics.solve_pose
+
+    def timed(self: ArmKinematics, *args: object, **kwargs: object) -> object:
+        if not isinstance(self.solver, _TimedSolver):
+            self.solver = _TimedSolver(self.solver, calls)
+        calls.append({"runs": []})
+        t0 = time.perf_counter()
+        try:
+            return solve(self, *args, **kwargs)
+        finally:
+            calls[-1]["total"] = time.perf_counter() - t0
+
+    ArmKinematics.solve_pose = timed
+    try:
+        summary, _ = evaluate(scenario, balls_for(scenario, count=count), jobs=1,
+                              progress=False, scenario_name=scenario_name,
+                              model=load_strike_model(scenario))
+    finally:
+        ArmKinematics.solve_pose = solve
+    solved = [c for c in calls if c["runs"]]
+    runs = [r for c in solved for r in c["runs"]]
+    return {"lazy": lazy, "calls": len(calls), "solved": len(solved),
+            "two_or_more": sum(len(c["runs"]) >= 2 for c in solved),
+            "call_median_s": float(np.median([c["total"] for c in solved])),
+            "run_median_s": float(np.median(runs)), "runs": len(runs),
+            "hit_rate": summary["hit_rate"], "return_rate": summary["return_rate"],
+            "landing_error_median_m": summary["landing_error_median_m"]}
+
+
+def main() -> None:
+    """Both settings, one after the other, and the table."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--scenario", default="rally")
+    parser.add_argument("--count", type=int, default=30)
+    args = parser.parse_args()
+    rows = []
+    for lazy in (False, True):
+        print(f"[bench_full_ik] lazy_clearance={lazy}: {args.count} balls", file=sys.stderr,
+              flush=True)
+        rows.append(run(args.scenario, args.count, lazy))
+    print(f"`{args.scenario}`, {args.count} balls, one process\n")
+    print("| ik.lazy_clearance | solve_pose calls (with a run) | of them with 2+ runs | "
+          "call median | solver runs, median | hit / return rate | landing error median |")
+    print("|---|---|---|---|---|---|---|")
+    for r in rows:
+        print(f"| {r['lazy']} | {r['calls']} ({r['solved']}) | {r['two_or_more']} | "
+              f"{r['call_median_s'] * 1e3:.2f} ms | {r['runs']}, {r['run_median_s'] * 1e3:.2f} ms"
+              f" | {r['hit_rate']:.1%} / {r['return_rate']:.1%} | "
+              f"{r['landing_error_median_m']:.4f} m |")
+    call = rows[1]["call_median_s"] / rows[0]["call_median_s"]
+    solver_run = rows[1]["run_median_s"] / rows[0]["run_median_s"]
+    print(f"\nlazy / always: call median {call:.2f}x, run median {solver_run:.2f}x")
+
+
+if __name__ == "__main__":
+    main()
