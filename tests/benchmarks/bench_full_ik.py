@@ -7,7 +7,7 @@ nonlinear solver, and prints per setting: the calls, how many solver runs each t
 median call and run, and the balls' hit and return rates and landing error median (so that
 what the setting changes in the outcomes shows beside what it saves).
 
-Run:  python tests/benchmarks/bench_full_ik.py [--scenario rally] [--count 30]
+Run:  python tests/benchmarks/bench_full_ik.py [--scenario rally] [--count 30] [--rounds 3]
 Progress goes to stderr, the table to stdout.
 """
 
@@ -27,12 +27,16 @@ from pingpong.evaluation import balls_for, evaluate, load_strike_model  # noqa: 
 from pingpong.robot import ArmKinematics  # noqa: E402
 from pingpong.scenario import load_scenario  # noqa: E402
 
+#: The calls of the evaluation running now (a kinematics is shared per process and options,
+#: so its wrapped solver outlives one evaluation).
+_CALLS: list[dict] = []
+
 
 class _TimedSolver:
     """A solver that appends the wall time [s] of every run to the current call's list."""
 
-    def __init__(self, inner: object, calls: list[dict]) -> None:
-        self._inner, self._calls = inner, calls
+    def __init__(self, inner: object) -> None:
+        self._inner = inner
 
     def __getattr__(self, name: str) -> object:
         return getattr(self._inner, name)
@@ -40,8 +44,8 @@ class _TimedSolver:
     def Solve(self, *args: object) -> object:  # noqa: N802 (Drake's name)
         t0 = time.perf_counter()
         result = self._inner.Solve(*args)
-        if self._calls:
-            self._calls[-1]["runs"].append(time.perf_counter() - t0)
+        if _CALLS:
+            _CALLS[-1]["runs"].append(time.perf_counter() - t0)
         return result
 
 
@@ -50,12 +54,13 @@ def run(scenario_name: str, count: int, lazy: bool) -> dict:
     scenario = load_scenario(scenario_name)
     scenario = dataclasses.replace(scenario, ik=dataclasses.replace(scenario.ik,
                                                                     lazy_clearance=lazy))
-    calls: list[dict] = []
+    calls = _CALLS
+    calls.clear()
     solve = ArmKinematics.solve_pose
 
     def timed(self: ArmKinematics, *args: object, **kwargs: object) -> object:
         if not isinstance(self.solver, _TimedSolver):
-            self.solver = _TimedSolver(self.solver, calls)
+            self.solver = _TimedSolver(self.solver)
         calls.append({"runs": []})
         t0 = time.perf_counter()
         try:
@@ -70,6 +75,8 @@ def run(scenario_name: str, count: int, lazy: bool) -> dict:
                               model=load_strike_model(scenario))
     finally:
         ArmKinematics.solve_pose = solve
+    calls = list(calls)
+    _CALLS.clear()
     solved = [c for c in calls if c["runs"]]
     runs = [r for c in solved for r in c["runs"]]
     return {"lazy": lazy, "calls": len(calls), "solved": len(solved),
@@ -81,28 +88,43 @@ def run(scenario_name: str, count: int, lazy: bool) -> dict:
 
 
 def main() -> None:
-    """Both settings, one after the other, and the table."""
+    """Both settings in alternation, ``--rounds`` times, and the table of their pooled calls."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--scenario", default="rally")
     parser.add_argument("--count", type=int, default=30)
+    parser.add_argument("--rounds", type=int, default=3,
+                        help="alternations of the two settings (this machine's speed drifts)")
     args = parser.parse_args()
-    rows = []
-    for lazy in (False, True):
-        print(f"[bench_full_ik] lazy_clearance={lazy}: {args.count} balls", file=sys.stderr,
-              flush=True)
-        rows.append(run(args.scenario, args.count, lazy))
-    print(f"`{args.scenario}`, {args.count} balls, one process\n")
+    run(args.scenario, 1, True)  # the process's warm-up ball (evaluation) and one ball, dropped
+    pooled: dict[bool, list[dict]] = {False: [], True: []}
+    for k in range(args.rounds):
+        for lazy in (False, True):
+            print(f"[bench_full_ik] round {k + 1}: lazy_clearance={lazy}, {args.count} balls",
+                  file=sys.stderr, flush=True)
+            pooled[lazy].append(run(args.scenario, args.count, lazy))
+    print(f"`{args.scenario}`, {args.count} balls, {args.rounds} rounds of both settings in "
+          "alternation, one process\n")
     print("| ik.lazy_clearance | solve_pose calls (with a run) | of them with 2+ runs | "
           "call median | solver runs, median | hit / return rate | landing error median |")
     print("|---|---|---|---|---|---|---|")
-    for r in rows:
-        print(f"| {r['lazy']} | {r['calls']} ({r['solved']}) | {r['two_or_more']} | "
-              f"{r['call_median_s'] * 1e3:.2f} ms | {r['runs']}, {r['run_median_s'] * 1e3:.2f} ms"
+    medians = {}
+    for lazy, rounds in pooled.items():
+        r = rounds[0]
+        medians[lazy] = (float(np.median([x["call_median_s"] for x in rounds])),
+                         float(np.median([x["run_median_s"] for x in rounds])))
+        print(f"| {lazy} | {r['calls']} ({r['solved']}) | {r['two_or_more']} | "
+              f"{medians[lazy][0] * 1e3:.2f} ms | {r['runs']}, {medians[lazy][1] * 1e3:.2f} ms"
               f" | {r['hit_rate']:.1%} / {r['return_rate']:.1%} | "
               f"{r['landing_error_median_m']:.4f} m |")
-    call = rows[1]["call_median_s"] / rows[0]["call_median_s"]
-    solver_run = rows[1]["run_median_s"] / rows[0]["run_median_s"]
-    print(f"\nlazy / always: call median {call:.2f}x, run median {solver_run:.2f}x")
+    call = [x["call_median_s"] / y["call_median_s"] for x, y in zip(pooled[True],
+                                                                     pooled[False], strict=True)]
+    same = all({k: x[k] for k in ("calls", "solved", "two_or_more", "runs", "hit_rate")}
+                   == {k: rounds[0][k] for k in ("calls", "solved", "two_or_more", "runs",
+                                                  "hit_rate")}
+               for rounds in pooled.values() for x in rounds)
+    print(f"\nlazy / always, call median per round: {', '.join(f'{c:.2f}x' for c in call)} "
+          f"(counts and outcomes of the first round; "
+          f"{'every round gives the same' if same else 'THE ROUNDS DIFFER'})")
 
 
 if __name__ == "__main__":
