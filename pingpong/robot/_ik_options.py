@@ -80,8 +80,9 @@ class IkOptions:
         lazy_clearance: Solve each seed without the minimum-distance constraint first, and
             with it only where that solution breaks the clearance (`pingpong.robot.
             _ik_program`); False: always with it. Either way a solution keeps
-            ``min_distance``; the lazy runs take about 40 % less time and land elsewhere
-            within the tolerances.
+            ``min_distance``; lazy, a call took a third less time over 30 rally balls
+            (`tests/benchmarks/bench_full_ik.py`), and its solutions differ within the
+            tolerances.
     """
 
     position_tolerance: float = 2e-4
