@@ -127,6 +127,10 @@ def arm_real_time_factor(repeats: int = 5, duration: float = 2.0) -> list[float]
     return factors
 
 
+#: The simulated time [s] of every attempt `counting_full_solves` saw, in order.
+ATTEMPT_TIMES: list[float] = []
+
+
 @contextlib.contextmanager
 def counting_full_solves(counts: list[int], attempts: list[tuple[float, str]]):
     """Append to ``counts`` the full IK solves (``solve_pose`` calls) of each planning attempt,
@@ -145,6 +149,7 @@ def counting_full_solves(counts: list[int], attempts: list[tuple[float, str]]):
 
     def counted_plan(self, *args, **kwargs):
         current[0] = 0
+        ATTEMPT_TIMES.append(float(args[0]))  # t_now [s]: a new ball starts again near 0
         t0 = time.perf_counter()
         out = None
         try:
@@ -168,11 +173,14 @@ def rally_inline(scenario_name: str, count: int, full_solves: list[int],
     """Evaluate ``count`` balls in this process (1 worker): (summary, evaluated balls).
 
     ``full_solves`` and ``attempts`` receive each planning attempt's full IK solves, latency
-    and success (`counting_full_solves`).
+    and success (`counting_full_solves`). The process's diagram is built (and flies its
+    warm-up ball, `pingpong.evaluation`) on the first ball before the counting starts.
     """
     scenario = load_scenario(scenario_name)
     balls = balls_for(scenario, count=count)
     model = load_strike_model(scenario)
+    evaluate(scenario, balls[:1], jobs=1, progress=False, scenario_name=scenario_name,
+             model=model)
     progress(f"{scenario_name}: {len(balls)} balls in this process")
     with counting_full_solves(full_solves, attempts):
         return evaluate(scenario, balls, jobs=1, progress=False, scenario_name=scenario_name,
@@ -223,6 +231,32 @@ def attempt_rows(attempts: list[tuple[float, str]], solves: list[int], t_ik: flo
                  f"{len(slow['plan'])} ({_tally(slow['plan'])}) / {len(slow['posture'])} / "
                  f"{len(slow['none'])} ({_tally(slow['none'])})", "", ""))
     return rows, stats
+
+
+def failure_rows(attempts: list[tuple[float, str]], times: list[float]
+                 ) -> tuple[list[tuple[str, str, str, str]], dict]:
+    """Failed attempts (no plan, no posture): their share of the planning time, how many came
+    right after a failed attempt of the same ball, and the plans after 3 or more failures in a
+    row (what a back-off would delay). A ball's attempts are those until t_now falls back."""
+    total = sum(t for t, _ in attempts)
+    failed = sum(t for t, k in attempts if k == "none")
+    after_failure, late_plans, streak, last, t_prev = 0, 0, 0, None, -1.0
+    for (_, kind), t_now in zip(attempts, times, strict=True):
+        if t_now < t_prev:  # the next ball
+            streak, last = 0, None
+        t_prev = t_now
+        if kind == "posture":
+            continue
+        after_failure += kind == "none" and last == "none"
+        late_plans += kind == "plan" and streak >= 3
+        streak = streak + 1 if kind == "none" else 0
+        last = kind
+    stats = {"failed_time_s": failed, "planning_time_s": total,
+             "failed_after_failure": after_failure, "plans_after_3_failures": late_plans}
+    return [("failed attempts: time / all planning time; right after a failed one of the same "
+             "ball; plans after >= 3 failures in a row",
+             f"{failed:.2f} / {total:.2f} s; {after_failure}; {late_plans}",
+             f"{failed / max(total, 1e-12):.0%}", "")], stats
 
 
 def _tally(counts: list[int]) -> str:
@@ -338,6 +372,8 @@ def main() -> None:
     rows_a += rows_full
     rows_att, lat["attempts"] = attempt_rows(attempts, full_solves, t_ik)
     rows_a += rows_att
+    rows_fail, lat["failures"] = failure_rows(attempts, ATTEMPT_TIMES)
+    rows_a += rows_fail
     rows_b, cost = cost_rows(done, rt_arm)
     rows_c, runs = [], []
     if not args.skip_throughput:
