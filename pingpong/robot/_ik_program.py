@@ -7,9 +7,9 @@ cost and (optionally) a continuity cost. Every seed solves the same program; onl
 guess differs.
 
 With ``ik.lazy_clearance`` (the default) a seed is first solved without the distance
-constraint, which takes about 40 % of a run's time (the signed distances and their gradients
-at every iterate) and seldom binds; only a solution that breaks the clearance (`ArmKinematics.
-is_clear`) is solved again from the same seed with it (`FullIkRuns`).
+constraint, which takes about a third of a run's time (the signed distances and their
+gradients at every iterate) and seldom binds; only a solution that breaks the clearance
+(`ArmKinematics.is_clear`) is solved again from the same seed with it (`FullIkRuns`).
 """
 
 from __future__ import annotations
