@@ -3,9 +3,10 @@
 Evaluates the first ``--count`` balls of a scenario in this process once per setting of
 ``ik.lazy_clearance`` (on: each seed first solved without the minimum-distance constraint; off:
 always with it), with a timing wrapper around ``ArmKinematics.solve_pose`` and around the
-nonlinear solver, and prints per setting: the calls, how many solver runs each took, the
-median call and run, and the balls' hit and return rates and landing error median (so that
-what the setting changes in the outcomes shows beside what it saves).
+nonlinear solver (``bench_ik_cap.TimedSolver``), and prints per setting: the calls, how many
+solver runs each took, the median call and run, and the balls' hit and return rates and
+landing error median (so that what the setting changes in the outcomes shows beside what it
+saves).
 
 Run:  python tests/benchmarks/bench_full_ik.py [--scenario rally] [--count 30] [--rounds 3]
 Progress goes to stderr, the table to stdout.
@@ -21,32 +22,18 @@ from pathlib import Path
 
 import numpy as np
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
 sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
+from bench_ik_cap import TimedSolver  # noqa: E402
 
+import pingpong.robot._kinematics as kinematics  # noqa: E402
 from pingpong.evaluation import balls_for, evaluate, load_strike_model  # noqa: E402
 from pingpong.robot import ArmKinematics  # noqa: E402
 from pingpong.scenario import load_scenario  # noqa: E402
 
-#: The calls of the evaluation running now (a kinematics is shared per process and options,
-#: so its wrapped solver outlives one evaluation).
-_CALLS: list[dict] = []
-
-
-class _TimedSolver:
-    """A solver that appends the wall time [s] of every run to the current call's list."""
-
-    def __init__(self, inner: object) -> None:
-        self._inner = inner
-
-    def __getattr__(self, name: str) -> object:
-        return getattr(self._inner, name)
-
-    def Solve(self, *args: object) -> object:  # noqa: N802 (Drake's name)
-        t0 = time.perf_counter()
-        result = self._inner.Solve(*args)
-        if _CALLS:
-            _CALLS[-1]["runs"].append(time.perf_counter() - t0)
-        return result
+#: (wall time [s], success) of every solver run in this process (`bench_ik_cap.TimedSolver`,
+#: installed for every kinematics `main` builds: they are shared across evaluations).
+_RUNS: list[tuple[float, bool]] = []
 
 
 def run(scenario_name: str, count: int, lazy: bool) -> dict:
@@ -54,19 +41,16 @@ def run(scenario_name: str, count: int, lazy: bool) -> dict:
     scenario = load_scenario(scenario_name)
     scenario = dataclasses.replace(scenario, ik=dataclasses.replace(scenario.ik,
                                                                     lazy_clearance=lazy))
-    calls = _CALLS
-    calls.clear()
+    calls: list[dict] = []
     solve = ArmKinematics.solve_pose
 
     def timed(self: ArmKinematics, *args: object, **kwargs: object) -> object:
-        if not isinstance(self.solver, _TimedSolver):
-            self.solver = _TimedSolver(self.solver)
-        calls.append({"runs": []})
-        t0 = time.perf_counter()
+        start, t0 = len(_RUNS), time.perf_counter()
         try:
             return solve(self, *args, **kwargs)
         finally:
-            calls[-1]["total"] = time.perf_counter() - t0
+            calls.append({"runs": [t for t, _ in _RUNS[start:]],
+                          "total": time.perf_counter() - t0})
 
     ArmKinematics.solve_pose = timed
     try:
@@ -75,8 +59,6 @@ def run(scenario_name: str, count: int, lazy: bool) -> dict:
                               model=load_strike_model(scenario))
     finally:
         ArmKinematics.solve_pose = solve
-    calls = list(calls)
-    _CALLS.clear()
     solved = [c for c in calls if c["runs"]]
     runs = [r for c in solved for r in c["runs"]]
     return {"lazy": lazy, "calls": len(calls), "solved": len(solved),
@@ -95,6 +77,17 @@ def main() -> None:
     parser.add_argument("--rounds", type=int, default=3,
                         help="alternations of the two settings (this machine's speed drifts)")
     args = parser.parse_args()
+    select = kinematics.select_solver
+    kinematics.select_solver = lambda: TimedSolver(select(), _RUNS)
+    try:
+        pooled = _rounds(args)
+    finally:
+        kinematics.select_solver = select
+    _table(args, pooled)
+
+
+def _rounds(args: argparse.Namespace) -> dict[bool, list[dict]]:
+    """The warm-up, then both settings in alternation ``args.rounds`` times."""
     run(args.scenario, 1, True)  # the process's warm-up ball (evaluation) and one ball, dropped
     pooled: dict[bool, list[dict]] = {False: [], True: []}
     for k in range(args.rounds):
@@ -102,6 +95,11 @@ def main() -> None:
             print(f"[bench_full_ik] round {k + 1}: lazy_clearance={lazy}, {args.count} balls",
                   file=sys.stderr, flush=True)
             pooled[lazy].append(run(args.scenario, args.count, lazy))
+    return pooled
+
+
+def _table(args: argparse.Namespace, pooled: dict[bool, list[dict]]) -> None:
+    """Print the pooled calls of both settings (stdout)."""
     print(f"`{args.scenario}`, {args.count} balls, {args.rounds} rounds of both settings in "
           "alternation, one process\n")
     print("| ik.lazy_clearance | solve_pose calls (with a run) | of them with 2+ runs | "
@@ -118,9 +116,8 @@ def main() -> None:
               f"{r['landing_error_median_m']:.4f} m |")
     call = [x["call_median_s"] / y["call_median_s"] for x, y in zip(pooled[True],
                                                                      pooled[False], strict=True)]
-    same = all({k: x[k] for k in ("calls", "solved", "two_or_more", "runs", "hit_rate")}
-                   == {k: rounds[0][k] for k in ("calls", "solved", "two_or_more", "runs",
-                                                  "hit_rate")}
+    keys = ("calls", "solved", "two_or_more", "runs", "hit_rate")
+    same = all([x[k] for k in keys] == [rounds[0][k] for k in keys]
                for rounds in pooled.values() for x in rounds)
     print(f"\nlazy / always, call median per round: {', '.join(f'{c:.2f}x' for c in call)} "
           f"(counts and outcomes of the first round; "

@@ -24,8 +24,8 @@ from pingpong.evaluation import balls_for, evaluate
 from pingpong.scenario import load_scenario
 
 
-class _TimedSolver:
-    """A solver that records (wall time [s], success) of every Solve."""
+class TimedSolver:
+    """A solver that records (wall time [s], success) of every Solve (`bench_full_ik` too)."""
 
     def __init__(self, inner: object, runs: list[tuple[float, bool]]) -> None:
         self.inner, self.runs = inner, runs
@@ -44,7 +44,7 @@ def _row(cap: int, count: int) -> str:
     """One table row: the runs and outcomes of ``count`` balls with the cap."""
     runs: list[tuple[float, bool]] = []
     select = kinematics.select_solver
-    kinematics.select_solver = lambda: _TimedSolver(select(), runs)
+    kinematics.select_solver = lambda: TimedSolver(select(), runs)
     try:
         scenario = load_scenario("rally")
         scenario = dataclasses.replace(scenario, ik=dataclasses.replace(scenario.ik,

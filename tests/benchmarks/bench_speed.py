@@ -127,15 +127,13 @@ def arm_real_time_factor(repeats: int = 5, duration: float = 2.0) -> list[float]
     return factors
 
 
-#: The simulated time [s] of every attempt `counting_full_solves` saw, in order.
-ATTEMPT_TIMES: list[float] = []
-
-
 @contextlib.contextmanager
-def counting_full_solves(counts: list[int], attempts: list[tuple[float, str]]):
+def counting_full_solves(counts: list[int], attempts: list[tuple[float, str]],
+                         times: list[float]):
     """Append to ``counts`` the full IK solves (``solve_pose`` calls) of each planning attempt,
-    and to ``attempts`` its latency [s] and what it gave: "plan", "posture" (an impact posture
-    solved ahead of its plan, `PlanOutcome.posture`) or "none".
+    to ``attempts`` its latency [s] and what it gave: "plan", "posture" (an impact posture
+    solved ahead of its plan, `PlanOutcome.posture`) or "none", and to ``times`` its simulated
+    time t_now [s] (a new ball starts again near 0).
 
     (Wrappers around `ArmKinematics.solve_pose` and `StrikePlanner.plan_from_prediction` in
     this process; they count and change nothing.)
@@ -149,7 +147,7 @@ def counting_full_solves(counts: list[int], attempts: list[tuple[float, str]]):
 
     def counted_plan(self, *args, **kwargs):
         current[0] = 0
-        ATTEMPT_TIMES.append(float(args[0]))  # t_now [s]: a new ball starts again near 0
+        times.append(float(args[0]))
         t0 = time.perf_counter()
         out = None
         try:
@@ -169,12 +167,13 @@ def counting_full_solves(counts: list[int], attempts: list[tuple[float, str]]):
 
 
 def rally_inline(scenario_name: str, count: int, full_solves: list[int],
-                 attempts: list[tuple[float, str]]) -> tuple[dict, list]:
+                 attempts: list[tuple[float, str]], times: list[float]) -> tuple[dict, list]:
     """Evaluate ``count`` balls in this process (1 worker): (summary, evaluated balls).
 
-    ``full_solves`` and ``attempts`` receive each planning attempt's full IK solves, latency
-    and success (`counting_full_solves`). The process's diagram is built (and flies its
-    warm-up ball, `pingpong.evaluation`) on the first ball before the counting starts.
+    ``full_solves``, ``attempts`` and ``times`` receive each planning attempt's full IK solves,
+    latency, success and simulated time (`counting_full_solves`). The process's diagram is
+    built (and flies its warm-up ball, `pingpong.evaluation`) on the first ball before the
+    counting starts.
     """
     scenario = load_scenario(scenario_name)
     balls = balls_for(scenario, count=count)
@@ -182,7 +181,7 @@ def rally_inline(scenario_name: str, count: int, full_solves: list[int],
     evaluate(scenario, balls[:1], jobs=1, progress=False, scenario_name=scenario_name,
              model=model)
     progress(f"{scenario_name}: {len(balls)} balls in this process")
-    with counting_full_solves(full_solves, attempts):
+    with counting_full_solves(full_solves, attempts, times):
         return evaluate(scenario, balls, jobs=1, progress=False, scenario_name=scenario_name,
                         model=model)
 
@@ -363,7 +362,8 @@ def main() -> None:
     ik_samples, rt_samples = full_ik_solve_s(args.scenario), arm_real_time_factor()
     full_solves: list[int] = []
     attempts: list[tuple[float, str]] = []
-    _, done = rally_inline(args.scenario, args.count, full_solves, attempts)
+    times: list[float] = []
+    _, done = rally_inline(args.scenario, args.count, full_solves, attempts, times)
     ik_samples += full_ik_solve_s(args.scenario)
     rt_samples += arm_real_time_factor()
     t_ik, rt_arm = statistics.median(ik_samples), statistics.median(rt_samples)
@@ -372,7 +372,7 @@ def main() -> None:
     rows_a += rows_full
     rows_att, lat["attempts"] = attempt_rows(attempts, full_solves, t_ik)
     rows_a += rows_att
-    rows_fail, lat["failures"] = failure_rows(attempts, ATTEMPT_TIMES)
+    rows_fail, lat["failures"] = failure_rows(attempts, times)
     rows_a += rows_fail
     rows_b, cost = cost_rows(done, rt_arm)
     rows_c, runs = [], []
