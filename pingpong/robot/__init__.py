@@ -70,6 +70,7 @@ from ._spec import (
     RobotSpec,
     SteppingParams,
 )
+from ._spline import HermiteSpline
 from ._strokes import (
     STROKE_STYLES,
     designed_stroke,
@@ -131,6 +132,7 @@ __all__ = [
     "GuideArrays",
     "IkOptions",
     "JointLimits",
+    "HermiteSpline",
     "JointTrajectory",
     "KnotGuide",
     "KnotRefinement",

@@ -100,7 +100,8 @@ def build_arm_diagram(
     plant = scene.plant
     control = add_arm_controller(builder, scene, gains)
     source = builder.AddNamedSystem(
-        "joint_trajectory", TrajectorySource(trajectory.spline, output_derivative_order=2)
+        "joint_trajectory",
+        TrajectorySource(trajectory.spline.to_drake(), output_derivative_order=2),
     )
     builder.Connect(source.get_output_port(), control.reference)
     state_log = LogVectorOutput(plant.get_state_output_port(scene.arm), builder, time_step)

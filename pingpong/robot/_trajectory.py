@@ -19,10 +19,10 @@ from typing import TYPE_CHECKING
 
 import numba
 import numpy as np
-from pydrake.trajectories import PiecewisePolynomial
 
 from ._guided_knots import GuideArrays, KnotStart, guided_knots, refine_knot
 from ._model import Face
+from ._spline import HermiteSpline
 
 if TYPE_CHECKING:
     from ._kinematics import ArmKinematics
@@ -49,14 +49,14 @@ class JointTrajectory:
     Attributes:
         times: Knot times, shape (K,) [s].
         q_knots: Joint angles at the knots, shape (K, 7) [rad].
-        spline: ``PiecewisePolynomial`` of q(t) (7 rows), continuous up to q-double-dot.
+        spline: q(t) (7 rows, `HermiteSpline`), continuous up to q-double-dot.
         full_solves: How many knots needed the full nonlinear solver.
 
     """
 
     times: np.ndarray
     q_knots: np.ndarray
-    spline: PiecewisePolynomial
+    spline: HermiteSpline
     full_solves: int = 0
 
     def q(self, t: float) -> np.ndarray:
@@ -210,12 +210,13 @@ def clamped_slopes(t: np.ndarray, Y: np.ndarray, m0: np.ndarray, m1: np.ndarray)
 
 
 def joint_spline(times: np.ndarray, q_knots: np.ndarray, qd_start: np.ndarray | None = None,
-                 qd_end: np.ndarray | None = None) -> PiecewisePolynomial:
+                 qd_end: np.ndarray | None = None) -> HermiteSpline:
     """C2 cubic spline through joint knots with end velocities (zero if None).
 
-    The knot velocities of the C2 spline come from `clamped_slopes` (compiled), and Drake's
-    ``PiecewisePolynomial.CubicHermite`` builds the spline from them: the spline of
-    ``CubicWithContinuousSecondDerivatives`` (to ~1e-13, in under half its time).
+    The knot velocities of the C2 spline come from `clamped_slopes` (compiled), and the cubic
+    Hermite spline through the knots with them is the spline of Drake's
+    ``PiecewisePolynomial.CubicWithContinuousSecondDerivatives`` (to ~1e-13), as a
+    `HermiteSpline` (`HermiteSpline.to_drake` gives the Drake trajectory).
 
     Args:
         times: Knot times, shape (K,) [s].
@@ -231,7 +232,7 @@ def joint_spline(times: np.ndarray, q_knots: np.ndarray, qd_start: np.ndarray | 
     qd1 = np.zeros(7) if qd_end is None else np.array(qd_end, dtype=float).reshape(7)
     t = np.array(times, dtype=float)
     Y = np.array(q_knots, dtype=float, order="C")
-    return PiecewisePolynomial.CubicHermite(t, Y.T, clamped_slopes(t, Y, qd0, qd1).T)
+    return HermiteSpline(t, Y, clamped_slopes(t, Y, qd0, qd1))
 
 
 def trajectory_ik(

@@ -5,10 +5,9 @@ from __future__ import annotations
 import dataclasses
 
 import numpy as np
-from pydrake.trajectories import PiecewisePolynomial
 
 from pingpong.perception import StrikePrediction
-from pingpong.robot import Face
+from pingpong.robot import Face, HermiteSpline
 from sadmp import QuinticCoefficients
 
 from ._footwork import BaseMotion
@@ -51,7 +50,7 @@ class StrikePlan:
     t_start: float
     t_hit: float
     t_end: float
-    spline: PiecewisePolynomial
+    spline: HermiteSpline
     q_hold: np.ndarray
     return_coefficients: QuinticCoefficients
     return_time: float
@@ -89,7 +88,7 @@ class StrikePlan:
         inside = np.flatnonzero((np.asarray(times) >= self.t_start)
                                 & (np.asarray(times) <= self.t_end))
         if inside.size:
-            q[inside] = self.spline.vector_values([float(times[k]) for k in inside]).T
+            q[inside] = self.spline.vector_values(np.asarray(times, dtype=float)[inside]).T
         return q
 
     def reference(self, t: float) -> np.ndarray:
@@ -97,9 +96,7 @@ class StrikePlan:
         if t < self.t_start:
             return np.concatenate([self.q_hold, np.zeros(14)])
         if t <= self.t_end:
-            return np.concatenate([self.spline.value(t).ravel(),
-                                   self.spline.EvalDerivative(t, 1).ravel(),
-                                   self.spline.EvalDerivative(t, 2).ravel()])
+            return self.spline.reference(t)
         s = t - self.t_end
         if s <= self.return_time:
             q, qd, qdd = self.return_coefficients.evaluate(np.array([s]))
