@@ -35,6 +35,20 @@ def test_chain_matches_drakes_pose_and_jacobian(kin: ArmKinematics) -> None:
         np.testing.assert_allclose(J, kin.paddle_jacobian(q), rtol=0.0, atol=1e-12)
 
 
+def test_chain_positions_are_its_poses_translations(kin: ArmKinematics) -> None:
+    """`ArmChain.paddle_positions` of a batch: each row the chain's p_WP to the bit (and so
+    Drake's to 1e-12); one posture as a (7,) row works too."""
+    rng = np.random.default_rng(2)
+    Q = rng.uniform(kin.limits.lower, kin.limits.upper, size=(50, 7))
+    P = kin.chain.paddle_positions(Q)
+    assert P.shape == (50, 3)
+    for q, p in zip(Q, P, strict=True):
+        np.testing.assert_array_equal(p, kin.chain.kinematics(q)[1])
+        np.testing.assert_allclose(p, kin.forward_kinematics(q).translation(), rtol=0.0,
+                                   atol=1e-12)
+    np.testing.assert_array_equal(kin.chain.paddle_positions(Q[3]), P[3:4])
+
+
 def test_joints_out_of_chain_order_are_refused(kin: ArmKinematics) -> None:
     """Two arm joints swapped are not a serial chain to the paddle: ModelError names it."""
     joints = list(kin.scene.robot.arm_joints)

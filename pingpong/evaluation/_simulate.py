@@ -259,8 +259,7 @@ class StrikeSimulation:
             res.base_travel_m = float(np.sum(np.linalg.norm(np.diff(base_x[:n, :2], axis=0),
                                                             axis=1)))
             res.peak_base_speed = float(np.max(np.linalg.norm(base_x[:n, 2:4], axis=1)))
-        res.p_WP_log = offset + np.array([self.kin.forward_kinematics(q).translation()
-                                          for q in q_log[:n]])
+        res.p_WP_log = offset + self.kin.chain.paddle_positions(q_log[:n])
         plan = record.plans[-1] if record.plans else None
         if plan is not None:
             if plan.base is not None:

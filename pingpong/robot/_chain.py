@@ -22,7 +22,7 @@ from pydrake.systems.framework import Context
 
 from pingpong.exceptions import ModelError
 
-__all__ = ["ArmChain", "chain_kinematics", "joint_frames"]
+__all__ = ["ArmChain", "chain_kinematics", "chain_positions", "joint_frames"]
 
 _CHECK_TOLERANCE = 1e-9  # m and -, FK and Jacobian against Drake's
 
@@ -93,6 +93,28 @@ def chain_kinematics(R0: np.ndarray, p0: np.ndarray, axes: np.ndarray, link_R: n
         J[4, j] = w2 * r0 - w0 * r2
         J[5, j] = w0 * r1 - w1 * r0
     return R, p, J
+
+
+@numba.njit("float64[:, ::1](float64[:, ::1], float64[::1], float64[:, ::1], float64[:, :, ::1], "
+            "float64[:, ::1], float64[:, ::1])", cache=True, nogil=True)
+def chain_positions(R0: np.ndarray, p0: np.ndarray, axes: np.ndarray, link_R: np.ndarray,
+                    link_p: np.ndarray, Q: np.ndarray) -> np.ndarray:
+    """The paddle's position p_WP at each row of Q (T, n) [rad], shape (T, 3) [m].
+
+    The floats of `chain_kinematics`' p_WP (the chain's arrays as there), without the
+    Jacobian.
+    """
+    out = np.empty((Q.shape[0], 3))
+    R = np.empty((3, 3))
+    p = np.empty(3)
+    M = np.empty((3, 3))
+    for i in range(Q.shape[0]):
+        R[:, :] = R0
+        p[:] = p0
+        for j in range(Q.shape[1]):
+            _advance(R, p, M, axes[j], Q[i, j], link_R[j], link_p[j])
+        out[i] = p
+    return out
 
 
 @numba.njit("Tuple((float64[:, :, ::1], float64[:, ::1]))(float64[:, ::1], float64[::1], "
@@ -177,3 +199,8 @@ class ArmChain:
     def kinematics(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """`chain_kinematics` at q (7,) [rad]: (R_WP (3, 3), p_WP (3,) [m], J (6, 7))."""
         return chain_kinematics(*self.arrays, np.ascontiguousarray(q, dtype=float))
+
+    def paddle_positions(self, Q: np.ndarray) -> np.ndarray:
+        """p_WP (`chain_positions`) at each row of Q (T, 7) [rad], shape (T, 3) [m]."""
+        return chain_positions(*self.arrays, np.ascontiguousarray(Q, dtype=float).reshape(
+            -1, self.axes.shape[0]))
