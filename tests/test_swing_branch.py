@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import pingpong.strike._knots as knots_module
-from pingpong.robot import ArmKinematics, Face, face_normal_sign, humanoid
+from pingpong.robot import ArmKinematics, Face, JointTrajectory, face_normal_sign, humanoid
 from pingpong.strike import PlannerParams
 from pingpong.strike._knots import (
     knot_speed_violation,
@@ -197,3 +197,40 @@ def test_a_swing_without_a_jump_is_kept_as_solved(arm_kinematics: ArmKinematics)
     assert not isinstance(out, str)
     np.testing.assert_array_equal(out[0], q_hit)
     np.testing.assert_array_equal(out[1].q_knots, swing.q_knots)
+
+
+def _numpy_jump(times: np.ndarray, q: np.ndarray, limits: np.ndarray, factor: float
+                ) -> tuple[int, int, float] | None:
+    """The jump as numpy computes it (the definition the compiled `_jump` replaced)."""
+    speed = np.abs(np.diff(q, axis=0)) / np.diff(times)[:, None]
+    ratio = speed / limits
+    if not np.max(ratio) > factor:
+        return None
+    k, j = np.unravel_index(int(np.argmax(ratio)), ratio.shape)
+    return int(k), int(j), float(speed[k, j])
+
+
+def test_the_compiled_jump_is_numpys() -> None:
+    """The same knot, joint and speed (to the bit) as numpy's elementwise definition, or none
+    with it, on random knots: with and without a jump, with exact ties (the first wins, as
+    ``np.argmax``) and with a NaN knot (no jump, as ``np.max``)."""
+    rng = np.random.default_rng(7)
+    limits = rng.uniform(2.0, 5.0, 7)
+    found = 0
+    for i in range(2000):
+        K = int(rng.integers(2, 40))
+        times = np.cumsum(rng.uniform(0.005, 0.03, K))
+        q = np.cumsum(rng.normal(size=(K, 7)) * 0.05, axis=0)
+        lim = limits
+        if i % 3 == 0:
+            q[rng.integers(K), rng.integers(7)] += 1.0
+        if i % 50 == 0 and K > 2:  # two equal largest ratios
+            times, q, lim = np.arange(K) * 0.01, np.zeros((K, 7)), np.ones(7)
+            q[1, 1], q[2:, 3] = 1.0, 2.0
+        if i % 97 == 0:
+            q[-1, 2] = np.nan
+        traj = JointTrajectory(times, q, None)
+        expected = _numpy_jump(times, q, lim, 2.0)
+        assert knots_module._jump(traj, lim, 2.0) == expected, i
+        found += expected is not None
+    assert 500 < found < 2000

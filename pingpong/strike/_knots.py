@@ -11,6 +11,7 @@ solved by Drake's full IK.
 
 from __future__ import annotations
 
+import numba
 import numpy as np
 
 import sadmp
@@ -161,16 +162,38 @@ def solve_swing(kin: ArmKinematics, times: np.ndarray, p_knots: np.ndarray, n_kn
                          refinement=_refinement(kin, ik, at_knot_tolerances, improving))
 
 
+@numba.njit("Tuple((int64, int64, float64))(float64[::1], float64[:, ::1], float64[::1], "
+            "float64)", cache=True, nogil=True)
+def _jump_kernel(times: np.ndarray, q: np.ndarray, limits: np.ndarray, factor: float
+                 ) -> tuple[int, int, float]:
+    """`_jump` compiled: (k, j, speed) of the first largest speed / limit, k = -1 if none.
+
+    Speed |q[k+1, j] - q[k, j]| / (t[k+1] - t[k]) and its ratio to limits[j], as numpy's
+    elementwise ops round them; none when the largest ratio is not over ``factor`` (a NaN
+    ratio included, like ``np.max``).
+    """
+    best, bk, bj, bspeed = -np.inf, -1, -1, 0.0
+    for k in range(q.shape[0] - 1):
+        dt = times[k + 1] - times[k]
+        for j in range(q.shape[1]):
+            speed = abs(q[k + 1, j] - q[k, j]) / dt
+            ratio = speed / limits[j]
+            if np.isnan(ratio):
+                return -1, -1, 0.0
+            if ratio > best:
+                best, bk, bj, bspeed = ratio, k, j, speed
+    if not best > factor:
+        return -1, -1, 0.0
+    return bk, bj, bspeed
+
+
 def _jump(trajectory: JointTrajectory, velocity_limits: np.ndarray, factor: float
           ) -> tuple[int, int, float] | None:
     """The fastest joint move between knots over ``factor`` x its limit: (knot k, joint, speed)."""
-    times, q_knots = trajectory.times, trajectory.q_knots
-    speed = np.abs(np.diff(q_knots, axis=0)) / np.diff(times)[:, None]
-    ratio = speed / velocity_limits
-    if not np.max(ratio) > factor:
-        return None
-    k, j = np.unravel_index(int(np.argmax(ratio)), ratio.shape)
-    return int(k), int(j), float(speed[k, j])
+    k, j, speed = _jump_kernel(np.ascontiguousarray(trajectory.times, dtype=float),
+                               np.ascontiguousarray(trajectory.q_knots, dtype=float),
+                               np.ascontiguousarray(velocity_limits, dtype=float), float(factor))
+    return None if k < 0 else (int(k), int(j), float(speed))
 
 
 def knot_speed_violation(trajectory: JointTrajectory, velocity_limits: np.ndarray,
