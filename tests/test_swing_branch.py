@@ -3,10 +3,13 @@ with the approach's knots solved to their own tolerances."""
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
 import pingpong.strike._knots as knots_module
+from pingpong.exceptions import UnreachablePoseError
 from pingpong.robot import ArmKinematics, Face, JointTrajectory, face_normal_sign, humanoid
 from pingpong.strike import PlannerParams
 from pingpong.strike._knots import (
@@ -190,13 +193,49 @@ def test_a_swing_where_the_wrist_limit_binds_keeps_the_approach_slack(
 
 
 def test_a_swing_without_a_jump_is_kept_as_solved(arm_kinematics: ArmKinematics) -> None:
-    """`strike_swing` returns the first solve's knots where they do not jump (no retry)."""
+    """`strike_swing` returns the first solve's knots where they do not jump (no retry): the
+    cheap try's (``clamp_first``), and without it the plain solve's."""
     kin = arm_kinematics
     ik, t, p, n, q_ready, q_hit, swing = _swing_on_the_other_branch(kin)
-    out = strike_swing(kin, (t, p, n), Face.FOREHAND, q_ready, np.zeros(7), q_hit, t[-1], ik)
-    assert not isinstance(out, str)
-    np.testing.assert_array_equal(out[0], q_hit)
-    np.testing.assert_array_equal(out[1].q_knots, swing.q_knots)
+    args = (kin, t, p, n, Face.FOREHAND, q_ready, np.zeros(7), q_hit, t[-1])
+    cheap = solve_swing(*args, ik, clamp=True)
+    for params, expected in ((ik, cheap), (dataclasses.replace(ik, clamp_first=0), swing)):
+        out = strike_swing(kin, (t, p, n), Face.FOREHAND, q_ready, np.zeros(7), q_hit, t[-1],
+                           params)
+        assert not isinstance(out, str)
+        np.testing.assert_array_equal(out[0], q_hit)
+        np.testing.assert_array_equal(out[1].q_knots, expected.q_knots)
+
+
+def test_the_cheap_try_holds_the_wrist_at_its_limit_without_the_full_ik(
+        arm_kinematics: ArmKinematics, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Where the wrist-pitch limit stalls the plain refinement (the serve's approach: knots go
+    to Drake's full IK), the cheap try reaches every knot with no full IK; with the clamp
+    off, the same knot raises (no full IK in the try) instead of solving it."""
+    kin, ik = arm_kinematics, PlannerParams().ik
+    t, p = _SERVE_KNOTS[:, 0], _SERVE_KNOTS[:, 1:4]
+    n = _SERVE_KNOTS[:, 4:7] / np.linalg.norm(_SERVE_KNOTS[:, 4:7], axis=1, keepdims=True)
+    robot, t_hit = humanoid(), t[_SERVE_HIT]
+    q_ready = kin.solve_pose(robot.ready_p_WP, robot.ready_n_forehand_W, Face.FOREHAND)
+    q_hit = solve_hit(kin, q_ready, p[_SERVE_HIT], n[_SERVE_HIT], Face.FOREHAND, None, ik)
+    args = (kin, t, p, n, Face.FOREHAND, q_ready, np.zeros(7), q_hit, t_hit)
+    plain = solve_swing(*args, ik)
+    assert plain.full_solves > 0
+    calls = []
+    solve_pose = kin.solve_pose
+    monkeypatch.setattr(kin, "solve_pose", lambda *a, **k: calls.append(1) or solve_pose(*a, **k))
+    cheap = solve_swing(*args, ik, clamp=True)
+    assert not calls and cheap.full_solves == 0
+    guide = swing_guide(t, q_ready, q_hit, t_hit, ik)
+    for k in range(1, len(t)):
+        R, p_k, _ = kin.chain.kinematics(cheap.q_knots[k])
+        angle = np.arccos(np.clip(face_normal_sign(Face.FOREHAND) * R[:, 2] @ n[k], -1.0, 1.0))
+        assert np.max(np.abs(p_k - p[k])) <= guide.tolerances[k, 0] + 1e-9, k
+        assert angle <= guide.tolerances[k, 1] + 1e-9, k
+        assert np.all(cheap.q_knots[k] >= kin.limits.lower - 1e-12), k
+        assert np.all(cheap.q_knots[k] <= kin.limits.upper + 1e-12), k
+    with pytest.raises(UnreachablePoseError, match="no full IK in this try"):
+        solve_swing(*args, dataclasses.replace(ik, clamp_first=0), clamp=True)
 
 
 def _numpy_jump(times: np.ndarray, q: np.ndarray, limits: np.ndarray, factor: float

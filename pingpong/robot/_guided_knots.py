@@ -19,6 +19,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from pingpong.exceptions import UnreachablePoseError
+
 from ._dls import knots_kernel, unit_rows
 from ._model import Face, face_normal_sign
 
@@ -120,7 +122,8 @@ def guided_knots(kin: ArmKinematics, p_WP: np.ndarray, n_W: np.ndarray, face: Fa
              np.array(limits.upper, dtype=float, order="C"), float(refinement.limit_zone)),
             (float(refinement.limit_gain), float(opts.dls_posture_gain),
              float(opts.dls_rotation_length), float(opts.dls_damping**2)),
-            (int(n_iter), int(opts.dls_clamp_iterations)),
+            (int(n_iter), int(opts.dls_clamp_iterations if refinement.clamp_iterations is None
+                              else refinement.clamp_iterations)),
             (bool(refinement.check_limit_margin), float(opts.dls_limit_margin),
              float(opts.min_distance)))
     full, k = 0, 1
@@ -132,6 +135,11 @@ def guided_knots(kin: ArmKinematics, p_WP: np.ndarray, n_W: np.ndarray, face: Fa
             q_knots[k] = q
         elif (retried := _retried(kin, p_WP[k], n_W[k], face, guide, k, refinement)) is not None:
             q_knots[k] = retried
+        elif not refinement.full_ik:
+            R, p, _ = kin.chain.kinematics(q)
+            cos = float(np.clip(face_normal_sign(face) * R[:, 2] @ n_unit[k], -1.0, 1.0))
+            raise UnreachablePoseError(k, float(np.linalg.norm(p - p_WP[k])), float(np.arccos(cos)),
+                                       "the refinement misses it; no full IK in this try")
         else:
             q_prev = q_knots[k - 1]
             tolerances = (tuple(guide.tolerances[k]) if refinement.full_at_knot_tolerances

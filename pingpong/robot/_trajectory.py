@@ -105,6 +105,12 @@ class KnotRefinement:
             IK's tolerances may leave only a posture on another branch, or none.
         full_seeds: The full solver of a knot tries at most this many seeds (the previous
             knot first; None: all, `ArmKinematics.solve_pose`).
+        clamp_iterations: A refinement short of its tolerances goes on this many iterations
+            with the joints a step pushes beyond a limit held there, before the full IK
+            (None: ``IkOptions.dls_clamp_iterations``). The compiled loop only
+            (`GuideArrays`).
+        full_ik: False: a knot the refinement misses raises `UnreachablePoseError` instead of
+            going to the full IK (a cheap try; the compiled loop only).
 
     """
 
@@ -114,6 +120,8 @@ class KnotRefinement:
     check_limit_margin: bool = True
     full_at_knot_tolerances: bool = False
     full_seeds: int | None = None
+    clamp_iterations: int | None = None
+    full_ik: bool = True
 
 
 def solve_knots(

@@ -60,17 +60,22 @@ def swing_guide(times: np.ndarray, q_first: np.ndarray, q_hit: np.ndarray, t_hit
 
 
 def _refinement(kin: ArmKinematics, ik: KnotIkParams, at_knot_tolerances: bool = False,
-                improving: bool = False) -> KnotRefinement:
+                improving: bool = False, clamp: bool = False) -> KnotRefinement:
     """The planner's refinement: joint-limit push, no limit-margin check.
 
     ``at_knot_tolerances``: a knot the refinement misses is solved by the full IK to its own
     tolerances (`KnotRefinement.full_at_knot_tolerances`), not the IK's. ``improving``: the
-    full IK of a knot tries its warm start only (`KnotRefinement.full_seeds`).
+    full IK of a knot tries its warm start only (`KnotRefinement.full_seeds`). ``clamp`` (the
+    cheap try): a refinement that stalls goes on ``ik.clamp_first`` iterations with the joints
+    at a limit held (`KnotRefinement.clamp_iterations`; else the IK options'), and a knot it
+    still misses raises `UnreachablePoseError` instead of going to the full IK.
     """
     return KnotRefinement(limit_zone=ik.limit_zone, limit_gain=ik.limit_gain,
                           max_iterations=kin.options.dls_max_iterations,
                           check_limit_margin=False, full_at_knot_tolerances=at_knot_tolerances,
-                          full_seeds=1 if improving else None)
+                          full_seeds=1 if improving else None,
+                          clamp_iterations=ik.clamp_first if clamp else None,
+                          full_ik=not clamp)
 
 
 def _refine(kin: ArmKinematics, q: np.ndarray, p_WP: np.ndarray, n_W: np.ndarray, face: Face,
@@ -129,8 +134,8 @@ def solve_hit(kin: ArmKinematics, q_ready: np.ndarray, p_goal_W: np.ndarray, n_W
 def solve_swing(kin: ArmKinematics, times: np.ndarray, p_knots: np.ndarray, n_knots: np.ndarray,
                 face: Face, q_first: np.ndarray, qd_first: np.ndarray, q_hit: np.ndarray,
                 t_hit: float, ik: KnotIkParams, at_knot_tolerances: bool = False,
-                retries: np.ndarray | None = None, improving: bool = False
-                ) -> JointTrajectory:
+                retries: np.ndarray | None = None, improving: bool = False,
+                clamp: bool = False) -> JointTrajectory:
     """IK of the swing's knots (the first fixed to q_first) and the C2 spline through them.
 
     Args:
@@ -148,6 +153,8 @@ def solve_swing(kin: ArmKinematics, times: np.ndarray, p_knots: np.ndarray, n_kn
             knot's own tolerances (the approach's away from the impact), not the IK's.
         retries: Second starts of the knots' refinement (`swing_guide`), or None.
         improving: A knot's full IK tries its warm start only (`_refinement`).
+        clamp: The cheap try: a stalled refinement goes on with the joints at a limit held
+            (``ik.clamp_first`` iterations), and no knot goes to the full IK (`_refinement`).
 
     Returns:
         The knots and spline.
@@ -159,7 +166,7 @@ def solve_swing(kin: ArmKinematics, times: np.ndarray, p_knots: np.ndarray, n_kn
     guide = swing_guide(times, q_first, q_hit, t_hit, ik, retries)
     return trajectory_ik(kin, times, p_knots, n_knots, face, qd_start=qd_first,
                          q_first=q_first, guide=guide,
-                         refinement=_refinement(kin, ik, at_knot_tolerances, improving))
+                         refinement=_refinement(kin, ik, at_knot_tolerances, improving, clamp))
 
 
 @numba.njit("Tuple((int64, int64, float64))(float64[::1], float64[:, ::1], float64[::1], "
@@ -282,8 +289,12 @@ def strike_swing(kin: ArmKinematics, knots: tuple[np.ndarray, np.ndarray, np.nda
                  ) -> tuple[np.ndarray, JointTrajectory] | str:
     """The swing to an impact posture, or why there is none.
 
-    The knots are solved (`solve_swing`); a swing whose knots jump between IK branches is
-    tried once more with another impact posture (`swing_on_branch`). When neither gives a
+    With ``ik.clamp_first`` the knots are tried cheaply first (`solve_swing` with ``clamp``:
+    a refinement that stalls at a joint limit goes on with that joint held, no knot goes to
+    Drake's full IK); that swing is returned unless it jumps or misses a knot. Then (or
+    without the cheap try) the knots are solved (`solve_swing`); a swing whose knots jump
+    between IK branches is tried once more with another impact posture (`swing_on_branch`).
+    When neither gives a
     swing (a jump, or a knot the full IK does not reach at the IK's tolerances) and
     ``at_knot_tolerances``, the knots are solved once more with the full IK of a missed knot
     at that knot's own tolerances: away from the impact the approach's, whose slack (the face
@@ -312,6 +323,14 @@ def strike_swing(kin: ArmKinematics, knots: tuple[np.ndarray, np.ndarray, np.nda
 
     """
     limits = kin.limits.velocity
+    if ik.clamp_first > 0 and not improving:
+        try:
+            traj = solve_swing(kin, *knots, face, q_first, qd_first, q_hit, t_hit, ik,
+                               retries=retries, improving=improving, clamp=True)
+            if knot_speed_violation(traj, limits, ik.knot_speed_factor) is None:
+                return q_hit, traj
+        except UnreachablePoseError:
+            pass
     try:
         traj = solve_swing(kin, *knots, face, q_first, qd_first, q_hit, t_hit, ik,
                            retries=retries, improving=improving)

@@ -28,6 +28,11 @@ class KnotIkParams:
     # -, a plan whose knots need a joint faster than this times its velocity limit (an IK branch
     # jump) is refused; the previous plan, if any, stays in force.
     knot_speed_factor: float = 1.5
+    # A first, cheap try of each swing's knots: a refinement that stalls where a joint limit
+    # binds goes on this many iterations with that joint held at its limit (instead of handing
+    # the knot to Drake's full IK). A swing this try leaves jumping or unreached is solved
+    # again without it (the full IK where a refinement stalls). 0: no such try.
+    clamp_first: int = 12
 
 
 @dataclass
@@ -86,7 +91,7 @@ class PlannerParams:
             raise ScenarioError("planner.landing_target: must lie on the opponent's half "
                                 f"(y > 0), got {target}")
         _positive(self, "planner", skip=("landing_target", "ik", "shooting", "follow"))
-        _positive(self.ik, "planner.ik", non_negative=("limit_gain",))
+        _positive(self.ik, "planner.ik", non_negative=("limit_gain", "clamp_first"))
         _positive(self.shooting, "planner.shooting")
         _positive(self.follow, "planner.follow", non_negative=("travel", "pull_back",
                                                                "normal_return"))
