@@ -289,13 +289,13 @@ def strike_swing(kin: ArmKinematics, knots: tuple[np.ndarray, np.ndarray, np.nda
                  ) -> tuple[np.ndarray, JointTrajectory] | str:
     """The swing to an impact posture, or why there is none.
 
-    With ``ik.clamp_first`` the knots are tried cheaply first (`solve_swing` with ``clamp``:
-    a refinement that stalls at a joint limit goes on with that joint held, no knot goes to
-    Drake's full IK); that swing is returned unless it jumps or misses a knot. Then (or
-    without the cheap try) the knots are solved (`solve_swing`); a swing whose knots jump
-    between IK branches is tried once more with another impact posture (`swing_on_branch`).
-    When neither gives a
-    swing (a jump, or a knot the full IK does not reach at the IK's tolerances) and
+    With ``ik.clamp_first``, unless ``improving``, the knots are tried cheaply first
+    (`solve_swing` with ``clamp``: a refinement that stalls at a joint limit goes on with that
+    joint held, no knot goes to Drake's full IK); that swing is returned unless it jumps or
+    misses a knot. Then (or without the cheap try) the knots are solved (`solve_swing`); a
+    swing whose knots jump between IK branches is tried once more with another impact
+    posture (`swing_on_branch`). When neither gives a swing (a jump, or a knot the full IK
+    does not reach at the IK's tolerances) and
     ``at_knot_tolerances``, the knots are solved once more with the full IK of a missed knot
     at that knot's own tolerances: away from the impact the approach's, whose slack (the face
     normal may lag by ``approach_angle_tol``) keeps the arm on its branch where a joint limit

@@ -31,7 +31,8 @@ class KnotIkParams:
     # A first, cheap try of each swing's knots: a refinement that stalls where a joint limit
     # binds goes on this many iterations with that joint held at its limit (instead of handing
     # the knot to Drake's full IK). A swing this try leaves jumping or unreached is solved
-    # again without it (the full IK where a refinement stalls). 0: no such try.
+    # again without it (the full IK where a refinement stalls). First and rescue plans only
+    # (an improving re-plan keeps to the plain refinement). 0: no such try.
     clamp_first: int = 12
 
 
