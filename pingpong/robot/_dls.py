@@ -38,11 +38,16 @@ def _task_matrix(J: np.ndarray, n_now: np.ndarray, rotation_length: float) -> np
 @numba.njit(cache=True, nogil=True)
 def _step(A: np.ndarray, e: np.ndarray, null: np.ndarray, damping: float, free: np.ndarray
           ) -> np.ndarray:
-    """One damped-least-squares joint step with only the ``free`` (1) joints moving."""
+    """One damped-least-squares joint step with only the ``free`` (1) joints moving.
+
+    With A_f the free joints' columns and M = A_f A_f^T + damping I: the step
+    A_f^+ e + (I - A_f^+ A_f) z for z the free joints' null motion and A_f^+ = A_f^T M^-1,
+    computed as A_f^T M^-1 (e - A_f z) + z (one solve; the same step).
+    """
     Af = A * free
+    z = null * free
     M = Af @ Af.T + damping * np.eye(6)
-    pinv = Af.T @ np.linalg.inv(M)
-    return (pinv @ e + (np.eye(A.shape[1]) - pinv @ Af) @ (null * free)) * free
+    return (Af.T @ np.linalg.solve(M, e - Af @ z) + z) * free
 
 
 @numba.njit(cache=True, nogil=True)
@@ -89,15 +94,14 @@ def _np_min(a: float, b: float) -> float:
 
 
 @numba.njit(cache=True, nogil=True)
-def _plain_step(A: np.ndarray, e: np.ndarray, null: np.ndarray, damped: np.ndarray,
-                eye: np.ndarray) -> np.ndarray:
-    """`_step` with every joint free, ``damped`` = damping I (6, 6), ``eye`` = I (n, n).
+def _plain_step(A: np.ndarray, e: np.ndarray, null: np.ndarray, damped: np.ndarray
+                ) -> np.ndarray:
+    """`_step` with every joint free, ``damped`` = damping I (6, 6).
 
-    (A free mask of ones multiplies by 1.0, which changes no float: the same BLAS products.)
+    (A free mask of ones multiplies by 1.0, which changes no float: the same products.)
     """
     M = A @ A.T + damped
-    pinv = A.T @ np.linalg.inv(M)
-    return pinv @ e + (eye - pinv @ A) @ null
+    return A.T @ np.linalg.solve(M, e - A @ null) + null
 
 
 @numba.njit(cache=True, nogil=True)
@@ -125,7 +129,7 @@ def _loop(chain: tuple, q: np.ndarray, p_WP: np.ndarray, n_W: np.ndarray, sign: 
     q = q.copy()
     e, n_now, null = np.empty(6), np.empty(3), np.empty(n)
     e_p = np.full(3, np.inf)
-    damped, eye = damping * np.eye(6), np.eye(n)
+    damped = damping * np.eye(6)
     angle = np.inf
     for _ in range(n_iter):
         R, p, J = chain_kinematics(R0, p0, axes, link_R, link_p, q)
@@ -151,7 +155,7 @@ def _loop(chain: tuple, q: np.ndarray, p_WP: np.ndarray, n_W: np.ndarray, sign: 
         _null_motion(null, q, target, lo_zone, hi_zone, posture_gain, limit_gain)
         A = _task_matrix(J, n_now, rotation_length)
         step = (_clamped_step(A, e, null, damping, q, lower, upper) if clamp
-                else _plain_step(A, e, null, damped, eye))
+                else _plain_step(A, e, null, damped))
         for i in range(n):
             q[i] = _np_min(_np_max(q[i] + step[i], lower[i]), upper[i])
     return q, False, e_p, angle
