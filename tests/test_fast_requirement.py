@@ -352,35 +352,3 @@ def test_face_solves_give_the_reference_bits() -> None:
         assert _bits(_along_normal, *args) == want
         found[len(want) > 2] += 1
     assert found[True] >= 1900 and found[False] >= 1  # (the turn bound, or no convergence)
-
-
-def test_a_warm_spin_settles_sooner_on_the_same_requirement(monkeypatch) -> None:
-    """Shot with the spin after the rebound it found (``w_out_guess``, as a re-plan shoots
-    with the previous plan's), a recorded call's spin updates settle after one shooting (the
-    cold call takes more) and the requirement is the same to its tolerances: the landing on
-    the target, the paddle's velocity within 2 cm/s (1 % of it; the spin updates stop within
-    0.5 rad/s of their fixed point) and its normal within 0.2 deg of the cold one."""
-    import pingpong.strike._requirement as requirement
-
-    calls = []
-    kernel = requirement.spin_update_kernel
-    monkeypatch.setattr(requirement, "spin_update_kernel",
-                        lambda *a: calls.append(1) or kernel(*a))
-    ball, params = BallParams(), StrikingParams()
-    fewer = 0
-    for p_WS, v_in, w_in, guess in RECORDED:
-        call = (np.array(p_WS), np.array(v_in), np.array(w_in), TARGET, ball, params,
-                None if guess is None else np.array(guess), ReturnShootingParams())
-        calls.clear()
-        cold = fast_requirement(*call)
-        n_cold = len(calls)
-        calls.clear()
-        warm = fast_requirement(*call, w_out_guess=cold.w_out)
-        assert len(calls) == 1 <= n_cold
-        fewer += n_cold > 1
-        assert np.max(np.abs(warm.landing_W[:2] - np.asarray(TARGET)[:2])) <= (
-            params.landing_tolerance)
-        assert np.max(np.abs(warm.v_WP_W - cold.v_WP_W)) <= 0.02
-        assert math.degrees(math.acos(min(1.0, float(warm.paddle_normal_W
-                                                     @ cold.paddle_normal_W)))) <= 0.2
-    assert fewer >= len(RECORDED) // 2

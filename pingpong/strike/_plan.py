@@ -42,8 +42,6 @@ class StrikePlan:
         swing_start: The swing's start (DMP phase 0) [s] and blade centre there, shape (3,).
         style_coefficients: Eq. 13 coefficients of the goal, shape (D, M).
         v_out_guess: The outgoing velocity found (warm start of the next plan), shape (3,).
-        w_out_guess: The ball's spin after the rebound found (warm start of the next plan's
-            spin updates), shape (3,) [rad/s]; None: the next plan starts from its w_in.
         q_hit: Joint angles at the impact knot (warm start of the next plan), shape (7,) [rad].
         base: The stepping base's move to the stance, or None (a fixed base).
 
@@ -69,7 +67,6 @@ class StrikePlan:
     v_out_guess: np.ndarray
     q_hit: np.ndarray | None = None
     base: BaseMotion | None = None
-    w_out_guess: np.ndarray | None = None
 
     @property
     def offset_W(self) -> np.ndarray:

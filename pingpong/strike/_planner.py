@@ -114,19 +114,17 @@ class StrikePlanner:
                      target: np.ndarray | None) -> FastRequirement:
         """The fast requirement (warm, then cold), else the slow solver's refined by it.
 
-        The warm start is the previous plan's outgoing velocity and spin after the rebound
-        (its spin updates then settle after one shooting, mostly); it can lead the shooting
-        off the table where the drag-free guess from the incoming spin does not (0.3-0.5 ms,
-        against 10-20 ms for the slow solver). ``target`` is the landing target (3,) [m] in W (None:
+        A warm start from the previous plan's outgoing velocity can lead the shooting off the
+        table where its drag-free guess does not (0.3-0.5 ms, against 10-20 ms for the slow
+        solver). ``target`` is the landing target (3,) [m] in W (None:
         ``planner.landing_target``).
         """
         p = self.params
         target = p.landing_target if target is None else target
         args = (pred.p_WS, pred.v_in, pred.w_in, target, self.ball_params, self.striking)
-        warm = [] if previous is None else [(previous.v_out_guess, previous.w_out_guess)]
-        for v_guess, w_guess in warm + [(None, None)]:
+        for guess in ([] if previous is None else [previous.v_out_guess]) + [None]:
             try:
-                return fast_requirement(*args, v_guess, p.shooting, w_guess)
+                return fast_requirement(*args, guess, p.shooting)
             except StrikeError:
                 pass
         slow = solve_strike(pred.p_WS, pred.v_in, target, pred.w_in, self.ball_params,
@@ -353,4 +351,4 @@ class StrikePlanner:
             p_WP_target=goal, v_WP_W=req.v_WP_W.copy(), n_W=req.paddle_normal_W.copy(),
             face=face, p_WP_path=p_knots, t_knots=times, swing_start=(t_start, x_start),
             style_coefficients=self.model.style_coefficients(goal), v_out_guess=req.v_out,
-            q_hit=q_hit, base=motion, w_out_guess=req.w_out.copy()))
+            q_hit=q_hit, base=motion))

@@ -251,7 +251,6 @@ def fast_requirement(
     params: StrikingParams,
     v_out_guess: np.ndarray | None = None,
     shooting: ReturnShootingParams | None = None,
-    w_out_guess: np.ndarray | None = None,
 ) -> FastRequirement:
     """Outgoing velocity by shooting, then the paddle normal and velocity (racket law).
 
@@ -271,9 +270,6 @@ def fast_requirement(
         params: Striking parameters (net clearance, margin, tolerance, horizon).
         v_out_guess: Warm start of v_out, shape (3,) [m/s] (a drag-free guess if None).
         shooting: Step, iterations and Jacobian step of the shooting (defaults if None).
-        w_out_guess: The spin after the rebound to shoot with first, shape (3,) [rad/s]
-            (e.g. the previous plan's `FastRequirement.w_out`: its updates then settle
-            sooner); ``w_in`` if None.
 
     Returns:
         The requirement.
@@ -288,7 +284,7 @@ def fast_requirement(
     aim = np.array([target[0], target[1], z_aim])
     v = (_drag_free_guess(p_WS, target, z_aim, ball_params) if v_out_guess is None
          else np.array(v_out_guess, dtype=float))
-    w_out = np.array(w_in if w_out_guess is None else w_out_guess, dtype=float)
+    w_out = np.array(w_in, dtype=float)
     # The face solve's and rebound's arguments for their kernels (the same bits).
     face = (kernel_vector(v_in), kernel_vector(w_in))
     ball = kernel_ball(ball_params)
