@@ -161,6 +161,18 @@ _SERVE_KNOTS = np.array([
 _SERVE_HIT = 23
 
 
+def _serve_swing(kin: ArmKinematics):
+    """The serve's knots from the ready posture to its impact posture (`solve_hit`):
+    (ik options, t, p, n, t_hit, q_ready, q_hit)."""
+    ik = PlannerParams().ik
+    t, p = _SERVE_KNOTS[:, 0], _SERVE_KNOTS[:, 1:4]
+    n = _SERVE_KNOTS[:, 4:7] / np.linalg.norm(_SERVE_KNOTS[:, 4:7], axis=1, keepdims=True)
+    robot, t_hit = humanoid(), t[_SERVE_HIT]
+    q_ready = kin.solve_pose(robot.ready_p_WP, robot.ready_n_forehand_W, Face.FOREHAND)
+    q_hit = solve_hit(kin, q_ready, p[_SERVE_HIT], n[_SERVE_HIT], Face.FOREHAND, None, ik)
+    return ik, t, p, n, t_hit, q_ready, q_hit
+
+
 def test_a_swing_where_the_wrist_limit_binds_keeps_the_approach_slack(
         arm_kinematics: ArmKinematics) -> None:
     """Where the IK's tolerances leave only a jump, the swing comes within the knots' own.
@@ -169,12 +181,8 @@ def test_a_swing_where_the_wrist_limit_binds_keeps_the_approach_slack(
     joint jumps); `strike_swing` returns a swing without a jump whose every knot meets its
     own tolerance (the approach's away from the impact, the tight ones near it).
     """
-    kin, ik = arm_kinematics, PlannerParams().ik
-    t, p = _SERVE_KNOTS[:, 0], _SERVE_KNOTS[:, 1:4]
-    n = _SERVE_KNOTS[:, 4:7] / np.linalg.norm(_SERVE_KNOTS[:, 4:7], axis=1, keepdims=True)
-    robot, t_hit = humanoid(), t[_SERVE_HIT]
-    q_ready = kin.solve_pose(robot.ready_p_WP, robot.ready_n_forehand_W, Face.FOREHAND)
-    q_hit = solve_hit(kin, q_ready, p[_SERVE_HIT], n[_SERVE_HIT], Face.FOREHAND, None, ik)
+    kin = arm_kinematics
+    ik, t, p, n, t_hit, q_ready, q_hit = _serve_swing(kin)
     plain = solve_swing(kin, t, p, n, Face.FOREHAND, q_ready, np.zeros(7), q_hit, t_hit, ik)
     assert knot_speed_violation(plain, kin.limits.velocity, ik.knot_speed_factor) is not None
 
@@ -212,12 +220,8 @@ def test_the_cheap_try_holds_the_wrist_at_its_limit_without_the_full_ik(
     """Where the wrist-pitch limit stalls the plain refinement (the serve's approach: knots go
     to Drake's full IK), the cheap try reaches every knot with no full IK; with the clamp
     off, the same knot raises (no full IK in the try) instead of solving it."""
-    kin, ik = arm_kinematics, PlannerParams().ik
-    t, p = _SERVE_KNOTS[:, 0], _SERVE_KNOTS[:, 1:4]
-    n = _SERVE_KNOTS[:, 4:7] / np.linalg.norm(_SERVE_KNOTS[:, 4:7], axis=1, keepdims=True)
-    robot, t_hit = humanoid(), t[_SERVE_HIT]
-    q_ready = kin.solve_pose(robot.ready_p_WP, robot.ready_n_forehand_W, Face.FOREHAND)
-    q_hit = solve_hit(kin, q_ready, p[_SERVE_HIT], n[_SERVE_HIT], Face.FOREHAND, None, ik)
+    kin = arm_kinematics
+    ik, t, p, n, t_hit, q_ready, q_hit = _serve_swing(kin)
     args = (kin, t, p, n, Face.FOREHAND, q_ready, np.zeros(7), q_hit, t_hit)
     plain = solve_swing(*args, ik)
     assert plain.full_solves > 0
