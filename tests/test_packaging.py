@@ -73,8 +73,11 @@ def test_installed_wheel_runs_from_another_folder(wheel: Path, tmp_path: Path) -
              "from pingpong.robot import MODELS_DIR; s = load_scenario('rally'); "
              "print(json.dumps([pingpong.__file__, str(pingpong.data_root()), s.balls.file, "
              "s.demonstrations, str(MODELS_DIR)]))")
+    # (The first import compiles every numba kernel cold, with no cache beside the unpacked
+    # wheel: about 75 s on a 2-core machine, more when the other tests load it; the timeout
+    # only stops a hang.)
     proc = subprocess.run([sys.executable, "-c", probe], cwd=tmp_path, env=env,
-                          capture_output=True, text=True, timeout=120)
+                          capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stderr
     paths = json.loads(proc.stdout.splitlines()[-1])
     assert all(p.startswith(str(site)) for p in paths), paths
