@@ -136,9 +136,7 @@ def guided_knots(kin: ArmKinematics, p_WP: np.ndarray, n_W: np.ndarray, face: Fa
         elif (retried := _retried(kin, p_WP[k], n_W[k], face, guide, k, refinement)) is not None:
             q_knots[k] = retried
         elif not refinement.full_ik:
-            R, p, _ = kin.chain.kinematics(q)
-            cos = float(np.clip(face_normal_sign(face) * R[:, 2] @ n_unit[k], -1.0, 1.0))
-            raise UnreachablePoseError(k, float(np.linalg.norm(p - p_WP[k])), float(np.arccos(cos)),
+            raise UnreachablePoseError(k, *kin.residuals(q, p_WP[k], n_W[k], face),
                                        "the refinement misses it; no full IK in this try")
         else:
             q_prev = q_knots[k - 1]

@@ -326,7 +326,7 @@ def strike_swing(kin: ArmKinematics, knots: tuple[np.ndarray, np.ndarray, np.nda
     if ik.clamp_first > 0 and not improving:
         try:
             traj = solve_swing(kin, *knots, face, q_first, qd_first, q_hit, t_hit, ik,
-                               retries=retries, improving=improving, clamp=True)
+                               retries=retries, clamp=True)
             if knot_speed_violation(traj, limits, ik.knot_speed_factor) is None:
                 return q_hit, traj
         except UnreachablePoseError:
