@@ -9,6 +9,7 @@ from pingpong.ball import DEFAULT_SUBSET, BallParams, load_ball_states, state_fr
 from pingpong.perception import PredictorParams
 from pingpong.robot import Face, RobotSpec, SteppingParams, humanoid
 from pingpong.strike import (
+    ChoiceGeometry,
     axis_motion,
     candidate_planes,
     choose_strike_point,
@@ -96,9 +97,14 @@ def test_stepping_reaches_balls_the_fixed_base_cannot() -> None:
     faces = (Face.FOREHAND, Face.BACKHAND)
     args = (np.zeros(4), BallParams(), PredictorParams(strike_point="flight"), 0.12)
     n_fixed = n_step = 0
+    geometry = ChoiceGeometry.of(stepping, faces, args[2].flight_dy)
     for x in _incoming()[:60]:
         a = choose_strike_point(x, 0.0, False, fixed, faces, *args, t_base_free=0.1)
         b = choose_strike_point(x, 0.0, False, stepping, faces, *args, t_base_free=0.1)
+        # The geometry built once (as a planner keeps it) chooses the same point.
+        again = choose_strike_point(x, 0.0, False, stepping, faces, *args, t_base_free=0.1,
+                                    geometry=geometry)
+        assert again == b if isinstance(b, str) else (again.y, again.t) == (b.y, b.t)
         n_fixed += not isinstance(a, str)
         n_step += not isinstance(b, str)
         if not isinstance(a, str):

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from pingpong.ball import BallEvent, BallParams, advance, locate_event, rk4_step
-from pingpong.perception import PlaneCrossing, cross_plane
+from pingpong.perception import PlaneCrossing, cross_plane, fly_to_planes
 
 PARAMS = BallParams()
 
@@ -182,6 +182,7 @@ def test_one_flight_to_many_planes_matches_the_batched_loop() -> None:
         X = np.repeat(x[None], ys.size, axis=0)
         want = _reference(X, ys, PARAMS, 2.0, 0.08, False)
         _same(cross_plane(X, ys, PARAMS, 2.0, 0.08, False), want)
+        _same(fly_to_planes(x, ys, PARAMS, 2.0, 0.08, False), want)
         n_short += int(np.any(want.n_bounces > 1))
         n_net += int(not np.any(want.valid))
     assert n_short > 0 and n_net > 0

@@ -15,6 +15,7 @@ from ._predictor import (
     PredictorParams,
     StrikePrediction,
     cross_plane,
+    fly_to_planes,
     predict_strike,
 )
 
@@ -28,6 +29,7 @@ __all__ = [
     "PredictorParams",
     "StrikePrediction",
     "cross_plane",
+    "fly_to_planes",
     "measure",
     "predict_strike",
     "propagate_state",

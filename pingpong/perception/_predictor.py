@@ -19,7 +19,8 @@ from scipy.linalg.lapack import dpotrf
 
 from pingpong.ball import BallModelError, BallParams, planes_kernel, planes_rows_kernel
 
-__all__ = ["PlaneCrossing", "PredictorParams", "StrikePrediction", "cross_plane", "predict_strike"]
+__all__ = ["PlaneCrossing", "PredictorParams", "StrikePrediction", "cross_plane", "fly_to_planes",
+           "predict_strike"]
 
 _LOG = logging.getLogger(__name__)
 
@@ -91,13 +92,42 @@ def cross_plane(
     return _fly(X, ys, params, horizon, step, require_bounce)
 
 
+def fly_to_planes(x: np.ndarray, ys: np.ndarray, params: BallParams, horizon: float = 2.0,
+                  step: float = 0.08, require_bounce: bool = True) -> PlaneCrossing:
+    """One flight through many planes: `cross_plane` of x repeated once per plane.
+
+    The flight is flown once (`pingpong.ball.planes_kernel`), as `cross_plane` flies equal
+    rows: the same bits.
+
+    Args:
+        x: Start state [p, v, w], shape (9,) (or longer: the first 9 entries).
+        ys: The planes' y of W, shape (N,) [m], float, C-ordered.
+        params: Ball coefficients.
+        horizon: Longest flight, s.
+        step: RK4 step, s.
+        require_bounce: If True a crossing before any table bounce is not valid.
+
+    Returns:
+        The `PlaneCrossing`, one row per plane.
+
+    """
+    x0 = np.array(np.asarray(x, dtype=float).ravel()[:9], order="C")
+    return PlaneCrossing(*planes_kernel(x0, ys, *_flight_args(params, horizon, step,
+                                                                  require_bounce)))
+
+
+def _flight_args(params: BallParams, horizon: float, step: float, require_bounce: bool
+                 ) -> tuple[float, int, bool, tuple]:
+    """The planes kernels' arguments after the planes: step, steps, bounce flag, physics."""
+    phys = (float(params.k_magnus), float(params.k_drag), float(params.gravity),
+            float(params.radius), float(params.table_restitution), float(params.table_friction))
+    return float(step), int(math.ceil(horizon / step)), bool(require_bounce), phys
+
+
 def _fly(X: np.ndarray, ys: np.ndarray, params: BallParams, horizon: float, step: float,
          require_bounce: bool) -> PlaneCrossing:
     """`cross_plane` of C-ordered float states X (N, 9) to the planes ys (N,) [m]."""
-    phys = (float(params.k_magnus), float(params.k_drag), float(params.gravity),
-            float(params.radius), float(params.table_restitution), float(params.table_friction))
-    n_steps = int(math.ceil(horizon / step))
-    args = (ys, float(step), n_steps, bool(require_bounce), phys)
+    args = (ys, *_flight_args(params, horizon, step, require_bounce))
     # One flight to many planes: fly it once. (Rows 0 and 1 differ: not all rows are equal.)
     if X.shape[0] > 1 and not X[1, 0] != X[0, 0] and np.all(X == X[:1]):
         return PlaneCrossing(*planes_kernel(X[0], *args))

@@ -47,6 +47,7 @@ from ._requirement import (
     solve_strike,
 )
 from ._strike_point import (
+    ChoiceGeometry,
     StrikePoint,
     candidate_planes,
     choose_strike_point,
@@ -64,6 +65,7 @@ __all__ = [
     "aim_target",
     "AxisMotion",
     "BaseMotion",
+    "ChoiceGeometry",
     "StrikePoint",
     "axis_motion",
     "gentlest_motion",

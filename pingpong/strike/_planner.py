@@ -57,6 +57,7 @@ from ._requirement import (
     fast_requirement,
     solve_strike,
 )
+from ._strike_point import ChoiceGeometry
 
 __all__ = ["StrikePlanner"]
 
@@ -109,6 +110,18 @@ class StrikePlanner:
         self.q_ready = self.kin.solve_pose(self.robot.ready_p_WP, self.robot.ready_n_forehand_W,
                                            Face.FOREHAND)
         self._X_ready = self.kin.forward_kinematics(self.q_ready)  # (the stance does not move it)
+        self._choice_geometries: dict[float, ChoiceGeometry] = {}
+
+    def choice_geometry(self, dy: float) -> ChoiceGeometry:
+        """The robot and the method's faces for `choose_strike_point`, planes dy [m] apart.
+
+        Built once per spacing (the robot and the method do not change).
+        """
+        geometry = self._choice_geometries.get(dy)
+        if geometry is None:
+            geometry = ChoiceGeometry.of(self.robot, self.method.faces(), dy)
+            self._choice_geometries[dy] = geometry
+        return geometry
 
     def _requirement(self, pred: StrikePrediction, previous: StrikePlan | None,
                      target: np.ndarray | None) -> FastRequirement:

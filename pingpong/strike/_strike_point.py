@@ -2,7 +2,7 @@
 
 The mean estimate is flown once to a set of candidate planes y = y_k of W, ``flight_dy`` apart,
 spanning the robot's striking depth (`StrikingWorkspace.y_range`, widened by a stepping base's
-y range): one vectorised rollout (`pingpong.perception.cross_plane`) gives each plane's
+y range): one compiled rollout (`pingpong.perception.fly_to_planes`) gives each plane's
 crossing point p_k and time t_k. A candidate is legal when the ball crosses after exactly one
 bounce on the robot's half (a ball that would bounce twice before a plane is taken at an
 earlier one), and at least ``min_time`` from now.
@@ -30,7 +30,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from pingpong.ball import BallParams
-from pingpong.perception import PredictorParams, cross_plane
+from pingpong.perception import PredictorParams, fly_to_planes
 from pingpong.robot import Face, RobotDescription
 
 from ._choice_kernel import REASONS, choice_arrays, choice_kernel
@@ -40,7 +40,8 @@ if TYPE_CHECKING:
 
     from ._planner import StrikePlanner
 
-__all__ = ["StrikePoint", "candidate_planes", "choose_on_estimate", "choose_strike_point"]
+__all__ = ["ChoiceGeometry", "StrikePoint", "candidate_planes", "choose_on_estimate",
+           "choose_strike_point"]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -83,11 +84,46 @@ def candidate_planes(robot: RobotDescription, dy: float) -> np.ndarray:
     return hi - dy * np.arange(n)
 
 
+@dataclasses.dataclass(frozen=True)
+class ChoiceGeometry:
+    """What `choose_strike_point` reads from the robot, as its kernel takes it.
+
+    The same for every estimate of one robot, faces and plane spacing: a planner builds it
+    once (`StrikePlanner.choice_geometry`).
+
+    Attributes:
+        ys: The candidate planes' y of W (`candidate_planes`), shape (k,) [m].
+        comfort: The faces' comfortable points, shape (n_faces, 3) [m].
+        box: The workspace box's [lo, hi] corners, shape (2, 3) [m].
+        limits: The stepping limits (zeros for a fixed base), shape (2, 4).
+        lean: `pingpong.robot.LeanGeometry.arrays` (zeros without a lean), shape (11,).
+        settle: The stepping base's settle time [s] (0 for a fixed base).
+
+    """
+
+    ys: np.ndarray
+    comfort: np.ndarray
+    box: np.ndarray
+    limits: np.ndarray
+    lean: np.ndarray
+    settle: float
+
+    @classmethod
+    def of(cls, robot: RobotDescription, faces: tuple[Face, ...], dy: float) -> ChoiceGeometry:
+        """The geometry of a robot, the faces a method may use and the planes' spacing [m]."""
+        comfort, box, limits = choice_arrays(robot, faces)
+        lean, step = robot.lean, robot.stepping
+        return cls(np.ascontiguousarray(candidate_planes(robot, dy)), comfort, box, limits,
+                   np.zeros(11) if lean is None else lean.arrays(),
+                   0.0 if step is None else float(step.settle_time))
+
+
 def choose_strike_point(
     x: np.ndarray, t_now: float, bounced_near: bool, robot: RobotDescription,
     faces: tuple[Face, ...], base: np.ndarray, ball_params: BallParams,
     predictor: PredictorParams, min_time: float, t_base_free: float = -np.inf,
     previous: StrikePoint | None = None, hysteresis: float = 0.02,
+    geometry: ChoiceGeometry | None = None,
 ) -> StrikePoint | str:
     """Choose the striking point of a ball estimate (module docstring).
 
@@ -105,38 +141,33 @@ def choose_strike_point(
         t_base_free: The base may not move before this time [s] (a reaction time).
         previous: The previous choice (kept unless beaten by ``hysteresis``).
         hysteresis: Score margin a new choice needs over the previous one [m].
+        geometry: ``ChoiceGeometry.of(robot, faces, predictor.flight_dy)``, if already built
+            (None: built here).
 
     Returns:
         The choice, or the reason none is reachable.
 
     """
-    ys = candidate_planes(robot, predictor.flight_dy)
-    X0 = np.repeat(np.asarray(x, dtype=float)[None, :9], ys.size, axis=0)
-    cross = cross_plane(X0, ys, ball_params, predictor.horizon, predictor.step,
-                        require_bounce=False)
-    step = robot.stepping
-    comfort, box, limits = choice_arrays(robot, faces)
-    stepping = step is not None
+    g = ChoiceGeometry.of(robot, faces, predictor.flight_dy) if geometry is None else geometry
+    cross = fly_to_planes(x, g.ys, ball_params, predictor.horizon, predictor.step,
+                          require_bounce=False)
+    stepping = robot.stepping is not None
     base_arr = np.zeros(6)
     if stepping:
         base_arr[:min(len(base), 6)] = np.asarray(base, dtype=float)[:6]
-    lean = robot.lean
-    lean_arr = np.zeros(11) if lean is None else lean.arrays()
     previous_face = np.array([previous is not None and f is previous.face for f in faces],
                              dtype=bool)
     code, k, f, s_x, s_y, margin, score, theta = choice_kernel(
-        np.ascontiguousarray(cross.valid, dtype=bool), np.ascontiguousarray(cross.t, dtype=float),
-        np.ascontiguousarray(cross.X, dtype=float),
-        np.ascontiguousarray(cross.n_bounces, dtype=np.int64), np.ascontiguousarray(ys),
-        float(t_now), 0 if bounced_near else 1, float(min_time), float(t_base_free),
-        float(step.settle_time) if stepping else 0.0, stepping, limits, base_arr, comfort, box,
+        cross.valid, cross.t, cross.X, cross.n_bounces, g.ys, float(t_now),
+        0 if bounced_near else 1, float(min_time), float(t_base_free), g.settle, stepping,
+        g.limits, base_arr, g.comfort, g.box,
         np.nan if previous is None else float(previous.y), previous_face, float(hysteresis),
-        lean_arr)
+        g.lean)
     if code >= 0:
         return REASONS[code]
     stance = np.array([s_x, s_y]) if stepping else np.zeros(2)
-    return StrikePoint(float(ys[k]), t_now + float(cross.t[k]), cross.X[k, 0:3].copy(), faces[f],
-                       stance, margin, score, float(theta))
+    return StrikePoint(float(g.ys[k]), t_now + float(cross.t[k]), cross.X[k, 0:3].copy(),
+                       faces[f], stance, margin, score, float(theta))
 
 
 def choose_on_estimate(planner: StrikePlanner, predictor: PredictorParams, est: BallEstimator,
@@ -153,4 +184,5 @@ def choose_on_estimate(planner: StrikePlanner, predictor: PredictorParams, est: 
     return choose_strike_point(
         est.x, float(est.t), est.n_bounces_near > 0, planner.robot, planner.method.faces(),
         base, planner.ball_params, predictor, planner.params.min_swing_time,
-        t_base_free=t_first + planner.robot.reaction_time, previous=previous)
+        t_base_free=t_first + planner.robot.reaction_time, previous=previous,
+        geometry=planner.choice_geometry(predictor.flight_dy))
