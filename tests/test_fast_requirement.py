@@ -2,7 +2,8 @@
 
 `fast_requirement` runs each spin update's face solve, rebound and convergence test in one
 numba kernel (`pingpong.strike._contact.spin_update_kernel`, on the scalar rebound of
-`face_kernel`, `along_kernel` and `mirror_kernel`). The reference below is the implementation
+`face_kernel`, `along_kernel` and `mirror_kernel`), and the shootings and spin updates together
+in one more (`pingpong.strike._requirement_kernel.requirement_kernel`). The reference below is the implementation
 they replaced, kept verbatim: `_reference_requirement` with its `paddle_motion` glue and the
 array-based Gauss-Newton kernels. Bit-equality matters as for the flight kernels
 (tests/test_kernels.py): the closed loop amplifies a rounding difference into another plan.
@@ -48,7 +49,9 @@ from pingpong.strike._contact import (
 from pingpong.strike._requirement import (
     _SPIN_UPDATE_STEP,
     _SPIN_UPDATES,
+    _compiled_loop,
     _drag_free_guess,
+    _spin_loop,
     _target_xy,
 )
 
@@ -286,6 +289,23 @@ def test_recorded_rally_calls_give_the_reference_bits() -> None:
             want = _bits(_reference_requirement, *call)
             assert want[0] == "ok"
             assert _bits(fast_requirement, *call) == want
+
+
+def test_the_compiled_loop_gives_the_python_loops_bits() -> None:
+    """The shootings and spin updates in one kernel call (`requirement_kernel`) are those of
+    the Python loop, on every recorded call it takes (all of them: none falls back)."""
+    ball, params, shooting = BallParams(), StrikingParams(), ReturnShootingParams()
+    for p_WS, v_in, w_in, guess in RECORDED:
+        target = _target_xy(TARGET)
+        z_aim = NET_HEIGHT + ball.radius + params.net_clearance
+        aim = np.array([target[0], target[1], z_aim])
+        v = (_drag_free_guess(np.array(p_WS), target, z_aim, ball) if guess is None
+             else np.array(guess))
+        call = (np.array(p_WS), np.array(v_in), np.array(w_in), v, aim, ball, params, shooting)
+        got = _compiled_loop(*call)
+        assert got is not None
+        want = _spin_loop(*call)
+        assert [a.tobytes() for a in got] == [np.asarray(b, float).tobytes() for b in want]
 
 
 def _random_call(rng: np.random.Generator) -> tuple:

@@ -23,6 +23,9 @@ from ._rebound import (
     paddle_rebound,
     table_rebound,
 )
+from ._shoot_kernel import CONVERGED as SHOOT_CONVERGED
+from ._shoot_kernel import NOT_CONVERGED as SHOOT_NOT_CONVERGED
+from ._shoot_kernel import shoot_events_kernel
 from ._shooting import (
     FlightEvents,
     ShootingError,
@@ -94,6 +97,8 @@ __all__ = [
     "ShootingError",
     "ShootingOptions",
     "ShootingResult",
+    "SHOOT_CONVERGED",
+    "SHOOT_NOT_CONVERGED",
     "STRIKE_PLANE_KEY",
     "TABLE_HALF_LENGTH",
     "TABLE_HALF_WIDTH",
@@ -119,6 +124,7 @@ __all__ = [
     "rollout",
     "shoot",
     "shoot_events",
+    "shoot_events_kernel",
     "shoot_velocity",
     "simulate",
     "state_from_record",

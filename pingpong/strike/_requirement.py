@@ -34,7 +34,6 @@ change of the swing's knots, follow-through, DMP or controller changes it).
 
 from __future__ import annotations
 
-import dataclasses
 import math
 
 import numpy as np
@@ -43,7 +42,6 @@ from pingpong.ball import (
     NET_HEIGHT,
     TABLE_HALF_LENGTH,
     TABLE_HALF_WIDTH,
-    BallModelError,
     BallParams,
     FlightEvents,
     ShootingError,
@@ -66,6 +64,8 @@ from ._contact import (
     spin_update_kernel,
 )
 from ._params import ReturnShootingParams
+from ._requirement_kernel import requirement_kernel
+from ._requirement_types import FastRequirement, StrikeError, StrikeRequirement, StrikingParams
 
 __all__ = ["FastRequirement", "StrikeError", "StrikeRequirement", "StrikingParams",
            "fast_requirement", "solve_strike"]
@@ -80,101 +80,6 @@ _SLOW_SHOOTING = ShootingOptions(solver="lm", max_iterations=200, tolerance=1e-9
 
 _SPIN_UPDATE_STEP = 1.0  # m/s, longest Newton step of the shooting after a spin update
 _SPIN_UPDATES = 3  # shootings again with the rebound's spin, at most
-
-
-class StrikeError(BallModelError):
-    """No valid return was found (the message names the quantity and its value)."""
-
-
-@dataclasses.dataclass
-class StrikingParams:
-    """Parameters of the return planning (each a scenario parameter)."""
-
-    net_clearance: float = 0.25  # m, aimed height of the ball's bottom above the net top
-    min_net_margin: float = 0.05  # m, required clearance of the ball's bottom over the net top
-    horizon: float = 3.0  # s, longest flight searched
-    step: float = 0.01  # s, RK4 step of the shooting flight
-    landing_tolerance: float = 0.005  # m, accepted landing error of the shooting solution
-    # m/s, W: paddle velocity at contact minus the commanded v_WP_W, measured (module docstring).
-    paddle_velocity_bias: list[float] = dataclasses.field(
-        default_factory=lambda: [-0.066, 0.047, 0.122])
-    # The face normal and paddle velocity chosen for v_out: mirror | along_normal (`_contact`).
-    face_rule: str = "along_normal"
-
-    def validate(self) -> StrikingParams:
-        """Check the bias (the scenario's range table checks the other fields).
-
-        Returns:
-            self.
-
-        Raises:
-            StrikeError: ``paddle_velocity_bias`` is not three finite numbers, or an unknown
-                ``face_rule``.
-
-        """
-        if self.face_rule not in FACE_RULES:
-            raise StrikeError(f"striking.face_rule: must be one of {list(FACE_RULES)}, got "
-                              f"{self.face_rule!r}")
-        bias = self.paddle_velocity_bias
-        if len(bias) != 3 or not all(math.isfinite(b) for b in bias):
-            raise StrikeError("striking.paddle_velocity_bias: needs 3 finite numbers [m/s], "
-                              f"got {bias!r}")
-        return self
-
-
-@dataclasses.dataclass(frozen=True)
-class StrikeRequirement:
-    """What the paddle must do at the striking point (`solve_strike`).
-
-    Attributes:
-        v_out: Required outgoing ball velocity, shape (3,), m/s, frame W.
-        paddle_normal_W: Unit paddle normal n (toward the outgoing ball), shape (3,).
-        paddle_speed: Paddle speed along n by the racket law (no friction), m/s.
-        v_WP_W_mirror: Paddle velocity of the racket law along n, paddle_speed * n, shape (3,),
-            m/s.
-        v_WP_W: Paddle velocity that gives v_out through `paddle_rebound` with the paddle
-            friction (equals v_WP_W_mirror when the friction is zero), shape (3,), m/s.
-        w_out: Ball spin after the rebound with v_WP_W, shape (3,), rad/s.
-        flight_time: Time from the strike to the landing, s.
-        landing_W: Predicted landing point (ball centre), shape (3,), m.
-        net_margin: Clearance of the ball's bottom above the net top, m.
-    """
-
-    v_out: np.ndarray
-    paddle_normal_W: np.ndarray
-    paddle_speed: float
-    v_WP_W_mirror: np.ndarray
-    v_WP_W: np.ndarray
-    w_out: np.ndarray
-    flight_time: float
-    landing_W: np.ndarray
-    net_margin: float
-
-
-@dataclasses.dataclass(frozen=True)
-class FastRequirement:
-    """What the paddle must do at the striking point (`fast_requirement`).
-
-    Attributes:
-        v_out: Outgoing ball velocity, shape (3,) [m/s], W.
-        paddle_normal_W: Unit normal of the striking face toward the outgoing ball, shape (3,).
-        v_WP_W: Commanded paddle velocity at impact (the swing's goal velocity): the contact's
-            velocity minus ``paddle_velocity_bias``, shape (3,) [m/s], W.
-        landing_W: Predicted landing point (ball centre), shape (3,) [m].
-        net_margin: Clearance of the ball's bottom over the net top [m].
-        v_WP_W_contact: Paddle velocity at contact that gives v_out through
-            `pingpong.ball.paddle_rebound`, shape (3,) [m/s], W.
-        w_out: Ball spin after that rebound, shape (3,) [rad/s], W.
-
-    """
-
-    v_out: np.ndarray
-    paddle_normal_W: np.ndarray
-    v_WP_W: np.ndarray
-    landing_W: np.ndarray
-    net_margin: float
-    v_WP_W_contact: np.ndarray
-    w_out: np.ndarray
 
 
 def _target_xy(target_W: np.ndarray) -> np.ndarray:
@@ -242,6 +147,60 @@ def _what(aim: np.ndarray, p_WS: np.ndarray) -> str:
     return f"to {aim[:2]} from p_WS={np.round(p_WS, 3)}"
 
 
+def _compiled_loop(p_WS: np.ndarray, v_in: np.ndarray, w_in: np.ndarray, v: np.ndarray,
+                   aim: np.ndarray, ball_params: BallParams, params: StrikingParams,
+                   shooting: ReturnShootingParams
+                   ) -> tuple[np.ndarray, ...] | None:
+    """`_spin_loop` in one compiled call (`requirement_kernel`), or None where it must run.
+
+    None for a face rule `check_face_rule` refuses, and where a shooting would raise, fall
+    back to numpy's ``shoot`` or miss the target: `_spin_loop` then raises or falls back.
+    """
+    if params.face_rule not in FACE_RULES:
+        return None
+    options = _shooting_options(params, shooting, math.inf)
+    normal, *loop = requirement_kernel(
+        kernel_vector(p_WS), kernel_vector(v_in), kernel_vector(w_in), kernel_vector(w_in),
+        kernel_vector(v), kernel_vector(aim), float(shooting.step),
+        int(math.ceil(params.horizon / shooting.step)),
+        (float(ball_params.radius), float(ball_params.k_magnus), float(ball_params.k_drag),
+         float(ball_params.gravity)),
+        float(options.fd_step), int(options.max_iterations), float(options.tolerance),
+        options.norm_ord == math.inf, int(options.retries), _SPIN_UPDATE_STEP,
+        float(params.landing_tolerance), _SPIN_UPDATES, kernel_ball(ball_params),
+        params.face_rule == "along_normal", float(shooting.fd_step), COS_MAX_FACE_TURN)
+    return tuple(loop) if normal else None
+
+
+def _spin_loop(p_WS: np.ndarray, v_in: np.ndarray, w_in: np.ndarray, v: np.ndarray,
+               aim: np.ndarray, ball_params: BallParams, params: StrikingParams,
+               shooting: ReturnShootingParams) -> tuple[np.ndarray, ...]:
+    """The shootings and spin updates: (v_out, n, v_P, w_new, the spin w_out shot last).
+
+    Raises:
+        StrikeError: A shooting fails or misses the target.
+
+    """
+    w_out = np.array(w_in, dtype=float)
+    # The face solve's and rebound's arguments for their kernels (the same bits).
+    face = (kernel_vector(v_in), kernel_vector(w_in))
+    ball = kernel_ball(ball_params)
+    options = _shooting_options(params, shooting, math.inf)
+    for outer in range(_SPIN_UPDATES + 1):
+        # The spin update corrects the last solution: damped steps stay on its branch.
+        if outer == 1:
+            options = _shooting_options(params, shooting, _SPIN_UPDATE_STEP)
+        v = _fast_shoot(p_WS, w_out, v, aim, ball_params, params, shooting, options)
+        check_face_rule(params.face_rule)
+        n, v_P, w_new, settled = spin_update_kernel(
+            *face, kernel_vector(v), kernel_vector(w_out), ball, params.face_rule == "along_normal",
+            float(shooting.fd_step), COS_MAX_FACE_TURN)
+        if settled:
+            break
+        w_out = w_new
+    return v, n, v_P, w_new, w_out
+
+
 def fast_requirement(
     p_WS: np.ndarray,
     v_in: np.ndarray,
@@ -257,7 +216,8 @@ def fast_requirement(
     Same equations as `solve_strike` (landing at the target's x, y; crossing the net at
     ``net_clearance`` above it; the face and paddle velocity by ``params.face_rule``, friction
     solved through `paddle_rebound`), on flights of ``shooting.step``; the spin after the
-    rebound is updated (up to three times) while it moves by more than 0.5 rad/s. The
+    rebound is updated (up to three times) while it moves by more than 0.5 rad/s (the
+    shootings and updates in one compiled call, `requirement_kernel`: the same bits). The
     commanded paddle velocity is the contact's minus ``params.paddle_velocity_bias`` (module
     docstring).
 
@@ -284,23 +244,10 @@ def fast_requirement(
     aim = np.array([target[0], target[1], z_aim])
     v = (_drag_free_guess(p_WS, target, z_aim, ball_params) if v_out_guess is None
          else np.array(v_out_guess, dtype=float))
-    w_out = np.array(w_in, dtype=float)
-    # The face solve's and rebound's arguments for their kernels (the same bits).
-    face = (kernel_vector(v_in), kernel_vector(w_in))
-    ball = kernel_ball(ball_params)
-    options = _shooting_options(params, shooting, math.inf)
-    for outer in range(_SPIN_UPDATES + 1):
-        # The spin update corrects the last solution: damped steps stay on its branch.
-        if outer == 1:
-            options = _shooting_options(params, shooting, _SPIN_UPDATE_STEP)
-        v = _fast_shoot(p_WS, w_out, v, aim, ball_params, params, shooting, options)
-        check_face_rule(params.face_rule)
-        n, v_P, w_new, settled = spin_update_kernel(
-            *face, kernel_vector(v), kernel_vector(w_out), ball, params.face_rule == "along_normal",
-            float(shooting.fd_step), COS_MAX_FACE_TURN)
-        if settled:
-            break
-        w_out = w_new
+    loop = _compiled_loop(p_WS, v_in, w_in, v, aim, ball_params, params, shooting)
+    if loop is None:
+        loop = _spin_loop(p_WS, v_in, w_in, v, aim, ball_params, params, shooting)
+    v, n, v_P, w_new, w_out = loop
     # The margin of the last spin (after the last update this is not the spin shot for).
     events = _return_flights(p_WS, w_out, v[None], ball_params, shooting.step, params.horizon,
                              0)
