@@ -2,11 +2,12 @@
 
 `fast_requirement` runs each spin update's face solve, rebound and convergence test in one
 numba kernel (`pingpong.strike._contact.spin_update_kernel`, on the scalar rebound of
-`face_kernel`, `along_kernel` and `mirror_kernel`), and the shootings and spin updates together
-in one more (`pingpong.strike._requirement_kernel.requirement_kernel`). The reference below is the implementation
-they replaced, kept verbatim: `_reference_requirement` with its `paddle_motion` glue and the
-array-based Gauss-Newton kernels. Bit-equality matters as for the flight kernels
-(tests/test_kernels.py): the closed loop amplifies a rounding difference into another plan.
+`face_kernel`, `along_kernel` and `mirror_kernel`), and the shootings and spin updates
+together in one more (`pingpong.strike._requirement_kernel.requirement_kernel`). The reference
+below is the implementation they replaced, kept verbatim: `_reference_requirement` with its
+`paddle_motion` glue and the array-based Gauss-Newton kernels. Bit-equality matters as for
+the flight kernels (tests/test_kernels.py): the closed loop amplifies a rounding difference
+into another plan.
 The racket law's norm and dots run BLAS ddot in both (numpy's and numba's OpenBLAS builds).
 """
 

@@ -1,9 +1,11 @@
 """The fast rollout path gives the floats of the code it replaced, bit for bit.
 
 `sadmp`'s rollout (scalar eq. 13 coefficients, memoised grids and quintic bases, stacked
-solves, expm on a one-thread BLAS) and `pingpong.strike.dmp_path` (its compiled moving-target
-kernel) are compared with the implementation before them, kept here as the reference
-(``ref_*``), on seeded random and realistic requests: the bytes must be equal, not close.
+solves, expm on a one-thread BLAS) is compared with the implementation before it, kept here as
+the reference (``ref_*``), on seeded random and realistic requests: the bytes must be equal,
+not close. `pingpong.strike.dmp_path` (its compiled moving-target kernel) runs the same system
+in normalised time s = t/tau, whose discretisation depends on the number of steps alone: its
+positions and velocities must match the reference in seconds to rounding (`_close`).
 """
 
 from __future__ import annotations
@@ -196,6 +198,17 @@ def ref_dmp_path(system: DMPSystem, w: np.ndarray, p_goal_W: np.ndarray, v_goal_
 
 
 # -- helpers --------------------------------------------------------------------------------
+def _close(path: object, ref: tuple[np.ndarray, np.ndarray, np.ndarray]) -> None:
+    """A dmp_path in normalised time against the reference in seconds: the same samples,
+    times to 1e-12 s, positions and velocities to 1e-9 of the path's scale (rounding: the two
+    discretisations differ in their last bits, the filter runs a few hundred steps)."""
+    for a, b in zip((path.t, path.x, path.xd), ref, strict=True):
+        assert a.shape == b.shape and a.dtype == b.dtype
+    np.testing.assert_allclose(path.t, ref[0], rtol=0.0, atol=1e-12)
+    for a, b in zip((path.x, path.xd), ref[1:], strict=True):
+        np.testing.assert_allclose(a, b, rtol=0.0, atol=1e-9 * max(1.0, float(np.abs(b).max())))
+
+
 def same(a: np.ndarray, b: np.ndarray) -> bool:
     """Equal shapes, dtypes and bytes (not merely close)."""
     a, b = np.asarray(a), np.asarray(b)
@@ -332,8 +345,11 @@ def test_dmp_path_matches_the_reference_on_random_systems() -> None:
         for _ in range(2):
             path = dmp_path(StubModel(system), StubMethod(w), goal, v_goal, x0, tau,
                             Face.FOREHAND, dt_max, t_start)
-            for a, b in zip((path.t, path.x, path.xd), ref, strict=True):
-                assert same(a, b)
+            if system.final_velocity:
+                _close(path, ref)
+            else:  # (the rollout itself, in seconds)
+                for a, b in zip((path.t, path.x, path.xd), ref, strict=True):
+                    assert same(a, b)
 
 
 def test_dmp_path_matches_the_reference_on_the_strike_model(strike_model) -> None:
@@ -353,8 +369,7 @@ def test_dmp_path_matches_the_reference_on_the_strike_model(strike_model) -> Non
         w = method.weights(strike_model, goal, face)
         ref = ref_dmp_path(system, w, goal, v_goal, x0, tau, 0.002, t_start)
         path = dmp_path(strike_model, method, goal, v_goal, x0, tau, face, 0.002, t_start)
-        for a, b in zip((path.t, path.x, path.xd), ref, strict=True):
-            assert same(a, b)
+        _close(path, ref)
         assert same(strike_model.style_coefficients(goal), ref_style_coefficients(goals, goal))
 
 
@@ -384,3 +399,21 @@ def test_serial_blas_restores_the_thread_counts() -> None:
         inside = [lib for lib in threadpoolctl.threadpool_info() if lib["user_api"] == "blas"]
         assert all(lib["num_threads"] == 1 for lib in inside)
     assert [lib["num_threads"] for lib in threadpoolctl.threadpool_info()] == before
+
+
+def test_dmp_path_discretises_once_per_step_count(strike_model) -> None:
+    """Re-plans of a started swing ask for a new tau each time; in normalised time the same
+    number of steps reuses one discretisation (no new `discretize` entry)."""
+    method = METHODS["sadmp"]
+    goal = strike_model.principal_goals[0]
+    face = method.face(strike_model, goal)
+    taus = [0.40203, 0.40217, 0.40171, 0.40239]  # all 201 steps of at most 2 ms
+    assert len({max(2, round(t / 0.002)) for t in taus}) == 1
+    dmp_path(strike_model, method, goal, np.ones(3), strike_model.start_, taus[0], face, 0.002)
+    before = discretize.cache_info()
+    for tau in taus[1:]:
+        path = dmp_path(strike_model, method, goal, np.ones(3), strike_model.start_, tau, face,
+                        0.002)
+        assert path.t[-1] == pytest.approx(tau, abs=1e-12)
+    after = discretize.cache_info()
+    assert after.misses == before.misses and after.hits == before.hits + len(taus) - 1

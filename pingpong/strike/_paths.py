@@ -70,9 +70,13 @@ def dmp_path(model: StyleAdaptiveDMP, method: StrikeMethod, p_goal_W: np.ndarray
              t_start: float = 0.0) -> DmpPath:
     """The swing's moving-target DMP rollout, on a grid that ends exactly at ``tau``.
 
-    The same floats as ``model.system_.rollout`` (sliced to t <= tau): for a moving-target
-    model and a well-formed request the filter and the target run in `_moving_target_kernel`,
-    anything else goes through the rollout itself (and its checks).
+    A moving-target model's rollout of a well-formed request runs in normalised time s = t/τ
+    (`_moving_target_kernel`): τ²ë = −Ke − Dτė + Kr is e'' = −Ke − De' + Kr in s, so its exact
+    discretisation, grid, phases and kernel bases depend on the number of steps n alone and
+    are computed once per n (a re-plan after the swing starts has a new τ each time; in
+    seconds it would discretise again). The positions are the rollout's in seconds
+    (``model.system_.rollout``, sliced to t <= tau) to rounding, the velocities e'/τ. Anything
+    else goes through the rollout itself (and its checks).
 
     Args:
         model: The strike model.
@@ -102,15 +106,18 @@ def dmp_path(model: StyleAdaptiveDMP, method: StrikeMethod, p_goal_W: np.ndarray
         k = int(np.searchsorted(t, tau + 1e-9, side="right"))  # t increases: t <= tau + 1e-9
         return DmpPath(t[:k] + t_start, np.ascontiguousarray(r.x[:k]),
                        np.ascontiguousarray(r.xd[:k]))
-    tau, dt = float(tau), float(tau / n)
-    grid = system.grid(tau, dt)
-    disc = discretize(system.K, system.D, tau, dt)
+    tau = float(tau)
+    grid = system.grid(1.0, 1.0 / n)  # s_k = k/n (memoised per n, as the rest)
+    disc = discretize(system.K, system.D, 1.0, 1.0 / n)
     f = system.forcing_rows(w[None], grid)  # (3, T)
     zero = np.zeros(system.n_dims)
     start = filter_start(disc, zero, zero, f[:, 0])
-    k = int(np.searchsorted(grid.t, tau + 1e-9, side="right"))
-    x, xd = _moving_target_kernel(f, start, disc.a, disc.b_e, disc.b_v, grid.t, *rows, tau, k)
-    return DmpPath(grid.t[:k] + t_start, x, xd)
+    k = int(np.searchsorted(grid.t, 1.0 + 1e-9, side="right"))
+    x0_row, goal_row, v_goal_row = rows
+    x, xd = _moving_target_kernel(f, start, disc.a, disc.b_e, disc.b_v, grid.t, x0_row,
+                                  goal_row, v_goal_row * tau, 1.0, k)  # (velocities per unit s)
+    xd /= tau
+    return DmpPath(grid.t[:k] * tau + t_start, x, xd)
 
 
 def _kernel_rows(system: DMPSystem, w: np.ndarray, x0: np.ndarray, goal: np.ndarray,
