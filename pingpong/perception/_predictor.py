@@ -250,6 +250,7 @@ def predict_strike(
     ball_params: BallParams | None = None,
     params: PredictorParams | None = None,
     bounced_before: bool = False,
+    y_strike: float | None = None,
 ) -> StrikePrediction | None:
     """Roll an estimate forward through the bounce to the virtual hitting plane.
 
@@ -261,6 +262,8 @@ def predict_strike(
         params: Predictor parameters (defaults if None).
         bounced_before: The ball has already bounced on the table (e.g. the estimator's
             ``n_bounces > 0``), so the crossing needs no further bounce.
+        y_strike: The hitting plane's y [m] (None: ``params.y_strike``), e.g. a striking
+            point chosen on the flight.
 
     Returns:
         The `StrikePrediction`, or None if the mean does not reach the plane (after a bounce,
@@ -287,7 +290,8 @@ def predict_strike(
         sigmas = np.zeros((1, 9))
         sigmas[0, :dim] = x
     m = sigmas.shape[0]
-    crossing = _fly(sigmas, np.full(m, params.y_strike, dtype=float), ball_params,
+    y = params.y_strike if y_strike is None else y_strike
+    crossing = _fly(sigmas, np.full(m, y, dtype=float), ball_params,
                     params.horizon, params.step, params.require_bounce and not bounced_before)
     if not crossing.valid[0]:
         return None

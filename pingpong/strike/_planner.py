@@ -144,10 +144,6 @@ class StrikePlanner:
                             self.striking)
         return fast_requirement(*args, slow.v_out, p.shooting)
 
-    def _normal(self, q: np.ndarray, face: Face) -> np.ndarray:
-        X = self._X_ready if q is self.q_ready else self.kin.forward_kinematics(q)
-        return face_normal_sign(face) * X.rotation().col(2)
-
     def _knots(self, t_now: float, t_S: float, t_start: float, tau: float, goal: np.ndarray,
                req: FastRequirement, path: DmpPath, face: Face, reference: np.ndarray | None
                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -159,15 +155,18 @@ class StrikePlanner:
         p = self.params
         t_app, p_app = approach_knots(path, max(t_now, t_start), t_S, p.knot_dt)
         q_first = self.q_ready if reference is None else reference[:7]
+        X_first = self._X_ready
         if reference is not None:
             J = self.kin.paddle_jacobian(q_first)
-            p_ref = self.kin.forward_kinematics(q_first).translation()
-            p_app = p_app + replan_correction(t_app, p_app, path, p_ref, J[3:] @ reference[7:14])
+            X_first = self.kin.forward_kinematics(q_first)
+            p_app = p_app + replan_correction(t_app, p_app, path, X_first.translation(),
+                                              J[3:] @ reference[7:14])
         p_app[-1] = goal
         T_f = p.follow_through
         t_ft, p_ft = follow_through_knots(goal, req.v_WP_W, T_f, p.knot_dt, p.follow)
         n_ready = face_normal_sign(face) * self.robot.ready_n_forehand_W
-        n_knots = normal_knots(self._normal(q_first, face), req.paddle_normal_W, n_ready,
+        n_first = face_normal_sign(face) * X_first.rotation().col(2)
+        n_knots = normal_knots(n_first, req.paddle_normal_W, n_ready,
                                (t_app - t_start) / tau, t_ft / T_f, p.follow.normal_return)
         return np.concatenate([t_app, t_S + t_ft]), np.vstack([p_app, p_ft]), n_knots
 

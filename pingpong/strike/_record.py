@@ -46,21 +46,21 @@ class PlannerRecord(Immutable):
         first = self.first_plan_reason
         if self.n_plans == 0 and first is None:
             first = reason
-        return dataclasses.replace(self, reason=reason, first_plan_reason=first)
+        return self.replaced(reason=reason, first_plan_reason=first)
 
     def predicted(self, t: float, pred: StrikePrediction, t_est: float,
                   x_est: np.ndarray) -> PlannerRecord:
         """This record after a prediction at time t [s] from the estimate x_est (9,) at t_est."""
-        return dataclasses.replace(self, predictions=(*self.predictions, (t, pred)),
+        return self.replaced(predictions=(*self.predictions, (t, pred)),
                                    last_estimate=(t_est, x_est))
 
     def posture_solved(self, latency_s: float) -> PlannerRecord:
         """This record after an attempt that solved only an impact posture in ``latency_s``."""
-        return dataclasses.replace(self, postures_s=(*self.postures_s, latency_s))
+        return self.replaced(postures_s=(*self.postures_s, latency_s))
 
     def planned(self, plan: StrikePlan, latency_s: float) -> PlannerRecord:
         """This record after an accepted plan that took ``latency_s`` [s]."""
-        return dataclasses.replace(self, latencies_s=(*self.latencies_s, latency_s),
+        return self.replaced(latencies_s=(*self.latencies_s, latency_s),
                                    n_plans=self.n_plans + 1, plans=(*self.plans, plan),
                                    reason=None)
 

@@ -31,7 +31,6 @@ samples exactly at t_k.
 
 from __future__ import annotations
 
-import dataclasses
 import logging
 import math
 import time
@@ -173,8 +172,8 @@ class StrikeSystem(LeafSystem):
         """
         t = context.get_time()
         cam = self._camera(context)
-        context.SetAbstractState(self._camera_index, dataclasses.replace(
-            cam, queue=tuple(q for q in cam.queue if q[1] >= t)))
+        context.SetAbstractState(self._camera_index, cam.replaced(
+            queue=tuple(q for q in cam.queue if q[1] >= t)))
         planning = self._planning(context).promoted(t + self.latency.actuation)
         context.SetAbstractState(self._estimator_index, EstimateState(self._new_estimator()))
         context.SetAbstractState(self._planning_index, PlanningState(
@@ -308,7 +307,7 @@ class StrikeSystem(LeafSystem):
                                and est.x[1] < predictor.y_strike):
             return  # the ball moves away from the robot, or has passed the hitting plane
         t0, t_last = time.perf_counter(), planning.t_last
-        planning = dataclasses.replace(planning, t_last=t, t_first=min(planning.t_first, t))
+        planning = planning.replaced(t_last=t, t_first=min(planning.t_first, t))
         stepping = self.planner.robot.stepping is not None and self.layout is not None
         reference, base_ref = planning.reference(t_plan, self._ready)
         base = base_state(base_ref) if stepping else np.zeros(4)
@@ -336,7 +335,7 @@ class StrikeSystem(LeafSystem):
         if out.posture is not None:  # the plan follows at the next attempt
             self._keep_posture(state, planning, t_last, out.posture, record, latency)
             return
-        planning = dataclasses.replace(planning, postures=())  # (used by this attempt only)
+        planning = planning.replaced(postures=())  # (used by this attempt only)
         state.get_mutable_abstract_state(self._planning_index).set_value(planning)
         if out.plan is None:
             self._fail(state, record, out.reason)
@@ -349,9 +348,9 @@ class StrikeSystem(LeafSystem):
         self._set_record(state, record.planned(out.plan, latency))
         t_effect = t_plan if lat.planning_mode == "fixed" else max(
             t_plan, t + lat.actuation + latency)
-        planning = (dataclasses.replace(planning, plan=out.plan)
+        planning = (planning.replaced(plan=out.plan)
                     if t_effect <= t + lat.actuation + 1e-12
-                    else dataclasses.replace(planning, pending=(t_effect, out.plan)))
+                    else planning.replaced(pending=(t_effect, out.plan)))
         state.get_mutable_abstract_state(self._planning_index).set_value(planning)
 
     def _predict(self, state: State, planning: PlanningState, predictor: PredictorParams,
@@ -372,10 +371,10 @@ class StrikeSystem(LeafSystem):
                 self._fail(state, record, f"unreachable: no striking point on the flight "
                                           f"({choice})")
                 return None, planning
-            predictor = dataclasses.replace(predictor, y_strike=choice.y)
         pred = predict_strike(est.x, est.P, est.t, self.planner.ball_params, predictor,
-                              bounced_before=bounced)
-        planning = dataclasses.replace(planning, choice=choice)
+                              bounced_before=bounced,
+                              y_strike=None if choice is None else choice.y)
+        planning = planning.replaced(choice=choice)
         state.get_mutable_abstract_state(self._planning_index).set_value(planning)
         if pred is None:
             self._fail(state, record, "no_crossing: the predicted ball does not cross the "
@@ -386,8 +385,8 @@ class StrikeSystem(LeafSystem):
                       tuple[Face, np.ndarray], record: PlannerRecord, latency: float) -> None:
         """Keep a posture solved ahead of its plan; ``t_last`` stays (not a replan_period)."""
         self._set_record(state, record.posture_solved(latency))
-        state.get_mutable_abstract_state(self._planning_index).set_value(dataclasses.replace(
-            planning, t_last=t_last,
+        state.get_mutable_abstract_state(self._planning_index).set_value(planning.replaced(
+            t_last=t_last,
             postures=(*(x for x in planning.postures if x[0] is not posture[0]), posture)))
 
     def _set_record(self, state: State, record: PlannerRecord) -> None:

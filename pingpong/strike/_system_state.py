@@ -77,7 +77,7 @@ class PlanningState(Immutable):
         """This state with a pending plan whose time has come made the plan in effect."""
         if not self._due(t):
             return self
-        return dataclasses.replace(self, plan=self.pending[1], pending=None)
+        return self.replaced(plan=self.pending[1], pending=None)
 
     def reference(self, t: float, ready: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The arm's [q, q-dot, q-double-dot] (21,) and the base's (6,) references at t [s].
