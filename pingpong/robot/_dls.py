@@ -36,6 +36,49 @@ def _task_matrix(J: np.ndarray, n_now: np.ndarray, rotation_length: float) -> np
 
 
 @numba.njit(cache=True, nogil=True)
+def _dls_solve(A: np.ndarray, e: np.ndarray, z: np.ndarray, damping: float) -> np.ndarray:
+    """A^T M^-1 (e - A z) + z for A (6, n), M = A A^T + damping I (6, 6), in plain loops.
+
+    M is symmetric positive definite (damping > 0: the options refuse 0), so its Cholesky
+    factor solves it; written out for the 6 x 6 case, without a BLAS or LAPACK call (whose
+    overhead was most of a step's cost).
+    """
+    n = A.shape[1]
+    r = np.empty(6)
+    for i in range(6):
+        v = e[i]
+        for c in range(n):
+            v -= A[i, c] * z[c]
+        r[i] = v
+    L = np.zeros((6, 6))  # M = L L^T, lower
+    for i in range(6):
+        for j in range(i + 1):
+            v = damping if i == j else 0.0
+            for c in range(n):
+                v += A[i, c] * A[j, c]
+            for k in range(j):
+                v -= L[i, k] * L[j, k]
+            L[i, j] = math.sqrt(v) if i == j else v / L[j, j]
+    for i in range(6):  # L y = r, then L^T x = y, in place
+        v = r[i]
+        for k in range(i):
+            v -= L[i, k] * r[k]
+        r[i] = v / L[i, i]
+    for i in range(5, -1, -1):
+        v = r[i]
+        for k in range(i + 1, 6):
+            v -= L[k, i] * r[k]
+        r[i] = v / L[i, i]
+    out = np.empty(n)
+    for c in range(n):
+        v = z[c]
+        for i in range(6):
+            v += A[i, c] * r[i]
+        out[c] = v
+    return out
+
+
+@numba.njit(cache=True, nogil=True)
 def _step(A: np.ndarray, e: np.ndarray, null: np.ndarray, damping: float, free: np.ndarray
           ) -> np.ndarray:
     """One damped-least-squares joint step with only the ``free`` (1) joints moving.
@@ -44,10 +87,7 @@ def _step(A: np.ndarray, e: np.ndarray, null: np.ndarray, damping: float, free: 
     A_f^+ e + (I - A_f^+ A_f) z for z the free joints' null motion and A_f^+ = A_f^T M^-1,
     computed as A_f^T M^-1 (e - A_f z) + z (one solve; the same step).
     """
-    Af = A * free
-    z = null * free
-    M = Af @ Af.T + damping * np.eye(6)
-    return (Af.T @ np.linalg.solve(M, e - Af @ z) + z) * free
+    return _dls_solve(A * free, e, null * free, damping) * free
 
 
 @numba.njit(cache=True, nogil=True)
@@ -94,14 +134,9 @@ def _np_min(a: float, b: float) -> float:
 
 
 @numba.njit(cache=True, nogil=True)
-def _plain_step(A: np.ndarray, e: np.ndarray, null: np.ndarray, damped: np.ndarray
-                ) -> np.ndarray:
-    """`_step` with every joint free, ``damped`` = damping I (6, 6).
-
-    (A free mask of ones multiplies by 1.0, which changes no float: the same products.)
-    """
-    M = A @ A.T + damped
-    return A.T @ np.linalg.solve(M, e - A @ null) + null
+def _plain_step(A: np.ndarray, e: np.ndarray, null: np.ndarray, damping: float) -> np.ndarray:
+    """`_step` with every joint free."""
+    return _dls_solve(A, e, null, damping)
 
 
 @numba.njit(cache=True, nogil=True)
@@ -129,7 +164,6 @@ def _loop(chain: tuple, q: np.ndarray, p_WP: np.ndarray, n_W: np.ndarray, sign: 
     q = q.copy()
     e, n_now, null = np.empty(6), np.empty(3), np.empty(n)
     e_p = np.full(3, np.inf)
-    damped = damping * np.eye(6)
     angle = np.inf
     for _ in range(n_iter):
         R, p, J = chain_kinematics(R0, p0, axes, link_R, link_p, q)
@@ -155,7 +189,7 @@ def _loop(chain: tuple, q: np.ndarray, p_WP: np.ndarray, n_W: np.ndarray, sign: 
         _null_motion(null, q, target, lo_zone, hi_zone, posture_gain, limit_gain)
         A = _task_matrix(J, n_now, rotation_length)
         step = (_clamped_step(A, e, null, damping, q, lower, upper) if clamp
-                else _plain_step(A, e, null, damped))
+                else _plain_step(A, e, null, damping))
         for i in range(n):
             q[i] = _np_min(_np_max(q[i] + step[i], lower[i]), upper[i])
     return q, False, e_p, angle
