@@ -21,7 +21,9 @@ from .exceptions import InvalidParameterError
 
 __all__ = ["GaussianKernels", "KernelBank"]
 
-_CACHE_SIZE = 32  # phase grids whose basis is kept (rollouts of the same τ and dt reuse it)
+# Phase grids whose basis is kept (rollouts of the same τ and dt reuse it): a planner's
+# normalised-time rollouts use one grid per step count, about a hundred of them (a few MB).
+_CACHE_SIZE = 128
 
 
 @dataclass(frozen=True)

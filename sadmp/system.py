@@ -30,6 +30,8 @@ from .transformation import (
 
 __all__ = ["DMPSystem", "Grid", "Rollout", "DEFAULT_K", "FADE_ALPHA", "forcing_fade"]
 
+_GRID_CACHE_SIZE = 128  # grids kept per system (a planner's rollouts: one per step count)
+
 #: Default spring constant K (the damping D defaults to critical, 2√K).
 DEFAULT_K = 156.25
 
@@ -273,7 +275,7 @@ class DMPSystem:
         return f
 
     def grid(self, tau: float, dt: float, extra: float = 0.0) -> Grid:
-        """The :class:`Grid` of (τ, dt, extra time) in seconds, memoised (a few dozen keys)."""
+        """The :class:`Grid` of (τ, dt, extra time) in seconds, memoised (up to 128 keys)."""
         key = (tau, dt, extra)
         cache = self.__dict__.setdefault("_grid_cache", {})
         hit = cache.get(key)
@@ -284,7 +286,7 @@ class DMPSystem:
             u.flags.writeable = False
             late = t > tau
             hit = Grid(tau, t, u, late, forcing_fade(t[late], tau) if late[-1] else None)
-            if len(cache) > 64:
+            if len(cache) >= _GRID_CACHE_SIZE:
                 cache.clear()
             cache[key] = hit
         return hit

@@ -180,7 +180,9 @@ def _moving_target_kernel(f: np.ndarray, start: np.ndarray, a: np.ndarray, b_e: 
 
     `sadmp.transformation.solve_stacked` from rest (scipy's lfilter recurrence, direct form II
     transposed with b = (1, 0, 0), then the numerators b_e, b_v) plus the moving target,
-    operation for operation, so the floats are those of ``DMPSystem.rollout``.
+    operation for operation: the floats of ``DMPSystem.rollout`` on the same grid and
+    discretisation. `dmp_path` runs it in normalised time (tau = 1, t = s, velocities per
+    unit s).
 
     Args:
         f: Faded forcing terms, shape (D, T).
