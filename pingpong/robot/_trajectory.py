@@ -290,11 +290,13 @@ def trajectory_ik(
     times = np.asarray(times, dtype=float)
     p_WP = np.asarray(p_WP, dtype=float)
     K = times.shape[0]
-    if times.ndim != 1 or K < 2 or np.any(np.diff(times) <= 0.0):
+    if times.ndim != 1 or K < 2 or np.any(np.subtract(times[1:], times[:-1]) <= 0.0):
         raise ValueError(f"times must be strictly increasing with >= 2 knots, got {times}")
     if p_WP.shape != (K, 3):
         raise ValueError(f"p_WP must have shape ({K}, 3), got {p_WP.shape}")
-    n_all = np.broadcast_to(np.asarray(n_W, dtype=float), (K, 3))
+    n_all = np.asarray(n_W, dtype=float)
+    if n_all.shape != (K, 3):  # (one normal for every knot)
+        n_all = np.broadcast_to(n_all, (K, 3))
     full = 0
     if q_first is None:
         q_first = kin.solve_pose(p_WP[0], n_all[0], face, q_seed=q_seed, knot_index=0)

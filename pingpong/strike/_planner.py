@@ -154,18 +154,18 @@ class StrikePlanner:
         """
         p = self.params
         t_app, p_app = approach_knots(path, max(t_now, t_start), t_S, p.knot_dt)
-        q_first = self.q_ready if reference is None else reference[:7]
-        X_first = self._X_ready
-        if reference is not None:
-            J = self.kin.paddle_jacobian(q_first)
-            X_first = self.kin.forward_kinematics(q_first)
-            p_app = p_app + replan_correction(t_app, p_app, path, X_first.translation(),
+        if reference is None:
+            axis_first = self._X_ready.rotation().col(2)
+        else:  # (the compiled chain's pose and Jacobian: Drake's to 1e-12, without its calls)
+            R_first, p_ref, J = self.kin.chain.kinematics(reference[:7])
+            p_app = p_app + replan_correction(t_app, p_app, path, p_ref,
                                               J[3:] @ reference[7:14])
+            axis_first = R_first[:, 2]
         p_app[-1] = goal
         T_f = p.follow_through
         t_ft, p_ft = follow_through_knots(goal, req.v_WP_W, T_f, p.knot_dt, p.follow)
         n_ready = face_normal_sign(face) * self.robot.ready_n_forehand_W
-        n_first = face_normal_sign(face) * X_first.rotation().col(2)
+        n_first = face_normal_sign(face) * axis_first
         n_knots = normal_knots(n_first, req.paddle_normal_W, n_ready,
                                (t_app - t_start) / tau, t_ft / T_f, p.follow.normal_return)
         return np.concatenate([t_app, t_S + t_ft]), np.vstack([p_app, p_ft]), n_knots
