@@ -49,14 +49,47 @@ def swing_guide(times: np.ndarray, q_first: np.ndarray, q_hit: np.ndarray, t_hit
         (extrapolation), pulled toward q_hit; the tight tolerances within ``impact_window``.
 
     """
+    times = np.ascontiguousarray(times, dtype=float)
     span = max(t_hit - times[0], 1e-6)
-    blend = q_first + np.outer(sadmp.minimum_jerk((times - times[0]) / span), q_hit - q_first)
-    before = times <= t_hit + 1e-9
-    pulls = np.where(before[:, None], blend, q_hit[None, :])
-    near = np.abs(times - t_hit) <= ik.impact_window
-    tolerances = np.where(near[:, None], [[ik.position_tol, ik.angle_tol]],
-                          [[ik.approach_position_tol, ik.approach_angle_tol]])
-    return GuideArrays(np.where(before, 0, 1), blend, pulls, tolerances, retries)
+    # (numpy's powers in the minimum-jerk timing; the arithmetic around them compiled)
+    timing = sadmp.minimum_jerk((times - times[0]) / span)
+    modes, blend, pulls, tolerances = _guide_kernel(
+        times, np.ascontiguousarray(q_first, dtype=float), np.ascontiguousarray(q_hit, dtype=float),
+        float(t_hit), np.ascontiguousarray(timing, dtype=float), float(ik.impact_window),
+        float(ik.position_tol), float(ik.angle_tol), float(ik.approach_position_tol),
+        float(ik.approach_angle_tol))
+    return GuideArrays(modes, blend, pulls, tolerances, retries)
+
+
+@numba.njit("Tuple((int64[::1], float64[:, ::1], float64[:, ::1], float64[:, ::1]))("
+            "float64[::1], float64[::1], float64[::1], float64, float64[::1], float64, float64, "
+            "float64, float64, float64)", cache=True, nogil=True)
+def _guide_kernel(times: np.ndarray, q_first: np.ndarray, q_hit: np.ndarray, t_hit: float,
+                  timing: np.ndarray, window: float, position_tol: float, angle_tol: float,
+                  approach_position_tol: float, approach_angle_tol: float
+                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """`swing_guide`'s arrays from the minimum-jerk ``timing`` (K,) of the knot times (K,) [s].
+
+    numpy's expressions element by element (the same floats): the blend q_first + timing_k
+    (q_hit - q_first), the pulls (the blend up to the impact, q_hit after), the tolerances
+    (tight within ``window`` [s] of t_hit) and the modes (0 up to the impact, 1 after).
+    """
+    K, n = times.shape[0], q_first.shape[0]
+    modes = np.empty(K, dtype=np.int64)
+    blend, pulls, tolerances = np.empty((K, n)), np.empty((K, n)), np.empty((K, 2))
+    delta = q_hit - q_first
+    t_last = t_hit + 1e-9
+    for k in range(K):
+        before = times[k] <= t_last
+        modes[k] = 0 if before else 1
+        for j in range(n):
+            blend[k, j] = q_first[j] + timing[k] * delta[j]
+            pulls[k, j] = blend[k, j] if before else q_hit[j]
+        if abs(times[k] - t_hit) <= window:
+            tolerances[k, 0], tolerances[k, 1] = position_tol, angle_tol
+        else:
+            tolerances[k, 0], tolerances[k, 1] = approach_position_tol, approach_angle_tol
+    return modes, blend, pulls, tolerances
 
 
 def _refinement(kin: ArmKinematics, ik: KnotIkParams, at_knot_tolerances: bool = False,
