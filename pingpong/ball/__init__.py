@@ -37,6 +37,7 @@ from ._shooting import (
     fly_to_events,
     shoot,
     shoot_events,
+    shoot_kernel_options,
 )
 from ._sources import (
     PAPER_NEW_POINTS,
@@ -125,6 +126,7 @@ __all__ = [
     "shoot",
     "shoot_events",
     "shoot_events_kernel",
+    "shoot_kernel_options",
     "shoot_velocity",
     "simulate",
     "state_from_record",

@@ -43,6 +43,7 @@ __all__ = [
     "fly_to_events",
     "shoot",
     "shoot_events",
+    "shoot_kernel_options",
 ]
 
 
@@ -327,12 +328,8 @@ def shoot_events(p_W0: np.ndarray, w: np.ndarray, v_guess: np.ndarray, aim: np.n
     if options.solver != "newton" or options.norm_ord not in (math.inf, 2):
         return fallback()
     status, v, residual, iterations = shoot_events_kernel(
-        _vector(p_W0), _vector(w), _vector(v_guess), _vector(aim), float(step),
-        int(math.ceil(horizon / step)),
-        (float(params.radius), float(params.k_magnus), float(params.k_drag),
-         float(params.gravity)),
-        float(options.fd_step), int(options.max_iterations), float(options.tolerance),
-        options.norm_ord == math.inf, int(options.retries), float(options.max_step))
+        _vector(p_W0), _vector(w), _vector(v_guess), _vector(aim),
+        *shoot_kernel_options(params, step, horizon, options), float(options.max_step))
     if status == NO_EVENT:
         raise ShootingError(f"no flight event (non-finite residual) at v={np.round(v, 2)}")
     if status == SINGULAR:
@@ -341,6 +338,23 @@ def shoot_events(p_W0: np.ndarray, w: np.ndarray, v_guess: np.ndarray, aim: np.n
     if status > SINGULAR:  # a Jacobian numba's solve refuses: numpy's decides
         return fallback()
     return ShootingResult(v, residual, status == CONVERGED, int(iterations))
+
+
+def shoot_kernel_options(params: BallParams, step: float, horizon: float,
+                         options: ShootingOptions) -> tuple:
+    """`shoot_events_kernel`'s arguments between the aim and the longest step.
+
+    Returns:
+        (step [s], RK4 steps of the horizon, (radius [m], k_magnus, k_drag, gravity
+        [m/s^2]), fd_step [m/s], max_iterations, tolerance [m], the norm is the max norm,
+        retries), for a Newton ``options`` of the max or the 2-norm.
+
+    """
+    return (float(step), int(math.ceil(horizon / step)),
+            (float(params.radius), float(params.k_magnus), float(params.k_drag),
+             float(params.gravity)),
+            float(options.fd_step), int(options.max_iterations), float(options.tolerance),
+            options.norm_ord == math.inf, int(options.retries))
 
 
 def _vector(a: np.ndarray) -> np.ndarray:

@@ -52,6 +52,7 @@ from pingpong.ball import (
     paddle_rebound,
     shoot,
     shoot_events,
+    shoot_kernel_options,
 )
 
 from ._contact import (
@@ -160,15 +161,12 @@ def _compiled_loop(p_WS: np.ndarray, v_in: np.ndarray, w_in: np.ndarray, v: np.n
         return None
     options = _shooting_options(params, shooting, math.inf)
     normal, *loop = requirement_kernel(
-        kernel_vector(p_WS), kernel_vector(v_in), kernel_vector(w_in), kernel_vector(w_in),
-        kernel_vector(v), kernel_vector(aim), float(shooting.step),
-        int(math.ceil(params.horizon / shooting.step)),
-        (float(ball_params.radius), float(ball_params.k_magnus), float(ball_params.k_drag),
-         float(ball_params.gravity)),
-        float(options.fd_step), int(options.max_iterations), float(options.tolerance),
-        options.norm_ord == math.inf, int(options.retries), _SPIN_UPDATE_STEP,
-        float(params.landing_tolerance), _SPIN_UPDATES, kernel_ball(ball_params),
-        params.face_rule == "along_normal", float(shooting.fd_step), COS_MAX_FACE_TURN)
+        kernel_vector(p_WS), kernel_vector(v_in), kernel_vector(w_in), kernel_vector(v),
+        kernel_vector(aim),
+        *shoot_kernel_options(ball_params, shooting.step, params.horizon, options),
+        _SPIN_UPDATE_STEP, float(params.landing_tolerance), _SPIN_UPDATES,
+        kernel_ball(ball_params), params.face_rule == "along_normal", float(shooting.fd_step),
+        COS_MAX_FACE_TURN)
     return tuple(loop) if normal else None
 
 

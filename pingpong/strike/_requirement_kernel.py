@@ -25,13 +25,13 @@ __all__ = ["requirement_kernel"]
 
 _F = "float64"
 _V = "float64[::1]"
-_SIGNATURE = (f"Tuple((boolean, {_V}, {_V}, {_V}, {_V}, {_V}))({_V}, {_V}, {_V}, {_V}, {_V}, {_V}, "
+_SIGNATURE = (f"Tuple((boolean, {_V}, {_V}, {_V}, {_V}, {_V}))({_V}, {_V}, {_V}, {_V}, {_V}, "
               f"{_F}, int64, UniTuple({_F}, 4), {_F}, int64, {_F}, boolean, int64, {_F}, "
               f"{_F}, int64, UniTuple({_F}, 3), boolean, {_F}, {_F})")
 
 
 @numba.njit(_SIGNATURE, cache=True, nogil=True)
-def requirement_kernel(p_WS: np.ndarray, v_in: np.ndarray, w_in: np.ndarray, w_start: np.ndarray,
+def requirement_kernel(p_WS: np.ndarray, v_in: np.ndarray, w_in: np.ndarray,
                        v_start: np.ndarray, aim: np.ndarray, step: float, n_steps: int,
                        coefficients: tuple[float, float, float, float], fd_step: float,
                        max_iterations: int, tolerance: float, norm_inf: bool, retries: int,
@@ -45,11 +45,11 @@ def requirement_kernel(p_WS: np.ndarray, v_in: np.ndarray, w_in: np.ndarray, w_s
     Args:
         p_WS: Striking point (ball centre), shape (3,) [m], W.
         v_in: Incoming ball velocity, shape (3,) [m/s].
-        w_in: Incoming spin, shape (3,) [rad/s].
-        w_start: The spin of the first shooting, shape (3,) [rad/s] (w_in).
+        w_in: Incoming spin, shape (3,) [rad/s] (the first shooting's spin).
         v_start: The first shooting's guess, shape (3,) [m/s].
         aim: Landing x, y and net-crossing height aimed at, shape (3,) [m].
-        step: RK4 step of the flights [s].
+        step: RK4 step of the flights [s] (this and the next seven:
+            `pingpong.ball.shoot_kernel_options`).
         n_steps: RK4 steps at most (the horizon).
         coefficients: (radius [m], k_magnus, k_drag, gravity [m/s^2]).
         fd_step: The shooting's forward-difference step [m/s].
@@ -73,7 +73,7 @@ def requirement_kernel(p_WS: np.ndarray, v_in: np.ndarray, w_in: np.ndarray, w_s
         then not the requirement's).
 
     """
-    v, w_out = v_start.copy(), w_start.copy()
+    v, w_out = v_start.copy(), w_in.copy()
     n, v_P, w_new = np.zeros(3), np.zeros(3), np.zeros(3)
     for outer in range(updates + 1):
         max_step = math.inf if outer == 0 else update_step
