@@ -134,12 +134,6 @@ def _np_min(a: float, b: float) -> float:
 
 
 @numba.njit(cache=True, nogil=True)
-def _plain_step(A: np.ndarray, e: np.ndarray, null: np.ndarray, damping: float) -> np.ndarray:
-    """`_step` with every joint free."""
-    return _dls_solve(A, e, null, damping)
-
-
-@numba.njit(cache=True, nogil=True)
 def _null_motion(null: np.ndarray, q: np.ndarray, target: np.ndarray, lo_zone: np.ndarray,
                  hi_zone: np.ndarray, posture_gain: float, limit_gain: float) -> None:
     """Fill null (n,) with the posture pull plus (limit_gain > 0) the limit push [rad]."""
@@ -189,7 +183,7 @@ def _loop(chain: tuple, q: np.ndarray, p_WP: np.ndarray, n_W: np.ndarray, sign: 
         _null_motion(null, q, target, lo_zone, hi_zone, posture_gain, limit_gain)
         A = _task_matrix(J, n_now, rotation_length)
         step = (_clamped_step(A, e, null, damping, q, lower, upper) if clamp
-                else _plain_step(A, e, null, damping))
+                else _dls_solve(A, e, null, damping))  # (every joint free)
         for i in range(n):
             q[i] = _np_min(_np_max(q[i] + step[i], lower[i]), upper[i])
     return q, False, e_p, angle

@@ -52,7 +52,7 @@ class PlannerRecord(Immutable):
                   x_est: np.ndarray) -> PlannerRecord:
         """This record after a prediction at time t [s] from the estimate x_est (9,) at t_est."""
         return self.replaced(predictions=(*self.predictions, (t, pred)),
-                                   last_estimate=(t_est, x_est))
+                             last_estimate=(t_est, x_est))
 
     def posture_solved(self, latency_s: float) -> PlannerRecord:
         """This record after an attempt that solved only an impact posture in ``latency_s``."""
@@ -61,7 +61,6 @@ class PlannerRecord(Immutable):
     def planned(self, plan: StrikePlan, latency_s: float) -> PlannerRecord:
         """This record after an accepted plan that took ``latency_s`` [s]."""
         return self.replaced(latencies_s=(*self.latencies_s, latency_s),
-                                   n_plans=self.n_plans + 1, plans=(*self.plans, plan),
-                                   reason=None)
+                             n_plans=self.n_plans + 1, plans=(*self.plans, plan), reason=None)
 
 
