@@ -21,7 +21,6 @@ from __future__ import annotations
 
 import argparse
 import collections
-import functools
 import sys
 import time
 from pathlib import Path
@@ -31,6 +30,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
 from bench_speed import arm_real_time_factor, progress  # noqa: E402
+from timing import timed  # noqa: E402
 
 import pingpong.ball._system as ball_system  # noqa: E402
 import pingpong.evaluation._simulate as simulate  # noqa: E402
@@ -57,18 +57,6 @@ _PARTS = (
     (simulate.StrikeSimulation, "_monitor", "simulator monitor", False),
     (simulate.StrikeSimulation, "_collect", "result collection (once per ball)", False),
 )
-
-
-def _timed(totals: collections.Counter, calls: collections.Counter, key: str, f):
-    @functools.wraps(f)
-    def wrapper(*args, **kwargs):
-        t0 = time.perf_counter()
-        try:
-            return f(*args, **kwargs)
-        finally:
-            totals[key] += time.perf_counter() - t0
-            calls[key] += 1
-    return wrapper
 
 
 def robot_hold_factor(scenario: Scenario, repeats: int = 3, duration: float = 1.0
@@ -117,7 +105,7 @@ def main() -> None:
     totals: collections.Counter = collections.Counter()
     calls: collections.Counter = collections.Counter()
     for cls, name, label, _ in _PARTS:
-        setattr(cls, name, _timed(totals, calls, label, getattr(cls, name)))
+        setattr(cls, name, timed(getattr(cls, name), totals, label, calls))
     progress("two warm-up balls")
     for i, (ball_id, state) in enumerate(balls[:2]):
         run_ball(scenario, model, i, ball_id, state)

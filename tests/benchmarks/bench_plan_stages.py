@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import argparse
 import collections
-import functools
 import logging
 import sys
 import time
@@ -26,7 +25,9 @@ from pathlib import Path
 
 import numpy as np
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
 sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
+from timing import timed  # noqa: E402
 
 import pingpong.robot._trajectory as trajectory  # noqa: E402
 import pingpong.strike._knots as knots  # noqa: E402
@@ -50,25 +51,13 @@ _STAGES = (
 )
 
 
-def _timed(totals: collections.Counter, label: str, f):
-    """f with its wall time added to totals[label]."""
-    @functools.wraps(f)
-    def g(*args, **kwargs):
-        t0 = time.perf_counter()
-        try:
-            return f(*args, **kwargs)
-        finally:
-            totals[label] += time.perf_counter() - t0
-    return g
-
-
 def _instrument() -> tuple[list[float], dict[str, float]]:
     """Wrap the stages and the planner; returns (plan latencies [s], stage sums [s])."""
     current: collections.Counter = collections.Counter()
     sums: dict[str, float] = collections.defaultdict(float)
     latencies: list[float] = []
     for owner, name, label in _STAGES:
-        setattr(owner, name, _timed(current, label, getattr(owner, name)))
+        setattr(owner, name, timed(getattr(owner, name), current, label))
     solve, plan = ArmKinematics.solve_pose, planner.StrikePlanner.plan_from_prediction
 
     def counted_solve(self, *args, **kwargs):
