@@ -12,7 +12,7 @@ import math
 import numpy as np
 import pytest
 
-from pingpong.ball import BallEvent, BallParams, advance, locate_event, rk4_step
+from pingpong.ball import BallEvent, BallModelError, BallParams, advance, locate_event, rk4_step
 from pingpong.perception import PlaneCrossing, cross_plane, fly_to_planes
 
 PARAMS = BallParams()
@@ -186,3 +186,13 @@ def test_one_flight_to_many_planes_matches_the_batched_loop() -> None:
         n_short += int(np.any(want.n_bounces > 1))
         n_net += int(not np.any(want.valid))
     assert n_short > 0 and n_net > 0
+
+
+def test_states_of_the_wrong_size_are_refused_by_name() -> None:
+    """A state without its spin is an error naming the argument and shape, not a kernel's."""
+    with pytest.raises(BallModelError, match=r"fly_to_planes: x .*\(6,\)"):
+        fly_to_planes(np.zeros(6), np.array([-1.0]), PARAMS)
+    with pytest.raises(BallModelError, match=r"cross_plane: X0 .*\(2, 6\)"):
+        cross_plane(np.zeros((2, 6)), -1.0, PARAMS)
+    # Planes given as a list are taken as an array.
+    assert fly_to_planes(np.zeros(9), [-1.0, -1.2], PARAMS).valid.shape == (2,)

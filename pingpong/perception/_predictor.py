@@ -85,8 +85,14 @@ def cross_plane(
     Returns:
         The `PlaneCrossing`.
 
+    Raises:
+        BallModelError: X0 is not (N, 9).
+
     """
     X = np.array(X0, float, order="C")
+    if X.ndim != 2 or X.shape[1] != 9:
+        raise BallModelError(f"cross_plane: X0 must be states (N, 9) [p, v, w], got shape "
+                             f"{X.shape}")
     n = X.shape[0]
     ys = np.array(np.broadcast_to(np.asarray(y_strike, dtype=float), (n,)), order="C")
     return _fly(X, ys, params, horizon, step, require_bounce)
@@ -101,7 +107,7 @@ def fly_to_planes(x: np.ndarray, ys: np.ndarray, params: BallParams, horizon: fl
 
     Args:
         x: Start state [p, v, w], shape (9,) (or longer: the first 9 entries).
-        ys: The planes' y of W, shape (N,) [m], float, C-ordered.
+        ys: The planes' y of W, shape (N,) [m].
         params: Ball coefficients.
         horizon: Longest flight, s.
         step: RK4 step, s.
@@ -110,10 +116,17 @@ def fly_to_planes(x: np.ndarray, ys: np.ndarray, params: BallParams, horizon: fl
     Returns:
         The `PlaneCrossing`, one row per plane.
 
+    Raises:
+        BallModelError: x has fewer than 9 entries.
+
     """
-    x0 = np.array(np.asarray(x, dtype=float).ravel()[:9], order="C")
-    return PlaneCrossing(*planes_kernel(x0, ys, *_flight_args(params, horizon, step,
-                                                                  require_bounce)))
+    x0 = np.asarray(x, dtype=float).ravel()
+    if x0.size < 9:
+        raise BallModelError(f"fly_to_planes: x must hold [p, v, w] (9 entries), got shape "
+                             f"{np.shape(x)}")
+    return PlaneCrossing(*planes_kernel(
+        np.array(x0[:9], order="C"), np.ascontiguousarray(ys, dtype=float).reshape(-1),
+        *_flight_args(params, horizon, step, require_bounce)))
 
 
 def _flight_args(params: BallParams, horizon: float, step: float, require_bounce: bool
