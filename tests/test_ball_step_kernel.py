@@ -24,7 +24,7 @@ from pydrake.systems.framework import DiagramBuilder
 from scipy.spatial.transform import Rotation
 
 import pingpong.ball._advance as adv
-import pingpong.ball._system as system
+import pingpong.ball._period as period
 from pingpong.ball import (
     DEFAULT_SUBSET,
     FLOOR_Z,
@@ -252,11 +252,11 @@ def test_strike_simulation_results_are_unchanged(strike_model,
         calls["kernel"] += 1
         return free_flight_kernel(*args)
 
-    monkeypatch.setattr(system, "free_flight_kernel", counted)
-    new = StrikeSimulation(scenario, strike_model)
+    monkeypatch.setattr(period, "free_flight_kernel", counted)
+    new = StrikeSimulation(scenario, strike_model, ball_in_diagram=True)
     with monkeypatch.context() as m:
         m.setattr(BallSystem, "_update", BallSystem.advance_period)
-        ref = StrikeSimulation(scenario, strike_model)
+        ref = StrikeSimulation(scenario, strike_model, ball_in_diagram=True)
     for i, state in enumerate(balls):
         a = new.run(str(state["id"]), state, scenario.random_seed + i)
         b = ref.run(str(state["id"]), state, scenario.random_seed + i)

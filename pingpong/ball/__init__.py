@@ -16,6 +16,7 @@ from ._flight import (
     rk4_step,
 )
 from ._kernels import rebound_kernel
+from ._period import BallPeriod, PaddleReader
 from ._planes import planes_kernel, planes_rows_kernel
 from ._rebound import (
     impulse_rebound,
@@ -81,8 +82,10 @@ __all__ = [
     "BallEvent",
     "BallModelError",
     "BallParams",
+    "BallPeriod",
     "BallSource",
     "BallSystem",
+    "PaddleReader",
     "DEFAULT_SUBSET",
     "FlightEvents",
     "GeneratedBall",

@@ -10,8 +10,6 @@ and paddle) is advanced in one compiled call with the same bits (`free_flight_ke
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.geometry import (
@@ -30,16 +28,10 @@ from pydrake.systems.framework import Context, DiagramBuilder, LeafSystem, State
 
 from pingpong._immutable import Immutable
 
-from ._advance import advance
-from ._step_kernel import free_flight_kernel
-from ._table import BallEvent, BallModelError, BallParams, PaddleMotion
+from ._period import BallPeriod
+from ._table import BallEvent, BallModelError, BallParams
 
 __all__ = ["BallSystem", "PaddleSelector", "connect_paddle"]
-
-_ZERO3 = np.zeros(3)
-_EYE3 = np.eye(3)
-_ZERO3.flags.writeable = _EYE3.flags.writeable = False
-
 
 class _EventLog(Immutable, tuple):
     """The events recorded so far, shared by the Context's copies.
@@ -86,13 +78,11 @@ class BallSystem(LeafSystem):
         super().__init__()
         self.params = params or BallParams()
         self.params.validate()
-        if not (math.isfinite(time_step) and time_step > 0.0):
-            raise BallModelError(f"time_step must be finite and > 0, got {time_step!r}")
+        self._period = BallPeriod(self.params, time_step)
         x0 = np.asarray(x0, float).ravel()
         if x0.shape != (9,) or not np.all(np.isfinite(x0)):
             raise BallModelError(f"x0 must be 9 finite numbers, got {x0!r}")
         self.time_step = time_step
-        self._n_sub = max(1, int(math.ceil(time_step / self.params.max_substep - 1e-9)))
         self._state_index = self.DeclareDiscreteState(np.concatenate([x0, [1.0]]))
         self._events_index = self.DeclareAbstractState(AbstractValue.Make(_EventLog()))
         if n_paddles not in (1, 2):
@@ -135,62 +125,26 @@ class BallSystem(LeafSystem):
         """Events recorded so far (table, net, floor, paddle) in a context."""
         return list(context.get_abstract_state(self._events_index).get_value())
 
-    def _paddle(self, context: Context, v_y: float) -> PaddleMotion | None:
-        """The motion of the paddle the ball flies toward, or None if it is not connected.
+    def _reading(self, context: Context, v_y: float
+                 ) -> tuple[RigidTransform, SpatialVelocity | None] | None:
+        """The pose and velocity of the paddle the ball flies toward (a `PaddleReader`).
 
-        ``v_y`` is the ball's velocity along y of W [m/s].
+        ``v_y`` is the ball's velocity along y of W [m/s]. None if that paddle's pose port is
+        not connected; the velocity is None (at rest) if its port is not.
         """
         X_port, V_port = self._paddle_ports[1 if v_y > 0.0 and len(self._paddle_ports) > 1
                                             else 0]
-        if not X_port.HasValue(context):
-            return None
-        X_WP: RigidTransform = X_port.Eval(context)
-        if V_port.HasValue(context):
-            V_WP: SpatialVelocity = V_port.Eval(context)
-            v, w = np.array(V_WP.translational()), np.array(V_WP.rotational())
-        else:
-            v, w = np.zeros(3), np.zeros(3)
-        return PaddleMotion(np.array(X_WP.translation()), np.array(X_WP.rotation().matrix()),
-                            v, w)
-
-    def _update(self, context: Context, state: State) -> None:
-        """Advance the ball by one period with sub-steps and record events.
-
-        A moving ball whose sub-steps are all uneventful flights the paddle cannot touch is
-        advanced by `free_flight_kernel` (the bits of `advance`'s sub-steps); any other
-        period by `advance_period`.
-        """
-        xd = context.get_discrete_state(self._state_index).get_value()
-        if xd[9] > 0.5:
-            x_next = self._free_flight(context, xd)
-            if x_next.shape[0]:
-                state.get_mutable_discrete_state(self._state_index).set_value(x_next)
-                return
-        self.advance_period(context, state)
-
-    def _free_flight(self, context: Context, xd: np.ndarray) -> np.ndarray:
-        """`free_flight_kernel` of the moving ball xd (10,): the state after the period.
-
-        Shape (10,), or (0,) if `advance` must decide. The paddle is the one `_paddle` picks,
-        read from the same ports: first its origin and velocity for the reach test, then its
-        rotation and angular velocity only if that test fails.
-        """
-        params = self.params
-        args = (xd, self._n_sub, self.time_step / self._n_sub,
-                (float(params.k_magnus), float(params.k_drag), float(params.gravity),
-                 float(params.radius), float(params.paddle_radius)))
-        X_port, V_port = self._paddle_ports[1 if xd[4] > 0.0 and len(self._paddle_ports) > 1
-                                            else 0]
         X_WP = _eval_optional(X_port, context)
         if X_WP is None:
-            return free_flight_kernel(*args, 0, _ZERO3, _ZERO3, _EYE3, _ZERO3)
-        V_WP = _eval_optional(V_port, context)
-        p_WP, v_WP_W = X_WP.translation(), _ZERO3 if V_WP is None else V_WP.translational()
-        x_next = free_flight_kernel(*args, 1, p_WP, v_WP_W, _EYE3, _ZERO3)
-        if x_next.shape[0]:
-            return x_next
-        return free_flight_kernel(*args, 2, p_WP, v_WP_W, X_WP.rotation().matrix(),
-                                  _ZERO3 if V_WP is None else V_WP.rotational())
+            return None
+        return X_WP, _eval_optional(V_port, context)
+
+    def _update(self, context: Context, state: State) -> None:
+        """Advance the ball by one period (`BallPeriod.step`) and record its events."""
+        xd = context.get_discrete_state(self._state_index).get_value()
+        x_next, events = self._period.step(xd, context.get_time(),
+                                           lambda v_y: self._reading(context, v_y))
+        self._store(context, state, x_next, events)
 
     def advance_period(self, context: Context, state: State) -> None:
         """Advance the ball by one period with sub-steps of `advance`; record events.
@@ -199,20 +153,13 @@ class BallSystem(LeafSystem):
         does not take).
         """
         xd = context.get_discrete_state(self._state_index).get_value()
-        X = xd[0:9].reshape(1, 9).copy()
-        alive = np.array([xd[9] > 0.5])
-        events: list[BallEvent] = []
-        paddle = self._paddle(context, float(xd[4])) if alive[0] else None
-        h = self.time_step / self._n_sub
-        t = context.get_time()
-        for j in range(self._n_sub):
-            if not alive[0]:
-                break
-            X = advance(X, h, self.params, alive, t0=t + j * h, events=events, paddle=paddle,
-                        paddle_dt0=j * h)
-        state.get_mutable_discrete_state(self._state_index).set_value(
-            np.concatenate([X[0], [1.0 if alive[0] else 0.0]])
-        )
+        x_next, events = self._period.advance(xd, context.get_time(),
+                                              lambda v_y: self._reading(context, v_y))
+        self._store(context, state, x_next, events)
+
+    def _store(self, context: Context, state: State, x_next: np.ndarray,
+               events: list[BallEvent]) -> None:
+        state.get_mutable_discrete_state(self._state_index).set_value(x_next)
         if events:
             old = context.get_abstract_state(self._events_index).get_value()
             state.get_mutable_abstract_state(self._events_index).set_value(

@@ -8,6 +8,7 @@ estimator, planner), the inverse-dynamics controller, and the actuation delay be
 from __future__ import annotations
 
 import dataclasses
+from typing import Literal
 
 import numpy as np
 from pydrake.systems.framework import Context, DiagramBuilder, InputPort
@@ -84,7 +85,8 @@ class Player:
 
 
 def add_player(builder: DiagramBuilder, scenario: Scenario, model: StyleAdaptiveDMP,
-               prefix: str = "") -> Player:
+               prefix: str = "", captures: Literal["per_step", "external"] = "per_step"
+               ) -> Player:
     """Add one robot's loop to a builder (its ball input left unconnected).
 
     Args:
@@ -92,6 +94,7 @@ def add_player(builder: DiagramBuilder, scenario: Scenario, model: StyleAdaptive
         scenario: The robot's scenario (robot, method, camera, estimator, planner, latency).
         model: Its strike model.
         prefix: Prefix of the systems' names ("": the names of a one-robot diagram).
+        captures: Who takes the camera's captures (`pingpong.strike.StrikeSystem`).
 
     Returns:
         The player's handles.
@@ -107,7 +110,8 @@ def add_player(builder: DiagramBuilder, scenario: Scenario, model: StyleAdaptive
         scene.scene_graph.set_name(f"{prefix}scene_graph")
     strike = builder.AddNamedSystem(
         f"{prefix}strike", StrikeSystem(planner, scenario.camera, scenario.estimator,
-                                        layout=scene.layout, latency=scenario.latency))
+                                        layout=scene.layout, latency=scenario.latency,
+                                        captures=captures))
     control = add_arm_controller(builder, scene, sim.controller, prefix)
     delay = _connect_reference(builder, strike, control.reference, scenario.latency.actuation,
                               sim.time_step)

@@ -30,7 +30,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from pingpong.ball import BallParams
-from pingpong.perception import PredictorParams, fly_to_planes
+from pingpong.perception import PredictorParams, StrikePrediction, fly_to_planes, predict_strike
 from pingpong.robot import Face, RobotDescription
 
 from ._choice_kernel import REASONS, choice_arrays, choice_kernel
@@ -41,7 +41,7 @@ if TYPE_CHECKING:
     from ._planner import StrikePlanner
 
 __all__ = ["ChoiceGeometry", "StrikePoint", "candidate_planes", "choose_on_estimate",
-           "choose_strike_point"]
+           "choose_strike_point", "predict_on_estimate"]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -186,3 +186,34 @@ def choose_on_estimate(planner: StrikePlanner, predictor: PredictorParams, est: 
         base, planner.ball_params, predictor, planner.params.min_swing_time,
         t_base_free=t_first + planner.robot.reaction_time, previous=previous,
         geometry=planner.choice_geometry(predictor.flight_dy))
+
+
+def predict_on_estimate(planner: StrikePlanner, predictor: PredictorParams, est: BallEstimator,
+                        base: np.ndarray, t_first: float, previous: StrikePoint | None
+                        ) -> tuple[StrikePrediction | None, StrikePoint | None, str | None]:
+    """The striking point's prediction: on the flight (`choose_on_estimate`) or on the plane.
+
+    Args:
+        planner: The strike planner (robot, workspace, ball coefficients).
+        predictor: The predictor parameters.
+        est: The ball filter (started).
+        base: The stepping base's state (4,) [x m, y m, x-dot m/s, y-dot m/s].
+        t_first: The ball's first prediction time [s].
+        previous: The flight's previous choice (None before one).
+
+    Returns:
+        (the prediction, or None; the flight's choice to keep (``previous`` when none was
+        found, None on the plane); the reason when there is no prediction, else None).
+    """
+    choice, bounced = None, est.n_bounces > 0
+    if predictor.strike_point == "flight":
+        found = choose_on_estimate(planner, predictor, est, base, t_first, previous)
+        if isinstance(found, str):
+            return None, previous, f"unreachable: no striking point on the flight ({found})"
+        choice, bounced = found, est.n_bounces_near > 0
+    pred = predict_strike(est.x, est.P, est.t, planner.ball_params, predictor,
+                          bounced_before=bounced, y_strike=None if choice is None else choice.y)
+    if pred is None:
+        return None, choice, ("no_crossing: the predicted ball does not cross the hitting "
+                              "plane after a bounce")
+    return pred, choice, None

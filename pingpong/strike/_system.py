@@ -22,11 +22,10 @@ noise, in capture order) and resets the rest. The values are immutable: an updat
 ones from copies, so Drake's copies of the state (at every step, and when cloning a context)
 may share them.
 
-Capture timing: Drake's periodic events have a phase fixed when the system is built (pydrake
-cannot override ``DoCalcNextUpdateTime``), the phase here is drawn per ball: a per-step
-unrestricted update takes the capture at the first step that starts at or after t_k, so a
-simulator stopped at each `StrikeSystem.next_capture_time` (as `pingpong.evaluation` does)
-samples exactly at t_k.
+Capture timing: Drake's periodic events have their phase fixed when the system is built, the
+phase here is drawn per ball: a per-step unrestricted update takes the capture at the first
+step that starts at or after t_k, so a simulator stopped at each `next_capture_time` samples
+exactly at t_k. Or (``captures="external"``) the loop that stops there calls `capture`.
 """
 
 from __future__ import annotations
@@ -34,6 +33,8 @@ from __future__ import annotations
 import logging
 import math
 import time
+from collections.abc import Callable
+from typing import Literal
 
 import numpy as np
 from pydrake.common.value import AbstractValue
@@ -46,8 +47,6 @@ from pingpong.perception import (
     EstimatorParams,
     PredictorParams,
     StrikePrediction,
-    predict_strike,
-    sample_camera,
 )
 from pingpong.robot import Face, RobotLayout
 from sadmp import SADMPError
@@ -57,13 +56,12 @@ from ._latency import LatencyParams
 from ._plan import StrikePlan
 from ._planner import StrikePlanner
 from ._record import PlannerRecord
-from ._strike_point import choose_on_estimate
+from ._strike_point import predict_on_estimate
 from ._system_state import (
     CameraState,
     EstimateState,
     PlanningState,
     copy_estimator,
-    copy_generator,
 )
 
 __all__ = ["StrikeSystem"]
@@ -100,6 +98,9 @@ class StrikeSystem(LeafSystem):
         latency: The planning latency and the actuation delay (none if None): a plan made at
             a capture t is computed for, and takes effect at, t + planning + actuation; the
             ``reference`` leads the plan by ``actuation`` (the diagram delays it that much).
+        captures: "per_step": a per-step event takes the captures (reading ``ball_state``);
+            "external": the loop that runs the simulator calls `capture` instead (it stops
+            at every `next_capture_time`), and ``ball_state`` may stay unconnected.
 
     """
 
@@ -111,6 +112,7 @@ class StrikeSystem(LeafSystem):
         seed: int = 0,
         layout: RobotLayout | None = None,
         latency: LatencyParams | None = None,
+        captures: Literal["per_step", "external"] = "per_step",
     ) -> None:
         super().__init__()
         camera.validate()
@@ -134,7 +136,11 @@ class StrikeSystem(LeafSystem):
         self._planning_index = self.DeclareAbstractState(
             AbstractValue.Make(PlanningState(None, -math.inf)))
         self._record_index = self.DeclareAbstractState(AbstractValue.Make(PlannerRecord()))
-        self.DeclarePerStepUnrestrictedUpdateEvent(self._on_step)
+        if captures not in ("per_step", "external"):
+            raise PingpongError(f"captures must be 'per_step' or 'external', got {captures!r}")
+        self.captures = captures
+        if captures == "per_step":
+            self.DeclarePerStepUnrestrictedUpdateEvent(self._on_step)
         self.DeclareVectorOutputPort(
             "reference", self._ready_out.size, self._calc_reference,
             {self.time_ticket(), self.abstract_state_ticket(self._planning_index)})
@@ -201,12 +207,7 @@ class StrikeSystem(LeafSystem):
         A capture due at the context's time itself is taken at the start of the next step; stop
         a simulator at each of these times (``AdvanceTo``) to sample exactly at t_k.
         """
-        cam = self._camera(context)
-        t = context.get_time()
-        index = cam.index
-        while cam.phase + index * self.period <= t:
-            index += 1
-        return cam.phase + index * self.period
+        return self._camera(context).next_time(context.get_time(), self.period)
 
     def current_plan(self, context: Context) -> StrikePlan | None:
         """The latest plan in a context, in effect or pending (None before the first plan)."""
@@ -251,38 +252,50 @@ class StrikeSystem(LeafSystem):
         self._last_reference = (t, planning, value)
         output.SetFromVector(value)
 
+    def capture(self, context: Context, p_WB: np.ndarray) -> None:
+        """Do what the per-step event does at the start of a step, writing into the context.
+
+        With ``captures="external"`` the simulation's loop calls this at its start and at
+        each `next_capture_time` it stops at: a due plan is promoted, and a due capture taken.
+
+        Args:
+            context: This system's context.
+            p_WB: The true ball position (3,) [m] in W at the context's time.
+        """
+        self._step(context, context.get_mutable_state(), lambda: p_WB)
+
     def _on_step(self, context: Context, state: State) -> EventStatus:
         """Take the capture if one is due: sample, deliver due samples, maybe re-plan."""
+        if self._step(context, state, lambda: self._ball_port.Eval(context)[0:3]):
+            return EventStatus.Succeeded()
+        return EventStatus.DidNothing()
+
+    def _step(self, context: Context, state: State, p_WB: Callable[[], np.ndarray]) -> bool:
+        """Promote a due plan; take the capture if one is due (``p_WB`` reads the ball).
+
+        Reads each of the context's states before it writes that state in ``state`` (which
+        may be the context's own). Returns whether it changed the state.
+        """
         cam = self._camera(context)
         t = context.get_time()
         planning = self._planning(context)
         promoted = planning.promoted(t + self.latency.actuation)
         if promoted is not planning:
             state.get_mutable_abstract_state(self._planning_index).set_value(promoted)
-        if t < cam.phase + cam.index * self.period:
-            return EventStatus.DidNothing() if promoted is planning else EventStatus.Succeeded()
-        rng = copy_generator(cam.rng)
-        p_WB = np.asarray(self._ball_port.Eval(context)[0:3])
-        sample = sample_camera(rng, t, p_WB, self.camera)
-        queue = (*cam.queue, (float(sample.t_available[0]), t, sample.p_meas[0]))
-        n_due = 0
-        while n_due < len(queue) and queue[n_due][0] <= t + 1e-9:
-            n_due += 1
-        index = cam.index + 1
-        while cam.phase + index * self.period <= t:  # a step longer than the camera period
-            index += 1
-        state.get_mutable_abstract_state(self._camera_index).set_value(
-            CameraState(rng, cam.phase, index, queue[n_due:]))
-        if n_due == 0:
-            return EventStatus.Succeeded()
+        if not cam.due(t, self.period):
+            return promoted is not planning
+        cam, delivered = cam.captured(t, np.asarray(p_WB()), self.camera, self.period)
+        state.get_mutable_abstract_state(self._camera_index).set_value(cam)
+        if not delivered:
+            return True
         est = copy_estimator(self.estimator(context))
         fresh = False
-        for _, t_capture, z in queue[:n_due]:
+        for _, t_capture, z in delivered:
             fresh |= est.update(t_capture, z)
         state.get_mutable_abstract_state(self._estimator_index).set_value(EstimateState(est))
         if fresh and est.initialized and est.t is not None:
             self._maybe_plan(context, state, t, est, promoted)
-        return EventStatus.Succeeded()
+        return True
 
     def _maybe_plan(self, context: Context, state: State, t: float, est: BallEstimator,
                     planning: PlanningState) -> None:
@@ -356,29 +369,18 @@ class StrikeSystem(LeafSystem):
     def _predict(self, state: State, planning: PlanningState, predictor: PredictorParams,
                  est: BallEstimator, base: np.ndarray, t: float, record: PlannerRecord
                  ) -> tuple[StrikePrediction | None, PlanningState]:
-        """The striking point (on the flight, or on the plane) and the state to keep.
+        """The striking point's prediction (`predict_on_estimate`) and the state to keep.
 
         Stores the state (its prediction time, the flight's choice) and, when there is no
         prediction, the record's reason.
         """
-        choice, bounced = None, est.n_bounces > 0
-        if predictor.strike_point == "flight":
-            choice = choose_on_estimate(self.planner, predictor, est, base,
-                                        planning.t_first, planning.choice)
-            bounced = est.n_bounces_near > 0
-            if isinstance(choice, str):
-                state.get_mutable_abstract_state(self._planning_index).set_value(planning)
-                self._fail(state, record, f"unreachable: no striking point on the flight "
-                                          f"({choice})")
-                return None, planning
-        pred = predict_strike(est.x, est.P, est.t, self.planner.ball_params, predictor,
-                              bounced_before=bounced,
-                              y_strike=None if choice is None else choice.y)
-        planning = planning.replaced(choice=choice)
+        pred, choice, reason = predict_on_estimate(self.planner, predictor, est, base,
+                                                   planning.t_first, planning.choice)
+        if choice is not planning.choice:
+            planning = planning.replaced(choice=choice)
         state.get_mutable_abstract_state(self._planning_index).set_value(planning)
         if pred is None:
-            self._fail(state, record, "no_crossing: the predicted ball does not cross the "
-                       "hitting plane after a bounce")
+            self._fail(state, record, reason)
         return pred, planning
 
     def _keep_posture(self, state: State, planning: PlanningState, t_last: float, posture:

@@ -9,7 +9,7 @@ import math
 import numpy as np
 
 from pingpong._immutable import Immutable
-from pingpong.perception import BallEstimator
+from pingpong.perception import BallEstimator, CameraParams, sample_camera
 from pingpong.robot import Face
 
 from ._plan import StrikePlan
@@ -29,6 +29,36 @@ class CameraState(Immutable):
     phase: float
     index: int
     queue: tuple[tuple[float, float, np.ndarray], ...]
+
+    def next_time(self, t: float, period: float) -> float:
+        """The first capture time after t [s] (captures every ``period`` [s])."""
+        index = self.index
+        while self.phase + index * period <= t:
+            index += 1
+        return self.phase + index * period
+
+    def due(self, t: float, period: float) -> bool:
+        """Whether the next capture is due at t [s] (it is taken at the first step from it)."""
+        return t >= self.phase + self.index * period
+
+    def captured(self, t: float, p_WB: np.ndarray, camera: CameraParams, period: float
+                 ) -> tuple[CameraState, tuple[tuple[float, float, np.ndarray], ...]]:
+        """The camera after its capture at t [s] of the true ball position p_WB (3,) [m].
+
+        Returns:
+            (the new state, with the samples not yet delivered; the samples delivered by t, as
+            (t_available [s], t_capture [s], p_WB measured (3,) [m]) in capture order).
+        """
+        rng = copy_generator(self.rng)
+        sample = sample_camera(rng, t, p_WB, camera)
+        queue = (*self.queue, (float(sample.t_available[0]), t, sample.p_meas[0]))
+        n_due = 0
+        while n_due < len(queue) and queue[n_due][0] <= t + 1e-9:
+            n_due += 1
+        index = self.index + 1
+        while self.phase + index * period <= t:  # a step longer than the camera period
+            index += 1
+        return CameraState(rng, self.phase, index, queue[n_due:]), queue[:n_due]
 
 
 @dataclasses.dataclass(frozen=True)

@@ -1,0 +1,113 @@
+"""The ball advanced outside the diagram, between the simulator's stops, on the paddle's log.
+
+In a one-robot diagram the ball does not act on the arm: between two camera captures the arm
+follows a reference that changes only at a capture. So `StrikeSimulation` (without Meshcat)
+simulates the robot alone from one capture to the next, with no Python in its steps but the
+reference, and `IntervalBall` then applies the ball's periodic updates at the plant steps in
+between: `pingpong.ball.BallPeriod.step`, what `pingpong.ball.BallSystem` does, on the paddle's
+pose and spatial velocity at each step's start, which come from the plant's logged state
+through the plant's own kinematics (the values `pingpong.ball.PaddleSelector` reads). At each
+step's end it asks where the simulator's monitor would have stopped. The results are those
+of the diagram with the ball in it, bit for bit (tests/test_interval_ball.py).
+
+Drake's order, kept here: the updates due at a step's start (the ball's and the camera's
+capture) read the state as it was at that time; a logger's sample at t_n holds the state
+after the updates of the steps before t_n; the monitor runs after every step, the partial
+steps that end at a capture included.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.multibody.tree import RigidBody
+from pydrake.systems.framework import Context
+from pydrake.systems.primitives import VectorLogSink
+
+from pingpong.ball import BallEvent, BallParams, BallPeriod
+
+__all__ = ["IntervalBall", "StopTest"]
+
+#: Whether the run ends at a step's end: (time [s], the ball's events so far, its state (9,))
+#: -> the reason, or None to go on.
+StopTest = Callable[[float, list[BallEvent], np.ndarray], str | None]
+
+
+class IntervalBall:
+    """One ball advanced after each of the simulator's intervals (see the module docstring).
+
+    Args:
+        plant: The robot's plant (finalized); its state is logged by ``state_log``.
+        paddle: The paddle body.
+        params: Ball coefficients.
+        time_step: The plant's step [s] (the ball's period).
+        state_log: The logger of the plant's state [q, v], sampled every plant step.
+    """
+
+    def __init__(self, plant: MultibodyPlant, paddle: RigidBody, params: BallParams,
+                 time_step: float, state_log: VectorLogSink) -> None:
+        self.period = BallPeriod(params, time_step)
+        self._plant, self._paddle, self._log = plant, paddle, state_log
+        self._scratch = plant.CreateDefaultContext()
+        self.reset(np.zeros(9))
+
+    def reset(self, x0: np.ndarray) -> None:
+        """Start a ball at time 0 in state x0 (9,) [p_WB m, v_WB_W m/s, w_WB rad/s]."""
+        self._xd = np.concatenate([np.asarray(x0, float), [1.0]])
+        self.events: list[BallEvent] = []
+        self.states: list[np.ndarray] = []  # the state (9,) at each plant sample time
+        self._n = 0  # the plant samples whose period is applied
+        self.t_end: float | None = None  # the time the run ended at (a stop test's)
+        self.reason: str | None = None
+        self._t = 0.0  # the last step end tested [s]
+
+    @property
+    def state(self) -> np.ndarray:
+        """The ball's state now [p_WB m, v_WB_W m/s, w_WB rad/s], shape (9,)."""
+        return self._xd[0:9].copy()
+
+    def start(self, stop: StopTest) -> bool:
+        """The monitor's test at time 0 (the simulator's initialisation): whether it ends."""
+        self.states.append(self.state)
+        return self._ended(0.0, stop)
+
+    def advance(self, root: Context, t_stop: float, stop: StopTest) -> bool:
+        """Apply the periods that start before t_stop [s]; test each step's end up to it.
+
+        Call after the simulator reached t_stop. Returns whether the run ended (at `t_end`,
+        for `reason`), in which case the simulator ran past the end by at most this interval.
+        """
+        log = self._log.FindLog(root)
+        times = log.sample_times()
+        data = log.data() if times.size > self._n else None
+        ends = [float(t) for t in times[self._n:] if self._t < t < t_stop]
+        for tau in (*ends, t_stop):
+            while self._n < times.size and times[self._n] < tau:
+                self._apply(float(times[self._n]), data[:, self._n])
+            if self._n < times.size and times[self._n] == tau and len(self.states) == self._n:
+                self.states.append(self.state)  # the sample at tau, before its period
+            if self._ended(tau, stop):
+                return True
+        return False
+
+    def _apply(self, t: float, x_plant: np.ndarray) -> None:
+        """The period from plant sample t [s] with the plant's state x_plant [q, v] there."""
+        if len(self.states) == self._n:
+            self.states.append(self.state)
+        plant, context = self._plant, self._scratch
+        plant.SetPositionsAndVelocities(context, x_plant)
+        reading = (plant.EvalBodyPoseInWorld(context, self._paddle),
+                   plant.EvalBodySpatialVelocityInWorld(context, self._paddle))
+        self._xd, events = self.period.step(self._xd, t, lambda v_y: reading)
+        self.events.extend(events)
+        self._n += 1
+
+    def _ended(self, t: float, stop: StopTest) -> bool:
+        self._t = t
+        reason = stop(t, self.events, self._xd[0:9])
+        if reason is None:
+            return False
+        self.t_end, self.reason = t, reason
+        return True
