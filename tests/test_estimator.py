@@ -123,3 +123,24 @@ def test_prediction_through_bounce_matches_truth_within_its_covariance() -> None
         assert pred.t_S == pytest.approx(float(truth.t[0]), abs=0.003)
         checked += 1
     assert checked >= 8
+
+
+def test_propagate_state_compiled_flight_has_the_bits_of_advance() -> None:
+    """An uneventful flight goes through the compiled kernel; any flight gives the bits and the
+    bounce flag of `advance`'s steps (the Python path), bounces and net or floor stops included."""
+    import pingpong.perception._estimator as estimator_module
+
+    params = BallParams()
+    rng = np.random.default_rng(17)
+    n_fast = n_bounced = 0
+    for _ in range(400):
+        x = np.concatenate([rng.uniform([-0.8, -1.4, 0.025], [0.8, 1.4, 0.2]),
+                            rng.uniform([-2, -7, -5], [2, 7, 2]), rng.uniform(-80, 80, 3)])
+        duration = float(rng.choice([0.0, 0.001, 1 / 150, 0.013, 0.05]))
+        fast, bounced = estimator_module.propagate_state(x, duration, params)
+        X, ref_bounced = estimator_module._propagate_batch(x[None], duration, params, 0.01)
+        assert fast.tobytes() == X[0].tobytes()
+        assert bounced == ref_bounced
+        n_bounced += bounced
+        n_fast += not bounced
+    assert n_bounced > 20 and n_fast > 200

@@ -16,7 +16,7 @@ from ._flight import (
     rk4_step,
 )
 from ._kernels import rebound_kernel
-from ._period import BallPeriod, PaddleReader
+from ._period import BallPeriod, PaddleReader, flight_coefficients, free_flight
 from ._planes import planes_kernel, planes_rows_kernel
 from ._rebound import (
     impulse_rebound,
@@ -83,6 +83,8 @@ __all__ = [
     "BallModelError",
     "BallParams",
     "BallPeriod",
+    "flight_coefficients",
+    "free_flight",
     "BallSource",
     "BallSystem",
     "PaddleReader",

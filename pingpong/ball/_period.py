@@ -22,7 +22,7 @@ from ._advance import advance
 from ._step_kernel import free_flight_kernel
 from ._table import BallEvent, BallModelError, BallParams, PaddleMotion
 
-__all__ = ["BallPeriod", "PaddleReader"]
+__all__ = ["BallPeriod", "PaddleReader", "flight_coefficients", "free_flight"]
 
 #: The paddle the ball flies toward, given the ball's velocity along y of W [m/s]: its pose
 #: X_WP and spatial velocity V_WP (None: at rest), or None if no paddle is connected.
@@ -53,9 +53,7 @@ class BallPeriod:
         self.time_step = time_step
         self.n_sub = max(1, int(math.ceil(time_step / params.max_substep - 1e-9)))
         self._h = time_step / self.n_sub
-        self._coefficients = (float(params.k_magnus), float(params.k_drag),
-                              float(params.gravity), float(params.radius),
-                              float(params.paddle_radius))
+        self._coefficients = flight_coefficients(params)
 
     def step(self, xd: np.ndarray, t: float, paddle: PaddleReader
              ) -> tuple[np.ndarray, list[BallEvent]]:
@@ -129,3 +127,27 @@ def _motion(reading: tuple[RigidTransform, SpatialVelocity | None] | None
     else:
         v, w = np.array(V_WP.translational()), np.array(V_WP.rotational())
     return PaddleMotion(np.array(X_WP.translation()), np.array(X_WP.rotation().matrix()), v, w)
+
+
+def flight_coefficients(params: BallParams) -> tuple[float, float, float, float, float]:
+    """The coefficients `free_flight_kernel` takes, from ``params``.
+
+    (k_magnus, k_drag, gravity, radius, paddle_radius).
+    """
+    return (float(params.k_magnus), float(params.k_drag), float(params.gravity),
+            float(params.radius), float(params.paddle_radius))
+
+
+def free_flight(x: np.ndarray, n: int, h: float, params: BallParams) -> np.ndarray | None:
+    """The ball x (9,) after n RK4 steps of h [s] of `advance` without a paddle, if uneventful.
+
+    The bits of ``advance``'s n steps where each is an uneventful flight (no table, net or
+    floor crossing: `free_flight_kernel`); None where one may not be (the caller then runs
+    ``advance``, which locates the event).
+    """
+    xd = np.empty(10)
+    xd[0:9] = x
+    xd[9] = 1.0
+    out = free_flight_kernel(xd, n, h, flight_coefficients(params), 0, _ZERO3, _ZERO3, _EYE3,
+                             _ZERO3)
+    return out[0:9] if out.shape[0] else None

@@ -16,7 +16,14 @@ from dataclasses import dataclass
 import numpy as np
 from filterpy.kalman import ExtendedKalmanFilter
 
-from pingpong.ball import BallEvent, BallModelError, BallParams, advance, flight_jacobian
+from pingpong.ball import (
+    BallEvent,
+    BallModelError,
+    BallParams,
+    advance,
+    flight_jacobian,
+    free_flight,
+)
 
 __all__ = ["BallEstimator", "EstimatorParams", "propagate_state"]
 
@@ -54,7 +61,13 @@ def propagate_state(
     Returns:
         (state after ``duration`` shape (9,), whether it bounced on the table).
     """
-    X, bounced = _propagate_batch(np.asarray(x, float)[None], duration, ball_params, max_step)
+    x = np.asarray(x, float)
+    if duration > 0.0:  # an uneventful flight in one compiled call, with the same bits
+        n = max(1, int(math.ceil(duration / max_step - 1e-9)))
+        x_new = free_flight(x, n, duration / n, ball_params)
+        if x_new is not None:
+            return x_new, False
+    X, bounced = _propagate_batch(x[None], duration, ball_params, max_step)
     return X[0], bool(bounced)
 
 

@@ -128,8 +128,12 @@ class PlanningState(Immutable):
 
 
 def copy_generator(rng: np.random.Generator) -> np.random.Generator:
-    """An independent generator continuing ``rng``'s stream (3x faster than a deep copy)."""
-    bit_generator = type(rng.bit_generator)()
+    """An independent generator continuing ``rng``'s stream (6x faster than a deep copy).
+
+    The new bit generator is seeded with a constant (not from the OS's entropy, which takes
+    more time than the rest of the copy), then given ``rng``'s state.
+    """
+    bit_generator = type(rng.bit_generator)(0)
     bit_generator.state = rng.bit_generator.state
     return np.random.Generator(bit_generator)
 
