@@ -277,8 +277,8 @@ def test_a_touch_counts_as_a_hit_only_after_one_bounce_on_our_half(near_bounces:
                                                                    fault: str | None) -> None:
     """A touch before the bounce on the robot's half or after a second is a fault, no hit."""
     from pingpong.ball import BallEvent
+    from pingpong.evaluation._outcome import fill_contact
     from pingpong.evaluation._results import BallResult
-    from pingpong.evaluation._simulate import _fill_contact
 
     scenario = load_scenario("rally")
     events = [BallEvent("table", 0.2, np.array([0.0, 0.6, 0.02]))]  # the server's half
@@ -289,7 +289,7 @@ def test_a_touch_counts_as_a_hit_only_after_one_bounce_on_our_half(near_bounces:
                BallEvent("table", 1.5, np.array([0.1, 0.9, 0.02]))]  # lands on the other half
     res = BallResult(id="b", method="sadmp", landing_target=[0.0, 0.8, 0.0])
     x_end = np.array([0.1, 1.2, 0.1, 0.0, 3.0, -1.0, 0.0, 0.0, 0.0])  # past the net
-    _fill_contact(res, scenario, events[-2], events, x_end, 2.0)
+    fill_contact(res, scenario, events[-2], events, x_end, 2.0)
     assert res.contact_fault == fault
     assert res.hit is (fault is None) and res.returned is (fault is None)
     assert res.t_contact == t_touch  # the touch is recorded either way

@@ -21,14 +21,19 @@ from __future__ import annotations
 from collections.abc import Callable
 
 import numpy as np
+from pydrake.math import RigidTransform
+from pydrake.multibody.math import SpatialVelocity
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import RigidBody
 from pydrake.systems.framework import Context
 from pydrake.systems.primitives import VectorLogSink
 
 from pingpong.ball import BallEvent, BallParams, BallPeriod
+from pingpong.robot import paddle_bound, paddle_clear
 
 __all__ = ["IntervalBall", "StopTest"]
+
+_NO_PADDLE = lambda v_y: None  # noqa: E731  (a `PaddleReader` of no paddle)
 
 #: Whether the run ends at a step's end: (time [s], the ball's events so far, its state (9,))
 #: -> the reason, or None to go on.
@@ -51,6 +56,8 @@ class IntervalBall:
         self.period = BallPeriod(params, time_step)
         self._plant, self._paddle, self._log = plant, paddle, state_log
         self._scratch = plant.CreateDefaultContext()
+        self._bound = paddle_bound(plant, paddle)
+        self._reach = float(params.radius + params.paddle_radius)  # m
         self.reset(np.zeros(9))
 
     def reset(self, x0: np.ndarray) -> None:
@@ -93,16 +100,36 @@ class IntervalBall:
         return False
 
     def _apply(self, t: float, x_plant: np.ndarray) -> None:
-        """The period from plant sample t [s] with the plant's state x_plant [q, v] there."""
+        """The period from plant sample t [s] with the plant's state x_plant [q, v] there.
+
+        A moving ball the paddle cannot reach in the period (`pingpong.robot.paddle_clear`)
+        is flown without the paddle's pose: `BallPeriod.free_flight` gives the same bits
+        then (the paddle's tests only decide whether it may touch). Otherwise, or where
+        that flight is not uneventful, the period is `BallPeriod.step` on the paddle's
+        pose and velocity from the plant's kinematics (computed when first asked for).
+        """
         if len(self.states) == self._n:
             self.states.append(self.state)
-        plant, context = self._plant, self._scratch
-        plant.SetPositionsAndVelocities(context, x_plant)
-        reading = (plant.EvalBodyPoseInWorld(context, self._paddle),
-                   plant.EvalBodySpatialVelocityInWorld(context, self._paddle))
-        self._xd, events = self.period.step(self._xd, t, lambda v_y: reading)
-        self.events.extend(events)
         self._n += 1
+        xd = self._xd
+        if (xd[9] > 0.5 and self._bound is not None
+                and paddle_clear(self._bound, xd, x_plant, self.period.time_step, self._reach)):
+            x_next = self.period.free_flight(xd, _NO_PADDLE)
+            if x_next.shape[0]:
+                self._xd = x_next
+                return
+        reading = []
+
+        def paddle(v_y: float) -> tuple[RigidTransform, SpatialVelocity]:
+            if not reading:
+                plant, context = self._plant, self._scratch
+                plant.SetPositionsAndVelocities(context, x_plant)
+                reading.extend((plant.EvalBodyPoseInWorld(context, self._paddle),
+                                plant.EvalBodySpatialVelocityInWorld(context, self._paddle)))
+            return reading[0], reading[1]
+
+        self._xd, events = self.period.step(xd, t, paddle)
+        self.events.extend(events)
 
     def _ended(self, t: float, stop: StopTest) -> bool:
         self._t = t

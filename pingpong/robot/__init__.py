@@ -56,6 +56,7 @@ from ._model import (
     p_W_from_R,
     paper_striking_points_W,
 )
+from ._paddle_bound import PaddleBound, paddle_bound, paddle_clear
 from ._sim import (
     ArmSimDiagram,
     ArmSimResult,
@@ -70,7 +71,7 @@ from ._spec import (
     RobotSpec,
     SteppingParams,
 )
-from ._spline import HermiteSpline
+from ._spline import HermiteSpline, spline_evaluate
 from ._strokes import (
     STROKE_STYLES,
     designed_stroke,
@@ -133,6 +134,10 @@ __all__ = [
     "IkOptions",
     "JointLimits",
     "HermiteSpline",
+    "PaddleBound",
+    "paddle_bound",
+    "paddle_clear",
+    "spline_evaluate",
     "JointTrajectory",
     "KnotGuide",
     "KnotRefinement",

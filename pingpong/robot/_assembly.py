@@ -78,13 +78,21 @@ class RobotLayout:
                 out[girdle] = -base_ref[6:9]
         return out
 
+    def reference_indices(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Where `compose` puts the arm's (21,), the base's (6,) and the lean's (3,) entries.
+
+        Indices into the plant reference (3 n,), int64: arm, base, waist, girdle (the last
+        two point at entries of q's first row where there is no lean: unused then).
+        """
+        return self._scatter
+
     @functools.cached_property
     def _scatter(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Where `compose` puts the arm's (21,), the base's (6,) and the lean's (3,) entries."""
         rows = np.arange(3)[:, None] * self.n
         lean = self.lean if self.lean.size else np.zeros(2, dtype=int)
-        return ((rows + self.arm).ravel(), (rows + self.base).ravel(),
-                (rows + lean[0]).ravel(), (rows + lean[1]).ravel())
+        return tuple(np.ascontiguousarray(x.ravel(), dtype=np.int64) for x in (
+            rows + self.arm, rows + self.base, rows + lean[0], rows + lean[1]))
 
     def lean_state(self, x: np.ndarray) -> np.ndarray:
         """The lean's [theta, theta-dot] (..., 2) of plant states (..., 2n) (zeros: no lean)."""

@@ -18,7 +18,7 @@ import numba
 import numpy as np
 from pydrake.trajectories import PiecewisePolynomial
 
-__all__ = ["HermiteSpline"]
+__all__ = ["HermiteSpline", "spline_evaluate"]
 
 
 @numba.njit("float64[:, :, ::1](float64[::1], float64[:, ::1], float64[:, ::1])", cache=True,
@@ -67,6 +67,10 @@ def _evaluate(t: np.ndarray, c: np.ndarray, x: float, orders: int, out: np.ndarr
             out[n + j] = (3.0 * c3 * s + 2.0 * c2) * s + c1
         if orders >= 2:
             out[2 * n + j] = 6.0 * c3 * s + 2.0 * c2
+
+
+#: The compiled evaluation of a spline's breaks and coefficients, for other kernels.
+spline_evaluate = _evaluate
 
 
 @numba.njit("float64[:, ::1](float64[::1], float64[:, :, ::1], float64[::1], int64)",

@@ -38,6 +38,7 @@ from ._planner import (
 from ._record import (
     PlannerRecord,
 )
+from ._reference_kernel import MAX_PIECES, PlanReference, pack_reference, reference_kernel
 from ._requirement import (
     FastRequirement,
     StrikeError,
@@ -55,8 +56,14 @@ from ._strike_point import (
 from ._system import (
     StrikeSystem,
 )
+from ._system_state import PlanningState
 
 __all__ = [
+    "MAX_PIECES",
+    "PlanReference",
+    "PlanningState",
+    "pack_reference",
+    "reference_kernel",
     "AIM_KINDS",
     "AimParams",
     "LatencyParams",

@@ -56,6 +56,7 @@ from ._latency import LatencyParams
 from ._plan import StrikePlan
 from ._planner import StrikePlanner
 from ._record import PlannerRecord
+from ._reference_kernel import PlanReference
 from ._strike_point import predict_on_estimate
 from ._system_state import (
     CameraState,
@@ -124,9 +125,7 @@ class StrikeSystem(LeafSystem):
         self._ready = np.concatenate([planner.q_ready, np.zeros(14)])
         self.layout = layout
         self._ready_out = self._ready if layout is None else layout.compose(self._ready, None)
-        # (time [s], planning state, reference) of the last evaluation: the planning states are
-        # immutable, so the same object at the same time gives the same reference.
-        self._last_reference: tuple[float, PlanningState, np.ndarray] | None = None
+        self._reference = PlanReference(self._ready, layout, self.latency.actuation)
         self._ball_port = self.DeclareVectorInputPort("ball_state", 9)
         self._predictor_index = self.DeclareAbstractParameter(
             AbstractValue.Make(planner.predictor))
@@ -238,19 +237,8 @@ class StrikeSystem(LeafSystem):
         return context.get_abstract_state(self._camera_index).get_value()
 
     def _calc_reference(self, context: Context, output: BasicVector) -> None:
-        """The reference at the context's time (the last one again for the same time and state)."""
-        planning, t = self._planning(context), context.get_time()
-        last = self._last_reference
-        if last is not None and last[0] == t and last[1] is planning:
-            output.SetFromVector(last[2])
-            return
-        if planning.plan is None and planning.hold is None and planning.pending is None:
-            value = self._ready_out
-        else:
-            arm, base = planning.reference(t + self.latency.actuation, self._ready)
-            value = arm if self.layout is None else self.layout.compose(arm, base)
-        self._last_reference = (t, planning, value)
-        output.SetFromVector(value)
+        """The reference at the context's time."""
+        output.SetFromVector(self._reference(self._planning(context), context.get_time()))
 
     def capture(self, context: Context, p_WB: np.ndarray) -> None:
         """Do what the per-step event does at the start of a step, writing into the context.

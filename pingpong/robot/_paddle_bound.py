@@ -1,0 +1,145 @@
+"""Where a plant's paddle can be, bounded from its coordinates alone (no kinematics).
+
+The paddle's chain from the world: prismatic axes (a stepping base), then revolute joints (the
+lean and the arm), with welds anywhere. The first revolute joint's parent body has its origin
+at c = c_0 + sum_i a_i q_i (the prismatic axes a_i in W, their coordinates q_i); from there each
+joint adds at most the lengths of its two fixed offsets, so the paddle's origin P stays within
+``radius`` = the sum of those lengths of c, at any joint angles. Its velocity is at most
+sum_i |q-dot_i| |a_i| + sum_j |theta-dot_j| r_j, where r_j, the lengths from revolute joint j
+on, bounds P's distance from the axis j turns it about.
+
+`paddle_clear` uses the bound to tell, from the plant's state alone, that a ball is too far for
+the paddle to touch it within a period: `pingpong.evaluation`'s ball then needs no paddle pose.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numba
+import numpy as np
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.multibody.tree import RigidBody
+
+__all__ = ["PaddleBound", "paddle_bound", "paddle_clear"]
+
+#: Clearance beyond the bound's terms [m] (the ball's own tests use 1 mm; this is 1 cm more).
+CLEAR_MARGIN = 0.011
+
+
+@dataclasses.dataclass(frozen=True)
+class PaddleBound:
+    """The bound of a plant's paddle (module docstring).
+
+    Attributes:
+        center0: c_0, the centre at zero prismatic coordinates, shape (3,) [m] in W.
+        axes_W: The prismatic axes a_i in W, shape (k, 3).
+        prismatic_q: Their coordinates' indices in the plant's state [q, v], shape (k,).
+        prismatic_v: Their velocities' indices in it, shape (k,).
+        revolute_v: The revolute joints' velocities' indices in it, shape (m,).
+        revolute_r: The most the paddle's origin is from each revolute joint's origin, shape
+            (m,) [m].
+        radius: The most the paddle's origin is from the centre [m].
+    """
+
+    center0: np.ndarray
+    axes_W: np.ndarray
+    prismatic_q: np.ndarray
+    prismatic_v: np.ndarray
+    revolute_v: np.ndarray
+    revolute_r: np.ndarray
+    radius: float
+
+
+def _chain(plant: MultibodyPlant, body: RigidBody) -> list:
+    """The joints from the world to ``body``, world first."""
+    parent_joint = {}
+    for index in plant.GetJointIndices():
+        joint = plant.get_joint(index)
+        parent_joint[int(joint.child_body().index())] = joint
+    chain, current = [], body
+    while int(current.index()) != int(plant.world_body().index()):
+        joint = parent_joint[int(current.index())]
+        chain.append(joint)
+        current = joint.parent_body()
+    return chain[::-1]
+
+
+def paddle_bound(plant: MultibodyPlant, paddle: RigidBody) -> PaddleBound | None:
+    """The bound of ``paddle``'s origin in a finalized plant, or None where there is none.
+
+    None: a joint on the chain that is neither weld, prismatic nor revolute, or a prismatic
+    joint after a revolute one (the centre would not move linearly).
+    """
+    chain = _chain(plant, paddle)
+    kinds = [joint.type_name() for joint in chain]
+    if any(kind not in ("weld", "prismatic", "revolute") for kind in kinds):
+        return None
+    revolute = [i for i, kind in enumerate(kinds) if kind == "revolute"]
+    first = revolute[0] if revolute else len(chain)
+    if any(kind == "prismatic" for kind in kinds[first:]):
+        return None
+    n_q = plant.num_positions()
+    prismatic = [joint for joint in chain[:first] if joint.type_name() == "prismatic"]
+    centre_body = chain[first].parent_body() if revolute else paddle
+    context = plant.CreateDefaultContext()
+
+    def centre(q_prismatic: np.ndarray) -> np.ndarray:
+        for joint, value in zip(prismatic, q_prismatic, strict=True):
+            joint.set_translation(context, float(value))
+        return np.array(plant.EvalBodyPoseInWorld(context, centre_body).translation())
+
+    c0 = centre(np.zeros(len(prismatic)))
+    axes = np.array([centre(np.eye(len(prismatic))[i]) - c0 for i in range(len(prismatic))]
+                    ).reshape(-1, 3)
+    lengths = [(float(np.linalg.norm(j.frame_on_parent().GetFixedPoseInBodyFrame().translation())),
+                float(np.linalg.norm(j.frame_on_child().GetFixedPoseInBodyFrame().translation())))
+               for j in chain[first:]]
+    radius = float(sum(a + b for a, b in lengths))
+    # From joint i's origin: its child-side offset and every later joint's two.
+    tails = [lengths[k][1] + sum(a + b for a, b in lengths[k + 1:]) for k in range(len(lengths))]
+    return PaddleBound(
+        c0, axes,
+        np.array([j.position_start() for j in prismatic], dtype=np.int64),
+        np.array([n_q + j.velocity_start() for j in prismatic], dtype=np.int64),
+        np.array([n_q + chain[i].velocity_start() for i in revolute], dtype=np.int64),
+        np.array([tails[i - first] for i in revolute]), radius)
+
+
+@numba.njit(cache=True, nogil=True)
+def _clear(p_WB: np.ndarray, v_WB: np.ndarray, x: np.ndarray, center0: np.ndarray,
+           axes_W: np.ndarray, prismatic_q: np.ndarray, prismatic_v: np.ndarray,
+           revolute_v: np.ndarray, revolute_r: np.ndarray, radius: float, period: float,
+           reach: float) -> bool:
+    c = center0.copy()
+    speed = 0.0
+    for i in range(prismatic_q.shape[0]):
+        c += axes_W[i] * x[prismatic_q[i]]
+        speed += abs(x[prismatic_v[i]]) * np.sqrt(np.sum(axes_W[i] ** 2))
+    for i in range(revolute_v.shape[0]):
+        speed += abs(x[revolute_v[i]]) * revolute_r[i]
+    speed += np.sqrt(np.sum(v_WB ** 2))
+    distance = np.sqrt(np.sum((p_WB - c) ** 2))
+    # (> is False for NaN: a NaN anywhere is not clear)
+    return distance > (radius + reach + CLEAR_MARGIN + 2.0 * speed * period
+                       + 1000.0 * period * period)
+
+
+def paddle_clear(bound: PaddleBound, x_ball: np.ndarray, x_plant: np.ndarray, period: float,
+                 reach: float) -> bool:
+    """Whether the paddle cannot come within ``reach`` of the ball during a period.
+
+    True only when the ball's centre is farther from the paddle's origin than ``reach`` plus
+    1 cm throughout, with the ball's acceleration up to 1000 m/s^2 and both moving at their
+    bounded speeds (twice the distance each, for the sub-steps' own tests).
+
+    Args:
+        bound: The paddle's bound.
+        x_ball: The ball's state at the period's start, shape (9,) or (10,) [m, m/s, ...].
+        x_plant: The plant's state [q, v] there.
+        period: The period [s].
+        reach: The ball's radius plus the blade's [m].
+    """
+    return bool(_clear(x_ball[0:3], x_ball[3:6], x_plant, bound.center0, bound.axes_W,
+                       bound.prismatic_q, bound.prismatic_v, bound.revolute_v,
+                       bound.revolute_r, bound.radius, period, reach))
