@@ -1,10 +1,12 @@
 """Benchmark: where a ball's closed-loop time goes, per plant step, against arm-only diagrams.
 
 Runs ``--count`` balls of a scenario in this process (after two warm-up balls) with a timing
-wrapper around each Python callback of the diagram (the strike system's step and reference,
-the ball's update, state and geometry outputs, the paddle selector, the simulator's monitor,
-the result collection) and, inside the strike step, around planning, prediction and the
-estimator. The wrappers change no result; each costs well under a microsecond a call.
+wrapper around each part in Python: by default (the evaluation's loop) the strike system's
+capture and reference, the ball's periods between the simulator's stops (`IntervalBall`) and
+the result collection; with ``--ball-in-diagram`` the strike system's per-step event, the
+`BallSystem`'s update and outputs, the paddle selector and the simulator's monitor instead.
+Inside the capture it also times planning, prediction and the estimator. The wrappers change
+no result; each costs well under a microsecond a call.
 
 It prints, per 1 ms plant step of the balls' simulated time: the wall time of each part [us]
 (the camera's captures add partial simulator steps, counted in), its share, and the rest
@@ -13,7 +15,7 @@ arm-only diagram of ``bench_speed.py`` (the fixed humanoid tracking a forehand s
 scenario's own robot (its stepping base and lean, the same controller) holding its ready
 posture, both without ball or planning.
 
-Run:  python tests/benchmarks/bench_loop.py [--scenario rally] [--count 10]
+Run:  python tests/benchmarks/bench_loop.py [--scenario rally] [--count 10] [--ball-in-diagram]
 Progress goes to stderr, the table to stdout.
 """
 
@@ -33,6 +35,7 @@ from bench_speed import arm_real_time_factor, progress  # noqa: E402
 from timing import timed  # noqa: E402
 
 import pingpong.ball._system as ball_system  # noqa: E402
+import pingpong.evaluation._interval as interval  # noqa: E402
 import pingpong.evaluation._simulate as simulate  # noqa: E402
 import pingpong.perception._estimator as estimator  # noqa: E402
 import pingpong.strike._planner as planner  # noqa: E402
@@ -44,10 +47,14 @@ from pingpong.scenario import Scenario, load_scenario  # noqa: E402
 _PARTS = (
     (strike_system.StrikeSystem, "_on_step", "strike system: step (capture, estimator, planning)",
      False),
+    (strike_system.StrikeSystem, "capture", "strike system: capture (camera, estimator, "
+     "planning)", False),
     (strike_system.StrikeSystem, "_maybe_plan", "  of which prediction and planning", True),
     (planner.StrikePlanner, "plan_from_prediction", "    of which plan_from_prediction", True),
     (estimator.BallEstimator, "update", "  of which the estimator's updates", True),
     (strike_system.StrikeSystem, "_calc_reference", "strike system: reference output", False),
+    (interval.IntervalBall, "advance", "ball: the periods between two stops (IntervalBall)",
+     False),
     (ball_system.BallSystem, "_update", "ball: update (with the paddle's ports)", False),
     (ball_system.PaddleSelector, "_calc_pose", "  of which the paddle selector's pose", True),
     (ball_system.PaddleSelector, "_calc_velocity", "  of which the paddle selector's velocity",
@@ -98,7 +105,15 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--scenario", default="rally")
     parser.add_argument("--count", type=int, default=10, help="balls timed")
+    parser.add_argument("--ball-in-diagram", action="store_true",
+                        help="the BallSystem in the diagram (StrikeSimulation(ball_in_diagram="
+                        "True)), the per-step captures and the monitor")
     args = parser.parse_args()
+    if args.ball_in_diagram:
+        original = simulate.StrikeSimulation.__init__
+        simulate.StrikeSimulation.__init__ = (  # type: ignore[method-assign]
+            lambda self, scenario, model, meshcat=None, ball_in_diagram=None: original(
+                self, scenario, model, meshcat, True))
     scenario = load_scenario(args.scenario)
     model = load_strike_model(scenario)
     balls = balls_for(scenario, count=args.count + 2)
@@ -141,11 +156,12 @@ def main() -> None:
     print(f"| arm-only diagram of bench_speed (baseline) | {1e3 / arm:.1f} | — | — |")
     print(f"| the scenario's robot holding its posture, no ball or planning | {1e3 / own:.1f} "
           f"| — | — |")
-    sim_steps = calls[_PARTS[0][2]]  # the strike system's step runs at every simulator step
     print(f"\nThe closed loop costs {wall / simulated * arm:.1f}x the arm-only diagram and "
-          f"{wall / simulated * own:.1f}x the scenario's robot alone per simulated second "
-          f"({wall / sim_steps * 1e6:.0f} us per simulator step, {sim_steps / ms:.2f} "
-          "simulator steps per plant step: the camera's captures add partial steps).")
+          f"{wall / simulated * own:.1f}x the scenario's robot alone per simulated second.")
+    sim_steps = calls[_PARTS[0][2]]  # the per-step event runs at every simulator step
+    if sim_steps:
+        print(f"({wall / sim_steps * 1e6:.0f} us per simulator step, {sim_steps / ms:.2f} "
+              "simulator steps per plant step: the camera's captures add partial steps.)")
 
 
 if __name__ == "__main__":
