@@ -1,11 +1,11 @@
 """The ball outside the diagram (`IntervalBall`) gives the results of the ball in it, bit for bit.
 
-`StrikeSimulation` without Meshcat runs the robot alone from one camera capture to the next and
-advances the ball after each interval; with ``ball_in_diagram=True`` the `BallSystem` is in the
-diagram, the strike system's per-step event takes the captures and the simulator's monitor ends
-the run. Every `BallResult` field (the wall-clock latencies aside) must be the same, for balls
-that are hit, that end by passing the robot, and with planning and actuation latency (pending
-plans and the delay line).
+`StrikeSimulation` without Meshcat runs the robot alone from one camera capture to the next (its
+reference played back by a delay line) and advances the ball after each interval; with
+``ball_in_diagram=True`` the `BallSystem` is in the diagram, the strike system's per-step event
+takes the captures and the simulator's monitor ends the run. Every `BallResult` field (the
+wall-clock latencies aside) must be the same, for balls that are hit, that miss the table, and
+with planning and actuation latency (pending plans and the delay line).
 """
 
 from __future__ import annotations
@@ -51,6 +51,9 @@ def test_interval_ball_gives_the_diagram_ball_results(strike_model, name: str,
         a = inside.run(ball_id, state, scenario.random_seed + i)
         b = outside.run(ball_id, state, scenario.random_seed + i)
         assert a.t_log.size > 100
+        # The plant steps at n dt exactly (`ReferencePlayback` holds the reference there).
+        dt = scenario.simulation.time_step
+        assert a.t_log.tobytes() == (np.arange(a.t_log.size, dtype=float) * dt).tobytes()
         assert _same(a, b) == [], (ball_id, _same(a, b))
         assert a.hit, ball_id  # these balls are hit (the contact path is compared)
 

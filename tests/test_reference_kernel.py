@@ -25,21 +25,24 @@ def _python(ref: PlanReference, planning: PlanningState, t: float) -> np.ndarray
 
 
 def _recorded(name: str, strike_model, count: int, monkeypatch: pytest.MonkeyPatch
-              ) -> tuple[PlanReference, list[tuple[PlanningState, float]]]:
-    """The (state, time) pairs a simulation of ``count`` balls asked the reference for."""
-    calls: list[tuple[PlanningState, float]] = []
-    original = PlanReference.__call__
+              ) -> tuple[PlanReference, list[tuple[PlanningState, np.ndarray]]]:
+    """The (state, times) a simulation of ``count`` balls asked the reference for.
 
-    def recording(self, planning, t):
-        calls.append((planning, t))
-        return original(self, planning, t)
+    (The evaluation's loop asks for the times of each interval at once, `PlanReference.many`.)
+    """
+    calls: list[tuple[PlanningState, np.ndarray]] = []
+    original = PlanReference.many
 
-    monkeypatch.setattr(PlanReference, "__call__", recording)
+    def recording(self, planning, times):
+        calls.append((planning, np.array(times, float)))
+        return original(self, planning, times)
+
+    monkeypatch.setattr(PlanReference, "many", recording)
     scenario = load_scenario(name)
     sim = StrikeSimulation(scenario, strike_model)
     for i, (ball_id, state) in enumerate(balls_for(scenario, count=count)):
         sim.run(ball_id, state, scenario.random_seed + i)
-    monkeypatch.setattr(PlanReference, "__call__", original)
+    monkeypatch.setattr(PlanReference, "many", original)
     return sim.strike._reference, calls
 
 
@@ -52,8 +55,12 @@ def test_kernel_reference_is_the_python_reference(strike_model, name: str, count
     assert sum(p.plan is not None for p in states.values()) >= 2
     if name == "rally_latency20":
         assert any(p.pending is not None for p in states.values())
-    for planning, t in calls:
-        assert ref(planning, t).tobytes() == _python(ref, planning, t).tobytes(), t
+    for planning, times in calls:
+        rows = ref.many(planning, times)
+        for t, row in zip(times, rows, strict=True):
+            python = _python(ref, planning, float(t))
+            assert row.tobytes() == python.tobytes(), t
+            assert ref(planning, float(t)).tobytes() == python.tobytes(), t
     # Every piece of the last plans, and each plan held before another (a rally's next ball).
     plans = [p.plan for p in states.values() if p.plan is not None][-2:]
     assert len(plans) == 2

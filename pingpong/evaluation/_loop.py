@@ -11,7 +11,7 @@ import dataclasses
 from typing import Literal
 
 import numpy as np
-from pydrake.systems.framework import Context, DiagramBuilder, InputPort
+from pydrake.systems.framework import Context, DiagramBuilder, InputPort, OutputPort
 from pydrake.systems.primitives import DiscreteTimeDelay
 
 from pingpong.robot import (
@@ -27,6 +27,8 @@ from pingpong.robot import (
 from pingpong.scenario import Scenario
 from pingpong.strike import StrikePlanner, StrikeSystem
 from sadmp import StyleAdaptiveDMP
+
+from ._playback import ReferencePlayback
 
 __all__ = ["Player", "add_player"]
 
@@ -56,6 +58,8 @@ class Player:
         strike: Its strike system (``ball_state`` still to be connected).
         control: Its controller.
         delay: The actuation delay line, or None.
+        playback: The reference's playback (``captures="external"``: `fill` it at each
+            stop), or None (the strike system's output feeds the controller).
     """
 
     robot: RobotDescription
@@ -64,6 +68,14 @@ class Player:
     strike: StrikeSystem
     control: ArmController
     delay: DiscreteTimeDelay | None
+    playback: ReferencePlayback | None = None
+
+    @property
+    def reference(self) -> OutputPort:
+        """The reference the controller follows (before the actuation delay)."""
+        if self.playback is not None:
+            return self.playback.output
+        return self.strike.GetOutputPort("reference")
 
     def reset(self, root: Context, seed: int, target: np.ndarray | None) -> None:
         """The robot at rest in its ready posture, its strike system started for a ball.
@@ -80,6 +92,8 @@ class Player:
         plant.SetPositions(plant_context, q0)
         plant.SetVelocities(plant_context, np.zeros(layout.n))
         self.strike.start_ball(self.strike.GetMyMutableContextFromRoot(root), seed, target)
+        if self.playback is not None:
+            self.playback.fill(root)
         if self.delay is not None:
             _reset_delay(self.delay, root, self.strike)
 
@@ -113,33 +127,38 @@ def add_player(builder: DiagramBuilder, scenario: Scenario, model: StyleAdaptive
                                         layout=scene.layout, latency=scenario.latency,
                                         captures=captures))
     control = add_arm_controller(builder, scene, sim.controller, prefix)
-    delay = _connect_reference(builder, strike, control.reference, scenario.latency.actuation,
-                              sim.time_step)
-    return Player(robot, kin, scene, strike, control, delay)
+    playback = None
+    if captures == "external":
+        playback = ReferencePlayback(builder, strike, sim.time_step, strike.period,
+                                     f"{prefix}reference_playback")
+    source = strike.GetOutputPort("reference") if playback is None else playback.output
+    delay = _connect_reference(builder, source, control.reference, scenario.latency.actuation,
+                              sim.time_step, f"{prefix}strike_actuation_delay")
+    return Player(robot, kin, scene, strike, control, delay, playback)
 
 
-def _connect_reference(builder: DiagramBuilder, strike: StrikeSystem, reference: InputPort,
-                      delay: float, time_step: float) -> DiscreteTimeDelay | None:
+def _connect_reference(builder: DiagramBuilder, source: OutputPort, reference: InputPort,
+                      delay: float, time_step: float, name: str) -> DiscreteTimeDelay | None:
     """Connect the strike system's reference to the controller, through the actuation delay.
 
     Args:
         builder: The builder holding both.
-        strike: The strike system (its ``reference`` leads its plans by ``delay``).
+        source: The reference (the strike system's, which leads its plans by ``delay``, or
+            its playback).
         reference: The controller's reference input.
         delay: The actuation delay [s], rounded to whole plant steps (0: a direct connection).
         time_step: The plant's step [s].
+        name: The delay line's name.
 
     Returns:
         The delay line (None without a delay).
     """
     steps = int(round(delay / time_step))
     if steps == 0:
-        builder.Connect(strike.GetOutputPort("reference"), reference)
+        builder.Connect(source, reference)
         return None
-    size = strike.GetOutputPort("reference").size()
-    line = builder.AddNamedSystem(f"{strike.get_name()}_actuation_delay",
-                                  DiscreteTimeDelay(time_step, steps, size))
-    builder.Connect(strike.GetOutputPort("reference"), line.get_input_port())
+    line = builder.AddNamedSystem(name, DiscreteTimeDelay(time_step, steps, source.size()))
+    builder.Connect(source, line.get_input_port())
     builder.Connect(line.get_output_port(), reference)
     return line
 

@@ -124,7 +124,7 @@ class StrikeSimulation:
             state_log,
             LogVectorOutput(control.command, builder, dt),
             LogVectorOutput(control.applied, builder, dt),
-            LogVectorOutput(self.strike.GetOutputPort("reference"), builder, dt),
+            LogVectorOutput(self.player.reference, builder, dt),
             ball_log)
         self._visualizer = None
         if meshcat is not None:
@@ -224,6 +224,7 @@ class StrikeSimulation:
         while context.get_time() < t_final:
             if interval is not None:
                 self.strike.capture(strike_context, interval.state[0:3])
+                self.player.playback.fill(context)
             t_stop = min(self.strike.next_capture_time(strike_context), t_final)
             reason = self.simulator.AdvanceTo(t_stop).reason()
             if interval is None and reason == _TERMINATED:

@@ -23,7 +23,8 @@ from ._footwork import AxisMotion
 from ._plan import StrikePlan
 from ._system_state import PlanningState
 
-__all__ = ["MAX_PIECES", "PlanReference", "ReferencePack", "pack_reference", "reference_kernel"]
+__all__ = ["MAX_PIECES", "PlanReference", "ReferencePack", "pack_reference", "reference_kernel",
+           "reference_kernel_many"]
 
 #: Most constant-acceleration pieces of one axis's move (`AxisMotion`).
 MAX_PIECES = 6
@@ -145,6 +146,19 @@ def reference_kernel(t: float, scal: np.ndarray, qs: np.ndarray, quintics: np.nd
                 out[girdle_i[i]] = -base[6 + i]
 
 
+@numba.njit(cache=True, nogil=True)
+def reference_kernel_many(times: np.ndarray, scal: np.ndarray, qs: np.ndarray,
+                          quintics: np.ndarray, axes: np.ndarray, b0: np.ndarray,
+                          c0: np.ndarray, b1: np.ndarray, c1: np.ndarray, b2: np.ndarray,
+                          c2: np.ndarray, ready: np.ndarray, arm_i: np.ndarray,
+                          base_i: np.ndarray, waist_i: np.ndarray, girdle_i: np.ndarray,
+                          flags: np.ndarray, out: np.ndarray) -> None:
+    """`reference_kernel` at each of ``times`` (K,) [s], into the rows of out (K, 3 n)."""
+    for k in range(times.shape[0]):
+        reference_kernel(times[k], scal, qs, quintics, axes, b0, c0, b1, c1, b2, c2, ready,
+                         arm_i, base_i, waist_i, girdle_i, flags, out[k])
+
+
 def _axis_row(motion: AxisMotion) -> np.ndarray:
     """An `AxisMotion` as a packed row (_AXIS_ROW,)."""
     k = len(motion.durations)
@@ -235,9 +249,24 @@ class PlanReference:
         elif self.layout is None:
             value = planning.reference(t + self.actuation, self.ready)[0]
         else:
-            if self._pack is None or self._pack[0] is not planning:
-                self._pack = (planning, pack_reference(planning, self.ready, self.layout))
+            self._packed(planning)
             value = np.empty(self.ready_out.size)
             reference_kernel(t + self.actuation, *self._pack[1], value)
         self._last = (t, planning, value)
         return value
+
+    def many(self, planning: PlanningState, times: np.ndarray) -> np.ndarray:
+        """The references at each of ``times`` (K,) [s] in one call, shape (K, 3 n)."""
+        times = np.ascontiguousarray(times, dtype=float)
+        if planning.plan is None and planning.hold is None and planning.pending is None:
+            return np.tile(self.ready_out, (times.size, 1))
+        if self.layout is None:
+            return np.array([self(planning, float(t)) for t in times])
+        self._packed(planning)
+        out = np.empty((times.size, self.ready_out.size))
+        reference_kernel_many(times + self.actuation, *self._pack[1], out)
+        return out
+
+    def _packed(self, planning: PlanningState) -> None:
+        if self._pack is None or self._pack[0] is not planning:
+            self._pack = (planning, pack_reference(planning, self.ready, self.layout))

@@ -236,6 +236,13 @@ class StrikeSystem(LeafSystem):
     def _camera(self, context: Context) -> CameraState:
         return context.get_abstract_state(self._camera_index).get_value()
 
+    def reference_at(self, context: Context, times: np.ndarray) -> np.ndarray:
+        """The ``reference`` output at each of ``times`` (K,) [s] with the context's state.
+
+        What the port gives at those times while the state stays as it is, shape (K, size).
+        """
+        return self._reference.many(self._planning(context), times)
+
     def _calc_reference(self, context: Context, output: BasicVector) -> None:
         """The reference at the context's time."""
         output.SetFromVector(self._reference(self._planning(context), context.get_time()))
