@@ -54,6 +54,7 @@ from ._sources import (
     record_from_state,
     shoot_velocity,
 )
+from ._step_kernel import free_flight_kernel
 from ._system import (
     BallSystem,
     PaddleSelector,
@@ -85,6 +86,7 @@ __all__ = [
     "BallPeriod",
     "flight_coefficients",
     "free_flight",
+    "free_flight_kernel",
     "BallSource",
     "BallSystem",
     "PaddleReader",

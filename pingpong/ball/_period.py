@@ -52,8 +52,8 @@ class BallPeriod:
         self.params = params
         self.time_step = time_step
         self.n_sub = max(1, int(math.ceil(time_step / params.max_substep - 1e-9)))
-        self._h = time_step / self.n_sub
-        self._coefficients = flight_coefficients(params)
+        self.h = time_step / self.n_sub  # the sub-step [s]
+        self.coefficients = flight_coefficients(params)  # (of `free_flight_kernel`)
 
     def step(self, xd: np.ndarray, t: float, paddle: PaddleReader
              ) -> tuple[np.ndarray, list[BallEvent]]:
@@ -79,7 +79,7 @@ class BallPeriod:
         Shape (10,), or (0,) if `advance` must decide. The paddle's origin and velocity go to
         the reach test first, its rotation and angular velocity only if that test fails.
         """
-        args = (xd, self.n_sub, self._h, self._coefficients)
+        args = (xd, self.n_sub, self.h, self.coefficients)
         reading = paddle(float(xd[4]))
         if reading is None:
             return free_flight_kernel(*args, 0, _ZERO3, _ZERO3, _EYE3, _ZERO3)
@@ -107,7 +107,7 @@ class BallPeriod:
         alive = np.array([xd[9] > 0.5])
         events: list[BallEvent] = []
         motion = _motion(paddle(float(xd[4]))) if alive[0] else None
-        h = self._h
+        h = self.h
         for j in range(self.n_sub):
             if not alive[0]:
                 break

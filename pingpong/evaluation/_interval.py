@@ -18,8 +18,9 @@ steps that end at a capture included.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from typing import Protocol
 
+import numba
 import numpy as np
 from pydrake.math import RigidTransform
 from pydrake.multibody.math import SpatialVelocity
@@ -28,16 +29,55 @@ from pydrake.multibody.tree import RigidBody
 from pydrake.systems.framework import Context
 from pydrake.systems.primitives import VectorLogSink
 
-from pingpong.ball import BallEvent, BallParams, BallPeriod
-from pingpong.robot import paddle_bound, paddle_clear
+from pingpong.ball import BallEvent, BallParams, BallPeriod, free_flight_kernel
+from pingpong.robot import clear_kernel, paddle_bound, paddle_clear
 
 __all__ = ["IntervalBall", "StopTest"]
 
 _NO_PADDLE = lambda v_y: None  # noqa: E731  (a `PaddleReader` of no paddle)
+_ZERO3 = np.zeros(3)
+_EYE3 = np.eye(3)
 
-#: Whether the run ends at a step's end: (time [s], the ball's events so far, its state (9,))
-#: -> the reason, or None to go on.
-StopTest = Callable[[float, list[BallEvent], np.ndarray], str | None]
+class StopTest(Protocol):
+    """Whether the run ends at a step's end, and when only the ball's height along y can end it."""
+
+    def __call__(self, t: float, events: list[BallEvent], x_ball: np.ndarray) -> str | None:
+        """The reason the run ends at time t [s] with these events and state (9,), or None."""
+
+    def passed_below(self, events: list[BallEvent]) -> float | None:
+        """The y below which alone the run ends, with these events (None: not only then).
+
+        y_pass [m] if the run ends at a step's end exactly when the ball's y < y_pass.
+        """
+
+
+@numba.njit(cache=True, nogil=True)
+def _quiet_periods(xd: np.ndarray, data: np.ndarray, times: np.ndarray, n: int, t_stop: float,
+                   y_pass: float, n_sub: int, h: float, phys: tuple, period: float,
+                   reach: float, center0: np.ndarray, axes_W: np.ndarray,
+                   prismatic_q: np.ndarray, prismatic_v: np.ndarray, revolute_v: np.ndarray,
+                   revolute_r: np.ndarray, radius: float, zero3: np.ndarray, eye3: np.ndarray,
+                   states: np.ndarray) -> tuple[int, np.ndarray]:
+    """The periods from sample n on that `IntervalBall._apply` would fly clear of the paddle.
+
+    Applies them while the period's step ends at a plant sample before t_stop, the ball
+    moves, `clear_kernel` holds, the flight is uneventful and leaves y >= y_pass (the stop
+    test passes); records each state before its period in the rows of ``states``. Returns
+    the first sample not applied and the state then.
+    """
+    x = xd.copy()
+    start = n
+    while n + 1 < times.shape[0] and times[n + 1] < t_stop and x[9] > 0.5:
+        if not clear_kernel(x[0:3], x[3:6], data[:, n], center0, axes_W, prismatic_q,
+                            prismatic_v, revolute_v, revolute_r, radius, period, reach):
+            break
+        nxt = free_flight_kernel(x, n_sub, h, phys, 0, zero3, zero3, eye3, zero3)
+        if nxt.shape[0] == 0 or not nxt[1] >= y_pass:
+            break
+        states[n - start] = x[0:9]
+        x = nxt
+        n += 1
+    return n, x
 
 
 class IntervalBall:
@@ -89,6 +129,7 @@ class IntervalBall:
         log = self._log.FindLog(root)
         times = log.sample_times()
         data = log.data() if times.size > self._n else None
+        self._quiet(times, data, t_stop, stop)
         ends = [float(t) for t in times[self._n:] if self._t < t < t_stop]
         for tau in (*ends, t_stop):
             while self._n < times.size and times[self._n] < tau:
@@ -98,6 +139,24 @@ class IntervalBall:
             if self._ended(tau, stop):
                 return True
         return False
+
+    def _quiet(self, times: np.ndarray, data: np.ndarray | None, t_stop: float,
+               stop: StopTest) -> None:
+        """`_quiet_periods` from the next sample, where the stop test allows (the same bits)."""
+        bound, y_pass = self._bound, stop.passed_below(self.events)
+        if bound is None or y_pass is None or data is None or self._n + 1 >= times.size:
+            return
+        recorded = len(self.states) - self._n  # (1: sample n's state, at a stop there)
+        period = self.period
+        states = np.empty((times.size - self._n, 9))
+        n, xd = _quiet_periods(
+            self._xd, data, times, self._n, t_stop, y_pass, period.n_sub, period.h,
+            period.coefficients, period.time_step, self._reach, bound.center0, bound.axes_W,
+            bound.prismatic_q, bound.prismatic_v, bound.revolute_v, bound.revolute_r,
+            bound.radius, _ZERO3, _EYE3, states)
+        if n > self._n:
+            self.states.extend(states[recorded:n - self._n])
+            self._n, self._xd, self._t = n, xd, float(times[n])
 
     def _apply(self, t: float, x_plant: np.ndarray) -> None:
         """The period from plant sample t [s] with the plant's state x_plant [q, v] there.

@@ -72,6 +72,34 @@ class _Logs:
                 log.FindMutableLog(context).Clear()
 
 
+@dataclasses.dataclass(frozen=True)
+class RunEnd:
+    """When a ball's run ends (the simulator's monitor, and `IntervalBall`'s `StopTest`).
+
+    ``after_contact`` [s] after the paddle touched the ball, when the ball stopped (the floor,
+    the net), or once it passed the robot (y < ``y_pass`` [m]).
+    """
+
+    after_contact: float
+    y_pass: float
+
+    def __call__(self, t: float, events: list[ballmod.BallEvent], x_ball: np.ndarray
+                 ) -> str | None:
+        """Why the run ends at time t [s] with these ball events and ball state, or None."""
+        for e in events:
+            if e.kind == "paddle":
+                return "after contact" if t >= e.t + self.after_contact else None
+            if e.kind in ("floor", "net"):
+                return f"ball stopped ({e.kind})"
+        if x_ball[1] < self.y_pass:
+            return "ball passed the robot"
+        return None
+
+    def passed_below(self, events: list[ballmod.BallEvent]) -> float | None:
+        """``y_pass`` while no event but table bounces happened (only y can end it then)."""
+        return None if any(e.kind != "table" for e in events) else self.y_pass
+
+
 class StrikeSimulation:
     """The closed-loop diagram of one scenario and model, built once and run for many balls.
 
@@ -136,7 +164,7 @@ class StrikeSimulation:
         ResetIntegratorFromFlags(self.simulator, "explicit_euler", dt)
         if in_diagram:
             self.simulator.set_monitor(self._monitor)
-        self._y_pass = scenario.predictor.y_strike - 0.3  # m; set per ball by run()
+        self._run_end = RunEnd(sim.after_contact, scenario.predictor.y_strike - 0.3)
 
     def run(self, ball_id: str, state: dict, seed: int, *,
             predictor: PredictorParams | None = None) -> BallResult:
@@ -199,7 +227,7 @@ class StrikeSimulation:
         self.strike.set_predictor(self.strike.GetMyMutableContextFromRoot(context), predictor)
         y_last = (candidate_planes(self.robot, predictor.flight_dy).min()
                   if predictor.strike_point == "flight" else predictor.y_strike)
-        self._y_pass = y_last - 0.3
+        self._run_end = RunEnd(self.scenario.simulation.after_contact, y_last - 0.3)
         return context
 
     def _aim(self, seed: int) -> np.ndarray | None:
@@ -219,7 +247,7 @@ class StrikeSimulation:
         context = self.simulator.get_mutable_context()
         strike_context = self.strike.GetMyMutableContextFromRoot(context)
         interval = self.interval
-        if interval is not None and interval.start(self._stop_reason):
+        if interval is not None and interval.start(self._run_end):
             return
         while context.get_time() < t_final:
             if interval is not None:
@@ -229,30 +257,17 @@ class StrikeSimulation:
             reason = self.simulator.AdvanceTo(t_stop).reason()
             if interval is None and reason == _TERMINATED:
                 return
-            if interval is not None and interval.advance(context, t_stop, self._stop_reason):
+            if interval is not None and interval.advance(context, t_stop, self._run_end):
                 return
 
     def _monitor(self, root_context: Context) -> EventStatus:
         """Stop after the contact (plus ``after_contact``), a stopped ball, or a passed one."""
         ball_context = self.ball.GetMyContextFromRoot(root_context)
-        reason = self._stop_reason(root_context.get_time(), self.ball.get_events(ball_context),
-                                   self.ball.get_ball_state(ball_context))
+        reason = self._run_end(root_context.get_time(), self.ball.get_events(ball_context),
+                               self.ball.get_ball_state(ball_context))
         if reason is None:
             return EventStatus.Succeeded()
         return EventStatus.ReachedTermination(self.diagram, reason)
-
-    def _stop_reason(self, t: float, events: list[ballmod.BallEvent], x_ball: np.ndarray
-                     ) -> str | None:
-        """Why the run ends at time t [s] with these ball events and ball state, or None."""
-        for e in events:
-            if e.kind == "paddle":
-                return ("after contact" if t >= e.t + self.scenario.simulation.after_contact
-                        else None)
-            if e.kind in ("floor", "net"):
-                return f"ball stopped ({e.kind})"
-        if x_ball[1] < self._y_pass:
-            return "ball passed the robot"
-        return None
 
     def _ball_now(self) -> tuple[list[ballmod.BallEvent], np.ndarray, np.ndarray, float]:
         """The ball's events, its state (9,) and its log (N, 9) at the run's end, and that time."""

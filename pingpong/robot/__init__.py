@@ -56,7 +56,7 @@ from ._model import (
     p_W_from_R,
     paper_striking_points_W,
 )
-from ._paddle_bound import PaddleBound, paddle_bound, paddle_clear
+from ._paddle_bound import PaddleBound, clear_kernel, paddle_bound, paddle_clear
 from ._sim import (
     ArmSimDiagram,
     ArmSimResult,
@@ -135,6 +135,7 @@ __all__ = [
     "JointLimits",
     "HermiteSpline",
     "PaddleBound",
+    "clear_kernel",
     "paddle_bound",
     "paddle_clear",
     "spline_evaluate",

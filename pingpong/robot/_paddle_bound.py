@@ -21,7 +21,7 @@ import numpy as np
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import RigidBody
 
-__all__ = ["PaddleBound", "paddle_bound", "paddle_clear"]
+__all__ = ["PaddleBound", "clear_kernel", "paddle_bound", "paddle_clear"]
 
 #: Clearance beyond the bound's terms [m] (the ball's own tests use 1 mm; this is 1 cm more).
 CLEAR_MARGIN = 0.011
@@ -107,10 +107,11 @@ def paddle_bound(plant: MultibodyPlant, paddle: RigidBody) -> PaddleBound | None
 
 
 @numba.njit(cache=True, nogil=True)
-def _clear(p_WB: np.ndarray, v_WB: np.ndarray, x: np.ndarray, center0: np.ndarray,
+def clear_kernel(p_WB: np.ndarray, v_WB: np.ndarray, x: np.ndarray, center0: np.ndarray,
            axes_W: np.ndarray, prismatic_q: np.ndarray, prismatic_v: np.ndarray,
            revolute_v: np.ndarray, revolute_r: np.ndarray, radius: float, period: float,
            reach: float) -> bool:
+    """`paddle_clear` of the ball's p_WB, v_WB (3,) and the plant's state x, compiled."""
     c = center0.copy()
     speed = 0.0
     for i in range(prismatic_q.shape[0]):
@@ -140,6 +141,6 @@ def paddle_clear(bound: PaddleBound, x_ball: np.ndarray, x_plant: np.ndarray, pe
         period: The period [s].
         reach: The ball's radius plus the blade's [m].
     """
-    return bool(_clear(x_ball[0:3], x_ball[3:6], x_plant, bound.center0, bound.axes_W,
+    return bool(clear_kernel(x_ball[0:3], x_ball[3:6], x_plant, bound.center0, bound.axes_W,
                        bound.prismatic_q, bound.prismatic_v, bound.revolute_v,
                        bound.revolute_r, bound.radius, period, reach))
