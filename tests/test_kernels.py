@@ -143,3 +143,23 @@ def test_rebound_kernel_matches_the_batched_rebound() -> None:
         want = impulse_rebound(v[None], w[None], n[None], v_s[None], 0.75, friction, 0.02)
         np.testing.assert_array_equal(got[0], want[0][0])
         np.testing.assert_array_equal(got[1], want[1][0])
+
+
+def test_flight_jacobian_kernel_has_the_bits_of_its_numpy_expression() -> None:
+    """`flight_jacobian` (compiled) against the numpy expression it replaced, zero speed too."""
+    from pingpong.ball import flight_jacobian
+    from pingpong.ball._flight import skew
+
+    params = BallParams()
+    rng = np.random.default_rng(8)
+    states = [rng.normal(0.0, [1, 1, 1, 4, 4, 4, 60, 60, 60]) for _ in range(300)]
+    states.append(np.zeros(9))
+    for x in states:
+        v, w = x[3:6], x[6:9]
+        speed = max(float(np.linalg.norm(v)), 1e-9)
+        A = np.zeros((9, 9))
+        A[0:3, 3:6] = np.eye(3)
+        A[3:6, 3:6] = -params.k_drag * (speed * np.eye(3) + np.outer(v, v) / speed) + (
+            params.k_magnus * skew(w))
+        A[3:6, 6:9] = -params.k_magnus * skew(v)
+        assert flight_jacobian(x, params).tobytes() == A.tobytes()

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._kernels import rk4_kernel, rk4_rows_kernel
+from ._kernels import jacobian_kernel, rk4_kernel, rk4_rows_kernel
 from ._table import BallParams
 
 
@@ -48,16 +48,10 @@ def flight_jacobian(x: np.ndarray, params: BallParams) -> np.ndarray:
         d(dx/dt)/dx, shape (9, 9).
 
     """
+    x = np.array(x, dtype=float)  # (a contiguous, writable copy for the kernel)
     v = x[3:6]
-    w = x[6:9]
     speed = max(float(np.linalg.norm(v)), 1e-9)
-    A = np.zeros((9, 9))
-    A[0:3, 3:6] = np.eye(3)
-    A[3:6, 3:6] = -params.k_drag * (speed * np.eye(3) + np.outer(v, v) / speed) + (
-        params.k_magnus * skew(w)
-    )
-    A[3:6, 6:9] = -params.k_magnus * skew(v)
-    return A
+    return jacobian_kernel(v, x[6:9], speed, float(params.k_drag), float(params.k_magnus))
 
 
 def skew(a: np.ndarray) -> np.ndarray:

@@ -15,7 +15,8 @@ import math
 import numba
 import numpy as np
 
-__all__ = ["fly_events_kernel", "rebound_kernel", "rk4_kernel", "rk4_rows_kernel"]
+__all__ = ["fly_events_kernel", "jacobian_kernel", "rebound_kernel", "rk4_kernel",
+           "rk4_rows_kernel"]
 
 
 @numba.njit(cache=True, nogil=True)
@@ -236,3 +237,25 @@ def rebound_kernel(v: np.ndarray, w: np.ndarray, n: np.ndarray, v_surface: np.nd
     direction = slip_t / slip_speed if slip_speed > 1e-12 else np.zeros(3)
     j_t = -j_t_mag * direction
     return v + j_n * n + j_t, w + (1.5 / radius**2) * _cross(r, j_t)
+
+
+@numba.njit("float64[:, ::1](float64[::1], float64[::1], float64, float64, float64)", cache=True,
+            nogil=True)
+def jacobian_kernel(v: np.ndarray, w: np.ndarray, speed: float, k_drag: float,
+                    k_magnus: float) -> np.ndarray:
+    """`pingpong.ball.flight_jacobian`'s matrix (9, 9) at velocity v (3,) and spin w (3,).
+
+    ``speed`` is its max(|v|, 1e-9) (numpy's norm, computed by the caller): the entries are
+    -k_d (speed I + v v^T / speed) + k_m [w]x and -k_m [v]x in numpy's order.
+    """
+    A = np.zeros((9, 9))
+    kd, km = -k_drag, k_magnus
+    sw = ((0.0, -w[2], w[1]), (w[2], 0.0, -w[0]), (-w[1], w[0], 0.0))
+    sv = ((0.0, -v[2], v[1]), (v[2], 0.0, -v[0]), (-v[1], v[0], 0.0))
+    for i in range(3):
+        A[i, 3 + i] = 1.0
+        for j in range(3):
+            eye = 1.0 if i == j else 0.0
+            A[3 + i, 3 + j] = kd * (speed * eye + v[i] * v[j] / speed) + km * sw[i][j]
+            A[3 + i, 6 + j] = -km * sv[i][j]
+    return A

@@ -9,6 +9,7 @@ are rejected with a logged warning and outliers are gated by their Mahalanobis d
 
 from __future__ import annotations
 
+import functools
 import logging
 import math
 from dataclasses import dataclass
@@ -172,18 +173,10 @@ class BallEstimator:
         return x_new, F, True
 
     def _process_noise(self, dt: float, bounced: bool) -> np.ndarray:
-        """Discrete process noise Q over dt, shape (9, 9)."""
-        qa = self.params.accel_noise**2
-        Q = np.zeros((9, 9))
-        i3 = np.eye(3)
-        Q[0:3, 0:3] = i3 * qa * dt**3 / 3.0
-        Q[0:3, 3:6] = Q[3:6, 0:3] = i3 * qa * dt**2 / 2.0
-        Q[3:6, 3:6] = i3 * qa * dt
-        Q[6:9, 6:9] = i3 * self.params.spin_noise**2 * dt
-        if bounced:
-            Q[3:6, 3:6] += i3 * self.params.bounce_vel_sigma**2
-            Q[6:9, 6:9] += i3 * self.params.bounce_spin_sigma**2
-        return Q
+        """Discrete process noise Q over dt, shape (9, 9) (read only: shared, memoised)."""
+        p = self.params
+        return _process_noise(float(dt), bool(bounced), p.accel_noise, p.spin_noise,
+                              p.bounce_vel_sigma, p.bounce_spin_sigma)
 
     def predict_to(self, t: float) -> tuple[np.ndarray, np.ndarray]:
         """Estimate propagated to time t without changing the filter.
@@ -267,3 +260,21 @@ def _h_jacobian(x: np.ndarray) -> np.ndarray:
 def _hx(x: np.ndarray) -> np.ndarray:
     """Measurement function: the position part of x, shape (3, 1)."""
     return x[0:3]
+
+
+@functools.lru_cache(maxsize=512)
+def _process_noise(dt: float, bounced: bool, accel_noise: float, spin_noise: float,
+                   bounce_vel_sigma: float, bounce_spin_sigma: float) -> np.ndarray:
+    """Discrete process noise Q over dt [s], shape (9, 9), read only (see `EstimatorParams`)."""
+    qa = accel_noise**2
+    Q = np.zeros((9, 9))
+    i3 = np.eye(3)
+    Q[0:3, 0:3] = i3 * qa * dt**3 / 3.0
+    Q[0:3, 3:6] = Q[3:6, 0:3] = i3 * qa * dt**2 / 2.0
+    Q[3:6, 3:6] = i3 * qa * dt
+    Q[6:9, 6:9] = i3 * spin_noise**2 * dt
+    if bounced:
+        Q[3:6, 3:6] += i3 * bounce_vel_sigma**2
+        Q[6:9, 6:9] += i3 * bounce_spin_sigma**2
+    Q.flags.writeable = False
+    return Q
