@@ -71,3 +71,28 @@ def test_dropped_samples_are_nan_and_not_outliers() -> None:
     params = CameraParams(outlier_prob=1.0, dropout_prob=1.0)
     m = sample_camera(np.random.default_rng(0), np.array([0.0, 0.01]), np.zeros((2, 3)), params)
     assert np.all(np.isnan(m.p_meas)) and not np.any(m.is_outlier)
+
+
+def test_camera_draws_in_chunks_give_the_samples_of_sample_camera() -> None:
+    """The strike system's camera draws its captures' noise 32 at a time; each capture is the
+    sample `sample_camera` gives from the same stream, outliers and dropouts included."""
+    from pingpong.strike._system_state import DRAW_CHUNK, CameraState
+
+    camera = CameraParams(outlier_prob=0.2, dropout_prob=0.15)
+    camera.validate()
+    period = 1.0 / camera.rate_hz
+    reference_rng = np.random.default_rng(42)
+    state = CameraState(np.random.default_rng(42), 0.0, 0, ())
+    rng_seen = np.random.default_rng(5)
+    n_nan = n_outlier = 0
+    for k in range(3 * DRAW_CHUNK + 5):
+        t = k * period
+        p = rng_seen.uniform(-1.0, 1.0, 3)
+        expected = sample_camera(reference_rng, t, p, camera)
+        state, delivered = state.captured(t, p, camera, period)
+        got = state.queue[-1] if state.queue else delivered[-1]
+        assert got[0] == float(expected.t_available[0]) and got[1] == t
+        assert got[2].tobytes() == expected.p_meas[0].tobytes()
+        n_nan += bool(np.isnan(got[2]).any())
+        n_outlier += bool(expected.is_outlier[0])
+    assert n_nan > 5 and n_outlier > 5

@@ -9,13 +9,59 @@ import math
 import numpy as np
 
 from pingpong._immutable import Immutable
-from pingpong.perception import BallEstimator, CameraParams, sample_camera
+from pingpong.perception import BallEstimator, CameraParams
 from pingpong.robot import Face
 
 from ._plan import StrikePlan
 from ._strike_point import StrikePoint
 
-__all__ = ["CameraState", "EstimateState", "PlanningState", "copy_estimator", "copy_generator"]
+__all__ = ["DRAW_CHUNK", "CameraDraws", "CameraState", "EstimateState", "PlanningState",
+           "copy_estimator", "copy_generator"]
+
+
+#: Captures whose random draws are taken from the generator at once.
+DRAW_CHUNK = 32
+
+
+@dataclasses.dataclass(frozen=True)
+class CameraDraws:
+    """The random draws of a run of captures, in `sample_camera`'s order for one sample each.
+
+    Attributes:
+        noise: The per-axis noise of each capture, shape (K, 1, 3) [m].
+        outlier: Whether each is an outlier, shape (K, 1).
+        error: Each one's outlier error, shape (1, 3) [m] for an outlier, (0, 3) otherwise.
+        dropped: Whether each is dropped, shape (K, 1).
+    """
+
+    noise: np.ndarray
+    outlier: np.ndarray
+    error: tuple[np.ndarray, ...]
+    dropped: np.ndarray
+
+    @staticmethod
+    def draw(rng: np.random.Generator, camera: CameraParams, count: int) -> CameraDraws:
+        """The next ``count`` captures' draws from ``rng`` (advanced by them)."""
+        noise, outlier, error, dropped = [], [], [], []
+        for _ in range(count):  # (the calls and shapes of sample_camera, one sample)
+            noise.append(rng.normal(0.0, camera.sigma, (1, 3)))
+            outlier.append(rng.random(1) < camera.outlier_prob)
+            error.append(rng.normal(0.0, camera.outlier_sigma, (int(outlier[-1].sum()), 3)))
+            dropped.append(rng.random(1) < camera.dropout_prob)
+        return CameraDraws(np.array(noise), np.array(outlier), tuple(error), np.array(dropped))
+
+    def sample(self, k: int, t: float, p_WB: np.ndarray, camera: CameraParams
+               ) -> tuple[float, np.ndarray]:
+        """Capture k's (t_available [s], p_WB measured (3,) [m]) of the true p_WB at t [s].
+
+        The arithmetic of `sample_camera` (the same bits).
+        """
+        p = np.asarray(p_WB, float).reshape(1, 3)
+        p = p + self.noise[k]
+        outlier = self.outlier[k]
+        p[outlier] += self.error[k]
+        p[self.dropped[k]] = np.nan
+        return float((np.atleast_1d(np.asarray(t, float)) + camera.latency)[0]), p[0]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -23,12 +69,16 @@ class CameraState(Immutable):
     """The camera's state: generator, phase [s], next capture index, undelivered samples.
 
     ``queue`` holds (t_available [s], t_capture [s], p_WB measured (3,) [m]) in capture order.
+    ``draws`` holds the random draws of the captures to come, ``used`` of them taken; the
+    generator continues after them.
     """
 
     rng: np.random.Generator
     phase: float
     index: int
     queue: tuple[tuple[float, float, np.ndarray], ...]
+    draws: CameraDraws | None = None
+    used: int = 0
 
     def next_time(self, t: float, period: float) -> float:
         """The first capture time after t [s] (captures every ``period`` [s])."""
@@ -49,16 +99,20 @@ class CameraState(Immutable):
             (the new state, with the samples not yet delivered; the samples delivered by t, as
             (t_available [s], t_capture [s], p_WB measured (3,) [m]) in capture order).
         """
-        rng = copy_generator(self.rng)
-        sample = sample_camera(rng, t, p_WB, camera)
-        queue = (*self.queue, (float(sample.t_available[0]), t, sample.p_meas[0]))
+        rng, draws, used = self.rng, self.draws, self.used
+        if draws is None or used == len(draws.error):
+            rng = copy_generator(rng)
+            draws, used = CameraDraws.draw(rng, camera, DRAW_CHUNK), 0
+        t_available, p_meas = draws.sample(used, t, p_WB, camera)
+        queue = (*self.queue, (t_available, t, p_meas))
         n_due = 0
         while n_due < len(queue) and queue[n_due][0] <= t + 1e-9:
             n_due += 1
         index = self.index + 1
         while self.phase + index * period <= t:  # a step longer than the camera period
             index += 1
-        return CameraState(rng, self.phase, index, queue[n_due:]), queue[:n_due]
+        return (CameraState(rng, self.phase, index, queue[n_due:], draws, used + 1),
+                queue[:n_due])
 
 
 @dataclasses.dataclass(frozen=True)
