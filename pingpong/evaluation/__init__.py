@@ -21,6 +21,7 @@ from ._executor import (
     make_executor,
     usable_cpus,
 )
+from ._interval import IntervalBall, StopTest
 from ._loop import Player, add_player
 from ._metrics import (
     Reachability,
@@ -29,6 +30,7 @@ from ._metrics import (
     reachability,
     summarize,
 )
+from ._playback import ReferencePlayback
 from ._plots import (
     check_evaluation,
     draw_table,
@@ -59,6 +61,7 @@ from ._results import (
     BallResult,
 )
 from ._simulate import (
+    RunEnd,
     StrikeSimulation,
     simulate_ball,
 )
@@ -96,6 +99,10 @@ __all__ = [
     "WorkerError",
     "Reachability",
     "StrikeSimulation",
+    "IntervalBall",
+    "ReferencePlayback",
+    "RunEnd",
+    "StopTest",
     "SweepCell",
     "apply_override",
     "ball_line",
