@@ -3,6 +3,8 @@
 `add_player` builds what `StrikeSimulation` (one robot) and a rally (two) share: the robot's
 description and kinematics, a plant with the robot and the table, its `StrikeSystem` (camera,
 estimator, planner), the inverse-dynamics controller, and the actuation delay between them.
+Where the loop takes the captures (``captures="external"``), the strike system keeps a context
+of its own beside the diagram and a `ReferencePlayback` feeds the controller.
 """
 
 from __future__ import annotations
@@ -55,11 +57,15 @@ class Player:
         robot: The robot's description.
         kin: Its kinematics (shared per process).
         scene: Its plant (robot and table) and scene graph.
-        strike: Its strike system (``ball_state`` still to be connected).
+        strike: Its strike system (``ball_state`` still to be connected; in the diagram
+            unless ``own_context``).
         control: Its controller.
         delay: The actuation delay line, or None.
         playback: The reference's playback (``captures="external"``: `fill` it at each
             stop), or None (the strike system's output feeds the controller).
+        own_context: With ``captures="external"`` the strike system is not in the diagram (a
+            Python system in it costs every simulator step, even one without events or
+            connected ports) and keeps its state in this context of its own; else None.
     """
 
     robot: RobotDescription
@@ -69,6 +75,17 @@ class Player:
     control: ArmController
     delay: DiscreteTimeDelay | None
     playback: ReferencePlayback | None = None
+    own_context: Context | None = None
+
+    def strike_context(self, root: Context) -> Context:
+        """The strike system's context: its own, or its part of the diagram's ``root``.
+
+        Its time is the root's (set here for its own context).
+        """
+        if self.own_context is None:
+            return self.strike.GetMyMutableContextFromRoot(root)
+        self.own_context.SetTime(root.get_time())
+        return self.own_context
 
     @property
     def reference(self) -> OutputPort:
@@ -91,11 +108,14 @@ class Player:
         plant_context = plant.GetMyMutableContextFromRoot(root)
         plant.SetPositions(plant_context, q0)
         plant.SetVelocities(plant_context, np.zeros(layout.n))
-        self.strike.start_ball(self.strike.GetMyMutableContextFromRoot(root), seed, target)
+        if self.own_context is not None:
+            self.strike.SetDefaultContext(self.own_context)
+        strike_context = self.strike_context(root)
+        self.strike.start_ball(strike_context, seed, target)
         if self.playback is not None:
-            self.playback.fill(root)
+            self.playback.fill(root, strike_context)
         if self.delay is not None:
-            _reset_delay(self.delay, root, self.strike)
+            _reset_delay(self.delay, root, self.strike, strike_context)
 
 
 def add_player(builder: DiagramBuilder, scenario: Scenario, model: StyleAdaptiveDMP,
@@ -122,10 +142,12 @@ def add_player(builder: DiagramBuilder, scenario: Scenario, model: StyleAdaptive
     if prefix:
         scene.plant.set_name(f"{prefix}plant")
         scene.scene_graph.set_name(f"{prefix}scene_graph")
-    strike = builder.AddNamedSystem(
-        f"{prefix}strike", StrikeSystem(planner, scenario.camera, scenario.estimator,
-                                        layout=scene.layout, latency=scenario.latency,
-                                        captures=captures))
+    strike = StrikeSystem(planner, scenario.camera, scenario.estimator, layout=scene.layout,
+                          latency=scenario.latency, captures=captures)
+    strike.set_name(f"{prefix}strike")
+    own_context = strike.CreateDefaultContext() if captures == "external" else None
+    if own_context is None:
+        builder.AddSystem(strike)
     control = add_arm_controller(builder, scene, sim.controller, prefix)
     playback = None
     if captures == "external":
@@ -134,7 +156,7 @@ def add_player(builder: DiagramBuilder, scenario: Scenario, model: StyleAdaptive
     source = strike.GetOutputPort("reference") if playback is None else playback.output
     delay = _connect_reference(builder, source, control.reference, scenario.latency.actuation,
                               sim.time_step, f"{prefix}strike_actuation_delay")
-    return Player(robot, kin, scene, strike, control, delay, playback)
+    return Player(robot, kin, scene, strike, control, delay, playback, own_context)
 
 
 def _connect_reference(builder: DiagramBuilder, source: OutputPort, reference: InputPort,
@@ -163,8 +185,9 @@ def _connect_reference(builder: DiagramBuilder, source: OutputPort, reference: I
     return line
 
 
-def _reset_delay(line: DiscreteTimeDelay, root: Context, strike: StrikeSystem) -> None:
+def _reset_delay(line: DiscreteTimeDelay, root: Context, strike: StrikeSystem,
+                 strike_context: Context) -> None:
     """Fill the delay line with the strike system's current reference (the arm at rest)."""
-    value = np.asarray(strike.GetOutputPort("reference").Eval(strike.GetMyContextFromRoot(root)))
+    value = np.asarray(strike.GetOutputPort("reference").Eval(strike_context))
     state = line.GetMyMutableContextFromRoot(root).get_mutable_discrete_state(0)
     state.SetFromVector(np.tile(value, state.size() // value.size))

@@ -29,8 +29,8 @@ class ReferencePlayback:
     """The reference of a strike system at the coming plant steps, in a delay line.
 
     Args:
-        builder: The builder holding ``strike``.
-        strike: The strike system (its ``reference`` output is not connected then).
+        builder: The builder of the diagram.
+        strike: The strike system (in its own context: `Player.own_context`).
         time_step: The plant's step dt [s].
         horizon: The longest time between two fills [s] (the camera's period).
         name: The delay line's name.
@@ -52,8 +52,11 @@ class ReferencePlayback:
         """The reference, as the strike system's ``reference`` would give it at each step."""
         return self.line.get_output_port()
 
-    def fill(self, root: Context) -> None:
-        """Hold the reference at the plant steps from the root context's time on."""
+    def fill(self, root: Context, strike_context: Context) -> None:
+        """Hold the reference at the plant steps from the root context's time on.
+
+        ``strike_context`` is the strike system's (`Player.strike_context`).
+        """
         t = root.get_time()
         dt = self.time_step
         n0 = math.ceil(t / dt)
@@ -62,5 +65,5 @@ class ReferencePlayback:
         while n0 * dt < t:
             n0 += 1
         times = np.arange(n0, n0 + self.steps, dtype=float) * dt
-        values = self.strike.reference_at(self.strike.GetMyContextFromRoot(root), times)
+        values = self.strike.reference_at(strike_context, times)
         self.line.GetMyMutableContextFromRoot(root).SetDiscreteState(0, values.ravel())

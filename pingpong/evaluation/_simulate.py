@@ -195,7 +195,7 @@ class StrikeSimulation:
             self._visualizer.StopRecording()
             self._visualizer.PublishRecording()
         context = self.simulator.get_context()
-        record = self.strike.record(self.strike.GetMyContextFromRoot(context))
+        record = self.strike.record(self.player.strike_context(context))
         result = self._collect(record, x0, ball_id)
         if self.meshcat is not None:
             draw_ball(self.meshcat, result, record, self.robot)
@@ -224,7 +224,7 @@ class StrikeSimulation:
         else:
             self.interval.reset(x0)
         self.player.reset(context, seed, self._aim(seed))
-        self.strike.set_predictor(self.strike.GetMyMutableContextFromRoot(context), predictor)
+        self.strike.set_predictor(self.player.strike_context(context), predictor)
         y_last = (candidate_planes(self.robot, predictor.flight_dy).min()
                   if predictor.strike_point == "flight" else predictor.y_strike)
         self._run_end = RunEnd(self.scenario.simulation.after_contact, y_last - 0.3)
@@ -245,14 +245,15 @@ class StrikeSimulation:
     def _advance(self, t_final: float) -> None:
         """Advance to t_final [s] (or a termination), stopping at every camera capture time."""
         context = self.simulator.get_mutable_context()
-        strike_context = self.strike.GetMyMutableContextFromRoot(context)
+        strike_context = self.player.strike_context(context)
         interval = self.interval
         if interval is not None and interval.start(self._run_end):
             return
         while context.get_time() < t_final:
             if interval is not None:
+                strike_context.SetTime(context.get_time())
                 self.strike.capture(strike_context, interval.state[0:3])
-                self.player.playback.fill(context)
+                self.player.playback.fill(context, strike_context)
             t_stop = min(self.strike.next_capture_time(strike_context), t_final)
             reason = self.simulator.AdvanceTo(t_stop).reason()
             if interval is None and reason == _TERMINATED:
@@ -287,8 +288,7 @@ class StrikeSimulation:
         res = result_from_record(record, scenario.method, ball_id)
         events, x_end, blog, t_end = self._ball_now()
         contact = next((e for e in events if e.kind == "paddle"), None)
-        res.landing_target = self.strike.target(
-            self.strike.GetMyContextFromRoot(context)).tolist()
+        res.landing_target = self.strike.target(self.player.strike_context(context)).tolist()
         if contact is not None:
             fill_contact(res, scenario, contact, events, x_end, t_end)
         # (The samples up to the end: the robot alone may have run on to the next capture.)
