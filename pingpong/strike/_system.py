@@ -124,7 +124,6 @@ class StrikeSystem(LeafSystem):
         self.period = 1.0 / camera.rate_hz  # s between captures
         self._ready = np.concatenate([planner.q_ready, np.zeros(14)])
         self.layout = layout
-        self._ready_out = self._ready if layout is None else layout.compose(self._ready, None)
         self._reference = PlanReference(self._ready, layout, self.latency.actuation)
         self._ball_port = self.DeclareVectorInputPort("ball_state", 9)
         self._predictor_index = self.DeclareAbstractParameter(
@@ -137,11 +136,10 @@ class StrikeSystem(LeafSystem):
         self._record_index = self.DeclareAbstractState(AbstractValue.Make(PlannerRecord()))
         if captures not in ("per_step", "external"):
             raise PingpongError(f"captures must be 'per_step' or 'external', got {captures!r}")
-        self.captures = captures
         if captures == "per_step":
             self.DeclarePerStepUnrestrictedUpdateEvent(self._on_step)
         self.DeclareVectorOutputPort(
-            "reference", self._ready_out.size, self._calc_reference,
+            "reference", self._reference.ready_out.size, self._calc_reference,
             {self.time_ticket(), self.abstract_state_ticket(self._planning_index)})
 
     # -- per-ball set-up and read-out ------------------------------------------------------

@@ -61,7 +61,7 @@ class CameraDraws:
         outlier = self.outlier[k]
         p[outlier] += self.error[k]
         p[self.dropped[k]] = np.nan
-        return float((np.atleast_1d(np.asarray(t, float)) + camera.latency)[0]), p[0]
+        return float(t) + camera.latency, p[0]
 
 
 @dataclasses.dataclass(frozen=True)
