@@ -55,8 +55,9 @@ class StopTest(Protocol):
 def _quiet_periods(xd: np.ndarray, data: np.ndarray, times: np.ndarray, n: int, t_stop: float,
                    y_pass: float, n_sub: int, h: float, phys: tuple, period: float,
                    reach: float, center0: np.ndarray, axes_W: np.ndarray,
-                   prismatic_q: np.ndarray, prismatic_v: np.ndarray, revolute_v: np.ndarray,
-                   revolute_r: np.ndarray, radius: float, zero3: np.ndarray, eye3: np.ndarray,
+                   prismatic_q: np.ndarray, prismatic_v: np.ndarray, revolute_q: np.ndarray,
+                   revolute_v: np.ndarray, revolute_r: np.ndarray, radius: float,
+                   p_ref: np.ndarray, x_ref: np.ndarray, zero3: np.ndarray, eye3: np.ndarray,
                    states: np.ndarray) -> tuple[int, np.ndarray]:
     """The periods from sample n on that `IntervalBall._apply` would fly clear of the paddle.
 
@@ -69,7 +70,8 @@ def _quiet_periods(xd: np.ndarray, data: np.ndarray, times: np.ndarray, n: int, 
     start = n
     while n + 1 < times.shape[0] and times[n + 1] < t_stop and x[9] > 0.5:
         if not clear_kernel(x[0:3], x[3:6], data[:, n], center0, axes_W, prismatic_q,
-                            prismatic_v, revolute_v, revolute_r, radius, period, reach):
+                            prismatic_v, revolute_q, revolute_v, revolute_r, radius, period,
+                            reach, p_ref, x_ref):
             break
         nxt = free_flight_kernel(x, n_sub, h, phys, 0, zero3, zero3, eye3, zero3)
         if nxt.shape[0] == 0 or not nxt[1] >= y_pass:
@@ -129,19 +131,33 @@ class IntervalBall:
         log = self._log.FindLog(root)
         times = log.sample_times()
         data = log.data() if times.size > self._n else None
-        self._quiet(times, data, t_stop, stop)
+        reference = self._reference(data)
+        self._quiet(times, data, t_stop, stop, reference)
         ends = [float(t) for t in times[self._n:] if self._t < t < t_stop]
         for tau in (*ends, t_stop):
             while self._n < times.size and times[self._n] < tau:
-                self._apply(float(times[self._n]), data[:, self._n])
+                self._apply(float(times[self._n]), data[:, self._n], reference)
             if self._n < times.size and times[self._n] == tau and len(self.states) == self._n:
                 self.states.append(self.state)  # the sample at tau, before its period
             if self._ended(tau, stop):
                 return True
         return False
 
+    def _reference(self, data: np.ndarray | None) -> tuple[np.ndarray, np.ndarray] | None:
+        """The paddle's origin p_WP (3,) [m] at the next sample's plant state, and that state.
+
+        (The reference of `paddle_clear`'s tighter bound over this interval; None without a
+        sample to apply or a bound.)
+        """
+        if data is None or self._bound is None:
+            return None
+        x_ref = data[:, self._n].copy()
+        plant, context = self._plant, self._scratch
+        plant.SetPositionsAndVelocities(context, x_ref)
+        return np.array(plant.EvalBodyPoseInWorld(context, self._paddle).translation()), x_ref
+
     def _quiet(self, times: np.ndarray, data: np.ndarray | None, t_stop: float,
-               stop: StopTest) -> None:
+               stop: StopTest, reference: tuple[np.ndarray, np.ndarray] | None) -> None:
         """`_quiet_periods` from the next sample, where the stop test allows (the same bits)."""
         bound, y_pass = self._bound, stop.passed_below(self.events)
         if bound is None or y_pass is None or data is None or self._n + 1 >= times.size:
@@ -152,13 +168,14 @@ class IntervalBall:
         n, xd = _quiet_periods(
             self._xd, data, times, self._n, t_stop, y_pass, period.n_sub, period.h,
             period.coefficients, period.time_step, self._reach, bound.center0, bound.axes_W,
-            bound.prismatic_q, bound.prismatic_v, bound.revolute_v, bound.revolute_r,
-            bound.radius, _ZERO3, _EYE3, states)
+            bound.prismatic_q, bound.prismatic_v, bound.revolute_q, bound.revolute_v,
+            bound.revolute_r, bound.radius, *reference, _ZERO3, _EYE3, states)
         if n > self._n:
             self.states.extend(states[recorded:n - self._n])
             self._n, self._xd, self._t = n, xd, float(times[n])
 
-    def _apply(self, t: float, x_plant: np.ndarray) -> None:
+    def _apply(self, t: float, x_plant: np.ndarray,
+               reference: tuple[np.ndarray, np.ndarray] | None) -> None:
         """The period from plant sample t [s] with the plant's state x_plant [q, v] there.
 
         A moving ball the paddle cannot reach in the period (`pingpong.robot.paddle_clear`)
@@ -172,7 +189,8 @@ class IntervalBall:
         self._n += 1
         xd = self._xd
         if (xd[9] > 0.5 and self._bound is not None
-                and paddle_clear(self._bound, xd, x_plant, self.period.time_step, self._reach)):
+                and paddle_clear(self._bound, xd, x_plant, self.period.time_step, self._reach,
+                                 reference)):
             x_next = self.period.free_flight(xd, _NO_PADDLE)
             if x_next.shape[0]:
                 self._xd = x_next

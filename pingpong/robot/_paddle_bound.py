@@ -8,6 +8,11 @@ joint adds at most the lengths of its two fixed offsets, so the paddle's origin 
 sum_i |q-dot_i| |a_i| + sum_j |theta-dot_j| r_j, where r_j, the lengths from revolute joint j
 on, bounds P's distance from the axis j turns it about.
 
+Where P is known at one state q_ref (p_ref, from the plant's kinematics), P at q lies within
+sum_i |a_i| |q_i - q_ref,i| + sum_j r_j |theta_j - theta_ref,j| of p_ref: move the prismatic
+coordinates (a translation), then each revolute joint in turn (an arc of radius at most r_j).
+Near a reference state this is far tighter than ``radius``.
+
 `paddle_clear` uses the bound to tell, from the plant's state alone, that a ball is too far for
 the paddle to touch it within a period: `pingpong.evaluation`'s ball then needs no paddle pose.
 """
@@ -36,7 +41,8 @@ class PaddleBound:
         axes_W: The prismatic axes a_i in W, shape (k, 3).
         prismatic_q: Their coordinates' indices in the plant's state [q, v], shape (k,).
         prismatic_v: Their velocities' indices in it, shape (k,).
-        revolute_v: The revolute joints' velocities' indices in it, shape (m,).
+        revolute_q: The revolute joints' coordinates' indices in it, shape (m,).
+        revolute_v: Their velocities' indices in it, shape (m,).
         revolute_r: The most the paddle's origin is from each revolute joint's origin, shape
             (m,) [m].
         radius: The most the paddle's origin is from the centre [m].
@@ -46,6 +52,7 @@ class PaddleBound:
     axes_W: np.ndarray
     prismatic_q: np.ndarray
     prismatic_v: np.ndarray
+    revolute_q: np.ndarray
     revolute_v: np.ndarray
     revolute_r: np.ndarray
     radius: float
@@ -102,37 +109,58 @@ def paddle_bound(plant: MultibodyPlant, paddle: RigidBody) -> PaddleBound | None
         c0, axes,
         np.array([j.position_start() for j in prismatic], dtype=np.int64),
         np.array([n_q + j.velocity_start() for j in prismatic], dtype=np.int64),
+        np.array([chain[i].position_start() for i in revolute], dtype=np.int64),
         np.array([n_q + chain[i].velocity_start() for i in revolute], dtype=np.int64),
         np.array([tails[i - first] for i in revolute]), radius)
 
 
 @numba.njit(cache=True, nogil=True)
 def clear_kernel(p_WB: np.ndarray, v_WB: np.ndarray, x: np.ndarray, center0: np.ndarray,
-           axes_W: np.ndarray, prismatic_q: np.ndarray, prismatic_v: np.ndarray,
-           revolute_v: np.ndarray, revolute_r: np.ndarray, radius: float, period: float,
-           reach: float) -> bool:
-    """`paddle_clear` of the ball's p_WB, v_WB (3,) and the plant's state x, compiled."""
+                 axes_W: np.ndarray, prismatic_q: np.ndarray, prismatic_v: np.ndarray,
+                 revolute_q: np.ndarray, revolute_v: np.ndarray, revolute_r: np.ndarray,
+                 radius: float, period: float, reach: float, p_ref: np.ndarray,
+                 x_ref: np.ndarray) -> bool:
+    """`paddle_clear` of the ball's p_WB, v_WB (3,) and the plant's state x, compiled.
+
+    ``x_ref`` of shape (0,): no reference state (``p_ref`` is not read).
+    """
     c = center0.copy()
     speed = 0.0
+    moved = 0.0  # the most P moved from p_ref [m]
+    referenced = x_ref.shape[0] > 0
     for i in range(prismatic_q.shape[0]):
         c += axes_W[i] * x[prismatic_q[i]]
-        speed += abs(x[prismatic_v[i]]) * np.sqrt(np.sum(axes_W[i] ** 2))
+        length = np.sqrt(np.sum(axes_W[i] ** 2))
+        speed += abs(x[prismatic_v[i]]) * length
+        if referenced:
+            moved += abs(x[prismatic_q[i]] - x_ref[prismatic_q[i]]) * length
     for i in range(revolute_v.shape[0]):
         speed += abs(x[revolute_v[i]]) * revolute_r[i]
+        if referenced:
+            moved += abs(x[revolute_q[i]] - x_ref[revolute_q[i]]) * revolute_r[i]
     speed += np.sqrt(np.sum(v_WB ** 2))
-    distance = np.sqrt(np.sum((p_WB - c) ** 2))
-    # (> is False for NaN: a NaN anywhere is not clear)
-    return distance > (radius + reach + CLEAR_MARGIN + 2.0 * speed * period
-                       + 1000.0 * period * period)
+    gap = np.sqrt(np.sum((p_WB - c) ** 2)) - radius
+    if referenced:
+        gap_ref = np.sqrt(np.sum((p_WB - p_ref) ** 2)) - moved
+        if gap_ref > gap:  # (False for NaN: a NaN there leaves the first bound)
+            gap = gap_ref
+    # (> is False for NaN: a NaN anywhere else is not clear)
+    return gap > (reach + CLEAR_MARGIN + 2.0 * speed * period + 1000.0 * period * period)
+
+
+_NO_REFERENCE = np.zeros(0)
+_NO_POINT = np.zeros(3)
 
 
 def paddle_clear(bound: PaddleBound, x_ball: np.ndarray, x_plant: np.ndarray, period: float,
-                 reach: float) -> bool:
+                 reach: float, reference: tuple[np.ndarray, np.ndarray] | None = None) -> bool:
     """Whether the paddle cannot come within ``reach`` of the ball during a period.
 
     True only when the ball's centre is farther from the paddle's origin than ``reach`` plus
     1 cm throughout, with the ball's acceleration up to 1000 m/s^2 and both moving at their
-    bounded speeds (twice the distance each, for the sub-steps' own tests).
+    bounded speeds (twice the distance each, for the sub-steps' own tests). The origin's place
+    is bounded by the centre and ``radius``, and, given ``reference``, by the distance from
+    p_ref it can have moved since x_ref (the module docstring); the tighter of the two counts.
 
     Args:
         bound: The paddle's bound.
@@ -140,7 +168,11 @@ def paddle_clear(bound: PaddleBound, x_ball: np.ndarray, x_plant: np.ndarray, pe
         x_plant: The plant's state [q, v] there.
         period: The period [s].
         reach: The ball's radius plus the blade's [m].
+        reference: (p_ref (3,) [m] in W, x_ref [q, v]): the paddle's origin at another state
+            of the plant, from its kinematics; None: none.
     """
+    p_ref, x_ref = (_NO_POINT, _NO_REFERENCE) if reference is None else reference
     return bool(clear_kernel(x_ball[0:3], x_ball[3:6], x_plant, bound.center0, bound.axes_W,
-                       bound.prismatic_q, bound.prismatic_v, bound.revolute_v,
-                       bound.revolute_r, bound.radius, period, reach))
+                             bound.prismatic_q, bound.prismatic_v, bound.revolute_q,
+                             bound.revolute_v, bound.revolute_r, bound.radius, period, reach,
+                             np.asarray(p_ref, float), np.asarray(x_ref, float)))

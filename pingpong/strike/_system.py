@@ -251,11 +251,14 @@ class StrikeSystem(LeafSystem):
         With ``captures="external"`` the simulation's loop calls this at its start and at
         each `next_capture_time` it stops at: a due plan is promoted, and a due capture taken.
 
+        The context's ball filter is updated in place (the state it writes is the one it
+        reads, so no copy of the filter is kept for the state before).
+
         Args:
             context: This system's context.
             p_WB: The true ball position (3,) [m] in W at the context's time.
         """
-        self._step(context, context.get_mutable_state(), lambda: p_WB)
+        self._step(context, context.get_mutable_state(), lambda: p_WB, in_place=True)
 
     def _on_step(self, context: Context, state: State) -> EventStatus:
         """Take the capture if one is due: sample, deliver due samples, maybe re-plan."""
@@ -263,11 +266,13 @@ class StrikeSystem(LeafSystem):
             return EventStatus.Succeeded()
         return EventStatus.DidNothing()
 
-    def _step(self, context: Context, state: State, p_WB: Callable[[], np.ndarray]) -> bool:
+    def _step(self, context: Context, state: State, p_WB: Callable[[], np.ndarray],
+              in_place: bool = False) -> bool:
         """Promote a due plan; take the capture if one is due (``p_WB`` reads the ball).
 
         Reads each of the context's states before it writes that state in ``state`` (which
-        may be the context's own). Returns whether it changed the state.
+        may be the context's own: ``in_place``, where the ball filter is updated without a
+        copy). Returns whether it changed the state.
         """
         cam = self._camera(context)
         t = context.get_time()
@@ -281,7 +286,7 @@ class StrikeSystem(LeafSystem):
         state.get_mutable_abstract_state(self._camera_index).set_value(cam)
         if not delivered:
             return True
-        est = copy_estimator(self.estimator(context))
+        est = self.estimator(context) if in_place else copy_estimator(self.estimator(context))
         fresh = False
         for _, t_capture, z in delivered:
             fresh |= est.update(t_capture, z)

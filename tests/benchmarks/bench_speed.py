@@ -11,7 +11,10 @@ before and after the balls; the median of the samples):
     planner is busy for those too;
 (b) the per-ball wall time divided by the arm-only simulation of the same simulated time (the
     diagram of ``tests/benchmarks/bench_arm.py``: the arm tracking a forehand swing, 1 ms step,
-    its real-time factor measured here);
+    its real-time factor measured here): each ball against the arm-only runs timed right before
+    and right after it (`ArmClock`: one 2 s run between every two balls), which the target is
+    judged on; and, beside it, every ball against the median of all the runs (one moment of
+    the machine for all the balls);
 (c) balls per second for 1 local worker, 2 local workers and Ray with 2 workers (worker
     start-up included; and without it, from the per-ball wall times);
 (d) the sadmp rollout margin over movement_primitives (``bench_sadmp.main``, reused).
@@ -127,6 +130,36 @@ def arm_real_time_factor(repeats: int = 5, duration: float = 2.0) -> list[float]
     return factors
 
 
+class ArmClock:
+    """The arm-only diagram's wall time per simulated second, sampled between the balls.
+
+    One diagram (`arm_real_time_factor`'s), built once; each `sample` resets it to its
+    defaults and times one ``duration`` run of it.
+    """
+
+    def __init__(self, duration: float = 2.0) -> None:
+        from pydrake.systems.analysis import ResetIntegratorFromFlags, Simulator
+
+        kin = ArmKinematics()
+        times, p_WP, n_W, face = forehand_swing_targets(0.3, 16)
+        self._built = build_arm_diagram(trajectory_ik(kin, times, p_WP, n_W, face), 1e-3)
+        self._simulator = Simulator(self._built.diagram)
+        ResetIntegratorFromFlags(self._simulator, "explicit_euler", 1e-3)
+        self.duration = duration
+        self.samples: list[float] = []  # [s wall per s simulated]
+
+    def sample(self) -> float:
+        """Time one run; append and return its wall time per simulated second."""
+        context = self._simulator.get_mutable_context()
+        self._built.diagram.SetDefaultContext(context)
+        context.SetTime(0.0)
+        self._simulator.Initialize()
+        t0 = time.perf_counter()
+        self._simulator.AdvanceTo(self.duration)
+        self.samples.append((time.perf_counter() - t0) / self.duration)
+        return self.samples[-1]
+
+
 @contextlib.contextmanager
 def counting_full_solves(counts: list[int], attempts: list[tuple[float, str]],
                          times: list[float]):
@@ -167,23 +200,27 @@ def counting_full_solves(counts: list[int], attempts: list[tuple[float, str]],
 
 
 def rally_inline(scenario_name: str, count: int, full_solves: list[int],
-                 attempts: list[tuple[float, str]], times: list[float]) -> tuple[dict, list]:
+                 attempts: list[tuple[float, str]], times: list[float],
+                 clock: ArmClock) -> tuple[dict, list]:
     """Evaluate ``count`` balls in this process (1 worker): (summary, evaluated balls).
 
     ``full_solves``, ``attempts`` and ``times`` receive each planning attempt's full IK solves,
     latency, success and simulated time (`counting_full_solves`). The process's diagram is
     built (and flies its warm-up ball, `pingpong.evaluation`) on the first ball before the
-    counting starts.
+    counting starts. ``clock`` is sampled before the first ball and after each ball (its
+    samples i and i + 1 bracket ball i).
     """
     scenario = load_scenario(scenario_name)
     balls = balls_for(scenario, count=count)
     model = load_strike_model(scenario)
     evaluate(scenario, balls[:1], jobs=1, progress=False, scenario_name=scenario_name,
              model=model)
-    progress(f"{scenario_name}: {len(balls)} balls in this process")
+    progress(f"{scenario_name}: {len(balls)} balls in this process, an arm-only run between "
+             "every two")
+    clock.sample()
     with counting_full_solves(full_solves, attempts, times):
         return evaluate(scenario, balls, jobs=1, progress=False, scenario_name=scenario_name,
-                        model=model)
+                        model=model, after_ball=lambda i, e: clock.sample())
 
 
 def full_solve_rows(counts: list[int]) -> tuple[list[tuple[str, str, str, str]], dict]:
@@ -285,10 +322,19 @@ def latency_rows(done: list, t_ik: float) -> tuple[list[tuple[str, str, str, str
     return rows, stats
 
 
-def cost_rows(done: list, rt_arm: float) -> tuple[list[tuple[str, str, str, str]], dict]:
-    """(b): per-ball wall time over the arm-only simulation of the same simulated time."""
-    ratios, walls, sims = [], [], []
-    for e in done:
+def cost_rows(done: list, rt_arm: float, paired: list[float]
+              ) -> tuple[list[tuple[str, str, str, str]], dict]:
+    """(b): per-ball wall time over the arm-only simulation of the same simulated time.
+
+    ``paired`` holds the arm-only wall time per simulated second before the first ball and
+    after each (`ArmClock.samples`); ball i is taken against the mean of samples i and i + 1.
+    ``rt_arm`` is the median real-time factor of all the arm-only runs.
+    """
+    if len(paired) != len(done) + 1:
+        raise ValueError(f"cost_rows: paired has {len(paired)} samples for {len(done)} balls "
+                         f"(one before the first ball and one after each are needed)")
+    ratios, pairs, walls, sims = [], [], [], []
+    for i, e in enumerate(done):
         sim_t = float(e.result.t_log[-1]) if e.result.t_log is not None and e.result.t_log.size \
             else 0.0
         wall = float(e.record["wall_time_s"])
@@ -296,15 +342,29 @@ def cost_rows(done: list, rt_arm: float) -> tuple[list[tuple[str, str, str, str]
         sims.append(sim_t)
         if sim_t > 0.0:
             ratios.append(wall / (sim_t / rt_arm))
+            pairs.append(wall / (sim_t * 0.5 * (paired[i] + paired[i + 1])))
     stats = {"arm_real_time_factor": rt_arm, "ball_wall_median_s": statistics.median(walls),
              "ball_sim_median_s": statistics.median(sims),
-             "cost_ratio_median": statistics.median(ratios), "cost_ratio_max": max(ratios)}
-    rows = [("arm-only simulation, 1 ms step (baseline)", f"{rt_arm:.1f}x real time", "1.00x", ""),
+             "cost_ratio_median": statistics.median(pairs), "cost_ratio_max": max(pairs),
+             "cost_ratio_p90": float(np.percentile(pairs, 90)),
+             "cost_ratio_global_median": statistics.median(ratios),
+             "cost_ratio_global_max": max(ratios),
+             "arm_paired_rt_median": 1.0 / statistics.median(paired),
+             "arm_paired_rt_min": 1.0 / max(paired), "arm_paired_rt_max": 1.0 / min(paired)}
+    met = "met" if stats["cost_ratio_median"] <= COST_TARGET else "NOT met"
+    rows = [("arm-only simulation, 1 ms step (baseline: the median of all its runs)",
+             f"{rt_arm:.1f}x real time", "1.00x", ""),
+            (f"arm-only runs between the balls ({len(paired)}): median (min, max)",
+             f"{stats['arm_paired_rt_median']:.1f}x ({stats['arm_paired_rt_min']:.1f}x, "
+             f"{stats['arm_paired_rt_max']:.1f}x) real time", "", ""),
             (f"per-ball wall time (median of {len(walls)}; simulated "
-             f"{stats['ball_sim_median_s']:.2f} s)", f"{stats['ball_wall_median_s']:.2f} s",
-             f"{stats['cost_ratio_median']:.1f}x (max {stats['cost_ratio_max']:.1f}x)",
-             f"<= {COST_TARGET:.0f}x: "
-             + ("met" if stats["cost_ratio_median"] <= COST_TARGET else "NOT met"))]
+             f"{stats['ball_sim_median_s']:.2f} s), each ball against the arm-only runs "
+             "before and after it", f"{stats['ball_wall_median_s']:.2f} s",
+             f"{stats['cost_ratio_median']:.2f}x (p90 {stats['cost_ratio_p90']:.2f}x, "
+             f"max {stats['cost_ratio_max']:.2f}x)", f"<= {COST_TARGET:.0f}x: {met}"),
+            ("per-ball wall time against the median of all the arm-only runs", "",
+             f"{stats['cost_ratio_global_median']:.2f}x (max "
+             f"{stats['cost_ratio_global_max']:.2f}x)", "")]
     return rows, stats
 
 
@@ -358,12 +418,14 @@ def main() -> None:
         _CLAMP["clamp"] = args.clamp
 
     # Both baselines are sampled before and after the balls (the median of all samples), so
-    # that a load that changes during the run weighs on them as on the balls.
+    # that a load that changes during the run weighs on them as on the balls; the arm-only
+    # diagram also runs between every two balls (the per-ball target's pairs).
     ik_samples, rt_samples = full_ik_solve_s(args.scenario), arm_real_time_factor()
     full_solves: list[int] = []
     attempts: list[tuple[float, str]] = []
     times: list[float] = []
-    _, done = rally_inline(args.scenario, args.count, full_solves, attempts, times)
+    clock = ArmClock()
+    _, done = rally_inline(args.scenario, args.count, full_solves, attempts, times, clock)
     ik_samples += full_ik_solve_s(args.scenario)
     rt_samples += arm_real_time_factor()
     t_ik, rt_arm = statistics.median(ik_samples), statistics.median(rt_samples)
@@ -374,7 +436,7 @@ def main() -> None:
     rows_a += rows_att
     rows_fail, lat["failures"] = failure_rows(attempts, times)
     rows_a += rows_fail
-    rows_b, cost = cost_rows(done, rt_arm)
+    rows_b, cost = cost_rows(done, rt_arm, clock.samples)
     rows_c, runs = [], []
     if not args.skip_throughput:
         kinds = [(1, "local"), (2, "local")] + ([] if args.skip_ray else [(2, "ray")])
