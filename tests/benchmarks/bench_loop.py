@@ -55,6 +55,8 @@ _PARTS = (
     (strike_system.StrikeSystem, "_calc_reference", "strike system: reference output", False),
     (interval.IntervalBall, "advance", "ball: the periods between two stops (IntervalBall)",
      False),
+    (interval.IntervalBall, "_apply", "  of which the periods on the Python path (not cleared "
+     "in one compiled run)", True),
     (ball_system.BallSystem, "_update", "ball: update (with the paddle's ports)", False),
     (ball_system.PaddleSelector, "_calc_pose", "  of which the paddle selector's pose", True),
     (ball_system.PaddleSelector, "_calc_velocity", "  of which the paddle selector's velocity",
