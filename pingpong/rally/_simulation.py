@@ -14,6 +14,13 @@ advanced from one camera capture to the next (either robot's). After each stop t
 reads the new ball events; at a contact, the other robot starts tracking the next ball
 (`StrikeSystem.next_ball`, with its next landing target by its aim): the return is its
 incoming ball in the same simulation, with the spin the contact gave it.
+
+Without Meshcat the strike systems are not in the diagram (``captures="external"``, as in
+`pingpong.evaluation.StrikeSimulation`): at each stop the loop gives each its capture of the
+ball's state there (the far one's mirrored into F), which is what its per-step event would read,
+and fills its reference's playback. The ball stays in the diagram (it acts on neither robot,
+but both paddles act on it). With Meshcat the strike systems' per-step events take the
+captures (the same results).
 """
 
 from __future__ import annotations
@@ -22,6 +29,7 @@ import dataclasses
 import logging
 import math
 import time
+from typing import Literal
 
 import numpy as np
 from pydrake.geometry import Meshcat, MeshcatVisualizer, MeshcatVisualizerParams, Role
@@ -65,18 +73,24 @@ class RallySimulation:
         scenario: The scenario (the near robot's; the far one's by `opponent_scenario`).
         models: The strike models of the near and the far robot.
         meshcat: If given, every rally is recorded there (export with ``StaticHtml()``).
+        captures: Who takes the camera's captures (`pingpong.strike.StrikeSystem`): the
+            strike systems' per-step events in the diagram, or the loop at its stops (the
+            same results); None: per-step only with ``meshcat``.
     """
 
     def __init__(self, scenario: Scenario, models: tuple[StyleAdaptiveDMP, StyleAdaptiveDMP],
-                 meshcat: Meshcat | None = None) -> None:
+                 meshcat: Meshcat | None = None,
+                 captures: Literal["per_step", "external"] | None = None) -> None:
         self.scenario = scenario
         self.scenarios = (scenario, opponent_scenario(scenario))
         self.meshcat = meshcat
         dt = scenario.simulation.time_step
         builder = DiagramBuilder()
+        if captures is None:
+            captures = "per_step" if meshcat is not None else "external"
         self.players: tuple[Player, Player] = (
-            add_player(builder, self.scenarios[0], models[0]),
-            add_player(builder, self.scenarios[1], models[1], FAR_PREFIX))
+            add_player(builder, self.scenarios[0], models[0], captures=captures),
+            add_player(builder, self.scenarios[1], models[1], FAR_PREFIX, captures=captures))
         near, far = self.players
         drawn = near.scene.scene_graph if meshcat is not None else None  # (see StrikeSimulation)
         self.ball = builder.AddNamedSystem("ball", BallSystem(
@@ -84,11 +98,13 @@ class RallySimulation:
         connect_paddle(builder, near.scene.plant, self.ball, near.scene.paddle.index(), drawn)
         connect_paddle(builder, far.scene.plant, self.ball, far.scene.paddle.index(),
                        paddle=1, X_WF=X_WF)
-        builder.Connect(self.ball.GetOutputPort("ball_state"),
-                        near.strike.GetInputPort("ball_state"))
-        mirror = builder.AddNamedSystem("ball_in_far_frame", MatrixGain(_MIRROR))
-        builder.Connect(self.ball.GetOutputPort("ball_state"), mirror.get_input_port())
-        builder.Connect(mirror.get_output_port(), far.strike.GetInputPort("ball_state"))
+        self._external = captures == "external"
+        if not self._external:
+            builder.Connect(self.ball.GetOutputPort("ball_state"),
+                            near.strike.GetInputPort("ball_state"))
+            mirror = builder.AddNamedSystem("ball_in_far_frame", MatrixGain(_MIRROR))
+            builder.Connect(self.ball.GetOutputPort("ball_state"), mirror.get_input_port())
+            builder.Connect(mirror.get_output_port(), far.strike.GetInputPort("ball_state"))
         self._ball_log = LogVectorOutput(self.ball.GetOutputPort("ball_state"), builder,
                                          10 * dt)
         self._visualizers = [] if meshcat is None else self._add_visualizers(builder, meshcat)
@@ -136,6 +152,8 @@ class RallySimulation:
         t_max = self.scenario.rally.seconds_per_hit * (referee.max_hits + 1) + 1.0
         ball_context = self.ball.GetMyContextFromRoot(context)
         while referee.ended is None:
+            if self._external:
+                self._capture(ball_context)
             t_stop = min(min(p.strike.next_capture_time(self._strike_context(p))
                              for p in self.players), t_max)
             self.simulator.AdvanceTo(t_stop)
@@ -164,7 +182,17 @@ class RallySimulation:
         return result
 
     def _strike_context(self, player: Player) -> Context:
-        return player.strike.GetMyMutableContextFromRoot(self.simulator.get_mutable_context())
+        return player.strike_context(self.simulator.get_mutable_context())
+
+    def _capture(self, ball_context: Context) -> None:
+        """Each strike system's step at this stop, on the ball's state now; its playback."""
+        root = self.simulator.get_mutable_context()
+        x_W = self.ball.get_ball_state(ball_context)
+        for side, player in enumerate(self.players):
+            strike_context = player.strike_context(root)
+            x = x_W if side == NEAR else _MIRROR @ x_W  # (what the far port's gain gives)
+            player.strike.capture(strike_context, x[0:3])
+            player.playback.fill(root, strike_context)
 
     def _reset(self, x0: np.ndarray, seed: int, rngs: list[np.random.Generator]) -> Context:
         """The root context at time 0: defaults, both robots ready and at rest, the serve."""
