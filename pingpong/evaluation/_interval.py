@@ -18,6 +18,7 @@ steps that end at a capture included.
 
 from __future__ import annotations
 
+import dataclasses
 from typing import Protocol
 
 import numba
@@ -30,7 +31,7 @@ from pydrake.systems.framework import Context
 from pydrake.systems.primitives import VectorLogSink
 
 from pingpong.ball import BallEvent, BallParams, BallPeriod, free_flight_kernel
-from pingpong.robot import clear_kernel, paddle_bound, paddle_clear
+from pingpong.robot import PaddleBound, clear_kernel, paddle_bound, paddle_clear
 
 __all__ = ["IntervalBall", "StopTest"]
 
@@ -57,18 +58,22 @@ def _quiet_periods(xd: np.ndarray, data: np.ndarray, times: np.ndarray, n: int, 
                    reach: float, center0: np.ndarray, axes_W: np.ndarray,
                    prismatic_q: np.ndarray, prismatic_v: np.ndarray, revolute_q: np.ndarray,
                    revolute_v: np.ndarray, revolute_r: np.ndarray, radius: float,
-                   p_ref: np.ndarray, x_ref: np.ndarray, zero3: np.ndarray, eye3: np.ndarray,
-                   states: np.ndarray) -> tuple[int, np.ndarray]:
+                   p_ref: np.ndarray, x_ref: np.ndarray, toward: int, zero3: np.ndarray,
+                   eye3: np.ndarray, states: np.ndarray) -> tuple[int, np.ndarray]:
     """The periods from sample n on that `IntervalBall._apply` would fly clear of the paddle.
 
     Applies them while the period's step ends at a plant sample before t_stop, the ball
     moves, `clear_kernel` holds, the flight is uneventful and leaves y >= y_pass (the stop
     test passes); records each state before its period in the rows of ``states``. Returns
-    the first sample not applied and the state then.
+    the first sample not applied and the state then. With two paddles (``toward`` 0 or 1,
+    the one the bound is of; -1: one paddle) it stops where the ball would fly toward the
+    other (its velocity along y of W > 0 for paddle 1).
     """
     x = xd.copy()
     start = n
     while n + 1 < times.shape[0] and times[n + 1] < t_stop and x[9] > 0.5:
+        if toward >= 0 and (x[4] > 0.0) != (toward == 1):
+            break
         if not clear_kernel(x[0:3], x[3:6], data[:, n], center0, axes_W, prismatic_q,
                             prismatic_v, revolute_q, revolute_v, revolute_r, radius, period,
                             reach, p_ref, x_ref):
@@ -82,6 +87,35 @@ def _quiet_periods(xd: np.ndarray, data: np.ndarray, times: np.ndarray, n: int, 
     return n, x
 
 
+@dataclasses.dataclass
+class _Paddle:
+    """One robot's paddle as the ball sees it: its plant, body, state log and place in W."""
+
+    plant: MultibodyPlant
+    body: RigidBody
+    log: VectorLogSink
+    X_WF: RigidTransform | None  # the plant's world frame F in W (None: F is W)
+    scratch: Context
+    bound: PaddleBound | None  # (in W)
+
+    def reference(self, x_ref: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(p_WP (3,) [m] in W of the paddle's origin at the plant's state x_ref, x_ref)."""
+        self.plant.SetPositionsAndVelocities(self.scratch, x_ref)
+        p = np.array(self.plant.EvalBodyPoseInWorld(self.scratch, self.body).translation())
+        if self.X_WF is not None:
+            p = self.X_WF.rotation().matrix() @ p + self.X_WF.translation()
+        return p, x_ref
+
+    def reading(self, x_plant: np.ndarray) -> tuple[RigidTransform, SpatialVelocity]:
+        """X_WP and V_WP at the plant's state x_plant (what `PaddleSelector` gives)."""
+        self.plant.SetPositionsAndVelocities(self.scratch, x_plant)
+        X_FP = self.plant.EvalBodyPoseInWorld(self.scratch, self.body)
+        V_FP_F = self.plant.EvalBodySpatialVelocityInWorld(self.scratch, self.body)
+        if self.X_WF is None:
+            return X_FP, V_FP_F
+        return self.X_WF @ X_FP, V_FP_F.Rotate(self.X_WF.rotation())
+
+
 class IntervalBall:
     """One ball advanced after each of the simulator's intervals (see the module docstring).
 
@@ -91,14 +125,20 @@ class IntervalBall:
         params: Ball coefficients.
         time_step: The plant's step [s] (the ball's period).
         state_log: The logger of the plant's state [q, v], sampled every plant step.
+        second: A second robot's paddle (a rally): its plant (built in its own frame F), paddle
+            body, state log (sampled at the same steps) and X_WF. The ball flies toward it
+            while its velocity along y of W is > 0 (`pingpong.ball.BallSystem`'s choice), and
+            toward the first otherwise.
     """
 
     def __init__(self, plant: MultibodyPlant, paddle: RigidBody, params: BallParams,
-                 time_step: float, state_log: VectorLogSink) -> None:
+                 time_step: float, state_log: VectorLogSink,
+                 second: tuple[MultibodyPlant, RigidBody, VectorLogSink, RigidTransform]
+                 | None = None) -> None:
         self.period = BallPeriod(params, time_step)
-        self._plant, self._paddle, self._log = plant, paddle, state_log
-        self._scratch = plant.CreateDefaultContext()
-        self._bound = paddle_bound(plant, paddle)
+        self._paddles = [_new_paddle(plant, paddle, state_log, None)]
+        if second is not None:
+            self._paddles.append(_new_paddle(*second))
         self._reach = float(params.radius + params.paddle_radius)  # m
         self.reset(np.zeros(9))
 
@@ -128,82 +168,80 @@ class IntervalBall:
         Call after the simulator reached t_stop. Returns whether the run ended (at `t_end`,
         for `reason`), in which case the simulator ran past the end by at most this interval.
         """
-        log = self._log.FindLog(root)
-        times = log.sample_times()
-        data = log.data() if times.size > self._n else None
-        reference = self._reference(data)
-        self._quiet(times, data, t_stop, stop, reference)
+        logs = [paddle.log.FindLog(root) for paddle in self._paddles]
+        times = logs[0].sample_times()
+        data = [log.data() for log in logs] if times.size > self._n else None
+        references = [None] * len(self._paddles) if data is None else [
+            None if paddle.bound is None else paddle.reference(d[:, self._n].copy())
+            for paddle, d in zip(self._paddles, data, strict=True)]
+        self._quiet(times, data, t_stop, stop, references)
         ends = [float(t) for t in times[self._n:] if self._t < t < t_stop]
         for tau in (*ends, t_stop):
             while self._n < times.size and times[self._n] < tau:
-                self._apply(float(times[self._n]), data[:, self._n], reference)
+                self._apply(float(times[self._n]), [d[:, self._n] for d in data], references)
             if self._n < times.size and times[self._n] == tau and len(self.states) == self._n:
                 self.states.append(self.state)  # the sample at tau, before its period
             if self._ended(tau, stop):
                 return True
         return False
 
-    def _reference(self, data: np.ndarray | None) -> tuple[np.ndarray, np.ndarray] | None:
-        """The paddle's origin p_WP (3,) [m] at the next sample's plant state, and that state.
+    def _toward(self, v_y: float) -> int:
+        """The paddle the ball flies toward at velocity v_y [m/s] along y of W."""
+        return 1 if v_y > 0.0 and len(self._paddles) > 1 else 0
 
-        (The reference of `paddle_clear`'s tighter bound over this interval; None without a
-        sample to apply or a bound.)
-        """
-        if data is None or self._bound is None:
-            return None
-        x_ref = data[:, self._n].copy()
-        plant, context = self._plant, self._scratch
-        plant.SetPositionsAndVelocities(context, x_ref)
-        return np.array(plant.EvalBodyPoseInWorld(context, self._paddle).translation()), x_ref
-
-    def _quiet(self, times: np.ndarray, data: np.ndarray | None, t_stop: float,
-               stop: StopTest, reference: tuple[np.ndarray, np.ndarray] | None) -> None:
+    def _quiet(self, times: np.ndarray, data: list[np.ndarray] | None, t_stop: float,
+               stop: StopTest, references: list[tuple[np.ndarray, np.ndarray] | None]) -> None:
         """`_quiet_periods` from the next sample, where the stop test allows (the same bits)."""
-        bound, y_pass = self._bound, stop.passed_below(self.events)
+        y_pass = stop.passed_below(self.events)
+        i = self._toward(float(self._xd[4]))
+        paddle, reference = self._paddles[i], references[i]
+        bound = paddle.bound
         if bound is None or y_pass is None or data is None or self._n + 1 >= times.size:
             return
         recorded = len(self.states) - self._n  # (1: sample n's state, at a stop there)
         period = self.period
         states = np.empty((times.size - self._n, 9))
         n, xd = _quiet_periods(
-            self._xd, data, times, self._n, t_stop, y_pass, period.n_sub, period.h,
+            self._xd, data[i], times, self._n, t_stop, y_pass, period.n_sub, period.h,
             period.coefficients, period.time_step, self._reach, bound.center0, bound.axes_W,
             bound.prismatic_q, bound.prismatic_v, bound.revolute_q, bound.revolute_v,
-            bound.revolute_r, bound.radius, *reference, _ZERO3, _EYE3, states)
+            bound.revolute_r, bound.radius, *reference, i if len(self._paddles) > 1 else -1,
+            _ZERO3, _EYE3, states)
         if n > self._n:
             self.states.extend(states[recorded:n - self._n])
             self._n, self._xd, self._t = n, xd, float(times[n])
 
-    def _apply(self, t: float, x_plant: np.ndarray,
-               reference: tuple[np.ndarray, np.ndarray] | None) -> None:
-        """The period from plant sample t [s] with the plant's state x_plant [q, v] there.
+    def _apply(self, t: float, x_plants: list[np.ndarray],
+               references: list[tuple[np.ndarray, np.ndarray] | None]) -> None:
+        """The period from plant sample t [s] with the plants' states x_plants [q, v] there.
 
-        A moving ball the paddle cannot reach in the period (`pingpong.robot.paddle_clear`)
-        is flown without the paddle's pose: `BallPeriod.free_flight` gives the same bits
-        then (the paddle's tests only decide whether it may touch). Otherwise, or where
-        that flight is not uneventful, the period is `BallPeriod.step` on the paddle's
-        pose and velocity from the plant's kinematics (computed when first asked for).
+        A moving ball the paddle it flies toward cannot reach in the period
+        (`pingpong.robot.paddle_clear`) is flown without the paddle's pose:
+        `BallPeriod.free_flight` gives the same bits then (the paddle's tests only decide
+        whether it may touch). Otherwise, or where that flight is not uneventful, the period
+        is `BallPeriod.step` on the paddle's pose and velocity from the plant's kinematics
+        (computed when first asked for).
         """
         if len(self.states) == self._n:
             self.states.append(self.state)
         self._n += 1
         xd = self._xd
-        if (xd[9] > 0.5 and self._bound is not None
-                and paddle_clear(self._bound, xd, x_plant, self.period.time_step, self._reach,
-                                 reference)):
+        i = self._toward(float(xd[4]))
+        bound = self._paddles[i].bound
+        if (xd[9] > 0.5 and bound is not None
+                and paddle_clear(bound, xd, x_plants[i], self.period.time_step, self._reach,
+                                 references[i])):
             x_next = self.period.free_flight(xd, _NO_PADDLE)
             if x_next.shape[0]:
                 self._xd = x_next
                 return
-        reading = []
+        readings: dict[int, tuple[RigidTransform, SpatialVelocity]] = {}
 
         def paddle(v_y: float) -> tuple[RigidTransform, SpatialVelocity]:
-            if not reading:
-                plant, context = self._plant, self._scratch
-                plant.SetPositionsAndVelocities(context, x_plant)
-                reading.extend((plant.EvalBodyPoseInWorld(context, self._paddle),
-                                plant.EvalBodySpatialVelocityInWorld(context, self._paddle)))
-            return reading[0], reading[1]
+            k = self._toward(v_y)
+            if k not in readings:
+                readings[k] = self._paddles[k].reading(x_plants[k])
+            return readings[k]
 
         self._xd, events = self.period.step(xd, t, paddle)
         self.events.extend(events)
@@ -215,3 +253,12 @@ class IntervalBall:
             return False
         self.t_end, self.reason = t, reason
         return True
+
+
+def _new_paddle(plant: MultibodyPlant, body: RigidBody, log: VectorLogSink,
+                X_WF: RigidTransform | None) -> _Paddle:
+    """A `_Paddle` with its scratch context and its bound expressed in W."""
+    bound = paddle_bound(plant, body)
+    if bound is not None and X_WF is not None:
+        bound = bound.placed(X_WF.rotation().matrix(), X_WF.translation())
+    return _Paddle(plant, body, log, X_WF, plant.CreateDefaultContext(), bound)

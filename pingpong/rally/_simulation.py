@@ -15,12 +15,14 @@ reads the new ball events; at a contact, the other robot starts tracking the nex
 (`StrikeSystem.next_ball`, with its next landing target by its aim): the return is its
 incoming ball in the same simulation, with the spin the contact gave it.
 
-Without Meshcat the strike systems are not in the diagram (``captures="external"``, as in
-`pingpong.evaluation.StrikeSimulation`): at each stop the loop gives each its capture of the
-ball's state there (the far one's mirrored into F), which is what its per-step event would read,
-and fills its reference's playback. The ball stays in the diagram (it acts on neither robot,
-but both paddles act on it). With Meshcat the strike systems' per-step events take the
-captures (the same results).
+Without Meshcat the robots run alone from one stop to the next, as in
+`pingpong.evaluation.StrikeSimulation`: the ball acts on neither robot, and their references
+change only at the stops. The strike systems sit beside the diagram (``captures="external"``);
+at each stop the loop gives each its capture of the ball's state there (the far one's mirrored
+into F) and fills its reference's playback; an `pingpong.evaluation.IntervalBall` with both
+paddles then applies the ball's periods on the two plants' logged states. With Meshcat (which
+draws the ball) the `BallSystem` is in the diagram and the per-step events take the captures:
+the same results, bit for bit (tests/test_rally_interval.py).
 """
 
 from __future__ import annotations
@@ -29,7 +31,6 @@ import dataclasses
 import logging
 import math
 import time
-from typing import Literal
 
 import numpy as np
 from pydrake.geometry import Meshcat, MeshcatVisualizer, MeshcatVisualizerParams, Role
@@ -40,7 +41,7 @@ from pydrake.systems.primitives import LogVectorOutput, MatrixGain
 
 import pingpong.ball as ballmod
 from pingpong.ball import BallSystem, connect_paddle
-from pingpong.evaluation import Player, add_player, ball_seed
+from pingpong.evaluation import IntervalBall, Player, add_player, ball_seed
 from pingpong.scenario import Scenario
 from pingpong.strike import aim_against
 from sadmp import StyleAdaptiveDMP
@@ -57,6 +58,20 @@ X_WF = RigidTransform(RotationMatrix.MakeZRotation(math.pi))
 FAR_PREFIX = "far_"
 _MIRROR = np.diag([-1.0, -1.0, 1.0] * 3)  # a ball state [p, v, w] of W in F (and back)
 _AIM_STREAM = 11  # the aim's draws: numpy.random.default_rng([rally seed, _AIM_STREAM, side])
+_BALL_LOG_STEPS = 10  # the ball's track: one sample every this many plant steps
+
+
+class _NoEnd:
+    """A rally's `pingpong.evaluation.StopTest`: the ball never ends it (the referee does)."""
+
+    def __call__(self, t: float, events: list[ballmod.BallEvent], x_ball: np.ndarray) -> None:
+        return None
+
+    def passed_below(self, events: list[ballmod.BallEvent]) -> float:
+        return -math.inf
+
+
+_NO_END = _NoEnd()
 
 
 def opponent_scenario(scenario: Scenario) -> Scenario:
@@ -73,40 +88,52 @@ class RallySimulation:
         scenario: The scenario (the near robot's; the far one's by `opponent_scenario`).
         models: The strike models of the near and the far robot.
         meshcat: If given, every rally is recorded there (export with ``StaticHtml()``).
-        captures: Who takes the camera's captures (`pingpong.strike.StrikeSystem`): the
-            strike systems' per-step events in the diagram, or the loop at its stops (the
-            same results); None: per-step only with ``meshcat``.
+        ball_in_diagram: True: the ball is a `BallSystem` in the diagram and the strike
+            systems' per-step events take the captures; False: the robots run alone from one
+            capture to the next (the strike systems beside the diagram, the loop taking
+            their captures) and an `pingpong.evaluation.IntervalBall` with both paddles
+            advances the ball after each interval (the same results, bit for bit); None:
+            True only with ``meshcat`` (which draws the ball).
     """
 
     def __init__(self, scenario: Scenario, models: tuple[StyleAdaptiveDMP, StyleAdaptiveDMP],
-                 meshcat: Meshcat | None = None,
-                 captures: Literal["per_step", "external"] | None = None) -> None:
+                 meshcat: Meshcat | None = None, ball_in_diagram: bool | None = None) -> None:
         self.scenario = scenario
         self.scenarios = (scenario, opponent_scenario(scenario))
         self.meshcat = meshcat
         dt = scenario.simulation.time_step
         builder = DiagramBuilder()
-        if captures is None:
-            captures = "per_step" if meshcat is not None else "external"
+        in_diagram = meshcat is not None if ball_in_diagram is None else ball_in_diagram
+        captures = "per_step" if in_diagram else "external"
         self.players: tuple[Player, Player] = (
             add_player(builder, self.scenarios[0], models[0], captures=captures),
             add_player(builder, self.scenarios[1], models[1], FAR_PREFIX, captures=captures))
         near, far = self.players
-        drawn = near.scene.scene_graph if meshcat is not None else None  # (see StrikeSimulation)
-        self.ball = builder.AddNamedSystem("ball", BallSystem(
-            np.zeros(9), scenario.ball, dt, drawn, n_paddles=2))
-        connect_paddle(builder, near.scene.plant, self.ball, near.scene.paddle.index(), drawn)
-        connect_paddle(builder, far.scene.plant, self.ball, far.scene.paddle.index(),
-                       paddle=1, X_WF=X_WF)
-        self._external = captures == "external"
-        if not self._external:
+        self.ball, self.interval, self._ball_log = None, None, None
+        if in_diagram:
+            drawn = near.scene.scene_graph if meshcat is not None else None
+            self.ball = builder.AddNamedSystem("ball", BallSystem(
+                np.zeros(9), scenario.ball, dt, drawn, n_paddles=2))
+            connect_paddle(builder, near.scene.plant, self.ball, near.scene.paddle.index(),
+                           drawn)
+            connect_paddle(builder, far.scene.plant, self.ball, far.scene.paddle.index(),
+                           paddle=1, X_WF=X_WF)
             builder.Connect(self.ball.GetOutputPort("ball_state"),
                             near.strike.GetInputPort("ball_state"))
             mirror = builder.AddNamedSystem("ball_in_far_frame", MatrixGain(_MIRROR))
             builder.Connect(self.ball.GetOutputPort("ball_state"), mirror.get_input_port())
             builder.Connect(mirror.get_output_port(), far.strike.GetInputPort("ball_state"))
-        self._ball_log = LogVectorOutput(self.ball.GetOutputPort("ball_state"), builder,
-                                         10 * dt)
+            self._ball_log = LogVectorOutput(self.ball.GetOutputPort("ball_state"), builder,
+                                             _BALL_LOG_STEPS * dt)
+            self._logs = [self._ball_log]
+        else:
+            logs = [LogVectorOutput(p.scene.plant.get_state_output_port(), builder, dt)
+                    for p in self.players]
+            self._logs = logs  # (the plants' states: the interval ball's paddles)
+            self.interval = IntervalBall(near.scene.plant, near.scene.paddle, scenario.ball,
+                                         dt, logs[0],
+                                         second=(far.scene.plant, far.scene.paddle, logs[1],
+                                                 X_WF))
         self._visualizers = [] if meshcat is None else self._add_visualizers(builder, meshcat)
         self._far_log = None if meshcat is None else LogVectorOutput(
             far.scene.plant.get_state_output_port(), builder, 1 / 60)
@@ -150,14 +177,18 @@ class RallySimulation:
             self._far_log.FindMutableLog(context).Clear()
         self.simulator.Initialize()
         t_max = self.scenario.rally.seconds_per_hit * (referee.max_hits + 1) + 1.0
-        ball_context = self.ball.GetMyContextFromRoot(context)
+        interval = self.interval
+        if interval is not None:
+            interval.start(_NO_END)
         while referee.ended is None:
-            if self._external:
-                self._capture(ball_context)
+            if interval is not None:
+                self._capture(interval.state)
             t_stop = min(min(p.strike.next_capture_time(self._strike_context(p))
                              for p in self.players), t_max)
             self.simulator.AdvanceTo(t_stop)
-            for hit in referee.update(self.ball.get_events(ball_context)):
+            if interval is not None:
+                interval.advance(context, t_stop, _NO_END)
+            for hit in referee.update(self._events()):
                 self._on_hit(hit, rngs)
             if context.get_time() >= t_max - 1e-9:
                 referee.stop("timeout")
@@ -168,14 +199,13 @@ class RallySimulation:
             add_far_frames(near_vis.get_mutable_recording(), far.plant, far.scene_graph,
                            self._far_log, context)
             near_vis.PublishRecording()
-        log = self._ball_log.FindLog(context)
+        t_log, p_log = self._ball_track()
         receiver = self.players[referee.receiver]
         record = receiver.strike.record(self._strike_context(receiver))
         referee.detail = (f"{SIDES[referee.receiver]} robot: {record.n_plans} plans"
                           + (f", last attempt: {record.reason}" if record.reason else ""))
         result = RallyResult.from_referee(rally_id, referee, time.perf_counter() - wall0,
-                                          context.get_time(), log.sample_times(),
-                                          log.data().T[:, 0:3])
+                                          context.get_time(), t_log, p_log)
         _LOG.info("rally %s: %d returns, ended by %s (%s; %s), %.1f s simulated, %.1f s wall",
                   rally_id, result.hits, result.ended_by, result.end_reason, result.end_detail,
                   result.simulated_time_s, result.wall_time_s)
@@ -184,10 +214,24 @@ class RallySimulation:
     def _strike_context(self, player: Player) -> Context:
         return player.strike_context(self.simulator.get_mutable_context())
 
-    def _capture(self, ball_context: Context) -> None:
-        """Each strike system's step at this stop, on the ball's state now; its playback."""
+    def _events(self) -> list[ballmod.BallEvent]:
+        """The ball's events so far."""
+        if self.interval is not None:
+            return self.interval.events
+        return self.ball.get_events(self.ball.GetMyContextFromRoot(self.simulator.get_context()))
+
+    def _ball_track(self) -> tuple[np.ndarray, np.ndarray]:
+        """The ball's times (T,) [s] and positions (T, 3) [m] in W, every 10 plant steps."""
+        if self.interval is None:
+            log = self._ball_log.FindLog(self.simulator.get_context())
+            return log.sample_times(), log.data().T[:, 0:3]
+        states = np.array(self.interval.states)[::_BALL_LOG_STEPS]
+        period = _BALL_LOG_STEPS * self.scenario.simulation.time_step
+        return np.arange(states.shape[0]) * period, states[:, 0:3]
+
+    def _capture(self, x_W: np.ndarray) -> None:
+        """Each strike system's step at this stop on the ball's state x_W (9,); its playback."""
         root = self.simulator.get_mutable_context()
-        x_W = self.ball.get_ball_state(ball_context)
         for side, player in enumerate(self.players):
             strike_context = player.strike_context(root)
             x = x_W if side == NEAR else _MIRROR @ x_W  # (what the far port's gain gives)
@@ -199,11 +243,15 @@ class RallySimulation:
         context = self.simulator.get_mutable_context()
         self.diagram.SetDefaultContext(context)
         context.SetTime(0.0)
-        self._ball_log.FindMutableLog(context).Clear()
+        for log in self._logs:
+            log.FindMutableLog(context).Clear()
         for side, player in enumerate(self.players):
             player.reset(context, ball_seed(seed, side),
                          self._target(side, rngs[side]) if side == NEAR else None)
-        self.ball.set_ball_state(self.ball.GetMyMutableContextFromRoot(context), x0)
+        if self.interval is not None:
+            self.interval.reset(x0)
+        else:
+            self.ball.set_ball_state(self.ball.GetMyMutableContextFromRoot(context), x0)
         return context
 
     def _on_hit(self, hit: Hit, rngs: list[np.random.Generator]) -> None:

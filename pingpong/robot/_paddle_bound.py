@@ -57,6 +57,16 @@ class PaddleBound:
     revolute_r: np.ndarray
     radius: float
 
+    def placed(self, R_WF: np.ndarray, p_WF: np.ndarray) -> PaddleBound:
+        """The bound of the same plant placed at X_WF = (R_WF (3, 3), p_WF (3,) [m]) in W.
+
+        (Its centre and axes expressed in W; a rigid motion keeps the lengths.)
+        """
+        R = np.asarray(R_WF, float)
+        return dataclasses.replace(
+            self, center0=R @ self.center0 + np.asarray(p_WF, float),
+            axes_W=np.ascontiguousarray((R @ self.axes_W.T).T).reshape(-1, 3))
+
 
 def _chain(plant: MultibodyPlant, body: RigidBody) -> list:
     """The joints from the world to ``body``, world first."""

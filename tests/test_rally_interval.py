@@ -1,5 +1,6 @@
-"""A rally whose strike systems sit beside the diagram (the loop takes their captures) gives the
-results of one whose per-step events take them, bit for bit."""
+"""A rally whose robots run alone between the stops (the strike systems beside the diagram, the
+ball an `IntervalBall` with both paddles) gives the results of the diagram with the
+`BallSystem` and the strike systems' per-step events in it, bit for bit."""
 
 from __future__ import annotations
 
@@ -14,17 +15,17 @@ from pingpong.scenario import REPO_ROOT, load_scenario
 _SERVES = REPO_ROOT / "scenarios" / "data" / "serves.json"
 
 
-def test_external_captures_give_the_per_step_rally(strike_model) -> None:
+def test_the_interval_rally_gives_the_diagram_rally(strike_model) -> None:
     scenario = load_scenario("rally")
     scenario = dataclasses.replace(scenario, rally=dataclasses.replace(scenario.rally,
                                                                        max_hits=3))
     serve = json.loads(_SERVES.read_text())[0]
     runs = {}
-    for captures in ("per_step", "external"):
-        sim = RallySimulation(scenario, (strike_model, strike_model), captures=captures)
-        assert (sim.players[0].own_context is None) == (captures == "per_step")
-        runs[captures] = sim.run(str(serve["id"]), serve, 7)
-    a, b = runs["per_step"], runs["external"]
+    for in_diagram in (True, False):
+        sim = RallySimulation(scenario, (strike_model, strike_model), ball_in_diagram=in_diagram)
+        assert (sim.players[0].own_context is None) == in_diagram == (sim.interval is None)
+        runs[in_diagram] = sim.run(str(serve["id"]), serve, 7)
+    a, b = runs[True], runs[False]
     assert len(a.contacts) >= 3  # both robots struck (the contacts are compared)
     assert a.t_log.tobytes() == b.t_log.tobytes()
     assert a.p_WB_log.tobytes() == b.p_WB_log.tobytes()
