@@ -8,7 +8,10 @@ between: `pingpong.ball.BallPeriod.step`, what `pingpong.ball.BallSystem` does, 
 pose and spatial velocity at each step's start, which come from the plant's logged state
 through the plant's own kinematics (the values `pingpong.ball.PaddleSelector` reads). At each
 step's end it asks where the simulator's monitor would have stopped. The results are those
-of the diagram with the ball in it, bit for bit (tests/test_interval_ball.py).
+of the diagram with the ball in it, bit for bit (tests/test_interval_ball.py). A rally's two
+robots (`pingpong.rally.RallySimulation`) are the same: the ball acts on neither, and it
+flies toward one paddle at a time, chosen by its velocity along y as `BallSystem` chooses
+(tests/test_rally_interval.py).
 
 Drake's order, kept here: the updates due at a step's start (the ball's and the camera's
 capture) read the state as it was at that time; a logger's sample at t_n holds the state
