@@ -22,6 +22,7 @@ steps that end at a capture included.
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Callable
 from typing import Protocol
 
 import numba
@@ -39,6 +40,8 @@ from pingpong.robot import PaddleBound, clear_kernel, paddle_bound, paddle_clear
 __all__ = ["IntervalBall", "StopTest"]
 
 _NO_PADDLE = lambda v_y: None  # noqa: E731  (a `PaddleReader` of no paddle)
+#: Paddle i's (p_ref (3,) [m] in W, x_ref [q, v]) for `paddle_clear` in an interval, or None.
+Reference = Callable[[int], tuple[np.ndarray, np.ndarray] | None]
 _ZERO3 = np.zeros(3)
 _EYE3 = np.eye(3)
 
@@ -174,31 +177,45 @@ class IntervalBall:
         logs = [paddle.log.FindLog(root) for paddle in self._paddles]
         times = logs[0].sample_times()
         data = [log.data() for log in logs] if times.size > self._n else None
-        references = [None] * len(self._paddles) if data is None else [
-            None if paddle.bound is None else paddle.reference(d[:, self._n].copy())
-            for paddle, d in zip(self._paddles, data, strict=True)]
-        self._quiet(times, data, t_stop, stop, references)
+        reference = self._references(data)
+        self._quiet(times, data, t_stop, stop, reference)
         ends = [float(t) for t in times[self._n:] if self._t < t < t_stop]
         for tau in (*ends, t_stop):
             while self._n < times.size and times[self._n] < tau:
-                self._apply(float(times[self._n]), [d[:, self._n] for d in data], references)
+                self._apply(float(times[self._n]), [d[:, self._n] for d in data], reference)
             if self._n < times.size and times[self._n] == tau and len(self.states) == self._n:
                 self.states.append(self.state)  # the sample at tau, before its period
             if self._ended(tau, stop):
                 return True
         return False
 
+    def _references(self, data: list[np.ndarray] | None) -> Reference:
+        """Paddle i's reference for this interval, computed when first asked for.
+
+        (`_Paddle.reference` at the next sample's plant state; None without a sample or a
+        bound.)
+        """
+        n, cache = self._n, {}
+
+        def reference(i: int) -> tuple[np.ndarray, np.ndarray] | None:
+            if i not in cache:
+                paddle = self._paddles[i]
+                cache[i] = (None if data is None or paddle.bound is None
+                            else paddle.reference(data[i][:, n].copy()))
+            return cache[i]
+
+        return reference
+
     def _toward(self, v_y: float) -> int:
         """The paddle the ball flies toward at velocity v_y [m/s] along y of W."""
         return 1 if v_y > 0.0 and len(self._paddles) > 1 else 0
 
     def _quiet(self, times: np.ndarray, data: list[np.ndarray] | None, t_stop: float,
-               stop: StopTest, references: list[tuple[np.ndarray, np.ndarray] | None]) -> None:
+               stop: StopTest, reference: Reference) -> None:
         """`_quiet_periods` from the next sample, where the stop test allows (the same bits)."""
         y_pass = stop.passed_below(self.events)
         i = self._toward(float(self._xd[4]))
-        paddle, reference = self._paddles[i], references[i]
-        bound = paddle.bound
+        bound = self._paddles[i].bound
         if bound is None or y_pass is None or data is None or self._n + 1 >= times.size:
             return
         recorded = len(self.states) - self._n  # (1: sample n's state, at a stop there)
@@ -208,14 +225,13 @@ class IntervalBall:
             self._xd, data[i], times, self._n, t_stop, y_pass, period.n_sub, period.h,
             period.coefficients, period.time_step, self._reach, bound.center0, bound.axes_W,
             bound.prismatic_q, bound.prismatic_v, bound.revolute_q, bound.revolute_v,
-            bound.revolute_r, bound.radius, *reference, i if len(self._paddles) > 1 else -1,
+            bound.revolute_r, bound.radius, *reference(i), i if len(self._paddles) > 1 else -1,
             _ZERO3, _EYE3, states)
         if n > self._n:
             self.states.extend(states[recorded:n - self._n])
             self._n, self._xd, self._t = n, xd, float(times[n])
 
-    def _apply(self, t: float, x_plants: list[np.ndarray],
-               references: list[tuple[np.ndarray, np.ndarray] | None]) -> None:
+    def _apply(self, t: float, x_plants: list[np.ndarray], reference: Reference) -> None:
         """The period from plant sample t [s] with the plants' states x_plants [q, v] there.
 
         A moving ball the paddle it flies toward cannot reach in the period
@@ -233,7 +249,7 @@ class IntervalBall:
         bound = self._paddles[i].bound
         if (xd[9] > 0.5 and bound is not None
                 and paddle_clear(bound, xd, x_plants[i], self.period.time_step, self._reach,
-                                 references[i])):
+                                 reference(i))):
             x_next = self.period.free_flight(xd, _NO_PADDLE)
             if x_next.shape[0]:
                 self._xd = x_next

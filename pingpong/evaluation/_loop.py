@@ -87,6 +87,17 @@ class Player:
         self.own_context.SetTime(root.get_time())
         return self.own_context
 
+    def capture(self, root: Context, p_WB: np.ndarray) -> Context:
+        """The loop's capture at the root's time (``captures="external"``).
+
+        The strike system's step on the true ball position p_WB (3,) [m] in its own world
+        frame, then its playback filled. Returns the strike system's context.
+        """
+        strike_context = self.strike_context(root)
+        self.strike.capture(strike_context, p_WB)
+        self.playback.fill(root, strike_context)
+        return strike_context
+
     @property
     def reference(self) -> OutputPort:
         """The reference the controller follows (before the actuation delay)."""

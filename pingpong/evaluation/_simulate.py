@@ -251,9 +251,7 @@ class StrikeSimulation:
             return
         while context.get_time() < t_final:
             if interval is not None:
-                strike_context = self.player.strike_context(context)  # (its time set)
-                self.strike.capture(strike_context, interval.state[0:3])
-                self.player.playback.fill(context, strike_context)
+                strike_context = self.player.capture(context, interval.state[0:3])
             t_stop = min(self.strike.next_capture_time(strike_context), t_final)
             reason = self.simulator.AdvanceTo(t_stop).reason()
             if interval is None and reason == _TERMINATED:

@@ -233,10 +233,8 @@ class RallySimulation:
         """Each strike system's step at this stop on the ball's state x_W (9,); its playback."""
         root = self.simulator.get_mutable_context()
         for side, player in enumerate(self.players):
-            strike_context = player.strike_context(root)
             x = x_W if side == NEAR else _MIRROR @ x_W  # (what the far port's gain gives)
-            player.strike.capture(strike_context, x[0:3])
-            player.playback.fill(root, strike_context)
+            player.capture(root, x[0:3])
 
     def _reset(self, x0: np.ndarray, seed: int, rngs: list[np.random.Generator]) -> Context:
         """The root context at time 0: defaults, both robots ready and at rest, the serve."""
