@@ -43,6 +43,8 @@ import time
 from pathlib import Path
 
 import numpy as np
+from pydrake.systems.analysis import ResetIntegratorFromFlags, Simulator
+from pydrake.systems.framework import Diagram
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import bench_sadmp  # noqa: E402
@@ -51,6 +53,7 @@ from pingpong.evaluation import balls_for, evaluate, load_strike_model  # noqa: 
 from pingpong.robot import (  # noqa: E402
     PAPER_STRIKING_FACES,
     ArmKinematics,
+    JointTrajectory,
     build_arm_diagram,
     describe_robot,
     forehand_swing_targets,
@@ -110,18 +113,28 @@ def full_ik_solve_s(scenario_name: str, repeats: int = 5) -> list[float]:
     return samples
 
 
-def arm_real_time_factor(repeats: int = 5, duration: float = 2.0) -> list[float]:
-    """Simulated seconds per wall second of the arm-only diagram, ``repeats`` runs."""
-    from pydrake.systems.analysis import ResetIntegratorFromFlags, Simulator
-
+def _swing() -> JointTrajectory:
+    """The arm-only diagram's joint trajectory: a forehand swing, its knots by the IK."""
     kin = ArmKinematics()
     times, p_WP, n_W, face = forehand_swing_targets(0.3, 16)
-    traj = trajectory_ik(kin, times, p_WP, n_W, face)
+    return trajectory_ik(kin, times, p_WP, n_W, face)
+
+
+def _arm_simulator(traj: JointTrajectory) -> tuple[Simulator, Diagram]:
+    """The arm-only diagram (the arm tracking ``traj``, 1 ms step) and its simulator."""
+    built = build_arm_diagram(traj, 1e-3)
+    simulator = Simulator(built.diagram)
+    ResetIntegratorFromFlags(simulator, "explicit_euler", 1e-3)
+    return simulator, built.diagram
+
+
+def arm_real_time_factor(repeats: int = 5, duration: float = 2.0) -> list[float]:
+    """Simulated seconds per wall second of the arm-only diagram, ``repeats`` runs (each on a
+    diagram of its own)."""
+    traj = _swing()
     factors = []
     for _ in range(repeats):
-        built = build_arm_diagram(traj, 1e-3)
-        simulator = Simulator(built.diagram)
-        ResetIntegratorFromFlags(simulator, "explicit_euler", 1e-3)
+        simulator, _ = _arm_simulator(traj)
         simulator.Initialize()
         t0 = time.perf_counter()
         simulator.AdvanceTo(duration)
@@ -138,20 +151,14 @@ class ArmClock:
     """
 
     def __init__(self, duration: float = 2.0) -> None:
-        from pydrake.systems.analysis import ResetIntegratorFromFlags, Simulator
-
-        kin = ArmKinematics()
-        times, p_WP, n_W, face = forehand_swing_targets(0.3, 16)
-        self._built = build_arm_diagram(trajectory_ik(kin, times, p_WP, n_W, face), 1e-3)
-        self._simulator = Simulator(self._built.diagram)
-        ResetIntegratorFromFlags(self._simulator, "explicit_euler", 1e-3)
+        self._simulator, self._diagram = _arm_simulator(_swing())
         self.duration = duration
         self.samples: list[float] = []  # [s wall per s simulated]
 
     def sample(self) -> float:
         """Time one run; append and return its wall time per simulated second."""
         context = self._simulator.get_mutable_context()
-        self._built.diagram.SetDefaultContext(context)
+        self._diagram.SetDefaultContext(context)
         context.SetTime(0.0)
         self._simulator.Initialize()
         t0 = time.perf_counter()
