@@ -111,6 +111,8 @@ def main() -> None:
                         help="the BallSystem in the diagram (StrikeSimulation(ball_in_diagram="
                         "True)), the per-step captures and the monitor")
     args = parser.parse_args()
+    if args.count < 1:
+        parser.error(f"--count: must be an integer >= 1, got {args.count}")
     if args.ball_in_diagram:
         original = simulate.StrikeSimulation.__init__
         simulate.StrikeSimulation.__init__ = (  # type: ignore[method-assign]

@@ -421,6 +421,8 @@ def main() -> None:
     parser.add_argument("--clamp", type=int, default=None,
                         help="ik.dls_clamp_iterations (default: the scenario's, 0)")
     args = parser.parse_args()
+    if args.count < 1:
+        parser.error(f"--count: must be an integer >= 1, got {args.count}")
     if args.clamp is not None:
         _CLAMP["clamp"] = args.clamp
 
