@@ -270,8 +270,8 @@ def unit_rows(n: np.ndarray) -> np.ndarray:
 
 _CHAIN = ("Tuple((float64[:, ::1], float64[::1], float64[:, ::1], float64[:, :, ::1], "
           "float64[:, ::1]))")
-_CLEARANCE = ("Tuple((boolean, float64[::1], int64[::1], int64[::1], float64[:, :, ::1], "
-              "float64[:, ::1], float64[:, ::1], int64[:, ::1]))")
+_CLEARANCE = ("Tuple((boolean, float64[:, :, ::1], float64[:, ::1], int64[::1], int64[::1], "
+              "float64[:, :, ::1], float64[:, ::1], float64[:, ::1], int64[:, ::1]))")
 _KNOTS_SIGNATURE = (
     f"Tuple((int64, int64, float64[::1]))({_CHAIN}, {_CLEARANCE}, float64[:, ::1], int64, "
     "Tuple((float64[:, ::1], float64[:, ::1], float64)), "
@@ -293,7 +293,8 @@ def knots_kernel(chain: tuple, clearance: tuple, q_knots: np.ndarray, k_from: in
 
     Args:
         chain: `pingpong.robot._chain.ArmChain.arrays`.
-        clearance: (has a bound, stance (2,) [m], then `ClearanceBound`'s six arrays).
+        clearance: (has a bound, `ArmKinematics.placements`' two arrays, then
+            `ClearanceBound`'s six arrays).
         q_knots: The knots, shape (K, 7) [rad]; those before k_from are given.
         k_from: The first knot to refine (>= 1).
         targets: (blade centres (K, 3) [m], unit normals (K, 3), the face's sign).
@@ -309,7 +310,7 @@ def knots_kernel(chain: tuple, clearance: tuple, q_knots: np.ndarray, k_from: in
         2 the bound does not show it clear; its refined q (7,) [rad]).
 
     """
-    has_bound, stance, kinds, carriers, R_CG, p_CG, dims, pairs = clearance
+    has_bound, place_R, place_p, kinds, carriers, R_CG, p_CG, dims, pairs = clearance
     check_margin, margin, threshold = checks
     lower, upper = limits[0], limits[1]
     for k in range(k_from, q_knots.shape[0]):
@@ -319,8 +320,8 @@ def knots_kernel(chain: tuple, clearance: tuple, q_knots: np.ndarray, k_from: in
         if not done:
             return k, 1, q
         if not (has_bound and clearance_bound(chain[0], chain[1], chain[2], chain[3], chain[4],
-                                              q, stance, kinds, carriers, R_CG, p_CG, dims,
-                                              pairs) >= threshold + CLEAR_SLACK):
+                                              q, place_R, place_p, kinds, carriers, R_CG,
+                                              p_CG, dims, pairs) >= threshold + CLEAR_SLACK):
             return k, 2, q
         q_knots[k] = q
     return q_knots.shape[0], 0, np.zeros(q_knots.shape[1])

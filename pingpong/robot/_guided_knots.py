@@ -35,8 +35,9 @@ __all__ = ["GuideArrays", "KnotStart", "guided_knots", "refine_knot"]
 # found, often with a joint at its limit, where plain steps stall).
 RETRY_CLAMP_ITERATIONS = 12
 
-_NO_BOUND = (np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64), np.zeros((0, 3, 3)),
-             np.zeros((0, 3)), np.zeros((0, 3)), np.zeros((0, 2), dtype=np.int64))
+_NO_BOUND = (np.zeros((4, 3, 3)), np.zeros((4, 3)), np.zeros(0, dtype=np.int64),
+             np.zeros(0, dtype=np.int64), np.zeros((0, 3, 3)), np.zeros((0, 3)), np.zeros((0, 3)),
+             np.zeros((0, 2), dtype=np.int64))
 
 
 @dataclasses.dataclass(frozen=True)
@@ -110,10 +111,11 @@ def guided_knots(kin: ArmKinematics, p_WP: np.ndarray, n_W: np.ndarray, face: Fa
     q_knots[0] = q_first
     # (Copies: the kernels take writable arrays, and the targets may be read-only views.)
     n_unit = unit_rows(np.array(n_W, dtype=float, order="C").reshape(K, 3))
-    bound = kin.upright_bounds[0]
-    clearance = (bound is not None, kin.stance,
-                 *(_NO_BOUND if bound is None else (bound.kinds, bound.carriers, bound.R_CG,
-                                                    bound.p_CG, bound.dims, bound.pairs)))
+    bound = kin.clearance
+    clearance = (bound is not None,
+                 *(_NO_BOUND if bound is None else (*kin.placements, bound.kinds, bound.carriers,
+                                                    bound.R_CG, bound.p_CG, bound.dims,
+                                                    bound.pairs)))
     n_iter = (opts.dls_max_iterations + 1 if refinement.max_iterations is None
               else refinement.max_iterations)
     args = ((np.array(p_WP, dtype=float, order="C"), n_unit, float(face_normal_sign(face))),

@@ -113,10 +113,15 @@ class ArmKinematics:
                           for f in (0.3, 0.8)])  # (the chain is read at q = 0)
         lo, hi = self.limits.lower, self.limits.upper
         stance = np.array([0.3, -0.2]) if self.layout.base.size else np.zeros(2)
+        samples = [(q, stance, 0.0) for q in (self.posture, lo + 0.3 * (hi - lo),
+                                              lo + 0.8 * (hi - lo))]
+        if self.lean is not None:  # (leaning two thirds of the way: the trunk's placement)
+            samples.append((self.posture, stance, self.lean.lo + 2 / 3 * (self.lean.hi
+                                                                          - self.lean.lo)))
         self.clearance = ClearanceBound.from_scene(
             self.plant, self.scene.scene_graph, self._context, self.chain, self.scene.robot,
-            [(q, stance, self._at(q, stance)) for q in (self.posture, lo + 0.3 * (hi - lo),
-                                                        lo + 0.8 * (hi - lo))])
+            self.lean, [(q, b, angle, self._at(q, b, angle)) for q, b, angle in samples])
+        self._placements: tuple[np.ndarray, np.ndarray] | None = None  # (at first use)
         self.reach = ReachBound.from_chain(self.chain, lo, hi, [self.posture, lo + 0.3 * (hi - lo),
                                                                 lo + 0.8 * (hi - lo)])
         self.blade = BladeClash.from_clearance(self.clearance, self.chain)
@@ -137,9 +142,20 @@ class ArmKinematics:
     lean_angle = property(lambda self: self._lean, doc="The lean the IK scene holds [rad].")
 
     @property
-    def upright_bounds(self) -> tuple[ClearanceBound | None, BladeClash | None]:
-        """The compiled clearance bound and blade test; None each while leaning (upright only)."""
-        return (self.clearance, self.blade) if self._lean == 0.0 else (None, None)
+    def upright_blade(self) -> BladeClash | None:
+        """The compiled blade test; None while leaning (it holds upright only) or without one."""
+        return self.blade if self._lean == 0.0 else None
+
+    @property
+    def placements(self) -> tuple[np.ndarray, np.ndarray] | None:
+        """The clearance bound's placements at the stance and lean the scene holds, or None.
+
+        `ClearanceBound.placements`: rotations (4, 3, 3) and translations (4, 3) [m]; None
+        without a bound. Computed at the first use after `set_stance`.
+        """
+        if self._placements is None and self.clearance is not None:
+            self._placements = self.clearance.placements(self._stance, self._lean)
+        return self._placements
 
     @property
     def mount_offset_W(self) -> np.ndarray:
@@ -153,6 +169,7 @@ class ArmKinematics:
         if lean != 0.0 and self.lean is None:
             raise ValueError(f"lean: the robot has no lean, got {lean} rad")
         self._lean = float(lean)
+        self._placements = None
 
     def _full(self, q: np.ndarray, at_stance: bool = True) -> np.ndarray:
         """The plant positions: the arm's q (7,), the base and lean at the stance (or zero)."""
@@ -244,8 +261,8 @@ class ArmKinematics:
             ``min_distance(q) >= options.min_distance``.
 
         """
-        bound, least = self.upright_bounds[0], self.options.min_distance + CLEAR_SLACK
-        if bound is not None and bound.bound(self.chain, q, self._stance) >= least:
+        bound, least = self.clearance, self.options.min_distance + CLEAR_SLACK
+        if bound is not None and bound.bound(self.chain, q, self.placements) >= least:
             return True
         return self.min_distance(q) >= self.options.min_distance
 
@@ -314,7 +331,7 @@ class ArmKinematics:
                   else (opts.dls_polish * tol, opts.dls_polish * tol_angle))
         checked = opts if tolerances is None else dataclasses.replace(
             opts, position_tolerance=tol, angle_tolerance=tol_angle)
-        excluded = pose_exclusion(self.reach, self.upright_bounds[1], p_WP, n_W,
+        excluded = pose_exclusion(self.reach, self.upright_blade, p_WP, n_W,
                                   face_normal_sign(face), self._stance, checked)
         if excluded is not None:
             raise UnreachablePoseError(knot_index, excluded[0], 0.0, excluded[1])
