@@ -20,7 +20,7 @@ import numpy as np
 
 from pingpong.robot import Face, RobotDescription, SteppingParams, lean_offset
 
-from ._footwork import lean_angle, lean_slack, move_duration, reach_bound
+from ._footwork import lean_interval, lean_slack, lean_within, move_duration, reach_bound
 
 __all__ = ["REASONS", "choice_kernel", "choice_arrays", "stance_kernel", "stepping_limits"]
 
@@ -57,13 +57,31 @@ def choice_arrays(robot: RobotDescription, faces: tuple[Face, ...]
     return comfort, box, limits
 
 
-@numba.njit(f"{_F}({_F}, {_F}, {_F}, {_F}, {_F}, {_F}, {_F}, {_F})", cache=True, nogil=True)
+@numba.njit(f"{_F}({_F}, {_F}, {_F}, {_F}, {_F}, {_F}, {_F}, {_F}[::1], int64)", cache=True,
+            nogil=True)
+def _bound(x0: float, v0: float, T: float, v_max: float, a_max: float, stop: float, end: float,
+           sides: np.ndarray, side: int) -> float:
+    """``reach_bound(x0, v0, T, v_max, a_max, stop, end)``, kept in sides[side] once computed.
+
+    ``sides`` (4,) holds the lower and the upper side's bound and, in sides[2 + side], 1.0
+    once that side's is there.
+    """
+    if sides[2 + side] == 0.0:
+        sides[side] = reach_bound(x0, v0, T, v_max, a_max, stop, end)
+        sides[2 + side] = 1.0
+    return sides[side]
+
+
+@numba.njit(f"{_F}({_F}, {_F}, {_F}, {_F}, {_F}, {_F}, {_F}, {_F}, {_F}[::1])", cache=True,
+            nogil=True)
 def _stance_axis(d: float, x0: float, v0: float, T: float, v_max: float, a_max: float,
-                 lo: float, hi: float) -> float:
+                 lo: float, hi: float, sides: np.ndarray) -> float:
     """One axis of `stance_kernel`: d [m] clipped to what the axis reaches at rest in T [s].
 
     Only what the clip needs: d when the axis reaches it, else the bound on its side of the
     braking point; when the braking point is outside [lo, hi], the whole reach interval.
+    The bounds do not depend on d: ``sides`` (`_bound`) keeps them for the next d of the
+    same axis, start and T (zeros: none yet).
     """
     stop = x0 + v0 * abs(v0) / (2.0 * a_max)  # the braking point (reach_interval's start)
     if not (lo <= stop and stop <= hi):
@@ -71,8 +89,8 @@ def _stance_axis(d: float, x0: float, v0: float, T: float, v_max: float, a_max: 
             stop = lo
         if not (math.isnan(stop) or stop <= hi):
             stop = hi
-        a = reach_bound(x0, v0, T, v_max, a_max, stop, lo)
-        b = reach_bound(x0, v0, T, v_max, a_max, stop, hi)
+        a = _bound(x0, v0, T, v_max, a_max, stop, lo, sides, 0)
+        b = _bound(x0, v0, T, v_max, a_max, stop, hi, sides, 1)
         if not (math.isnan(d) or d >= a):
             d = a
         if not (math.isnan(d) or d <= b):
@@ -81,10 +99,24 @@ def _stance_axis(d: float, x0: float, v0: float, T: float, v_max: float, a_max: 
     if lo <= d and d <= hi and move_duration(x0, v0, d, v_max, a_max) <= T:
         return d
     if d <= stop:
-        bound = reach_bound(x0, v0, T, v_max, a_max, stop, lo)
+        bound = _bound(x0, v0, T, v_max, a_max, stop, lo, sides, 0)
         return bound if bound > d else d  # max(d, bound)
-    bound = reach_bound(x0, v0, T, v_max, a_max, stop, hi)
+    bound = _bound(x0, v0, T, v_max, a_max, stop, hi, sides, 1)
     return bound if bound < d else d  # min(d, bound)
+
+
+@numba.njit(f"UniTuple({_F}, 2)({_F}[:, ::1], {_F}[::1], {_F}, {_F}, {_F}, {_F}[:, ::1])",
+            cache=True, nogil=True)
+def _stance(limits: np.ndarray, base: np.ndarray, T: float, d_x: float, d_y: float,
+            sides: np.ndarray) -> tuple[float, float]:
+    """`stance_kernel`, each axis's bounds kept in its row of ``sides`` (2, 4) (`_stance_axis`)."""
+    if 0.0 > T:
+        T = 0.0
+    s_x = _stance_axis(d_x, base[0], base[2], T, limits[0, 0], limits[0, 1], limits[0, 2],
+                       limits[0, 3], sides[0])
+    s_y = _stance_axis(d_y, base[1], base[3], T, limits[1, 0], limits[1, 1], limits[1, 2],
+                       limits[1, 3], sides[1])
+    return s_x, s_y
 
 
 @numba.njit(f"UniTuple({_F}, 2)({_F}[:, ::1], {_F}[::1], {_F}, {_F}, {_F})", cache=True,
@@ -105,13 +137,7 @@ def stance_kernel(limits: np.ndarray, base: np.ndarray, T: float, d_x: float, d_
         the bisection's resolution (~1e-9 m).
 
     """
-    if 0.0 > T:
-        T = 0.0
-    s_x = _stance_axis(d_x, base[0], base[2], T, limits[0, 0], limits[0, 1], limits[0, 2],
-                       limits[0, 3])
-    s_y = _stance_axis(d_y, base[1], base[3], T, limits[1, 0], limits[1, 1], limits[1, 2],
-                       limits[1, 3])
-    return s_x, s_y
+    return _stance(limits, base, T, d_x, d_y, np.zeros((2, 4)))
 
 
 @numba.njit(f"{_F}({_F}[::1], {_F}[:, ::1])", cache=True, nogil=True)
@@ -200,7 +226,7 @@ def choice_kernel(valid: np.ndarray, t: np.ndarray, X: np.ndarray, n_bounces: np
     reason = 1 if valid.any() else 0
     nearest = -math.inf
     free = t_base_free if t_base_free > t_now else t_now  # max(t_now, t_base_free)
-    r, d = np.empty(3), np.empty(3)
+    r, d, sides = np.empty(3), np.empty(3), np.zeros((2, 4))
     for k in range(t.shape[0]):
         if not valid[k] or n_bounces[k] < need:
             continue
@@ -213,14 +239,19 @@ def choice_kernel(valid: np.ndarray, t: np.ndarray, X: np.ndarray, n_bounces: np
             nearest = -1.0 if -1.0 > nearest else nearest  # max(nearest, -1.0)
             continue
         T_k = t_k - settle - free if stepping else 0.0
+        # (The base's and the lean's reach at T_k hold for every face: computed once.)
+        sides[:] = 0.0
+        lean_lo, lean_hi = (lean_interval(lean, base[4], base[5], T_k)
+                            if stepping and lean[0] > 0.0 else (0.0, 0.0))
         for f in range(comfort.shape[0]):
             s_x, s_y, theta = 0.0, 0.0, 0.0
             if stepping:
                 d_x, d_y = X[k, 0] - comfort[f, 0], X[k, 1] - comfort[f, 1]
-                s_x, s_y = stance_kernel(limits, base, T_k, d_x, d_y)
+                s_x, s_y = _stance(limits, base, T_k, d_x, d_y, sides)
                 if lean[0] > 0.0:
-                    theta = lean_angle(lean, base[4], base[5], T_k, d_x - s_x,
-                                       d_y - s_y - lean_slack(box[1, 1], comfort[f, 1]))
+                    theta = lean_within(lean, d_x - s_x,
+                                        d_y - s_y - lean_slack(box[1, 1], comfort[f, 1]),
+                                        lean_lo, lean_hi)
             if theta != 0.0:
                 o = lean_offset(lean, theta)
                 r[0], r[1], r[2] = X[k, 0] - (s_x + o[0]), X[k, 1] - (s_y + o[1]), X[k, 2] - o[2]

@@ -36,7 +36,8 @@ import numpy as np
 from pingpong.robot import LeanGeometry, SteppingParams, lean_offset
 
 __all__ = ["LEAN_MARGIN", "AxisMotion", "BaseMotion", "axis_motion", "base_state",
-           "gentlest_motion", "lean_angle", "lean_slack", "move_duration", "reach_bound",
+           "gentlest_motion", "lean_angle", "lean_interval", "lean_slack", "lean_within",
+           "move_duration", "reach_bound",
            "reach_interval", "reachable_box", "stance_motion"]
 
 _BISECTIONS = 20  # of the gentlest acceleration: to 1e-6 of a_max
@@ -180,6 +181,28 @@ def reach_interval(x0: float, v0: float, T: float, v_max: float, a_max: float,
                            float(lo), float(hi))
 
 
+@numba.njit("UniTuple(float64, 2)(float64[::1], float64, float64, float64)", cache=True,
+           nogil=True)
+def lean_interval(lean: np.ndarray, theta0: float, theta_dot0: float, T: float
+                  ) -> tuple[float, float]:
+    """The leans [rad] `lean_angle` may take: what the lean reaches at rest in T [s].
+
+    It does not depend on the desired stance: a caller trying several (the faces of
+    `pingpong.strike.choose_strike_point`) computes it once.
+    """
+    return _reach_interval(theta0, theta_dot0, max(T, 0.0), lean[9], lean[10], lean[7],
+                           lean[8])
+
+
+@numba.njit("float64(float64[::1], float64, float64, float64, float64)", cache=True, nogil=True)
+def lean_within(lean: np.ndarray, d_x: float, d_y: float, lo: float, hi: float) -> float:
+    """`lean_angle` of the rest (d_x, d_y) [m], its `lean_interval` [lo, hi] [rad] given."""
+    h = lean[0]
+    forward = d_x * lean[1] + d_y * lean[2]
+    want = math.asin(min(forward / h, 1.0)) if forward > LEAN_DEADBAND else 0.0
+    return min(max(want, lo), hi) + 0.0  # (no -0.0)
+
+
 @numba.njit("float64(float64[::1], float64, float64, float64, float64, float64)", cache=True,
            nogil=True)
 def lean_angle(lean: np.ndarray, theta0: float, theta_dot0: float, T: float, d_x: float,
@@ -195,12 +218,8 @@ def lean_angle(lean: np.ndarray, theta0: float, theta_dot0: float, T: float, d_x
         d_y: The same, y of W [m].
 
     """
-    h = lean[0]
-    forward = d_x * lean[1] + d_y * lean[2]
-    want = math.asin(min(forward / h, 1.0)) if forward > LEAN_DEADBAND else 0.0
-    lo, hi = _reach_interval(theta0, theta_dot0, max(T, 0.0), lean[9], lean[10], lean[7],
-                             lean[8])
-    return min(max(want, lo), hi) + 0.0  # (no -0.0)
+    lo, hi = lean_interval(lean, theta0, theta_dot0, T)
+    return lean_within(lean, d_x, d_y, lo, hi)
 
 
 @dataclasses.dataclass(frozen=True)
