@@ -206,6 +206,39 @@ def test_shoot_events_gives_shoots_bits() -> None:
     assert set(kinds) == {"converged", "not converged", "no event", "singular"}, kinds
 
 
+def test_a_converged_iterate_ends_the_shooting_whatever_its_perturbations() -> None:
+    """The iterate's residual under the tolerance returns it, though its perturbations miss.
+
+    (Before, shoot halved the last step and flew again until the perturbations' residuals were
+    finite: it moved off a converged iterate. The kernel no longer flies them then.)
+    """
+    calls = []
+
+    def residuals(V: np.ndarray) -> np.ndarray:
+        calls.append(V.copy())
+        out = np.full((len(V), 3), np.nan)
+        out[0] = 1e-9 * (V[0] - [1.0, 2.0, 3.0])  # (converged anywhere near)
+        return out
+
+    result = shoot(residuals, np.array([1.0, 2.0, 3.0]), ShootingOptions(tolerance=1e-6))
+    assert result.converged and result.iterations == 1 and len(calls) == 1
+    np.testing.assert_array_equal(result.v, [1.0, 2.0, 3.0])
+    # The kernel from the converged velocity of real shootings: one iteration, the same v.
+    rng = np.random.default_rng(2)
+    restarted = 0
+    for _ in range(200):
+        p, w, v, aim, step, options = _random_shooting(rng)
+        first = _outcome(shoot_events, p, w, v, aim, BallParams(), step, 3.0, options)
+        if first[0] != "ok" or not first[1].converged:
+            continue
+        again = shoot_events(p, w, first[1].v, aim, BallParams(), step, 3.0, options)
+        assert again.converged and again.iterations == 1
+        np.testing.assert_array_equal(again.v, first[1].v)
+        np.testing.assert_array_equal(again.residual, first[1].residual)
+        restarted += 1
+    assert restarted >= 20
+
+
 def test_shoot_events_runs_shoot_for_what_it_does_not_compile() -> None:
     """Levenberg-Marquardt and a 1-norm: shoot_events returns (or raises) what shoot does."""
     p, w = np.array([0.3, -1.5, 0.4]), np.array([10.0, -50.0, 5.0])

@@ -15,8 +15,8 @@ import math
 import numba
 import numpy as np
 
-__all__ = ["fly_events_kernel", "jacobian_kernel", "rebound_kernel", "rk4_kernel",
-           "rk4_rows_kernel"]
+__all__ = ["events_finish", "events_rows", "fly_events_kernel", "jacobian_kernel", "new_events",
+           "rebound_kernel", "rk4_kernel", "rk4_rows_kernel"]
 
 
 @numba.njit(cache=True, nogil=True)
@@ -170,6 +170,46 @@ def _fly_row(x: np.ndarray, first: int, last: int, step: float, radius: float,
     return last
 
 
+@numba.njit(cache=True, nogil=True)
+def events_rows(X: np.ndarray, first: int, end: int, step: float, n_steps: int, radius: float,
+                newton_iterations: int, coefficients: tuple[float, float, float],
+                events: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]) -> None:
+    """Rows first..end-1 of X (N, 9) flown, in place, until each lands (`fly_events_kernel`).
+
+    ``events`` is (t_land (N,), p_land (N, 3), z_net (N,), landed (N,)): their events, NaN
+    before they are found, and the step each landed in. A row's flight does not depend on
+    the other rows'; `events_finish` then flies on those that landed before the last.
+    """
+    t_land, p_land, z_net, landed = events
+    for row in range(first, end):
+        landed[row] = _fly_row(X[row:row + 1], 0, n_steps - 1, step, radius, newton_iterations,
+                               coefficients, True, t_land, p_land, z_net, row)
+
+
+@numba.njit(cache=True, nogil=True)
+def events_finish(X: np.ndarray, step: float, radius: float, newton_iterations: int,
+                  coefficients: tuple[float, float, float],
+                  events: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]) -> None:
+    """Fly on the rows of `events_rows` that landed before the last without a net crossing.
+
+    They fly to the last one's landing step, for their net crossing only.
+    """
+    t_land, p_land, z_net, landed = events
+    n = X.shape[0]
+    last = landed.max() if n > 0 else 0
+    for row in range(n):
+        if landed[row] < last and math.isnan(z_net[row]):
+            _fly_row(X[row:row + 1], landed[row] + 1, last, step, radius, newton_iterations,
+                     coefficients, False, t_land, p_land, z_net, row)
+
+
+@numba.njit(cache=True, nogil=True)
+def new_events(n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """`events_rows`' record of n flights: no event yet (NaN), landed at step 0."""
+    return (np.full(n, np.nan), np.full((n, 3), np.nan), np.full(n, np.nan),
+            np.zeros(n, dtype=np.int64))
+
+
 @numba.njit("Tuple((float64[::1], float64[:, ::1], float64[::1]))(float64[:, ::1], float64, "
            "int64, float64, int64, float64, float64, float64)", cache=True, nogil=True)
 def fly_events_kernel(X0: np.ndarray, step: float, n_steps: int, radius: float,
@@ -178,30 +218,21 @@ def fly_events_kernel(X0: np.ndarray, step: float, n_steps: int, radius: float,
     """Free flights of X0 (N, 9) to z = radius and through y = 0 (`fly_to_events`).
 
     As the batched loop does, a flight that has landed flies on (for its net crossing only)
-    until the last of the batch lands or the steps run out.
+    until the last of the batch lands or the steps run out (`events_rows`, then
+    `events_finish`).
 
     Returns:
         (t_land (N,) [s], p_land (N, 3) [m], z_net (N,) [m]); NaN where a flight has no such
         event.
 
     """
-    n = X0.shape[0]
-    t_land = np.full(n, np.nan)
-    p_land = np.full((n, 3), np.nan)
-    z_net = np.full(n, np.nan)
     coefficients = (k_magnus, kd, g)
     X = X0.copy()
-    landed = np.empty(n, dtype=np.int64)
-    for row in range(n):
-        landed[row] = _fly_row(X[row:row + 1], 0, n_steps - 1, step, radius,
-                               newton_iterations, coefficients, True, t_land, p_land, z_net,
-                               row)
-    last = landed.max() if n > 0 else 0
-    for row in range(n):
-        if landed[row] < last and math.isnan(z_net[row]):
-            _fly_row(X[row:row + 1], landed[row] + 1, last, step, radius, newton_iterations,
-                     coefficients, False, t_land, p_land, z_net, row)
-    return t_land, p_land, z_net
+    events = new_events(X.shape[0])
+    events_rows(X, 0, X.shape[0], step, n_steps, radius, newton_iterations, coefficients,
+                events)
+    events_finish(X, step, radius, newton_iterations, coefficients, events)
+    return events[0], events[1], events[2]
 
 
 @numba.njit(cache=True, nogil=True)

@@ -8,8 +8,11 @@ iterate and its forward-difference perturbations, the retries on a non-finite re
 tolerance, the Jacobian, its 3x3 solve and the damping of the step) runs compiled, with the
 expressions of `shoot` in its order, so it gives the same bits: numba's ``np.linalg.solve``
 and ``np.dot`` call the LAPACK ``dgesv`` and BLAS ``ddot`` that numpy's ``solve`` and ``norm``
-call (tests/test_shoot_kernel.py compares the two on many cases). Its signature is given, so
-it is compiled (or loaded from numba's cache) when this module is imported.
+call (tests/test_shoot_kernel.py compares the two on many cases). The iterate is flown first:
+where its residual is below the tolerance the loop ends, as `shoot`'s does whatever the
+perturbations' residuals, and they are not flown (a converged shooting's last iteration costs
+one flight, not four). Its signature is given, so it is compiled (or loaded from numba's
+cache) when this module is imported.
 """
 
 from __future__ import annotations
@@ -19,7 +22,7 @@ import math
 import numba
 import numpy as np
 
-from ._kernels import fly_events_kernel
+from ._kernels import events_finish, events_rows, new_events
 
 __all__ = ["CONVERGED", "NONFINITE_JACOBIAN", "NOT_CONVERGED", "NO_EVENT", "SINGULAR",
            "newton_step_kernel", "shoot_events_kernel"]
@@ -34,22 +37,43 @@ NONFINITE_JACOBIAN = 4  # the Jacobian overflowed (numba's solve refuses what nu
 @numba.njit(cache=True, nogil=True)
 def _residuals(X0: np.ndarray, v: np.ndarray, h: float, aim: np.ndarray, step: float,
                n_steps: int, coefficients: tuple[float, float, float, float],
-               r: np.ndarray) -> None:
-    """Residuals r (4, 3) of v (3,) [m/s] and of v + h e_k (k = 0, 1, 2).
+               r: np.ndarray, tolerance: float, norm_inf: bool) -> bool:
+    """Residuals r (4, 3) of v (3,) [m/s] and of v + h e_k (k = 0, 1, 2); True if v converged.
 
     X0 (4, 9) holds the start point and spin of the flights (its velocities are overwritten);
     a row of r is (landing x - aim[0], landing y - aim[1], net height - aim[2]) [m], NaN where
-    the flight misses the event. coefficients = (radius, k_magnus, k_drag, gravity).
+    the flight misses the event. coefficients = (radius, k_magnus, k_drag, gravity). The
+    iterate is flown first: where its residual is finite with a norm below ``tolerance``
+    (True) only r[0] is set, and the perturbations are not flown. (Alone, the iterate's flight
+    is the batch's wherever its residual is finite: a flight is flown on past its landing only
+    while it has not crossed the net.)
     """
     radius, k_magnus, kd, g = coefficients
     for row in range(4):
         for j in range(3):
             X0[row, 3 + j] = v[j] + h * (1.0 if row - 1 == j else 0.0)  # v + h eye(3)
-    _, p_land, z_net = fly_events_kernel(X0, step, n_steps, radius, 0, k_magnus, kd, g)
+    X = X0.copy()
+    events = new_events(4)
+    _, p_land, z_net, _ = events
+    fly = (step, n_steps, radius, 0, (k_magnus, kd, g), events)
+    events_rows(X, 0, 1, *fly)
+    r0 = np.array([p_land[0, 0] - aim[0], p_land[0, 1] - aim[1], z_net[0] - aim[2]])
+    if np.all(np.isfinite(r0)) and _norm(r0, norm_inf) < tolerance:
+        r[0] = r0
+        return True
+    events_rows(X, 1, 4, *fly)
+    events_finish(X, step, radius, 0, (k_magnus, kd, g), events)
     for row in range(4):
         r[row, 0] = p_land[row, 0] - aim[0]
         r[row, 1] = p_land[row, 1] - aim[1]
         r[row, 2] = z_net[row] - aim[2]
+    return False
+
+
+@numba.njit(cache=True, nogil=True)
+def _norm(r0: np.ndarray, norm_inf: bool) -> float:
+    """The residual's norm: the max norm, else the 2-norm (numpy's ``norm``, sqrt(r . r))."""
+    return np.max(np.abs(r0)) if norm_inf else math.sqrt(np.dot(r0, r0))
 
 
 @numba.njit("Tuple((int64, float64[::1]))(float64[:, ::1], float64, float64)", cache=True,
@@ -118,19 +142,21 @@ def shoot_events_kernel(p0: np.ndarray, w: np.ndarray, v_guess: np.ndarray, aim:
     v = v_guess.copy()
     dv = np.zeros(3)
     r = np.full((4, 3), np.nan)
+    residual = (h, aim, step, n_steps, coefficients, r, tolerance, norm_inf)
     for iteration in range(max_iterations):
-        _residuals(X0, v, h, aim, step, n_steps, coefficients, r)
+        if _residuals(X0, v, *residual):
+            return CONVERGED, v, r[0].copy(), iteration + 1
         for _ in range(retries):
             if np.all(np.isfinite(r)):
                 break
             dv = 0.5 * dv
             v = v + dv
-            _residuals(X0, v, h, aim, step, n_steps, coefficients, r)
+            if _residuals(X0, v, *residual):
+                return CONVERGED, v, r[0].copy(), iteration + 1
         if not np.all(np.isfinite(r)):
             return NO_EVENT, v, r[0].copy(), iteration + 1
         r0 = r[0].copy()
-        norm = np.max(np.abs(r0)) if norm_inf else math.sqrt(np.dot(r0, r0))
-        if norm < tolerance:
+        if _norm(r0, norm_inf) < tolerance:  # (the batch's r[0]: _residuals checked the iterate's)
             return CONVERGED, v, r0, iteration + 1
         status, dv = newton_step_kernel(r, h, max_step)
         if status != CONVERGED:

@@ -209,7 +209,8 @@ def shoot(residuals: Callable[[np.ndarray], np.ndarray], v_guess: np.ndarray,
 
     Returns:
         The `ShootingResult` (not converged if ``max_iterations`` steps did not reach the
-        tolerance).
+        tolerance). An iterate whose own residual is below the tolerance ends the iteration,
+        whatever its perturbations' residuals (the retries are for a step that must be taken).
 
     Raises:
         ShootingError: The residual is not finite (after the retries), or the Jacobian is
@@ -224,14 +225,22 @@ def shoot(residuals: Callable[[np.ndarray], np.ndarray], v_guess: np.ndarray,
     v = np.array(v_guess, dtype=float)
     dv = np.zeros(3)
     r = np.full((4, 3), np.nan)
+    def converged(r0: np.ndarray) -> bool:  # (the iterate's alone: its perturbations aside)
+        return bool(np.all(np.isfinite(r0))
+                    and np.linalg.norm(r0, options.norm_ord) < options.tolerance)
+
     for iteration in range(options.max_iterations):
         r = residuals(np.vstack([v, v + h * np.eye(3)]))
+        if converged(r[0]):
+            return ShootingResult(v, r[0], True, iteration + 1)
         for _ in range(options.retries):
             if np.all(np.isfinite(r)):
                 break
             dv = 0.5 * dv
             v = v + dv
             r = residuals(np.vstack([v, v + h * np.eye(3)]))
+            if converged(r[0]):
+                return ShootingResult(v, r[0], True, iteration + 1)
         if not np.all(np.isfinite(r)):
             raise ShootingError(f"no flight event (non-finite residual) at v={np.round(v, 2)}")
         if np.linalg.norm(r[0], options.norm_ord) < options.tolerance:
