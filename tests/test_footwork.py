@@ -7,8 +7,10 @@ import pytest
 
 from pingpong.ball import DEFAULT_SUBSET, BallParams, load_ball_states, state_from_record
 from pingpong.perception import PredictorParams
-from pingpong.robot import Face, RobotSpec, SteppingParams, humanoid
+from pingpong.robot import Face, LeanGeometry, RobotSpec, SteppingParams, humanoid, lean_geometry
 from pingpong.strike import (
+    AxisMotion,
+    BaseMotion,
     ChoiceGeometry,
     axis_motion,
     candidate_planes,
@@ -18,6 +20,7 @@ from pingpong.strike import (
     reachable_box,
     stance_motion,
 )
+from pingpong.strike._footwork import lean_angle
 
 CASES = [(0.0, 0.0, 1.6), (0.0, 0.0, 0.1), (0.0, 1.5, -0.3), (0.2, -1.9, 0.5), (-0.4, 2.0, 0.4)]
 
@@ -154,3 +157,57 @@ def test_the_ik_scene_of_a_stepping_robot_sees_the_table_from_the_stance() -> No
     np.testing.assert_allclose(kin.forward_kinematics(q).translation(), p0, atol=1e-12)
     assert kin.min_distance(q) < d0
     kin.set_stance(np.zeros(2))
+
+
+def _python_stance_motion(step: SteppingParams, t_now: float, base: np.ndarray,
+                          desired: np.ndarray, t_deadline: float, lean: LeanGeometry | None,
+                          slack: float) -> BaseMotion:
+    """The Python composition `stance_motion` compiles (the reference it replaced)."""
+    box = reachable_box(step, base, t_deadline - t_now)
+    stance = np.clip(desired, box[:, 0], box[:, 1])
+    limits = ((step.v_max_x, step.a_max_x), (step.v_max_y, step.a_max_y))
+    axes = tuple(gentlest_motion(t_now, base[k], base[2 + k], stance[k], *limits[k],
+                                 t_deadline - t_now) for k in range(2))
+    if lean is None:
+        return BaseMotion(stance, axes)
+    arrays = lean.arrays()
+    theta0, rate0 = (float(base[4]), float(base[5])) if len(base) >= 6 else (0.0, 0.0)
+    rest = np.asarray(desired, dtype=float) - stance
+    theta = lean_angle(arrays, theta0, rate0, float(t_deadline - t_now), float(rest[0]),
+                       float(rest[1]) - slack)
+    move = gentlest_motion(t_now, theta0, rate0, theta, lean.v_max, lean.a_max,
+                           t_deadline - t_now)
+    return BaseMotion(stance, axes, move, arrays)
+
+
+def _same_move(a: AxisMotion, b: AxisMotion) -> None:
+    assert (a.t0, a.x0, a.v0) == (b.t0, b.x0, b.v0)
+    assert a.durations == b.durations and a.accelerations == b.accelerations
+
+
+@pytest.mark.parametrize("leans", [False, True])
+def test_the_compiled_stance_motion_is_the_python_compositions_bit_for_bit(leans: bool) -> None:
+    """Over random bases, desired stances and deadlines (some past, some out of reach)."""
+    step = SteppingParams(lean_range_deg=[0.0, 30.0]) if leans else SteppingParams()
+    lean = lean_geometry(RobotSpec(base="stepping", stepping=step)) if leans else None
+    rng = np.random.default_rng(11)
+    for i in range(400):
+        base = np.concatenate([rng.uniform(-0.8, 0.8, 2), rng.uniform(-2.0, 2.0, 2),
+                               rng.uniform(0.0, 0.5, 1), rng.uniform(-1.5, 1.5, 1)])
+        if not leans and i % 2:
+            base = base[:4]
+        desired = rng.uniform(-1.5, 1.5, 2)
+        if i % 17 == 0:
+            desired[0] = base[0]  # (already there: a zero-length move)
+        t_now, T = float(rng.uniform(0.0, 2.0)), float(rng.choice([-0.1, 0.05, 0.4, 1.5]))
+        slack = float(rng.uniform(0.0, 0.2))
+        got = stance_motion(step, t_now, base, desired, t_now + T, lean, slack)
+        want = _python_stance_motion(step, t_now, base, desired, t_now + T, lean, slack)
+        np.testing.assert_array_equal(got.stance, want.stance)
+        for a, b in zip(got.axes, want.axes, strict=True):
+            _same_move(a, b)
+        assert (got.lean is None) == (want.lean is None)
+        if want.lean is not None:
+            _same_move(got.lean, want.lean)
+            assert got.lean_angle == want.lean_angle
+        np.testing.assert_array_equal(got.offset_W, want.offset_W)

@@ -6,7 +6,6 @@ from ._footwork import (
     gentlest_motion,
     reach_interval,
     reachable_box,
-    stance_motion,
 )
 from ._latency import PLANNING_MODES, LatencyParams
 from ._methods import (
@@ -47,6 +46,7 @@ from ._requirement import (
     fast_requirement,
     solve_strike,
 )
+from ._stance import stance_motion
 from ._strike_point import (
     ChoiceGeometry,
     StrikePoint,

@@ -28,17 +28,18 @@ b + offset(theta) (`BaseMotion.offset_W`).
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 
 import numba
 import numpy as np
 
-from pingpong.robot import LeanGeometry, SteppingParams, lean_offset
+from pingpong.robot import SteppingParams, lean_offset
 
-__all__ = ["LEAN_MARGIN", "AxisMotion", "BaseMotion", "axis_motion", "base_state",
-           "gentlest_motion", "lean_angle", "lean_interval", "lean_slack", "lean_within",
-           "move_duration", "reach_bound",
-           "reach_interval", "reachable_box", "stance_motion"]
+__all__ = ["LEAN_MARGIN", "AxisMotion", "BaseMotion", "axis_motion", "axis_profile",
+           "base_state", "gentlest_acceleration", "gentlest_motion", "lean_angle", "lean_interval",
+           "lean_slack", "lean_within", "move_duration", "reach_bound", "reach_interval",
+           "reach_interval_kernel", "reachable_box"]
 
 _BISECTIONS = 20  # of the gentlest acceleration: to 1e-6 of a_max
 LEAN_DEADBAND = 0.005  # m, the lean stays upright for less forward than this
@@ -81,8 +82,8 @@ class AxisMotion:
 
 @numba.njit("UniTuple(float64, 4)(float64, float64, float64, float64, float64)", cache=True,
            nogil=True)
-def _profile(x0: float, v0: float, x1: float, v_max: float, a_max: float
-             ) -> tuple[float, float, float, float]:
+def axis_profile(x0: float, v0: float, x1: float, v_max: float, a_max: float
+                 ) -> tuple[float, float, float, float]:
     """(v0 clipped, sigma, v_peak, coast) of the time-optimal move; sigma 0: only braking.
 
     sigma is the direction of the first piece (+-1), v_peak the speed reached [m/s], coast
@@ -118,7 +119,7 @@ def axis_motion(t0: float, x0: float, v0: float, x1: float, v_max: float, a_max:
         The move.
 
     """
-    v0, sigma, v_peak, coast = _profile(float(x0), float(v0), float(x1), v_max, a_max)
+    v0, sigma, v_peak, coast = axis_profile(float(x0), float(v0), float(x1), v_max, a_max)
     if sigma == 0.0:
         return AxisMotion(t0, x0, v0, (abs(v0) / a_max,), (-math.copysign(a_max, v0),))
     return AxisMotion(t0, x0, v0, ((v_peak - sigma * v0) / a_max, coast, v_peak / a_max),
@@ -128,7 +129,7 @@ def axis_motion(t0: float, x0: float, v0: float, x1: float, v_max: float, a_max:
 @numba.njit("float64(float64, float64, float64, float64, float64)", cache=True, nogil=True)
 def move_duration(x0: float, v0: float, x1: float, v_max: float, a_max: float) -> float:
     """``axis_motion(t0, x0, v0, x1, v_max, a_max).duration`` [s], without building the move."""
-    v0, sigma, v_peak, coast = _profile(x0, v0, x1, v_max, a_max)
+    v0, sigma, v_peak, coast = axis_profile(x0, v0, x1, v_max, a_max)
     if sigma == 0.0:
         return abs(v0) / a_max
     return (v_peak - sigma * v0) / a_max + coast + v_peak / a_max
@@ -157,8 +158,8 @@ def reach_bound(x0: float, v0: float, T: float, v_max: float, a_max: float, stop
 
 @numba.njit("UniTuple(float64, 2)(float64, float64, float64, float64, float64, float64, "
            "float64)", cache=True, nogil=True)
-def _reach_interval(x0: float, v0: float, T: float, v_max: float, a_max: float, lo: float,
-                    hi: float) -> tuple[float, float]:
+def reach_interval_kernel(x0: float, v0: float, T: float, v_max: float, a_max: float,
+                          lo: float, hi: float) -> tuple[float, float]:
     """`reach_interval`, compiled (the braking point clipped as ``np.clip`` clips a scalar)."""
     stop = x0 + v0 * abs(v0) / (2.0 * a_max)
     if not (math.isnan(stop) or stop >= lo):
@@ -177,7 +178,7 @@ def reach_interval(x0: float, v0: float, T: float, v_max: float, a_max: float,
     side the minimum time (`move_duration`, which is ``axis_motion(...).duration``) stays
     <= T (`reach_bound`, compiled).
     """
-    return _reach_interval(float(x0), float(v0), float(T), float(v_max), float(a_max),
+    return reach_interval_kernel(float(x0), float(v0), float(T), float(v_max), float(a_max),
                            float(lo), float(hi))
 
 
@@ -190,7 +191,7 @@ def lean_interval(lean: np.ndarray, theta0: float, theta_dot0: float, T: float
     It does not depend on the desired stance: a caller trying several (the faces of
     `pingpong.strike.choose_strike_point`) computes it once.
     """
-    return _reach_interval(theta0, theta_dot0, max(T, 0.0), lean[9], lean[10], lean[7],
+    return reach_interval_kernel(theta0, theta_dot0, max(T, 0.0), lean[9], lean[10], lean[7],
                            lean[8])
 
 
@@ -250,14 +251,18 @@ class BaseMotion:
             return np.array([x, y, vx, vy, ax, ay])
         return np.array([x, y, vx, vy, ax, ay, *self.lean.state(t)])
 
-    @property
+    @functools.cached_property
     def lean_angle(self) -> float:
         """The lean at the stance [rad] (0 without one)."""
         return 0.0 if self.lean is None else self.lean.state(math.inf)[0]
 
     @property
     def offset_W(self) -> np.ndarray:
-        """Where the stance puts the arm's mount: a translation of W, shape (3,) [m]."""
+        """Where the stance puts the arm's mount: a translation of W, shape (3,) [m] (a copy)."""
+        return self._offset_W.copy()
+
+    @functools.cached_property
+    def _offset_W(self) -> np.ndarray:
         out = np.array([self.stance[0], self.stance[1], 0.0])
         if self.lean is not None and self.lean_arrays is not None:
             out = out + lean_offset(self.lean_arrays, self.lean_angle)
@@ -306,42 +311,6 @@ def reachable_box(step: SteppingParams, base: np.ndarray, T: float) -> np.ndarra
                      for k, lim in enumerate(_limits(step))])
 
 
-def stance_motion(step: SteppingParams, t_now: float, base: np.ndarray, desired: np.ndarray,
-                  t_deadline: float, lean: LeanGeometry | None = None, slack: float = 0.0
-                  ) -> BaseMotion:
-    """The move to the stance nearest ``desired`` that the axes reach by ``t_deadline``.
-
-    Args:
-        step: The axes' limits.
-        t_now: Now [s].
-        base: Current base reference [b (2) m, b-dot (2) m/s], and with a lean
-            [theta rad, theta-dot rad/s] after them: shape (4,) or (6,).
-        desired: Desired stance offset, shape (2,) [m].
-        t_deadline: Time by which the base must be at rest [s].
-        lean: The robot's lean, or None.
-        slack: What of the rest the arm covers forward itself (`lean_slack`) [m].
-
-    Returns:
-        The move (its ``stance`` is the clipped target; the lean takes the rest, forward).
-
-    """
-    box = reachable_box(step, base, t_deadline - t_now)
-    stance = np.clip(desired, box[:, 0], box[:, 1])
-    axes = tuple(gentlest_motion(t_now, base[k], base[2 + k], stance[k], lim[0], lim[1],
-                                 t_deadline - t_now)
-                 for k, lim in enumerate(_limits(step)))
-    if lean is None:
-        return BaseMotion(stance, axes)
-    arrays = lean.arrays()
-    theta0, rate0 = (float(base[4]), float(base[5])) if len(base) >= 6 else (0.0, 0.0)
-    rest = np.asarray(desired, dtype=float) - stance
-    theta = lean_angle(arrays, theta0, rate0, float(t_deadline - t_now), float(rest[0]),
-                       float(rest[1]) - slack)
-    move = gentlest_motion(t_now, theta0, rate0, theta, lean.v_max, lean.a_max,
-                           t_deadline - t_now)
-    return BaseMotion(stance, axes, move, arrays)
-
-
 def gentlest_motion(t0: float, x0: float, v0: float, x1: float, v_max: float, a_max: float,
                     T: float) -> AxisMotion:
     """The move of `axis_motion` with the least acceleration <= a_max that ends within T [s].
@@ -353,13 +322,13 @@ def gentlest_motion(t0: float, x0: float, v0: float, x1: float, v_max: float, a_
     if fast.duration >= T or fast.duration == 0.0:
         return fast
     return axis_motion(t0, x0, v0, x1, v_max,
-                       _gentlest_acceleration(float(x0), float(v0), float(x1), float(v_max),
+                       gentlest_acceleration(float(x0), float(v0), float(x1), float(v_max),
                                               float(a_max), float(T)))
 
 
 @numba.njit("float64(float64, float64, float64, float64, float64, float64)", cache=True,
            nogil=True)
-def _gentlest_acceleration(x0: float, v0: float, x1: float, v_max: float, a_max: float,
+def gentlest_acceleration(x0: float, v0: float, x1: float, v_max: float, a_max: float,
                            T: float) -> float:
     """The least acceleration in (0, a_max] whose move ends within T [s] [m/s^2].
 

@@ -37,7 +37,7 @@ from pingpong.robot import (
 )
 from sadmp import SADMPError, StyleAdaptiveDMP
 
-from ._footwork import BaseMotion, lean_slack, stance_motion
+from ._footwork import BaseMotion, lean_slack
 from ._knots import solve_hit, strike_swing
 from ._methods import StrikeMethod, strike_method
 from ._params import PlannerParams
@@ -57,6 +57,7 @@ from ._requirement import (
     fast_requirement,
     solve_strike,
 )
+from ._stance import stance_motion
 from ._strike_point import ChoiceGeometry
 
 __all__ = ["StrikePlanner"]
