@@ -79,18 +79,18 @@ def _one_goal(G: np.ndarray, g: np.ndarray) -> np.ndarray | None:
     """:func:`style_coefficients` of one goal g (D,) in scalar arithmetic, shape (D, M).
 
     The same IEEE operations as the vectorised form, so the same bits; None for a non-finite
-    goal or principal goal (the vectorised form reports or handles those).
+    goal or principal goal (the vectorised form reports or handles those). Each DoF's sorted
+    principal goals are kept per principal-goal array (`_sorted_goals`).
     """
     goal = g.tolist()
-    cols = G.T.tolist()  # (D, M)
-    if not all(math.isfinite(v) for v in goal) or not all(
-            math.isfinite(v) for col in cols for v in col):
+    if not all(math.isfinite(v) for v in goal):
+        return None
+    columns = _sorted_goals(G)
+    if columns is None:
         return None
     M = G.shape[0]
     rows = []
-    for gn, col, order in zip(goal, cols, np.argsort(G, axis=0, kind="stable").T.tolist(),
-                              strict=True):
-        gs = [col[i] for i in order]  # this DoF's principal goals, sorted
+    for gn, (gs, order) in zip(goal, columns, strict=True):
         row = [0.0] * M
         if gn <= gs[0]:
             row[order[0]] = 1.0  # eq. 13: g_new < g_1 → w_1
@@ -106,6 +106,29 @@ def _one_goal(G: np.ndarray, g: np.ndarray) -> np.ndarray | None:
                 row[order[k]], row[order[k + 1]] = d_hi / total, d_lo / total
         rows.append(row)
     return np.array(rows)
+
+
+_SORTED: dict[tuple[tuple[int, ...], bytes], list[tuple[list[float], list[int]]] | None] = {}
+_SORTED_SIZE = 16  # principal-goal arrays kept
+
+
+def _sorted_goals(G: np.ndarray) -> list[tuple[list[float], list[int]]] | None:
+    """Per DoF of G (M, D): its principal goals sorted and their stable sort order.
+
+    None if G is not finite. Kept for the last ``_SORTED_SIZE`` arrays (keyed by their bytes).
+    """
+    key = (G.shape, G.tobytes())
+    if key in _SORTED:
+        return _SORTED[key]
+    cols = G.T.tolist()  # (D, M)
+    out = None
+    if all(math.isfinite(v) for col in cols for v in col):
+        out = [([col[i] for i in order], order) for col, order in
+               zip(cols, np.argsort(G, axis=0, kind="stable").T.tolist(), strict=True)]
+    if len(_SORTED) >= _SORTED_SIZE:
+        _SORTED.clear()
+    _SORTED[key] = out
+    return out
 
 
 def blend(coefficients: np.ndarray, principal_weights: np.ndarray) -> np.ndarray:
