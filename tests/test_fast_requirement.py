@@ -52,6 +52,7 @@ from pingpong.strike._requirement import (
     _SPIN_UPDATES,
     _compiled_loop,
     _drag_free_guess,
+    _return_flights,
     _spin_loop,
     _target_xy,
 )
@@ -296,6 +297,7 @@ def test_the_compiled_loop_gives_the_python_loops_bits() -> None:
     """The shootings and spin updates in one kernel call (`requirement_kernel`) are those of
     the Python loop, on every recorded call it takes (all of them: none falls back)."""
     ball, params, shooting = BallParams(), StrikingParams(), ReturnShootingParams()
+    flown = 0
     for p_WS, v_in, w_in, guess in RECORDED:
         target = _target_xy(TARGET)
         z_aim = NET_HEIGHT + ball.radius + params.net_clearance
@@ -303,10 +305,19 @@ def test_the_compiled_loop_gives_the_python_loops_bits() -> None:
         v = (_drag_free_guess(np.array(p_WS), target, z_aim, ball) if guess is None
              else np.array(guess))
         call = (np.array(p_WS), np.array(v_in), np.array(w_in), v, aim, ball, params, shooting)
-        got = _compiled_loop(*call)
-        assert got is not None
+        compiled = _compiled_loop(*call)
+        assert compiled is not None
+        got, landing = compiled
         want = _spin_loop(*call)
         assert [a.tobytes() for a in got] == [np.asarray(b, float).tobytes() for b in want]
+        # Where the kernel flew the margin's flight, it is the flight fast_requirement flies.
+        flight = _return_flights(call[0], got[4], got[0][None], ball, shooting.step,
+                                 params.horizon, 0)
+        if np.isfinite(landing).all():
+            assert landing[:3].tobytes() == flight.p_land[0].tobytes()
+            assert landing[3] == flight.z_net[0]
+            flown += 1
+    assert flown > len(RECORDED) // 2
 
 
 def _random_call(rng: np.random.Generator) -> tuple:

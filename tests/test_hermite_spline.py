@@ -55,6 +55,8 @@ def test_hermite_spline_refuses_bad_input() -> None:
         HermiteSpline(t[::-1], Y, M)
     with pytest.raises(ValueError, match="breaks must be strictly increasing"):
         HermiteSpline(t[:1], Y[:1], M[:1])
+    with pytest.raises(ValueError, match="breaks must be strictly increasing"):
+        HermiteSpline(np.where(np.arange(5) == 2, np.nan, t), Y, M)  # (a NaN break)
     with pytest.raises(ValueError, match=r"values and slopes must be \(5, n\)"):
         HermiteSpline(t, Y[:4], M)
     with pytest.raises(ValueError, match=r"values and slopes must be \(5, n\)"):

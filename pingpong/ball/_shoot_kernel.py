@@ -37,14 +37,15 @@ NONFINITE_JACOBIAN = 4  # the Jacobian overflowed (numba's solve refuses what nu
 @numba.njit(cache=True, nogil=True)
 def _residuals(X0: np.ndarray, v: np.ndarray, h: float, aim: np.ndarray, step: float,
                n_steps: int, coefficients: tuple[float, float, float, float],
-               r: np.ndarray, tolerance: float, norm_inf: bool) -> bool:
+               r: np.ndarray, tolerance: float, norm_inf: bool, landing: np.ndarray) -> bool:
     """Residuals r (4, 3) of v (3,) [m/s] and of v + h e_k (k = 0, 1, 2); True if v converged.
 
     X0 (4, 9) holds the start point and spin of the flights (its velocities are overwritten);
     a row of r is (landing x - aim[0], landing y - aim[1], net height - aim[2]) [m], NaN where
     the flight misses the event. coefficients = (radius, k_magnus, k_drag, gravity). The
     iterate is flown first: where its residual is finite with a norm below ``tolerance``
-    (True) only r[0] is set, and the perturbations are not flown. (Alone, the iterate's flight
+    (True) only r[0] is set, with its flight's landing point and net height in ``landing``
+    (4,), and the perturbations are not flown. (Alone, the iterate's flight
     is the batch's wherever its residual is finite: a flight is flown on past its landing only
     while it has not crossed the net.)
     """
@@ -60,6 +61,8 @@ def _residuals(X0: np.ndarray, v: np.ndarray, h: float, aim: np.ndarray, step: f
     r0 = np.array([p_land[0, 0] - aim[0], p_land[0, 1] - aim[1], z_net[0] - aim[2]])
     if np.all(np.isfinite(r0)) and _norm(r0, norm_inf) < tolerance:
         r[0] = r0
+        landing[0], landing[1], landing[2], landing[3] = (p_land[0, 0], p_land[0, 1],
+                                                          p_land[0, 2], z_net[0])
         return True
     events_rows(X, 1, 4, *fly)
     events_finish(X, step, radius, 0, (k_magnus, kd, g), events)
@@ -102,14 +105,15 @@ def newton_step_kernel(r: np.ndarray, h: float, max_step: float) -> tuple[int, n
     return CONVERGED, dv
 
 
-@numba.njit("Tuple((int64, float64[::1], float64[::1], int64))(float64[::1], float64[::1], "
+@numba.njit("Tuple((int64, float64[::1], float64[::1], int64, float64[::1]))(float64[::1], "
+            "float64[::1], "
             "float64[::1], float64[::1], float64, int64, UniTuple(float64, 4), float64, int64, "
             "float64, boolean, int64, float64)", cache=True, nogil=True)
 def shoot_events_kernel(p0: np.ndarray, w: np.ndarray, v_guess: np.ndarray, aim: np.ndarray,
                         step: float, n_steps: int,
                         coefficients: tuple[float, float, float, float], fd_step: float,
                         max_iterations: int, tolerance: float, norm_inf: bool, retries: int,
-                        max_step: float) -> tuple[int, np.ndarray, np.ndarray, int]:
+                        max_step: float) -> tuple[int, np.ndarray, np.ndarray, int, np.ndarray]:
     """`pingpong.ball.shoot`'s Newton on the landing and net-height residual (module docstring).
 
     Args:
@@ -128,9 +132,11 @@ def shoot_events_kernel(p0: np.ndarray, w: np.ndarray, v_guess: np.ndarray, aim:
         max_step: Longest Newton step [m/s] (inf: full steps).
 
     Returns:
-        (status, v (3,) [m/s], residual (3,) [m], residual evaluations): `shoot`'s v, residual
-        and iterations for CONVERGED and NOT_CONVERGED; for NO_EVENT and SINGULAR the v that
-        `shoot` names in its error; NONFINITE_JACOBIAN: nothing usable (run `shoot`).
+        (status, v (3,) [m/s], residual (3,) [m], residual evaluations, landing (4,)):
+        `shoot`'s v, residual and iterations for CONVERGED and NOT_CONVERGED; for NO_EVENT
+        and SINGULAR the v that `shoot` names in its error; NONFINITE_JACOBIAN: nothing usable
+        (run `shoot`). ``landing`` is the landing point (3,) [m] and the net height [m] of v's
+        own flight where it converged alone (`_residuals`), else NaN.
 
     """
     X0 = np.empty((4, 9))
@@ -142,24 +148,25 @@ def shoot_events_kernel(p0: np.ndarray, w: np.ndarray, v_guess: np.ndarray, aim:
     v = v_guess.copy()
     dv = np.zeros(3)
     r = np.full((4, 3), np.nan)
-    residual = (h, aim, step, n_steps, coefficients, r, tolerance, norm_inf)
+    landing = np.full(4, np.nan)
+    residual = (h, aim, step, n_steps, coefficients, r, tolerance, norm_inf, landing)
     for iteration in range(max_iterations):
         if _residuals(X0, v, *residual):
-            return CONVERGED, v, r[0].copy(), iteration + 1
+            return CONVERGED, v, r[0].copy(), iteration + 1, landing
         for _ in range(retries):
             if np.all(np.isfinite(r)):
                 break
             dv = 0.5 * dv
             v = v + dv
             if _residuals(X0, v, *residual):
-                return CONVERGED, v, r[0].copy(), iteration + 1
+                return CONVERGED, v, r[0].copy(), iteration + 1, landing
         if not np.all(np.isfinite(r)):
-            return NO_EVENT, v, r[0].copy(), iteration + 1
+            return NO_EVENT, v, r[0].copy(), iteration + 1, landing
         r0 = r[0].copy()
         if _norm(r0, norm_inf) < tolerance:  # (the batch's r[0]: _residuals checked the iterate's)
-            return CONVERGED, v, r0, iteration + 1
+            return CONVERGED, v, r0, iteration + 1, landing
         status, dv = newton_step_kernel(r, h, max_step)
         if status != CONVERGED:
-            return status, v, r0, iteration + 1
+            return status, v, r0, iteration + 1, landing
         v = v + dv
-    return NOT_CONVERGED, v, r[0].copy(), max_iterations
+    return NOT_CONVERGED, v, r[0].copy(), max_iterations, landing

@@ -336,7 +336,7 @@ def shoot_events(p_W0: np.ndarray, w: np.ndarray, v_guess: np.ndarray, aim: np.n
 
     if options.solver != "newton" or options.norm_ord not in (math.inf, 2):
         return fallback()
-    status, v, residual, iterations = shoot_events_kernel(
+    status, v, residual, iterations, _ = shoot_events_kernel(
         _vector(p_W0), _vector(w), _vector(v_guess), _vector(aim),
         *shoot_kernel_options(params, step, horizon, options), float(options.max_step))
     if status == NO_EVENT:

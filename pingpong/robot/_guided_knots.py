@@ -17,6 +17,7 @@ from __future__ import annotations
 import dataclasses
 from typing import TYPE_CHECKING
 
+import numba
 import numpy as np
 
 from pingpong.exceptions import UnreachablePoseError
@@ -58,6 +59,15 @@ class KnotStart:
 
 
 
+@numba.njit("boolean(int64[::1])", cache=True, nogil=True)
+def _binary(modes: np.ndarray) -> bool:
+    """Whether every mode (K,) is 0 or 1."""
+    for m in modes:
+        if m != 0 and m != 1:
+            return False
+    return True
+
+
 @dataclasses.dataclass(frozen=True)
 class GuideArrays:
     """A knot guide as arrays: knot k's guess, pull and stop tolerances.
@@ -95,7 +105,7 @@ class GuideArrays:
             if self.retries.shape != (K, 7):
                 raise ValueError(f"GuideArrays: retries must be ({K}, 7), got "
                                  f"{self.retries.shape}")
-        if np.any((self.modes != 0) & (self.modes != 1)):
+        if not _binary(self.modes):
             raise ValueError(f"GuideArrays: modes must be 0 or 1, got {self.modes}")
 
 

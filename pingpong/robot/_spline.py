@@ -38,6 +38,15 @@ def _coefficients(t: np.ndarray, Y: np.ndarray, M: np.ndarray) -> np.ndarray:
     return c
 
 
+@numba.njit("boolean(float64[::1])", cache=True, nogil=True)
+def _increasing(t: np.ndarray) -> bool:
+    """Whether t (K,) strictly increases (``np.all(np.diff(t) > 0.0)``: a NaN fails)."""
+    for k in range(t.shape[0] - 1):
+        if not t[k + 1] - t[k] > 0.0:
+            return False
+    return True
+
+
 @numba.njit("int64(float64[::1], float64)", cache=True, nogil=True)
 def _segment(t: np.ndarray, x: float) -> int:
     """The segment of time x: k with t_k <= x < t_k+1, clamped to the first and last one."""
@@ -111,7 +120,7 @@ class HermiteSpline:
         t = np.array(self.breaks, dtype=float, order="C")
         Y = np.array(self.values, dtype=float, order="C")
         M = np.array(self.slopes, dtype=float, order="C")
-        if t.ndim != 1 or t.shape[0] < 2 or not np.all(np.diff(t) > 0.0):
+        if t.ndim != 1 or t.shape[0] < 2 or not _increasing(t):
             raise ValueError(f"HermiteSpline: breaks must be strictly increasing, >= 2 of them, "
                              f"got {t}")
         if Y.ndim != 2 or Y.shape[0] != t.shape[0] or M.shape != Y.shape:

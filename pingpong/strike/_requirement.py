@@ -151,11 +151,13 @@ def _what(aim: np.ndarray, p_WS: np.ndarray) -> str:
 def _compiled_loop(p_WS: np.ndarray, v_in: np.ndarray, w_in: np.ndarray, v: np.ndarray,
                    aim: np.ndarray, ball_params: BallParams, params: StrikingParams,
                    shooting: ReturnShootingParams
-                   ) -> tuple[np.ndarray, ...] | None:
+                   ) -> tuple[tuple[np.ndarray, ...], np.ndarray] | None:
     """`_spin_loop` in one compiled call (`requirement_kernel`), or None where it must run.
 
-    None for a face rule `check_face_rule` refuses, and where a shooting would raise, fall
-    back to numpy's ``shoot`` or miss the target: `_spin_loop` then raises or falls back.
+    Returns (`_spin_loop`'s arrays, the landing point and net height (4,) of the margin's
+    flight where the kernel flew it, else NaN). None for a face rule `check_face_rule`
+    refuses, and where a shooting would raise, fall back to numpy's ``shoot`` or miss the
+    target: `_spin_loop` then raises or falls back.
     """
     if params.face_rule not in FACE_RULES:
         return None
@@ -167,7 +169,7 @@ def _compiled_loop(p_WS: np.ndarray, v_in: np.ndarray, w_in: np.ndarray, v: np.n
         _SPIN_UPDATE_STEP, float(params.landing_tolerance), _SPIN_UPDATES,
         kernel_ball(ball_params), params.face_rule == "along_normal", float(shooting.fd_step),
         COS_MAX_FACE_TURN)
-    return tuple(loop) if normal else None
+    return (tuple(loop[:5]), loop[5]) if normal else None
 
 
 def _spin_loop(p_WS: np.ndarray, v_in: np.ndarray, w_in: np.ndarray, v: np.ndarray,
@@ -242,19 +244,25 @@ def fast_requirement(
     aim = np.array([target[0], target[1], z_aim])
     v = (_drag_free_guess(p_WS, target, z_aim, ball_params) if v_out_guess is None
          else np.array(v_out_guess, dtype=float))
-    loop = _compiled_loop(p_WS, v_in, w_in, v, aim, ball_params, params, shooting)
-    if loop is None:
-        loop = _spin_loop(p_WS, v_in, w_in, v, aim, ball_params, params, shooting)
+    compiled = _compiled_loop(p_WS, v_in, w_in, v, aim, ball_params, params, shooting)
+    landing = None if compiled is None else compiled[1]
+    loop = (_spin_loop(p_WS, v_in, w_in, v, aim, ball_params, params, shooting)
+            if compiled is None else compiled[0])
     v, n, v_P, w_new, w_out = loop
-    # The margin of the last spin (after the last update this is not the spin shot for).
-    events = _return_flights(p_WS, w_out, v[None], ball_params, shooting.step, params.horizon,
-                             0)
-    margin = float((events.z_net[0] - z_aim) + params.net_clearance)
+    # The margin of the last spin (after the last update this is not the spin shot for): the
+    # kernel's flight of it where it flew it, the same flight.
+    if landing is not None and np.isfinite(landing).all():
+        p_land, z_net = landing[:3], landing[3]
+    else:
+        events = _return_flights(p_WS, w_out, v[None], ball_params, shooting.step,
+                                 params.horizon, 0)
+        p_land, z_net = events.p_land[0], events.z_net[0]
+    margin = float((z_net - z_aim) + params.net_clearance)
     if not margin >= params.min_net_margin:
         raise StrikeError(f"net_margin {margin:.4f} m is below min_net_margin "
                           f"{params.min_net_margin} m")
     v_command = v_P - np.asarray(params.paddle_velocity_bias, dtype=float)
-    return FastRequirement(v, n, v_command, events.p_land[0], margin, v_P, w_new)
+    return FastRequirement(v, n, v_command, p_land, margin, v_P, w_new)
 
 
 def _slow_shoot(p_WS: np.ndarray, w_out: np.ndarray, target: np.ndarray,

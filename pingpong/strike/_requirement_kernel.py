@@ -25,7 +25,8 @@ __all__ = ["requirement_kernel"]
 
 _F = "float64"
 _V = "float64[::1]"
-_SIGNATURE = (f"Tuple((boolean, {_V}, {_V}, {_V}, {_V}, {_V}))({_V}, {_V}, {_V}, {_V}, {_V}, "
+_SIGNATURE = (f"Tuple((boolean, {_V}, {_V}, {_V}, {_V}, {_V}, {_V}))({_V}, {_V}, {_V}, {_V}, "
+              f"{_V}, "
               f"{_F}, int64, UniTuple({_F}, 4), {_F}, int64, {_F}, boolean, int64, {_F}, "
               f"{_F}, int64, UniTuple({_F}, 3), boolean, {_F}, {_F})")
 
@@ -39,7 +40,7 @@ def requirement_kernel(p_WS: np.ndarray, v_in: np.ndarray, w_in: np.ndarray,
                        ball: tuple[float, float, float], along: bool, face_step: float,
                        cos_max: float
                        ) -> tuple[bool, np.ndarray, np.ndarray, np.ndarray, np.ndarray,
-                                  np.ndarray]:
+                                  np.ndarray, np.ndarray]:
     """The shootings and spin updates of `fast_requirement` (module docstring).
 
     Args:
@@ -67,27 +68,30 @@ def requirement_kernel(p_WS: np.ndarray, v_in: np.ndarray, w_in: np.ndarray,
 
     Returns:
         (normal, v_out (3,) [m/s], n (3,), v_P (3,) [m/s], w_new (3,) [rad/s], w_out (3,)
-        [rad/s]): the last shooting's velocity, the last spin update's face, paddle velocity
-        and spin, and the spin the margin is flown with (the last shooting's, or w_new after
-        the last update); normal False where the Python loop must run instead (the arrays are
-        then not the requirement's).
+        [rad/s], landing (4,)): the last shooting's velocity, the last spin update's face,
+        paddle velocity and spin, and the spin the margin is flown with (the last shooting's,
+        or w_new after the last update); normal False where the Python loop must run instead
+        (the arrays are then not the requirement's). ``landing`` is the landing point (3,) [m]
+        and net height [m] of the flight of v_out with w_out, where the last shooting flew it
+        (it converged on its own, and no update followed): else NaN.
 
     """
     v, w_out = v_start.copy(), w_in.copy()
     n, v_P, w_new = np.zeros(3), np.zeros(3), np.zeros(3)
+    landing = np.full(4, np.nan)
     for outer in range(updates + 1):
         max_step = math.inf if outer == 0 else update_step
-        status, v_next, residual, _ = shoot_events_kernel(
+        status, v_next, residual, _, landing = shoot_events_kernel(
             p_WS, w_out, v, aim, step, n_steps, coefficients, fd_step, max_iterations,
             tolerance, norm_inf, retries, max_step)
         if status != SHOOT_CONVERGED and status != SHOOT_NOT_CONVERGED:
-            return False, v, n, v_P, w_new, w_out
+            return False, v, n, v_P, w_new, w_out, landing
         if status == SHOOT_NOT_CONVERGED and np.max(np.abs(residual)) > landing_tolerance:
-            return False, v, n, v_P, w_new, w_out
+            return False, v, n, v_P, w_new, w_out, landing
         v = v_next
         n, v_P, w_new, settled = spin_update_kernel(v_in, w_in, v, w_out, ball, along,
                                                     face_step, cos_max)
         if settled:
-            break
+            return True, v, n, v_P, w_new, w_out, landing
         w_out = w_new
-    return True, v, n, v_P, w_new, w_out
+    return True, v, n, v_P, w_new, w_out, np.full(4, np.nan)  # (w_out not shot with)
