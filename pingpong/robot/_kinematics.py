@@ -30,14 +30,15 @@ from pydrake.systems.framework import DiagramBuilder
 from pingpong.exceptions import UnreachablePoseError
 
 from ._blade import BladeClash
+from ._bounds import compiled_bounds
 from ._chain import ArmChain
-from ._clearance import CLEAR_SLACK, ClearanceBound
+from ._clearance import CLEAR_SLACK
 from ._dls import dls_loop
 from ._ik_options import IkOptions, select_solver, solver_options
 from ._ik_program import FullIkRuns, distinct_seeds, full_ik_program
 from ._lean import lean_geometry
 from ._model import Face, add_arm_and_table, face_normal_sign, joint_limits
-from ._reach import ReachBound, pose_exclusion
+from ._reach import pose_exclusion
 from ._spec import RobotSpec
 
 __all__ = [
@@ -52,10 +53,6 @@ Q_READY: np.ndarray = np.array([-0.9, -0.2, 0.6, -1.1, -0.3, 1.0, 0.3])
 """The humanoid's ready posture (upper arm forward and out, elbow bent): its IK posture target."""
 HUMANOID_SEEDS = (np.array([-1.5, 0.0, 1.2, -0.3, 1.5, -1.3, 0.0]),)
 _ZERO3 = np.zeros(3)
-
-
-def _angle_between(a: np.ndarray, b: np.ndarray) -> float:
-    return float(np.arctan2(np.linalg.norm(np.cross(a, b)), np.dot(a, b)))
 
 
 def _unit(v: np.ndarray, name: str) -> np.ndarray:
@@ -111,20 +108,10 @@ class ArmKinematics:
             self.plant, self._plant_context, self.scene.robot.arm_joints, self.paddle_frame,
             self._set_q, [self.limits.lower + f * (self.limits.upper - self.limits.lower)
                           for f in (0.3, 0.8)])  # (the chain is read at q = 0)
-        lo, hi = self.limits.lower, self.limits.upper
-        stance = np.array([0.3, -0.2]) if self.layout.base.size else np.zeros(2)
-        samples = [(q, stance, 0.0) for q in (self.posture, lo + 0.3 * (hi - lo),
-                                              lo + 0.8 * (hi - lo))]
-        if self.lean is not None:  # (leaning two thirds of the way: the trunk's placement)
-            samples.append((self.posture, stance, self.lean.lo + 2 / 3 * (self.lean.hi
-                                                                          - self.lean.lo)))
-        self.clearance = ClearanceBound.from_scene(
-            self.plant, self.scene.scene_graph, self._context, self.chain, self.scene.robot,
-            self.lean, [(q, b, angle, self._at(q, b, angle)) for q, b, angle in samples])
+        self.clearance, self.reach, self.blade = compiled_bounds(
+            self.scene, self._context, self.chain, (self.limits.lower, self.limits.upper),
+            self.posture, self.lean, self._at)
         self._placements: tuple[np.ndarray, np.ndarray] | None = None  # (at first use)
-        self.reach = ReachBound.from_chain(self.chain, lo, hi, [self.posture, lo + 0.3 * (hi - lo),
-                                                                lo + 0.8 * (hi - lo)])
-        self.blade = BladeClash.from_clearance(self.clearance, self.chain)
         # Compile (or load) the refinement's kernels now, not inside the first plan.
         self.refine_dls(self.posture, self.chain.p0, np.array([0.0, 0.0, 1.0]), Face.FOREHAND,
                         max_iterations=1)
@@ -148,11 +135,7 @@ class ArmKinematics:
 
     @property
     def placements(self) -> tuple[np.ndarray, np.ndarray] | None:
-        """The clearance bound's placements at the stance and lean the scene holds, or None.
-
-        `ClearanceBound.placements`: rotations (4, 3, 3) and translations (4, 3) [m]; None
-        without a bound. Computed at the first use after `set_stance`.
-        """
+        """`ClearanceBound.placements` at the scene's stance and lean (None: no bound)."""
         if self._placements is None and self.clearance is not None:
             self._placements = self.clearance.placements(self._stance, self._lean)
         return self._placements
@@ -282,11 +265,9 @@ class ArmKinematics:
 
         """
         X_WP = self.forward_kinematics(q)
-        n_face_W = face_normal_sign(face) * X_WP.rotation().col(2)
-        return (
-            float(np.linalg.norm(X_WP.translation() - p_WP)),
-            _angle_between(n_face_W, _unit(n_W, "n_W")),
-        )
+        a, b = face_normal_sign(face) * X_WP.rotation().col(2), _unit(n_W, "n_W")
+        return (float(np.linalg.norm(X_WP.translation() - p_WP)),
+                float(np.arctan2(np.linalg.norm(np.cross(a, b)), np.dot(a, b))))
 
     def solve_pose(
         self,
