@@ -112,7 +112,8 @@ def dmp_path(model: StyleAdaptiveDMP, method: StrikeMethod, p_goal_W: np.ndarray
     f = system.forcing_rows(w[None], grid)  # (3, T)
     zero = np.zeros(system.n_dims)
     start = filter_start(disc, zero, zero, f[:, 0])
-    k = int(np.searchsorted(grid.t, 1.0 + 1e-9, side="right"))
+    t = grid.t  # (increasing: the samples <= 1 + 1e-9 are all of them, in practice)
+    k = t.shape[0] if t[-1] <= 1.0 + 1e-9 else int(np.searchsorted(t, 1.0 + 1e-9, side="right"))
     x0_row, goal_row, v_goal_row = rows
     x, xd = _moving_target_kernel(f, start, disc.a, disc.b_e, disc.b_v, grid.t, x0_row,
                                   goal_row, v_goal_row * tau, 1.0, k)  # (velocities per unit s)
@@ -131,13 +132,30 @@ def _kernel_rows(system: DMPSystem, w: np.ndarray, x0: np.ndarray, goal: np.ndar
     if not system.final_velocity or not isinstance(w, np.ndarray) or w.dtype != np.float64:
         return None
     d = system.n_dims
-    rows = tuple(np.ascontiguousarray(v, dtype=float) for v in (x0, goal, v_goal))
-    if w.shape != (d, system.kernels.n_max) or any(r.shape != (d,) for r in rows):
+    rows = (np.ascontiguousarray(x0, dtype=float), np.ascontiguousarray(goal, dtype=float),
+            np.ascontiguousarray(v_goal, dtype=float))
+    if (w.shape != (d, system.kernels.n_max) or rows[0].shape != (d,) or rows[1].shape != (d,)
+            or rows[2].shape != (d,)):
         return None
     if not (math.isfinite(tau) and tau > 0.0 and math.isfinite(dt) and dt > 0.0
-            and np.isfinite(np.concatenate((w.ravel(), *rows))).all()):
+            and _all_finite(w, *rows)):
         return None
     return rows
+
+
+@numba.njit("boolean(float64[:, :], float64[::1], float64[::1], float64[::1])", cache=True,
+            nogil=True)
+def _all_finite(w: np.ndarray, a: np.ndarray, b: np.ndarray, c: np.ndarray) -> bool:
+    """Whether every entry of w (D, N) and of a, b, c (D,) is finite."""
+    for i in range(w.shape[0]):
+        for j in range(w.shape[1]):
+            if not math.isfinite(w[i, j]):
+                return False
+    for v in (a, b, c):
+        for x in v:
+            if not math.isfinite(x):
+                return False
+    return True
 
 
 @numba.njit("UniTuple(float64, 2)(float64, float64, float64, float64, float64, float64, "
