@@ -143,8 +143,9 @@ def _kernel_rows(system: DMPSystem, w: np.ndarray, x0: np.ndarray, goal: np.ndar
     return rows
 
 
-@numba.njit("boolean(float64[:, :], float64[::1], float64[::1], float64[::1])", cache=True,
-            nogil=True)
+@numba.njit("boolean(Array(float64, 2, 'A', readonly=True), Array(float64, 1, 'C', "
+            "readonly=True), Array(float64, 1, 'C', readonly=True), Array(float64, 1, 'C', "
+            "readonly=True))", cache=True, nogil=True)
 def _all_finite(w: np.ndarray, a: np.ndarray, b: np.ndarray, c: np.ndarray) -> bool:
     """Whether every entry of w (D, N) and of a, b, c (D,) is finite."""
     for i in range(w.shape[0]):
