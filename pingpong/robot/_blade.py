@@ -19,7 +19,9 @@ with the humanoid's blade within 2 cm of the torso or the table it exceeded this
 
 The shapes and their frames are read from `ClearanceBound` (its kinds: 0 sphere, 1 box,
 2 cylinder, 3 capsule; its carriers: the last arm joint that moves a geometry, -1 the robot, -2
-W, which the stance shifts by minus the stance in the nominal-stance frame).
+W, which the stance shifts by minus the stance in the nominal-stance frame, -3 and -4 a leaning
+robot's trunk and pelvis, which sit as the rest of the robot does while it stands upright: the
+only posture this test is for, `ArmKinematics.upright_blade`).
 """
 
 from __future__ import annotations
