@@ -102,24 +102,19 @@ def _no_crossings(n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarra
             np.zeros(n, dtype=np.bool_), np.zeros(n, dtype=np.int64))
 
 
-@numba.njit(f"{_CROSSINGS}(float64[::1], {_ARGS}", cache=True, nogil=True)
-def planes_kernel(x0: np.ndarray, ys: np.ndarray, step: float, n_steps: int,
-                  require_bounce: bool, phys: tuple
-                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """One flight from x0 (9,) through the planes y = ys (n,) (`cross_plane`'s outputs).
+@numba.njit(cache=True, nogil=True)
+def _planes_into(x0: np.ndarray, ys: np.ndarray, step: float, n_steps: int,
+                 require_bounce: bool, phys: tuple, crossings: tuple, scratch: tuple) -> None:
+    """`planes_kernel` writing into ``crossings``, its five outputs as `_no_crossings` makes them.
 
-    ``phys`` as `_step`. Returns (valid (n,), t (n,) [s], X (n, 9) at the crossings, bounced
-    (n,): a table bounce before the crossing, n_bounces (n,): bounces on the robot's half
-    (y < 0) before it); t and X NaN where not valid.
+    ``scratch`` (`_scratch`: pending (n,) and four (1, 9) rows) is written before it is read.
     """
+    valid, t_cross, X_cross, bounced, n_bounces = crossings
+    pending, x, xn, work, out = scratch
     n = ys.shape[0]
-    valid, t_cross, X_cross, bounced, n_bounces = _no_crossings(n)
-    pending = np.ones(n, dtype=np.bool_)
+    pending[:] = True
     coefficients = (phys[0], phys[1], phys[2])
-    x = x0.reshape(1, 9).copy()
-    xn = np.empty((1, 9))
-    work = np.empty((1, 9))
-    out = np.empty((1, 9))
+    x[0, :] = x0
     alive, any_bounce, t = True, False, 0.0
     for _ in range(n_steps):
         was_alive = alive
@@ -149,7 +144,29 @@ def planes_kernel(x0: np.ndarray, ys: np.ndarray, step: float, n_steps: int,
         if not valid[k]:
             t_cross[k] = np.nan
             X_cross[k] = np.nan
-    return valid, t_cross, X_cross, bounced, n_bounces
+
+
+@numba.njit(cache=True, nogil=True)
+def _scratch(n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """`_planes_into`'s scratch for n planes."""
+    return (np.ones(n, dtype=np.bool_), np.empty((1, 9)), np.empty((1, 9)), np.empty((1, 9)),
+            np.empty((1, 9)))
+
+
+@numba.njit(f"{_CROSSINGS}(float64[::1], {_ARGS}", cache=True, nogil=True)
+def planes_kernel(x0: np.ndarray, ys: np.ndarray, step: float, n_steps: int,
+                  require_bounce: bool, phys: tuple
+                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """One flight from x0 (9,) through the planes y = ys (n,) (`cross_plane`'s outputs).
+
+    ``phys`` as `_step`. Returns (valid (n,), t (n,) [s], X (n, 9) at the crossings, bounced
+    (n,): a table bounce before the crossing, n_bounces (n,): bounces on the robot's half
+    (y < 0) before it); t and X NaN where not valid.
+    """
+    crossings = _no_crossings(ys.shape[0])
+    _planes_into(x0, ys, step, n_steps, require_bounce, phys, crossings,
+                 _scratch(ys.shape[0]))
+    return crossings
 
 
 @numba.njit(f"{_CROSSINGS}(float64[:, ::1], {_ARGS}", cache=True, nogil=True)
@@ -158,12 +175,14 @@ def planes_rows_kernel(X0: np.ndarray, ys: np.ndarray, step: float, n_steps: int
                        ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """`planes_kernel` of each flight X0[k] (N, 9) through its own plane y = ys[k] (N,).
 
-    The outputs are `planes_kernel`'s, one row per flight.
+    The outputs are `planes_kernel`'s, one row per flight (each flight written in place, one
+    scratch for all).
     """
     n = X0.shape[0]
     valid, t_cross, X_cross, bounced, n_bounces = _no_crossings(n)
+    scratch = _scratch(1)
     for k in range(n):
-        v, t, X, b, nb = planes_kernel(X0[k], ys[k:k + 1], step, n_steps, require_bounce, phys)
-        valid[k], t_cross[k], bounced[k], n_bounces[k] = v[0], t[0], b[0], nb[0]
-        X_cross[k] = X[0]
+        _planes_into(X0[k], ys[k:k + 1], step, n_steps, require_bounce, phys,
+                     (valid[k:k + 1], t_cross[k:k + 1], X_cross[k:k + 1], bounced[k:k + 1],
+                      n_bounces[k:k + 1]), scratch)
     return valid, t_cross, X_cross, bounced, n_bounces
