@@ -179,7 +179,7 @@ def reach_interval(x0: float, v0: float, T: float, v_max: float, a_max: float,
     <= T (`reach_bound`, compiled).
     """
     return reach_interval_kernel(float(x0), float(v0), float(T), float(v_max), float(a_max),
-                           float(lo), float(hi))
+                                 float(lo), float(hi))
 
 
 @numba.njit("UniTuple(float64, 2)(float64[::1], float64, float64, float64)", cache=True,
@@ -192,7 +192,7 @@ def lean_interval(lean: np.ndarray, theta0: float, theta_dot0: float, T: float
     `pingpong.strike.choose_strike_point`) computes it once.
     """
     return reach_interval_kernel(theta0, theta_dot0, max(T, 0.0), lean[9], lean[10], lean[7],
-                           lean[8])
+                                 lean[8])
 
 
 @numba.njit("float64(float64[::1], float64, float64, float64, float64)", cache=True, nogil=True)

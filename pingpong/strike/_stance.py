@@ -18,6 +18,7 @@ import numpy as np
 
 from pingpong.robot import LeanGeometry, SteppingParams
 
+from ._choice_kernel import stepping_limits
 from ._footwork import (
     AxisMotion,
     BaseMotion,
@@ -90,7 +91,8 @@ def stance_kernel(limits: np.ndarray, base: np.ndarray, d_x: float, d_y: float, 
     """`stance_motion`'s numbers (module docstring).
 
     Args:
-        limits: Per axis (x, y of W) [v_max m/s, a_max m/s^2, lo m, hi m], shape (2, 4).
+        limits: `stepping_limits`: per axis (x, y of W) [v_max m/s, a_max m/s^2, lo m,
+            hi m], shape (2, 4).
         base: [b (2) m, b-dot (2) m/s] and, with a lean, [theta rad, theta-dot rad/s].
         d_x: The desired stance, x of W [m].
         d_y: The same, y of W [m].
@@ -153,8 +155,7 @@ def stance_motion(step: SteppingParams, t_now: float, base: np.ndarray, desired:
     """
     base = np.ascontiguousarray(base, dtype=float)
     desired = np.asarray(desired, dtype=float)
-    limits = np.array([[step.v_max_x, step.a_max_x, *step.x_range],
-                       [step.v_max_y, step.a_max_y, *step.y_range]], dtype=float)
+    limits = stepping_limits(step)
     arrays = np.zeros(11) if lean is None else lean.arrays()
     s_x, s_y, _, rows = stance_kernel(
         limits, base, float(desired[0]), float(desired[1]), float(t_deadline - t_now),
