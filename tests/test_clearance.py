@@ -119,3 +119,12 @@ def test_the_bound_clears_the_ready_posture(kin: ArmKinematics) -> None:
     for lean in leans:
         placements = kin.clearance.placements(np.zeros(2), lean)
         assert kin.clearance.bound(kin.chain, kin.posture, placements) >= kin.options.min_distance
+
+
+def test_placements_refuse_a_bad_stance_or_lean_naming_them() -> None:
+    """A stance not of shape (2,), or a lean on the pedestal arm, raises naming the field."""
+    kin = ArmKinematics(robot=load_scenario("rally_industrial").robot)
+    with pytest.raises(ValueError, match=r"stance: must have shape \(2,\)"):
+        kin.clearance.placements(np.zeros(3))
+    with pytest.raises(ValueError, match="lean_angle: the robot has no lean"):
+        kin.clearance.placements(np.zeros(2), 0.2)

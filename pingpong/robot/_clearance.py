@@ -307,14 +307,17 @@ class ClearanceBound:
             trunk and the pelvis (carrier c in row -c - 1), as `clearance_bound` takes them.
 
         Raises:
-            ValueError: A lean on a robot without one.
+            ValueError: A lean on a robot without one, or a stance not of shape (2,).
 
         """
         if lean_angle != 0.0 and self.lean is None:
             raise ValueError(f"lean_angle: the robot has no lean, got {lean_angle} rad")
+        b = np.asarray(stance, dtype=float)
+        if b.shape != (2,):
+            raise ValueError(f"stance: must have shape (2,) (x, y of W), got {b.shape}")
         axis, origin, arrays = _UPRIGHT if self.lean is None else self.lean
-        return placements_kernel(np.asarray(stance, dtype=float).reshape(2), float(lean_angle),
-                                 axis, origin, arrays)
+        return placements_kernel(np.ascontiguousarray(b), float(lean_angle), axis, origin,
+                                 arrays)
 
     def bound(self, chain: ArmChain, q: np.ndarray,
               placements: tuple[np.ndarray, np.ndarray]) -> float:
