@@ -34,10 +34,12 @@ from pingpong.robot import (
     RobotDescription,
     face_normal_sign,
     humanoid,
+    stroke_time_scale,
 )
 from sadmp import SADMPError, StyleAdaptiveDMP
 
 from ._footwork import BaseMotion, lean_slack
+from ._joint_swing import joint_space_swing, slow_posture
 from ._knots import solve_hit, strike_swing
 from ._methods import StrikeMethod, strike_method
 from ._params import PlannerParams
@@ -111,6 +113,10 @@ class StrikePlanner:
         self.q_ready = self.kin.solve_pose(self.robot.ready_p_WP, self.robot.ready_n_forehand_W,
                                            Face.FOREHAND)
         self._X_ready = self.kin.forward_kinematics(self.q_ready)  # (the stance does not move it)
+        # An arm too slow for the designed strokes swings in joint space where the path jumps.
+        self.slow_arm = any(stroke_time_scale(self.kin, style, face, self.q_ready, self.robot) > 1.0
+                            for style, face in (("forehand", Face.FOREHAND),
+                                                ("backhand", Face.BACKHAND)))
         self._choice_geometries: dict[float, ChoiceGeometry] = {}
 
     def choice_geometry(self, dy: float) -> ChoiceGeometry:
@@ -211,6 +217,27 @@ class StrikePlanner:
         return strike_swing(self.kin, knots, face, q_first, qd_first, q_hit, t_S, p.ik,
                             at_knot_tolerances=last_resort, improving=improving,
                             retries=None if previous is None else previous.swing_at(knots[0], face))
+
+    def _joint_space(self, t_now: float, reference: np.ndarray, t_S: float, goal: np.ndarray,
+                     req: FastRequirement, face: Face, q_hit_near: np.ndarray | None,
+                     reason: str) -> tuple[np.ndarray, JointTrajectory] | str:
+        """A slow arm's swing in joint space from now (`joint_space_swing`), or why none.
+
+        ``reference`` (21,) is the arm's now; the impact posture is `solve_hit`'s moved toward
+        the arm's posture now (`slow_posture`); ``reason`` (the paddle path's refusal) is
+        returned if it is unreachable.
+        """
+        p = self.params
+        try:
+            q_hit = solve_hit(self.kin, self.q_ready, goal, req.paddle_normal_W, face,
+                              q_hit_near, p.ik)
+        except UnreachablePoseError:
+            return reason
+        q_hit = slow_posture(self.kin, q_hit, reference[:7], goal, req.paddle_normal_W, face,
+                             p.ik)
+        swing = joint_space_swing(self.kin, t_now, reference, q_hit, req.v_WP_W, t_S,
+                                  p.knot_dt, p.follow_through, p.ik)
+        return swing if isinstance(swing, str) else (q_hit, swing)
 
     def _stance_goal(self, t_now: float, pred: StrikePrediction, base: np.ndarray | None,
                      face: Face | None, req: FastRequirement
@@ -350,6 +377,14 @@ class StrikePlanner:
         swing = self._joints((times, p_knots, n_knots), pred.t_S, goal, req.paddle_normal_W,
                              face, previous, reference if started else None,
                              not started and misses, not misses, q_hit_near)
+        if isinstance(swing, str) and swing.startswith("ik_jump") and self.slow_arm:
+            swing = self._joint_space(t_now, reference, pred.t_S, goal, req, face, q_hit_near,
+                                      swing)
+            if not isinstance(swing, str):
+                times, x_start = swing[1].times, self.kin.forward_kinematics(reference[:7])
+                t_start, x_start = t_now, x_start.translation()
+                p_knots = np.array([self.kin.forward_kinematics(q).translation()
+                                    for q in swing[1].q_knots])
         if isinstance(swing, str):
             return done(None, swing)
         q_hit, traj = swing

@@ -1,0 +1,177 @@
+"""A swing in joint space: the least joint motion to the impact, for an arm too slow for paths.
+
+The planner's swing follows the strike method's paddle path (a DMP of the demonstrations, with
+its backswing) in the time the ball leaves. An arm whose joints cannot follow the designed
+strokes (`pingpong.robot.stroke_time_scale` > 1: the Panda, the xArm) then needs a joint
+faster than ``knot_speed_factor`` times its limit somewhere on that path (``ik_jump``). The
+swing here asks the least of its joints:
+
+- the impact posture is moved along the IK's null space (the blade centre and face normal
+  held; `slow_posture`) toward the current posture, weighting each joint by its velocity
+  limit, which shortens the joint that limits the swing's time;
+- the joint velocity at the impact is the one of least limit-weighted norm that gives the
+  blade the return's velocity v_WP_W (the face's roll about its normal left free, as the
+  IK leaves it; `impact_joint_velocity`);
+- from the current reference now, each joint follows a trapezoidal velocity profile (a
+  quarter of the time to change speed at each end) to the impact posture at t_S, arriving at
+  that velocity; the follow-through brakes each joint to rest, in joint space, over the
+  planner's ``follow_through`` time.
+
+The C2 spline through its knots is the plan; it is refused, like the path's, when a joint
+between two knots is faster than ``knot_speed_factor`` times its limit.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from pingpong.robot import ArmKinematics, Face, JointTrajectory, joint_spline
+
+from ._knots import knot_speed_violation
+from ._params import KnotIkParams
+
+__all__ = ["impact_joint_velocity", "joint_space_swing", "slow_posture", "trapezoid"]
+
+_DAMPING = 1e-6  # -, damping of the weighted least-norm solves (of J W J^T)
+RAMP = 0.25  # -, fraction of the approach spent changing speed at each end
+_POSTURE_STEPS = 8  # null-space steps of `slow_posture`, at most
+_POSTURE_STEP = 0.08  # rad, the largest joint move of one null-space step
+
+
+def _task_rows(kin: ArmKinematics, q: np.ndarray) -> np.ndarray:
+    """The Jacobian rows (5, 7) the IK holds: the blade centre's velocity and the normal's turn.
+
+    The rotation rows are projected onto the plane normal to the face normal (the paddle
+    frame's z), so the roll about the normal is left free.
+    """
+    J = kin.paddle_jacobian(q)
+    z = kin.forward_kinematics(q).rotation().col(2)
+    e1 = np.cross(z, [1.0, 0.0, 0.0] if abs(z[0]) < 0.9 else [0.0, 1.0, 0.0])
+    e1 /= np.linalg.norm(e1)
+    e2 = np.cross(z, e1)
+    return np.vstack([J[3:], e1 @ J[:3], e2 @ J[:3]])
+
+
+def _weighted_least_norm(A: np.ndarray, b: np.ndarray, w: np.ndarray) -> np.ndarray:
+    """x minimising sum((x / w)^2) with A x = b (damped), x of shape (7,)."""
+    W = np.diag(w * w)
+    return W @ A.T @ np.linalg.solve(A @ W @ A.T + _DAMPING * np.eye(A.shape[0]), b)
+
+
+def impact_joint_velocity(kin: ArmKinematics, q_hit: np.ndarray, v_WP_W: np.ndarray
+                          ) -> np.ndarray:
+    """The joint velocity (7,) [rad/s] of least limit-weighted norm giving the blade v_WP_W.
+
+    v_WP_W (3,) [m/s] in W at q_hit (7,) [rad]; the face normal does not turn.
+    """
+    q_hit = np.asarray(q_hit, dtype=float)
+    b = np.concatenate([np.asarray(v_WP_W, dtype=float), np.zeros(2)])
+    return _weighted_least_norm(_task_rows(kin, q_hit), b, kin.limits.velocity)
+
+
+def _slowness(q: np.ndarray, q_from: np.ndarray, limits: np.ndarray) -> float:
+    """The largest joint distance over its velocity limit [s]."""
+    return float(np.max(np.abs(q - q_from) / limits))
+
+
+def slow_posture(kin: ArmKinematics, q_hit: np.ndarray, q_from: np.ndarray, p_WP: np.ndarray,
+                 n_W: np.ndarray, face: Face, ik: KnotIkParams) -> np.ndarray:
+    """An impact posture of the same blade pose whose slowest joint is nearer q_from.
+
+    Steps along the null space of `_task_rows` down the limit-weighted distance to q_from
+    (its largest terms first), each restored onto the pose by the DLS at the knot
+    tolerances; kept while the largest joint distance over its limit shrinks and the
+    posture stays clear of the table and the robot.
+
+    Args:
+        kin: The arm's kinematics.
+        q_hit: An impact posture, shape (7,) [rad].
+        q_from: The posture the swing starts from, shape (7,) [rad].
+        p_WP: Blade-centre goal, shape (3,) [m], W.
+        n_W: Face normal at the impact, shape (3,).
+        face: The striking face.
+        ik: The tolerances and the joint-limit push.
+
+    Returns:
+        The posture, shape (7,) [rad] (q_hit itself when no step helps).
+
+    """
+    limits = kin.limits.velocity
+    q, best = np.asarray(q_hit, dtype=float), _slowness(q_hit, q_from, limits)
+    for _ in range(_POSTURE_STEPS):
+        A = _task_rows(kin, q)
+        N = np.eye(7) - np.linalg.pinv(A) @ A
+        d = (q - q_from) / limits
+        step = -N @ (np.sign(d) * np.abs(d) ** 7 / limits)
+        size = float(np.max(np.abs(step)))
+        if size < 1e-12:
+            break
+        trial, ok = kin.refine_dls(q + step * (_POSTURE_STEP / size), p_WP, n_W, face,
+                                   stop_tolerances=(ik.position_tol, ik.angle_tol),
+                                   q_pull=q + step * (_POSTURE_STEP / size),
+                                   limit_zone=ik.limit_zone, limit_gain=ik.limit_gain)
+        slowness = _slowness(trial, q_from, limits)
+        if not ok or slowness >= best or not kin.is_clear(trial):
+            break
+        q, best = trial, slowness
+    return q
+
+
+def trapezoid(t: np.ndarray, q0: np.ndarray, v0: np.ndarray, q1: np.ndarray, v1: np.ndarray,
+              T: float) -> np.ndarray:
+    """Joint angles (K, 7) [rad] at times t (K,) [s] of the trapezoidal velocity profile.
+
+    Per joint: from (q0, v0) at 0 the speed changes linearly to a cruise speed over RAMP T,
+    holds it, and changes linearly to v1 over the last RAMP T, arriving at q1 at T.
+    """
+    t1 = RAMP * T
+    cruise = ((q1 - q0) / T - RAMP * 0.5 * (v0 + v1)) / (1.0 - RAMP)
+    t = np.asarray(t, dtype=float)[:, None]
+    a = np.minimum(t, t1)
+    b = np.clip(t - t1, 0.0, T - 2.0 * t1)
+    c = np.clip(t - (T - t1), 0.0, t1)
+    return (q0 + v0 * a + (cruise - v0) * a * a / (2.0 * t1) + cruise * b
+            + cruise * c + (v1 - cruise) * c * c / (2.0 * t1))
+
+
+def joint_space_swing(kin: ArmKinematics, t_now: float, start: np.ndarray,
+                      q_hit: np.ndarray, v_WP_W: np.ndarray, t_hit: float, knot_dt: float,
+                      follow_through: float, ik: KnotIkParams) -> JointTrajectory | str:
+    """The joint-space swing (module docstring) to a posture, or why there is none.
+
+    Args:
+        kin: The arm's kinematics.
+        t_now: The swing's start [s] (< t_hit).
+        start: The reference there [q, q-dot, q-double-dot], shape (21,).
+        q_hit: The impact posture (`slow_posture`), shape (7,) [rad].
+        v_WP_W: The blade's velocity at the impact, shape (3,) [m/s], W.
+        t_hit: Impact time [s].
+        knot_dt: The knots' spacing [s].
+        follow_through: The follow-through's duration [s].
+        ik: The jump factor (``knot_speed_factor``).
+
+    Returns:
+        The knots and the C2 spline through them (from ``start``'s velocity, at rest at the
+        follow-through's end), or ``"ik_jump: ... (joint-space swing)"``.
+
+    """
+    start = np.asarray(start, dtype=float)
+    qd_hit = impact_joint_velocity(kin, q_hit, v_WP_W)
+    T = t_hit - t_now
+    t_app = np.linspace(0.0, T, max(2, math.ceil(T / knot_dt - 1e-9)) + 1)
+    q_app = trapezoid(t_app, start[:7], start[7:14], q_hit, qd_hit, T)
+    # The follow-through: the speed falls from qd_hit to 0 as 1 - 3 s^2 + 2 s^3 (s = t / T_f).
+    s = np.linspace(0.0, 1.0, max(2, math.ceil(follow_through / knot_dt - 1e-9)) + 1)[1:]
+    q_ft = q_hit + np.outer(follow_through * (s - s**3 + 0.5 * s**4), qd_hit)
+    times = np.concatenate([t_now + t_app, t_hit + follow_through * s])
+    q_all = np.vstack([q_app, q_ft])
+    lo, hi = kin.limits.lower, kin.limits.upper
+    outside = np.flatnonzero(np.any((q_all < lo) | (q_all > hi), axis=1))
+    if outside.size:
+        return (f"unreachable: joint-space swing: knot {int(outside[0])} leaves the joint "
+                "limits")
+    swing = JointTrajectory(times, q_all, joint_spline(times, q_all, start[7:14]))
+    reason = knot_speed_violation(swing, kin.limits.velocity, ik.knot_speed_factor)
+    return swing if reason is None else f"{reason} (joint-space swing)"
