@@ -18,7 +18,11 @@ swing here asks the least of its joints:
   planner's ``follow_through`` time.
 
 The C2 spline through its knots is the plan; it is refused, like the path's, when a joint
-between two knots is faster than ``knot_speed_factor`` times its limit.
+between two knots is faster than ``knot_speed_factor`` times its limit. A re-plan that would
+replace a plan in force that meets the ball is also refused when the arm's inverse dynamics
+along it (every 10 ms, without the ball) needs a joint torque beyond its effort limit
+(`planned_torque_ratio`): a late re-plan must not jerk the arm onto a slightly changed
+prediction, the plan in force stays.
 """
 
 from __future__ import annotations
@@ -26,18 +30,22 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from pydrake.multibody.tree import MultibodyForces
 
 from pingpong.robot import ArmKinematics, Face, JointTrajectory, joint_spline
 
 from ._knots import knot_speed_violation
 from ._params import KnotIkParams
 
-__all__ = ["impact_joint_velocity", "joint_space_swing", "slow_posture", "trapezoid"]
+__all__ = ["impact_joint_velocity", "joint_space_swing", "planned_torque_ratio", "slow_posture",
+           "trapezoid"]
 
 _DAMPING = 1e-6  # -, damping of the weighted least-norm solves (of J W J^T)
 RAMP = 0.25  # -, fraction of the approach spent changing speed at each end
 _POSTURE_STEPS = 8  # null-space steps of `slow_posture`, at most
 _POSTURE_STEP = 0.08  # rad, the largest joint move of one null-space step
+TORQUE_DT = 0.01  # s between the inverse-dynamics samples of `planned_torque_ratio`
+_CONTEXTS: dict[int, object] = {}  # a plant context of each kinematics' plant, by id
 
 
 def _task_rows(kin: ArmKinematics, q: np.ndarray) -> np.ndarray:
@@ -136,9 +144,32 @@ def trapezoid(t: np.ndarray, q0: np.ndarray, v0: np.ndarray, q1: np.ndarray, v1:
             + cruise * c + (v1 - cruise) * c * c / (2.0 * t1))
 
 
+def planned_torque_ratio(kin: ArmKinematics, swing: JointTrajectory) -> float:
+    """The largest |joint torque| / effort limit of the arm's inverse dynamics along a swing.
+
+    Sampled every ``TORQUE_DT`` from the swing's start to its end (q, q-dot, q-double-dot of
+    its spline; gravity included, no external force); the base axes at zero.
+    """
+    plant = kin.plant
+    context = _CONTEXTS.setdefault(id(plant), plant.CreateDefaultContext())
+    arm, forces = kin.layout.arm, MultibodyForces(plant)
+    q, v, a = (np.zeros(plant.num_positions()), np.zeros(plant.num_velocities()),
+               np.zeros(plant.num_velocities()))
+    worst = 0.0
+    for t in np.arange(swing.times[0], swing.times[-1] + 1e-9, TORQUE_DT):
+        q[arm], v[arm] = swing.spline.value(t).ravel(), swing.spline.EvalDerivative(t, 1).ravel()
+        a[arm] = swing.spline.EvalDerivative(t, 2).ravel()
+        plant.SetPositions(context, q)
+        plant.SetVelocities(context, v)
+        tau = plant.CalcInverseDynamics(context, a, forces)[arm]
+        worst = max(worst, float(np.max(np.abs(tau) / kin.limits.effort)))
+    return worst
+
+
 def joint_space_swing(kin: ArmKinematics, t_now: float, start: np.ndarray,
                       q_hit: np.ndarray, v_WP_W: np.ndarray, t_hit: float, knot_dt: float,
-                      follow_through: float, ik: KnotIkParams) -> JointTrajectory | str:
+                      follow_through: float, ik: KnotIkParams,
+                      torque_limited: bool = False) -> JointTrajectory | str:
     """The joint-space swing (module docstring) to a posture, or why there is none.
 
     Args:
@@ -151,10 +182,12 @@ def joint_space_swing(kin: ArmKinematics, t_now: float, start: np.ndarray,
         knot_dt: The knots' spacing [s].
         follow_through: The follow-through's duration [s].
         ik: The jump factor (``knot_speed_factor``).
+        torque_limited: Refuse a swing beyond the effort limits (`planned_torque_ratio`).
 
     Returns:
         The knots and the C2 spline through them (from ``start``'s velocity, at rest at the
-        follow-through's end), or ``"ik_jump: ... (joint-space swing)"``.
+        follow-through's end), or ``"ik_jump: ... (joint-space swing)"``, ``"unreachable: ..."``
+        (a knot beyond the joint limits), ``"torque: ..."``.
 
     """
     start = np.asarray(start, dtype=float)
@@ -174,4 +207,9 @@ def joint_space_swing(kin: ArmKinematics, t_now: float, start: np.ndarray,
                 "limits")
     swing = JointTrajectory(times, q_all, joint_spline(times, q_all, start[7:14]))
     reason = knot_speed_violation(swing, kin.limits.velocity, ik.knot_speed_factor)
-    return swing if reason is None else f"{reason} (joint-space swing)"
+    if reason is not None:
+        return f"{reason} (joint-space swing)"
+    ratio = planned_torque_ratio(kin, swing) if torque_limited else 0.0
+    if ratio > 1.0:
+        return f"torque: the joint-space swing needs {ratio:.1f} x a joint's effort limit"
+    return swing

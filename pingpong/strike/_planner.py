@@ -220,12 +220,13 @@ class StrikePlanner:
 
     def _joint_space(self, t_now: float, reference: np.ndarray, t_S: float, goal: np.ndarray,
                      req: FastRequirement, face: Face, q_hit_near: np.ndarray | None,
-                     reason: str) -> tuple[np.ndarray, JointTrajectory] | str:
+                     reason: str, improving: bool) -> tuple[np.ndarray, JointTrajectory] | str:
         """A slow arm's swing in joint space from now (`joint_space_swing`), or why none.
 
         ``reference`` (21,) is the arm's now; the impact posture is `solve_hit`'s moved toward
         the arm's posture now (`slow_posture`); ``reason`` (the paddle path's refusal) is
-        returned if it is unreachable.
+        returned if it is unreachable. ``improving`` (the plan in force meets the ball):
+        a swing beyond the effort limits is refused.
         """
         p = self.params
         try:
@@ -236,7 +237,7 @@ class StrikePlanner:
         q_hit = slow_posture(self.kin, q_hit, reference[:7], goal, req.paddle_normal_W, face,
                              p.ik)
         swing = joint_space_swing(self.kin, t_now, reference, q_hit, req.v_WP_W, t_S,
-                                  p.knot_dt, p.follow_through, p.ik)
+                                  p.knot_dt, p.follow_through, p.ik, torque_limited=improving)
         return swing if isinstance(swing, str) else (q_hit, swing)
 
     def _stance_goal(self, t_now: float, pred: StrikePrediction, base: np.ndarray | None,
@@ -379,7 +380,7 @@ class StrikePlanner:
                              not started and misses, not misses, q_hit_near)
         if isinstance(swing, str) and swing.startswith("ik_jump") and self.slow_arm:
             swing = self._joint_space(t_now, reference, pred.t_S, goal, req, face, q_hit_near,
-                                      swing)
+                                      swing, not misses)
             if not isinstance(swing, str):
                 times, x_start = swing[1].times, self.kin.forward_kinematics(reference[:7])
                 t_start, x_start = t_now, x_start.translation()
