@@ -261,3 +261,9 @@ def test_fast_requirement_matches_solve_strike() -> None:
     slow_steps = dataclasses.replace(PlannerParams().shooting, step=0.01)
     fine = fast_requirement(p_WS, V_IN, w_in, np.array([0.0, 0.8]), bp, sp, None, slow_steps)
     assert np.linalg.norm(fine.landing_W[:2] - ref.landing_W[:2]) < 0.005
+
+
+def test_the_humanoid_keeps_the_paddle_path_swing(planner: StrikePlanner) -> None:
+    """The humanoid follows its designed strokes at their own timing (stroke_time_scale 1), so
+    its planner never falls back on the slow arm's joint-space swing."""
+    assert planner.slow_arm is False

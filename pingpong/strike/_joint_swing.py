@@ -32,19 +32,29 @@ import math
 import numpy as np
 from pydrake.multibody.tree import MultibodyForces
 
-from pingpong.robot import ArmKinematics, Face, JointTrajectory, joint_spline
+from pingpong.exceptions import UnreachablePoseError
+from pingpong.robot import (
+    ArmKinematics,
+    Face,
+    JointTrajectory,
+    RobotDescription,
+    joint_spline,
+    stroke_time_scale,
+)
 
-from ._knots import knot_speed_violation
-from ._params import KnotIkParams
+from ._knots import knot_speed_violation, solve_hit
+from ._params import KnotIkParams, PlannerParams
+from ._requirement_types import FastRequirement
 
-__all__ = ["impact_joint_velocity", "joint_space_swing", "planned_torque_ratio", "slow_posture",
-           "trapezoid"]
+__all__ = ["impact_joint_velocity", "is_slow_arm", "joint_space_swing", "planned_torque_ratio",
+           "slow_arm_swing", "slow_posture", "trapezoid"]
 
 _DAMPING = 1e-6  # -, damping of the weighted least-norm solves (of J W J^T)
-RAMP = 0.25  # -, fraction of the approach spent changing speed at each end
+RAMP = 0.4  # -, fraction of the approach spent changing speed at each end
 _POSTURE_STEPS = 8  # null-space steps of `slow_posture`, at most
 _POSTURE_STEP = 0.08  # rad, the largest joint move of one null-space step
 TORQUE_DT = 0.01  # s between the inverse-dynamics samples of `planned_torque_ratio`
+TORQUE_MARGIN = 1.0  # -, a torque-limited swing keeps its joint torques within this x their limits
 _CONTEXTS: dict[int, object] = {}  # a plant context of each kinematics' plant, by id
 
 
@@ -63,7 +73,7 @@ def _task_rows(kin: ArmKinematics, q: np.ndarray) -> np.ndarray:
 
 
 def _weighted_least_norm(A: np.ndarray, b: np.ndarray, w: np.ndarray) -> np.ndarray:
-    """x minimising sum((x / w)^2) with A x = b (damped), x of shape (7,)."""
+    """The x minimising sum((x / w)^2) with A x = b (damped), x of shape (7,)."""
     W = np.diag(w * w)
     return W @ A.T @ np.linalg.solve(A @ W @ A.T + _DAMPING * np.eye(A.shape[0]), b)
 
@@ -210,6 +220,51 @@ def joint_space_swing(kin: ArmKinematics, t_now: float, start: np.ndarray,
     if reason is not None:
         return f"{reason} (joint-space swing)"
     ratio = planned_torque_ratio(kin, swing) if torque_limited else 0.0
-    if ratio > 1.0:
+    if ratio > TORQUE_MARGIN:
         return f"torque: the joint-space swing needs {ratio:.1f} x a joint's effort limit"
     return swing
+
+
+def is_slow_arm(kin: ArmKinematics, q_ready: np.ndarray, robot: RobotDescription) -> bool:
+    """Whether the arm's designed strokes are slowed to its limits (either style).
+
+    `pingpong.robot.stroke_time_scale` > 1 at the ready posture q_ready (7,) [rad].
+    """
+    return any(stroke_time_scale(kin, style, face, q_ready, robot) > 1.0
+               for style, face in (("forehand", Face.FOREHAND), ("backhand", Face.BACKHAND)))
+
+
+def slow_arm_swing(kin: ArmKinematics, q_ready: np.ndarray, timing: tuple[float, float],
+                   reference: np.ndarray, goal: np.ndarray, req: FastRequirement, face: Face,
+                   q_hit_near: np.ndarray | None, params: PlannerParams, improving: bool
+                   ) -> tuple[np.ndarray, JointTrajectory] | str | None:
+    """A slow arm's swing in joint space from now to the impact, or why none (the planner's).
+
+    Args:
+        kin: The arm's kinematics.
+        q_ready: The ready posture, shape (7,) [rad].
+        timing: (now, the impact time t_S) [s].
+        reference: The arm's reference now [q, q-dot, q-double-dot], shape (21,).
+        goal: The blade centre's goal at t_S, shape (3,) [m], W.
+        req: The return's requirement (paddle normal and velocity).
+        face: The striking face.
+        q_hit_near: An impact posture of this face from an earlier plan or attempt, or None.
+        params: The planner's parameters (knot spacing, follow-through, IK).
+        improving: The plan in force meets the ball: a swing beyond the effort limits is
+            refused (`joint_space_swing`).
+
+    Returns:
+        (q_hit (7,) [rad], the swing), the reason it is refused, or None when the impact
+        posture (`solve_hit`'s, moved by `slow_posture` toward the arm's posture now) is
+        unreachable.
+
+    """
+    try:
+        q_hit = solve_hit(kin, q_ready, goal, req.paddle_normal_W, face, q_hit_near, params.ik)
+    except UnreachablePoseError:
+        return None
+    q_hit = slow_posture(kin, q_hit, reference[:7], goal, req.paddle_normal_W, face, params.ik)
+    swing = joint_space_swing(kin, timing[0], reference, q_hit, req.v_WP_W, timing[1],
+                              params.knot_dt, params.follow_through, params.ik,
+                              torque_limited=improving)
+    return swing if isinstance(swing, str) else (q_hit, swing)

@@ -12,6 +12,9 @@ prediction: the striking point p_WS, the time t_S, the incoming velocity and spi
    swing's start and phase and stays continuous in position and velocity.
 4. The joint angles at the impact and at the knots (the first knot is the current reference q
    itself), a C2 cubic joint spline, and a joint-space quintic back to the ready posture.
+   An arm too slow for its designed strokes (`pingpong.robot.stroke_time_scale` > 1) whose
+   knots need a joint beyond ``knot_speed_factor`` times its limit swings in joint space
+   instead, from now (`pingpong.strike._joint_swing`).
 
 Before the swing starts (``swing_time`` before t_S) the arm holds the ready posture.
 """
@@ -34,12 +37,11 @@ from pingpong.robot import (
     RobotDescription,
     face_normal_sign,
     humanoid,
-    stroke_time_scale,
 )
 from sadmp import SADMPError, StyleAdaptiveDMP
 
 from ._footwork import BaseMotion, lean_slack
-from ._joint_swing import joint_space_swing, slow_posture
+from ._joint_swing import is_slow_arm, slow_arm_swing
 from ._knots import solve_hit, strike_swing
 from ._methods import StrikeMethod, strike_method
 from ._params import PlannerParams
@@ -114,9 +116,7 @@ class StrikePlanner:
                                            Face.FOREHAND)
         self._X_ready = self.kin.forward_kinematics(self.q_ready)  # (the stance does not move it)
         # An arm too slow for the designed strokes swings in joint space where the path jumps.
-        self.slow_arm = any(stroke_time_scale(self.kin, style, face, self.q_ready, self.robot) > 1.0
-                            for style, face in (("forehand", Face.FOREHAND),
-                                                ("backhand", Face.BACKHAND)))
+        self.slow_arm = is_slow_arm(self.kin, self.q_ready, self.robot)
         self._choice_geometries: dict[float, ChoiceGeometry] = {}
 
     def choice_geometry(self, dy: float) -> ChoiceGeometry:
@@ -218,28 +218,6 @@ class StrikePlanner:
                             at_knot_tolerances=last_resort, improving=improving,
                             retries=None if previous is None else previous.swing_at(knots[0], face))
 
-    def _joint_space(self, t_now: float, reference: np.ndarray, t_S: float, goal: np.ndarray,
-                     req: FastRequirement, face: Face, q_hit_near: np.ndarray | None,
-                     reason: str, improving: bool) -> tuple[np.ndarray, JointTrajectory] | str:
-        """A slow arm's swing in joint space from now (`joint_space_swing`), or why none.
-
-        ``reference`` (21,) is the arm's now; the impact posture is `solve_hit`'s moved toward
-        the arm's posture now (`slow_posture`); ``reason`` (the paddle path's refusal) is
-        returned if it is unreachable. ``improving`` (the plan in force meets the ball):
-        a swing beyond the effort limits is refused.
-        """
-        p = self.params
-        try:
-            q_hit = solve_hit(self.kin, self.q_ready, goal, req.paddle_normal_W, face,
-                              q_hit_near, p.ik)
-        except UnreachablePoseError:
-            return reason
-        q_hit = slow_posture(self.kin, q_hit, reference[:7], goal, req.paddle_normal_W, face,
-                             p.ik)
-        swing = joint_space_swing(self.kin, t_now, reference, q_hit, req.v_WP_W, t_S,
-                                  p.knot_dt, p.follow_through, p.ik, torque_limited=improving)
-        return swing if isinstance(swing, str) else (q_hit, swing)
-
     def _stance_goal(self, t_now: float, pred: StrikePrediction, base: np.ndarray | None,
                      face: Face | None, req: FastRequirement
                      ) -> tuple[BaseMotion | None, np.ndarray]:
@@ -326,7 +304,8 @@ class StrikePlanner:
 
         Returns:
             The outcome (a plan, or the reason there is none: ``too_late``, ``no_return``,
-            ``dmp_failed``, ``unreachable``, ``ik_jump``); its latency covers this call. A
+            ``dmp_failed``, ``unreachable``, ``ik_jump``, ``torque``: a slow arm's joint-space
+            swing beyond its effort limits); its latency covers this call. A
             swing not yet started whose knots jump or do not reach, while the plan in force
             misses the predicted ball (`_misses`), is tried last with its knots at their own
             tolerances (`strike_swing`). While the plan in force meets the ball, an attempt
@@ -379,11 +358,11 @@ class StrikePlanner:
                              face, previous, reference if started else None,
                              not started and misses, not misses, q_hit_near)
         if isinstance(swing, str) and swing.startswith("ik_jump") and self.slow_arm:
-            swing = self._joint_space(t_now, reference, pred.t_S, goal, req, face, q_hit_near,
-                                      swing, not misses)
-            if not isinstance(swing, str):
-                times, x_start = swing[1].times, self.kin.forward_kinematics(reference[:7])
-                t_start, x_start = t_now, x_start.translation()
+            swing = slow_arm_swing(self.kin, self.q_ready, (t_now, pred.t_S), reference, goal,
+                                   req, face, q_hit_near, p, not misses) or swing
+            if not isinstance(swing, str):  # (it starts now, from the reference)
+                times, t_start = swing[1].times, t_now
+                x_start = self.kin.forward_kinematics(reference[:7]).translation()
                 p_knots = np.array([self.kin.forward_kinematics(q).translation()
                                     for q in swing[1].q_knots])
         if isinstance(swing, str):

@@ -1,0 +1,100 @@
+"""Tests of the joint-space swing of an arm too slow for the paddle path (strike/_joint_swing)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from pingpong.robot import Face, face_normal_sign, humanoid
+from pingpong.strike import KnotIkParams
+from pingpong.strike._joint_swing import (
+    RAMP,
+    TORQUE_MARGIN,
+    impact_joint_velocity,
+    joint_space_swing,
+    planned_torque_ratio,
+    slow_posture,
+    trapezoid,
+)
+
+
+def _impact(kin):
+    """An impact posture of the humanoid: its ready pose's blade centre moved 0.2 m in x."""
+    robot = humanoid()
+    q_ready = kin.solve_pose(robot.ready_p_WP, robot.ready_n_forehand_W, Face.FOREHAND)
+    p_hit = robot.ready_p_WP + np.array([0.2, 0.05, 0.0])
+    n_hit = np.array([0.0, 1.0, 0.2]) / np.linalg.norm([0.0, 1.0, 0.2])
+    q_hit = kin.solve_pose(p_hit, n_hit, Face.FOREHAND, q_seed=q_ready, q_previous=q_ready)
+    return q_ready, q_hit, p_hit, n_hit
+
+
+def test_trapezoid_meets_its_ends_and_cruises_at_the_least_peak() -> None:
+    """The profile starts at (q0, v0), ends at (q1, v1) at T, and its largest speed of a
+    rest-to-rest move is the cruise speed, 1 / (1 - RAMP) times the average."""
+    T = 0.5
+    q0, v0 = np.array([0.1, -0.2]), np.array([0.3, 0.0])
+    q1, v1 = np.array([0.9, 0.4]), np.array([1.0, -0.5])
+    h = 1e-6
+    q = trapezoid(np.array([0.0, h, T - h, T]), q0, v0, q1, v1, T)
+    np.testing.assert_allclose(q[0], q0, atol=1e-12)
+    np.testing.assert_allclose(q[-1], q1, atol=1e-12)
+    np.testing.assert_allclose((q[1] - q[0]) / h, v0, atol=1e-4)
+    np.testing.assert_allclose((q[-1] - q[-2]) / h, v1, atol=1e-4)
+    t = np.linspace(0.0, T, 2001)
+    rest = trapezoid(t, q0, np.zeros(2), q1, np.zeros(2), T)
+    speed = np.max(np.abs(np.diff(rest, axis=0)) / np.diff(t)[:, None], axis=0)
+    np.testing.assert_allclose(speed, np.abs(q1 - q0) / T / (1.0 - RAMP), rtol=1e-3)
+
+
+def test_impact_velocity_gives_the_blade_its_velocity_without_turning_the_face(
+        arm_kinematics) -> None:
+    """J q-dot is the required blade velocity, and the face normal does not turn."""
+    _, q_hit, _, _ = _impact(arm_kinematics)
+    v = np.array([-0.4, 1.5, 0.6])
+    qd = impact_joint_velocity(arm_kinematics, q_hit, v)
+    V = arm_kinematics.paddle_jacobian(q_hit) @ qd
+    np.testing.assert_allclose(V[3:], v, atol=1e-3)
+    n = arm_kinematics.forward_kinematics(q_hit).rotation().col(2)
+    np.testing.assert_allclose(np.cross(V[:3], n), np.zeros(3), atol=1e-3)
+
+
+def test_slow_posture_keeps_the_pose_and_is_no_slower(arm_kinematics) -> None:
+    """The moved impact posture keeps the blade centre (1 mm) and face normal (0.5 deg), and
+    its largest joint distance from the start over the velocity limit is not larger."""
+    q_ready, q_hit, p_hit, n_hit = _impact(arm_kinematics)
+    ik = KnotIkParams()
+    q = slow_posture(arm_kinematics, q_hit, q_ready, p_hit, n_hit, Face.FOREHAND, ik)
+    X = arm_kinematics.forward_kinematics(q)
+    assert np.linalg.norm(X.translation() - p_hit) < 1e-3
+    n = face_normal_sign(Face.FOREHAND) * X.rotation().col(2)
+    assert np.degrees(np.arccos(np.clip(n @ n_hit, -1.0, 1.0))) < 0.5
+    limits = arm_kinematics.limits.velocity
+    assert (np.max(np.abs(q - q_ready) / limits)
+            <= np.max(np.abs(q_hit - q_ready) / limits) + 1e-12)
+
+
+def test_joint_space_swing_arrives_at_the_impact_with_its_velocity(arm_kinematics) -> None:
+    """From the ready posture at rest, the swing's spline is at q_hit at t_hit with the blade
+    moving at the required velocity (5 %), ends at rest, and keeps its joint torques within
+    TORQUE_MARGIN of their limits (a 0.6 s swing of a fast arm)."""
+    q_ready, q_hit, _, _ = _impact(arm_kinematics)
+    v = np.array([-0.3, 1.2, 0.4])
+    start = np.concatenate([q_ready, np.zeros(14)])
+    swing = joint_space_swing(arm_kinematics, 0.1, start, q_hit, v, 0.7, 0.02, 0.12,
+                              KnotIkParams(), torque_limited=True)
+    assert not isinstance(swing, str), swing
+    np.testing.assert_allclose(swing.spline.value(0.7).ravel(), q_hit, atol=1e-9)
+    np.testing.assert_allclose(swing.spline.value(0.1).ravel(), q_ready, atol=1e-9)
+    V = arm_kinematics.paddle_jacobian(q_hit) @ swing.spline.EvalDerivative(0.7, 1).ravel()
+    assert np.linalg.norm(V[3:] - v) < 0.05 * np.linalg.norm(v)
+    np.testing.assert_allclose(swing.spline.EvalDerivative(swing.times[-1], 1).ravel(),
+                               np.zeros(7), atol=1e-9)
+    assert planned_torque_ratio(arm_kinematics, swing) <= TORQUE_MARGIN
+
+
+def test_a_swing_too_fast_for_the_joints_is_refused(arm_kinematics) -> None:
+    """The same swing in 40 ms needs joints far beyond their limits: refused as ik_jump."""
+    q_ready, q_hit, _, _ = _impact(arm_kinematics)
+    start = np.concatenate([q_ready, np.zeros(14)])
+    out = joint_space_swing(arm_kinematics, 0.66, start, q_hit, np.array([0.0, 1.0, 0.0]),
+                            0.7, 0.02, 0.12, KnotIkParams())
+    assert isinstance(out, str) and out.startswith("ik_jump:")
