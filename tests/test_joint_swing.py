@@ -92,9 +92,9 @@ def test_joint_space_swing_arrives_at_the_impact_with_its_velocity(arm_kinematic
 
 
 def test_a_swing_too_fast_for_the_joints_is_refused(arm_kinematics) -> None:
-    """The same swing in 40 ms needs joints far beyond their limits: refused as ik_jump."""
+    """The same swing in 10 ms needs joints far beyond their limits: refused as ik_jump."""
     q_ready, q_hit, _, _ = _impact(arm_kinematics)
     start = np.concatenate([q_ready, np.zeros(14)])
-    out = joint_space_swing(arm_kinematics, 0.66, start, q_hit, np.array([0.0, 1.0, 0.0]),
+    out = joint_space_swing(arm_kinematics, 0.69, start, q_hit, np.array([0.0, 1.0, 0.0]),
                             0.7, 0.02, 0.12, KnotIkParams())
     assert isinstance(out, str) and out.startswith("ik_jump:")

@@ -50,7 +50,7 @@ __all__ = ["impact_joint_velocity", "is_slow_arm", "joint_space_swing", "planned
            "slow_arm_swing", "slow_posture", "trapezoid"]
 
 _DAMPING = 1e-6  # -, damping of the weighted least-norm solves (of J W J^T)
-RAMP = 0.4  # -, fraction of the approach spent changing speed at each end
+RAMP = 0.25  # -, fraction of the approach spent changing speed at each end
 _POSTURE_STEPS = 8  # null-space steps of `slow_posture`, at most
 _POSTURE_STEP = 0.08  # rad, the largest joint move of one null-space step
 TORQUE_DT = 0.01  # s between the inverse-dynamics samples of `planned_torque_ratio`

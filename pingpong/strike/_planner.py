@@ -218,6 +218,26 @@ class StrikePlanner:
                             at_knot_tolerances=last_resort, improving=improving,
                             retries=None if previous is None else previous.swing_at(knots[0], face))
 
+    def _slow_retry(self, swing: tuple[np.ndarray, JointTrajectory] | str,
+                    timing: tuple[float, float], reference: np.ndarray, goal: np.ndarray,
+                    req: FastRequirement, face: Face, q_hit_near: np.ndarray | None,
+                    improving: bool) -> tuple[np.ndarray, JointTrajectory] | str:
+        """The paddle path's swing, or a slow arm's in joint space where that one jumps.
+
+        `slow_arm_swing`'s arguments; the path's reason stays where the impact posture is
+        unreachable.
+        """
+        if not (isinstance(swing, str) and swing.startswith("ik_jump") and self.slow_arm):
+            return swing
+        return slow_arm_swing(self.kin, self.q_ready, timing, reference, goal, req, face,
+                              q_hit_near, self.params, improving) or swing
+
+    def _from_now(self, traj: JointTrajectory
+                  ) -> tuple[np.ndarray, np.ndarray, tuple[float, np.ndarray]]:
+        """A joint-space swing's knot times (K,) [s], blade centres there (K, 3) [m] and start."""
+        p_knots = np.array([self.kin.forward_kinematics(q).translation() for q in traj.q_knots])
+        return traj.times, p_knots, (float(traj.times[0]), p_knots[0])
+
     def _stance_goal(self, t_now: float, pred: StrikePrediction, base: np.ndarray | None,
                      face: Face | None, req: FastRequirement
                      ) -> tuple[BaseMotion | None, np.ndarray]:
@@ -350,24 +370,18 @@ class StrikePlanner:
         times, p_knots, n_knots = self._knots(t_now, pred.t_S, t_start, tau, goal, req, path,
                                               face, reference if started else None)
         q_first = reference[:7] if started else self.q_ready
-        # The last resort (a swing that stalls where a joint limit binds) only for a swing
-        # from the ready posture that replaces a plan missing the ball (or none); a plan in
-        # force that meets the ball is improved by the cheap tries only.
+        # The last resort only from the ready posture for a plan missing the ball (or none).
         misses = self._misses(previous, pred)
         swing = self._joints((times, p_knots, n_knots), pred.t_S, goal, req.paddle_normal_W,
                              face, previous, reference if started else None,
                              not started and misses, not misses, q_hit_near)
-        if isinstance(swing, str) and swing.startswith("ik_jump") and self.slow_arm:
-            swing = slow_arm_swing(self.kin, self.q_ready, (t_now, pred.t_S), reference, goal,
-                                   req, face, q_hit_near, p, not misses) or swing
-            if not isinstance(swing, str):  # (it starts now, from the reference)
-                times, t_start = swing[1].times, t_now
-                x_start = self.kin.forward_kinematics(reference[:7]).translation()
-                p_knots = np.array([self.kin.forward_kinematics(q).translation()
-                                    for q in swing[1].q_knots])
+        swing = self._slow_retry(swing, (t_now, pred.t_S), reference, goal, req, face,
+                                 q_hit_near, not misses)
         if isinstance(swing, str):
             return done(None, swing)
         q_hit, traj = swing
+        if traj.times is not times:  # (a slow arm's joint-space swing: from now)
+            times, p_knots, (t_start, x_start) = self._from_now(traj)
         qdd_end = traj.spline.EvalDerivative(times[-1], 2).ravel()
         zero = np.zeros(7)
         return done(StrikePlan(
