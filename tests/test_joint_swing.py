@@ -4,15 +4,19 @@ from __future__ import annotations
 
 import numpy as np
 
+from pingpong.ball import BallParams
+from pingpong.perception import StrikePrediction
 from pingpong.robot import Face, face_normal_sign, humanoid
-from pingpong.strike import KnotIkParams
+from pingpong.strike import KnotIkParams, ReturnShootingParams, StrikingParams, fast_requirement
 from pingpong.strike._joint_swing import (
     RAMP,
+    SLOW_ARM_TARGET_Y,
     TORQUE_MARGIN,
     impact_joint_velocity,
     joint_space_swing,
     planned_torque_ratio,
     slow_posture,
+    slowest_return,
     trapezoid,
 )
 
@@ -98,3 +102,21 @@ def test_a_swing_too_fast_for_the_joints_is_refused(arm_kinematics) -> None:
     out = joint_space_swing(arm_kinematics, 0.69, start, q_hit, np.array([0.0, 1.0, 0.0]),
                             0.7, 0.02, 0.12, KnotIkParams())
     assert isinstance(out, str) and out.startswith("ik_jump:")
+
+
+def test_slowest_return_takes_the_slowest_paddle_of_the_depths() -> None:
+    """Of the returns to the landing target and to the shorter depths SLOW_ARM_TARGET_Y (same
+    x), the one taken needs the least paddle speed."""
+    pred = StrikePrediction(0.5, np.array([0.1, -1.5, 0.3]), np.array([0.0, -3.5, 0.3]),
+                            np.zeros(3), np.eye(7) * 1e-6)
+    target = [0.0, 0.8, 0.0]
+    ball, striking, shooting = BallParams(), StrikingParams(), ReturnShootingParams()
+
+    def to(y: float):
+        return fast_requirement(pred.p_WS, pred.v_in, pred.w_in, np.array([0.0, y, 0.0]), ball,
+                                striking, None, shooting)
+
+    req = to(0.8)
+    out = slowest_return(req, pred, target, ball, striking, shooting)
+    speeds = [np.linalg.norm(to(y).v_WP_W) for y in (0.8, *SLOW_ARM_TARGET_Y)]
+    assert np.linalg.norm(out.v_WP_W) == min(speeds)

@@ -6,6 +6,8 @@ strokes (`pingpong.robot.stroke_time_scale` > 1: the Panda, the xArm) then needs
 faster than ``knot_speed_factor`` times its limit somewhere on that path (``ik_jump``). The
 swing here asks the least of its joints:
 
+- the return is the one of the slowest paddle among the landing target and the same x at
+  the shorter depths ``SLOW_ARM_TARGET_Y`` (`slowest_return`);
 - the impact posture is moved along the IK's null space (the blade centre and face normal
   held; `slow_posture`) toward the current posture, weighting each joint by its velocity
   limit, which shortens the joint that limits the swing's time;
@@ -28,11 +30,14 @@ prediction, the plan in force stays.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 
 import numpy as np
 from pydrake.multibody.tree import MultibodyForces
 
+from pingpong.ball import BallParams
 from pingpong.exceptions import UnreachablePoseError
+from pingpong.perception import StrikePrediction
 from pingpong.robot import (
     ArmKinematics,
     Face,
@@ -43,12 +48,15 @@ from pingpong.robot import (
 )
 
 from ._knots import knot_speed_violation, solve_hit
-from ._params import KnotIkParams, PlannerParams
+from ._params import KnotIkParams, PlannerParams, ReturnShootingParams
+from ._requirement import StrikeError, StrikingParams, fast_requirement
 from ._requirement_types import FastRequirement
 
 __all__ = ["impact_joint_velocity", "is_slow_arm", "joint_space_swing", "planned_torque_ratio",
-           "slow_arm_swing", "slow_posture", "trapezoid"]
+           "slow_arm_swing", "slow_posture", "slowest_return", "trapezoid"]
 
+#: m, the shorter landing depths (y in W) a slow arm's return may take (`slowest_return`)
+SLOW_ARM_TARGET_Y = (0.55, 0.35)
 _DAMPING = 1e-6  # -, damping of the weighted least-norm solves (of J W J^T)
 RAMP = 0.25  # -, fraction of the approach spent changing speed at each end
 _POSTURE_STEPS = 8  # null-space steps of `slow_posture`, at most
@@ -268,3 +276,35 @@ def slow_arm_swing(kin: ArmKinematics, q_ready: np.ndarray, timing: tuple[float,
                               params.knot_dt, params.follow_through, params.ik,
                               torque_limited=improving)
     return swing if isinstance(swing, str) else (q_hit, swing)
+
+
+def slowest_return(req: FastRequirement, pred: StrikePrediction, target: Sequence[float],
+                   ball: BallParams, striking: StrikingParams, shooting: ReturnShootingParams
+                   ) -> FastRequirement:
+    """The return of the slowest paddle: to ``target`` (req) or to a shorter depth.
+
+    Args:
+        req: The requirement to the landing target.
+        pred: The striking point, time and incoming ball.
+        target: The landing target (x, y, z) [m] in W; the others keep its x and z, at the
+            depths (y) ``SLOW_ARM_TARGET_Y`` shorter than it.
+        ball: Ball coefficients.
+        striking: Return-planning parameters.
+        shooting: The fast shooting's parameters.
+
+    Returns:
+        The requirement of least |v_WP_W| among those the shooting finds.
+
+    """
+    for y in SLOW_ARM_TARGET_Y:
+        if y >= target[1]:
+            continue
+        try:
+            other = fast_requirement(pred.p_WS, pred.v_in, pred.w_in,
+                                     np.array([target[0], y, target[2]]), ball, striking,
+                                     None, shooting)
+        except StrikeError:
+            continue
+        if np.linalg.norm(other.v_WP_W) < np.linalg.norm(req.v_WP_W):
+            req = other
+    return req

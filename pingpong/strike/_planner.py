@@ -41,7 +41,7 @@ from pingpong.robot import (
 from sadmp import SADMPError, StyleAdaptiveDMP
 
 from ._footwork import BaseMotion, lean_slack
-from ._joint_swing import is_slow_arm, slow_arm_swing
+from ._joint_swing import is_slow_arm, slow_arm_swing, slowest_return
 from ._knots import solve_hit, strike_swing
 from ._methods import StrikeMethod, strike_method
 from ._params import PlannerParams
@@ -137,19 +137,26 @@ class StrikePlanner:
         A warm start from the previous plan's outgoing velocity can lead the shooting off the
         table where its drag-free guess does not (0.3-0.5 ms, against 10-20 ms for the slow
         solver). ``target`` is the landing target (3,) [m] in W (None:
-        ``planner.landing_target``).
+        ``planner.landing_target``). A slow arm (`is_slow_arm`) takes the return of the
+        slowest paddle among it and shorter ones (`slowest_return`).
         """
         p = self.params
         target = p.landing_target if target is None else target
         args = (pred.p_WS, pred.v_in, pred.w_in, target, self.ball_params, self.striking)
+        req = None
         for guess in ([] if previous is None else [previous.v_out_guess]) + [None]:
             try:
-                return fast_requirement(*args, guess, p.shooting)
+                req = fast_requirement(*args, guess, p.shooting)
+                break
             except StrikeError:
                 pass
-        slow = solve_strike(pred.p_WS, pred.v_in, target, pred.w_in, self.ball_params,
-                            self.striking)
-        return fast_requirement(*args, slow.v_out, p.shooting)
+        if req is None:
+            slow = solve_strike(pred.p_WS, pred.v_in, target, pred.w_in, self.ball_params,
+                                self.striking)
+            req = fast_requirement(*args, slow.v_out, p.shooting)
+        if self.slow_arm:
+            req = slowest_return(req, pred, target, self.ball_params, self.striking, p.shooting)
+        return req
 
     def _knots(self, t_now: float, t_S: float, t_start: float, tau: float, goal: np.ndarray,
                req: FastRequirement, path: DmpPath, face: Face, reference: np.ndarray | None
@@ -222,11 +229,7 @@ class StrikePlanner:
                     timing: tuple[float, float], reference: np.ndarray, goal: np.ndarray,
                     req: FastRequirement, face: Face, q_hit_near: np.ndarray | None,
                     improving: bool) -> tuple[np.ndarray, JointTrajectory] | str:
-        """The paddle path's swing, or a slow arm's in joint space where that one jumps.
-
-        `slow_arm_swing`'s arguments; the path's reason stays where the impact posture is
-        unreachable.
-        """
+        """The path's swing, or a slow arm's in joint space where it jumps (`slow_arm_swing`)."""
         if not (isinstance(swing, str) and swing.startswith("ik_jump") and self.slow_arm):
             return swing
         return slow_arm_swing(self.kin, self.q_ready, timing, reference, goal, req, face,
