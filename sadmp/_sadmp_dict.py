@@ -7,7 +7,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ._schema import check_sadmp
-from .generalize import RIDGES, LocalBlend
+from .generalize import RIDGES, LocalBlend, LocalMixture
 from .pdm import PointDistributionModel
 from .system import DMPSystem
 
@@ -41,16 +41,37 @@ def sadmp_to_dict(self: StyleAdaptiveDMP) -> dict:
         "default_method": self.default_method,
         "local_ridges": list(self.local_ridges),
         "local_frame": self.local_frame,
+        "local_average": self.local_average,
         **({} if self.local_ is None else {
             "demo_weights": self.demo_weights_.tolist(),
             "demo_goals": self.local_.goals.tolist(),
             "demo_starts": self.demo_starts_.tolist(),
             "demo_goal_velocities": self.demo_goal_velocities_.tolist(),
             "goal_scale": self.goal_scale_.tolist(),
-            "local_bandwidth": (None if np.isinf(self.local_.bandwidth)
-                                else self.local_.bandwidth),
-            "local_ridge": self.local_.ridge}),
+            **_blend_to_dict(self.local_)}),
     }
+
+
+def _blend_to_dict(blend: LocalBlend | LocalMixture) -> dict:
+    """The bandwidth h (None: ∞) and ridge ρ of a blend, or [h, ρ, π] of each member."""
+    def h(b: LocalBlend) -> float | None:
+        return None if np.isinf(b.bandwidth) else b.bandwidth
+    if isinstance(blend, LocalMixture):
+        return {"local_members": [[h(b), b.ridge, float(p)]
+                                  for b, p in zip(blend.members, blend.weights, strict=True)]}
+    return {"local_bandwidth": h(blend), "local_ridge": blend.ridge}
+
+
+def _blend_from_dict(data: dict, goals: np.ndarray, scale: np.ndarray
+                     ) -> LocalBlend | LocalMixture:
+    """Inverse of :func:`_blend_to_dict`."""
+    def blend(h: float | None, ridge: float) -> LocalBlend:
+        return LocalBlend(goals, scale, np.inf if h is None else float(h), float(ridge))
+    if "local_members" in data:
+        members = data["local_members"]
+        return LocalMixture([blend(h, r) for h, r, _ in members],
+                            np.array([p for _, _, p in members], dtype=float))
+    return blend(data["local_bandwidth"], data["local_ridge"])
 
 
 def sadmp_from_dict(cls: type[StyleAdaptiveDMP], data: dict) -> StyleAdaptiveDMP:
@@ -71,7 +92,8 @@ def sadmp_from_dict(cls: type[StyleAdaptiveDMP], data: dict) -> StyleAdaptiveDMP
                 smoothing=data.get("smoothing"), nearest_scale=data.get("nearest_scale"),
                 default_method=data.get("default_method", "sadmp"),
                 local_ridges=data.get("local_ridges", RIDGES),
-                local_frame=data.get("local_frame", "dmp"))
+                local_frame=data.get("local_frame", "dmp"),
+                local_average=data.get("local_average", False))
     model.n_styles_ = int(data["n_styles"])
     model.system_ = system
     model.pdm_ = PointDistributionModel.from_dict(data["pdm"])
@@ -87,7 +109,5 @@ def sadmp_from_dict(cls: type[StyleAdaptiveDMP], data: dict) -> StyleAdaptiveDMP
         model.goal_scale_ = np.array(data["goal_scale"], dtype=float)
         goals = np.array(data["demo_goals"], dtype=float)
         model.demo_starts_ = np.array(data.get("demo_starts", goals), dtype=float)
-        h = data["local_bandwidth"]
-        model.local_ = LocalBlend(goals, model.goal_scale_, np.inf if h is None else float(h),
-                                  float(data["local_ridge"]))
+        model.local_ = _blend_from_dict(data, goals, model.goal_scale_)
     return model

@@ -292,6 +292,21 @@ def check_sadmp(value: object) -> None:
            [styles, _dofs(d)])
     _array(_get(data, "start", ""), "start", [_dofs(d)])
     check_pdm(_get(data, "pdm", ""), "pdm", n_dims=d, n_styles=m, n_points=p)
+    if "local_members" in data:
+        _check_members(data["local_members"])
+
+
+def _check_members(members: object) -> None:
+    """``local_members``: a non-empty list of [h (> 0 or None: ∞), ρ > 0, π ≥ 0]."""
+    if not isinstance(members, list) or not members:
+        raise ModelFileError(f"local_members: expected a non-empty list, got {members!r}")
+    for i, row in enumerate(members):
+        ok = isinstance(row, list) and len(row) == 3 and all(
+            v is None and k == 0 or isinstance(v, int | float) and not isinstance(v, bool)
+            and np.isfinite(v) and (v >= 0.0 if k == 2 else v > 0.0) for k, v in enumerate(row))
+        if not ok:
+            raise ModelFileError(f"local_members[{i}]: expected [h > 0 or null, ridge > 0, "
+                                 f"weight >= 0], got {row!r}")
 
 
 def check_pdm(

@@ -9,7 +9,9 @@ rule, eq. 13, stays in :mod:`.style` and is what ``method="sadmp"`` always uses.
   criterion on the PDM's first two principal components, instead of a fixed M.
 * :class:`LocalBlend` (``method="local"``): locally weighted linear regression of the weights
   of *every* demonstration on its goal, instead of eq. 13 between the M principal
-  trajectories; its bandwidth is chosen by leave-one-out over the demonstrations.
+  trajectories; its bandwidth is chosen by leave-one-out over the demonstrations, or
+  (:class:`LocalMixture`, ``local_average=True``) every candidate bandwidth's blend is averaged
+  with weights from its leave-one-out error (:func:`average_weights`).
 * :func:`line_weights` (``local_frame="line"``): the blended demonstrations are moved to a
   new start and goal along straight lines in normalised time, not by the DMP's own response.
 """
@@ -27,9 +29,9 @@ from .exceptions import InvalidParameterError
 from .learning import least_squares
 from .system import DMPSystem
 
-__all__ = ["BANDWIDTHS", "FRAMES", "RIDGES", "LocalBlend", "blended_weights",
-           "choose_n_styles", "goal_scale", "line_weights", "loo_rollout_error",
-           "scaled_coefficients"]
+__all__ = ["BANDWIDTHS", "FRAMES", "RIDGES", "LocalBlend", "LocalMixture", "average_weights",
+           "blended_weights", "choose_n_styles", "goal_scale", "line_weights",
+           "loo_rollout_error", "scaled_coefficients"]
 
 #: How ``method="local"`` moves the blended demonstrations to a new start and goal: by the
 #: DMP's own response to the changed x₀ and g (``"dmp"``), or along straight lines in
@@ -183,9 +185,9 @@ class LocalBlend:
 
     @classmethod
     def fit(cls, goals: np.ndarray, loo_error: Callable[[np.ndarray], float],
-            ridges: Sequence[float] = RIDGES,
-            bandwidths: Sequence[float] = BANDWIDTHS) -> LocalBlend:
-        """Choose h and ρ by leave-one-out: each demonstration predicted from the others.
+            ridges: Sequence[float] = RIDGES, bandwidths: Sequence[float] = BANDWIDTHS,
+            average: bool = False) -> LocalBlend | LocalMixture:
+        """Choose h and ρ by leave-one-out, or average every candidate by its error.
 
         Args:
             goals: g_j, shape (n, D), n ≥ 2.
@@ -194,19 +196,76 @@ class LocalBlend:
                 rollouts to each demonstration's start, goal and duration).
             ridges: Candidates for ρ.
             bandwidths: Candidates for h.
+            average: False: the blend of the (h, ρ) of the least leave-one-out error; True:
+                the :class:`LocalMixture` of all candidates, weighted by
+                :func:`average_weights` of their errors.
 
         Returns:
-            The blend of the (h, ρ) of the least leave-one-out error.
+            The chosen blend, or the mixture.
         """
         goals = np.asarray(goals, dtype=float)
         scale = goal_scale(goals)
-        best, best_err = None, np.inf
-        for h, ridge in ((h, r) for h in bandwidths for r in ridges):
-            blend = cls(goals, scale, float(h), float(ridge))
-            err = float(loo_error(blend.leave_one_out()))
-            if err < best_err:
-                best, best_err = blend, err
-        return best
+        blends = [cls(goals, scale, float(h), float(r)) for h in bandwidths for r in ridges]
+        errors = np.array([float(loo_error(b.leave_one_out())) for b in blends])
+        errors[~np.isfinite(errors)] = np.inf  # a failed candidate never wins nor weighs
+        if average:
+            return LocalMixture(blends, average_weights(errors, goals.shape[0]))
+        return blends[int(np.argmin(errors))]  # of equal errors the first
+
+
+def average_weights(errors: np.ndarray, n_demos: int) -> np.ndarray:
+    """Model-averaging weights π_c ∝ (E_c/E_min)^(−n/2) of candidates of LOO errors E_c.
+
+    The pseudo-Bayesian model average of leave-one-out predictions (Akaike-type weights):
+    with Gaussian residuals whose variance is estimated from the candidate's own error, its
+    leave-one-out log-likelihood is −(n/2) ln E_c + const, n the number of demonstrations
+    (one independent observation each: the samples of one demonstration are strongly
+    correlated), and π_c ∝ exp(log-likelihood_c). The best candidate weighs most; one twice
+    as bad with n = 6 weighs 1/8 of it.
+
+    Args:
+        errors: E_c > 0, shape (c,) (summed squared leave-one-out errors).
+        n_demos: n ≥ 1.
+
+    Returns:
+        π, shape (c,), ≥ 0, summing to 1.
+    """
+    e = np.maximum(np.asarray(errors, dtype=float), 1e-300)
+    log_w = -0.5 * n_demos * (np.log(e) - np.log(e.min()))
+    w = np.exp(log_w)
+    return w / w.sum()
+
+
+@dataclass
+class LocalMixture:
+    """The average of :class:`LocalBlend` candidates: c = Σ_c π_c c^(c) (``local_average``).
+
+    Every rollout is linear in the coefficients (the weights of :func:`blended_weights` and
+    the blended final velocity are, and Σ π_c = 1), so this is the π-weighted average of the
+    candidates' rollouts, computed as one rollout.
+
+    Attributes:
+        members: The candidates, same goals and scale.
+        weights: π_c, shape (len(members),), summing to 1 (:func:`average_weights`).
+    """
+
+    members: list[LocalBlend]
+    weights: np.ndarray
+
+    @property
+    def goals(self) -> np.ndarray:
+        """g_j, shape (n, D)."""
+        return self.members[0].goals
+
+    def coefficients(self, goal: np.ndarray, exclude: int | np.ndarray | None = None
+                     ) -> np.ndarray:
+        """Σ_c π_c of the members' :meth:`LocalBlend.coefficients`, (n,) or (B, n)."""
+        return sum(p * m.coefficients(goal, exclude) for p, m in zip(self.weights,
+                                                                     self.members, strict=True))
+
+    def leave_one_out(self) -> np.ndarray:
+        """Row j: the coefficients of demonstration j's goal from the others', shape (n, n)."""
+        return self.coefficients(self.goals, exclude=np.arange(self.goals.shape[0]))
 
 
 def line_weights(system: DMPSystem, n_samples: int = 400) -> np.ndarray:

@@ -20,6 +20,7 @@ from .generalize import (
     FRAMES,
     RIDGES,
     LocalBlend,
+    LocalMixture,
     blended_weights,
     choose_n_styles,
     goal_scale,
@@ -33,17 +34,15 @@ from .system import DEFAULT_K, DMPSystem, Rollout
 
 __all__ = ["StyleAdaptiveDMP", "METHODS"]
 
-#: Ways to choose the weights for a new goal: the paper's eq. 13 blend (``"sadmp"``), the
-#: paper's baseline, the weights of the principal trajectory whose goal is nearest to the new
-#: goal (``"nearest"``), and two options of :mod:`sadmp.generalize`: eq. 9–13 with one scaled
-#: distance over all DoFs (``"scaled"``) and the locally weighted blend of every
-#: demonstration's weights (``"local"``).
+#: Ways to choose the weights for a new goal: eq. 13 (``"sadmp"``), the paper's baseline of
+#: the nearest principal goal (``"nearest"``), and two options of :mod:`sadmp.generalize`:
+#: eq. 9–13 with one scaled distance (``"scaled"``), the blend of all demonstrations (``"local"``).
 METHODS = ("sadmp", "nearest", "scaled", "local")
 
 #: The options of :meth:`StyleAdaptiveDMP.generalizing`: the ones that generalized best to
 #: held-out demonstrations in ``tests/benchmarks/bench_generalize.py`` (docs/generalization.md).
 GENERALIZING = {"default_method": "local", "onset_fraction": 0.0, "smoothing": "auto",
-                "local_frame": "line"}
+                "local_frame": "line", "local_average": True}
 
 
 class StyleAdaptiveDMP(Learner):
@@ -78,6 +77,8 @@ class StyleAdaptiveDMP(Learner):
             LocalBlend`) (defaults :data:`sadmp.generalize.RIDGES`, ``BANDWIDTHS``).
         local_frame: How ``"local"`` moves the blended demonstrations to a new start and
             goal, one of :data:`sadmp.generalize.FRAMES`: ``"dmp"`` (default) or ``"line"``.
+        local_average: ``"local"`` averages the (h, ρ) candidates by their leave-one-out
+            errors (:class:`sadmp.generalize.LocalMixture`), not the best alone (default False).
 
     Attributes (after :meth:`fit`):
         pdm_: The fitted :class:`~sadmp.pdm.PointDistributionModel`.
@@ -110,6 +111,7 @@ class StyleAdaptiveDMP(Learner):
         local_ridges: Sequence[float] = RIDGES,
         local_bandwidths: Sequence[float] = BANDWIDTHS,
         local_frame: str = "dmp",
+        local_average: bool = False,
         **options: Unpack[LearnerOptions],
     ) -> None:
         if n_styles != "auto" and (isinstance(n_styles, str) or int(n_styles) != n_styles
@@ -123,6 +125,7 @@ class StyleAdaptiveDMP(Learner):
             raise InvalidParameterError(
                 f"local_frame must be one of {FRAMES}, got {local_frame!r}")
         self.local_frame = local_frame
+        self.local_average = bool(local_average)
         super().__init__(n_kernels, K, D, alpha, **options)
         self.n_styles = n_styles if n_styles == "auto" else int(n_styles)
         self.default_method = default_method
@@ -135,19 +138,18 @@ class StyleAdaptiveDMP(Learner):
         self.nearest_scale = None if nearest_scale is None else [float(v) for v in nearest_scale]
         if self.nearest_scale is not None and not all(v > 0 for v in self.nearest_scale):
             raise InvalidParameterError(f"nearest_scale must be > 0, got {nearest_scale!r}")
-        self.local_: LocalBlend | None = None
+        self.local_: LocalBlend | LocalMixture | None = None
 
     @classmethod
     def generalizing(cls, **overrides: object) -> StyleAdaptiveDMP:
         """An unfitted model with the options that generalize best (:data:`GENERALIZING`).
 
-        ``default_method="local"`` (every demonstration's weights blended by a locally
-        weighted linear regression on the goals, :class:`sadmp.generalize.LocalBlend`),
-        ``onset_fraction=0`` (no cropping: a demonstration keeps its recorded duration) and
-        ``smoothing="auto"`` (eq. 6's derivatives from a smoothing spline, not finite
-        differences of noisy samples) and ``local_frame="line"`` (the blended demonstrations
-        move to the new start and goal along straight lines, :func:`sadmp.generalize.
-        line_weights`).
+        ``default_method="local"`` (every demonstration's weights blended by the goal,
+        :class:`sadmp.generalize.LocalBlend`), ``onset_fraction=0`` (no cropping),
+        ``smoothing="auto"`` (eq. 6's derivatives from a smoothing spline),
+        ``local_frame="line"`` (straight-line moves to a new start and goal,
+        :func:`sadmp.generalize.line_weights`) and ``local_average=True``
+        (:class:`sadmp.generalize.LocalMixture`).
         :meth:`rollout` uses them unless told otherwise; ``method="sadmp"`` is still eq. 13.
 
         Args:
@@ -185,8 +187,8 @@ class StyleAdaptiveDMP(Learner):
             self._local()
         return self
 
-    def _local(self) -> LocalBlend:
-        """The ``"local"`` blend, its bandwidth and ridge chosen by leave-one-out once."""
+    def _local(self) -> LocalBlend | LocalMixture:
+        """The ``"local"`` blend (h, ρ by leave-one-out, or their average), found once."""
         if self.local_ is None:
             data = self.__dict__.get("_local_data")
             if data is None:
@@ -198,7 +200,7 @@ class StyleAdaptiveDMP(Learner):
             error = loo_rollout_error(self.system_, cropped, tau, blend,
                                       self.demo_goal_velocities_)
             self.local_ = LocalBlend.fit(goals, error, self.local_ridges,
-                                         self.local_bandwidths)
+                                         self.local_bandwidths, self.local_average)
         return self.local_
 
     def _line(self) -> np.ndarray | None:
@@ -353,8 +355,7 @@ class StyleAdaptiveDMP(Learner):
             :class:`~sadmp.system.Rollout`, arrays (T, D) or (B, T, D).
 
         Raises:
-            InvalidParameterError: on a wrong shape, or a NaN or inf in ``goal``, ``x0``,
-                ``v0``, ``goal_velocity``, ``duration`` or ``dt``, naming the argument.
+            InvalidParameterError: on a wrong shape, or a NaN or inf in any argument, naming it.
         """
         system = self._fitted()
         d = system.n_dims

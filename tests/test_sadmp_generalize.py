@@ -180,5 +180,10 @@ def test_local_options_are_checked_and_used():
             sadmp.StyleAdaptiveDMP(**{name: ()})
     demos, _ = two_style_demos()
     model = sadmp.StyleAdaptiveDMP.generalizing(n_kernels=12, local_bandwidths=(0.3,),
-                                                smoothing=None, local_ridges=(0.05,)).fit(demos)
+                                                smoothing=None, local_ridges=(0.05,),
+                                                local_average=False).fit(demos)
     assert model.local_.bandwidth == 0.3 and model.local_frame == "line"
+    mix = sadmp.StyleAdaptiveDMP.generalizing(n_kernels=12, local_bandwidths=(0.3,),
+                                              smoothing=None, local_ridges=(0.05,)).fit(demos)
+    assert [(m.bandwidth, m.ridge) for m in mix.local_.members] == [(0.3, 0.05)]
+    np.testing.assert_array_equal(mix.local_.weights, [1.0])

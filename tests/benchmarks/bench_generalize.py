@@ -26,9 +26,11 @@ Methods (the same splits for all):
   docs/generalization.md), each changing one option of the paper's method, and
   ``generalizing_unsmoothed`` (``generalizing(smoothing=None)``: finite differences) and
   ``generalizing_dmp_frame`` (``generalizing(local_frame="dmp")``: the blend moved to the new
-  start and goal by the DMP's own response, not along straight lines), and ``h_<h>``:
-  ``generalizing()`` with its bandwidth fixed to h (the ridge still chosen by leave-one-out),
-  to tell whether the leave-one-out choice or the blend itself loses.
+  start and goal by the DMP's own response, not along straight lines),
+  ``generalizing_select`` (``generalizing(local_average=False)``: the one (h, ρ) of the least
+  leave-one-out error instead of the error-weighted average of all), and ``h_<h>``:
+  ``generalizing(local_average=False)`` with its bandwidth fixed to h (the ridge still chosen
+  by leave-one-out), to tell whether the leave-one-out choice or the blend itself loses.
 
 Sets: ``strokes`` (the shipped strike strokes, blade centre in W up to the impact, 3-D),
 ``strokes_joints`` (the same strokes as the arm's joint angles, 7-D), ``robocup`` (the SSL
@@ -252,7 +254,8 @@ def candidate_methods(ds: DemoSet) -> dict[str, Callable[[list[Demo]], Predictor
         "c4_local_all_demos": sadmp_method(ds, "local"),
         "generalizing_unsmoothed": generalizing_method(ds, smoothing=None),
         "generalizing_dmp_frame": generalizing_method(ds, local_frame="dmp"),
-        **{f"h_{h:g}": generalizing_method(ds, local_bandwidths=(h,))
+        "generalizing_select": generalizing_method(ds, local_average=False),
+        **{f"h_{h:g}": generalizing_method(ds, local_bandwidths=(h,), local_average=False)
            for h in sadmp.generalize.BANDWIDTHS},
     }
 
