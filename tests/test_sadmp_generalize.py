@@ -9,6 +9,8 @@ from sadmp_fixtures import reaching_demo, two_style_demos
 import sadmp
 from sadmp.generalize import (
     LocalBlend,
+    LocalMixture,
+    average_weights,
     blended_weights,
     choose_n_styles,
     line_weights,
@@ -187,3 +189,60 @@ def test_local_options_are_checked_and_used():
                                               smoothing=None, local_ridges=(0.05,)).fit(demos)
     assert [(m.bandwidth, m.ridge) for m in mix.local_.members] == [(0.3, 0.05)]
     np.testing.assert_array_equal(mix.local_.weights, [1.0])
+
+
+def test_average_weights_follow_the_documented_rule():
+    """π_c ∝ (E_c/E_min)^(−n/2), summing to 1: equal errors weigh alike, and with n = 6 a
+    candidate twice as bad as the best weighs 1/8 of it; a failed (inf) candidate weighs 0."""
+    np.testing.assert_allclose(average_weights(np.full(4, 3.0), 6), 0.25, rtol=1e-12)
+    w = average_weights(np.array([1.0, 2.0, np.inf]), 6)
+    assert w.sum() == pytest.approx(1.0, abs=1e-12)
+    assert w[1] / w[0] == pytest.approx(1.0 / 8.0, rel=1e-12) and w[2] == 0.0
+    rng = np.random.default_rng(4)
+    e, n = rng.uniform(0.5, 3.0, 10), 7
+    want = (e / e.min()) ** (-n / 2)
+    np.testing.assert_allclose(average_weights(e, n), want / want.sum(), rtol=1e-12)
+
+
+def test_local_average_is_the_weighted_average_of_the_candidates():
+    """local_average=True: the mixture's weights are average_weights of the candidates' own
+    leave-one-out errors, and its rollout is the π-weighted average of the candidates'
+    rollouts (the rollout is linear in the coefficients)."""
+    demos, _ = two_style_demos()
+    kw = {"n_kernels": 12, "smoothing": None, "local_bandwidths": (0.1, 0.5, np.inf),
+          "local_ridges": (0.05, 0.3)}
+    model = sadmp.StyleAdaptiveDMP.generalizing(**kw).fit(demos)
+    mix = model.local_
+    assert isinstance(mix, LocalMixture) and len(mix.members) == 6
+    singles = [sadmp.StyleAdaptiveDMP.generalizing(
+        **{**kw, "local_bandwidths": (h,), "local_ridges": (r,)}, local_average=False).fit(demos)
+        for h in kw["local_bandwidths"] for r in kw["local_ridges"]]
+    best = sadmp.StyleAdaptiveDMP.generalizing(**kw, local_average=False).fit(demos).local_
+    assert (best.bandwidth, best.ridge) == max(
+        zip(mix.weights, [(m.bandwidth, m.ridge) for m in mix.members], strict=True))[1]
+    g, x0 = np.array([0.7, 0.6]), np.array([0.01, -0.02])
+    want = sum(p * m.rollout(g, x0=x0, duration=0.8).x
+               for p, m in zip(mix.weights, singles, strict=True))
+    np.testing.assert_allclose(model.rollout(g, x0=x0, duration=0.8).x, want,
+                               rtol=0, atol=1e-9)
+    # The weights are the rule's, of the error each candidate's leave-one-out gets.
+    goals = np.random.default_rng(5).uniform(size=(6, 2))
+    def loo_error(C: np.ndarray) -> float:
+        return float(np.sum((C @ goals - goals) ** 2))
+    fitted = LocalBlend.fit(goals, loo_error, (0.05, 2.0), (0.2, np.inf), average=True)
+    e = [loo_error(m.leave_one_out()) for m in fitted.members]
+    np.testing.assert_allclose(fitted.weights, average_weights(np.array(e), 6), rtol=1e-12)
+    np.testing.assert_allclose(fitted.leave_one_out(), sum(
+        p * m.leave_one_out() for p, m in zip(fitted.weights, fitted.members, strict=True)))
+
+
+def test_a_bad_mixture_member_in_a_model_file_is_refused_naming_it(general):
+    """A saved mixture with a member weight < 0 or a missing ridge is refused, naming it."""
+    model, _ = general
+    data = model.to_dict()
+    assert len(data["local_members"]) == len(sadmp.generalize.BANDWIDTHS) * len(
+        sadmp.generalize.RIDGES)
+    for bad in ([0.1, 0.05, -0.2], [0.1, 0.05]):
+        data["local_members"][1] = bad
+        with pytest.raises(sadmp.ModelFileError, match=r"local_members\[1\]"):
+            sadmp.StyleAdaptiveDMP.from_dict(data)
