@@ -28,7 +28,9 @@ Methods (the same splits for all):
   ``generalizing_dmp_frame`` (``generalizing(local_frame="dmp")``: the blend moved to the new
   start and goal by the DMP's own response, not along straight lines),
   ``generalizing_select`` (``generalizing(local_average=False)``: the one (h, ρ) of the least
-  leave-one-out error instead of the error-weighted average of all), and ``h_<h>``:
+  leave-one-out error instead of the error-weighted average of all), ``generalizing_fine_h``
+  (``generalizing()`` with three smaller bandwidths, 0.01–0.03, among the candidates), and
+  ``h_<h>``:
   ``generalizing(local_average=False)`` with its bandwidth fixed to h (the ridge still chosen
   by leave-one-out), to tell whether the leave-one-out choice or the blend itself loses.
 
@@ -59,6 +61,7 @@ import sadmp
 ROOT = Path(__file__).resolve().parents[2]
 DEMO_DIR = ROOT / "scenarios" / "demonstrations"
 N_EVAL = 200  # points of normalised time the errors are taken on
+FINE_BANDWIDTHS = (0.01, 0.02, 0.03)  # the generalizing_fine_h row's extra, smaller h
 Demo = tuple[np.ndarray, np.ndarray]
 
 
@@ -255,6 +258,8 @@ def candidate_methods(ds: DemoSet) -> dict[str, Callable[[list[Demo]], Predictor
         "generalizing_unsmoothed": generalizing_method(ds, smoothing=None),
         "generalizing_dmp_frame": generalizing_method(ds, local_frame="dmp"),
         "generalizing_select": generalizing_method(ds, local_average=False),
+        "generalizing_fine_h": generalizing_method(
+            ds, local_bandwidths=FINE_BANDWIDTHS + sadmp.generalize.BANDWIDTHS),
         **{f"h_{h:g}": generalizing_method(ds, local_bandwidths=(h,), local_average=False)
            for h in sadmp.generalize.BANDWIDTHS},
     }
