@@ -42,6 +42,7 @@ rally_serves:
 # sidespin serves; speed median 9 m/s, p90 18, up to 28; spin median 280 rad/s, p90 700, up
 # to 1,100; landing spread over the robot's half) against `rally`'s robot.
 elite:
+  description: "60 elite strokes (topspin drives, backspin pushes, sidespin serves) against rally's humanoid"
   random_seed: 0
   method: sadmp
   balls: !Strokes
