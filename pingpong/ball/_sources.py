@@ -242,7 +242,7 @@ def paper_point_balls(pp: PaperPoints, points_W: dict[str, np.ndarray], params: 
 
     Ball ``i`` targets point ``PAPER_NEW_POINTS[i % 3]`` of ``points_W``. The launch point
     and the spin are drawn as for the launcher. The time from
-    the bounce to the point is ``k * sqrt(2 (z_S - r) / g)`` with ``k`` uniform in [1.0, 1.15]:
+    the bounce to the point is ``k * sqrt(2 (z_S - r) / g)`` with ``k`` uniform in [1.2, 1.35]:
     the drag-free apex time of a bounce that peaks at the point's height, so the ball passes the
     point near its apex or on its way down, as a struck ball should. A nominal bounce line
     y_b uniform in [-0.9, -0.45] m sets the speeds (and so the time to the bounce). The
@@ -280,7 +280,7 @@ def _paper_draw(i: int, name: str, p_WS: np.ndarray, pp: PaperPoints, params: Ba
     g = params.gravity
     p_W0 = _uniform(rng, pp.p_min, pp.p_max)
     w0 = rng.uniform(-pp.spin_max, pp.spin_max, size=3)
-    k_apex = float(rng.uniform(1.0, 1.15))
+    k_apex = float(rng.uniform(1.2, 1.35))
     y_b = float(rng.uniform(-0.9, -0.45))
     t_after = k_apex * math.sqrt(2.0 * (p_WS[2] - params.radius) / g)
     # Speeds along y after and (faster, drag and table friction) before the bounce.
