@@ -115,8 +115,8 @@ def test_command_is_the_contact_velocity_minus_the_bias() -> None:
 
 def test_bias_must_be_three_numbers() -> None:
     """A paddle_velocity_bias of another length is refused, naming the field."""
-    with pytest.raises(StrikeError, match="striking.paddle_velocity_bias"):
-        StrikingParams(paddle_velocity_bias=[0.0, 0.1]).validate()
+    with pytest.raises(StrikeError, match="StrikingParams.paddle_velocity_bias"):
+        StrikingParams(paddle_velocity_bias=[0.0, 0.1])
     assert StrikingParams().validate() == StrikingParams()
 
 
@@ -139,6 +139,7 @@ def _signed_errors(scenario: Scenario, model, n: int) -> np.ndarray:
     return np.array(errors)
 
 
+@pytest.mark.slow
 def test_closed_loop_returns_are_not_long(rally: Scenario, strike_model) -> None:
     """Three rally balls through the closed loop: with the bias corrected they land around the
     target (median error < 4 cm, with either face rule; not all long); without it (the mirror

@@ -83,7 +83,7 @@ def test_rubber_grip_reverses_the_contact_slip_where_a_rolling_contact_stops_it(
     v, w, n = np.array([0.0, -3.0, -3.0]), np.array([400.0, 0.0, 0.0]), np.array([0, 0, 1.0])
     v_g, w_g = paddle_rebound(v, w, n, np.zeros(3), PARAMS)
     v_r, w_r = paddle_rebound(v, w, n, np.zeros(3),
-                              BallParams(paddle_grip=0.0, paddle_friction=5.0))
+                              BallParams(paddle_grip=0.0, paddle_friction=2.0))
     before = _slip(v, w, n)
     np.testing.assert_allclose(_slip(v_g, w_g, n), -PARAMS.paddle_grip * before, atol=1e-9)
     np.testing.assert_allclose(_slip(v_r, w_r, n), 0.0, atol=1e-9)

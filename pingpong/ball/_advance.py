@@ -16,6 +16,7 @@ import math
 
 import numpy as np
 
+from ._records_check import check_flight_input
 from ._spin_source import DEEPMIND_MUJOCO, convert_deepmind_spin, spin_source
 from ._step_kernel import NET, paddle_contact_row, step_rows_kernel
 from ._table import (
@@ -159,15 +160,13 @@ def simulate(
         ``until_event``).
 
     Raises:
-        BallModelError: Invalid duration, dt or coefficients.
+        BallModelError: Invalid state (shape, finiteness), duration, dt, coefficients, or more
+            than ``MAX_STEPS`` steps.
 
     """
     params = params or BallParams()
     params.validate()
-    if not (math.isfinite(dt) and dt > 0.0):
-        raise BallModelError(f"dt must be finite and > 0, got {dt!r}")
-    if not (math.isfinite(duration) and duration >= 0.0):
-        raise BallModelError(f"duration must be finite and >= 0, got {duration!r}")
+    check_flight_input(x0, duration, dt)
     n_steps = int(round(duration / dt))
     n_sub = max(1, int(math.ceil(dt / params.max_substep - 1e-9)))
     h = dt / n_sub

@@ -18,10 +18,11 @@ first (net, or no solution) is drawn again from the same generator (deterministi
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
+from pingpong._validation import Checked, param
 from pingpong.exceptions import ScenarioError
 
 from ._shooting import ShootingError, ShootingOptions, ballistic_velocity, shoot_position
@@ -36,25 +37,31 @@ _MAX_DRAWS = 200
 
 
 @dataclass
-class Strokes:
+class Strokes(Checked):
     """Elite strokes as incoming balls (module docstring), YAML tag ``!Strokes``."""
 
-    count: int = 60  # number of balls (> 0)
-    speed_median: float = 9.0  # m/s
-    speed_p90: float = 18.0  # m/s
-    speed_min: float = 3.0  # m/s
-    speed_max: float = 28.0  # m/s
-    spin_median: float = 280.0  # rad/s
-    spin_p90: float = 700.0  # rad/s
-    spin_min: float = 20.0  # rad/s
-    spin_max: float = 1100.0  # rad/s
-    push_speed: float = 7.0  # m/s, slower strokes are pushes or serves
-    serve_fraction: float = 0.5  # -, share of serves among the slow strokes
-    axis_sigma_deg: float = 15.0  # deg, spread of the spin axis
-    margin: float = 0.08  # m, landing points this far inside the robot's half
+    _error = ScenarioError
+
+    count: int = param(60, ge=1, le=100_000)  # number of balls
+    speed_median: float = param(9.0, gt=0.0, le=40.0, unit="m/s")  # median stroke speed
+    speed_p90: float = param(18.0, gt=0.0, le=40.0, unit="m/s")  # its 90th percentile
+    speed_min: float = param(3.0, gt=0.0, le=40.0, at_most="speed_max", unit="m/s")  # truncation
+    speed_max: float = param(28.0, gt=0.0, le=40.0, unit="m/s")  # truncation
+    spin_median: float = param(280.0, gt=0.0, le=2000.0, unit="rad/s")  # median |w|
+    spin_p90: float = param(700.0, gt=0.0, le=2000.0, unit="rad/s")  # its 90th percentile
+    spin_min: float = param(20.0, ge=0.0, le=2000.0, at_most="spin_max", unit="rad/s")  # truncation
+    spin_max: float = param(1100.0, gt=0.0, le=2000.0, unit="rad/s")  # truncation
+    # m/s, slower strokes are pushes or serves
+    push_speed: float = param(7.0, ge=0.0, le=40.0, unit="m/s")
+    # -, share of serves among the slow strokes
+    serve_fraction: float = param(0.5, ge=0.0, le=1.0)
+    # deg, spread of the spin axis
+    axis_sigma_deg: float = param(15.0, ge=0.0, le=90.0, unit="deg")
+    # m, landing points this far inside the robot's half
+    margin: float = param(0.08, ge=0.0, le=0.5, unit="m")
     # Strike point on the opponent's side, lower and upper corners [m] (frame W).
-    p_min: list[float] = field(default_factory=lambda: [-0.6, 1.2, 0.05])
-    p_max: list[float] = field(default_factory=lambda: [0.6, 2.2, 0.45])
+    p_min: list[float] = param([-0.6, 1.2, 0.05], length=3, at_most="p_max", unit="m")
+    p_max: list[float] = param([0.6, 2.2, 0.45], length=3, unit="m")
 
 
 def _lognormal(rng: np.random.Generator, median: float, p90: float, lo: float,

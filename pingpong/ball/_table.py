@@ -8,7 +8,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from pingpong._validation import check_fields
+from pingpong._validation import Checked, param
 from pingpong.exceptions import PingpongError
 
 TABLE_HALF_WIDTH: float = 0.7625  # m, half of 1.525 m (ITTF), along x
@@ -31,7 +31,7 @@ class BallModelError(PingpongError, ValueError):
 
 
 @dataclass
-class BallParams:
+class BallParams(Checked):
     """Physical coefficients of the ball, table and paddle (each a scenario parameter).
 
     Flight (`pingpong.ball._kernels`, docs/physics.md): drag ``-k_drag |v| v``; lift
@@ -45,38 +45,43 @@ class BallParams:
     reverses elastically, as on grippy rubber), thin shell I = 2/3 m r^2.
     """
 
-    radius: float = 0.02  # m; 40 mm ball (ITTF)
-    mass: float = 0.0027  # kg; 2.7 g (ITTF)
-    gravity: float = 9.81  # m/s^2, acting along -z of W
-    air_density: float = 1.2  # kg/m^3, rho (20 C, sea level)
-    k_drag: float = 0.13  # 1/m; rho pi r^2 C_D / (2 m): C_D 0.47 (docs/physics.md)
-    lift_max: float = 0.5  # -, saturation C_L of C_L(S) (docs/physics.md)
-    lift_half_spin: float = 0.9  # -, S where C_L(S) is half of lift_max (docs/physics.md)
-    k_magnus: float = 0.0  # -, linear Magnus a = k_m w x v (DeepMind's MuJoCo model: 0.008)
-    spin_decay: float = 0.012  # -, moment coefficient of the air's torque (docs/physics.md)
-    table_restitution: float = 0.88  # -, e; elite match bounces 0.88 at 2.4 m/s (docs/physics.md)
-    table_restitution_slope: float = 0.0  # s/m, fall of e with normal speed (not in the data)
-    table_friction: float = 0.25  # -, sliding mu (docs/physics.md)
-    table_grip: float = 0.0  # -, tangential restitution of the slip (0: rolls)
-    paddle_restitution: float = 0.90  # -, e at zero normal speed (inverted rubber)
-    paddle_restitution_slope: float = 0.012  # s/m, e falls with impact speed (rubber)
-    paddle_friction: float = 0.6  # -, sliding mu on inverted rubber
-    paddle_grip: float = 0.25  # -, tangential restitution of the slip on rubber
-    paddle_radius: float = 0.075  # m, radius of the blade disc around the origin of frame P
-    max_substep: float = 0.001  # s, longest RK4 sub-step of the truth simulation
+    _error = BallModelError
 
-    def validate(self) -> None:
-        """Raise `BallModelError` naming the first out-of-range coefficient."""
-        check_fields(self, BallModelError,
-                     positive=("radius", "mass", "gravity", "paddle_radius", "max_substep",
-                               "lift_half_spin"),
-                     nonnegative=("k_drag", "k_magnus", "table_friction", "paddle_friction",
-                                  "air_density", "lift_max", "spin_decay",
-                                  "table_restitution_slope", "paddle_restitution_slope"),
-                     unit_interval=("table_restitution", "paddle_restitution", "table_grip",
-                                    "paddle_grip"))
-        if self.lift_max > 1.0:
-            raise BallModelError(f"BallParams.lift_max must be <= 1, got {self.lift_max!r}")
+    radius: float = param(0.02, gt=0.0, le=0.1, unit="m")  # 40 mm ball (ITTF)
+    mass: float = param(0.0027, gt=0.0, le=1.0, unit="kg")  # 2.7 g (ITTF)
+    gravity: float = param(9.81, gt=0.0, le=100.0, unit="m/s^2")  # acting along -z of W
+    # kg/m^3, rho (20 C, sea level)
+    air_density: float = param(1.2, ge=0.0, le=10.0, unit="kg/m^3")
+    # 1/m; rho pi r^2 C_D / (2 m): C_D 0.47 (docs/physics.md)
+    k_drag: float = param(0.13, ge=0.0, le=10.0, unit="1/m")
+    # -, saturation C_L of C_L(S) (docs/physics.md)
+    lift_max: float = param(0.5, ge=0.0, le=1.0)
+    # -, S where C_L(S) is half of lift_max (docs/physics.md)
+    lift_half_spin: float = param(0.9, gt=0.0, le=10.0)
+    # -, linear Magnus a = k_m w x v (0 here; DeepMind's MuJoCo model: 0.008)
+    k_magnus: float = param(0.0, ge=0.0, le=1.0)
+    # -, moment coefficient of the air's torque on the spin (docs/physics.md)
+    spin_decay: float = param(0.012, ge=0.0, le=1.0)
+    # -, e; elite match bounces 0.88 at 2.4 m/s (docs/physics.md)
+    table_restitution: float = param(0.88, ge=0.0, le=1.0)
+    # s/m, fall of e with the normal speed (not supported by the data: 0)
+    table_restitution_slope: float = param(0.0, ge=0.0, le=1.0, unit="s/m")
+    # -, sliding mu (docs/physics.md)
+    table_friction: float = param(0.25, ge=0.0, le=2.0)
+    # -, tangential restitution of the slip (0: rolls)
+    table_grip: float = param(0.0, ge=0.0, le=1.0)
+    # -, e at zero normal speed (inverted rubber)
+    paddle_restitution: float = param(0.90, ge=0.0, le=1.0)
+    # s/m, e falls with the impact speed (rubber)
+    paddle_restitution_slope: float = param(0.012, ge=0.0, le=1.0, unit="s/m")
+    # -, sliding mu on inverted rubber
+    paddle_friction: float = param(0.6, ge=0.0, le=2.0)
+    # -, tangential restitution of the slip on rubber
+    paddle_grip: float = param(0.25, ge=0.0, le=1.0)
+    # m, radius of the blade disc around the origin of frame P
+    paddle_radius: float = param(0.075, gt=0.0, le=0.5, unit="m")
+    # s, longest RK4 sub-step of the truth simulation
+    max_substep: float = param(0.001, gt=0.0, le=0.01, unit="s")
 
     @property
     def k_aero(self) -> float:

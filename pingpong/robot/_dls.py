@@ -7,6 +7,12 @@ whole loop runs in one numba kernel on the arm's compiled chain (`pingpong.robot
 `knots_kernel` runs it knot after knot along a swing (the guesses from the knots before, the
 clearance bound of `pingpong.robot._clearance` on each), until a knot needs Python: its
 refinement failed, or only Drake's distance query can tell whether it is clear.
+
+Why compiled (``python tests/benchmarks/bench_kernels.py --count 3``): one iteration costs
+12.5 us here, against 151 us for Drake's paddle pose and Jacobian alone from Python (the
+plant's ``CalcRelativeTransform`` and ``CalcJacobianSpatialVelocity``); a rally ball refines
+about 600 knots, so the kernel saves at least 83 ms of a ball's 0.38 s of CPU time, and a
+plan's 12-27 knots at least 1.7-3.8 ms, about the whole 2 ms plan-latency budget.
 """
 
 from __future__ import annotations
@@ -85,9 +91,19 @@ def _step(A: np.ndarray, e: np.ndarray, null: np.ndarray, damping: float, free: 
 
     With A_f the free joints' columns and M = A_f A_f^T + damping I: the step
     A_f^+ e + (I - A_f^+ A_f) z for z the free joints' null motion and A_f^+ = A_f^T M^-1,
-    computed as A_f^T M^-1 (e - A_f z) + z (one solve; the same step).
+    computed as A_f^T M^-1 (e - A_f z) + z (one solve; the same step). (Loops, not array
+    expressions: each of those is a loop numba compiles of its own.)
     """
-    return _dls_solve(A * free, e, null * free, damping) * free
+    n = A.shape[1]
+    A_f, z = np.empty((6, n)), np.empty(n)
+    for c in range(n):
+        z[c] = null[c] * free[c]
+        for r in range(6):
+            A_f[r, c] = A[r, c] * free[c]
+    dq = _dls_solve(A_f, e, z, damping)
+    for c in range(n):
+        dq[c] = dq[c] * free[c]
+    return dq
 
 
 @numba.njit(cache=True, nogil=True)
@@ -153,8 +169,10 @@ def _loop(chain: tuple, q: np.ndarray, p_WP: np.ndarray, n_W: np.ndarray, sign: 
     R0, p0, axes, link_R, link_p = chain
     lower, upper, limit_zone = limits
     limit_gain, posture_gain, rotation_length, damping = gains
-    lo_zone, hi_zone = lower + limit_zone, upper - limit_zone
     n = q.shape[0]
+    lo_zone, hi_zone = np.empty(n), np.empty(n)
+    for i in range(n):
+        lo_zone[i], hi_zone[i] = lower[i] + limit_zone, upper[i] - limit_zone
     q = q.copy()
     e, n_now, null = np.empty(6), np.empty(3), np.empty(n)
     e_p = np.full(3, np.inf)
@@ -243,21 +261,30 @@ def dls_loop(chain: tuple[np.ndarray, ...], q: np.ndarray, p_WP: np.ndarray, n_W
 @numba.njit(cache=True, nogil=True)
 def _refine_knot(chain: tuple, q_knots: np.ndarray, k: int, targets: tuple, guide: tuple,
                  limits: tuple, gains: tuple, iterations: tuple) -> tuple[np.ndarray, bool]:
-    """Knot k's guess from the knots before it, refined (`knots_kernel`'s arguments)."""
+    """Knot k's guess from the knots before it, refined (`knots_kernel`'s arguments).
+
+    Returns (q (7,) [rad], whether it met its stop tolerances or, its iterations spent, its
+    accepted ones).
+    """
     p_WP, n_W, sign = targets
-    modes, bases, pulls, tols = guide
-    q_prev = q_knots[k - 1]
-    guess = (bases[k] + (q_prev - bases[k - 1]) if modes[k] == 0
-             else 2.0 * q_prev - q_knots[max(k - 2, 0)])
-    q = np.minimum(np.maximum(guess, limits[0]), limits[1])
-    q, done, _, _ = _refine(chain, q, p_WP[k], n_W[k], sign, (tols[k, 0], tols[k, 1]),
-                            pulls[k], limits, gains, iterations)
+    modes, bases, pulls, tols, accepts = guide
+    q_prev, q_prev2 = q_knots[k - 1], q_knots[max(k - 2, 0)]
+    q = np.empty(q_prev.shape[0])
+    for i in range(q.shape[0]):
+        guess = (bases[k, i] + (q_prev[i] - bases[k - 1, i]) if modes[k] == 0
+                 else 2.0 * q_prev[i] - q_prev2[i])
+        q[i] = _np_min(_np_max(guess, limits[0][i]), limits[1][i])
+    q, done, e_p, angle = _refine(chain, q, p_WP[k], n_W[k], sign, (tols[k, 0], tols[k, 1]),
+                                  pulls[k], limits, gains, iterations)
+    if not done:  # (max |e_p| <= accepted, NaN failing, as np.max(np.abs(e_p)) has it)
+        done = (abs(e_p[0]) <= accepts[k, 0] and abs(e_p[1]) <= accepts[k, 0]
+                and abs(e_p[2]) <= accepts[k, 0] and angle <= accepts[k, 1])
     return q, done
 
 
 @numba.njit("float64[:, ::1](float64[:, ::1])", cache=True, nogil=True)
 def unit_rows(n: np.ndarray) -> np.ndarray:
-    """Each row of n (K, 3) over its norm: numpy's ``v / np.linalg.norm(v)``, bit for bit.
+    """Each row of n (K, 3) over its norm, as numpy's ``v / np.linalg.norm(v)`` computes it.
 
     (numpy's norm of a vector is ``sqrt(v.dot(v))``; numba's ``np.dot`` calls the same BLAS
     ``ddot``.)
@@ -275,7 +302,7 @@ _CLEARANCE = ("Tuple((boolean, float64[:, :, ::1], float64[:, ::1], int64[::1], 
 _KNOTS_SIGNATURE = (
     f"Tuple((int64, int64, float64[::1]))({_CHAIN}, {_CLEARANCE}, float64[:, ::1], int64, "
     "Tuple((float64[:, ::1], float64[:, ::1], float64)), "
-    "Tuple((int64[::1], float64[:, ::1], float64[:, ::1], float64[:, ::1])), "
+    "Tuple((int64[::1], float64[:, ::1], float64[:, ::1], float64[:, ::1], float64[:, ::1])), "
     "Tuple((float64[::1], float64[::1], float64)), UniTuple(float64, 4), UniTuple(int64, 2), "
     "Tuple((boolean, float64, float64)))")
 
@@ -299,7 +326,7 @@ def knots_kernel(chain: tuple, clearance: tuple, q_knots: np.ndarray, k_from: in
         k_from: The first knot to refine (>= 1).
         targets: (blade centres (K, 3) [m], unit normals (K, 3), the face's sign).
         guide: (modes (K,), bases (K, 7) [rad], pulls (K, 7) [rad], stop tolerances (K, 2)
-            [m, rad]).
+            [m, rad], accepted tolerances (K, 2) [m, rad]: `GuideArrays`).
         limits: `dls_loop`'s limits.
         gains: `dls_loop`'s gains.
         iterations: (iteration cap, clamped iterations after it).
@@ -316,7 +343,8 @@ def knots_kernel(chain: tuple, clearance: tuple, q_knots: np.ndarray, k_from: in
     for k in range(k_from, q_knots.shape[0]):
         q, done = _refine_knot(chain, q_knots, k, targets, guide, limits, gains, iterations)
         if done and check_margin:
-            done = bool(np.all(q >= lower + margin) and np.all(q <= upper - margin))
+            for i in range(q.shape[0]):
+                done = done and q[i] >= lower[i] + margin and q[i] <= upper[i] - margin
         if not done:
             return k, 1, q
         if not (has_bound and clearance_bound(chain[0], chain[1], chain[2], chain[3], chain[4],

@@ -74,7 +74,11 @@ class StrikePlan:
         return np.zeros(3) if self.base is None else self.base.offset_W
 
     def base_reference(self, t: float) -> np.ndarray:
-        """The base's reference [b (2) m, b-dot (2) m/s, b-double-dot (2) m/s^2] at time t."""
+        """The base's reference at time t [s] (6,), with a lean's after it (9,).
+
+        [b (2) m, b-dot (2) m/s, b-double-dot (2) m/s^2], then [theta rad, theta-dot rad/s,
+        theta-double-dot rad/s^2] if the robot leans.
+        """
         return np.zeros(6) if self.base is None else self.base.reference(t)
 
     def swing_at(self, times: np.ndarray, face: Face) -> np.ndarray:
@@ -92,7 +96,10 @@ class StrikePlan:
         return q
 
     def reference(self, t: float) -> np.ndarray:
-        """Joint reference [q (7) rad, q-dot (7) rad/s, q-double-dot (7) rad/s^2] at time t."""
+        """Joint reference [q (7) rad, q-dot (7) rad/s, q-double-dot (7) rad/s^2] at time t [s].
+
+        The hold before ``t_start``, the swing spline, the return quintic, the ready posture.
+        """
         if t < self.t_start:
             return np.concatenate([self.q_hold, np.zeros(14)])
         if t <= self.t_end:

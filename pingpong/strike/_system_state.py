@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import copy
 import dataclasses
 import math
 
@@ -16,7 +15,7 @@ from ._plan import StrikePlan
 from ._strike_point import StrikePoint
 
 __all__ = ["DRAW_CHUNK", "CameraDraws", "CameraState", "EstimateState", "PlanningState",
-           "copy_estimator", "copy_generator"]
+           "copy_generator"]
 
 
 #: Captures whose random draws are taken from the generator at once.
@@ -54,7 +53,7 @@ class CameraDraws:
                ) -> tuple[float, np.ndarray]:
         """Capture k's (t_available [s], p_WB measured (3,) [m]) of the true p_WB at t [s].
 
-        The arithmetic of `sample_camera` (the same bits).
+        The arithmetic of `sample_camera`.
         """
         p = np.asarray(p_WB, float).reshape(1, 3)
         p = p + self.noise[k]
@@ -164,9 +163,10 @@ class PlanningState(Immutable):
         return self.replaced(plan=self.pending[1], pending=None)
 
     def reference(self, t: float, ready: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """The arm's [q, q-dot, q-double-dot] (21,) and the base's (6,) references at t [s].
+        """The arm's [q, q-dot, q-double-dot] (21,) and the base's references at t [s].
 
-        Before this ball's plan swings, the arm follows ``hold`` (if any: its return to the
+        The base's is (6,), or (9,) with a lean (`StrikePlan.base_reference`). Before this
+        ball's plan swings, the arm follows ``hold`` (if any: its return to the
         ready posture); the base follows the plan from its first instant. ``ready`` (21,) is
         the ready posture at rest.
         """
@@ -190,33 +190,3 @@ def copy_generator(rng: np.random.Generator) -> np.random.Generator:
     bit_generator = type(rng.bit_generator)(0)
     bit_generator.state = rng.bit_generator.state
     return np.random.Generator(bit_generator)
-
-
-_PLAIN = (bool, int, float, str, type(None))
-
-
-def _copied(value: object, memo: dict) -> object:
-    """An array's copy, a plain value itself, anything else deep-copied."""
-    if isinstance(value, np.ndarray):
-        return value.copy()
-    return value if isinstance(value, _PLAIN) else copy.deepcopy(value, memo)
-
-
-def copy_estimator(est: BallEstimator) -> BallEstimator:
-    """A deep copy of the filter sharing its (never changed) parameter objects.
-
-    The filter's and the EKF's attributes are copied one level down (arrays copied, plain
-    values shared, anything else deep-copied): what ``copy.deepcopy`` gives, in a third of
-    its time.
-    """
-    memo = {id(est.ball_params): est.ball_params, id(est.params): est.params}
-    new = copy.copy(est)
-    for name, value in vars(est).items():
-        if name == "ekf":
-            ekf = copy.copy(value)
-            for key, item in vars(value).items():
-                setattr(ekf, key, _copied(item, memo))
-            new.ekf = ekf
-        elif name != "ball_params" and name != "params":
-            setattr(new, name, _copied(value, memo))
-    return new
