@@ -67,7 +67,8 @@ def test_paper_point_flights_are_reachable() -> None:
 def test_lob_above_the_box_is_not_reachable() -> None:
     """A high ball bouncing on our half and crossing above the box's 0.6 m is not reachable."""
     scenario = load_scenario("rally_fixed")
-    state = _state([0.1, -0.9, 0.02], 0.9, False)  # first bounce at y = -0.9 m after 0.9 s
+    # first bounce at y = -0.9 m after 1.0 s (the 0.88 table: 0.9 s bounced below 0.6 m)
+    state = _state([0.1, -0.9, 0.02], 1.0, False)
     bounces = _bounces_before(state, 1.2)
     assert len(bounces) == 1 and bounces[0] == pytest.approx(-0.9, abs=0.01)
     r = reachability(state, scenario)
@@ -80,8 +81,8 @@ def test_wide_ball_is_not_reachable() -> None:
     scenario = load_scenario("rally_fixed")
     box = humanoid().workspace
     for dx, expected in ((box.half_width + 0.05, False), (box.half_width - 0.05, True)):
-        state = _state([box.x_centre + dx, -1.5, 0.3], 0.7, True, t_bounce=0.46)
-        bounces = _bounces_before(state, 0.7)
+        state = _state([box.x_centre + dx, -1.5, 0.3], 0.75, True, t_bounce=0.5)
+        bounces = _bounces_before(state, 0.75)
         assert len(bounces) == 1 and bounces[0] < 0.0
         r = reachability(state, scenario)
         assert r.reachable is expected, r.reason

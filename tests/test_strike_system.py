@@ -30,7 +30,7 @@ from pingpong.strike import LatencyParams, PlannerParams, PlanOutcome, StrikePla
 from pingpong.strike._system_state import PlanningState
 from sadmp.transformation import QuinticCoefficients
 
-_T_FINAL = 1.2  # s, long enough for every incoming rally ball to pass the hitting plane
+_T_FINAL = 1.8  # s, long enough for every incoming rally ball to pass the hitting plane
 _DT = 1e-3  # s, the ball's grid
 
 
