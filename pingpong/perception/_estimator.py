@@ -1,12 +1,15 @@
-"""Extended Kalman filter of the ball state [p, v, w] with the ball's flight and bounce model.
+"""Kalman filter of the ball state [p, v, w] with the ball's flight and bounce model.
 
-Built on `filterpy.kalman.ExtendedKalmanFilter`: the filter object holds x, P, F, Q, R and
-performs the covariance algebra; the state prediction is supplied here (the ball's own flight,
-lift C_L(S) and spin decay, with the table rebound located inside the step,
-`pingpong.ball.advance`) together with its Jacobian (`pingpong.ball.flight_jacobian` in
-flight, finite differences across a bounce): the spin is observable through the lift's
-curvature of the flight and through the bounce. Measurements are positions; NaN samples
-are rejected with a logged warning and outliers are gated by their Mahalanobis distance.
+Built on `filterpy.kalman.ExtendedKalmanFilter`: the filter object holds x, P, Q, R and
+performs the measurement update (positions: linear). The prediction is an unscented transform
+supplied here: the estimate and 18 sigma points at +-3 standard deviations (alpha 1, beta 2,
+kappa 0) flown through the ball's own flight (lift C_L(S), spin decay) and the table rebound
+located inside the step (`pingpong.ball.advance`). The spin is observable through the lift's
+curvature and through the bounce, but the lift saturates with the spin: a Jacobian at a small
+spin estimate overstates how well the flight tells large spins apart (the filter then trusts
+a spin far below the truth), while the sigma points see the flattening. Measurements are
+positions; NaN samples are rejected with a logged warning and outliers are gated by their
+Mahalanobis distance.
 """
 
 from __future__ import annotations
@@ -25,7 +28,6 @@ from pingpong.ball import (
     BallModelError,
     BallParams,
     advance,
-    flight_jacobian,
     free_flight,
 )
 
@@ -33,6 +35,7 @@ __all__ = ["BallEstimator", "EstimatorParams", "propagate_state"]
 
 _LOG = logging.getLogger(__name__)
 _H = np.hstack([np.eye(3), np.zeros((3, 6))])
+_BETA = 2.0  # -, the unscented transform's weight of the centre in the covariance
 
 
 @dataclass
@@ -167,23 +170,30 @@ class BallEstimator:
         self.initialized = True
         self._consecutive_rejections = 0
 
-    def _transition(self, x: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray, bool]:
-        """Propagated state, its Jacobian F (9, 9) and the bounce flag over dt."""
-        bp = self.ball_params
-        x_new, bounced = propagate_state(x, dt, bp, self.params.max_step)
-        if not bounced:
-            n = max(1, int(math.ceil(dt / self.params.max_step - 1e-9)))
-            h = dt / n
-            A = flight_jacobian(x, bp)
-            step = np.eye(9) + A * h + (A @ A) * (0.5 * h * h)
-            F = np.linalg.matrix_power(step, n) if n > 1 else step
-            return x_new, F, False
-        eps = np.array([1e-6] * 3 + [1e-6] * 3 + [1e-4] * 3)
-        X = np.tile(x, (10, 1))
-        X[1:] += np.diag(eps)
-        Xn, _ = _propagate_batch(X, dt, bp, self.params.max_step)
-        F = ((Xn[1:] - Xn[0]) / eps[:, None]).T
-        return x_new, F, True
+    def _transition(self, x: np.ndarray, P: np.ndarray, dt: float
+                    ) -> tuple[np.ndarray, np.ndarray, bool]:
+        """The unscented prediction over dt.
+
+        Returns (mean (9,), covariance (9, 9) without Q, whether the estimate itself bounced
+        on the table).
+        """
+        n = 9
+        try:
+            root = np.linalg.cholesky(n * (P + P.T) / 2.0)
+        except np.linalg.LinAlgError:
+            vals, vecs = np.linalg.eigh((P + P.T) / 2.0)
+            root = vecs * np.sqrt(n * np.clip(vals, 0.0, None))
+        X = np.vstack([x[None], x + root.T, x - root.T])
+        steps = max(1, int(math.ceil(dt / self.params.max_step - 1e-9)))
+        alive = np.ones(len(X), dtype=bool)
+        events: list[BallEvent] = []
+        for _ in range(steps):
+            X = advance(X, dt / steps, self.ball_params, alive, events=events)
+        bounced = any(e.kind == "table" and e.row == 0 for e in events)
+        mean = X[1:].mean(axis=0)  # weights 1 / (2 n); the centre's is 0
+        D = X[1:] - mean
+        d0 = X[0] - mean
+        return mean, D.T @ D / (2 * n) + _BETA * np.outer(d0, d0), bounced
 
     def _process_noise(self, dt: float, bounced: bool) -> np.ndarray:
         """Discrete process noise Q over dt, shape (9, 9) (read only: shared, memoised)."""
@@ -210,8 +220,8 @@ class BallEstimator:
             raise BallModelError(f"predict_to: t={t!r} is before the estimate time {self.t!r}")
         if dt == 0.0:
             return self.x, self.P
-        x_new, F, bounced = self._transition(self.x, dt)
-        return x_new, F @ self.ekf.P @ F.T + self._process_noise(dt, bounced)
+        x_new, P_new, bounced = self._transition(self.x, self.ekf.P, dt)
+        return x_new, P_new + self._process_noise(dt, bounced)
 
     def update(self, t: float, z: np.ndarray) -> bool:
         """Process one camera sample.
@@ -238,10 +248,9 @@ class BallEstimator:
             return False
         ekf = self.ekf
         if dt > 0.0:
-            x_new, F, bounced = self._transition(ekf.x[:, 0], dt)
-            ekf.F = F
+            x_new, P_new, bounced = self._transition(ekf.x[:, 0], ekf.P, dt)
             ekf.Q = self._process_noise(dt, bounced)
-            ekf.P = F @ ekf.P @ F.T + ekf.Q
+            ekf.P = P_new + ekf.Q
             ekf.x = x_new[:, None]
             self.t = t
             if bounced:
