@@ -10,6 +10,7 @@ flight; elite strokes are drawn as their figures say.
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pam_helpers as ph
@@ -125,6 +126,25 @@ def test_deepmind_spins_keep_their_recorded_flight_and_measured_spins_are_kept()
         first = [next(e for e in ev if e.kind == "table").p_WB for ev in (ref, new, raw)]
         gap = np.linalg.norm(first[0] - first[1])
         assert gap < np.linalg.norm(first[0] - first[2]) and gap < 0.08
+
+
+def test_a_converted_serve_keeps_both_recorded_bounces() -> None:
+    """A serve's converted state (velocity and spin fitted through the server-half bounce)
+    bounces on both halves like DeepMind's model with the recorded state: each bounce nearer
+    than the recorded state flown in the project's model, the robot-half one within 10 cm."""
+    serves = Path(__file__).resolve().parents[1] / "scenarios" / "data" / "serves.json"
+    for record in load_ball_states(serves)[:3]:
+        measured = state_from_record({**record, "spin_source": "measured"})
+        converted = state_from_record(record)
+        flights = [simulate(x, 1.5, 0.002, p)[2] for x, p in (
+            (measured, deepmind_params(PARAMS)), (converted, PARAMS), (measured, PARAMS))]
+        tables = [[e.p_WB for e in ev if e.kind == "table"][:2] for ev in flights]
+        assert all(len(t) == 2 for t in tables[:2])
+        assert tables[0][0][1] > 0.0 > tables[0][1][1]
+        gap = np.linalg.norm(tables[0][1] - tables[1][1])
+        raw = (np.linalg.norm(tables[0][1] - tables[2][1]) if len(tables[2]) == 2
+               else np.inf)
+        assert gap < raw and gap < 0.10
 
 
 def test_strokes_are_drawn_in_their_ranges_and_land_on_the_robots_half() -> None:

@@ -8,9 +8,9 @@ Prints, as markdown:
    fitted on the three training set-ups, and its errors on the held-out set-up
    (``new_ball_gun``) beside the old table (e 0.97, mu 0.1) and the defaults: the velocity
    after the bounce, and the flight's positions up to 0.25 s after it;
-2. the DeepMind conversion check: each bundled rally state flown with DeepMind's own model
-   (linear lift, its table) against its converted state in the project's model: first and
-   second bounce position and time differences;
+2. the DeepMind conversion check: each bundled rally and serve state flown with DeepMind's
+   own model (linear lift, its table) against its converted state in the project's model:
+   first and second bounce position and time differences;
 3. the EKF on simulated elite strokes (`pingpong.ball.Strokes`): spin and striking-point
    errors 300 and 150 ms before the ball crosses the striking plane;
 
@@ -55,6 +55,7 @@ from pingpong.perception import (  # noqa: E402
     measure,
 )
 
+SERVES = Path(__file__).resolve().parents[2] / "scenarios" / "data" / "serves.json"
 TRAIN = ("ball_gun_pos_1", "ball_gun_pos_2", "ball_gun_pos_3")
 
 
@@ -148,27 +149,33 @@ def _bounces(x: np.ndarray, params: BallParams) -> list:
 
 
 def conversion_report(params: BallParams, count: int) -> None:
-    """Section 2: DeepMind's model with the recorded state against the converted state."""
-    records = [r for r in load_ball_states(DEFAULT_SUBSET) if r["vel_y"] < 0.0][:count]
-    dm = dataclasses.replace(deepmind_params(params), table_restitution=0.97,
-                             table_restitution_slope=0.0, table_friction=0.1)
-    gaps: dict[int, list] = {0: [], 1: []}
-    for r in records:
-        ref = _bounces(state_from_record({**r, "spin_source": "measured"}), dm)
-        new = _bounces(state_from_record(r, params), params)
-        for k in (0, 1):
-            if len(ref) > k and len(new) > k:
-                gaps[k].append((np.linalg.norm(ref[k][1] - new[k][1]), abs(ref[k][0] - new[k][0])))
-    print("## DeepMind conversion check (bundled rally states)\n")
-    print("| bounce | balls | position median [mm] | p90 [mm] | time median [ms] |\n"
-          "|---|---|---|---|---|")
-    for k, name in ((0, "first"), (1, "second")):
-        g = np.array(gaps[k]).reshape(-1, 2)
-        if not len(g):
-            print(f"| {name} | 0 | - | - | - |")
-            continue
-        print(f"| {name} | {len(g)} | {1e3 * np.median(g[:, 0]):.1f} | "
-              f"{1e3 * np.percentile(g[:, 0], 90):.1f} | {1e3 * np.median(g[:, 1]):.1f} |")
+    """Section 2: DeepMind's model with the recorded state against the converted state.
+
+    Rally balls bounce first on the robot's half (the fit's end), then on the floor; serves
+    bounce first on the server's half, then on the robot's half (the fit's end).
+    """
+    dm = deepmind_params(params)
+    print("## DeepMind conversion check (bundled states)\n")
+    print("| balls | bounce | n | position median [mm] | p90 [mm] | time median [ms] |\n"
+          "|---|---|---|---|---|---|")
+    for name, path in (("rally", DEFAULT_SUBSET), ("serves", SERVES)):
+        records = [r for r in load_ball_states(path) if r["vel_y"] < 0.0][:count]
+        gaps: dict[int, list] = {0: [], 1: []}
+        for r in records:
+            ref = _bounces(state_from_record({**r, "spin_source": "measured"}), dm)
+            new = _bounces(state_from_record(r, params), params)
+            for k in (0, 1):
+                if len(ref) > k and len(new) > k:
+                    gaps[k].append((np.linalg.norm(ref[k][1] - new[k][1]),
+                                    abs(ref[k][0] - new[k][0])))
+        for k, which in ((0, "first"), (1, "second")):
+            g = np.array(gaps[k]).reshape(-1, 2)
+            if not len(g):
+                print(f"| {name} | {which} | 0 | - | - | - |")
+                continue
+            print(f"| {name} ({len(records)}) | {which} | {len(g)} | "
+                  f"{1e3 * np.median(g[:, 0]):.1f} | {1e3 * np.percentile(g[:, 0], 90):.1f} | "
+                  f"{1e3 * np.median(g[:, 1]):.1f} |")
     print()
 
 
