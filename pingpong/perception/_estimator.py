@@ -1,13 +1,16 @@
 """Kalman filter of the ball state [p, v, w] with the ball's flight and bounce model.
 
 Built on `filterpy.kalman.ExtendedKalmanFilter`: the filter object holds x, P, Q, R and
-performs the measurement update (positions: linear). The prediction is an unscented transform
-supplied here: the estimate and 18 sigma points at +-3 standard deviations (alpha 1, beta 2,
-kappa 0) flown through the ball's own flight (lift C_L(S), spin decay) and the table rebound
-located inside the step (`pingpong.ball.advance`). The spin is observable through the lift's
-curvature and through the bounce, but the lift saturates with the spin: a Jacobian at a small
-spin estimate overstates how well the flight tells large spins apart (the filter then trusts
-a spin far below the truth), while the sigma points see the flattening. Measurements are
+performs the measurement update (positions: linear). The prediction is supplied here: the
+estimate and 18 sigma points at +-3 standard deviations (the square root of P's columns)
+flown through the ball's own flight (lift C_L(S), spin decay) and the table rebound located
+inside the step (`pingpong.ball.advance`); the predicted mean is the estimate flown, the
+predicted covariance the points' spread about it (weights 1/18). The spin is observable
+through the lift's curvature and through the bounce, but the lift saturates with the spin: a
+Jacobian at a small spin estimate overstates how well the flight tells large spins apart (the
+filter then trusts a spin far below the truth), while the points see the flattening. The
+points' own mean is not used: at a bounce, some sliding and some rolling, it blurs the spin
+that a rolling ball's velocity fixes. Measurements are
 positions; NaN samples are rejected with a logged warning and outliers are gated by their
 Mahalanobis distance.
 """
@@ -35,7 +38,7 @@ __all__ = ["BallEstimator", "EstimatorParams", "propagate_state"]
 
 _LOG = logging.getLogger(__name__)
 _H = np.hstack([np.eye(3), np.zeros((3, 6))])
-_BETA = 2.0  # -, the unscented transform's weight of the centre in the covariance
+_SPREAD = 3.0  # -, the sigma points' distance in standard deviations (sqrt of the 9 states)
 
 
 @dataclass
@@ -172,28 +175,26 @@ class BallEstimator:
 
     def _transition(self, x: np.ndarray, P: np.ndarray, dt: float
                     ) -> tuple[np.ndarray, np.ndarray, bool]:
-        """The unscented prediction over dt.
+        """The sigma-point prediction over dt (module docstring).
 
         Returns (mean (9,), covariance (9, 9) without Q, whether the estimate itself bounced
         on the table).
         """
         n = 9
         try:
-            root = np.linalg.cholesky(n * (P + P.T) / 2.0)
+            root = np.linalg.cholesky((P + P.T) / 2.0)
         except np.linalg.LinAlgError:
             vals, vecs = np.linalg.eigh((P + P.T) / 2.0)
-            root = vecs * np.sqrt(n * np.clip(vals, 0.0, None))
-        X = np.vstack([x[None], x + root.T, x - root.T])
+            root = vecs * np.sqrt(np.clip(vals, 0.0, None))
+        X = np.vstack([x[None], x + _SPREAD * root.T, x - _SPREAD * root.T])
         steps = max(1, int(math.ceil(dt / self.params.max_step - 1e-9)))
         alive = np.ones(len(X), dtype=bool)
         events: list[BallEvent] = []
         for _ in range(steps):
             X = advance(X, dt / steps, self.ball_params, alive, events=events)
         bounced = any(e.kind == "table" and e.row == 0 for e in events)
-        mean = X[1:].mean(axis=0)  # weights 1 / (2 n); the centre's is 0
-        D = X[1:] - mean
-        d0 = X[0] - mean
-        return mean, D.T @ D / (2 * n) + _BETA * np.outer(d0, d0), bounced
+        D = X[1:] - X[0]  # the sigma points about the propagated estimate
+        return X[0], D.T @ D / (2 * n), bounced
 
     def _process_noise(self, dt: float, bounced: bool) -> np.ndarray:
         """Discrete process noise Q over dt, shape (9, 9) (read only: shared, memoised)."""
