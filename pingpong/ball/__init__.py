@@ -15,7 +15,6 @@ from ._data import (
     load_ball_states,
 )
 from ._flight import (
-    flight_jacobian,
     rk4_step,
 )
 from ._kernels import rebound_kernel
@@ -137,7 +136,6 @@ __all__ = [
     "connect_paddle",
     "events_residual",
     "file_balls",
-    "flight_jacobian",
     "fly_to_events",
     "kinetic_energy",
     "launcher_balls",

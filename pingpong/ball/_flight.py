@@ -1,25 +1,11 @@
-"""Ball flight: the RK4 step (batched) and the flight Jacobian, on the compiled kernels."""
+"""Ball flight: the RK4 step (batched), on the compiled kernels."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from ._kernels import jacobian_kernel, rk4_kernel, rk4_rows_kernel
+from ._kernels import rk4_kernel, rk4_rows_kernel
 from ._table import BallParams, flight_tuple
-
-
-def flight_jacobian(x: np.ndarray, params: BallParams) -> np.ndarray:
-    """Jacobian of the flight dynamics dx/dt for one state (`jacobian_kernel`).
-
-    Args:
-        x: State, shape (9,).
-        params: Coefficients.
-
-    Returns:
-        d(dx/dt)/dx, shape (9, 9).
-
-    """
-    return jacobian_kernel(np.array(x, dtype=float).reshape(9), flight_tuple(params))
 
 
 def skew(a: np.ndarray) -> np.ndarray:

@@ -14,7 +14,7 @@ import math
 import numba
 import numpy as np
 
-__all__ = ["derivative", "events_finish", "events_rows", "fly_events_kernel", "jacobian_kernel",
+__all__ = ["derivative", "events_finish", "events_rows", "fly_events_kernel",
            "new_events", "rebound_kernel", "rk4_kernel", "rk4_rows_kernel"]
 
 
@@ -276,25 +276,3 @@ def rebound_kernel(v: np.ndarray, w: np.ndarray, n: np.ndarray, v_surface: np.nd
     direction = slip_t / slip_speed if slip_speed > 1e-12 else np.zeros(3)
     j_t = -j_t_mag * direction
     return v + j_n * n + j_t, w + (1.5 / radius**2) * _cross(r, j_t)
-
-
-@numba.njit(f"float64[:, ::1](float64[::1], {_F})", cache=True, nogil=True)
-def jacobian_kernel(x: np.ndarray, flight: tuple) -> np.ndarray:
-    """d(dx/dt)/dx (9, 9) of the flight model at the state x (9,) (`derivative`).
-
-    Central differences of `derivative` in v and w (steps 1e-6 relative, at least 1e-7).
-    """
-    A = np.zeros((9, 9))
-    for i in range(3):
-        A[i, 3 + i] = 1.0
-    y = x.copy()
-    for j in range(3, 9):
-        h = max(1e-6 * abs(x[j]), 1e-7)
-        y[j] = x[j] + h
-        up = derivative(y[3], y[4], y[5], y[6], y[7], y[8], flight)
-        y[j] = x[j] - h
-        down = derivative(y[3], y[4], y[5], y[6], y[7], y[8], flight)
-        y[j] = x[j]
-        for i in range(6):
-            A[3 + i, j] = (up[i] - down[i]) / (2.0 * h)
-    return A
