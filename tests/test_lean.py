@@ -22,7 +22,7 @@ from pingpong.robot import (
 from pingpong.strike import choose_strike_point, stance_motion
 
 LEAN = SteppingParams(lean_range_deg=[0.0, 30.0])
-SHORT_SERVE = 5509  # bounces on the robot's half at y = -0.45 m, again at y = -1.04 m
+SHORT_SERVE = 5509  # bounces on the robot's half at y = -0.45 m, again at y = -1.18 m
 INDUSTRIAL = "package://pingpong_models/industrial/industrial_arm.urdf"
 
 
@@ -89,14 +89,15 @@ def test_the_lean_takes_what_the_step_leaves_forward() -> None:
 
 
 def test_a_short_serve_is_out_of_reach_upright_and_in_reach_leaning(leaning: RobotSpec) -> None:
-    """The short serve bounces twice before any point the upright robot reaches; leaning, the
-    chosen point lies over the table, after the first bounce and before the second."""
+    """Between its two bounces on the robot's half the short serve stays outside the box the
+    upright robot reaches along y (reason "deep"); leaning, the chosen point lies over the
+    table, after the first bounce and before the second."""
     args = ((Face.FOREHAND, Face.BACKHAND), np.zeros(6), BallParams(),
             PredictorParams(strike_point="flight"), 0.12)
     x = _serve(SHORT_SERVE)
     upright = choose_strike_point(x, 0.0, False, humanoid(RobotSpec(base="stepping")), *args,
                                   t_base_free=0.1)
-    assert upright == "double_bounce"
+    assert upright == "deep"
     choice = choose_strike_point(x, 0.0, False, humanoid(leaning), *args, t_base_free=0.1)
     assert not isinstance(choice, str)
     assert choice.lean > np.deg2rad(10.0) and choice.stance[1] == pytest.approx(0.3)
