@@ -85,16 +85,23 @@ def test_outlier_is_gated_and_filter_tracks_through_bounce() -> None:
 
 def test_prediction_through_bounce_matches_truth_within_its_covariance() -> None:
     """Striking points predicted before the bounce lie within 3 sigma of the truth, and
-    80 ms after the bounce they are within 3 sigma, 3 cm and 3 ms."""
+    80 ms after the bounce they are within 3 sigma, 3 cm and 3 ms.
+
+    The balls are those of the first 12 whose true flight crosses the plane above the table
+    after one table bounce (under the measured physics ball 2748 bounces twice on the
+    robot's half and crosses the plane under the table, at 1.39 s: no striking point).
+    """
     rng = np.random.default_rng(5)
     pp = PredictorParams()
     checked = 0
     for record in _incoming(12):
         x0 = state_from_record(record)
         truth = cross_plane(x0[None], pp.y_strike, BallParams(), step=0.002)
-        if not truth.valid[0]:
+        if not truth.valid[0] or truth.X[0, 2] <= 0.0:
             continue
-        t, X, events = _truth(record)
+        t, X, events = _truth(record, float(truth.t[0]))
+        if sum(e.kind == "table" for e in events) != 1:
+            continue
         t_bounce = next(e.t for e in events if e.kind == "table")
         m = measure(t, X[:, 0:3], rng, _CLEAN)
         est = BallEstimator(_FAST)

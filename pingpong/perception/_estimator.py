@@ -180,7 +180,6 @@ class BallEstimator:
         Returns (mean (9,), covariance (9, 9) without Q, whether the estimate itself bounced
         on the table).
         """
-        n = 9
         try:
             root = np.linalg.cholesky((P + P.T) / 2.0)
         except np.linalg.LinAlgError:
@@ -194,7 +193,7 @@ class BallEstimator:
             X = advance(X, dt / steps, self.ball_params, alive, events=events)
         bounced = any(e.kind == "table" and e.row == 0 for e in events)
         D = X[1:] - X[0]  # the sigma points about the propagated estimate
-        return X[0], D.T @ D / (2 * n), bounced
+        return X[0], D.T @ D / (2 * _SPREAD**2), bounced
 
     def _process_noise(self, dt: float, bounced: bool) -> np.ndarray:
         """Discrete process noise Q over dt, shape (9, 9) (read only: shared, memoised)."""
