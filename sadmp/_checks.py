@@ -8,8 +8,8 @@ import numpy as np
 
 from .exceptions import InvalidDemonstrationError, InvalidParameterError
 
-__all__ = ["MAX_STEPS", "as_demo", "as_vector", "finite_vector", "grid_steps", "kernel_counts",
-           "positive"]
+__all__ = ["MAX_STEPS", "as_demo", "as_vector", "finite_vector", "goal_velocity_like",
+           "grid_steps", "kernel_count", "kernel_counts", "positive"]
 
 #: The most grid steps one rollout may take (10 million: 80 MB a DoF and output).
 MAX_STEPS = 10_000_000
@@ -82,6 +82,16 @@ def finite_vector(arr: np.ndarray, name: str) -> np.ndarray:
     return arr
 
 
+def goal_velocity_like(goal_velocity: object, goal: np.ndarray) -> np.ndarray:
+    """A requested final velocity for goals (D,) or (B, D): a scalar, (D,) or their shape."""
+    gd = np.asarray(goal_velocity, dtype=float)
+    d = goal.shape[-1]
+    if gd.ndim != 0 and gd.shape != (d,) and gd.shape != goal.shape:
+        raise InvalidParameterError(f"goal_velocity must have shape ({d},) or the goal's "
+                                    f"shape {goal.shape}, got {gd.shape}")
+    return finite_vector(gd, "goal_velocity")
+
+
 def positive(value: float, name: str) -> float:
     """Return ``value`` as float if it is finite and > 0, else raise."""
     v = float(value)
@@ -90,14 +100,22 @@ def positive(value: float, name: str) -> float:
     return v
 
 
+def _is_count(value: object) -> bool:
+    return isinstance(value, int | np.integer) and not isinstance(value, bool) and value >= 2
+
+
+def kernel_count(value: object, name: str = "n_kernels") -> int:
+    """``value`` if it is one kernel count (an int >= 2), else raise."""
+    if not _is_count(value):
+        raise InvalidParameterError(f"{name} must be an integer >= 2, got {value!r}")
+    return int(value)  # type: ignore[arg-type]
+
+
 def kernel_counts(value: object, name: str = "n_kernels") -> int | tuple[int, ...]:
     """``value`` if it is a kernel count (an int >= 2) or a sequence of them, else raise."""
-    def count(v: object) -> bool:
-        return isinstance(v, int | np.integer) and not isinstance(v, bool) and v >= 2
-
-    if count(value):
+    if _is_count(value):
         return int(value)  # type: ignore[arg-type]
-    if isinstance(value, list | tuple) and value and all(count(v) for v in value):
+    if isinstance(value, list | tuple) and value and all(_is_count(v) for v in value):
         return tuple(int(v) for v in value)
     raise InvalidParameterError(
         f"{name} must be an integer >= 2 or a non-empty list of them, got {value!r}")

@@ -3,24 +3,30 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
+from functools import partial
+from typing import Unpack
 
 import numpy as np
 
-from ._checks import as_demo, as_vector, finite_vector, kernel_counts, positive
+from ._checks import as_demo, as_vector, finite_vector, goal_velocity_like, positive
+from ._learner import Learner, LearnerOptions
 from ._sadmp_dict import sadmp_from_dict, sadmp_to_dict
 from .canonical import DEFAULT_ALPHA
-from .derivatives import Smoothing, derivatives
+from .derivatives import derivatives
 from .dmp import check_not_degenerate
 from .exceptions import InvalidParameterError, NotFittedError
 from .generalize import (
+    BANDWIDTHS,
+    FRAMES,
     RIDGES,
     LocalBlend,
+    blended_weights,
     choose_n_styles,
     goal_scale,
+    line_weights,
     loo_rollout_error,
     scaled_coefficients,
 )
-from .learning import batch_lms, least_squares
 from .pdm import PointDistributionModel, crop_to_onset
 from .style import blend, style_coefficients
 from .system import DEFAULT_K, DMPSystem, Rollout
@@ -36,10 +42,11 @@ METHODS = ("sadmp", "nearest", "scaled", "local")
 
 #: The options of :meth:`StyleAdaptiveDMP.generalizing`: the ones that generalized best to
 #: held-out demonstrations in ``tests/benchmarks/bench_generalize.py`` (docs/generalization.md).
-GENERALIZING = {"default_method": "local", "onset_fraction": 0.0, "smoothing": "auto"}
+GENERALIZING = {"default_method": "local", "onset_fraction": 0.0, "smoothing": "auto",
+                "local_frame": "line"}
 
 
-class StyleAdaptiveDMP:
+class StyleAdaptiveDMP(Learner):
     """Learn M styles from many demonstrations and blend them by the goal (eq. 13).
 
     Args:
@@ -55,6 +62,7 @@ class StyleAdaptiveDMP:
         final_velocity: Moving-target form arriving with a given velocity (default False).
         learning: ``"lstsq"`` (default) or ``"lms"`` (the paper's eq. 8).
         regularization: Ridge λ, relative (default 1e-8).
+        lms_iterations: Iteration cap of ``learning="lms"`` (default 200000).
         n_points: PDM resampling points per trajectory (default 200).
         onset_fraction: PDM crop threshold (default 0.02).
         seed: Seed of the PDM's k-means (default 0).
@@ -65,9 +73,11 @@ class StyleAdaptiveDMP:
         default_method: The ``method`` of :meth:`rollout` and :meth:`weights_for` when none
             is given, one of :data:`METHODS` (default ``"sadmp"``, eq. 13).
         max_styles: Largest M of ``n_styles="auto"`` (default 6).
-        local_ridges: Candidates for ρ of the ``"local"`` blend, chosen by leave-one-out with
-            its bandwidth (:class:`sadmp.generalize.LocalBlend`) (default
-            :data:`sadmp.generalize.RIDGES`).
+        local_ridges: Candidates for ρ of the ``"local"`` blend, chosen by leave-one-out
+            with its bandwidth h among ``local_bandwidths`` (:class:`sadmp.generalize.
+            LocalBlend`) (defaults :data:`sadmp.generalize.RIDGES`, ``BANDWIDTHS``).
+        local_frame: How ``"local"`` moves the blended demonstrations to a new start and
+            goal, one of :data:`sadmp.generalize.FRAMES`: ``"dmp"`` (default) or ``"line"``.
 
     Attributes (after :meth:`fit`):
         pdm_: The fitted :class:`~sadmp.pdm.PointDistributionModel`.
@@ -85,54 +95,47 @@ class StyleAdaptiveDMP:
 
     def __init__(
         self,
-        n_styles: int = 2,
+        n_styles: int | str = 2,
         n_kernels: int | Sequence[int] = 30,
         K: float = DEFAULT_K,
         D: float | None = None,
         alpha: float = DEFAULT_ALPHA,
         *,
-        overlap: float = 0.8,
-        final_velocity: bool = False,
-        learning: str = "lstsq",
-        regularization: float = 1e-8,
         n_points: int = 200,
         onset_fraction: float = 0.02,
         seed: int = 0,
-        smoothing: Smoothing = None,
         nearest_scale: Sequence[float] | None = None,
         default_method: str = "sadmp",
         max_styles: int = 6,
         local_ridges: Sequence[float] = RIDGES,
+        local_bandwidths: Sequence[float] = BANDWIDTHS,
+        local_frame: str = "dmp",
+        **options: Unpack[LearnerOptions],
     ) -> None:
         if n_styles != "auto" and (isinstance(n_styles, str) or int(n_styles) != n_styles
                                    or n_styles < 2):
             raise InvalidParameterError(
                 f"n_styles must be an integer >= 2 or 'auto', got {n_styles!r}")
-        if learning not in ("lstsq", "lms"):
-            raise InvalidParameterError(f"learning must be 'lstsq' or 'lms', got {learning!r}")
         if default_method not in METHODS:
             raise InvalidParameterError(
                 f"default_method must be one of {METHODS}, got {default_method!r}")
+        if local_frame not in FRAMES:
+            raise InvalidParameterError(
+                f"local_frame must be one of {FRAMES}, got {local_frame!r}")
+        self.local_frame = local_frame
+        super().__init__(n_kernels, K, D, alpha, **options)
         self.n_styles = n_styles if n_styles == "auto" else int(n_styles)
         self.default_method = default_method
         self.max_styles = int(max_styles)
         self.local_ridges = tuple(positive(r, "local_ridges") for r in local_ridges)
-        self.n_kernels = kernel_counts(n_kernels)
-        self.K = positive(K, "K")
-        self.D = None if D is None else positive(D, "D")
-        self.alpha = positive(alpha, "alpha")
-        self.overlap = overlap
-        self.final_velocity = bool(final_velocity)
-        self.learning = learning
-        self.regularization = regularization
+        self.local_bandwidths = tuple(np.inf if h == np.inf else positive(h, "local_bandwidths")
+                                      for h in local_bandwidths)
         self.n_points = n_points
         self.onset_fraction = onset_fraction
         self.seed = seed
-        self.smoothing = smoothing
         self.nearest_scale = None if nearest_scale is None else [float(v) for v in nearest_scale]
         if self.nearest_scale is not None and not all(v > 0 for v in self.nearest_scale):
             raise InvalidParameterError(f"nearest_scale must be > 0, got {nearest_scale!r}")
-        self.system_: DMPSystem | None = None
         self.local_: LocalBlend | None = None
 
     @classmethod
@@ -143,7 +146,9 @@ class StyleAdaptiveDMP:
         weighted linear regression on the goals, :class:`sadmp.generalize.LocalBlend`),
         ``onset_fraction=0`` (no cropping: a demonstration keeps its recorded duration) and
         ``smoothing="auto"`` (eq. 6's derivatives from a smoothing spline, not finite
-        differences of noisy samples).
+        differences of noisy samples) and ``local_frame="line"`` (the blended demonstrations
+        move to the new start and goal along straight lines, :func:`sadmp.generalize.
+        line_weights`).
         :meth:`rollout` uses them unless told otherwise; ``method="sadmp"`` is still eq. 13.
 
         Args:
@@ -167,13 +172,13 @@ class StyleAdaptiveDMP:
         self.pdm_ = PointDistributionModel(self.n_styles_, self.n_points, 2,
                                            self.onset_fraction, self.seed).fit(demos)
         n_dims = self.pdm_.common_start_.shape[0]
-        self.system_ = DMPSystem.create(n_dims, self.n_kernels, self.K, self.D, self.alpha,
-                                        self.overlap, self.final_velocity)
+        self.system_ = self._create_system(n_dims)
         (self.principal_weights_, self.principal_goals_, self.principal_durations_,
          self.principal_goal_velocities_) = self._learn(self.pdm_.principal_trajectories_)
         self.start_ = self.pdm_.common_start_.copy()
         cropped = [crop_to_onset(*as_demo(t, x), self.onset_fraction) for t, x in demos]
         self.demo_weights_, goals, tau, self.demo_goal_velocities_ = self._learn(cropped)
+        self.demo_starts_ = np.stack([x[0] for _, x in cropped])
         self.goal_scale_ = goal_scale(goals)
         self.local_ = None
         self._local_data = (goals, cropped, tau)  # the "local" blend is chosen when first used
@@ -189,22 +194,28 @@ class StyleAdaptiveDMP:
                 raise NotFittedError("this model holds no per-demonstration weights "
                                      "(method='local' needs a model fitted by this version)")
             goals, cropped, tau = data
-            error = loo_rollout_error(self.system_, cropped, tau, self.demo_weights_,
+            blend = partial(blended_weights, weights=self.demo_weights_, goals=goals,
+                            starts=self.demo_starts_, line=self._line())
+            error = loo_rollout_error(self.system_, cropped, tau, blend,
                                       self.demo_goal_velocities_)
-            self.local_ = LocalBlend.fit(goals, error, self.local_ridges)
+            self.local_ = LocalBlend.fit(goals, error, self.local_ridges,
+                                         self.local_bandwidths)
         return self.local_
+
+    def _line(self) -> np.ndarray | None:
+        """f_line's weights for ``local_frame="line"`` (:func:`~sadmp.generalize.line_weights`)."""
+        if self.local_frame != "line":
+            return None
+        if self.__dict__.get("_line_weights") is None:
+            self._line_weights = line_weights(self._fitted())
+        return self._line_weights
 
     def _learn(self, trajectories: Sequence[tuple[np.ndarray, np.ndarray]]
                ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Weights (n, D, N), goals (n, D), durations (n,), final velocities (n, D)."""
         weights, goals, durations, goal_vel = [], [], [], []
         for t, x in trajectories:
-            f, u = self.system_.forcing_target(t, x, self.smoothing)
-            if self.learning == "lstsq":
-                w = least_squares(self.system_.kernels, u, f, self.regularization)
-            else:
-                w, _ = batch_lms(self.system_.kernels, u, f)
-            weights.append(w)
+            weights.append(self._learn_weights(t, x))
             goals.append(x[-1])
             durations.append(t[-1] - t[0])
             goal_vel.append(derivatives(t - t[0], x, self.smoothing)[1][-1])
@@ -281,8 +292,13 @@ class StyleAdaptiveDMP:
         self._fitted()
         return self._local().coefficients(np.asarray(goal, dtype=float))
 
-    def weights_for(self, goal: object, method: str | None = None) -> np.ndarray:
-        """Weights for ``goal`` by ``method`` (one of :data:`METHODS`; None: the default)."""
+    def weights_for(self, goal: object, method: str | None = None, x0: object | None = None
+                    ) -> np.ndarray:
+        """Weights for ``goal`` by ``method`` (one of :data:`METHODS`; None: the default).
+
+        ``x0`` (default the common start) matters only to ``"local"`` with
+        ``local_frame="line"``.
+        """
         method = self.default_method if method is None else method
         if method == "sadmp":
             return self.blend_weights(goal)
@@ -291,8 +307,9 @@ class StyleAdaptiveDMP:
         if method == "scaled":
             return blend(self.scaled_coefficients(goal), self.principal_weights_)
         if method == "local":
-            return np.einsum("...j,jdn->...dn", self.local_coefficients(goal),
-                             self.demo_weights_)
+            x0 = self.start_ if x0 is None else np.asarray(x0, dtype=float)
+            return blended_weights(self.local_coefficients(goal), x0, goal, self.demo_weights_,
+                                   self.local_.goals, self.demo_starts_, self._line())
         raise InvalidParameterError(f"method must be one of {METHODS}, got {method!r}")
 
     def _coefficient_blend(self, goal: np.ndarray, values: np.ndarray, method: str) -> np.ndarray:
@@ -307,15 +324,6 @@ class StyleAdaptiveDMP:
         return np.einsum("...dm,md->...d", coeff, values)
 
     # -- generation -------------------------------------------------------------------------
-    def _goal_velocity(self, goal_velocity: object, goal: np.ndarray) -> np.ndarray:
-        """A requested final velocity: a scalar, (D,) or the goal's shape; finite."""
-        gd = np.asarray(goal_velocity, dtype=float)
-        d = goal.shape[-1]
-        if gd.ndim != 0 and gd.shape != (d,) and gd.shape != goal.shape:
-            raise InvalidParameterError(f"goal_velocity must have shape ({d},) or the goal's "
-                                        f"shape {goal.shape}, got {gd.shape}")
-        return finite_vector(gd, "goal_velocity")
-
     def rollout(
         self,
         goal: object,
@@ -360,10 +368,10 @@ class StyleAdaptiveDMP:
         tau = (float(self.principal_durations_.mean()) if duration is None
                else positive(duration, "duration"))
         method = self.default_method if method is None else method
-        w = self.weights_for(g, method)
+        w = self.weights_for(g, method, x0)
         if system.final_velocity:
             gd = (self._coefficient_blend(g, self.principal_goal_velocities_, method)
-                  if goal_velocity is None else self._goal_velocity(goal_velocity, g))
+                  if goal_velocity is None else goal_velocity_like(goal_velocity, g))
         else:
             if goal_velocity is not None:
                 raise InvalidParameterError("goal_velocity needs final_velocity=True")
