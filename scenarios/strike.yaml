@@ -48,7 +48,7 @@ elite:
   balls: !Strokes
     count: 60
   estimator:
-    init_spin_sigma: 300.0    # rad/s, the prior of each spin component (elite spins)
+    init_spin_sigma: 240.0    # rad/s, the prior of each spin component (their RMS over 200 strokes: 238)
   predictor:
     strike_point: flight
   robot:

@@ -206,34 +206,44 @@ def test_a_covariance_that_is_not_positive_definite_predicts_the_mean_alone() ->
 
 
 def test_ekf_estimates_predict_the_true_striking_point() -> None:
-    """From the EKF after noisy camera samples, the predicted point nears the true crossing.
+    """From the filter after noisy camera samples, the predicted point nears the true crossing.
 
-    Bundled real balls flown in the simulation, the default camera (150 Hz, 2 mm, dropouts):
-    from 200 ms to 20 ms before the crossing every prediction is within 3 cm of the true
-    striking point, the median within 1 cm, and 90 % inside their own 4-sigma ellipse (x, z).
+    Bundled real balls flown in the simulation, the default camera (150 Hz, 2 mm, dropouts),
+    predictions from 200 ms to 20 ms before the crossing: the median within 1 cm of the true
+    striking point and 90 % inside their own 4-sigma ellipse (x, z); once the filter has seen
+    20 ms of flight after the bounce, every one within 3 cm; before, every one inside its
+    4-sigma ellipse. (The
+    spin along the velocity does not lift, so the flight does not tell it, and the bounce
+    turns it into sideways speed: before the bounce the predicted x has a standard deviation
+    of 4-11 cm on these balls, and 3 cm cannot be asked there.)
     """
     rng = np.random.default_rng(3)
     records = [r for r in load_ball_states(DEFAULT_SUBSET) if r["vel_y"] < 0][:12]
     params = PredictorParams()
-    errors, inside = [], []
+    errors, inside, seen = [], [], []
     for record in records:
         x0 = state_from_record(record)
         truth = cross_plane(x0[None], params.y_strike, _FAST)
         if not truth.valid[0]:
             continue
-        t, X, _ = simulate(x0, 1.0, 0.002, _FAST)
+        t, X, events = simulate(x0, 1.0, 0.002, _FAST)
+        t_bounce = min((e.t for e in events if e.kind == "table"), default=np.inf)
         m = measure(t, X[:, 0:3], rng, CameraParams())
         est = BallEstimator(_FAST)
         for tc, z in zip(m.t_capture, m.p_meas, strict=True):
             if not est.update(tc, z) or est.t is None or not 0.02 < truth.t[0] - est.t < 0.2:
                 continue
-            pred = predict_strike(est.x, est.P, est.t, _FAST, params,
-                                  bounced_before=est.n_bounces > 0)
+            xs, Ps, w = est.components
+            pred = predict_strike(xs, Ps, est.t, _FAST, params,
+                                  bounced_before=est.n_bounces > 0, weights=w)
             assert pred is not None
             d = pred.p_WS - truth.X[0, 0:3]
             errors.append(float(np.linalg.norm(d)))
             xz = [0, 2]  # on the plane: y has no variance
             inside.append(float(d[xz] @ np.linalg.solve(pred.cov_p[np.ix_(xz, xz)], d[xz])) < 16.0)
-    assert len(errors) > 100
-    assert max(errors) < 0.03 and np.median(errors) < 0.01
-    assert np.mean(inside) > 0.9
+            seen.append(est.t > t_bounce + 0.02)
+    errors, inside, seen = np.array(errors), np.array(inside), np.array(seen)
+    assert len(errors) > 100 and seen.sum() > 50
+    assert np.median(errors) < 0.01 and np.mean(inside) > 0.9
+    assert errors[seen].max() < 0.03
+    assert inside[~seen].all()

@@ -28,19 +28,23 @@ def derivative(vx: float, vy: float, vz: float, wx: float, wy: float, wz: float,
 
     ``flight`` = (k_magnus, k_drag, gravity, k_lift, s_half, radius, k_spin)
     (`pingpong.ball.flight_tuple`): dv/dt = k_L(S) w x v - k_drag |v| v - g z_hat with
-    k_L(S) = k_magnus + k_lift / (1 + S / s_half) and the spin parameter S = r |w| / |v|
+    k_L(S) = k_magnus + k_lift / (1 + S / s_half) and the spin parameter S = r |w_perp| / |v|
+    of the spin across the velocity, |w_perp| = |w x v| / |v|
     (the lift k_aero C_L(S) |v|^2 (w_hat x v_hat) of C_L(S) = C_L,max S / (S + s_half));
     dw/dt = -k_spin |v| w.
     """
     k_magnus, kd, g, k_lift, s_half, radius, k_spin = flight
-    speed = math.sqrt(vx * vx + vy * vy + vz * vz)
-    spin = math.sqrt(wx * wx + wy * wy + wz * wz)
-    s_ratio = radius * spin / (speed * s_half) if speed > 1e-9 else 0.0
+    speed2 = vx * vx + vy * vy + vz * vz
+    speed = math.sqrt(speed2)
+    cx, cy, cz = wy * vz - wz * vy, wz * vx - wx * vz, wx * vy - wy * vx
+    # r |w_perp| / |v| with |w_perp| = |w x v| / |v|: the spin along v does not lift
+    s_ratio = radius * math.sqrt(cx * cx + cy * cy + cz * cz) / (speed2 * s_half) \
+        if speed > 1e-9 else 0.0
     km = k_magnus + k_lift / (1.0 + s_ratio)
     d = kd * speed
     ds = k_spin * speed
-    return (km * (wy * vz - wz * vy) - d * vx, km * (wz * vx - wx * vz) - d * vy,
-            km * (wx * vy - wy * vx) - d * vz - g, -ds * wx, -ds * wy, -ds * wz)
+    return (km * cx - d * vx, km * cy - d * vy, km * cz - d * vz - g,
+            -ds * wx, -ds * wy, -ds * wz)
 
 
 @numba.njit(cache=True, nogil=True)

@@ -158,17 +158,23 @@ def _key(params: BallParams) -> tuple:
 def _first_spin(x0: np.ndarray, params: BallParams) -> np.ndarray:
     """The start of the spin fit (3,) [rad/s].
 
-    DeepMind's spin scaled to the same lift at the start under C_L(S) (20 times where C_L
-    cannot reach it), within MAX_SPIN.
+    DeepMind's spin across the velocity scaled to the same lift at the start under C_L(S)
+    (20 times where C_L cannot reach it), within MAX_SPIN; its spin along the velocity, which
+    lifts in neither model, as recorded.
     """
     w_dm = x0[6:9]
     speed = max(float(np.linalg.norm(x0[3:6])), 1e-6)
-    s_dm = params.radius * float(np.linalg.norm(w_dm)) / speed
+    s_dm = params.radius * float(np.linalg.norm(np.cross(w_dm, x0[3:6]))) / speed**2
     need = 0.008 * s_dm / (params.k_aero * params.radius)  # the C_L DeepMind's lift has
     scale = 20.0
     if params.lift_max > 0.0 and need < 0.95 * params.lift_max:
         scale = params.lift_half_spin * need / (params.lift_max - need) / max(s_dm, 1e-12)
-    return w_dm * min(scale, MAX_SPIN / float(np.linalg.norm(w_dm)) * 0.99)
+    v_hat = x0[3:6] / speed
+    w_par = (w_dm @ v_hat) * v_hat  # lifts in neither model: kept as recorded
+    w_perp = w_dm - w_par
+    norm = max(float(np.linalg.norm(w_perp)), 1e-12)
+    return np.clip(w_par + w_perp * min(scale, MAX_SPIN / norm * 0.99),
+                   -0.99 * MAX_SPIN, 0.99 * MAX_SPIN)
 
 
 def _starts(x0: np.ndarray, params: BallParams, earlier: int) -> list[np.ndarray]:

@@ -35,8 +35,9 @@ class BallParams(Checked):
     """Physical coefficients of the ball, table and paddle (each a scenario parameter).
 
     Flight (`pingpong.ball._kernels`, docs/physics.md): drag ``-k_drag |v| v``; lift
-    ``k_aero C_L(S) |v|^2 (w_hat x v_hat)`` with ``k_aero = rho pi r^2 / (2 m)``, the spin
-    parameter ``S = r |w| / |v|`` and ``C_L(S) = lift_max S / (S + lift_half_spin)`` (rising
+    ``k_aero C_L(S) |v|^2 (w_perp_hat x v_hat)`` with ``k_aero = rho pi r^2 / (2 m)``, the spin
+    parameter ``S = r |w_perp| / |v|`` of the spin across the velocity and
+    ``C_L(S) = lift_max S / (S + lift_half_spin)`` (rising
     with S, saturating); a linear Magnus term ``k_magnus w x v`` (0 here: the form of
     DeepMind's MuJoCo ball model, kept to fly its recorded spins); spin decay
     ``dw/dt = -(3/2) k_aero spin_decay |v| w``. Rebounds: normal restitution

@@ -1,18 +1,20 @@
-"""Kalman filter of the ball state [p, v, w] with the ball's flight and bounce model.
+"""Gaussian-sum Kalman filter of the ball state [p, v, w] with the ball's flight and bounce.
 
-Built on `filterpy.kalman.ExtendedKalmanFilter`: the filter object holds x, P, Q, R and
-performs the measurement update (positions: linear). The prediction is supplied here: the
-estimate and 18 sigma points at +-3 standard deviations (the square root of P's columns)
-flown through the ball's own flight (lift C_L(S), spin decay) and the table rebound located
-inside the step (`pingpong.ball.advance`); the predicted mean is the estimate flown, the
-predicted covariance the points' spread about it (weights 1/18). The spin is observable
-through the lift's curvature and through the bounce, but the lift saturates with the spin: a
-Jacobian at a small spin estimate overstates how well the flight tells large spins apart (the
-filter then trusts a spin far below the truth), while the points see the flattening. The
-points' own mean is not used: at a bounce, some sliding and some rolling, it blurs the spin
-that a rolling ball's velocity fixes. Measurements are
-positions; NaN samples are rejected with a logged warning and outliers are gated by their
-Mahalanobis distance.
+The spin acts on the track only through the lift, and the lift saturates with the spin
+parameter: above S of about 1, spins several hundred rad/s apart fly almost alike, so the
+likelihood of the spin across the velocity is flat and skewed, and a single Gaussian filter
+started at zero spin locks onto a spin far below the truth with a covariance that claims
+otherwise. The filter therefore carries a weighted sum of Gaussians (a Gaussian-sum filter,
+Alspach and Sorenson 1972): the spin prior N(0, init_spin_sigma^2 I) is split, across the
+first velocity, into a 7 x 7 grid of narrower components (`_SPLIT`), each a Kalman filter
+whose linearisation holds over its own width. Each component predicts with its estimate and
+18 sigma points at +-3 standard deviations flown through the ball's flight and table rebound
+(`pingpong.ball.advance`, all components' points in one call): the predicted mean is its
+estimate flown, the covariance the points' spread about it. Its measurement update is linear
+(positions), its weight is multiplied by its measurement likelihood, and components below
+`_PRUNE` of the total weight are dropped. The estimate `x`, `P` is the sum's mean and
+covariance (the components' spread included). NaN samples are rejected with a logged warning
+and outliers are gated by their Mahalanobis distance under the sum's predicted position.
 """
 
 from __future__ import annotations
@@ -23,7 +25,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from filterpy.kalman import ExtendedKalmanFilter
 
 from pingpong._validation import Checked, param
 from pingpong.ball import (
@@ -37,8 +38,18 @@ from pingpong.ball import (
 __all__ = ["BallEstimator", "EstimatorParams", "propagate_state"]
 
 _LOG = logging.getLogger(__name__)
-_H = np.hstack([np.eye(3), np.zeros((3, 6))])
 _SPREAD = 3.0  # -, the sigma points' distance in standard deviations (sqrt of the 9 states)
+# The split of N(0, 1) into seven N(mu_i, 0.4^2), mu_i = 0.7464 (i - 3), weights proportional
+# to exp(-mu_i^2 / (2 0.935^2)): the sum's variance 0.9998, its integrated squared difference
+# to N(0, 1) 8e-5 (spacing and weights fitted with the variance kept). Five components per
+# axis (the variance 0.9994) left the NEES of tests/test_estimator.py at 10.8, three 16.0
+# (docs/physics.md).
+_SPLIT_SD = 0.4
+_SPLIT_MEANS = 0.7464 * np.arange(-3.0, 4.0)
+_SPLIT_WEIGHTS = np.exp(-_SPLIT_MEANS**2 / (2.0 * 0.935**2))
+_SPLIT_WEIGHTS /= _SPLIT_WEIGHTS.sum()
+_PRUNE = 1e-4  # -, a component below this fraction of the total weight is dropped
+_MERGE = 1.0  # -, components within this squared Mahalanobis distance of a heavier one merge
 
 
 @dataclass
@@ -53,8 +64,9 @@ class EstimatorParams(Checked):
     accel_noise: float = param(0.05, ge=0.0, unit="m/s^2/sqrt(Hz)")
     # rad/s/sqrt(s), random-walk density of the spin
     spin_noise: float = param(0.5, ge=0.0, unit="rad/s/sqrt(s)")
-    # rad/s, prior of each spin component (docs/physics.md)
-    init_spin_sigma: float = param(300.0, gt=0.0, unit="rad/s")
+    # rad/s, prior of each spin component: their RMS over the 928 incoming bundled rally
+    # balls (466; docs/physics.md)
+    init_spin_sigma: float = param(470.0, gt=0.0, unit="rad/s")
     # m/s, extra velocity uncertainty added at a bounce
     bounce_vel_sigma: float = param(0.02, ge=0.0, unit="m/s")
     # rad/s, extra spin uncertainty added at a bounce
@@ -105,10 +117,11 @@ def _propagate_batch(
 
 
 class BallEstimator:
-    """Ball EKF with bounce propagation, Mahalanobis gating and NaN rejection.
+    """Gaussian-sum ball filter with bounce propagation, gating and NaN rejection.
 
     Call `update(t, z)` with each camera sample (capture time, position); `x` and `P` are the
-    estimate at `t`. `predict_to(t)` returns the propagated estimate without changing the filter.
+    estimate at `t` (the sum's mean and covariance). `predict_to(t)` returns the propagated
+    estimate without changing the filter.
     """
 
     def __init__(
@@ -116,8 +129,7 @@ class BallEstimator:
     ) -> None:
         self.ball_params = ball_params or BallParams()
         self.params = params or EstimatorParams()
-        self.ekf = ExtendedKalmanFilter(dim_x=9, dim_z=3)
-        self.ekf.R = np.eye(3) * self.params.meas_sigma**2
+        self.R = np.eye(3) * self.params.meas_sigma**2
         self.t: float | None = None
         self.initialized = False
         self.n_rejected = 0
@@ -126,16 +138,29 @@ class BallEstimator:
         self.n_bounces_near = 0  # of them, bounces on the robot's half (y < 0 of W)
         self._consecutive_rejections = 0
         self._first: tuple[float, np.ndarray] | None = None
+        self._xs = np.zeros((1, 9))  # the components' means (K, 9)
+        self._Ps = np.eye(9)[None]  # their covariances (K, 9, 9)
+        self._w = np.ones(1)  # their weights (K,), summing to 1
 
     @property
     def x(self) -> np.ndarray:
         """Estimated state [p, v, w] at `t`, shape (9,)."""
-        return self.ekf.x[:, 0].copy()
+        return self._w @ self._xs
 
     @property
     def P(self) -> np.ndarray:
         """Covariance of `x`, shape (9, 9)."""
-        return self.ekf.P.copy()
+        return _moments(self._xs, self._Ps, self._w)[1]
+
+    @property
+    def components(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The Gaussian sum at `t`: (means (K, 9), covariances (K, 9, 9), weights (K,))."""
+        return self._xs.copy(), self._Ps.copy(), self._w.copy()
+
+    @property
+    def n_components(self) -> int:
+        """Number of Gaussian components carried."""
+        return len(self._w)
 
     def reset(self) -> None:
         """Forget the estimate; the next two valid samples start the filter again."""
@@ -166,34 +191,44 @@ class BallEstimator:
         P[0:3, 3:6] = P[3:6, 0:3] = np.eye(3) * s2 / dt
         # Velocity variance of the difference plus the unmodelled drag/Magnus over dt.
         P[3:6, 3:6] = np.eye(3) * (2.0 * s2 / dt**2 + (8.0 * dt) ** 2)
-        P[6:9, 6:9] = np.eye(3) * self.params.init_spin_sigma**2
-        self.ekf.x = np.concatenate([z, v, np.zeros(3)])[:, None]
-        self.ekf.P = P
+        self._xs, self._Ps, self._w = _split_spin(
+            np.concatenate([z, v, np.zeros(3)]), P, self.params.init_spin_sigma)
         self.t = t
         self.initialized = True
         self._consecutive_rejections = 0
 
-    def _transition(self, x: np.ndarray, P: np.ndarray, dt: float
-                    ) -> tuple[np.ndarray, np.ndarray, bool]:
-        """The sigma-point prediction over dt (module docstring).
+    def _transition(self, xs: np.ndarray, Ps: np.ndarray, dt: float
+                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Each component's sigma-point prediction over dt (module docstring).
 
-        Returns (mean (9,), covariance (9, 9) without Q, whether the estimate itself bounced
-        on the table).
+        Returns (means (K, 9), covariances (K, 9, 9) with Q, whether each component's
+        estimate bounced on the table (K,) bool).
         """
+        k = len(xs)
+        sym = (Ps + np.swapaxes(Ps, 1, 2)) / 2.0
         try:
-            root = np.linalg.cholesky((P + P.T) / 2.0)
+            root = np.linalg.cholesky(sym)
         except np.linalg.LinAlgError:
-            vals, vecs = np.linalg.eigh((P + P.T) / 2.0)
-            root = vecs * np.sqrt(np.clip(vals, 0.0, None))
-        X = np.vstack([x[None], x + _SPREAD * root.T, x - _SPREAD * root.T])
+            vals, vecs = np.linalg.eigh(sym)
+            root = vecs * np.sqrt(np.clip(vals, 0.0, None))[:, None, :]
+        offsets = _SPREAD * np.swapaxes(root, 1, 2)  # (K, 9 columns, 9)
+        X = np.concatenate([xs[:, None], xs[:, None] + offsets, xs[:, None] - offsets],
+                           axis=1).reshape(k * 19, 9)
         steps = max(1, int(math.ceil(dt / self.params.max_step - 1e-9)))
         alive = np.ones(len(X), dtype=bool)
         events: list[BallEvent] = []
         for _ in range(steps):
             X = advance(X, dt / steps, self.ball_params, alive, events=events)
-        bounced = any(e.kind == "table" and e.row == 0 for e in events)
-        D = X[1:] - X[0]  # the sigma points about the propagated estimate
-        return X[0], D.T @ D / (2 * _SPREAD**2), bounced
+        X = X.reshape(k, 19, 9)
+        bounced = np.zeros(k, dtype=bool)
+        for e in events:
+            if e.kind == "table" and e.row % 19 == 0:
+                bounced[e.row // 19] = True
+        D = X[:, 1:] - X[:, :1]  # the sigma points about the propagated estimate
+        P_new = np.einsum("kni,knj->kij", D, D) / (2 * _SPREAD**2)
+        for i in range(k):
+            P_new[i] += self._process_noise(dt, bool(bounced[i]))
+        return X[:, 0], P_new, bounced
 
     def _process_noise(self, dt: float, bounced: bool) -> np.ndarray:
         """Discrete process noise Q over dt, shape (9, 9) (read only: shared, memoised)."""
@@ -208,7 +243,7 @@ class BallEstimator:
             t: Time, s (>= `t`).
 
         Returns:
-            (x (9,), P (9, 9)) at t.
+            (x (9,), P (9, 9)) at t: the propagated sum's mean and covariance.
 
         Raises:
             BallModelError: The filter has not started or t is before its time.
@@ -220,8 +255,8 @@ class BallEstimator:
             raise BallModelError(f"predict_to: t={t!r} is before the estimate time {self.t!r}")
         if dt == 0.0:
             return self.x, self.P
-        x_new, P_new, bounced = self._transition(self.x, self.ekf.P, dt)
-        return x_new, P_new + self._process_noise(dt, bounced)
+        xs, Ps, _ = self._transition(self._xs, self._Ps, dt)
+        return _moments(xs, Ps, self._w)
 
     def update(self, t: float, z: np.ndarray) -> bool:
         """Process one camera sample.
@@ -246,19 +281,15 @@ class BallEstimator:
         if dt < 0.0:
             _LOG.warning("BallEstimator: out-of-order sample at t=%.4f s (< %.4f s)", t, self.t)
             return False
-        ekf = self.ekf
         if dt > 0.0:
-            x_new, P_new, bounced = self._transition(ekf.x[:, 0], ekf.P, dt)
-            ekf.Q = self._process_noise(dt, bounced)
-            ekf.P = P_new + ekf.Q
-            ekf.x = x_new[:, None]
+            self._xs, self._Ps, bounced = self._transition(self._xs, self._Ps, dt)
             self.t = t
-            if bounced:
+            if self._w @ bounced > 0.5:  # the sum's estimate bounced
                 self.n_bounces += 1
-                self.n_bounces_near += int(x_new[1] < 0.0)
-        y = z - ekf.x[0:3, 0]
-        S = ekf.P[0:3, 0:3] + ekf.R
-        d2 = float(y @ np.linalg.solve(S, y))
+                self.n_bounces_near += int(self.x[1] < 0.0)
+        mean, cov = _moments(self._xs[:, 0:3], self._Ps[:, 0:3, 0:3], self._w)
+        y = z - mean
+        d2 = float(y @ np.linalg.solve(cov + self.R, y))
         if d2 > self.params.gate_chi2:
             self.n_rejected += 1
             self._consecutive_rejections += 1
@@ -269,19 +300,96 @@ class BallEstimator:
                 self.reset()
                 self._start(t, z)
             return False  # the prediction to t is kept, the sample is not used
-        ekf.update(z[:, None], _h_jacobian, _hx)
+        self._xs, self._Ps, self._w = _measure(self._xs, self._Ps, self._w, z, self.R)
         self._consecutive_rejections = 0
         return True
 
 
-def _h_jacobian(x: np.ndarray) -> np.ndarray:
-    """Measurement Jacobian (positions), shape (3, 9)."""
-    return _H
+def _split_spin(x: np.ndarray, P: np.ndarray, sigma: float
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The components of a spin prior N(0, sigma^2 I) split across the velocity x[3:6].
+
+    Returns (means (49, 9), covariances (49, 9, 9), weights (49,)): the 7 x 7 grid of
+    `_SPLIT_MEANS` sigma along two axes across the velocity, sd `_SPLIT_SD` sigma along them
+    and sigma along the velocity (the spin along v does not lift: only a bounce tells it).
+    """
+    v_hat = x[3:6] / max(float(np.linalg.norm(x[3:6])), 1e-9)
+    e1 = np.cross(v_hat, [0.0, 0.0, 1.0])
+    if np.linalg.norm(e1) < 1e-6:
+        e1 = np.cross(v_hat, [1.0, 0.0, 0.0])
+    e1 /= np.linalg.norm(e1)
+    e2 = np.cross(v_hat, e1)
+    a, b = np.meshgrid(_SPLIT_MEANS, _SPLIT_MEANS, indexing="ij")
+    xs = np.repeat(x[None], a.size, axis=0)
+    xs[:, 6:9] = sigma * (a.reshape(-1, 1) * e1 + b.reshape(-1, 1) * e2)
+    spin = sigma**2 * (_SPLIT_SD**2 * (np.outer(e1, e1) + np.outer(e2, e2))
+                       + np.outer(v_hat, v_hat))
+    Ps = np.repeat(P[None], a.size, axis=0)
+    Ps[:, 6:9, 6:9] = spin
+    w = np.outer(_SPLIT_WEIGHTS, _SPLIT_WEIGHTS).reshape(-1)
+    return xs, Ps, w
 
 
-def _hx(x: np.ndarray) -> np.ndarray:
-    """Measurement function: the position part of x, shape (3, 1)."""
-    return x[0:3]
+def _moments(xs: np.ndarray, Ps: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Mean (n,) and covariance (n, n) of the weighted sum of N(xs[k], Ps[k])."""
+    mean = w @ xs
+    d = xs - mean
+    return mean, np.einsum("k,kij->ij", w, Ps) + (d * w[:, None]).T @ d
+
+
+def _measure(xs: np.ndarray, Ps: np.ndarray, w: np.ndarray, z: np.ndarray, R: np.ndarray
+             ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Each component's position update (Joseph form) and the weights times the likelihoods.
+
+    Returns (means (K', 9), covariances (K', 9, 9), weights (K',)) without the components
+    below `_PRUNE` of the total weight.
+    """
+    y = z - xs[:, 0:3]  # (K, 3)
+    S = Ps[:, 0:3, 0:3] + R  # (K, 3, 3)
+    S_inv = np.linalg.inv(S)
+    gain = Ps[:, :, 0:3] @ S_inv  # (K, 9, 3)
+    xs = xs + np.einsum("kij,kj->ki", gain, y)
+    i_kh = np.repeat(np.eye(9)[None], len(xs), axis=0)
+    i_kh[:, :, 0:3] -= gain
+    Ps = i_kh @ Ps @ np.swapaxes(i_kh, 1, 2) + gain @ R @ np.swapaxes(gain, 1, 2)
+    log_like = -0.5 * (np.einsum("ki,kij,kj->k", y, S_inv, y) + np.log(np.linalg.det(S)))
+    log_w = np.log(w) + log_like
+    w = np.exp(log_w - log_w.max())
+    w /= w.sum()
+    keep = w >= _PRUNE
+    return _merge(xs[keep], Ps[keep], w[keep] / w[keep].sum())
+
+
+def _merge(xs: np.ndarray, Ps: np.ndarray, w: np.ndarray
+           ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Components merged into the heaviest one left while within `_MERGE` of it.
+
+    Each merge keeps the merged components' weight, mean and covariance (Salmond's joining).
+    Returns (means (K', 9), covariances (K', 9, 9), weights (K',)), heaviest first.
+    """
+    if len(w) == 1:
+        return xs, Ps, w
+    order = np.argsort(-w)
+    xs, Ps, w = xs[order], Ps[order], w[order]
+    d = xs[None, :] - xs[:, None]  # d[i, k] = x_k - x_i
+    near = np.einsum("ikj,ijl,ikl->ik", d, np.linalg.inv(Ps), d) < _MERGE
+    left = np.ones(len(w), dtype=bool)
+    out_x, out_P, out_w = [], [], []
+    for i in range(len(w)):
+        if not left[i]:
+            continue
+        group = np.flatnonzero(left & near[i])
+        left[group] = False
+        if len(group) == 1:
+            out_x.append(xs[i])
+            out_P.append(Ps[i])
+            out_w.append(w[i])
+            continue
+        mean, cov = _moments(xs[group], Ps[group], w[group] / w[group].sum())
+        out_x.append(mean)
+        out_P.append(cov)
+        out_w.append(w[group].sum())
+    return np.array(out_x), np.array(out_P), np.array(out_w)
 
 
 @functools.lru_cache(maxsize=512)

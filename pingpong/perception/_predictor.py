@@ -276,12 +276,19 @@ def predict_strike(
     params: PredictorParams | None = None,
     bounced_before: bool = False,
     y_strike: float | None = None,
+    weights: np.ndarray | None = None,
 ) -> StrikePrediction | None:
     """Roll an estimate forward through the bounce to the virtual hitting plane.
 
+    The estimate is one Gaussian, or a weighted sum of K (the `BallEstimator`'s
+    ``components``): each component's sigma points are flown (all in one call), and the
+    prediction is the sum's mean and covariance (the components' spread included) over the
+    components whose mean reaches the plane, their weights renormalised.
+
     Args:
-        x: Estimated state [p, v, w] at ``t_now``, shape (9,) (or (6,): spin taken as zero).
-        P: Its covariance, shape (9, 9) (or (6, 6)).
+        x: Estimated state [p, v, w] at ``t_now``, shape (9,) (or (6,): spin taken as zero),
+            or the components' means (K, 9).
+        P: Its covariance, shape (9, 9) (or (6, 6)), or the components' (K, 9, 9).
         t_now: Time of the estimate, s.
         ball_params: Ball coefficients (defaults if None).
         params: Predictor parameters (defaults if None).
@@ -289,62 +296,112 @@ def predict_strike(
             ``n_bounces > 0``), so the crossing needs no further bounce.
         y_strike: The hitting plane's y [m] (None: ``params.y_strike``), e.g. a striking
             point chosen on the flight.
+        weights: The components' weights (K,) (None: one Gaussian, or equal weights).
 
     Returns:
-        The `StrikePrediction`, or None if the mean does not reach the plane (after a bounce,
-        if required) within the horizon.
+        The `StrikePrediction` (``w_in`` the spin of the components' means flown, weighted),
+        or None if no component's mean reaches the plane (after a bounce, if required) within
+        the horizon, or less than half of the weight does.
 
     Raises:
-        BallModelError: x or P has the wrong shape.
+        BallModelError: x, P or weights have the wrong shape.
 
     """
     ball_params = ball_params or BallParams()
     params = params or PredictorParams()
-    x = np.asarray(x, float).ravel()
-    P = np.asarray(P, float)
-    if x.size not in (6, 9) or P.shape != (x.size, x.size):
-        raise BallModelError(f"x must have 6 or 9 entries and P match, got {x.shape}, {P.shape}")
-    dim = x.size
-    weights = sigma_weights(dim, params.sigma_alpha)
-    try:
-        P_sym = P + P.T
-        P_sym *= 0.5  # 0.5 (P + P^T), in place
-        sigmas = merwe_sigma_points(x, P_sym, weights.scale, 9)
-    except np.linalg.LinAlgError:
-        _LOG.warning("predict_strike: covariance is not positive definite; using the mean only")
-        sigmas = np.zeros((1, 9))
-        sigmas[0, :dim] = x
-    m = sigmas.shape[0]
+    xs, Ps, w = _components(x, P, weights)
+    k, dim = xs.shape
+    sw = sigma_weights(dim, params.sigma_alpha)
+    width = 2 * dim + 1
+    sigmas = np.zeros((k * width, 9))
+    single = np.zeros(k, dtype=bool)  # components flown as their mean alone
+    for i in range(k):
+        try:
+            P_sym = Ps[i] + Ps[i].T
+            P_sym *= 0.5  # 0.5 (P + P^T), in place
+            sigmas[i * width:(i + 1) * width] = merwe_sigma_points(xs[i], P_sym, sw.scale, 9)
+        except np.linalg.LinAlgError:
+            _LOG.warning("predict_strike: covariance is not positive definite; using the mean "
+                         "only")
+            sigmas[i * width:(i + 1) * width, :dim] = xs[i]
+            single[i] = True
     y = params.y_strike if y_strike is None else y_strike
-    crossing = _fly(sigmas, np.full(m, y, dtype=float), ball_params,
-                    params.horizon, params.step, params.require_bounce and not bounced_before)
-    if not crossing.valid[0]:
+    rows = np.flatnonzero(np.repeat(~single, width) | (np.arange(k * width) % width == 0))
+    crossing = _fly(np.ascontiguousarray(sigmas[rows]), np.full(len(rows), y, dtype=float),
+                    ball_params, params.horizon, params.step,
+                    params.require_bounce and not bounced_before)
+    Y = np.full((k * width, 7), np.nan)
+    Y[rows, 0:6] = crossing.X[:, 0:6]
+    Y[rows, 6] = crossing.t
+    valid = np.zeros(k * width, dtype=bool)
+    valid[rows] = crossing.valid
+    W_in = np.full((k * width, 3), np.nan)
+    W_in[rows] = crossing.X[:, 6:9]
+    means, covs, w_ins, ok, n_failed = [], [], [], [], 0
+    for i in range(k):
+        block = slice(i * width, (i + 1) * width)
+        reached = valid[block] if not single[i] else valid[block][:1]
+        if not reached[0]:
+            continue
+        n_failed += len(reached) - int(np.count_nonzero(reached))
+        mean, cov = _transform(Y[block] if not single[i] else Y[block][:1], reached, sw, dim)
+        means.append(mean)
+        covs.append(cov)
+        w_ins.append(W_in[i * width])
+        ok.append(i)
+    if not ok or w[ok].sum() < 0.5:
         return None
-    Y = np.empty((m, 7))
-    Y[:, 0:6] = crossing.X[:, 0:6]
-    Y[:, 6] = crossing.t
-    wc = weights.Wc if m > 1 else np.ones(1)
-    n_failed = m - int(np.count_nonzero(crossing.valid))
-    if n_failed == 0:
-        mean = (weights.Wm if m > 1 else np.ones(1)) @ Y
-        dev = Y - mean
-        cov = (wc[:, None] * dev).T @ dev
-    else:
-        mean = Y[0]
-        ok = crossing.valid.copy()
-        if m > 1:
-            pair = ok[1:1 + dim] & ok[1 + dim:]
-            ok[1:1 + dim] = pair
-            ok[1 + dim:] = pair
-        dev = Y[ok] - mean
-        cov = (wc[ok][:, None] * dev).T @ dev
+    w_ok = w[ok] / w[ok].sum()
+    mean = w_ok @ np.array(means)
+    d = np.array(means) - mean
+    cov = np.einsum("k,kij->ij", w_ok, np.array(covs)) + (d * w_ok[:, None]).T @ d
     cov_sym = cov + cov.T
     cov_sym *= 0.5  # 0.5 (cov + cov^T), in place
     return StrikePrediction(
         t_S=t_now + float(mean[6]),
         p_WS=mean[0:3].copy(),
         v_in=mean[3:6].copy(),
-        w_in=crossing.X[0, 6:9].copy(),
+        w_in=w_ok @ np.array(w_ins),
         cov=cov_sym,
         n_sigma_failed=n_failed,
     )
+
+
+def _components(x: np.ndarray, P: np.ndarray, weights: np.ndarray | None
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The estimate as components: means (K, n), covariances (K, n, n), weights (K,)."""
+    x = np.asarray(x, float)
+    P = np.asarray(P, float)
+    xs, Ps = (x[None], P[None]) if x.ndim == 1 else (x, P)
+    if (xs.ndim != 2 or xs.shape[1] not in (6, 9)
+            or Ps.shape != (xs.shape[0], xs.shape[1], xs.shape[1])):
+        raise BallModelError(f"x must have 6 or 9 entries (or K rows of them) and P match, got "
+                             f"{x.shape}, {P.shape}")
+    k = xs.shape[0]
+    w = np.full(k, 1.0 / k) if weights is None else np.asarray(weights, float).reshape(-1)
+    if w.shape != (k,) or not np.all(np.isfinite(w)) or np.any(w < 0.0) or w.sum() <= 0.0:
+        raise BallModelError(f"weights must be {k} finite non-negative numbers with a positive "
+                             f"sum, got {weights!r}")
+    return xs, Ps, w / w.sum()
+
+
+def _transform(Y: np.ndarray, reached: np.ndarray, sw: SigmaWeights, dim: int
+               ) -> tuple[np.ndarray, np.ndarray]:
+    """The unscented mean (7,) and covariance (7, 7) of one component's flown points Y.
+
+    Y is (2 dim + 1, 7) (or (1, 7): the mean alone, no spread); with points that did not
+    reach the plane, the mean is the flown mean and only the pairs that both reached spread.
+    """
+    m = Y.shape[0]
+    wc = sw.Wc if m > 1 else np.ones(1)
+    if reached.all():
+        mean = (sw.Wm if m > 1 else np.ones(1)) @ Y
+        dev = Y - mean
+        return mean, (wc[:, None] * dev).T @ dev
+    mean = Y[0]
+    ok = reached.copy()
+    pair = ok[1:1 + dim] & ok[1 + dim:]
+    ok[1:1 + dim] = pair
+    ok[1 + dim:] = pair
+    dev = Y[ok] - mean
+    return mean, (wc[ok][:, None] * dev).T @ dev

@@ -210,8 +210,9 @@ def predict_on_estimate(planner: StrikePlanner, predictor: PredictorParams, est:
         if isinstance(found, str):
             return None, previous, f"unreachable: no striking point on the flight ({found})"
         choice, bounced = found, est.n_bounces_near > 0
-    pred = predict_strike(est.x, est.P, est.t, planner.ball_params, predictor,
-                          bounced_before=bounced, y_strike=None if choice is None else choice.y)
+    xs, Ps, w = est.components
+    pred = predict_strike(xs, Ps, est.t, planner.ball_params, predictor, bounced_before=bounced,
+                          y_strike=None if choice is None else choice.y, weights=w)
     if pred is None:
         return None, choice, ("no_crossing: the predicted ball does not cross the hitting "
                               "plane after a bounce")

@@ -29,8 +29,8 @@ _BLOCKS = {"p": slice(0, 3), "v": slice(3, 6), "w": slice(6, 9), "pv": slice(0, 
 
 
 def _know(est: BallEstimator, x_true: np.ndarray, known: str, sigma: float) -> None:
-    """Give the started filter the known part of the true spin (1 rad/s)."""
-    x, P = est.ekf.x[:, 0].copy(), est.ekf.P.copy()
+    """Give the started filter the known part of the true spin (1 rad/s), as one component."""
+    x, P = est.x, est.P
     v_hat = x_true[3:6] / np.linalg.norm(x_true[3:6])
     along = np.outer(v_hat, v_hat)
     w_par = (x_true[6:9] @ v_hat) * v_hat
@@ -40,12 +40,12 @@ def _know(est: BallEstimator, x_true: np.ndarray, known: str, sigma: float) -> N
     x[6:9] += part[0]
     P[6:9, 6:9] = part[1] * 1.0 + (np.eye(3) - part[1]) * sigma**2
     P[6:9, 0:6] = P[0:6, 6:9] = 0.0
-    est.ekf.x, est.ekf.P = x[:, None], P
+    est._xs, est._Ps, est._w = x[None], P[None], np.ones(1)
 
 
-def _run(known: str, n_balls: int, per_ball: int) -> None:
+def _run(known: str, n_balls: int, per_ball: int, spin_prior: float) -> None:
     rng = np.random.default_rng(11)
-    params = EstimatorParams(accel_noise=1e-3, spin_noise=1e-3)
+    params = EstimatorParams(accel_noise=1e-3, spin_noise=1e-3, init_spin_sigma=spin_prior)
     records = [r for r in load_ball_states(DEFAULT_SUBSET) if r["vel_y"] < 0][:n_balls]
     rows = []
     for k, record in enumerate(records):
@@ -89,8 +89,10 @@ def main() -> None:
     ap.add_argument("--known", choices=("none", "all", "perp", "par"), default="none")
     ap.add_argument("--balls", type=int, default=40)
     ap.add_argument("--per-ball", type=int, default=0)
+    ap.add_argument("--spin-prior", type=float, default=EstimatorParams().init_spin_sigma,
+                    help="the filter's init_spin_sigma [rad/s]")
     a = ap.parse_args()
-    _run(a.known, a.balls, a.per_ball)
+    _run(a.known, a.balls, a.per_ball, a.spin_prior)
 
 
 if __name__ == "__main__":

@@ -183,7 +183,7 @@ def ekf_report(params: BallParams, count: int, y_strike: float = -1.5) -> None:
     """Section 3: EKF spin and striking-point errors 300 / 150 ms before the plane."""
     balls = stroke_balls(Strokes(count=count), params, 0)
     rng = np.random.default_rng(5)
-    estimator = EstimatorParams(init_spin_sigma=300.0)
+    estimator = EstimatorParams(init_spin_sigma=240.0)  # the elite scenario's
     rows: dict[float, list] = {0.3: [], 0.15: []}
     for b in balls:
         x0 = state_from_record(b.state, params)
@@ -232,7 +232,7 @@ def plot(params: BallParams, out: Path) -> None:
         ax.plot([0.6], [k_m * 0.6 / (params.k_aero * params.radius)], "ks")
     ax.plot([], [], "ks", label="elite balls: best linear k_m 0.0015-0.002 at S 0.6")
     ax.plot([0.0], [0.47], "r^", label="C_D 0.47 (k_d 0.13, earlier fits)")
-    ax.set_xlabel("spin parameter S = r|w|/|v|")
+    ax.set_xlabel("spin parameter S = r|w_perp|/|v|")
     ax.set_ylabel("coefficient")
     ax.set_ylim(0.0, 1.0)
     ax.legend(fontsize=8)

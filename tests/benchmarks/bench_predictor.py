@@ -153,7 +153,9 @@ def run(count: int, out: Path, seed: int) -> None:
             if not est.initialized:
                 continue
             t0 = time.perf_counter()
-            pred = predict_strike(est.x, est.P, est.t, bp, pp, bounced_before=est.n_bounces > 0)
+            xs, Ps, w = est.components
+            pred = predict_strike(xs, Ps, est.t, bp, pp, bounced_before=est.n_bounces > 0,
+                                  weights=w)
             t_predict.append(time.perf_counter() - t0)
             if pred is not None:
                 err_ekf[b, j] = np.linalg.norm(pred.p_WS - p_S)
