@@ -23,9 +23,10 @@ interval (10-20 ms) gives the spline a velocity at t_S off v_WP_W by about
 at the start of its 1 ms step add about [0, 0.025, 0.025] m/s. The paddle's rotation (the
 omega x r of the contact point, < 0.01 m/s), the normal's mean error, the contact point and time
 and the coarse flight of the shooting each move the landing by 1 cm or less. Measured over 30
-rally balls (humanoid, default planner) the paddle velocity at contact was
-v_WP_W + [-0.066, 0.047, 0.122] m/s (median, spread 0.02 m/s), which returned the balls a median
-0.10 m long (0.05 m of it the spline, 0.04 m the tracking). `fast_requirement` therefore
+rally balls (humanoid, default planner; under the measured ball physics) the paddle velocity
+at contact was v_WP_W + [-0.072, 0.026, 0.085] m/s (median, MAD 0.02-0.03 m/s; under the
+former physics [-0.066, 0.047, 0.122], which returned the balls a median 0.10 m long, 0.05 m of
+it the spline, 0.04 m the tracking). `fast_requirement` therefore
 commands v_WP_W minus ``StrikingParams.paddle_velocity_bias``, so that the velocity at contact is
 the one the rebound needs (``FastRequirement.v_WP_W_contact``); `solve_strike` solves the
 physics alone. ``python tests/benchmarks/bench_aim.py --measure N`` re-measures the bias (a

@@ -7,21 +7,34 @@ blocks p, v, w and (p, v), over all balls and split at a true spin of 550 rad/s,
 ball the conditional spin given (p, v): its standard deviations (eigenvalues of the Schur
 complement) and the residual along each eigenvector.
 
+``--strike N`` instead runs N incoming rally balls with the default camera (seed 3) to their
+crossing of y = -1.5 m and prints the spin error |w_est - w| at 150 and 50 ms before it
+(median, p90) beside the true spin, with the filter's mean update time.
+
 ``--known`` starts the filter (after its two-sample start) with part of the true spin known
 (1 rad/s standard deviation): ``all`` the whole spin, ``perp`` its part perpendicular to the
 velocity, ``par`` its part along it; ``none`` is the filter as it runs.
 
-Run: ``python tests/benchmarks/bench_nees.py [--known none] [--balls 40] [--per-ball 0]``
+Run: ``python tests/benchmarks/bench_nees.py [--known none] [--balls 40] [--per-ball 0]
+[--spin-prior S] [--strike N]``
 """
 
 from __future__ import annotations
 
 import argparse
+import time
 
 import numpy as np
 
 from pingpong.ball import DEFAULT_SUBSET, BallParams, load_ball_states, simulate, state_from_record
-from pingpong.perception import BallEstimator, CameraParams, EstimatorParams, measure
+from pingpong.perception import (
+    BallEstimator,
+    CameraParams,
+    EstimatorParams,
+    PredictorParams,
+    cross_plane,
+    measure,
+)
 
 _FAST = BallParams(max_substep=0.002)
 _CLEAN = CameraParams(dropout_prob=0.0, outlier_prob=0.0, latency=0.0)
@@ -83,6 +96,41 @@ def _run(known: str, n_balls: int, per_ball: int, spin_prior: float) -> None:
         print(f"| {name} | {int(sel.sum())} | {cells} |")
 
 
+def _strike(n_balls: int) -> None:
+    """The spin error before the crossing of y = -1.5 m (module docstring)."""
+    rng = np.random.default_rng(3)
+    pp = PredictorParams()
+    errors: dict[float, list] = {0.15: [], 0.05: []}
+    truths: dict[float, list] = {0.15: [], 0.05: []}
+    updates, seconds = 0, 0.0
+    for record in [r for r in load_ball_states(DEFAULT_SUBSET) if r["vel_y"] < 0][:n_balls]:
+        x0 = state_from_record(record)
+        truth = cross_plane(x0[None], pp.y_strike, _FAST)
+        if not truth.valid[0] or truth.X[0, 2] <= 0.0:
+            continue
+        t, X, _ = simulate(x0, 1.5, 0.002, _FAST)
+        m = measure(t, X[:, 0:3], rng, CameraParams())
+        est = BallEstimator(_FAST)
+        done: set[float] = set()
+        for tc, z in zip(m.t_capture, m.p_meas, strict=True):
+            t0 = time.perf_counter()
+            est.update(tc, z)
+            seconds += time.perf_counter() - t0
+            updates += 1
+            for ahead, rows in errors.items():
+                if est.t is not None and ahead not in done and truth.t[0] - est.t < ahead:
+                    done.add(ahead)
+                    x_true = np.array([np.interp(est.t, t, X[:, j]) for j in range(9)])
+                    rows.append(float(np.linalg.norm(est.x[6:9] - x_true[6:9])))
+                    truths[ahead].append(float(np.linalg.norm(x_true[6:9])))
+    print("| before the crossing | balls | spin error median [rad/s] | p90 | true spin median |")
+    print("|---|---|---|---|---|")
+    for ahead, rows in errors.items():
+        print(f"| {ahead * 1000:.0f} ms | {len(rows)} | {np.median(rows):.0f} | "
+              f"{np.percentile(rows, 90):.0f} | {np.median(truths[ahead]):.0f} |")
+    print(f"\nmean update {seconds / updates * 1e6:.0f} us over {updates} samples")
+
+
 def main() -> None:
     """Parse the arguments and print the tables."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -91,8 +139,13 @@ def main() -> None:
     ap.add_argument("--per-ball", type=int, default=0)
     ap.add_argument("--spin-prior", type=float, default=EstimatorParams().init_spin_sigma,
                     help="the filter's init_spin_sigma [rad/s]")
+    ap.add_argument("--strike", type=int, default=0,
+                    help="run this many balls to the crossing instead (spin errors)")
     a = ap.parse_args()
-    _run(a.known, a.balls, a.per_ball, a.spin_prior)
+    if a.strike:
+        _strike(a.strike)
+    else:
+        _run(a.known, a.balls, a.per_ball, a.spin_prior)
 
 
 if __name__ == "__main__":
