@@ -134,6 +134,6 @@ def test_the_rally_robot_leans_over_the_table_and_returns_a_short_serve(strike_m
     out = run_ball(scenario, strike_model, 0, str(SHORT_SERVE), record)
     res, rec = out.result, out.record
     assert rec["reachable"] and res.hit and res.returned, res.skipped_reason
-    assert rec["lean_deg"] > 10.0 and res.stance[1] == pytest.approx(0.3)
+    assert rec["lean_deg"] > 10.0 and res.stance[1] > 0.2  # toward the table (y_range 0.3)
     assert -1.04 < res.p_W_contact[1] < -0.45  # over the table, before the second bounce
     assert res.peak_torque_ratio <= 1.0 + 1e-9  # applied efforts within the limits

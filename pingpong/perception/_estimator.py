@@ -6,13 +6,14 @@ likelihood of the spin across the velocity is flat and skewed, and a single Gaus
 started at zero spin locks onto a spin far below the truth with a covariance that claims
 otherwise. The filter therefore carries a weighted sum of Gaussians (a Gaussian-sum filter,
 Alspach and Sorenson 1972): the spin prior N(0, init_spin_sigma^2 I) is split, across the
-first velocity, into a 7 x 7 grid of narrower components (`_SPLIT`), each a Kalman filter
-whose linearisation holds over its own width. Each component predicts with its estimate and
-18 sigma points at +-3 standard deviations flown through the ball's flight and table rebound
-(`pingpong.ball.advance`, all components' points in one call): the predicted mean is its
-estimate flown, the covariance the points' spread about it. Its measurement update is linear
-(positions), its weight is multiplied by its measurement likelihood, and components below
-`_PRUNE` of the total weight are dropped. The estimate `x`, `P` is the sum's mean and
+first velocity, into a 7 x 7 grid of narrower components (`._gaussian_sum.split_spin`), each
+a Kalman filter whose linearisation holds over its own width. Each component predicts with
+its estimate and 18 sigma points at +-3 standard deviations flown through the ball's flight
+and table rebound (`pingpong.ball.advance`, all components' points in one call): the
+predicted mean is its estimate flown, the covariance the points' spread about it. Its
+measurement update is linear (positions), its weight is multiplied by its measurement
+likelihood; components below 1e-4 of the total weight are dropped and near ones merged
+(`._gaussian_sum.measure_components`). The estimate `x`, `P` is the sum's mean and
 covariance (the components' spread included). NaN samples are rejected with a logged warning
 and outliers are gated by their Mahalanobis distance under the sum's predicted position.
 """
@@ -35,21 +36,12 @@ from pingpong.ball import (
     free_flight,
 )
 
+from ._gaussian_sum import measure_components, moments, split_spin
+
 __all__ = ["BallEstimator", "EstimatorParams", "propagate_state"]
 
 _LOG = logging.getLogger(__name__)
 _SPREAD = 3.0  # -, the sigma points' distance in standard deviations (sqrt of the 9 states)
-# The split of N(0, 1) into seven N(mu_i, 0.4^2), mu_i = 0.7464 (i - 3), weights proportional
-# to exp(-mu_i^2 / (2 0.935^2)): the sum's variance 0.9998, its integrated squared difference
-# to N(0, 1) 8e-5 (spacing and weights fitted with the variance kept). Five components per
-# axis (the variance 0.9994) left the NEES of tests/test_estimator.py at 10.8, three 16.0
-# (docs/physics.md).
-_SPLIT_SD = 0.4
-_SPLIT_MEANS = 0.7464 * np.arange(-3.0, 4.0)
-_SPLIT_WEIGHTS = np.exp(-_SPLIT_MEANS**2 / (2.0 * 0.935**2))
-_SPLIT_WEIGHTS /= _SPLIT_WEIGHTS.sum()
-_PRUNE = 1e-4  # -, a component below this fraction of the total weight is dropped
-_MERGE = 1.0  # -, components within this squared Mahalanobis distance of a heavier one merge
 
 
 @dataclass
@@ -150,7 +142,7 @@ class BallEstimator:
     @property
     def P(self) -> np.ndarray:
         """Covariance of `x`, shape (9, 9)."""
-        return _moments(self._xs, self._Ps, self._w)[1]
+        return moments(self._xs, self._Ps, self._w)[1]
 
     @property
     def components(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -191,7 +183,7 @@ class BallEstimator:
         P[0:3, 3:6] = P[3:6, 0:3] = np.eye(3) * s2 / dt
         # Velocity variance of the difference plus the unmodelled drag/Magnus over dt.
         P[3:6, 3:6] = np.eye(3) * (2.0 * s2 / dt**2 + (8.0 * dt) ** 2)
-        self._xs, self._Ps, self._w = _split_spin(
+        self._xs, self._Ps, self._w = split_spin(
             np.concatenate([z, v, np.zeros(3)]), P, self.params.init_spin_sigma)
         self.t = t
         self.initialized = True
@@ -256,7 +248,7 @@ class BallEstimator:
         if dt == 0.0:
             return self.x, self.P
         xs, Ps, _ = self._transition(self._xs, self._Ps, dt)
-        return _moments(xs, Ps, self._w)
+        return moments(xs, Ps, self._w)
 
     def update(self, t: float, z: np.ndarray) -> bool:
         """Process one camera sample.
@@ -287,7 +279,7 @@ class BallEstimator:
             if self._w @ bounced > 0.5:  # the sum's estimate bounced
                 self.n_bounces += 1
                 self.n_bounces_near += int(self.x[1] < 0.0)
-        mean, cov = _moments(self._xs[:, 0:3], self._Ps[:, 0:3, 0:3], self._w)
+        mean, cov = moments(self._xs[:, 0:3], self._Ps[:, 0:3, 0:3], self._w)
         y = z - mean
         d2 = float(y @ np.linalg.solve(cov + self.R, y))
         if d2 > self.params.gate_chi2:
@@ -300,96 +292,9 @@ class BallEstimator:
                 self.reset()
                 self._start(t, z)
             return False  # the prediction to t is kept, the sample is not used
-        self._xs, self._Ps, self._w = _measure(self._xs, self._Ps, self._w, z, self.R)
+        self._xs, self._Ps, self._w = measure_components(self._xs, self._Ps, self._w, z, self.R)
         self._consecutive_rejections = 0
         return True
-
-
-def _split_spin(x: np.ndarray, P: np.ndarray, sigma: float
-                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The components of a spin prior N(0, sigma^2 I) split across the velocity x[3:6].
-
-    Returns (means (49, 9), covariances (49, 9, 9), weights (49,)): the 7 x 7 grid of
-    `_SPLIT_MEANS` sigma along two axes across the velocity, sd `_SPLIT_SD` sigma along them
-    and sigma along the velocity (the spin along v does not lift: only a bounce tells it).
-    """
-    v_hat = x[3:6] / max(float(np.linalg.norm(x[3:6])), 1e-9)
-    e1 = np.cross(v_hat, [0.0, 0.0, 1.0])
-    if np.linalg.norm(e1) < 1e-6:
-        e1 = np.cross(v_hat, [1.0, 0.0, 0.0])
-    e1 /= np.linalg.norm(e1)
-    e2 = np.cross(v_hat, e1)
-    a, b = np.meshgrid(_SPLIT_MEANS, _SPLIT_MEANS, indexing="ij")
-    xs = np.repeat(x[None], a.size, axis=0)
-    xs[:, 6:9] = sigma * (a.reshape(-1, 1) * e1 + b.reshape(-1, 1) * e2)
-    spin = sigma**2 * (_SPLIT_SD**2 * (np.outer(e1, e1) + np.outer(e2, e2))
-                       + np.outer(v_hat, v_hat))
-    Ps = np.repeat(P[None], a.size, axis=0)
-    Ps[:, 6:9, 6:9] = spin
-    w = np.outer(_SPLIT_WEIGHTS, _SPLIT_WEIGHTS).reshape(-1)
-    return xs, Ps, w
-
-
-def _moments(xs: np.ndarray, Ps: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Mean (n,) and covariance (n, n) of the weighted sum of N(xs[k], Ps[k])."""
-    mean = w @ xs
-    d = xs - mean
-    return mean, np.einsum("k,kij->ij", w, Ps) + (d * w[:, None]).T @ d
-
-
-def _measure(xs: np.ndarray, Ps: np.ndarray, w: np.ndarray, z: np.ndarray, R: np.ndarray
-             ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Each component's position update (Joseph form) and the weights times the likelihoods.
-
-    Returns (means (K', 9), covariances (K', 9, 9), weights (K',)) without the components
-    below `_PRUNE` of the total weight.
-    """
-    y = z - xs[:, 0:3]  # (K, 3)
-    S = Ps[:, 0:3, 0:3] + R  # (K, 3, 3)
-    S_inv = np.linalg.inv(S)
-    gain = Ps[:, :, 0:3] @ S_inv  # (K, 9, 3)
-    xs = xs + np.einsum("kij,kj->ki", gain, y)
-    i_kh = np.repeat(np.eye(9)[None], len(xs), axis=0)
-    i_kh[:, :, 0:3] -= gain
-    Ps = i_kh @ Ps @ np.swapaxes(i_kh, 1, 2) + gain @ R @ np.swapaxes(gain, 1, 2)
-    log_like = -0.5 * (np.einsum("ki,kij,kj->k", y, S_inv, y) + np.log(np.linalg.det(S)))
-    log_w = np.log(w) + log_like
-    w = np.exp(log_w - log_w.max())
-    w /= w.sum()
-    keep = w >= _PRUNE
-    return _merge(xs[keep], Ps[keep], w[keep] / w[keep].sum())
-
-
-def _merge(xs: np.ndarray, Ps: np.ndarray, w: np.ndarray
-           ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Components merged into the heaviest one left while within `_MERGE` of it.
-
-    Each merge keeps the merged components' weight, mean and covariance (Salmond's joining).
-    Returns (means (K', 9), covariances (K', 9, 9), weights (K',)), heaviest first.
-    """
-    if len(w) == 1:
-        return xs, Ps, w
-    order = np.argsort(-w)
-    xs, Ps, w = xs[order], Ps[order], w[order]
-    d = xs[None, :] - xs[:, None]  # d[i, k] = x_k - x_i
-    near = np.einsum("ikj,ijl,ikl->ik", d, np.linalg.inv(Ps), d) < _MERGE
-    left = np.ones(len(w), dtype=bool)
-    out_x, out_P, out_w = [], [], []
-    for i in range(len(w)):
-        if not left[i]:
-            continue
-        group = np.flatnonzero(left & near[i])
-        left[group] = False
-        if len(group) == 1:
-            out_x.append(xs[i])
-            out_P.append(Ps[i])
-            out_w.append(w[i])
-            continue
-        mean, cov = _moments(xs[group], Ps[group], w[group] / w[group].sum())
-        out_x.append(mean)
-        out_P.append(cov)
-        out_w.append(w[group].sum())
-    return np.array(out_x), np.array(out_P), np.array(out_w)
 
 
 @functools.lru_cache(maxsize=512)

@@ -27,6 +27,8 @@ from pingpong.ball import (
 )
 from pingpong.exceptions import ScenarioError
 
+from ._gaussian_sum import as_components, moments
+
 __all__ = ["PlaneCrossing", "PredictorParams", "StrikePrediction", "cross_plane", "fly_to_planes",
            "predict_strike"]
 
@@ -309,7 +311,7 @@ def predict_strike(
     """
     ball_params = ball_params or BallParams()
     params = params or PredictorParams()
-    xs, Ps, w = _components(x, P, weights)
+    xs, Ps, w = as_components(x, P, weights)
     k, dim = xs.shape
     sw = sigma_weights(dim, params.sigma_alpha)
     width = 2 * dim + 1
@@ -352,9 +354,7 @@ def predict_strike(
     if not ok or w[ok].sum() < 0.5:
         return None
     w_ok = w[ok] / w[ok].sum()
-    mean = w_ok @ np.array(means)
-    d = np.array(means) - mean
-    cov = np.einsum("k,kij->ij", w_ok, np.array(covs)) + (d * w_ok[:, None]).T @ d
+    mean, cov = moments(np.array(means), np.array(covs), w_ok)
     cov_sym = cov + cov.T
     cov_sym *= 0.5  # 0.5 (cov + cov^T), in place
     return StrikePrediction(
@@ -365,24 +365,6 @@ def predict_strike(
         cov=cov_sym,
         n_sigma_failed=n_failed,
     )
-
-
-def _components(x: np.ndarray, P: np.ndarray, weights: np.ndarray | None
-                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The estimate as components: means (K, n), covariances (K, n, n), weights (K,)."""
-    x = np.asarray(x, float)
-    P = np.asarray(P, float)
-    xs, Ps = (x[None], P[None]) if x.ndim == 1 else (x, P)
-    if (xs.ndim != 2 or xs.shape[1] not in (6, 9)
-            or Ps.shape != (xs.shape[0], xs.shape[1], xs.shape[1])):
-        raise BallModelError(f"x must have 6 or 9 entries (or K rows of them) and P match, got "
-                             f"{x.shape}, {P.shape}")
-    k = xs.shape[0]
-    w = np.full(k, 1.0 / k) if weights is None else np.asarray(weights, float).reshape(-1)
-    if w.shape != (k,) or not np.all(np.isfinite(w)) or np.any(w < 0.0) or w.sum() <= 0.0:
-        raise BallModelError(f"weights must be {k} finite non-negative numbers with a positive "
-                             f"sum, got {weights!r}")
-    return xs, Ps, w / w.sum()
 
 
 def _transform(Y: np.ndarray, reached: np.ndarray, sw: SigmaWeights, dim: int

@@ -4,7 +4,8 @@ At every camera capture time t_k = phase + k / rate_hz the system samples the tr
 with the camera's noise, outliers and dropouts (`pingpong.perception.sample_camera`; the sample
 reaches the estimator after the camera latency), feeds the `BallEstimator`, and — every
 ``replan_period``, while the planned impact is more than ``lock_time`` away — predicts the
-striking point and re-plans when it moved by more than ``replan_tolerance``.
+striking point and re-plans when it moved by more than ``replan_tolerance`` (and its new
+impact is not inside the lock window either: then the swing in force stays).
 
 Everything that changes lives in the Context (Drake: "a System may not maintain state in any
 place other than a State object"), so one diagram serves every ball:
@@ -299,8 +300,11 @@ class StrikeSystem(LeafSystem):
         if pred is None:
             return
         record = record.predicted(t, pred, float(est.t), est.x)
-        if plan is not None and (np.linalg.norm(pred.p_WS - plan.p_WS) < p.replan_tolerance
-                                 and abs(pred.t_S - plan.t_hit) < p.replan_tolerance):
+        if plan is not None and (pred.t_S - t_plan < p.lock_time or (
+                np.linalg.norm(pred.p_WS - plan.p_WS) < p.replan_tolerance
+                and abs(pred.t_S - plan.t_hit) < p.replan_tolerance)):
+            # within the tolerance, or the new estimate puts the impact inside the lock
+            # window: the swing in force stays
             self._set_record(state, record)
             return
         choice = planning.choice

@@ -1,0 +1,126 @@
+"""The Gaussian sums of the ball filter: the split spin prior, the update, pruning and merging."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from pingpong.ball import BallModelError
+
+__all__ = ["as_components", "measure_components", "moments", "split_spin"]
+
+# The split of N(0, 1) into seven N(mu_i, 0.4^2), mu_i = 0.7464 (i - 3), weights proportional
+# to exp(-mu_i^2 / (2 0.935^2)): the sum's variance 0.9998, its integrated squared difference
+# to N(0, 1) 8e-5 (spacing and weights fitted with the variance kept). Five components per
+# axis (the variance 0.9994) left the NEES of tests/test_estimator.py at 10.8, three 16.0
+# (docs/physics.md).
+_SPLIT_SD = 0.4
+_SPLIT_MEANS = 0.7464 * np.arange(-3.0, 4.0)
+_SPLIT_WEIGHTS = np.exp(-_SPLIT_MEANS**2 / (2.0 * 0.935**2))
+_SPLIT_WEIGHTS /= _SPLIT_WEIGHTS.sum()
+_PRUNE = 1e-4  # -, a component below this fraction of the total weight is dropped
+_MERGE = 1.0  # -, components within this squared Mahalanobis distance of a heavier one merge
+
+
+def split_spin(x: np.ndarray, P: np.ndarray, sigma: float
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The components of a spin prior N(0, sigma^2 I) split across the velocity x[3:6].
+
+    Returns (means (49, 9), covariances (49, 9, 9), weights (49,)): the 7 x 7 grid of
+    `_SPLIT_MEANS` sigma along two axes across the velocity, sd `_SPLIT_SD` sigma along them
+    and sigma along the velocity (the spin along v does not lift: only a bounce tells it).
+    """
+    v_hat = x[3:6] / max(float(np.linalg.norm(x[3:6])), 1e-9)
+    e1 = np.cross(v_hat, [0.0, 0.0, 1.0])
+    if np.linalg.norm(e1) < 1e-6:
+        e1 = np.cross(v_hat, [1.0, 0.0, 0.0])
+    e1 /= np.linalg.norm(e1)
+    e2 = np.cross(v_hat, e1)
+    a, b = np.meshgrid(_SPLIT_MEANS, _SPLIT_MEANS, indexing="ij")
+    xs = np.repeat(x[None], a.size, axis=0)
+    xs[:, 6:9] = sigma * (a.reshape(-1, 1) * e1 + b.reshape(-1, 1) * e2)
+    spin = sigma**2 * (_SPLIT_SD**2 * (np.outer(e1, e1) + np.outer(e2, e2))
+                       + np.outer(v_hat, v_hat))
+    Ps = np.repeat(P[None], a.size, axis=0)
+    Ps[:, 6:9, 6:9] = spin
+    w = np.outer(_SPLIT_WEIGHTS, _SPLIT_WEIGHTS).reshape(-1)
+    return xs, Ps, w
+
+
+def moments(xs: np.ndarray, Ps: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Mean (n,) and covariance (n, n) of the weighted sum of N(xs[k], Ps[k])."""
+    mean = w @ xs
+    d = xs - mean
+    return mean, np.einsum("k,kij->ij", w, Ps) + (d * w[:, None]).T @ d
+
+
+def measure_components(xs: np.ndarray, Ps: np.ndarray, w: np.ndarray, z: np.ndarray, R: np.ndarray
+             ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Each component's position update (Joseph form) and the weights times the likelihoods.
+
+    Returns (means (K', 9), covariances (K', 9, 9), weights (K',)) without the components
+    below `_PRUNE` of the total weight.
+    """
+    y = z - xs[:, 0:3]  # (K, 3)
+    S = Ps[:, 0:3, 0:3] + R  # (K, 3, 3)
+    S_inv = np.linalg.inv(S)
+    gain = Ps[:, :, 0:3] @ S_inv  # (K, 9, 3)
+    xs = xs + np.einsum("kij,kj->ki", gain, y)
+    i_kh = np.repeat(np.eye(9)[None], len(xs), axis=0)
+    i_kh[:, :, 0:3] -= gain
+    Ps = i_kh @ Ps @ np.swapaxes(i_kh, 1, 2) + gain @ R @ np.swapaxes(gain, 1, 2)
+    log_like = -0.5 * (np.einsum("ki,kij,kj->k", y, S_inv, y) + np.log(np.linalg.det(S)))
+    log_w = np.log(w) + log_like
+    w = np.exp(log_w - log_w.max())
+    w /= w.sum()
+    keep = w >= _PRUNE
+    return _merge(xs[keep], Ps[keep], w[keep] / w[keep].sum())
+
+
+def _merge(xs: np.ndarray, Ps: np.ndarray, w: np.ndarray
+           ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Components merged into the heaviest one left while within `_MERGE` of it.
+
+    Each merge keeps the merged components' weight, mean and covariance (Salmond's joining).
+    Returns (means (K', 9), covariances (K', 9, 9), weights (K',)), heaviest first.
+    """
+    if len(w) == 1:
+        return xs, Ps, w
+    order = np.argsort(-w)
+    xs, Ps, w = xs[order], Ps[order], w[order]
+    d = xs[None, :] - xs[:, None]  # d[i, k] = x_k - x_i
+    near = np.einsum("ikj,ijl,ikl->ik", d, np.linalg.inv(Ps), d) < _MERGE
+    left = np.ones(len(w), dtype=bool)
+    out_x, out_P, out_w = [], [], []
+    for i in range(len(w)):
+        if not left[i]:
+            continue
+        group = np.flatnonzero(left & near[i])
+        left[group] = False
+        if len(group) == 1:
+            out_x.append(xs[i])
+            out_P.append(Ps[i])
+            out_w.append(w[i])
+            continue
+        mean, cov = moments(xs[group], Ps[group], w[group] / w[group].sum())
+        out_x.append(mean)
+        out_P.append(cov)
+        out_w.append(w[group].sum())
+    return np.array(out_x), np.array(out_P), np.array(out_w)
+
+
+def as_components(x: np.ndarray, P: np.ndarray, weights: np.ndarray | None
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The estimate as components: means (K, n), covariances (K, n, n), weights (K,)."""
+    x = np.asarray(x, float)
+    P = np.asarray(P, float)
+    xs, Ps = (x[None], P[None]) if x.ndim == 1 else (x, P)
+    if (xs.ndim != 2 or xs.shape[1] not in (6, 9)
+            or Ps.shape != (xs.shape[0], xs.shape[1], xs.shape[1])):
+        raise BallModelError(f"x must have 6 or 9 entries (or K rows of them) and P match, got "
+                             f"{x.shape}, {P.shape}")
+    k = xs.shape[0]
+    w = np.full(k, 1.0 / k) if weights is None else np.asarray(weights, float).reshape(-1)
+    if w.shape != (k,) or not np.all(np.isfinite(w)) or np.any(w < 0.0) or w.sum() <= 0.0:
+        raise BallModelError(f"weights must be {k} finite non-negative numbers with a positive "
+                             f"sum, got {weights!r}")
+    return xs, Ps, w / w.sum()
