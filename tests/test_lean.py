@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from pingpong import data_path
-from pingpong.ball import BallParams, state_from_record
+from pingpong.ball import BallParams, simulate, state_from_record
 from pingpong.exceptions import ModelError
 from pingpong.perception import PredictorParams
 from pingpong.robot import (
@@ -124,7 +124,8 @@ def test_a_lean_range_without_the_upright_stance_names_its_field() -> None:
 
 def test_the_rally_robot_leans_over_the_table_and_returns_a_short_serve(strike_model) -> None:
     """End to end (`rally_serves`, serve 5509): the base steps toward the table, the trunk
-    leans, the ball is struck over the table before its second bounce and returned."""
+    leans, the ball is struck over the table before its second bounce (its own flight's,
+    without the robot) and returned."""
     from pingpong.evaluation import run_ball
     from pingpong.scenario import load_scenario
 
@@ -135,5 +136,8 @@ def test_the_rally_robot_leans_over_the_table_and_returns_a_short_serve(strike_m
     res, rec = out.result, out.record
     assert rec["reachable"] and res.hit and res.returned, res.skipped_reason
     assert rec["lean_deg"] > 10.0 and res.stance[1] > 0.2  # toward the table (y_range 0.3)
-    assert -1.04 < res.p_W_contact[1] < -0.45  # over the table, before the second bounce
+    _, _, events = simulate(state_from_record(record, scenario.ball), 1.5, 0.002, scenario.ball)
+    second = [e for e in events if e.kind == "table" and e.p_WB[1] < 0.0][1]  # y = -1.18 m
+    assert second.p_WB[1] < res.p_W_contact[1] < -0.45  # over the table, before that bounce
+    assert res.t_contact < second.t
     assert res.peak_torque_ratio <= 1.0 + 1e-9  # applied efforts within the limits
