@@ -53,6 +53,7 @@ from sadmp import SADMPError
 
 from ._footwork import base_state
 from ._latency import LatencyParams
+from ._params import PlannerParams
 from ._plan import StrikePlan
 from ._planner import StrikePlanner
 from ._record import PlannerRecord
@@ -300,11 +301,7 @@ class StrikeSystem(LeafSystem):
         if pred is None:
             return
         record = record.predicted(t, pred, float(est.t), est.x)
-        if plan is not None and (pred.t_S - t_plan < p.lock_time or (
-                np.linalg.norm(pred.p_WS - plan.p_WS) < p.replan_tolerance
-                and abs(pred.t_S - plan.t_hit) < p.replan_tolerance)):
-            # within the tolerance, or the new estimate puts the impact inside the lock
-            # window: the swing in force stays
+        if plan is not None and _keeps(plan, pred, t_plan, p):
             self._set_record(state, record)
             return
         choice = planning.choice
@@ -371,3 +368,14 @@ class StrikeSystem(LeafSystem):
     def _fail(self, state: State, record: PlannerRecord, reason: str | None) -> None:
         _LOG.debug("no plan: %s", reason)
         self._set_record(state, record.failed(reason))
+
+
+def _keeps(plan: StrikePlan, pred: StrikePrediction, t_plan: float, p: PlannerParams) -> bool:
+    """Whether the swing in force stays for a new prediction.
+
+    It stays when the prediction is within the re-plan tolerance of it, or puts the impact
+    inside the lock window (less than ``lock_time`` after t_plan).
+    """
+    return bool(pred.t_S - t_plan < p.lock_time or (
+        np.linalg.norm(pred.p_WS - plan.p_WS) < p.replan_tolerance
+        and abs(pred.t_S - plan.t_hit) < p.replan_tolerance))
