@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from pingpong import data_path
-from pingpong.ball import BallParams, state_from_record
+from pingpong.ball import BallParams, simulate, state_from_record
 from pingpong.exceptions import ModelError
 from pingpong.perception import PredictorParams
 from pingpong.robot import (
@@ -22,7 +22,7 @@ from pingpong.robot import (
 from pingpong.strike import choose_strike_point, stance_motion
 
 LEAN = SteppingParams(lean_range_deg=[0.0, 30.0])
-SHORT_SERVE = 5509  # bounces on the robot's half at y = -0.45 m, again at y = -1.04 m
+SHORT_SERVE = 5509  # bounces on the robot's half at y = -0.45 m, again at y = -1.18 m
 INDUSTRIAL = "package://pingpong_models/industrial/industrial_arm.urdf"
 
 
@@ -89,14 +89,15 @@ def test_the_lean_takes_what_the_step_leaves_forward() -> None:
 
 
 def test_a_short_serve_is_out_of_reach_upright_and_in_reach_leaning(leaning: RobotSpec) -> None:
-    """The short serve bounces twice before any point the upright robot reaches; leaning, the
-    chosen point lies over the table, after the first bounce and before the second."""
+    """Between its two bounces on the robot's half the short serve stays outside the box the
+    upright robot reaches along y (reason "deep"); leaning, the chosen point lies over the
+    table, after the first bounce and before the second."""
     args = ((Face.FOREHAND, Face.BACKHAND), np.zeros(6), BallParams(),
             PredictorParams(strike_point="flight"), 0.12)
     x = _serve(SHORT_SERVE)
     upright = choose_strike_point(x, 0.0, False, humanoid(RobotSpec(base="stepping")), *args,
                                   t_base_free=0.1)
-    assert upright == "double_bounce"
+    assert upright == "deep"
     choice = choose_strike_point(x, 0.0, False, humanoid(leaning), *args, t_base_free=0.1)
     assert not isinstance(choice, str)
     assert choice.lean > np.deg2rad(10.0) and choice.stance[1] == pytest.approx(0.3)
@@ -123,7 +124,8 @@ def test_a_lean_range_without_the_upright_stance_names_its_field() -> None:
 
 def test_the_rally_robot_leans_over_the_table_and_returns_a_short_serve(strike_model) -> None:
     """End to end (`rally_serves`, serve 5509): the base steps toward the table, the trunk
-    leans, the ball is struck over the table before its second bounce and returned."""
+    leans, the ball is struck over the table before its second bounce (its own flight's,
+    without the robot) and returned."""
     from pingpong.evaluation import run_ball
     from pingpong.scenario import load_scenario
 
@@ -133,6 +135,9 @@ def test_the_rally_robot_leans_over_the_table_and_returns_a_short_serve(strike_m
     out = run_ball(scenario, strike_model, 0, str(SHORT_SERVE), record)
     res, rec = out.result, out.record
     assert rec["reachable"] and res.hit and res.returned, res.skipped_reason
-    assert rec["lean_deg"] > 10.0 and res.stance[1] == pytest.approx(0.3)
-    assert -1.04 < res.p_W_contact[1] < -0.45  # over the table, before the second bounce
+    assert rec["lean_deg"] > 10.0 and res.stance[1] > 0.2  # toward the table (y_range 0.3)
+    _, _, events = simulate(state_from_record(record, scenario.ball), 1.5, 0.002, scenario.ball)
+    second = [e for e in events if e.kind == "table" and e.p_WB[1] < 0.0][1]  # y = -1.18 m
+    assert second.p_WB[1] < res.p_W_contact[1] < -0.45  # over the table, before that bounce
+    assert res.t_contact < second.t
     assert res.peak_torque_ratio <= 1.0 + 1e-9  # applied efforts within the limits

@@ -1,10 +1,21 @@
-"""Extended Kalman filter of the ball state [p, v, w] with the drag/Magnus model and bounces.
+"""Gaussian-sum Kalman filter of the ball state [p, v, w] with the ball's flight and bounce.
 
-Built on `filterpy.kalman.ExtendedKalmanFilter`: the filter object holds x, P, F, Q, R and
-performs the covariance algebra; the state prediction is supplied here (RK4 flight with the
-table rebound located inside the step, `pingpong.ball.advance`) together with a numpy Jacobian
-(analytic in flight, finite differences across a bounce). Measurements are positions; NaN samples
-are rejected with a logged warning and outliers are gated by their Mahalanobis distance.
+The spin acts on the track only through the lift, and the lift saturates with the spin
+parameter: above S of about 1, spins several hundred rad/s apart fly almost alike, so the
+likelihood of the spin across the velocity is flat and skewed, and a single Gaussian filter
+started at zero spin locks onto a spin far below the truth with a covariance that claims
+otherwise. The filter therefore carries a weighted sum of Gaussians (a Gaussian-sum filter,
+Alspach and Sorenson 1972): the spin prior N(0, init_spin_sigma^2 I) is split, across the
+first velocity, into a 7 x 7 grid of narrower components (`._gaussian_sum.split_spin`), each
+a Kalman filter whose linearisation holds over its own width. Each component predicts with
+its estimate and 18 sigma points at +-3 standard deviations flown through the ball's flight
+and table rebound (`pingpong.ball.advance`, all components' points in one call): the
+predicted mean is its estimate flown, the covariance the points' spread about it. Its
+measurement update is linear (positions), its weight is multiplied by its measurement
+likelihood; components below 1e-4 of the total weight are dropped and near ones merged
+(`._gaussian_sum.measure_components`). The estimate `x`, `P` is the sum's mean and
+covariance (the components' spread included). NaN samples are rejected with a logged warning
+and outliers are gated by their Mahalanobis distance under the sum's predicted position.
 """
 
 from __future__ import annotations
@@ -15,7 +26,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from filterpy.kalman import ExtendedKalmanFilter
 
 from pingpong._validation import Checked, param
 from pingpong.ball import (
@@ -23,14 +33,15 @@ from pingpong.ball import (
     BallModelError,
     BallParams,
     advance,
-    flight_jacobian,
     free_flight,
 )
+
+from ._gaussian_sum import measure_components, moments, split_spin
 
 __all__ = ["BallEstimator", "EstimatorParams", "propagate_state"]
 
 _LOG = logging.getLogger(__name__)
-_H = np.hstack([np.eye(3), np.zeros((3, 6))])
+_SPREAD = 3.0  # -, the sigma points' distance in standard deviations (sqrt of the 9 states)
 
 
 @dataclass
@@ -45,12 +56,13 @@ class EstimatorParams(Checked):
     accel_noise: float = param(0.05, ge=0.0, unit="m/s^2/sqrt(Hz)")
     # rad/s/sqrt(s), random-walk density of the spin
     spin_noise: float = param(0.5, ge=0.0, unit="rad/s/sqrt(s)")
-    # rad/s, prior of each spin component (rally spin <= ~100)
-    init_spin_sigma: float = param(60.0, gt=0.0, unit="rad/s")
+    # rad/s, prior of each spin component: their RMS over the 928 incoming bundled rally
+    # balls (466; docs/physics.md)
+    init_spin_sigma: float = param(470.0, gt=0.0, unit="rad/s")
     # m/s, extra velocity uncertainty added at a bounce
     bounce_vel_sigma: float = param(0.02, ge=0.0, unit="m/s")
     # rad/s, extra spin uncertainty added at a bounce
-    bounce_spin_sigma: float = param(5.0, ge=0.0, unit="rad/s")
+    bounce_spin_sigma: float = param(30.0, ge=0.0, unit="rad/s")
     gate_chi2: float = param(16.27, gt=0.0)  # -, Mahalanobis gate: chi-square(3) at p = 0.999
     # consecutive gated samples before the filter restarts
     max_rejections: int = param(8, ge=1)
@@ -97,10 +109,11 @@ def _propagate_batch(
 
 
 class BallEstimator:
-    """Ball EKF with bounce propagation, Mahalanobis gating and NaN rejection.
+    """Gaussian-sum ball filter with bounce propagation, gating and NaN rejection.
 
     Call `update(t, z)` with each camera sample (capture time, position); `x` and `P` are the
-    estimate at `t`. `predict_to(t)` returns the propagated estimate without changing the filter.
+    estimate at `t` (the sum's mean and covariance). `predict_to(t)` returns the propagated
+    estimate without changing the filter.
     """
 
     def __init__(
@@ -108,8 +121,7 @@ class BallEstimator:
     ) -> None:
         self.ball_params = ball_params or BallParams()
         self.params = params or EstimatorParams()
-        self.ekf = ExtendedKalmanFilter(dim_x=9, dim_z=3)
-        self.ekf.R = np.eye(3) * self.params.meas_sigma**2
+        self.R = np.eye(3) * self.params.meas_sigma**2
         self.t: float | None = None
         self.initialized = False
         self.n_rejected = 0
@@ -118,16 +130,29 @@ class BallEstimator:
         self.n_bounces_near = 0  # of them, bounces on the robot's half (y < 0 of W)
         self._consecutive_rejections = 0
         self._first: tuple[float, np.ndarray] | None = None
+        self._xs = np.zeros((1, 9))  # the components' means (K, 9)
+        self._Ps = np.eye(9)[None]  # their covariances (K, 9, 9)
+        self._w = np.ones(1)  # their weights (K,), summing to 1
 
     @property
     def x(self) -> np.ndarray:
         """Estimated state [p, v, w] at `t`, shape (9,)."""
-        return self.ekf.x[:, 0].copy()
+        return self._w @ self._xs
 
     @property
     def P(self) -> np.ndarray:
         """Covariance of `x`, shape (9, 9)."""
-        return self.ekf.P.copy()
+        return moments(self._xs, self._Ps, self._w)[1]
+
+    @property
+    def components(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The Gaussian sum at `t`: (means (K, 9), covariances (K, 9, 9), weights (K,))."""
+        return self._xs.copy(), self._Ps.copy(), self._w.copy()
+
+    @property
+    def n_components(self) -> int:
+        """Number of Gaussian components carried."""
+        return len(self._w)
 
     def reset(self) -> None:
         """Forget the estimate; the next two valid samples start the filter again."""
@@ -158,30 +183,44 @@ class BallEstimator:
         P[0:3, 3:6] = P[3:6, 0:3] = np.eye(3) * s2 / dt
         # Velocity variance of the difference plus the unmodelled drag/Magnus over dt.
         P[3:6, 3:6] = np.eye(3) * (2.0 * s2 / dt**2 + (8.0 * dt) ** 2)
-        P[6:9, 6:9] = np.eye(3) * self.params.init_spin_sigma**2
-        self.ekf.x = np.concatenate([z, v, np.zeros(3)])[:, None]
-        self.ekf.P = P
+        self._xs, self._Ps, self._w = split_spin(
+            np.concatenate([z, v, np.zeros(3)]), P, self.params.init_spin_sigma)
         self.t = t
         self.initialized = True
         self._consecutive_rejections = 0
 
-    def _transition(self, x: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray, bool]:
-        """Propagated state, its Jacobian F (9, 9) and the bounce flag over dt."""
-        bp = self.ball_params
-        x_new, bounced = propagate_state(x, dt, bp, self.params.max_step)
-        if not bounced:
-            n = max(1, int(math.ceil(dt / self.params.max_step - 1e-9)))
-            h = dt / n
-            A = flight_jacobian(x, bp)
-            step = np.eye(9) + A * h + (A @ A) * (0.5 * h * h)
-            F = np.linalg.matrix_power(step, n) if n > 1 else step
-            return x_new, F, False
-        eps = np.array([1e-6] * 3 + [1e-6] * 3 + [1e-4] * 3)
-        X = np.tile(x, (10, 1))
-        X[1:] += np.diag(eps)
-        Xn, _ = _propagate_batch(X, dt, bp, self.params.max_step)
-        F = ((Xn[1:] - Xn[0]) / eps[:, None]).T
-        return x_new, F, True
+    def _transition(self, xs: np.ndarray, Ps: np.ndarray, dt: float
+                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Each component's sigma-point prediction over dt (module docstring).
+
+        Returns (means (K, 9), covariances (K, 9, 9) with Q, whether each component's
+        estimate bounced on the table (K,) bool).
+        """
+        k = len(xs)
+        sym = (Ps + np.swapaxes(Ps, 1, 2)) / 2.0
+        try:
+            root = np.linalg.cholesky(sym)
+        except np.linalg.LinAlgError:
+            vals, vecs = np.linalg.eigh(sym)
+            root = vecs * np.sqrt(np.clip(vals, 0.0, None))[:, None, :]
+        offsets = _SPREAD * np.swapaxes(root, 1, 2)  # (K, 9 columns, 9)
+        X = np.concatenate([xs[:, None], xs[:, None] + offsets, xs[:, None] - offsets],
+                           axis=1).reshape(k * 19, 9)
+        steps = max(1, int(math.ceil(dt / self.params.max_step - 1e-9)))
+        alive = np.ones(len(X), dtype=bool)
+        events: list[BallEvent] = []
+        for _ in range(steps):
+            X = advance(X, dt / steps, self.ball_params, alive, events=events)
+        X = X.reshape(k, 19, 9)
+        bounced = np.zeros(k, dtype=bool)
+        for e in events:
+            if e.kind == "table" and e.row % 19 == 0:
+                bounced[e.row // 19] = True
+        D = X[:, 1:] - X[:, :1]  # the sigma points about the propagated estimate
+        P_new = np.einsum("kni,knj->kij", D, D) / (2 * _SPREAD**2)
+        for i in range(k):
+            P_new[i] += self._process_noise(dt, bool(bounced[i]))
+        return X[:, 0], P_new, bounced
 
     def _process_noise(self, dt: float, bounced: bool) -> np.ndarray:
         """Discrete process noise Q over dt, shape (9, 9) (read only: shared, memoised)."""
@@ -196,7 +235,7 @@ class BallEstimator:
             t: Time, s (>= `t`).
 
         Returns:
-            (x (9,), P (9, 9)) at t.
+            (x (9,), P (9, 9)) at t: the propagated sum's mean and covariance.
 
         Raises:
             BallModelError: The filter has not started or t is before its time.
@@ -208,8 +247,8 @@ class BallEstimator:
             raise BallModelError(f"predict_to: t={t!r} is before the estimate time {self.t!r}")
         if dt == 0.0:
             return self.x, self.P
-        x_new, F, bounced = self._transition(self.x, dt)
-        return x_new, F @ self.ekf.P @ F.T + self._process_noise(dt, bounced)
+        xs, Ps, _ = self._transition(self._xs, self._Ps, dt)
+        return moments(xs, Ps, self._w)
 
     def update(self, t: float, z: np.ndarray) -> bool:
         """Process one camera sample.
@@ -234,20 +273,15 @@ class BallEstimator:
         if dt < 0.0:
             _LOG.warning("BallEstimator: out-of-order sample at t=%.4f s (< %.4f s)", t, self.t)
             return False
-        ekf = self.ekf
         if dt > 0.0:
-            x_new, F, bounced = self._transition(ekf.x[:, 0], dt)
-            ekf.F = F
-            ekf.Q = self._process_noise(dt, bounced)
-            ekf.P = F @ ekf.P @ F.T + ekf.Q
-            ekf.x = x_new[:, None]
+            self._xs, self._Ps, bounced = self._transition(self._xs, self._Ps, dt)
             self.t = t
-            if bounced:
+            if self._w @ bounced > 0.5:  # the sum's estimate bounced
                 self.n_bounces += 1
-                self.n_bounces_near += int(x_new[1] < 0.0)
-        y = z - ekf.x[0:3, 0]
-        S = ekf.P[0:3, 0:3] + ekf.R
-        d2 = float(y @ np.linalg.solve(S, y))
+                self.n_bounces_near += int(self.x[1] < 0.0)
+        mean, cov = moments(self._xs[:, 0:3], self._Ps[:, 0:3, 0:3], self._w)
+        y = z - mean
+        d2 = float(y @ np.linalg.solve(cov + self.R, y))
         if d2 > self.params.gate_chi2:
             self.n_rejected += 1
             self._consecutive_rejections += 1
@@ -258,19 +292,9 @@ class BallEstimator:
                 self.reset()
                 self._start(t, z)
             return False  # the prediction to t is kept, the sample is not used
-        ekf.update(z[:, None], _h_jacobian, _hx)
+        self._xs, self._Ps, self._w = measure_components(self._xs, self._Ps, self._w, z, self.R)
         self._consecutive_rejections = 0
         return True
-
-
-def _h_jacobian(x: np.ndarray) -> np.ndarray:
-    """Measurement Jacobian (positions), shape (3, 9)."""
-    return _H
-
-
-def _hx(x: np.ndarray) -> np.ndarray:
-    """Measurement function: the position part of x, shape (3, 1)."""
-    return x[0:3]
 
 
 @functools.lru_cache(maxsize=512)
