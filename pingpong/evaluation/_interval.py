@@ -87,7 +87,8 @@ def _quiet_periods(xd: np.ndarray, data: np.ndarray, times: np.ndarray, n: int, 
         nxt = free_flight_kernel(x, n_sub, h, phys, 0, zero3, zero3, eye3, zero3)
         if nxt.shape[0] == 0 or not nxt[1] >= y_pass:
             break
-        states[n - start] = x[0:9]
+        for i in range(9):  # (elementwise: a slice assignment compiles numba's error message)
+            states[n - start, i] = x[i]
         x = nxt
         n += 1
     return n, x

@@ -104,7 +104,10 @@ def blade_distance_bound(p_WP: np.ndarray, z_W: np.ndarray, kind: int,
     x_axis = t - (t[0] * z_W[0] + t[1] * z_W[1] + t[2] * z_W[2]) * z_W
     x_axis /= math.sqrt(x_axis[0] ** 2 + x_axis[1] ** 2 + x_axis[2] ** 2)
     R_blade = np.empty((3, 3))
-    y_axis = np.cross(z_W, x_axis)
+    y_axis = np.empty(3)  # z_W x x_axis, as np.cross computes it (np.cross compiles much more)
+    for i in range(3):
+        j, k = (i + 1) % 3, (i + 2) % 3
+        y_axis[i] = z_W[j] * x_axis[k] - z_W[k] * x_axis[j]
     for i in range(3):
         R_blade[i, 0], R_blade[i, 1], R_blade[i, 2] = x_axis[i], y_axis[i], z_W[i]
     centre = p_WP + offset * z_W

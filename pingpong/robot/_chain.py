@@ -110,12 +110,15 @@ def chain_positions(R0: np.ndarray, p0: np.ndarray, axes: np.ndarray, link_R: np
     R = np.empty((3, 3))
     p = np.empty(3)
     M = np.empty((3, 3))
-    for i in range(Q.shape[0]):
-        R[:, :] = R0
-        p[:] = p0
+    for i in range(Q.shape[0]):  # (elementwise copies: see `joint_frames`)
+        for r in range(3):
+            p[r] = p0[r]
+            for c in range(3):
+                R[r, c] = R0[r, c]
         for j in range(Q.shape[1]):
             _advance(R, p, M, axes[j], Q[i, j], link_R[j], link_p[j])
-        out[i] = p
+        for r in range(3):
+            out[i, r] = p[r]
     return out
 
 
@@ -126,7 +129,9 @@ def joint_frames(R0: np.ndarray, p0: np.ndarray, axes: np.ndarray, link_R: np.nd
                  link_p: np.ndarray, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Each joint's child frame M_j in W at q: rotations (n, 3, 3) and origins (n, 3) [m].
 
-    (The arguments are `chain_kinematics`'.)
+    (The arguments are `chain_kinematics`'.) The kernels copy arrays element by element: an
+    array assigned to a slice (``ps[j] = p``) compiles numba's shape-mismatch error message
+    (string formatting) into the kernel and every kernel that calls it.
     """
     n = q.shape[0]
     Rs = np.empty((n, 3, 3))
@@ -134,7 +139,8 @@ def joint_frames(R0: np.ndarray, p0: np.ndarray, axes: np.ndarray, link_R: np.nd
     R = R0.copy()
     p = p0.copy()
     for j in range(n):
-        ps[j] = p
+        for r in range(3):
+            ps[j, r] = p[r]
         _advance(R, p, Rs[j], axes[j], q[j], link_R[j], link_p[j])
     return Rs, ps
 

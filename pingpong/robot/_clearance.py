@@ -180,10 +180,14 @@ def placements_kernel(stance: np.ndarray, lean_angle: float, axis: np.ndarray,
         s, c = math.sin(lean_angle), math.cos(lean_angle)
         K = np.array([[0.0, -axis[2], axis[1]], [axis[2], 0.0, -axis[0]],
                       [-axis[1], axis[0], 0.0]])
-        R[2] = np.eye(3) + s * K + (1.0 - c) * (K @ K)
-        p[2] = origin - R[2] @ origin - offset
-        p[3] = -offset
-    p[1] = -offset
+        R_T = np.eye(3) + s * K + (1.0 - c) * (K @ K)
+        p_T = origin - R_T @ origin - offset
+        for i in range(3):  # (elementwise: a slice assignment compiles numba's error message)
+            p[2, i], p[3, i] = p_T[i], -offset[i]
+            for j in range(3):
+                R[2, i, j] = R_T[i, j]
+    for i in range(3):
+        p[1, i] = -offset[i]
     p[1, 0] -= stance[0]
     p[1, 1] -= stance[1]
     return R, p

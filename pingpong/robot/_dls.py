@@ -29,35 +29,24 @@ __all__ = ["dls_loop", "knots_kernel", "unit_rows"]
 
 
 @numba.njit(cache=True, nogil=True)
-def _task_matrix(J: np.ndarray, n_now: np.ndarray, rotation_length: float) -> np.ndarray:
-    """The task Jacobian (6, 7): projected, scaled rotation rows over the translation rows."""
-    n = J.shape[1]
-    A = np.empty((6, n))
-    for c in range(n):
-        d = n_now[0] * J[0, c] + n_now[1] * J[1, c] + n_now[2] * J[2, c]
-        for r in range(3):
-            A[r, c] = rotation_length * (J[r, c] - n_now[r] * d)
-            A[3 + r, c] = J[3 + r, c]
-    return A
-
-
-@numba.njit(cache=True, nogil=True)
 def _dls_solve(A: np.ndarray, e: np.ndarray, z: np.ndarray, damping: float) -> np.ndarray:
-    """A^T M^-1 (e - A z) + z for A (6, n), M = A A^T + damping I (6, 6), in plain loops.
+    """A^T M^-1 (e - A z) + z for A (m, n), M = A A^T + damping I (m, m), in plain loops.
 
     M is symmetric positive definite (damping > 0: the options refuse 0), so its Cholesky
-    factor solves it; written out for the 6 x 6 case, without a BLAS or LAPACK call (whose
-    overhead was most of a step's cost).
+    factor solves it; written out, without a BLAS or LAPACK call (whose overhead was most of a
+    step's cost). The row count is read from A (6 here), not written as a constant: the
+    compiler unrolls loops of a constant count, which made this function, and each caller
+    that includes it, several times larger and slower to compile.
     """
-    n = A.shape[1]
-    r = np.empty(6)
-    for i in range(6):
+    m, n = A.shape
+    r = np.empty(m)
+    for i in range(m):
         v = e[i]
         for c in range(n):
             v -= A[i, c] * z[c]
         r[i] = v
-    L = np.zeros((6, 6))  # M = L L^T, lower
-    for i in range(6):
+    L = np.zeros((m, m))  # M = L L^T, lower
+    for i in range(m):
         for j in range(i + 1):
             v = damping if i == j else 0.0
             for c in range(n):
@@ -65,67 +54,61 @@ def _dls_solve(A: np.ndarray, e: np.ndarray, z: np.ndarray, damping: float) -> n
             for k in range(j):
                 v -= L[i, k] * L[j, k]
             L[i, j] = math.sqrt(v) if i == j else v / L[j, j]
-    for i in range(6):  # L y = r, then L^T x = y, in place
+    for i in range(m):  # L y = r, then L^T x = y, in place
         v = r[i]
         for k in range(i):
             v -= L[i, k] * r[k]
         r[i] = v / L[i, i]
-    for i in range(5, -1, -1):
+    for i in range(m - 1, -1, -1):
         v = r[i]
-        for k in range(i + 1, 6):
+        for k in range(i + 1, m):
             v -= L[k, i] * r[k]
         r[i] = v / L[i, i]
     out = np.empty(n)
     for c in range(n):
         v = z[c]
-        for i in range(6):
+        for i in range(m):
             v += A[i, c] * r[i]
         out[c] = v
     return out
 
 
 @numba.njit(cache=True, nogil=True)
-def _step(A: np.ndarray, e: np.ndarray, null: np.ndarray, damping: float, free: np.ndarray
-          ) -> np.ndarray:
-    """One damped-least-squares joint step with only the ``free`` (1) joints moving.
+def _joint_step(J: np.ndarray, n_now: np.ndarray, rotation_length: float, e: np.ndarray,
+                null: np.ndarray, damping: float, bounds: tuple, clamp: bool) -> np.ndarray:
+    """One damped-least-squares joint step (n,) [rad]; with ``clamp``, joints at a limit held.
 
-    With A_f the free joints' columns and M = A_f A_f^T + damping I: the step
-    A_f^+ e + (I - A_f^+ A_f) z for z the free joints' null motion and A_f^+ = A_f^T M^-1,
-    computed as A_f^T M^-1 (e - A_f z) + z (one solve; the same step). (Loops, not array
-    expressions: each of those is a loop numba compiles of its own.)
+    The task matrix A (6, n) is J's rotation rows projected onto the plane normal to n_now and
+    scaled by rotation_length, over its translation rows. With A_f the free joints' columns and
+    M = A_f A_f^T + damping I, the step is A_f^+ e + (I - A_f^+ A_f) z for z the free joints'
+    null motion and A_f^+ = A_f^T M^-1, computed as A_f^T M^-1 (e - A_f z) + z (one solve; the
+    same step). All joints start free; with ``clamp``, each joint at a limit (``bounds``: q,
+    lower, upper (n,) [rad]) that the step pushes beyond is held (its column removed) and the
+    step solved again, until no held joint is left (at most n + 1 solves).
     """
-    n = A.shape[1]
-    A_f, z = np.empty((6, n)), np.empty(n)
+    q, lower, upper = bounds
+    n = J.shape[1]
+    A, A_f, z, free = np.empty((6, n)), np.empty((6, n)), np.empty(n), np.ones(n)
     for c in range(n):
-        z[c] = null[c] * free[c]
-        for r in range(6):
-            A_f[r, c] = A[r, c] * free[c]
-    dq = _dls_solve(A_f, e, z, damping)
-    for c in range(n):
-        dq[c] = dq[c] * free[c]
-    return dq
-
-
-@numba.njit(cache=True, nogil=True)
-def _clamped_step(A: np.ndarray, e: np.ndarray, null: np.ndarray, damping: float,
-                  q: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
-    """`_step` with every joint at a limit that the step pushes beyond held there.
-
-    Such a joint's column is removed and the step solved again, until no held joint is left
-    (at most seven times).
-    """
-    free = np.ones(A.shape[1])
-    dq = _step(A, e, null, damping, free)
-    for _ in range(A.shape[1]):
+        d = n_now[0] * J[0, c] + n_now[1] * J[1, c] + n_now[2] * J[2, c]
+        for r in range(3):
+            A[r, c] = rotation_length * (J[r, c] - n_now[r] * d)
+            A[3 + r, c] = J[3 + r, c]
+    for solve in range(n + 1):
+        for c in range(n):
+            z[c] = null[c] * free[c]
+            for r in range(6):
+                A_f[r, c] = A[r, c] * free[c]
+        dq = _dls_solve(A_f, e, z, damping)
         held = False
-        for j in range(A.shape[1]):
-            if free[j] > 0.0 and ((q[j] <= lower[j] and dq[j] < 0.0)
-                                  or (q[j] >= upper[j] and dq[j] > 0.0)):
+        for j in range(n):
+            dq[j] = dq[j] * free[j]
+            if clamp and solve < n and free[j] > 0.0 and (
+                    (q[j] <= lower[j] and dq[j] < 0.0) or (q[j] >= upper[j] and dq[j] > 0.0)):
                 free[j] = 0.0
                 held = True
         if not held:
-            break
-        dq = _step(A, e, null, damping, free)
+            return dq
     return dq
 
 
@@ -162,10 +145,15 @@ def _null_motion(null: np.ndarray, q: np.ndarray, target: np.ndarray, lo_zone: n
 
 
 @numba.njit(cache=True, nogil=True)
-def _loop(chain: tuple, q: np.ndarray, p_WP: np.ndarray, n_W: np.ndarray, sign: float,
-          stop: tuple, target: np.ndarray, limits: tuple, gains: tuple, n_iter: int,
-          clamp: bool) -> tuple[np.ndarray, bool, np.ndarray, float]:
-    """The iterations of `dls_loop` (its arguments, grouped)."""
+def _refine(chain: tuple, q: np.ndarray, p_WP: np.ndarray, n_W: np.ndarray, sign: float,
+            stop: tuple, target: np.ndarray, limits: tuple, gains: tuple, iterations: tuple
+            ) -> tuple[np.ndarray, bool, np.ndarray, float]:
+    """The iterations of `dls_loop` (its arguments, grouped).
+
+    iterations[0] plain ones, then, short of ``stop``, iterations[1] with the joints at a limit
+    held (`_joint_step`): one loop, so that this kernel compiles once (a constant True or
+    False argument would compile a copy for each).
+    """
     R0, p0, axes, link_R, link_p = chain
     lower, upper, limit_zone = limits
     limit_gain, posture_gain, rotation_length, damping = gains
@@ -177,7 +165,7 @@ def _loop(chain: tuple, q: np.ndarray, p_WP: np.ndarray, n_W: np.ndarray, sign: 
     e, n_now, null = np.empty(6), np.empty(3), np.empty(n)
     e_p = np.full(3, np.inf)
     angle = np.inf
-    for _ in range(n_iter):
+    for it in range(iterations[0] + max(iterations[1], 0)):
         R, p, J = chain_kinematics(R0, p0, axes, link_R, link_p, q)
         for r in range(3):
             n_now[r] = sign * R[r, 2]
@@ -199,25 +187,11 @@ def _loop(chain: tuple, q: np.ndarray, p_WP: np.ndarray, n_W: np.ndarray, sign: 
             e[0], e[1], e[2] = 0.0, 0.0, 0.0
         e[3], e[4], e[5] = e_p[0], e_p[1], e_p[2]
         _null_motion(null, q, target, lo_zone, hi_zone, posture_gain, limit_gain)
-        A = _task_matrix(J, n_now, rotation_length)
-        step = (_clamped_step(A, e, null, damping, q, lower, upper) if clamp
-                else _dls_solve(A, e, null, damping))  # (every joint free)
+        step = _joint_step(J, n_now, rotation_length, e, null, damping, (q, lower, upper),
+                           it >= iterations[0])
         for i in range(n):
             q[i] = _np_clip(q[i] + step[i], lower[i], upper[i])
     return q, False, e_p, angle
-
-
-@numba.njit(cache=True, nogil=True)
-def _refine(chain: tuple, q: np.ndarray, p_WP: np.ndarray, n_W: np.ndarray, sign: float,
-            stop: tuple, target: np.ndarray, limits: tuple, gains: tuple,
-            iterations: tuple) -> tuple[np.ndarray, bool, np.ndarray, float]:
-    """`_loop`'s iterations[0] plain iterations, then, short of ``stop``, iterations[1] clamped."""
-    q, done, e_p, angle = _loop(chain, q, p_WP, n_W, sign, stop, target, limits, gains,
-                                iterations[0], False)
-    if not done and iterations[1] > 0:
-        q, done, e_p, angle = _loop(chain, q, p_WP, n_W, sign, stop, target, limits, gains,
-                                    iterations[1], True)
-    return q, done, e_p, angle
 
 
 def dls_loop(chain: tuple[np.ndarray, ...], q: np.ndarray, p_WP: np.ndarray, n_W: np.ndarray,
@@ -258,30 +232,6 @@ def dls_loop(chain: tuple[np.ndarray, ...], q: np.ndarray, p_WP: np.ndarray, n_W
     return q, bool(done), e_p, float(angle)
 
 
-@numba.njit(cache=True, nogil=True)
-def _refine_knot(chain: tuple, q_knots: np.ndarray, k: int, targets: tuple, guide: tuple,
-                 limits: tuple, gains: tuple, iterations: tuple) -> tuple[np.ndarray, bool]:
-    """Knot k's guess from the knots before it, refined (`knots_kernel`'s arguments).
-
-    Returns (q (7,) [rad], whether it met its stop tolerances or, its iterations spent, its
-    accepted ones).
-    """
-    p_WP, n_W, sign = targets
-    modes, bases, pulls, tols, accepts = guide
-    q_prev, q_prev2 = q_knots[k - 1], q_knots[max(k - 2, 0)]
-    q = np.empty(q_prev.shape[0])
-    for i in range(q.shape[0]):
-        guess = (bases[k, i] + (q_prev[i] - bases[k - 1, i]) if modes[k] == 0
-                 else 2.0 * q_prev[i] - q_prev2[i])
-        q[i] = _np_clip(guess, limits[0][i], limits[1][i])
-    q, done, e_p, angle = _refine(chain, q, p_WP[k], n_W[k], sign, (tols[k, 0], tols[k, 1]),
-                                  pulls[k], limits, gains, iterations)
-    if not done:  # (max |e_p| <= accepted, NaN failing, as np.max(np.abs(e_p)) has it)
-        done = (abs(e_p[0]) <= accepts[k, 0] and abs(e_p[1]) <= accepts[k, 0]
-                and abs(e_p[2]) <= accepts[k, 0] and angle <= accepts[k, 1])
-    return q, done
-
-
 @numba.njit("float64[:, ::1](float64[:, ::1])", cache=True, nogil=True)
 def unit_rows(n: np.ndarray) -> np.ndarray:
     """Each row of n (K, 3) over its norm, as numpy's ``v / np.linalg.norm(v)`` computes it.
@@ -291,7 +241,9 @@ def unit_rows(n: np.ndarray) -> np.ndarray:
     """
     out = np.empty_like(n)
     for k in range(n.shape[0]):
-        out[k] = n[k] / math.sqrt(np.dot(n[k], n[k]))
+        norm = math.sqrt(np.dot(n[k], n[k]))
+        for c in range(n.shape[1]):  # (elementwise: an array assigned to a row compiles
+            out[k, c] = n[k, c] / norm  # numba's shape-mismatch message, strings and all)
     return out
 
 
@@ -316,7 +268,7 @@ def knots_kernel(chain: tuple, clearance: tuple, q_knots: np.ndarray, k_from: in
     Knot k starts from ``bases[k] + (q[k-1] - bases[k-1])`` (mode 0) or ``2 q[k-1] - q[k-2]``
     (mode 1; q[0] for k = 1), clipped to the limits, and is refined (`dls_loop`, then
     ``iterations[1]`` clamped iterations if that falls short) to its stop tolerances, pulled
-    toward its pull.
+    toward its pull; short of them, its accepted tolerances accept it.
 
     Args:
         chain: `pingpong.robot._chain.ArmChain.arrays`.
@@ -339,9 +291,22 @@ def knots_kernel(chain: tuple, clearance: tuple, q_knots: np.ndarray, k_from: in
     """
     has_bound, place_R, place_p, kinds, carriers, R_CG, p_CG, dims, pairs = clearance
     check_margin, margin, threshold = checks
+    p_WP, n_W, sign = targets
+    modes, bases, pulls, tols, accepts = guide
     lower, upper = limits[0], limits[1]
     for k in range(k_from, q_knots.shape[0]):
-        q, done = _refine_knot(chain, q_knots, k, targets, guide, limits, gains, iterations)
+        q_prev, q_prev2 = q_knots[k - 1], q_knots[max(k - 2, 0)]
+        q = np.empty(q_prev.shape[0])
+        for i in range(q.shape[0]):
+            guess = (bases[k, i] + (q_prev[i] - bases[k - 1, i]) if modes[k] == 0
+                     else 2.0 * q_prev[i] - q_prev2[i])
+            q[i] = _np_clip(guess, lower[i], upper[i])
+        q, done, e_p, angle = _refine(chain, q, p_WP[k], n_W[k], sign,
+                                      (tols[k, 0], tols[k, 1]), pulls[k], limits, gains,
+                                      iterations)
+        if not done:  # (max |e_p| <= accepted, NaN failing, as np.max(np.abs(e_p)) has it)
+            done = (abs(e_p[0]) <= accepts[k, 0] and abs(e_p[1]) <= accepts[k, 0]
+                    and abs(e_p[2]) <= accepts[k, 0] and angle <= accepts[k, 1])
         if done and check_margin:
             for i in range(q.shape[0]):
                 done = done and q[i] >= lower[i] + margin and q[i] <= upper[i] - margin
@@ -351,5 +316,6 @@ def knots_kernel(chain: tuple, clearance: tuple, q_knots: np.ndarray, k_from: in
                                               q, place_R, place_p, kinds, carriers, R_CG,
                                               p_CG, dims, pairs) >= threshold + CLEAR_SLACK):
             return k, 2, q
-        q_knots[k] = q
+        for i in range(q.shape[0]):
+            q_knots[k, i] = q[i]
     return q_knots.shape[0], 0, np.zeros(q_knots.shape[1])

@@ -124,7 +124,15 @@ def paddle_bound(plant: MultibodyPlant, paddle: RigidBody) -> PaddleBound | None
         np.array([tails[i - first] for i in revolute]), radius)
 
 
-@numba.njit(cache=True, nogil=True)
+_F1 = "Array(float64, 1, 'A', readonly=True)"  # (any layout; writable arrays pass too)
+_I1 = "Array(int64, 1, 'A', readonly=True)"
+_CLEAR_SIGNATURE = (f"boolean({_F1}, {_F1}, {_F1}, {_F1}, Array(float64, 2, 'A', readonly=True), "
+                    f"{_I1}, {_I1}, {_I1}, {_I1}, {_F1}, float64, float64, float64, {_F1}, {_F1})")
+
+
+# (One signature of any layout: the plant's state is a column of the log, strided, in
+# `pingpong.evaluation`'s kernel and contiguous elsewhere; each layout compiled a copy.)
+@numba.njit(_CLEAR_SIGNATURE, cache=True, nogil=True)
 def clear_kernel(p_WB: np.ndarray, v_WB: np.ndarray, x: np.ndarray, center0: np.ndarray,
                  axes_W: np.ndarray, prismatic_q: np.ndarray, prismatic_v: np.ndarray,
                  revolute_q: np.ndarray, revolute_v: np.ndarray, revolute_r: np.ndarray,

@@ -94,7 +94,8 @@ def _evaluate_many(t: np.ndarray, c: np.ndarray, x: np.ndarray, order: int) -> n
     row = np.empty(3 * n)
     for i in range(x.shape[0]):
         _evaluate(t, c, x[i], order, row)
-        out[:, i] = row[order * n:(order + 1) * n]
+        for j in range(n):  # (elementwise: a slice assignment compiles numba's error message)
+            out[j, i] = row[order * n + j]
     return out
 
 
