@@ -47,34 +47,44 @@ _ON_AXIS = 1e-12  # m and -, a paddle geometry this close to P's z axis counts a
 
 
 @numba.njit(cache=True, nogil=True)
-def _nearest(kind: int, R: np.ndarray, p: np.ndarray, dims: np.ndarray, x: np.ndarray
-             ) -> np.ndarray:
-    """The point of the shape (frame R (3, 3), centre p (3,), sizes dims (3,)) nearest to x."""
-    v = x - p
+def _nearest(kind: int, R: np.ndarray, p: np.ndarray, dims: np.ndarray, x: np.ndarray,
+             out: np.ndarray) -> None:
+    """Into out (3,): the point of the shape nearest to x (3,).
+
+    The shape's frame is R (3, 3), its centre p (3,) and its sizes dims (3,). (Scalars, not
+    array expressions: each of those compiles a loop of its own, with its shape checks, and
+    this kernel compiled several times larger.)
+    """
+    v0, v1, v2 = x[0] - p[0], x[1] - p[1], x[2] - p[2]
     if kind == _SPHERE:
-        r = math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
-        return x.copy() if r <= dims[0] else p + v * (dims[0] / r)
-    local = np.empty(3)  # R^T v
-    for i in range(3):
-        local[i] = R[0, i] * v[0] + R[1, i] * v[1] + R[2, i] * v[2]
+        r = math.sqrt(v0 * v0 + v1 * v1 + v2 * v2)
+        if r <= dims[0]:
+            out[0], out[1], out[2] = x[0], x[1], x[2]
+        else:
+            f = dims[0] / r
+            out[0], out[1], out[2] = p[0] + v0 * f, p[1] + v1 * f, p[2] + v2 * f
+        return
+    l0 = R[0, 0] * v0 + R[1, 0] * v1 + R[2, 0] * v2  # R^T v
+    l1 = R[0, 1] * v0 + R[1, 1] * v1 + R[2, 1] * v2
+    l2 = R[0, 2] * v0 + R[1, 2] * v1 + R[2, 2] * v2
     if kind == _BOX:
-        for i in range(3):
-            local[i] = min(max(local[i], -dims[i]), dims[i])
+        l0 = min(max(l0, -dims[0]), dims[0])
+        l1 = min(max(l1, -dims[1]), dims[1])
+        l2 = min(max(l2, -dims[2]), dims[2])
     else:
-        a = min(max(local[2], -dims[1]), dims[1])
+        a = min(max(l2, -dims[1]), dims[1])
         if kind == _CAPSULE:  # the ball of radius r about the nearest point of the segment
-            local[2] -= a
-            r = math.sqrt(local[0] * local[0] + local[1] * local[1] + local[2] * local[2])
+            l2 -= a
+            r = math.sqrt(l0 * l0 + l1 * l1 + l2 * l2)
         else:  # cylinder: the disc of radius r at the clamped height
-            local[2] = 0.0
-            r = math.hypot(local[0], local[1])
+            l2 = 0.0
+            r = math.hypot(l0, l1)
         if r > dims[0]:
-            local *= dims[0] / r
-        local[2] += a
-    out = p.copy()
+            f = dims[0] / r
+            l0, l1, l2 = l0 * f, l1 * f, l2 * f
+        l2 += a
     for i in range(3):
-        out[i] += R[i, 0] * local[0] + R[i, 1] * local[1] + R[i, 2] * local[2]
-    return out
+        out[i] = p[i] + (R[i, 0] * l0 + R[i, 1] * l1 + R[i, 2] * l2)
 
 
 @numba.njit("float64(float64[::1], float64[::1], int64, float64[::1], float64, int64[::1], "
@@ -100,26 +110,29 @@ def blade_distance_bound(p_WP: np.ndarray, z_W: np.ndarray, kind: int,
 
     """
     # A frame with z along z_W (its x and y do not matter: the blade is round about z).
-    t = np.array([1.0, 0.0, 0.0]) if abs(z_W[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-    x_axis = t - (t[0] * z_W[0] + t[1] * z_W[1] + t[2] * z_W[2]) * z_W
-    x_axis /= math.sqrt(x_axis[0] ** 2 + x_axis[1] ** 2 + x_axis[2] ** 2)
-    R_blade = np.empty((3, 3))
-    y_axis = np.empty(3)  # z_W x x_axis, as np.cross computes it (np.cross compiles much more)
+    t0, t1 = (1.0, 0.0) if abs(z_W[0]) < 0.9 else (0.0, 1.0)
+    s = t0 * z_W[0] + t1 * z_W[1] + 0.0 * z_W[2]
+    x_axis = np.empty(3)
+    x_axis[0], x_axis[1], x_axis[2] = t0 - s * z_W[0], t1 - s * z_W[1], 0.0 - s * z_W[2]
+    norm = math.sqrt(x_axis[0] ** 2 + x_axis[1] ** 2 + x_axis[2] ** 2)
+    R_blade, centre = np.empty((3, 3)), np.empty(3)
     for i in range(3):
-        j, k = (i + 1) % 3, (i + 2) % 3
-        y_axis[i] = z_W[j] * x_axis[k] - z_W[k] * x_axis[j]
+        x_axis[i] /= norm
     for i in range(3):
-        R_blade[i, 0], R_blade[i, 1], R_blade[i, 2] = x_axis[i], y_axis[i], z_W[i]
-    centre = p_WP + offset * z_W
+        j, k = (i + 1) % 3, (i + 2) % 3  # the y axis z_W x x_axis, as np.cross computes it
+        R_blade[i, 0], R_blade[i, 1], R_blade[i, 2] = (
+            x_axis[i], z_W[j] * x_axis[k] - z_W[k] * x_axis[j], z_W[i])
+        centre[i] = p_WP[i] + offset * z_W[i]
     best = np.inf
+    x, y = np.empty(3), np.empty(3)
     for o in range(kinds.shape[0]):
-        x = centre.copy()
+        x[0], x[1], x[2] = centre[0], centre[1], centre[2]
         last = np.inf
         for _ in range(_ITERATIONS):
-            y = _nearest(kinds[o], Rs[o], ps[o], obstacle_dims[o], x)
-            x = _nearest(kind, R_blade, centre, dims, y)
-            d = y - x
-            distance = math.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
+            _nearest(kinds[o], Rs[o], ps[o], obstacle_dims[o], x, y)
+            _nearest(kind, R_blade, centre, dims, y, x)
+            d0, d1, d2 = y[0] - x[0], y[1] - x[1], y[2] - x[2]
+            distance = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
             best = min(best, distance)
             if best <= 0.0:
                 return 0.0
