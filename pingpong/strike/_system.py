@@ -4,7 +4,8 @@ At every camera capture time t_k = phase + k / rate_hz the system samples the tr
 with the camera's noise, outliers and dropouts (`pingpong.perception.sample_camera`; the sample
 reaches the estimator after the camera latency), feeds the `BallEstimator`, and — every
 ``replan_period``, while the planned impact is more than ``lock_time`` away — predicts the
-striking point and re-plans when it moved by more than ``replan_tolerance``.
+striking point and re-plans when it moved by more than ``replan_tolerance`` (and its new
+impact is not inside the lock window either: then the swing in force stays).
 
 Everything that changes lives in the Context (Drake: "a System may not maintain state in any
 place other than a State object"), so one diagram serves every ball:
@@ -52,6 +53,7 @@ from sadmp import SADMPError
 
 from ._footwork import base_state
 from ._latency import LatencyParams
+from ._params import PlannerParams
 from ._plan import StrikePlan
 from ._planner import StrikePlanner
 from ._record import PlannerRecord
@@ -299,8 +301,7 @@ class StrikeSystem(LeafSystem):
         if pred is None:
             return
         record = record.predicted(t, pred, float(est.t), est.x)
-        if plan is not None and (np.linalg.norm(pred.p_WS - plan.p_WS) < p.replan_tolerance
-                                 and abs(pred.t_S - plan.t_hit) < p.replan_tolerance):
+        if plan is not None and _keeps(plan, pred, t_plan, p):
             self._set_record(state, record)
             return
         choice = planning.choice
@@ -367,3 +368,14 @@ class StrikeSystem(LeafSystem):
     def _fail(self, state: State, record: PlannerRecord, reason: str | None) -> None:
         _LOG.debug("no plan: %s", reason)
         self._set_record(state, record.failed(reason))
+
+
+def _keeps(plan: StrikePlan, pred: StrikePrediction, t_plan: float, p: PlannerParams) -> bool:
+    """Whether the swing in force stays for a new prediction.
+
+    It stays when the prediction is within the re-plan tolerance of it, or puts the impact
+    inside the lock window (less than ``lock_time`` after t_plan).
+    """
+    return bool(pred.t_S - t_plan < p.lock_time or (
+        np.linalg.norm(pred.p_WS - plan.p_WS) < p.replan_tolerance
+        and abs(pred.t_S - plan.t_hit) < p.replan_tolerance))
