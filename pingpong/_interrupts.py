@@ -56,6 +56,22 @@ def exit_code(stop: BaseException) -> int:
     return 128 + (signal.SIGTERM if isinstance(stop, Terminated) else signal.SIGINT)
 
 
+def interrupt_of(err: BaseException) -> KeyboardInterrupt | None:
+    """The Ctrl-C or SIGTERM behind ``err``, or None when there is none.
+
+    ``err`` itself, or the cause of the ``SystemError`` (or chain of them) that a compiled
+    (numba) call raises when the signal's handler runs as the call returns (CPython:
+    "returned a result with an exception set"): both are the interruption, and partial
+    results are written for them.
+    """
+    while isinstance(err, SystemError):  # (numba may wrap it twice: unpickling, the call)
+        cause = err.__cause__ or err.__context__
+        if cause is None:
+            return None
+        err = cause
+    return err if isinstance(err, KeyboardInterrupt) else None
+
+
 def signal_of(stop: BaseException) -> int:
     """The signal behind a KeyboardInterrupt (SIGTERM for :class:`Terminated`)."""
     return int(signal.SIGTERM if isinstance(stop, Terminated) else signal.SIGINT)

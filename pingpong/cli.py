@@ -282,6 +282,10 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{prog}: interrupted", file=sys.stderr)
         return interrupts.exit_code(stop)
     except Exception as err:  # noqa: BLE001 - the one place that turns errors into exit codes
+        stop = interrupts.interrupt_of(err)
+        if stop is not None:  # a signal as a compiled call returned
+            print(f"{prog}: interrupted", file=sys.stderr)
+            return interrupts.exit_code(stop)
         message = (outputs.describe_error(err) if isinstance(err, OSError)
                    else " ".join(str(err).split()) or type(err).__name__)
         if _is_user_error(err):

@@ -19,7 +19,7 @@ import numpy as np
 from tqdm import tqdm
 
 import sadmp
-from pingpong._interrupts import signal_of
+from pingpong._interrupts import interrupt_of, signal_of
 from pingpong.ball import STRIKE_PLANE_KEY
 from pingpong.robot import describe_robot
 from pingpong.scenario import METHODS, Scenario, ScenarioError, resolve_path
@@ -266,7 +266,10 @@ def evaluate(
                 if after_ball is not None:
                     after_ball(i, evaluated)
                 bar.update()
-    except KeyboardInterrupt as stop:  # Ctrl-C, or SIGTERM as pingpong._outputs.Terminated
+    except (KeyboardInterrupt, SystemError) as err:  # Ctrl-C, or SIGTERM (Terminated)
+        stop = interrupt_of(err)
+        if stop is None:
+            raise
         finished = [done[i] for i in sorted(done)]
         raise EvaluationInterrupted(_summary(finished, info, t0, True), finished,
                                     signal_of(stop)) from None

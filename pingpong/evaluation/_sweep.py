@@ -23,7 +23,7 @@ from typing import TYPE_CHECKING
 
 from tqdm import tqdm
 
-from pingpong._interrupts import Interrupted, JsonLinesLog, signal_of
+from pingpong._interrupts import Interrupted, JsonLinesLog, interrupt_of, signal_of
 from pingpong._validation import renamed
 from pingpong.exceptions import PingpongError
 from pingpong.robot import describe_robot
@@ -296,7 +296,10 @@ def run_sweep(cells: list[SweepCell], jobs: int = 1, executor: str = "local",
                     log.write({"ball": [c, i], **ball_line_of(evaluated.record, evaluated.result)})
                 walls[c] = time.perf_counter() - t0
                 bar.update()
-    except KeyboardInterrupt as stop:  # Ctrl-C, or SIGTERM (pingpong._interrupts.Terminated)
+    except (KeyboardInterrupt, SystemError) as err:  # Ctrl-C, or SIGTERM (Terminated)
+        stop = interrupt_of(err)
+        if stop is None:
+            raise
         partial = _cell_results(cells, done, walls, used, jobs, scenario_name, True)
         raise Interrupted(f"interrupted after {sum(map(len, done))} of "
                           f"{sum(len(c.balls) for c in cells)} balls", partial,

@@ -128,7 +128,10 @@ def play(scenario: Scenario, serves: list[tuple[str, dict]], *, max_hits: int | 
                                _work)
     try:
         _run_all(runner, tasks, records, log, progress, f"{scenario.method} rallies", len(serves))
-    except KeyboardInterrupt as stop:  # Ctrl-C, or SIGTERM (pingpong._outputs.Terminated)
+    except (KeyboardInterrupt, SystemError) as err:  # Ctrl-C, or SIGTERM (Terminated)
+        stop = interrupts.interrupt_of(err)
+        if stop is None:
+            raise
         ordered = [records[i] for i in sorted(records)]
         summary = _summary(ordered, scenario, used, t0, len(serves), True)
         raise interrupts.Interrupted(f"interrupted after {len(ordered)} of {len(serves)} rallies",
