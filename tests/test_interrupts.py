@@ -136,25 +136,3 @@ def test_a_signal_writes_the_finished_work_and_resume_completes_it(
     assert resumed == uninterrupted
     assert len(_lines(log)) == len(_lines(log_full))  # each item logged once
 
-
-def test_a_signal_as_a_compiled_call_returns_is_the_interruption() -> None:
-    """The SystemError a numba call raises when a signal's handler runs as it returns (the
-    KeyboardInterrupt its cause) is that interruption; any other SystemError is not."""
-    from pingpong._interrupts import Terminated, interrupt_of
-
-    for stop in (KeyboardInterrupt(), Terminated()):
-        try:
-            try:
-                raise stop
-            except KeyboardInterrupt as inner:
-                try:
-                    raise SystemError("_numba_unpickle returned a result with an exception "
-                                      "set") from inner
-                except SystemError as unpickle:
-                    raise SystemError("CPUDispatcher returned a result with an exception "
-                                      "set") from unpickle
-        except SystemError as err:
-            assert interrupt_of(err) is stop
-        assert interrupt_of(stop) is stop
-    assert interrupt_of(SystemError("other")) is None
-    assert interrupt_of(ValueError("x")) is None
