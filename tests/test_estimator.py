@@ -163,7 +163,7 @@ def test_propagate_state_compiled_flight_has_the_bits_of_advance() -> None:
         fast, bounced = estimator_module.propagate_state(x, duration, params)
         X, ref_bounced = estimator_module._propagate_batch(x[None], duration, params, 0.01)
         assert fast.tobytes() == X[0].tobytes()
-        assert bounced == ref_bounced
+        assert bounced == ref_bounced[0]
         n_bounced += bounced
         n_fast += not bounced
     assert n_bounced > 20 and n_fast > 200

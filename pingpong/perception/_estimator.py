@@ -42,6 +42,7 @@ __all__ = ["BallEstimator", "EstimatorParams", "propagate_state"]
 
 _LOG = logging.getLogger(__name__)
 _SPREAD = 3.0  # -, the sigma points' distance in standard deviations (sqrt of the 9 states)
+_POINTS = 19  # a component's estimate and its 18 sigma points
 
 
 @dataclass
@@ -92,20 +93,22 @@ def propagate_state(
         if x_new is not None:
             return x_new, False
     X, bounced = _propagate_batch(x[None], duration, ball_params, max_step)
-    return X[0], bool(bounced)
+    return X[0], bool(bounced[0])
 
 
 def _propagate_batch(
     X: np.ndarray, duration: float, ball_params: BallParams, max_step: float
-) -> tuple[np.ndarray, bool]:
-    """Propagate states of shape (N, 9); returns them and whether any row bounced."""
+) -> tuple[np.ndarray, np.ndarray]:
+    """Propagate states of shape (N, 9); returns them and which rows bounced on the table (N,)."""
     n = max(1, int(math.ceil(duration / max_step - 1e-9)))
     h = duration / n
     alive = np.ones(X.shape[0], dtype=bool)
     events: list[BallEvent] = []
     for _ in range(n):
         X = advance(X, h, ball_params, alive, events=events)
-    return X, any(e.kind == "table" for e in events)
+    bounced = np.zeros(X.shape[0], dtype=bool)
+    bounced[[e.row for e in events if e.kind == "table"]] = True
+    return X, bounced
 
 
 class BallEstimator:
@@ -205,17 +208,10 @@ class BallEstimator:
             root = vecs * np.sqrt(np.clip(vals, 0.0, None))[:, None, :]
         offsets = _SPREAD * np.swapaxes(root, 1, 2)  # (K, 9 columns, 9)
         X = np.concatenate([xs[:, None], xs[:, None] + offsets, xs[:, None] - offsets],
-                           axis=1).reshape(k * 19, 9)
-        steps = max(1, int(math.ceil(dt / self.params.max_step - 1e-9)))
-        alive = np.ones(len(X), dtype=bool)
-        events: list[BallEvent] = []
-        for _ in range(steps):
-            X = advance(X, dt / steps, self.ball_params, alive, events=events)
-        X = X.reshape(k, 19, 9)
-        bounced = np.zeros(k, dtype=bool)
-        for e in events:
-            if e.kind == "table" and e.row % 19 == 0:
-                bounced[e.row // 19] = True
+                           axis=1).reshape(k * _POINTS, 9)
+        X, rows_bounced = _propagate_batch(X, dt, self.ball_params, self.params.max_step)
+        X = X.reshape(k, _POINTS, 9)
+        bounced = rows_bounced.reshape(k, _POINTS)[:, 0]  # each component's estimate
         D = X[:, 1:] - X[:, :1]  # the sigma points about the propagated estimate
         P_new = np.einsum("kni,knj->kij", D, D) / (2 * _SPREAD**2)
         for i in range(k):

@@ -58,7 +58,7 @@ def measure_components(xs: np.ndarray, Ps: np.ndarray, w: np.ndarray, z: np.ndar
     """Each component's position update (Joseph form) and the weights times the likelihoods.
 
     Returns (means (K', 9), covariances (K', 9, 9), weights (K',)) without the components
-    below `_PRUNE` of the total weight.
+    below `_PRUNE` of the total weight, the near ones merged (`_merge`).
     """
     y = z - xs[:, 0:3]  # (K, 3)
     S = Ps[:, 0:3, 0:3] + R  # (K, 3, 3)
