@@ -1,11 +1,11 @@
-"""Benchmark: striking-point prediction error vs time to impact, EKF vs a linear baseline.
+"""Benchmark: striking-point prediction error vs time to impact, ball filter vs a linear one.
 
 Real rally states (shared file if present, else the bundled subset) are flown in our physics,
 seen by the default camera (150 Hz, 2 mm, 10 ms latency, 2 % dropouts, 0.5 % outliers), filtered
-by `BallEstimator` (EKF with drag, Magnus, spin states and the bounce model) and by a gravity-only
-linear filterpy `KalmanFilter` with a frictionless bounce reflection. At a grid of times before
-the true crossing of y = y_strike each filter predicts the striking point from the newest sample
-available. Prints a markdown table and writes a PNG plot.
+by `BallEstimator` (the Gaussian-sum filter with drag, lift, spin states and the bounce
+model) and by a gravity-only linear filterpy `KalmanFilter` with a frictionless bounce
+reflection. At a grid of times before the true crossing of y = y_strike each filter predicts the
+striking point from the newest sample available. Prints a markdown table and writes a PNG plot.
 
 Run: ``python tests/benchmarks/bench_predictor.py [--count 200] [--out bench_predictor.png]``
 """
@@ -167,7 +167,7 @@ def run(count: int, out: Path, seed: int) -> None:
     p90_ekf = np.nanpercentile(err_ekf, 90, axis=0) * 1e3
     print(f"source: {source.name}, balls with a post-bounce crossing: {used}/{len(records)}, "
           f"camera {cam}")
-    print("\n| time to impact [ms] | EKF median [mm] | EKF 90 % [mm] | EKF valid | "
+    print("\n| time to impact [ms] | filter median [mm] | filter 90 % [mm] | filter valid | "
           "linear KF median [mm] | linear valid |")
     print("|---|---|---|---|---|---|")
     for j, tau in enumerate(TAUS):
@@ -175,7 +175,7 @@ def run(count: int, out: Path, seed: int) -> None:
               f"{np.isfinite(err_ekf[:, j]).sum()} | {med_lin[j]:.1f} | "
               f"{np.isfinite(err_lin[:, j]).sum()} |")
     j300, j150 = int(np.argmin(abs(TAUS - 0.3))), int(np.argmin(abs(TAUS - 0.15)))
-    print("\n| metric | target | EKF | linear KF |")
+    print("\n| metric | target | Gaussian-sum filter | linear KF |")
     print("|---|---|---|---|")
     print(f"| striking-point error median at 300 ms | <= 10 mm | {med_ekf[j300]:.1f} mm | "
           f"{med_lin[j300]:.1f} mm |")
@@ -185,8 +185,9 @@ def run(count: int, out: Path, seed: int) -> None:
     print(f"| prediction to striking point (median) | <= 1 ms | "
           f"{np.median(t_predict) * 1e3:.3f} ms | - |")
     fig, ax = plt.subplots(figsize=(6, 4))
-    ax.semilogy(TAUS * 1e3, med_ekf, "o-", label="EKF (drag, Magnus, spin, bounce) median")
-    ax.semilogy(TAUS * 1e3, p90_ekf, "o:", label="EKF 90th percentile")
+    ax.semilogy(TAUS * 1e3, med_ekf, "o-",
+                label="Gaussian-sum filter (drag, lift, spin, bounce) median")
+    ax.semilogy(TAUS * 1e3, p90_ekf, "o:", label="Gaussian-sum filter 90th percentile")
     ax.semilogy(TAUS * 1e3, med_lin, "s--", label="linear gravity-only KF median")
     ax.axhline(10, color="gray", lw=0.5)
     ax.axhline(5, color="gray", lw=0.5)
