@@ -9,15 +9,14 @@ from pingpong.perception import StrikePrediction
 from pingpong.robot import Face, face_normal_sign, humanoid
 from pingpong.strike import KnotIkParams, ReturnShootingParams, StrikingParams, fast_requirement
 from pingpong.strike._joint_swing import (
-    RAMP,
     SLOW_ARM_TARGET_Y,
     TORQUE_MARGIN,
     impact_joint_velocity,
     joint_space_swing,
     planned_torque_ratio,
+    ramp_profile,
     slow_posture,
     slowest_return,
-    trapezoid,
 )
 
 
@@ -31,22 +30,52 @@ def _impact(kin):
     return q_ready, q_hit, p_hit, n_hit
 
 
-def test_trapezoid_meets_its_ends_and_cruises_at_the_least_peak() -> None:
-    """The profile starts at (q0, v0), ends at (q1, v1) at T, and its largest speed of a
-    rest-to-rest move is the cruise speed, 1 / (1 - RAMP) times the average."""
-    T = 0.5
-    q0, v0 = np.array([0.1, -0.2]), np.array([0.3, 0.0])
-    q1, v1 = np.array([0.9, 0.4]), np.array([1.0, -0.5])
-    h = 1e-6
-    q = trapezoid(np.array([0.0, h, T - h, T]), q0, v0, q1, v1, T)
+def _speeds_and_accelerations(q: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Finite-difference speeds and accelerations (K-1, n), (K-2, n) of samples q (K, n)."""
+    v = np.diff(q, axis=0) / np.diff(t)[:, None]
+    return v, np.diff(v, axis=0) / np.diff(t)[1:, None]
+
+
+def test_ramp_profile_meets_its_ends_with_the_least_acceleration() -> None:
+    """The profile starts at (q0, v0) and ends at (q1, v1) at T; a rest-to-rest move without a
+    speed cap accelerates at 4 d / T^2 (the least peak acceleration of any such move) and
+    turns at twice the average speed; with a cap its speed stays within it."""
+    T, h = 0.5, 1e-6
+    q0, v0 = np.array([0.1, -0.2, 0.0]), np.array([0.3, 0.0, 2.0])
+    q1, v1 = np.array([0.9, 0.4, 0.1]), np.array([1.0, -0.5, 0.0])
+    free = np.full(3, 100.0)
+    q = ramp_profile(np.array([0.0, h, T - h, T]), q0, v0, q1, v1, T, free)
     np.testing.assert_allclose(q[0], q0, atol=1e-12)
     np.testing.assert_allclose(q[-1], q1, atol=1e-12)
     np.testing.assert_allclose((q[1] - q[0]) / h, v0, atol=1e-4)
     np.testing.assert_allclose((q[-1] - q[-2]) / h, v1, atol=1e-4)
-    t = np.linspace(0.0, T, 2001)
-    rest = trapezoid(t, q0, np.zeros(2), q1, np.zeros(2), T)
-    speed = np.max(np.abs(np.diff(rest, axis=0)) / np.diff(t)[:, None], axis=0)
-    np.testing.assert_allclose(speed, np.abs(q1 - q0) / T / (1.0 - RAMP), rtol=1e-3)
+    t = np.linspace(0.0, T, 5001)
+    speed, accel = _speeds_and_accelerations(
+        ramp_profile(t, q0, np.zeros(3), q1, np.zeros(3), T, free), t)
+    d = np.abs(q1 - q0)
+    np.testing.assert_allclose(np.max(np.abs(accel), axis=0), 4.0 * d / T**2, rtol=1e-2)
+    np.testing.assert_allclose(np.max(np.abs(speed), axis=0), 2.0 * d / T, rtol=1e-3)
+    cap = 1.5 * d / T
+    speed, _ = _speeds_and_accelerations(
+        ramp_profile(t, q0, np.zeros(3), q1, np.zeros(3), T, cap), t)
+    assert np.all(np.max(np.abs(speed), axis=0) <= cap + 1e-9)
+
+
+def test_a_re_plan_of_the_same_move_needs_no_more_acceleration() -> None:
+    """Re-planned from its own state at 0.4 T to the same end, the profile needs no larger
+    acceleration than the one it continues (the ramps do not shrink with the time left)."""
+    T = 0.5
+    q0, v0 = np.array([0.1, -0.2, 0.0]), np.array([0.3, 0.0, 2.0])
+    q1, v1 = np.array([0.9, 0.4, 0.1]), np.array([1.0, -0.5, 0.0])
+    cap = np.full(3, 2.5)
+    t = np.linspace(0.0, T, 5001)
+    first = ramp_profile(t, q0, v0, q1, v1, T, cap)
+    speed, accel = _speeds_and_accelerations(first, t)
+    k = 2000  # t = 0.4 T
+    s = t[k:] - t[k]
+    second = ramp_profile(s, first[k], speed[k], q1, v1, T - t[k], cap)
+    _, accel2 = _speeds_and_accelerations(second, s)
+    assert np.all(np.max(np.abs(accel2), axis=0) <= np.max(np.abs(accel), axis=0) * 1.01)
 
 
 def test_impact_velocity_gives_the_blade_its_velocity_without_turning_the_face(

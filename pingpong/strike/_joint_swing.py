@@ -52,13 +52,16 @@ from ._params import KnotIkParams, PlannerParams, ReturnShootingParams
 from ._requirement import StrikeError, StrikingParams, fast_requirement
 from ._requirement_types import FastRequirement
 
-__all__ = ["impact_joint_velocity", "is_slow_arm", "joint_space_swing", "planned_torque_ratio",
-           "slow_arm_swing", "slow_posture", "slowest_return", "trapezoid"]
+__all__ = ["from_now", "impact_joint_velocity", "is_slow_arm", "joint_space_swing",
+           "least_acceleration", "planned_torque_ratio", "ramp_profile", "slow_arm_swing",
+           "slow_posture", "slowest_return"]
 
 #: m, the shorter landing depths (y in W) a slow arm's return may take (`slowest_return`)
 SLOW_ARM_TARGET_Y = (0.55, 0.35)
 _DAMPING = 1e-6  # -, damping of the weighted least-norm solves (of J W J^T)
-RAMP = 0.25  # -, fraction of the approach spent changing speed at each end
+_BISECTIONS = 60  # bisection steps of `_bang_bang_peak`
+#: -, a cruise is capped at this fraction of the knots' speed bound (knot_speed_factor x limit)
+SPEED_CAP = 0.95
 _POSTURE_STEPS = 8  # null-space steps of `slow_posture`, at most
 _POSTURE_STEP = 0.08  # rad, the largest joint move of one null-space step
 TORQUE_DT = 0.01  # s between the inverse-dynamics samples of `planned_torque_ratio`
@@ -145,21 +148,70 @@ def slow_posture(kin: ArmKinematics, q_hit: np.ndarray, q_from: np.ndarray, p_WP
     return q
 
 
-def trapezoid(t: np.ndarray, q0: np.ndarray, v0: np.ndarray, q1: np.ndarray, v1: np.ndarray,
-              T: float) -> np.ndarray:
-    """Joint angles (K, 7) [rad] at times t (K,) [s] of the trapezoidal velocity profile.
+def _ramp_area(c: np.ndarray, v0: np.ndarray, v1: np.ndarray) -> np.ndarray:
+    """-(c - v0)|c - v0| + (v1 - c)|v1 - c|: 2 A times a profile's displacement beyond c T."""
+    return -(c - v0) * np.abs(c - v0) + (v1 - c) * np.abs(v1 - c)
 
-    Per joint: from (q0, v0) at 0 the speed changes linearly to a cruise speed over RAMP T,
-    holds it, and changes linearly to v1 over the last RAMP T, arriving at q1 at T.
+
+def _bang_bang_peak(d: np.ndarray, v0: np.ndarray, v1: np.ndarray, T: float) -> np.ndarray:
+    """The turning speed c of each joint's two-phase profile of equal |acceleration|.
+
+    The speed goes linearly from v0 to c and from c to v1 in T at one |acceleration| A =
+    (|c - v0| + |v1 - c|) / T; the displacement c T + `_ramp_area` / (2 A) grows with c
+    (flat where c lies between v0 and v1: a single acceleration), so c is bisected to d.
     """
-    t1 = RAMP * T
-    cruise = ((q1 - q0) / T - RAMP * 0.5 * (v0 + v1)) / (1.0 - RAMP)
+    span = np.abs(d) / T + np.abs(v0) + np.abs(v1) + 1.0
+    lo, hi = np.minimum(v0, v1) - 2.0 * span, np.maximum(v0, v1) + 2.0 * span
+    for _ in range(_BISECTIONS):
+        c = 0.5 * (lo + hi)
+        A = np.maximum((np.abs(c - v0) + np.abs(v1 - c)) / T, 1e-12)
+        low = c * T + _ramp_area(c, v0, v1) / (2.0 * A) < d
+        lo, hi = np.where(low, c, lo), np.where(low, hi, c)
+    return 0.5 * (lo + hi)
+
+
+def least_acceleration(q0: np.ndarray, v0: np.ndarray, q1: np.ndarray, v1: np.ndarray,
+                       T: float, v_max: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Each joint's profile of least peak |acceleration| from (q0, v0) to (q1, v1) in T.
+
+    Per joint (shapes (7,), rad, rad/s, s): the speed changes at one |acceleration| A from
+    v0 to a cruise speed c, holds c, and changes at A to v1. Without a cruise (the least A:
+    two phases, `_bang_bang_peak`) while |c| <= v_max; else c = +-v_max (v_max raised to
+    |v0| and |v1|) with the A that arrives at q1, when that cruise fits in T.
+
+    Returns:
+        The cruise speeds c [rad/s] and the durations t1, t2 [s] of the first and last ramps.
+    """
+    d = q1 - q0
+    c = _bang_bang_peak(d, v0, v1, T)
+    cap = np.maximum(v_max, np.maximum(np.abs(v0), np.abs(v1)))
+    capped = np.sign(c) * cap
+    with np.errstate(divide="ignore", invalid="ignore"):
+        A = _ramp_area(capped, v0, v1) / (2.0 * (d - capped * T))
+    fits = ((np.abs(c) > cap) & (A > 0.0)
+            & (np.abs(capped - v0) + np.abs(v1 - capped) <= np.where(A > 0.0, A, 1.0) * T))
+    c = np.where(fits, capped, c)
+    A_bang = np.maximum((np.abs(c - v0) + np.abs(v1 - c)) / T, 1e-12)
+    A = np.where(fits, A, A_bang)
+    return c, np.abs(c - v0) / A, np.abs(v1 - c) / A
+
+
+def ramp_profile(t: np.ndarray, q0: np.ndarray, v0: np.ndarray, q1: np.ndarray,
+                 v1: np.ndarray, T: float, v_max: np.ndarray) -> np.ndarray:
+    """Joint angles (K, 7) [rad] at times t (K,) [s] of the `least_acceleration` profile.
+
+    Per joint from (q0, v0) at 0 to (q1, v1) at T, the cruise speed within v_max (7,)
+    [rad/s] where one fits (`least_acceleration`).
+    """
+    c, t1, t2 = least_acceleration(q0, v0, q1, v1, T, v_max)
     t = np.asarray(t, dtype=float)[:, None]
     a = np.minimum(t, t1)
-    b = np.clip(t - t1, 0.0, T - 2.0 * t1)
-    c = np.clip(t - (T - t1), 0.0, t1)
-    return (q0 + v0 * a + (cruise - v0) * a * a / (2.0 * t1) + cruise * b
-            + cruise * c + (v1 - cruise) * c * c / (2.0 * t1))
+    b = np.clip(t - t1, 0.0, np.maximum(T - t1 - t2, 0.0))
+    e = np.clip(t - (T - t2), 0.0, t2)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        a1 = np.where(t1 > 0.0, (c - v0) / t1, 0.0)
+        a2 = np.where(t2 > 0.0, (v1 - c) / t2, 0.0)
+    return q0 + v0 * a + 0.5 * a1 * a * a + c * b + c * e + 0.5 * a2 * e * e
 
 
 def planned_torque_ratio(kin: ArmKinematics, swing: JointTrajectory) -> float:
@@ -212,7 +264,8 @@ def joint_space_swing(kin: ArmKinematics, t_now: float, start: np.ndarray,
     qd_hit = impact_joint_velocity(kin, q_hit, v_WP_W)
     T = t_hit - t_now
     t_app = np.linspace(0.0, T, max(2, math.ceil(T / knot_dt - 1e-9)) + 1)
-    q_app = trapezoid(t_app, start[:7], start[7:14], q_hit, qd_hit, T)
+    q_app = ramp_profile(t_app, start[:7], start[7:14], q_hit, qd_hit, T,
+                         SPEED_CAP * ik.knot_speed_factor * kin.limits.velocity)
     # The follow-through: the speed falls from qd_hit to 0 as 1 - 3 s^2 + 2 s^3 (s = t / T_f).
     s = np.linspace(0.0, 1.0, max(2, math.ceil(follow_through / knot_dt - 1e-9)) + 1)[1:]
     q_ft = q_hit + np.outer(follow_through * (s - s**3 + 0.5 * s**4), qd_hit)
@@ -231,6 +284,13 @@ def joint_space_swing(kin: ArmKinematics, t_now: float, start: np.ndarray,
     if ratio > TORQUE_MARGIN:
         return f"torque: the joint-space swing needs {ratio:.1f} x a joint's effort limit"
     return swing
+
+
+def from_now(kin: ArmKinematics, traj: JointTrajectory
+             ) -> tuple[np.ndarray, np.ndarray, tuple[float, np.ndarray]]:
+    """A joint-space swing's knot times (K,) [s], blade centres there (K, 3) [m] and start."""
+    p_knots = np.array([kin.forward_kinematics(q).translation() for q in traj.q_knots])
+    return traj.times, p_knots, (float(traj.times[0]), p_knots[0])
 
 
 def is_slow_arm(kin: ArmKinematics, q_ready: np.ndarray, robot: RobotDescription) -> bool:

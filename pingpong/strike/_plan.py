@@ -44,6 +44,8 @@ class StrikePlan:
         v_out_guess: The outgoing velocity found (warm start of the next plan), shape (3,).
         q_hit: Joint angles at the impact knot (warm start of the next plan), shape (7,) [rad].
         base: The stepping base's move to the stance, or None (a fixed base).
+        joint_space: A slow arm's swing in joint space (`pingpong.strike._joint_swing`), not
+            along the paddle path: its re-plans stay in joint space.
 
     """
 
@@ -67,6 +69,7 @@ class StrikePlan:
     v_out_guess: np.ndarray
     q_hit: np.ndarray | None = None
     base: BaseMotion | None = None
+    joint_space: bool = False
 
     @property
     def offset_W(self) -> np.ndarray:

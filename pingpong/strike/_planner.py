@@ -41,7 +41,7 @@ from pingpong.robot import (
 from sadmp import SADMPError, StyleAdaptiveDMP
 
 from ._footwork import BaseMotion, lean_slack
-from ._joint_swing import is_slow_arm, slow_arm_swing, slowest_return
+from ._joint_swing import from_now, is_slow_arm, slow_arm_swing, slowest_return
 from ._knots import solve_hit, strike_swing
 from ._methods import StrikeMethod, strike_method
 from ._params import PlannerParams
@@ -235,12 +235,6 @@ class StrikePlanner:
         return slow_arm_swing(self.kin, self.q_ready, timing, reference, goal, req, face,
                               q_hit_near, self.params, improving) or swing
 
-    def _from_now(self, traj: JointTrajectory
-                  ) -> tuple[np.ndarray, np.ndarray, tuple[float, np.ndarray]]:
-        """A joint-space swing's knot times (K,) [s], blade centres there (K, 3) [m] and start."""
-        p_knots = np.array([self.kin.forward_kinematics(q).translation() for q in traj.q_knots])
-        return traj.times, p_knots, (float(traj.times[0]), p_knots[0])
-
     def _stance_goal(self, t_now: float, pred: StrikePrediction, base: np.ndarray | None,
                      face: Face | None, req: FastRequirement
                      ) -> tuple[BaseMotion | None, np.ndarray]:
@@ -375,16 +369,21 @@ class StrikePlanner:
         q_first = reference[:7] if started else self.q_ready
         # The last resort only from the ready posture for a plan missing the ball (or none).
         misses = self._misses(previous, pred)
-        swing = self._joints((times, p_knots, n_knots), pred.t_S, goal, req.paddle_normal_W,
-                             face, previous, reference if started else None,
-                             not started and misses, not misses, q_hit_near)
+        # (A slow arm's swing in joint space is re-planned in joint space: a switch to the
+        # path mid-swing would brake the arm from its cruise in the time left.)
+        swing = ("ik_jump: the plan in force swings in joint space"
+                 if self.slow_arm and started and previous.joint_space else
+                 self._joints((times, p_knots, n_knots), pred.t_S, goal, req.paddle_normal_W,
+                              face, previous, reference if started else None,
+                              not started and misses, not misses, q_hit_near))
         swing = self._slow_retry(swing, (t_now, pred.t_S), reference, goal, req, face,
                                  q_hit_near, not misses)
         if isinstance(swing, str):
             return done(None, swing)
         q_hit, traj = swing
-        if traj.times is not times:  # (a slow arm's joint-space swing: from now)
-            times, p_knots, (t_start, x_start) = self._from_now(traj)
+        joint_space = traj.times is not times  # (a slow arm's joint-space swing: from now)
+        if joint_space:
+            times, p_knots, (t_start, x_start) = from_now(self.kin, traj)
         qdd_end = traj.spline.EvalDerivative(times[-1], 2).ravel()
         zero = np.zeros(7)
         return done(StrikePlan(
@@ -396,4 +395,4 @@ class StrikePlanner:
             p_WP_target=goal, v_WP_W=req.v_WP_W.copy(), n_W=req.paddle_normal_W.copy(),
             face=face, p_WP_path=p_knots, t_knots=times, swing_start=(t_start, x_start),
             style_coefficients=self.model.style_coefficients(goal), v_out_guess=req.v_out,
-            q_hit=q_hit, base=motion))
+            q_hit=q_hit, base=motion, joint_space=joint_space))
