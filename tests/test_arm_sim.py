@@ -1,14 +1,18 @@
 import numpy as np
 import pytest
+from pydrake.common.schema import Transform
 from pydrake.systems.framework import DiagramBuilder
 
 from pingpong.robot import (
     Q_READY,
     ArmKinematics,
     ControllerParams,
+    JointTrajectory,
+    RobotSpec,
     add_arm_and_table,
     build_arm_diagram,
     forehand_swing_targets,
+    joint_spline,
     simulate_arm,
     trajectory_ik,
 )
@@ -87,3 +91,34 @@ def test_controller_gains_are_used_and_checked(swing, result):
     assert np.abs(soft.q - soft.q_ref).max() > np.abs(result.q - result.q_ref).max()
     with pytest.raises(ValueError, match="kd"):
         build_arm_diagram(swing[2], gains=ControllerParams(kd=-1.0))
+
+
+def _damped_chain_urdf() -> str:
+    """Seven light links (0.002 kg m^2 about each axis) on joints of damping 20 N m s."""
+    links = "".join(f'<link name="l{i}"><inertial><mass value="1"/><inertia ixx="0.002" '
+                    f'iyy="0.002" izz="0.002" ixy="0" ixz="0" iyz="0"/></inertial></link>'
+                    for i in range(8))
+    joints = "".join(f'<joint name="j{i}" type="revolute"><parent link="l{i - 1}"/><child '
+                     f'link="l{i}"/><origin xyz="0 0 0.1"/><axis xyz="{i % 2} {1 - i % 2} 0"/>'
+                     f'<limit lower="-3" upper="3" effort="500" velocity="10"/>'
+                     f'<dynamics damping="20"/></joint>' for i in range(1, 8))
+    return f'<robot name="damped">{links}{joints}</robot>'
+
+
+def test_a_heavily_damped_joint_tracks_its_reference(tmp_path) -> None:
+    """Joints whose damping over the 1 ms step outweighs their inertia (b dt = 0.02 kg m^2,
+    ten times the last link's) track a 0.3 s move of 0.25 rad (1.6 rad/s at its peak) within
+    5 mrad (31 mrad without it): the controller's model carries the discrete plant's implicit
+    damping as reflected inertia."""
+    model = tmp_path / "damped.urdf"
+    model.write_text(_damped_chain_urdf())
+    spec = RobotSpec(model=str(model), base_frame="l0", paddle_frame="l7",
+                     X_WB=Transform(translation=[0.0, -2.5, 0.0]))
+    builder = DiagramBuilder()
+    scene = add_arm_and_table(builder, time_step=1e-3, robot=spec)
+    times = np.linspace(0.0, 0.3, 16)
+    s = times / 0.3
+    q = np.outer(0.25 * (10 * s**3 - 15 * s**4 + 6 * s**5), np.ones(7))  # 0.25 rad, rest to rest
+    traj = JointTrajectory(times, q, joint_spline(times, q, np.zeros(7)))
+    out = simulate_arm(traj, built=build_arm_diagram(traj, builder=builder, scene=scene))
+    assert np.abs(out.q - out.q_ref).max() < 5e-3

@@ -5,7 +5,8 @@ reference [q, q-dot, q-double-dot] of every plant position (3 n: the base axes, 
 the seven arm joints) -> ``Demultiplexer`` -> ``InverseDynamicsController`` (desired state
 [q, q-dot] and desired acceleration; estimated state from the plant) -> ``Saturation`` at the
 model's effort limits -> the plant's actuation. The controller tracks base and arm together; its
-model is a continuous-time plant of the same robot alone (no table).
+model is a continuous-time plant of the same robot alone (no table), with the discrete plant's
+implicit joint damping as reflected inertia (`_controller_plant`).
 """
 
 from __future__ import annotations
@@ -65,10 +66,24 @@ class ArmController:
     effort_limit: np.ndarray
 
 
-def _controller_plant(robot: RobotHandles) -> MultibodyPlant:
-    """The controller's model: the same robot alone in a finalized continuous-time plant."""
+def _controller_plant(robot: RobotHandles, time_step: float) -> MultibodyPlant:
+    """The controller's model: the same robot alone in a finalized continuous-time plant.
+
+    A discrete plant of step ``time_step`` [s] applies each joint's damping b at the step's
+    new velocity (implicitly): over a step, b acts on the joint like an extra inertia b dt
+    about its axis. The model carries it as reflected inertia of the joint's actuator (added
+    to the rotor inertia over the gear ratio squared), so that the commanded acceleration is
+    the one the plant gives. Without it a joint whose damping is large against its inertia
+    lags its reference (the xArm's wrist: b = 2 N m s against the paddle's inertia).
+    """
     plant = MultibodyPlant(time_step=0.0)
     add_arm(plant, make_parser(plant), robot.spec, stepping=robot.stepping)
+    for index in plant.GetJointActuatorIndices():
+        actuator = plant.get_joint_actuator(index)
+        b = float(actuator.joint().default_damping_vector()[0])
+        ratio = actuator.default_gear_ratio()
+        actuator.set_default_rotor_inertia(actuator.default_rotor_inertia()
+                                           + b * time_step / ratio**2)
     plant.Finalize()
     return plant
 
@@ -96,7 +111,7 @@ def add_arm_controller(
     plant = scene.plant
     actuators = [plant.get_joint_actuator(i) for i in plant.GetJointActuatorIndices()]
     effort = np.array([a.effort_limit() for a in actuators])
-    ctrl_plant = _controller_plant(scene.robot)
+    ctrl_plant = _controller_plant(scene.robot, plant.time_step())
     n = ctrl_plant.num_positions()
     controller = builder.AddNamedSystem(
         f"{prefix}inverse_dynamics_controller",
