@@ -347,7 +347,9 @@ class StrikePlanner:
         except StrikeError as err:
             return done(None, f"no_return: {err}")
         motion, goal = self._stance_goal(t_now, pred, base, face, req)
-        face = self.method.face(self.model, goal)
+        # (A slow arm's joint-space swing keeps its face: it cannot turn the paddle over now.)
+        rejoin = self.slow_arm and started and previous.joint_space
+        face = previous.face if rejoin else self.method.face(self.model, goal)
         q_hit_near = (previous.q_hit if previous is not None and previous.face is face
                       else next((q for f, q in postures if f is face), None))
         if defer_cold and q_hit_near is None:
@@ -369,10 +371,8 @@ class StrikePlanner:
         q_first = reference[:7] if started else self.q_ready
         # The last resort only from the ready posture for a plan missing the ball (or none).
         misses = self._misses(previous, pred)
-        # (A slow arm's swing in joint space is re-planned in joint space: a switch to the
-        # path mid-swing would brake the arm from its cruise in the time left.)
-        swing = ("ik_jump: the plan in force swings in joint space"
-                 if self.slow_arm and started and previous.joint_space else
+        # (... and is re-planned in joint space: a switch to the path would brake it mid-swing.)
+        swing = ("ik_jump: the plan in force swings in joint space" if rejoin else
                  self._joints((times, p_knots, n_knots), pred.t_S, goal, req.paddle_normal_W,
                               face, previous, reference if started else None,
                               not started and misses, not misses, q_hit_near))
