@@ -355,11 +355,8 @@ class StrikePlanner:
         if defer_cold and q_hit_near is None:
             fields = self._cold_posture(goal, req, face)  # (before the latency is taken)
             return dataclasses.replace(done(None), **fields)
-        if started:
-            t_start, x_start = previous.swing_start
-        else:
-            t_start = max(t_now, pred.t_S - p.swing_time)
-            x_start = self._X_ready.translation()
+        t_start, x_start = (previous.swing_start if started else
+                            (max(t_now, pred.t_S - p.swing_time), self._X_ready.translation()))
         tau = pred.t_S - t_start
         try:
             path = dmp_path(self.model, self.method, goal, req.v_WP_W, x_start, tau, face,
@@ -381,11 +378,9 @@ class StrikePlanner:
         if isinstance(swing, str):
             return done(None, swing)
         q_hit, traj = swing
-        joint_space = traj.times is not times  # (a slow arm's joint-space swing: from now)
-        if joint_space:
+        if joint_space := traj.times is not times:  # (a slow arm's joint-space swing: from now)
             times, p_knots, (t_start, x_start) = from_now(self.kin, traj)
-        qdd_end = traj.spline.EvalDerivative(times[-1], 2).ravel()
-        zero = np.zeros(7)
+        qdd_end, zero = traj.spline.EvalDerivative(times[-1], 2).ravel(), np.zeros(7)
         return done(StrikePlan(
             t_start=float(times[0]), t_hit=float(pred.t_S), t_end=float(times[-1]),
             spline=traj.spline, q_hold=q_first.copy(),
