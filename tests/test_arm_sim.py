@@ -85,10 +85,14 @@ def test_scene_hooks_for_a_ball_system(arm_kinematics):
 
 
 def test_controller_gains_are_used_and_checked(swing, result):
-    """Softer gains track the same swing worse; a negative gain is refused, naming it."""
+    """Softer gains reach the controller: the same swing is tracked differently (the joint
+    logs differ by more than 0.5 mrad), still within 0.02 rad; a negative gain is refused,
+    naming it. (With the plant's joint damping in the controller's model, the feed-forward
+    leaves the gains little to correct: the softer ones are not the worse.)"""
     soft = simulate_arm(swing[2], built=build_arm_diagram(
         swing[2], gains=ControllerParams(kp=100.0, kd=20.0)))
-    assert np.abs(soft.q - soft.q_ref).max() > np.abs(result.q - result.q_ref).max()
+    assert np.abs(soft.q - result.q).max() > 5e-4
+    assert np.abs(soft.q - soft.q_ref).max() < 0.02
     with pytest.raises(ValueError, match="kd"):
         build_arm_diagram(swing[2], gains=ControllerParams(kd=-1.0))
 
