@@ -3,13 +3,11 @@
 The requirement (`pingpong.strike.fast_requirement`) predicts the outgoing ball of a paddle at
 ``v_WP_W_contact`` with the normal ``paddle_normal_W``; the ball system (`pingpong.ball.advance`,
 swept contact and `pingpong.ball.paddle_rebound`) is the truth. The commanded velocity
-``v_WP_W`` is the contact's minus the measured ``StrikingParams.paddle_velocity_bias``; in the
-closed loop that removes the landing bias (the returns landed a median 0.1 m long).
+``v_WP_W`` is the contact's minus ``StrikingParams.paddle_velocity_bias`` (zero by default: the
+swing passes the impact at the commanded velocity); in the closed loop the returns are not long.
 """
 
 from __future__ import annotations
-
-import dataclasses
 
 import numpy as np
 import pytest
@@ -24,7 +22,7 @@ from pingpong.ball import (
 )
 from pingpong.evaluation import StrikeSimulation, ball_seed
 from pingpong.scenario import Scenario, load_scenario
-from pingpong.strike import StrikeError, StrikingParams, fast_requirement
+from pingpong.strike import StrikeError, StrikingParams, fast_requirement, return_landing
 
 #: Ball states [p_WB m, v_WB_W m/s, w_WB rad/s] 5 ms before the striking point, like the
 #: rally's there.
@@ -102,15 +100,35 @@ def test_command_is_the_contact_velocity_minus_the_bias() -> None:
     params = BallParams()
     p_WS, v_in, w_in = _APPROACHES[0][:3], _APPROACHES[0][3:6], _APPROACHES[0][6:]
     target = np.array([0.0, 0.8])
-    biased = fast_requirement(p_WS, v_in, w_in, target, params, StrikingParams())
-    plain = fast_requirement(p_WS, v_in, w_in, target, params,
-                             StrikingParams(paddle_velocity_bias=[0.0, 0.0, 0.0]))
-    bias = np.array(StrikingParams().paddle_velocity_bias)
-    assert np.linalg.norm(bias) > 0.1
+    bias = np.array([-0.07, 0.03, 0.09])
+    biased = fast_requirement(p_WS, v_in, w_in, target, params,
+                              StrikingParams(paddle_velocity_bias=bias.tolist()))
+    plain = fast_requirement(p_WS, v_in, w_in, target, params, StrikingParams())
+    assert StrikingParams().paddle_velocity_bias == [0.0, 0.0, 0.0]
     np.testing.assert_allclose(biased.v_WP_W, biased.v_WP_W_contact - bias, atol=1e-12)
     np.testing.assert_allclose(plain.v_WP_W, plain.v_WP_W_contact, atol=1e-12)
     for name in ("v_out", "paddle_normal_W", "v_WP_W_contact", "landing_W", "w_out"):
         np.testing.assert_allclose(getattr(biased, name), getattr(plain, name), atol=1e-12)
+
+
+@pytest.mark.parametrize("bias", [[0.0, 0.0, 0.0], [-0.07, 0.03, 0.09]])
+@pytest.mark.parametrize("target", _TARGETS)
+def test_the_commanded_paddle_returns_the_ball_where_the_requirement_said(
+        target: tuple[float, float], bias: list[float]) -> None:
+    """`return_landing` of the requirement's normal and commanded velocity (the bias added
+    back) is the requirement's landing to 2 mm (that flies the spin shot last, which the
+    rebound's differs from by its last update), within the shooting's tolerance of the target;
+    a paddle 0.1 m/s faster along its normal lands it more than 2 cm away."""
+    params, striking = BallParams(), StrikingParams(paddle_velocity_bias=bias)
+    x_S = simulate(_APPROACHES[0], _T_APPROACH, 1e-3, params)[1][-1]
+    req = fast_requirement(x_S[:3], x_S[3:6], x_S[6:], np.array(target), params, striking)
+    p_land = return_landing(x_S[:3], x_S[3:6], x_S[6:], req.paddle_normal_W, req.v_WP_W,
+                            params, striking)
+    np.testing.assert_allclose(p_land[:2], req.landing_W[:2], atol=2e-3)
+    assert np.hypot(*(p_land[:2] - target)) <= striking.landing_tolerance + 2e-3
+    faster = return_landing(x_S[:3], x_S[3:6], x_S[6:], req.paddle_normal_W,
+                            req.v_WP_W + 0.1 * req.paddle_normal_W, params, striking)
+    assert np.hypot(*(faster[:2] - p_land[:2])) > 0.02
 
 
 def test_bias_must_be_three_numbers() -> None:
@@ -140,23 +158,11 @@ def _signed_errors(scenario: Scenario, model, n: int) -> np.ndarray:
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="issue 30: under the measured ball physics the "
-                   "bias-corrected returns of the first 10 rally balls land a median 7.3 cm "
-                   "from the target, 5.7 cm long, and the mirror face returns 6 of 10; "
-                   "docs/physics.md")
 def test_closed_loop_returns_are_not_long(rally: Scenario, strike_model) -> None:
-    """Three rally balls through the closed loop: with the bias corrected they land around the
-    target (median error < 4 cm, with either face rule; not all long); without it (the mirror
-    face the bias was measured with) all land long, by a median of more than 5 cm beyond the
-    corrected landings."""
-    assert np.median(np.hypot(*_signed_errors(rally, strike_model, 3).T)) < 0.04
-    mirror = dataclasses.replace(
-        rally, striking=dataclasses.replace(rally.striking, face_rule="mirror"))
-    corrected = _signed_errors(mirror, strike_model, 3)
-    assert np.median(np.hypot(*corrected.T)) < 0.04
-    assert corrected[:, 1].min() < 0.0 < corrected[:, 1].max() + 0.01
-    plain = dataclasses.replace(
-        mirror, striking=dataclasses.replace(mirror.striking, paddle_velocity_bias=[0.0] * 3))
-    uncorrected = _signed_errors(plain, strike_model, 3)
-    assert np.all(uncorrected[:, 1] > 0.02), uncorrected
-    assert np.median(uncorrected[:, 1]) > np.median(corrected[:, 1]) + 0.05, uncorrected
+    """Ten rally balls through the closed loop are all returned and not systematically long:
+    the median of their landing errors along y is under 3 cm, and they land on both sides of
+    the target (measured: +2.0 cm, from -7.8 to +7.4 cm; a median 5.7 cm long while the
+    swing's spline passed the impact at its chords' velocity and the lean gave way)."""
+    errors = _signed_errors(rally, strike_model, 10)
+    assert abs(np.median(errors[:, 1])) < 0.03, errors
+    assert errors[:, 1].min() < 0.0 < errors[:, 1].max(), errors

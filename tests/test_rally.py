@@ -60,9 +60,6 @@ def test_each_return_is_the_other_robots_incoming_ball(one_rally: tuple[dict, Pa
     assert rally["returns_near"] == 1 and rally["returns_far"] == 1
 
 
-@pytest.mark.xfail(strict=True, reason="issue 30: under the measured ball physics the returns "
-                   "land 9.3 cm from their target (median of the 100 rally balls; 2.4 cm "
-                   "before), the far robot's here 0.302 m; docs/benchmarks.md")
 def test_each_return_lands_within_30_cm_of_its_target(one_rally: tuple[dict, Path]) -> None:
     """Both returns of the rally land within 0.3 m of the robot's landing target."""
     (rally,) = one_rally[0]["rallies"]

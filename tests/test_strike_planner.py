@@ -20,13 +20,14 @@ from pingpong.strike import (
     StrikePlanner,
     StrikingParams,
     fast_requirement,
+    misses_ball,
     solve_strike,
     strike_method,
 )
 
 V_IN = np.array([0.0, -3.5, 0.3])  # m/s, a typical incoming ball after the bounce
 POSITION_TOL = 0.01  # m, blade contact point at t_S
-VELOCITY_TOL = 0.25  # m/s, paddle velocity at t_S (~12 % of ~2 m/s; C2 spline, 20 ms knots)
+VELOCITY_TOL = 1e-3  # m/s, paddle velocity at t_S (the spline passes the impact knot at it)
 ANGLE_TOL_DEG = 3.0  # deg, face normal at t_S
 
 
@@ -71,7 +72,7 @@ def _assert_strikes(planner: StrikePlanner, plan: StrikePlan, p_WS: np.ndarray) 
 def test_plan_arrives_at_the_papers_new_points(planner: StrikePlanner, name: str,
                                                method: str) -> None:
     """At t_S the joint spline puts the ball's contact point on the paper's point (1 cm), with
-    the required paddle velocity (0.25 m/s) and face normal (3 deg); the face follows the paper's
+    the required paddle velocity (1 mm/s) and face normal (3 deg); the face follows the paper's
     rule for "sadmp"."""
     planner.method = strike_method(method)
     try:
@@ -199,13 +200,13 @@ def test_a_plan_in_force_misses_a_ball_it_meets_beyond_the_blade(planner: Strike
     plan = planner.plan_from_prediction(0.0, _prediction(p_WS, t_S), _ready(planner)).plan
     assert plan is not None
     r = planner.ball_params.paddle_radius
-    assert planner._misses(None, _prediction(p_WS, t_S))
-    assert not planner._misses(plan, _prediction(p_WS, t_S))
-    assert not planner._misses(plan, _prediction(p_WS + [0.8 * r, 0.0, 0.0], t_S))
-    assert planner._misses(plan, _prediction(p_WS + [0.0, 0.0, 1.2 * r], t_S))
+    assert misses_ball(None, _prediction(p_WS, t_S), r)
+    assert not misses_ball(plan, _prediction(p_WS, t_S), r)
+    assert not misses_ball(plan, _prediction(p_WS + [0.8 * r, 0.0, 0.0], t_S), r)
+    assert misses_ball(plan, _prediction(p_WS + [0.0, 0.0, 1.2 * r], t_S), r)
     dt = 1.5 * r / np.linalg.norm(V_IN)  # the same flight, later: the ball meets the plan
-    assert not planner._misses(plan, _prediction(p_WS + V_IN * dt, t_S + dt))
-    assert planner._misses(plan, _prediction(p_WS, t_S + dt))  # later on the same point
+    assert not misses_ball(plan, _prediction(p_WS + V_IN * dt, t_S + dt), r)
+    assert misses_ball(plan, _prediction(p_WS, t_S + dt), r)  # later on the same point
 
 
 def test_a_warm_start_off_the_table_falls_back_to_the_cold_shooting(

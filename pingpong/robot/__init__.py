@@ -100,6 +100,7 @@ from ._trajectory import (
     joint_spline,
     solve_knots,
     trajectory_ik,
+    with_paddle_velocity,
 )
 
 __all__ = [
@@ -186,4 +187,5 @@ __all__ = [
     "simulate_arm",
     "solve_knots",
     "trajectory_ik",
+    "with_paddle_velocity",
 ]

@@ -34,13 +34,17 @@ class ControllerParams(Checked):
     The gains act on the joint errors in acceleration units (the controller multiplies by the
     arm's mass matrix), so they do not depend on the arm's inertia: the commanded acceleration is
     q-double-dot_ref + kp (q_ref - q) + kd (q-dot_ref - q-dot) + ki integral(q_ref - q).
+    At kp 900 (30 rad/s) the humanoid's lean joints gave way under the swing: at the impact the
+    shoulder girdle turned at up to 0.35 rad/s with its reference at rest, 0.02-0.09 m/s of
+    the paddle's velocity (first rally balls); at 3600 the paddle's velocity error moves the
+    returns' landings by a median 6 mm instead of 27 mm (docs/physics.md).
     """
 
     _error = ScenarioError
 
-    # 1/s^2, position gain (natural frequency sqrt(kp) = 30 rad/s)
-    kp: float = param(900.0, gt=0.0, unit="1/s^2")
-    kd: float = param(60.0, gt=0.0, unit="1/s")  # velocity gain (critically damped: 2 sqrt(kp))
+    # 1/s^2, position gain (natural frequency sqrt(kp) = 60 rad/s)
+    kp: float = param(3600.0, gt=0.0, unit="1/s^2")
+    kd: float = param(120.0, gt=0.0, unit="1/s")  # velocity gain (critically damped: 2 sqrt(kp))
     ki: float = param(0.0, ge=0.0, unit="1/s^3")  # integral gain
 
 

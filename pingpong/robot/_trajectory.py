@@ -34,6 +34,7 @@ __all__ = [
     "joint_spline",
     "solve_knots",
     "trajectory_ik",
+    "with_paddle_velocity",
 ]
 
 _LOGGER = logging.getLogger(__name__)
@@ -203,29 +204,43 @@ def clamped_slopes(t: np.ndarray, Y: np.ndarray, m0: np.ndarray, m1: np.ndarray)
 
 
 def joint_spline(times: np.ndarray, q_knots: np.ndarray, qd_start: np.ndarray | None = None,
-                 qd_end: np.ndarray | None = None) -> HermiteSpline:
+                 qd_end: np.ndarray | None = None,
+                 through: tuple[int, np.ndarray] | None = None) -> HermiteSpline:
     """C2 cubic spline through joint knots with end velocities (zero if None).
 
     The knot velocities of the C2 spline come from `clamped_slopes` (compiled), and the cubic
     Hermite spline through the knots with them is the spline of Drake's
     ``PiecewisePolynomial.CubicWithContinuousSecondDerivatives`` (to ~1e-13), as a
-    `HermiteSpline` (`HermiteSpline.to_drake` gives the Drake trajectory).
+    `HermiteSpline` (`HermiteSpline.to_drake` gives the Drake trajectory). With ``through``
+    the velocity at an inner knot is given too: the spline is the two clamped C2 splines on
+    either side of it (C1 there, its acceleration may jump).
 
     Args:
         times: Knot times, shape (K,) [s].
         q_knots: Joint angles, shape (K, 7) [rad].
         qd_start: Velocity at the first knot, shape (7,) [rad/s].
         qd_end: Velocity at the last knot, shape (7,) [rad/s].
+        through: (inner knot index k, 0 < k < K - 1; its velocity (7,) [rad/s]), or None.
 
     Returns:
-        The spline (7 rows), continuous up to q-double-dot.
+        The spline (7 rows), continuous up to q-double-dot (but at ``through``'s knot).
+
+    Raises:
+        ValueError: ``through``'s knot is not an inner knot.
 
     """
     qd0 = np.zeros(7) if qd_start is None else np.array(qd_start, dtype=float).reshape(7)
     qd1 = np.zeros(7) if qd_end is None else np.array(qd_end, dtype=float).reshape(7)
     t = np.array(times, dtype=float)
     Y = np.array(q_knots, dtype=float, order="C")
-    return HermiteSpline(t, Y, clamped_slopes(t, Y, qd0, qd1))
+    if through is None:
+        return HermiteSpline(t, Y, clamped_slopes(t, Y, qd0, qd1))
+    k, qd_k = int(through[0]), np.array(through[1], dtype=float).reshape(7)
+    if not 0 < k < t.shape[0] - 1:
+        raise ValueError(f"through: knot {k} is not an inner knot of {t.shape[0]}")
+    before = clamped_slopes(t[:k + 1], np.ascontiguousarray(Y[:k + 1]), qd0, qd_k)
+    after = clamped_slopes(t[k:], np.ascontiguousarray(Y[k:]), qd_k, qd1)
+    return HermiteSpline(t, Y, np.vstack([before, after[1:]]))
 
 
 def trajectory_ik(
@@ -291,3 +306,44 @@ def trajectory_ik(
     spline = joint_spline(times, q_knots, qd_start, qd_end)
     _LOGGER.debug("trajectory IK: %d knots, %d full solves", K, full)
     return JointTrajectory(times, q_knots, spline, full)
+
+
+#: Damping of the least-squares joint-velocity correction of `with_paddle_velocity`, in the
+#: units of the Jacobian's rows (m and rad per rad).
+_VELOCITY_DAMPING = 1e-3
+
+
+def with_paddle_velocity(kin: ArmKinematics, trajectory: JointTrajectory, t: float,
+                         v_WP_W: np.ndarray) -> JointTrajectory:
+    """The trajectory with the blade centre moving at v_WP_W at its knot nearest t.
+
+    A C2 spline's knot velocities come from the knots' positions, so at a knot its blade centre
+    moves at the velocity the chords give, not the Cartesian path's: at a swing's impact
+    0.05-0.18 m/s off (the rally's balls), mostly upward. The joint velocity there is
+    corrected by the damped least-squares solution of J dq = [0 (angular, rad/s),
+    v_WP_W - J_v qd (m/s)] (J the blade's Jacobian at the knot, `ArmChain.kinematics`; the
+    angular velocity kept) and the spline rebuilt C2 on each side of the knot through that
+    velocity (`joint_spline`'s ``through``). The knots and the ends' velocities stay.
+
+    Args:
+        kin: The arm's kinematics.
+        trajectory: The trajectory; a knot at either end is left as it is.
+        t: Time of the knot [s] (the nearest knot).
+        v_WP_W: Blade-centre velocity wanted there, shape (3,) [m/s], in the chain's frame.
+
+    Returns:
+        The corrected trajectory (the same knots), or ``trajectory`` for an end knot.
+
+    """
+    times, q_knots = trajectory.times, trajectory.q_knots
+    k = int(np.argmin(np.abs(times - t)))
+    if not 0 < k < times.shape[0] - 1:
+        return trajectory
+    qd = trajectory.qd(float(times[k]))
+    _, _, J = kin.chain.kinematics(q_knots[k])
+    error = np.concatenate([np.zeros(3), np.asarray(v_WP_W, dtype=float) - J[3:] @ qd])
+    JJt = J @ J.T + _VELOCITY_DAMPING ** 2 * np.eye(6)
+    qd_k = qd + J.T @ np.linalg.solve(JJt, error)
+    spline = joint_spline(times, q_knots, trajectory.qd(float(times[0])),
+                          trajectory.qd(float(times[-1])), through=(k, qd_k))
+    return JointTrajectory(times, q_knots, spline, trajectory.full_solves)

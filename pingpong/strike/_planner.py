@@ -11,10 +11,9 @@ prediction: the striking point p_WS, the time t_S, the incoming velocity and spi
    paddle path (`pingpong.strike.dmp_path` and the knots of ``_paths``): a re-plan keeps the
    swing's start and phase and stays continuous in position and velocity.
 4. The joint angles at the impact and at the knots (the first knot is the current reference q
-   itself), a C2 cubic joint spline, and a joint-space quintic back to the ready posture.
-   An arm too slow for its designed strokes (`pingpong.robot.stroke_time_scale` > 1) whose
-   knots need a joint beyond ``knot_speed_factor`` times its limit swings in joint space
-   instead, from now (`pingpong.strike._joint_swing`).
+   itself), a C2 cubic joint spline through the impact at v_WP_W, and a joint-space quintic
+   back to the ready posture. An arm too slow for its designed strokes whose knots need a
+   joint beyond ``knot_speed_factor`` times its limit swings in joint space, from now.
 
 Before the swing starts (``swing_time`` before t_S) the arm holds the ready posture.
 """
@@ -37,6 +36,7 @@ from pingpong.robot import (
     RobotDescription,
     face_normal_sign,
     humanoid,
+    with_paddle_velocity,
 )
 from sadmp import SADMPError, StyleAdaptiveDMP
 
@@ -54,6 +54,7 @@ from ._paths import (
     replan_correction,
 )
 from ._plan import PlanOutcome, StrikePlan
+from ._replan import landing_miss, misses_ball
 from ._requirement import (
     FastRequirement,
     StrikeError,
@@ -130,6 +131,11 @@ class StrikePlanner:
             self._choice_geometries[dy] = geometry
         return geometry
 
+    def landing_miss(self, plan: StrikePlan, pred: StrikePrediction,
+                     target: np.ndarray | None) -> float:
+        """`pingpong.strike.landing_miss` by this planner's coefficients [m]."""
+        return landing_miss(self, plan, pred, target)
+
     def _requirement(self, pred: StrikePrediction, previous: StrikePlan | None,
                      target: np.ndarray | None) -> FastRequirement:
         """The fast requirement (warm, then cold), else the slow solver's refined by it.
@@ -184,25 +190,16 @@ class StrikePlanner:
                                (t_app - t_start) / tau, t_ft / T_f, p.follow.normal_return)
         return np.concatenate([t_app, t_S + t_ft]), np.vstack([p_app, p_ft]), n_knots
 
-    def _misses(self, previous: StrikePlan | None, pred: StrikePrediction) -> bool:
-        """Whether the plan in force misses the predicted ball (none in force: it misses).
-
-        It misses when the ball, at the plan's impact time (its flight near t_S taken as
-        straight), lies farther than the blade's radius from the plan's striking point.
-        """
-        if previous is None:
-            return True
-        p_ball = pred.p_WS + pred.v_in * (previous.t_hit - pred.t_S)
-        return float(np.linalg.norm(p_ball - previous.p_WS)) > self.ball_params.paddle_radius
-
     def _joints(self, knots: tuple[np.ndarray, np.ndarray, np.ndarray], t_S: float,
-                goal: np.ndarray, n_W: np.ndarray, face: Face, previous: StrikePlan | None,
+                goal: np.ndarray, req: FastRequirement, face: Face, previous: StrikePlan | None,
                 reference: np.ndarray | None, last_resort: bool, improving: bool,
                 q_hit_near: np.ndarray | None) -> tuple[np.ndarray, JointTrajectory] | str:
         """The impact posture and the swing's joint knots, or why there are none.
 
         ``knots`` are the swing's times (K,) [s], blade centres (K, 3) [m] and normals (K, 3);
-        ``goal`` (3,) [m] and ``n_W`` are the blade centre and face normal at t_S.
+        ``goal`` (3,) [m] is the blade centre at t_S, ``req`` the face normal and the paddle
+        velocity there: the swing passes the impact knot at that velocity
+        (`pingpong.robot.with_paddle_velocity`).
         ``reference`` is the arm reference (21,) a started swing continues from (None: from
         the ready posture, at rest). A swing whose knots jump between IK branches is tried
         again on another impact posture and, with ``last_resort``, with the approach's knots
@@ -217,13 +214,17 @@ class StrikePlanner:
         q_first = self.q_ready if reference is None else reference[:7]
         qd_first = np.zeros(7) if reference is None else reference[7:14]
         try:
-            q_hit = solve_hit(self.kin, self.q_ready, goal, n_W, face,
+            q_hit = solve_hit(self.kin, self.q_ready, goal, req.paddle_normal_W, face,
                               q_hit_near, p.ik, improving)
         except UnreachablePoseError as err:
             return f"unreachable: {err}"
-        return strike_swing(self.kin, knots, face, q_first, qd_first, q_hit, t_S, p.ik,
-                            at_knot_tolerances=last_resort, improving=improving,
-                            retries=None if previous is None else previous.swing_at(knots[0], face))
+        swing = strike_swing(self.kin, knots, face, q_first, qd_first, q_hit, t_S, p.ik,
+                             at_knot_tolerances=last_resort, improving=improving,
+                             retries=None if previous is None else previous.swing_at(knots[0],
+                                                                                     face))
+        if isinstance(swing, str):
+            return swing
+        return swing[0], with_paddle_velocity(self.kin, swing[1], t_S, req.v_WP_W)
 
     def _slow_retry(self, swing: tuple[np.ndarray, JointTrajectory] | str,
                     timing: tuple[float, float], reference: np.ndarray, goal: np.ndarray,
@@ -330,7 +331,7 @@ class StrikePlanner:
             ``dmp_failed``, ``unreachable``, ``ik_jump``, ``torque``: a slow arm's joint-space
             swing beyond its effort limits); its latency covers this call. A
             swing not yet started whose knots jump or do not reach, while the plan in force
-            misses the predicted ball (`_misses`), is tried last with its knots at their own
+            misses the predicted ball (`misses_ball`), is tried last with its knots at their own
             tolerances (`strike_swing`). While the plan in force meets the ball, an attempt
             only improves it and keeps to the cheap tries (a knot's full IK from its warm
             start alone, no retry on another IK branch): a real loop's planner must not spend
@@ -374,10 +375,10 @@ class StrikePlanner:
                                               face, reference if started else None)
         q_first = reference[:7] if started else self.q_ready
         # The last resort only from the ready posture for a plan missing the ball (or none).
-        misses = self._misses(previous, pred)
-        swing = self._joints((times, p_knots, n_knots), pred.t_S, goal, req.paddle_normal_W,
-                             face, previous, reference if started else None,
-                             not started and misses, not misses, q_hit_near)
+        misses = misses_ball(previous, pred, self.ball_params.paddle_radius)
+        swing = self._joints((times, p_knots, n_knots), pred.t_S, goal, req, face, previous,
+                             reference if started else None, not started and misses, not misses,
+                             q_hit_near)
         swing = self._slow_retry(swing, (t_now, pred.t_S), reference, goal, req, face,
                                  q_hit_near, not misses)
         if isinstance(swing, str):

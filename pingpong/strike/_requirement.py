@@ -14,23 +14,15 @@ Two solvers share these equations: `fast_requirement` (coarse flight steps, warm
 previous plan: the planner's) and `solve_strike` (fine steps, scipy least squares from a
 drag-free guess, by Levenberg-Marquardt: robust and slow, the planner's fallback).
 
-The paddle does not pass the impact with the velocity v_WP_W it is planned to have. Its joint
-reference is a C2 cubic spline through IK knots at most ``knot_dt`` apart: on the swing's DMP
-rollout, whose last knot is set onto the goal p_WP* although the moving-target rollout ends 1-2 mm
-from it, then on the follow-through's quintic from (p_WP*, v_WP_W). That kink over the last knot
-interval (10-20 ms) gives the spline a velocity at t_S off v_WP_W by about
-[-0.06, 0.02, 0.10] m/s; the controller's tracking and the ball system's sampling of the paddle
-at the start of its 1 ms step add about [0, 0.025, 0.025] m/s. The paddle's rotation (the
-omega x r of the contact point, < 0.01 m/s), the normal's mean error, the contact point and time
-and the coarse flight of the shooting each move the landing by 1 cm or less. Measured over 30
-rally balls (humanoid, default planner; under the measured ball physics) the paddle velocity
-at contact was v_WP_W + [-0.072, 0.026, 0.085] m/s (median, MAD 0.02-0.03 m/s; under the
-former physics [-0.066, 0.047, 0.122], which returned the balls a median 0.10 m long, 0.05 m of
-it the spline, 0.04 m the tracking). `fast_requirement` therefore
-commands v_WP_W minus ``StrikingParams.paddle_velocity_bias``, so that the velocity at contact is
-the one the rebound needs (``FastRequirement.v_WP_W_contact``); `solve_strike` solves the
-physics alone. ``python tests/benchmarks/bench_aim.py --measure N`` re-measures the bias (a
-change of the swing's knots, follow-through, DMP or controller changes it).
+The paddle passes the impact with the velocity v_WP_W the requirement commands: the swing's C2
+joint spline is made to pass its impact knot at it (`pingpong.robot.with_paddle_velocity`;
+through its knots' chords alone the velocity there was 0.05-0.18 m/s off, mostly upward, and
+the returns landed long). What the closed loop adds (the controller's tracking, the trunk's lean
+joints giving way under the swing, the ball system's sampling of the paddle at the start of its
+1 ms step) is ``StrikingParams.paddle_velocity_bias``, zero by default: `fast_requirement`
+commands v_WP_W minus it, so that the velocity at contact is the one the rebound needs
+(``FastRequirement.v_WP_W_contact``); `solve_strike` solves the physics alone.
+``python tests/benchmarks/bench_aim.py --measure N`` measures it on N rally balls.
 """
 
 from __future__ import annotations
@@ -67,7 +59,7 @@ from ._params import ReturnShootingParams
 from ._requirement_types import FastRequirement, StrikeError, StrikeRequirement, StrikingParams
 
 __all__ = ["FastRequirement", "StrikeError", "StrikeRequirement", "StrikingParams",
-           "fast_requirement", "solve_strike"]
+           "fast_requirement", "return_landing", "solve_strike"]
 
 
 #: The slow solver's shooting: Levenberg-Marquardt (a flight that misses the net plane or the
@@ -227,6 +219,38 @@ def fast_requirement(
                           f"{params.min_net_margin} m")
     v_command = v_P - np.asarray(params.paddle_velocity_bias, dtype=float)
     return FastRequirement(v, n, v_command, p_land, margin, v_P, w_new)
+
+
+def return_landing(p_WS: np.ndarray, v_in: np.ndarray, w_in: np.ndarray, n_W: np.ndarray,
+                   v_WP_W: np.ndarray, ball_params: BallParams, params: StrikingParams,
+                   shooting: ReturnShootingParams | None = None) -> np.ndarray:
+    """Where a paddle commanded as `fast_requirement` commands sends a ball: its first landing.
+
+    The paddle at contact moves at v_WP_W plus ``params.paddle_velocity_bias`` with the face
+    normal n_W (`pingpong.ball.paddle_rebound`); the return flies as `fast_requirement`'s
+    (steps of ``shooting.step``, at most ``params.horizon``).
+
+    Args:
+        p_WS: Striking point (ball centre), shape (3,) [m], W.
+        v_in: Incoming ball velocity, shape (3,) [m/s].
+        w_in: Incoming spin, shape (3,) [rad/s].
+        n_W: Unit face normal toward the outgoing ball, shape (3,).
+        v_WP_W: Commanded paddle velocity at impact, shape (3,) [m/s].
+        ball_params: Ball coefficients.
+        params: Striking parameters (the bias, the horizon).
+        shooting: The shooting's step (defaults if None).
+
+    Returns:
+        The ball centre at the landing, shape (3,) [m], W (NaN where it does not land within
+        the horizon).
+
+    """
+    shooting = shooting or ReturnShootingParams()
+    v_contact = np.asarray(v_WP_W, dtype=float) + np.asarray(params.paddle_velocity_bias, float)
+    v_out, w_out = paddle_rebound(v_in, w_in, n_W, v_contact, ball_params)
+    events = _return_flights(np.asarray(p_WS, dtype=float), w_out, v_out[None], ball_params,
+                             shooting.step, params.horizon, 0)
+    return events.p_land[0]
 
 
 def _slow_shoot(p_WS: np.ndarray, w_out: np.ndarray, target: np.ndarray,

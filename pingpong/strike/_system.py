@@ -4,8 +4,9 @@ At every camera capture time t_k = phase + k / rate_hz the system samples the tr
 with the camera's noise, outliers and dropouts (`pingpong.perception.sample_camera`; the sample
 reaches the estimator after the camera latency), feeds the `BallEstimator`, and — every
 ``replan_period``, while the planned impact is more than ``lock_time`` away — predicts the
-striking point and re-plans when it moved by more than ``replan_tolerance`` (and its new
-impact is not inside the lock window either: then the swing in force stays).
+striking point and re-plans when it moved by more than ``replan_tolerance``, or when the plan
+in force would return the predicted ball farther than ``replan_landing`` from the target (and
+the new impact is not inside the lock window either: then the swing in force stays).
 
 Everything that changes lives in the Context (Drake: "a System may not maintain state in any
 place other than a State object"), so one diagram serves every ball:
@@ -53,11 +54,11 @@ from sadmp import SADMPError
 
 from ._footwork import base_state
 from ._latency import LatencyParams
-from ._params import PlannerParams
 from ._plan import StrikePlan
 from ._planner import StrikePlanner
 from ._record import PlannerRecord
 from ._reference import PlanReference
+from ._replan import keeps
 from ._strike_point import predict_on_estimate
 from ._system_state import (
     CameraState,
@@ -301,7 +302,7 @@ class StrikeSystem(LeafSystem):
         if pred is None:
             return
         record = record.predicted(t, pred, float(est.t), est.x)
-        if plan is not None and _keeps(plan, pred, t_plan, p):
+        if plan is not None and keeps(plan, pred, t_plan, self.planner, planning.target):
             self._set_record(state, record)
             return
         choice = planning.choice
@@ -368,14 +369,3 @@ class StrikeSystem(LeafSystem):
     def _fail(self, state: State, record: PlannerRecord, reason: str | None) -> None:
         _LOG.debug("no plan: %s", reason)
         self._set_record(state, record.failed(reason))
-
-
-def _keeps(plan: StrikePlan, pred: StrikePrediction, t_plan: float, p: PlannerParams) -> bool:
-    """Whether the swing in force stays for a new prediction.
-
-    It stays when the prediction is within the re-plan tolerance of it, or puts the impact
-    inside the lock window (less than ``lock_time`` after t_plan).
-    """
-    return bool(pred.t_S - t_plan < p.lock_time or (
-        np.linalg.norm(pred.p_WS - plan.p_WS) < p.replan_tolerance
-        and abs(pred.t_S - plan.t_hit) < p.replan_tolerance))
