@@ -22,7 +22,7 @@ from pingpong.ball import (
 )
 from pingpong.evaluation import StrikeSimulation, ball_seed
 from pingpong.scenario import Scenario, load_scenario
-from pingpong.strike import StrikeError, StrikingParams, fast_requirement, return_landing
+from pingpong.strike import StrikeError, StrikingParams, fast_requirement
 
 #: Ball states [p_WB m, v_WB_W m/s, w_WB rad/s] 5 ms before the striking point, like the
 #: rally's there.
@@ -109,26 +109,6 @@ def test_command_is_the_contact_velocity_minus_the_bias() -> None:
     np.testing.assert_allclose(plain.v_WP_W, plain.v_WP_W_contact, atol=1e-12)
     for name in ("v_out", "paddle_normal_W", "v_WP_W_contact", "landing_W", "w_out"):
         np.testing.assert_allclose(getattr(biased, name), getattr(plain, name), atol=1e-12)
-
-
-@pytest.mark.parametrize("bias", [[0.0, 0.0, 0.0], [-0.07, 0.03, 0.09]])
-@pytest.mark.parametrize("target", _TARGETS)
-def test_the_commanded_paddle_returns_the_ball_where_the_requirement_said(
-        target: tuple[float, float], bias: list[float]) -> None:
-    """`return_landing` of the requirement's normal and commanded velocity (the bias added
-    back) is the requirement's landing to 2 mm (that flies the spin shot last, which the
-    rebound's differs from by its last update), within the shooting's tolerance of the target;
-    a paddle 0.1 m/s faster along its normal lands it more than 2 cm away."""
-    params, striking = BallParams(), StrikingParams(paddle_velocity_bias=bias)
-    x_S = simulate(_APPROACHES[0], _T_APPROACH, 1e-3, params)[1][-1]
-    req = fast_requirement(x_S[:3], x_S[3:6], x_S[6:], np.array(target), params, striking)
-    p_land = return_landing(x_S[:3], x_S[3:6], x_S[6:], req.paddle_normal_W, req.v_WP_W,
-                            params, striking)
-    np.testing.assert_allclose(p_land[:2], req.landing_W[:2], atol=2e-3)
-    assert np.hypot(*(p_land[:2] - target)) <= striking.landing_tolerance + 2e-3
-    faster = return_landing(x_S[:3], x_S[3:6], x_S[6:], req.paddle_normal_W,
-                            req.v_WP_W + 0.1 * req.paddle_normal_W, params, striking)
-    assert np.hypot(*(faster[:2] - p_land[:2])) > 0.02
 
 
 def test_bias_must_be_three_numbers() -> None:

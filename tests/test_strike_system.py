@@ -58,11 +58,6 @@ class _StubPlanner:
         self.defer = False  # solve a cold posture first (as `StrikePlanner` with defer_cold)
         self.postures: list[tuple[float, tuple, bool]] = []  # (t_now, postures, defer_cold)
         self.fail_with_posture = 0  # attempts with a posture that fail (no plan) first
-        self.miss = 0.0  # m, where the plan in force returns every predicted ball from the target
-
-    def landing_miss(self, plan: StrikePlan, pred: StrikePrediction,
-                     target: np.ndarray | None) -> float:
-        return self.miss
 
     def plan_from_prediction(self, t_now: float, pred: StrikePrediction, reference: np.ndarray,
                              previous: StrikePlan | None = None, base: np.ndarray | None = None,
@@ -209,25 +204,6 @@ def test_replans_only_when_the_striking_point_moves_and_not_too_often() -> None:
         for (_, pred, _), (_, _, previous) in zip(calls[:-1], calls[1:], strict=True):
             assert previous.t_hit == pred.t_S
     assert n_skipped > 0  # the tolerance did hold plans back
-
-
-def test_replans_when_the_plan_in_force_would_return_the_ball_off_the_target() -> None:
-    """A plan whose return of the newly predicted ball misses the target by more than
-    replan_landing is replaced at every prediction, though the striking point did not move; one
-    within it is kept as long as the point stays."""
-    params = PlannerParams(replan_tolerance=1.0, replan_period=0.03, lock_time=0.0,
-                           replan_landing=0.02)
-    x0 = _incoming(1)[0]
-    counts = {}
-    for miss in (0.01, 0.03):
-        strike = _build(params)
-        strike.planner.miss = miss
-        context = strike.CreateDefaultContext()
-        _advance(strike, context, _start(strike, context, x0, 0))
-        record = strike.record(context)
-        counts[miss] = (record.n_plans, len(record.predictions))
-    assert counts[0.01][0] == 1 < counts[0.01][1]
-    assert counts[0.03][0] == counts[0.03][1] > 1
 
 
 @pytest.mark.parametrize("lock_time", [0.05, 0.15])

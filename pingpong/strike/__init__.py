@@ -43,14 +43,13 @@ from ._record import (
     PlannerRecord,
 )
 from ._reference import PlanReference
-from ._replan import keeps, landing_miss, misses_ball
+from ._replan import keeps, misses_ball
 from ._requirement import (
     FastRequirement,
     StrikeError,
     StrikeRequirement,
     StrikingParams,
     fast_requirement,
-    return_landing,
     solve_strike,
 )
 from ._stance import stance_motion
@@ -108,9 +107,7 @@ __all__ = [
     "dmp_path",
     "fast_requirement",
     "keeps",
-    "landing_miss",
     "misses_ball",
-    "return_landing",
     "solve_strike",
     "strike_method",
 ]

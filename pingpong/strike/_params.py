@@ -94,9 +94,6 @@ class PlannerParams(Checked):
     swing_time: float = param(0.45, gt=0.0, le=2.0, unit="s")
     # m, re-plan only if p_WS moved more (or t_S by this / 1 m/s)
     replan_tolerance: float = param(0.005, ge=0.0, le=1.0, unit="m")
-    # m, and re-plan when the plan in force would return the predicted ball farther than this
-    # from the target (the incoming spin and velocity change as the camera sees more)
-    replan_landing: float = param(0.02, gt=0.0, le=10.0, unit="m")
     ik: KnotIkParams = field(default_factory=KnotIkParams)  # knot IK tolerances and limits
     shooting: ReturnShootingParams = field(default_factory=ReturnShootingParams)
     follow: FollowThroughParams = field(default_factory=FollowThroughParams)

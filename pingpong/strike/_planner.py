@@ -54,7 +54,7 @@ from ._paths import (
     replan_correction,
 )
 from ._plan import PlanOutcome, StrikePlan
-from ._replan import landing_miss, misses_ball
+from ._replan import misses_ball
 from ._requirement import (
     FastRequirement,
     StrikeError,
@@ -130,11 +130,6 @@ class StrikePlanner:
             geometry = ChoiceGeometry.of(self.robot, self.method.faces(), dy)
             self._choice_geometries[dy] = geometry
         return geometry
-
-    def landing_miss(self, plan: StrikePlan, pred: StrikePrediction,
-                     target: np.ndarray | None) -> float:
-        """`pingpong.strike.landing_miss` by this planner's coefficients [m]."""
-        return landing_miss(self, plan, pred, target)
 
     def _requirement(self, pred: StrikePrediction, previous: StrikePlan | None,
                      target: np.ndarray | None) -> FastRequirement:

@@ -59,7 +59,7 @@ from ._params import ReturnShootingParams
 from ._requirement_types import FastRequirement, StrikeError, StrikeRequirement, StrikingParams
 
 __all__ = ["FastRequirement", "StrikeError", "StrikeRequirement", "StrikingParams",
-           "fast_requirement", "return_landing", "solve_strike"]
+           "fast_requirement", "solve_strike"]
 
 
 #: The slow solver's shooting: Levenberg-Marquardt (a flight that misses the net plane or the
@@ -219,38 +219,6 @@ def fast_requirement(
                           f"{params.min_net_margin} m")
     v_command = v_P - np.asarray(params.paddle_velocity_bias, dtype=float)
     return FastRequirement(v, n, v_command, p_land, margin, v_P, w_new)
-
-
-def return_landing(p_WS: np.ndarray, v_in: np.ndarray, w_in: np.ndarray, n_W: np.ndarray,
-                   v_WP_W: np.ndarray, ball_params: BallParams, params: StrikingParams,
-                   shooting: ReturnShootingParams | None = None) -> np.ndarray:
-    """Where a paddle commanded as `fast_requirement` commands sends a ball: its first landing.
-
-    The paddle at contact moves at v_WP_W plus ``params.paddle_velocity_bias`` with the face
-    normal n_W (`pingpong.ball.paddle_rebound`); the return flies as `fast_requirement`'s
-    (steps of ``shooting.step``, at most ``params.horizon``).
-
-    Args:
-        p_WS: Striking point (ball centre), shape (3,) [m], W.
-        v_in: Incoming ball velocity, shape (3,) [m/s].
-        w_in: Incoming spin, shape (3,) [rad/s].
-        n_W: Unit face normal toward the outgoing ball, shape (3,).
-        v_WP_W: Commanded paddle velocity at impact, shape (3,) [m/s].
-        ball_params: Ball coefficients.
-        params: Striking parameters (the bias, the horizon).
-        shooting: The shooting's step (defaults if None).
-
-    Returns:
-        The ball centre at the landing, shape (3,) [m], W (NaN where it does not land within
-        the horizon).
-
-    """
-    shooting = shooting or ReturnShootingParams()
-    v_contact = np.asarray(v_WP_W, dtype=float) + np.asarray(params.paddle_velocity_bias, float)
-    v_out, w_out = paddle_rebound(v_in, w_in, n_W, v_contact, ball_params)
-    events = _return_flights(np.asarray(p_WS, dtype=float), w_out, v_out[None], ball_params,
-                             shooting.step, params.horizon, 0)
-    return events.p_land[0]
 
 
 def _slow_shoot(p_WS: np.ndarray, w_out: np.ndarray, target: np.ndarray,

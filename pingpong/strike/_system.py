@@ -4,9 +4,8 @@ At every camera capture time t_k = phase + k / rate_hz the system samples the tr
 with the camera's noise, outliers and dropouts (`pingpong.perception.sample_camera`; the sample
 reaches the estimator after the camera latency), feeds the `BallEstimator`, and — every
 ``replan_period``, while the planned impact is more than ``lock_time`` away — predicts the
-striking point and re-plans when it moved by more than ``replan_tolerance``, or when the plan
-in force would return the predicted ball farther than ``replan_landing`` from the target (and
-the new impact is not inside the lock window either: then the swing in force stays).
+striking point and re-plans when it moved by more than ``replan_tolerance`` (and its new
+impact is not inside the lock window either: then the swing in force stays).
 
 Everything that changes lives in the Context (Drake: "a System may not maintain state in any
 place other than a State object"), so one diagram serves every ball:
@@ -302,7 +301,7 @@ class StrikeSystem(LeafSystem):
         if pred is None:
             return
         record = record.predicted(t, pred, float(est.t), est.x)
-        if plan is not None and keeps(plan, pred, t_plan, self.planner, planning.target):
+        if plan is not None and keeps(plan, pred, t_plan, p):
             self._set_record(state, record)
             return
         choice = planning.choice
