@@ -36,7 +36,7 @@ class StrikingParams(Checked):
     step: float = param(0.01, gt=0.0, le=0.1, at_most="horizon", unit="s")
     # m, accepted landing error of the shooting solution
     landing_tolerance: float = param(0.005, gt=0.0, le=0.1, unit="m")
-    # m/s, W: paddle velocity at contact minus the commanded v_WP_W, measured (module docstring).
+    # m/s, W: paddle velocity at contact minus the commanded v_WP_W (bench_aim.py --measure N).
     paddle_velocity_bias: list[float] = param([0.0, 0.0, 0.0], length=3, unit="m/s")
     # The face normal and paddle velocity chosen for v_out: mirror | along_normal (`_contact`).
     face_rule: str = param("along_normal", choices=FACE_RULES)
