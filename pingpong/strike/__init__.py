@@ -43,6 +43,7 @@ from ._record import (
     PlannerRecord,
 )
 from ._reference import PlanReference
+from ._replan import keeps, misses_ball
 from ._requirement import (
     FastRequirement,
     StrikeError,
@@ -105,6 +106,8 @@ __all__ = [
     "StrikingParams",
     "dmp_path",
     "fast_requirement",
+    "keeps",
+    "misses_ball",
     "solve_strike",
     "strike_method",
 ]
