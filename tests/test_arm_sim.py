@@ -112,7 +112,7 @@ def _damped_chain_urdf() -> str:
 def test_a_heavily_damped_joint_tracks_its_reference(tmp_path) -> None:
     """Joints whose damping over the 1 ms step outweighs their inertia (b dt = 0.02 kg m^2,
     ten times the last link's) track a 0.3 s move of 0.25 rad (1.6 rad/s at its peak) within
-    5 mrad (31 mrad without it): the controller's model carries the discrete plant's implicit
+    5 mrad (12 mrad without it): the controller's model carries the discrete plant's implicit
     damping as reflected inertia."""
     model = tmp_path / "damped.urdf"
     model.write_text(_damped_chain_urdf())
