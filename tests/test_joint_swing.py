@@ -107,7 +107,8 @@ def test_slow_posture_keeps_the_pose_and_is_no_slower(arm_kinematics) -> None:
 
 def test_joint_space_swing_arrives_at_the_impact_with_its_velocity(arm_kinematics) -> None:
     """From the ready posture at rest, the swing's spline is at q_hit at t_hit with the blade
-    moving at the required velocity (5 %), ends at rest, and keeps its joint torques within
+    moving at the required velocity (0.1 %: the spline passes the impact knot at the profile's
+    joint velocity), ends at rest, and keeps its joint torques within
     TORQUE_MARGIN of their limits (a 0.6 s swing of a fast arm)."""
     q_ready, q_hit, _, _ = _impact(arm_kinematics)
     v = np.array([-0.3, 1.2, 0.4])
@@ -118,7 +119,7 @@ def test_joint_space_swing_arrives_at_the_impact_with_its_velocity(arm_kinematic
     np.testing.assert_allclose(swing.spline.value(0.7).ravel(), q_hit, atol=1e-9)
     np.testing.assert_allclose(swing.spline.value(0.1).ravel(), q_ready, atol=1e-9)
     V = arm_kinematics.paddle_jacobian(q_hit) @ swing.spline.EvalDerivative(0.7, 1).ravel()
-    assert np.linalg.norm(V[3:] - v) < 0.05 * np.linalg.norm(v)
+    assert np.linalg.norm(V[3:] - v) < 1e-3 * np.linalg.norm(v)
     np.testing.assert_allclose(swing.spline.EvalDerivative(swing.times[-1], 1).ravel(),
                                np.zeros(7), atol=1e-9)
     assert planned_torque_ratio(arm_kinematics, swing) <= TORQUE_MARGIN

@@ -276,7 +276,9 @@ def joint_space_swing(kin: ArmKinematics, t_now: float, start: np.ndarray,
     if outside.size:
         return (f"unreachable: joint-space swing: knot {int(outside[0])} leaves the joint "
                 "limits")
-    swing = JointTrajectory(times, q_all, joint_spline(times, q_all, start[7:14]))
+    # (Through the impact knot at q-dot_hit: the chords alone would give another velocity.)
+    swing = JointTrajectory(times, q_all, joint_spline(times, q_all, start[7:14],
+                                                       through=(t_app.size - 1, qd_hit)))
     reason = knot_speed_violation(swing, kin.limits.velocity, ik.knot_speed_factor)
     if reason is not None:
         return f"{reason} (joint-space swing)"
