@@ -42,11 +42,13 @@ def sadmp_to_dict(self: StyleAdaptiveDMP) -> dict:
         "local_ridges": list(self.local_ridges),
         "local_frame": self.local_frame,
         "local_average": self.local_average,
+        "local_space": self.local_space,
         **({} if self.local_ is None else {
             "demo_weights": self.demo_weights_.tolist(),
             "demo_goals": self.local_.goals.tolist(),
             "demo_starts": self.demo_starts_.tolist(),
             "demo_goal_velocities": self.demo_goal_velocities_.tolist(),
+            "demo_trajectories": self.demo_trajectories_.tolist(),
             "goal_scale": self.goal_scale_.tolist(),
             **_blend_to_dict(self.local_)}),
     }
@@ -93,7 +95,8 @@ def sadmp_from_dict(cls: type[StyleAdaptiveDMP], data: dict) -> StyleAdaptiveDMP
                 default_method=data.get("default_method", "sadmp"),
                 local_ridges=data.get("local_ridges", RIDGES),
                 local_frame=data.get("local_frame", "dmp"),
-                local_average=data.get("local_average", False))
+                local_average=data.get("local_average", False),
+                local_space=data.get("local_space", "weights"))
     model.n_styles_ = int(data["n_styles"])
     model.system_ = system
     model.pdm_ = PointDistributionModel.from_dict(data["pdm"])
@@ -109,5 +112,7 @@ def sadmp_from_dict(cls: type[StyleAdaptiveDMP], data: dict) -> StyleAdaptiveDMP
         model.goal_scale_ = np.array(data["goal_scale"], dtype=float)
         goals = np.array(data["demo_goals"], dtype=float)
         model.demo_starts_ = np.array(data.get("demo_starts", goals), dtype=float)
+        if "demo_trajectories" in data:
+            model.demo_trajectories_ = np.array(data["demo_trajectories"], dtype=float)
         model.local_ = _blend_from_dict(data, goals, model.goal_scale_)
     return model

@@ -294,6 +294,9 @@ def check_sadmp(value: object) -> None:
     check_pdm(_get(data, "pdm", ""), "pdm", n_dims=d, n_styles=m, n_points=p)
     if "local_members" in data:
         _check_members(data["local_members"])
+    if "demo_trajectories" in data:  # (n, n_points, D) on normalised time
+        _array(data["demo_trajectories"], "demo_trajectories",
+               [(None, "demonstrations", ""), (p, "points", "n_points"), _dofs(d)])
 
 
 def _check_members(members: object) -> None:

@@ -8,6 +8,7 @@ from typing import Unpack
 
 import numpy as np
 
+from . import stretch
 from ._checks import as_demo, as_vector, candidates, finite_vector, goal_velocity_like, positive
 from ._learner import Learner, LearnerOptions
 from ._sadmp_dict import sadmp_from_dict, sadmp_to_dict
@@ -42,7 +43,7 @@ METHODS = ("sadmp", "nearest", "scaled", "local")
 #: The options of :meth:`StyleAdaptiveDMP.generalizing`: the ones that generalized best to
 #: held-out demonstrations in ``tests/benchmarks/bench_generalize.py`` (docs/generalization.md).
 GENERALIZING = {"default_method": "local", "onset_fraction": 0.0, "smoothing": "auto",
-                "local_frame": "line", "local_average": True}
+                "local_frame": "line", "local_average": True, "local_space": "trajectory"}
 
 
 class StyleAdaptiveDMP(Learner):
@@ -79,6 +80,8 @@ class StyleAdaptiveDMP(Learner):
             goal, one of :data:`sadmp.generalize.FRAMES`: ``"dmp"`` (default) or ``"line"``.
         local_average: ``"local"`` averages the (h, ρ) candidates by their leave-one-out
             errors (:class:`sadmp.generalize.LocalMixture`), not the best alone (default False).
+        local_space: Where ``"local"`` blends (:data:`sadmp.stretch.SPACES`): DMP weights
+            (``"weights"``, default) or stretched demonstrations (``"trajectory"``).
 
     Attributes (after :meth:`fit`):
         pdm_: The fitted :class:`~sadmp.pdm.PointDistributionModel`.
@@ -90,6 +93,7 @@ class StyleAdaptiveDMP(Learner):
         n_styles_: M as fitted (the chosen one for ``n_styles="auto"``).
         demo_weights_: w_j of every demonstration on the same kernels, (n, D, N).
         demo_goal_velocities_: final velocities of the demonstrations, (n, D).
+        demo_trajectories_: the demonstrations on normalised time, (n, n_points, D).
         local_: The ``"local"`` blend (goals g_j of the demonstrations and its bandwidth).
         goal_scale_: Per-DoF spread of the demonstrations' goals, (D,) (``"scaled"``).
     """
@@ -112,6 +116,7 @@ class StyleAdaptiveDMP(Learner):
         local_bandwidths: Sequence[float] = BANDWIDTHS,
         local_frame: str = "dmp",
         local_average: bool = False,
+        local_space: str = "weights",
         **options: Unpack[LearnerOptions],
     ) -> None:
         if n_styles != "auto" and (isinstance(n_styles, str) or int(n_styles) != n_styles
@@ -121,10 +126,11 @@ class StyleAdaptiveDMP(Learner):
         if default_method not in METHODS:
             raise InvalidParameterError(
                 f"default_method must be one of {METHODS}, got {default_method!r}")
-        if local_frame not in FRAMES:
-            raise InvalidParameterError(
-                f"local_frame must be one of {FRAMES}, got {local_frame!r}")
-        self.local_frame = local_frame
+        for name, value, known in (("local_frame", local_frame, FRAMES),
+                                   ("local_space", local_space, stretch.SPACES)):
+            if value not in known:
+                raise InvalidParameterError(f"{name} must be one of {known}, got {value!r}")
+        self.local_frame, self.local_space = local_frame, local_space
         self.local_average = bool(local_average)
         super().__init__(n_kernels, K, D, alpha, **options)
         self.n_styles = n_styles if n_styles == "auto" else int(n_styles)
@@ -144,12 +150,8 @@ class StyleAdaptiveDMP(Learner):
     def generalizing(cls, **overrides: object) -> StyleAdaptiveDMP:
         """An unfitted model with the options that generalize best (:data:`GENERALIZING`).
 
-        ``default_method="local"`` (every demonstration's weights blended by the goal,
-        :class:`sadmp.generalize.LocalBlend`), ``onset_fraction=0`` (no cropping),
-        ``smoothing="auto"`` (eq. 6's derivatives from a smoothing spline),
-        ``local_frame="line"`` (straight-line moves to a new start and goal,
-        :func:`sadmp.generalize.line_weights`) and ``local_average=True``
-        (:class:`sadmp.generalize.LocalMixture`).
+        Every demonstration blended by the goal (``default_method="local"``, averaged over
+        its leave-one-out candidates), stretched on normalised time (:mod:`sadmp.stretch`);
         :meth:`rollout` uses them unless told otherwise; ``method="sadmp"`` is still eq. 13.
 
         Args:
@@ -180,6 +182,7 @@ class StyleAdaptiveDMP(Learner):
         cropped = [crop_to_onset(*as_demo(t, x), self.onset_fraction) for t, x in demos]
         self.demo_weights_, goals, tau, self.demo_goal_velocities_ = self._learn(cropped)
         self.demo_starts_ = np.stack([x[0] for _, x in cropped])
+        self.demo_trajectories_ = stretch.on_normalised_time(cropped, self.n_points)
         self.goal_scale_ = goal_scale(goals)
         self.local_ = None
         self._local_data = (goals, cropped, tau)  # the "local" blend is chosen when first used
@@ -197,8 +200,9 @@ class StyleAdaptiveDMP(Learner):
             goals, cropped, tau = data
             blend = partial(blended_weights, weights=self.demo_weights_, goals=goals,
                             starts=self.demo_starts_, line=self._line())
-            error = loo_rollout_error(self.system_, cropped, tau, blend,
-                                      self.demo_goal_velocities_)
+            error = (stretch.loo_stretched_error(self.demo_trajectories_)
+                     if self.local_space == "trajectory" else loo_rollout_error(
+                         self.system_, cropped, tau, blend, self.demo_goal_velocities_))
             self.local_ = LocalBlend.fit(goals, error, self.local_ridges,
                                          self.local_bandwidths, self.local_average)
         return self.local_
@@ -325,18 +329,9 @@ class StyleAdaptiveDMP(Learner):
         return np.einsum("...dm,md->...d", coeff, values)
 
     # -- generation -------------------------------------------------------------------------
-    def rollout(
-        self,
-        goal: object,
-        x0: object | None = None,
-        duration: float | None = None,
-        dt: float = 0.002,
-        *,
-        method: str | None = None,
-        v0: object | None = None,
-        goal_velocity: object | None = None,
-        extra_time: float = 0.0,
-    ) -> Rollout:
+    def rollout(self, goal: object, x0: object | None = None, duration: float | None = None,
+                dt: float = 0.002, *, method: str | None = None, v0: object | None = None,
+                goal_velocity: object | None = None, extra_time: float = 0.0) -> Rollout:
         """A trajectory to ``goal`` (D,) in the blended style (or a batch for goals (B, D)).
 
         Args:
@@ -368,6 +363,12 @@ class StyleAdaptiveDMP(Learner):
         tau = (float(self.principal_durations_.mean()) if duration is None
                else positive(duration, "duration"))
         method = self.default_method if method is None else method
+        if method == "local" and self.local_space == "trajectory":
+            if v0 is not None or goal_velocity is not None:
+                raise InvalidParameterError("v0 and goal_velocity need local_space='weights'")
+            x = stretch.stretched_blend(self.local_coefficients(g), x0, g,
+                                        self.demo_trajectories_)
+            return stretch.stretched_rollout(x, tau, dt, extra_time)
         w = self.weights_for(g, method, x0)
         if system.final_velocity:
             gd = (self._coefficient_blend(g, self.principal_goal_velocities_, method)
@@ -393,8 +394,7 @@ class StyleAdaptiveDMP(Learner):
         """Inverse of :meth:`to_dict`.
 
         Raises:
-            ModelFileError: if ``data`` is inconsistent — a missing field, a wrong type, a
-                NaN or inf, or an array whose shape disagrees with ``n_styles``, the DoF and
-                kernel counts of ``system`` or ``n_points`` — naming the field.
+            ModelFileError: if ``data`` is inconsistent (:func:`sadmp._sadmp_dict.
+                sadmp_from_dict`), naming the field.
         """
         return sadmp_from_dict(cls, data)
