@@ -24,7 +24,9 @@ Methods (the same splits for all):
 * ``generalizing``: ``StyleAdaptiveDMP.generalizing()``, the best documented options;
 * with ``--candidates``: one row per candidate explanation of SADMP's losses (see
   docs/generalization.md), each changing one option of the paper's method, and
-  ``generalizing_unsmoothed`` (``generalizing(smoothing=None)``: finite differences) and
+  ``generalizing_weights`` (``generalizing(local_space="weights")``: the DMP weights blended,
+  not the stretched demonstrations), ``generalizing_unsmoothed``
+  (``generalizing(smoothing=None)``: finite differences) and
   ``generalizing_dmp_frame`` (``generalizing(local_frame="dmp")``: the blend moved to the new
   start and goal by the DMP's own response, not along straight lines),
   ``generalizing_select`` (``generalizing(local_average=False)``: the one (h, ρ) of the least
@@ -255,6 +257,7 @@ def candidate_methods(ds: DemoSet) -> dict[str, Callable[[list[Demo]], Predictor
         "c3_no_crop": sadmp_method(ds, "sadmp", onset_fraction=0.0),
         "c3_no_crop_nearest": sadmp_method(ds, "nearest", onset_fraction=0.0),
         "c4_local_all_demos": sadmp_method(ds, "local"),
+        "generalizing_weights": generalizing_method(ds, local_space="weights"),
         "generalizing_unsmoothed": generalizing_method(ds, smoothing=None),
         "generalizing_dmp_frame": generalizing_method(ds, local_frame="dmp"),
         "generalizing_select": generalizing_method(ds, local_average=False),
