@@ -22,7 +22,7 @@ g_k, M     principal goals and number of styles; goal-to-style blend (eq. 9–13
            :mod:`.style`
 PDM        Point Distribution Model: crop, resample, PCA, k-means (§4.1) — :mod:`.pdm`
 (beyond)   options that generalize better (scaled metric, style count, local blend) —
-           :mod:`.generalize`; :meth:`StyleAdaptiveDMP.generalizing`
+           :mod:`.generalize`, :mod:`.stretch`; :meth:`StyleAdaptiveDMP.generalizing`
 =========  ===============================================================================
 
 Beyond the paper: a moving-target / final-velocity form (Kober et al. 2010, ICRA,
