@@ -24,6 +24,8 @@ Methods (the same splits for all):
 * ``generalizing``: ``StyleAdaptiveDMP.generalizing()``, the best documented options;
 * with ``--candidates``: one row per candidate explanation of SADMP's losses (see
   docs/generalization.md), each changing one option of the paper's method, and
+  ``c5_sadmp_stretched`` and ``c5_nearest_stretched`` (eq. 13 and the nearest principal goal
+  blending the principal trajectories themselves, stretched and offset linearly: no DMP),
   ``generalizing_weights`` (``generalizing(local_space="weights")``: the DMP weights blended,
   not the stretched demonstrations), ``generalizing_unsmoothed``
   (``generalizing(smoothing=None)``: finite differences) and
@@ -186,6 +188,26 @@ def stretched_method(ds: DemoSet) -> Callable[[list[Demo]], Predictor]:
     return fit
 
 
+def principal_stretched_method(ds: DemoSet, rule: str) -> Callable[[list[Demo]], Predictor]:
+    """Eq. 13 (``rule="sadmp"``) or the nearest principal goal (``"nearest"``) blending the
+    M principal trajectories themselves on normalised time, offset linearly to x0 and g (no
+    DMP): the paper's blend without the DMP's response to a new start, goal and duration."""
+    def fit(train: list[Demo]) -> Predictor:
+        model = sadmp.StyleAdaptiveDMP(n_kernels=ds.n_kernels,
+                                       final_velocity=ds.final_velocity).fit(train)
+        Y = np.stack([on_s(t, x) for t, x in model.pdm_.principal_trajectories_])  # (M, S, D)
+
+        def predict(x0: np.ndarray, g: np.ndarray, tau: float) -> np.ndarray:
+            if rule == "sadmp":
+                c = model.style_coefficients(g)  # (D, M)
+            else:
+                c = np.eye(Y.shape[0])[np.full(Y.shape[2], model.nearest_style(g))]
+            y = np.einsum("dm,msd->sd", c, Y)
+            return y + np.outer(1.0 - S_EVAL, x0 - y[0]) + np.outer(S_EVAL, g - y[-1])
+        return predict
+    return fit
+
+
 def one_dmp_method(ds: DemoSet) -> Callable[[list[Demo]], Predictor]:
     """One DMP, its weights fitted on the forcing targets of all demonstrations at once."""
     def fit(train: list[Demo]) -> Predictor:
@@ -257,6 +279,8 @@ def candidate_methods(ds: DemoSet) -> dict[str, Callable[[list[Demo]], Predictor
         "c3_no_crop": sadmp_method(ds, "sadmp", onset_fraction=0.0),
         "c3_no_crop_nearest": sadmp_method(ds, "nearest", onset_fraction=0.0),
         "c4_local_all_demos": sadmp_method(ds, "local"),
+        "c5_sadmp_stretched": principal_stretched_method(ds, "sadmp"),
+        "c5_nearest_stretched": principal_stretched_method(ds, "nearest"),
         "generalizing_weights": generalizing_method(ds, local_space="weights"),
         "generalizing_unsmoothed": generalizing_method(ds, smoothing=None),
         "generalizing_dmp_frame": generalizing_method(ds, local_frame="dmp"),
