@@ -301,8 +301,8 @@ class StyleAdaptiveDMP(Learner):
                     ) -> np.ndarray:
         """Weights for ``goal`` by ``method`` (one of :data:`METHODS`; None: the default).
 
-        ``x0`` (default the common start) matters only to ``"local"`` with
-        ``local_frame="line"``.
+        ``x0`` (default the common start) matters only to ``"local"`` with ``local_frame=
+        "line"``. (``local_space="trajectory"`` rolls out no weights: these are the DMP's.)
         """
         method = self.default_method if method is None else method
         if method == "sadmp":
