@@ -27,7 +27,8 @@ Methods (the same splits for all):
   ``c5_sadmp_stretched`` and ``c5_nearest_stretched`` (eq. 13 and the nearest principal goal
   blending the principal trajectories themselves, stretched and offset linearly: no DMP),
   ``generalizing_weights`` (``generalizing(local_space="weights")``: the DMP weights blended,
-  not the stretched demonstrations), ``generalizing_unsmoothed``
+  not the stretched demonstrations), and, all blending the DMP weights
+  (``local_space="weights"``, the space they were measured in): ``generalizing_unsmoothed``
   (``generalizing(smoothing=None)``: finite differences) and
   ``generalizing_dmp_frame`` (``generalizing(local_frame="dmp")``: the blend moved to the new
   start and goal by the DMP's own response, not along straight lines),
@@ -66,6 +67,7 @@ ROOT = Path(__file__).resolve().parents[2]
 DEMO_DIR = ROOT / "scenarios" / "demonstrations"
 N_EVAL = 200  # points of normalised time the errors are taken on
 FINE_BANDWIDTHS = (0.01, 0.02, 0.03)  # the generalizing_fine_h row's extra, smaller h
+WEIGHTS = {"local_space": "weights"}  # the rows of the DMP-weight blend
 Demo = tuple[np.ndarray, np.ndarray]
 
 
@@ -282,13 +284,14 @@ def candidate_methods(ds: DemoSet) -> dict[str, Callable[[list[Demo]], Predictor
         "c5_sadmp_stretched": principal_stretched_method(ds, "sadmp"),
         "c5_nearest_stretched": principal_stretched_method(ds, "nearest"),
         "generalizing_weights": generalizing_method(ds, local_space="weights"),
-        "generalizing_unsmoothed": generalizing_method(ds, smoothing=None),
-        "generalizing_dmp_frame": generalizing_method(ds, local_frame="dmp"),
-        "generalizing_select": generalizing_method(ds, local_average=False),
+        # The DMP-weight blend's diagnostics (local_space="weights", as they were measured).
+        "generalizing_unsmoothed": generalizing_method(ds, smoothing=None, **WEIGHTS),
+        "generalizing_dmp_frame": generalizing_method(ds, local_frame="dmp", **WEIGHTS),
+        "generalizing_select": generalizing_method(ds, local_average=False, **WEIGHTS),
         "generalizing_fine_h": generalizing_method(
-            ds, local_bandwidths=FINE_BANDWIDTHS + sadmp.generalize.BANDWIDTHS),
-        **{f"h_{h:g}": generalizing_method(ds, local_bandwidths=(h,), local_average=False)
-           for h in sadmp.generalize.BANDWIDTHS},
+            ds, local_bandwidths=FINE_BANDWIDTHS + sadmp.generalize.BANDWIDTHS, **WEIGHTS),
+        **{f"h_{h:g}": generalizing_method(ds, local_bandwidths=(h,), local_average=False,
+                                           **WEIGHTS) for h in sadmp.generalize.BANDWIDTHS},
     }
 
 
