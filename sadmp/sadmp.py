@@ -42,8 +42,8 @@ METHODS = ("sadmp", "nearest", "scaled", "local")
 
 #: The options of :meth:`StyleAdaptiveDMP.generalizing`: the ones that generalized best to
 #: held-out demonstrations in ``tests/benchmarks/bench_generalize.py`` (docs/generalization.md).
-GENERALIZING = {"default_method": "local", "onset_fraction": 0.0, "smoothing": "auto",
-                "local_frame": "line", "local_average": True, "local_space": "trajectory"}
+GENERALIZING = {"default_method": "local", "onset_fraction": 0.0, "local_frame": "line",
+                "local_average": True, "local_space": "trajectory"}
 
 
 class StyleAdaptiveDMP(Learner):

@@ -30,7 +30,8 @@ def test_generalizing_is_unfitted_with_the_documented_options():
     model = sadmp.StyleAdaptiveDMP.generalizing()
     assert model.default_method == sadmp.GENERALIZING["default_method"] == "local"
     assert model.onset_fraction == sadmp.GENERALIZING["onset_fraction"] == 0.0
-    assert model.smoothing == sadmp.GENERALIZING["smoothing"] == "auto"
+    assert model.local_space == sadmp.GENERALIZING["local_space"] == "trajectory"
+    assert "smoothing" not in sadmp.GENERALIZING  # the trajectory space does not use it
     assert model.local_frame == sadmp.GENERALIZING["local_frame"] == "line"
     with pytest.raises(sadmp.NotFittedError):
         model.rollout(np.zeros(2))

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from sadmp_fixtures import two_style_demos
+from sadmp_fixtures import reaching_demo, two_style_demos
 
 import sadmp
 from sadmp.stretch import loo_stretched_error, on_normalised_time, stretched_blend
@@ -96,3 +96,17 @@ def test_saved_trajectory_model_rolls_out_the_same_and_bad_arrays_are_refused():
     data["demo_trajectories"][2] = data["demo_trajectories"][2][:-1]
     with pytest.raises(sadmp.ModelFileError, match=r"demo_trajectories\[2\]"):
         sadmp.StyleAdaptiveDMP.from_dict(data)
+
+
+def test_the_trajectory_space_does_not_use_the_dmps_derivatives():
+    """generalizing() leaves smoothing out: its default rollout is the same, to the bit, with
+    the smoothing spline's derivatives, which only the DMP methods use."""
+    t = np.linspace(0.0, 0.6, 25)
+    rng = np.random.default_rng(1)
+    demos = [(t, reaching_demo(t, np.zeros(2), rng.uniform(0.5, 1.0, 2),
+                               rng.uniform(-0.2, 0.2, 2))) for _ in range(4)]
+    g, x0 = np.array([0.8, 0.7]), np.array([0.01, 0.0])
+    x = {s: sadmp.StyleAdaptiveDMP.generalizing(n_kernels=8, n_points=20, smoothing=s).fit(
+        demos).rollout(g, x0=x0, duration=0.7).x for s in (None, "auto")}
+    np.testing.assert_array_equal(x[None], x["auto"])
+    assert "smoothing" not in sadmp.GENERALIZING

@@ -26,9 +26,10 @@ Methods (the same splits for all):
   docs/generalization.md), each changing one option of the paper's method, and
   ``c5_sadmp_stretched`` and ``c5_nearest_stretched`` (eq. 13 and the nearest principal goal
   blending the principal trajectories themselves, stretched and offset linearly: no DMP),
-  ``generalizing_weights`` (``generalizing(local_space="weights")``: the DMP weights blended,
-  not the stretched demonstrations), and, all blending the DMP weights
-  (``local_space="weights"``, the space they were measured in): ``generalizing_unsmoothed``
+  ``generalizing_weights`` (``generalizing(local_space="weights", smoothing="auto")``: the
+  DMP weights blended, not the stretched demonstrations: the previous ``generalizing()``),
+  and, all blending the DMP weights with these two options (the space they were measured
+  in): ``generalizing_unsmoothed``
   (``generalizing(smoothing=None)``: finite differences) and
   ``generalizing_dmp_frame`` (``generalizing(local_frame="dmp")``: the blend moved to the new
   start and goal by the DMP's own response, not along straight lines),
@@ -67,7 +68,7 @@ ROOT = Path(__file__).resolve().parents[2]
 DEMO_DIR = ROOT / "scenarios" / "demonstrations"
 N_EVAL = 200  # points of normalised time the errors are taken on
 FINE_BANDWIDTHS = (0.01, 0.02, 0.03)  # the generalizing_fine_h row's extra, smaller h
-WEIGHTS = {"local_space": "weights"}  # the rows of the DMP-weight blend
+WEIGHTS = {"local_space": "weights", "smoothing": "auto"}  # the DMP-weight blend's rows
 Demo = tuple[np.ndarray, np.ndarray]
 
 
@@ -283,9 +284,9 @@ def candidate_methods(ds: DemoSet) -> dict[str, Callable[[list[Demo]], Predictor
         "c4_local_all_demos": sadmp_method(ds, "local"),
         "c5_sadmp_stretched": principal_stretched_method(ds, "sadmp"),
         "c5_nearest_stretched": principal_stretched_method(ds, "nearest"),
-        "generalizing_weights": generalizing_method(ds, local_space="weights"),
+        "generalizing_weights": generalizing_method(ds, **WEIGHTS),
         # The DMP-weight blend's diagnostics (local_space="weights", as they were measured).
-        "generalizing_unsmoothed": generalizing_method(ds, smoothing=None, **WEIGHTS),
+        "generalizing_unsmoothed": generalizing_method(ds, **{**WEIGHTS, "smoothing": None}),
         "generalizing_dmp_frame": generalizing_method(ds, local_frame="dmp", **WEIGHTS),
         "generalizing_select": generalizing_method(ds, local_average=False, **WEIGHTS),
         "generalizing_fine_h": generalizing_method(
