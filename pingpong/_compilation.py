@@ -4,14 +4,21 @@ The first import of `pingpong.ball`, `pingpong.robot`, `pingpong.strike` and
 `pingpong.evaluation` after a fresh clone (or after their cache was deleted) compiles their
 kernels, most of a first run's time; later imports load them from numba's cache. Each
 subpackage calls `note_compilation` before importing its modules, so that the wait is named.
+
+`inner` is the decorator of a kernel called only from kernels: one given signature, no Python
+entry point. numba compiles a callee once per distinct argument types (a constant argument,
+``f(x, 0)``, is typed as its value; a read-only array is another type), and each compile
+optimises and generates machine code again for everything the callee calls; one signature
+each keeps one copy.
 """
 
 from __future__ import annotations
 
 import logging
+from collections.abc import Callable
 from pathlib import Path
 
-__all__ = ["note_compilation"]
+__all__ = ["inner", "note_compilation"]
 
 _LOG = logging.getLogger(__name__)
 
@@ -54,3 +61,18 @@ def note_compilation(package_file: str, what: str) -> bool:
     _LOG.info("compiling the numba kernels of pingpong.%s (%s): once, then cached in %s",
               package.name, what, directory)
     return True
+
+
+def inner(signature: str) -> Callable:
+    """``numba.njit`` of a kernel called only from kernels: this one signature, no Python entry.
+
+    Args:
+        signature: numba's signature, e.g. ``"float64(float64[::1], int64)"``.
+
+    Returns:
+        The decorator (cached, ``nogil``, without the CPython and C wrappers).
+    """
+    import numba
+
+    return numba.njit(signature, cache=True, nogil=True, no_cpython_wrapper=True,
+                      no_cfunc_wrapper=True)

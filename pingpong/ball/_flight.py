@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._kernels import rk4_kernel, rk4_rows_kernel
+from ._kernels import rk4_kernel
 from ._table import BallParams, flight_tuple
 
 
@@ -29,10 +29,9 @@ def rk4_step(X: np.ndarray, h: float | np.ndarray, params: BallParams) -> np.nda
     """
     X = np.ascontiguousarray(X, dtype=float)
     flight = flight_tuple(params)
-    if isinstance(h, np.ndarray):
-        if h.size == 1:
-            return rk4_kernel(X, h.item(), flight)
+    if isinstance(h, np.ndarray) and h.size != 1:
         if h.size != X.shape[0]:
             raise ValueError(f"rk4_step: h has {h.size} steps for {X.shape[0]} states")
-        return rk4_rows_kernel(X, np.ascontiguousarray(h, dtype=float).reshape(-1), flight)
-    return rk4_kernel(X, float(h), flight)
+        return rk4_kernel(X, np.ascontiguousarray(h, dtype=float).reshape(-1), flight)
+    step = h.item() if isinstance(h, np.ndarray) else float(h)
+    return rk4_kernel(X, np.full(X.shape[0], step), flight)

@@ -4,7 +4,8 @@ These are the ball's one implementation of its flight and of an impulse rebound;
 functions of `pingpong.ball` call them. Compiled once per machine (``cache``: numba keeps the
 machine code beside this file's bytecode). The kernels called from Python have their
 signatures given, so they are compiled (or loaded) when this module is imported, not in the
-middle of the first plan.
+middle of the first plan. So have the kernels called only from kernels
+(`pingpong._compilation.inner`: one compile each).
 """
 
 from __future__ import annotations
@@ -14,14 +15,19 @@ import math
 import numba
 import numpy as np
 
-__all__ = ["derivative", "events_finish", "events_rows", "fly_events_kernel",
-           "new_events", "rebound_kernel", "rk4_kernel", "rk4_rows_kernel"]
+from pingpong._compilation import inner
+
+__all__ = ["EVENTS", "FLIGHT", "ROW", "derivative", "events_finish", "events_rows",
+           "fly_events_kernel", "new_events", "rebound_kernel", "rk4_kernel"]
 
 
-_F = "UniTuple(float64, 7)"  # the flight coefficients (`pingpong.ball.flight_tuple`)
+FLIGHT = "UniTuple(float64, 7)"  # the flight coefficients (`pingpong.ball.flight_tuple`)
+ROW = "float64[:, ::1]"  # one state (1, 9) or a batch (N, 9)
+EVENTS = "Tuple((float64[::1], float64[:, ::1], float64[::1], int64[::1]))"  # `new_events`'
+_F = FLIGHT
 
 
-@numba.njit(cache=True, nogil=True)
+@inner(f"UniTuple(float64, 6)(float64, float64, float64, float64, float64, float64, {_F})")
 def derivative(vx: float, vy: float, vz: float, wx: float, wy: float, wz: float,
                flight: tuple) -> tuple[float, float, float, float, float, float]:
     """(dv/dt [m/s^2] (3), dw/dt [rad/s^2] (3)) at velocity v and spin w: the flight model.
@@ -47,7 +53,7 @@ def derivative(vx: float, vy: float, vz: float, wx: float, wy: float, wz: float,
             -ds * wx, -ds * wy, -ds * wz)
 
 
-@numba.njit(cache=True, nogil=True)
+@inner(f"void({ROW}, int64, float64, {_F}, {ROW})")
 def rk4_row(X: np.ndarray, i: int, h: float, flight: tuple, out: np.ndarray) -> None:
     """Row i of out: row i of X (N, 9) [p, v, w] after one RK4 step of h [s] (`derivative`)."""
     x0 = X[i]
@@ -70,17 +76,8 @@ def rk4_row(X: np.ndarray, i: int, h: float, flight: tuple, out: np.ndarray) -> 
         out[i, j] = x0[j] + sixth * (k[0, j] + 2.0 * (k[1, j] + k[2, j]) + k[3, j])
 
 
-@numba.njit(f"float64[:, ::1](float64[:, ::1], float64, {_F})", cache=True, nogil=True)
-def rk4_kernel(X: np.ndarray, h: float, flight: tuple) -> np.ndarray:
-    """States (N, 9) after one RK4 step of h [s]."""
-    out = np.empty_like(X)
-    for i in range(X.shape[0]):
-        rk4_row(X, i, h, flight, out)
-    return out
-
-
 @numba.njit(f"float64[:, ::1](float64[:, ::1], float64[::1], {_F})", cache=True, nogil=True)
-def rk4_rows_kernel(X: np.ndarray, h: np.ndarray, flight: tuple) -> np.ndarray:
+def rk4_kernel(X: np.ndarray, h: np.ndarray, flight: tuple) -> np.ndarray:
     """States (N, 9) after one RK4 step of h[i] [s] each (h of shape (N,))."""
     out = np.empty_like(X)
     for i in range(X.shape[0]):
@@ -88,7 +85,7 @@ def rk4_rows_kernel(X: np.ndarray, h: np.ndarray, flight: tuple) -> np.ndarray:
     return out
 
 
-@numba.njit(cache=True, nogil=True)
+@inner("boolean(float64[::1], float64[::1], float64, float64)")
 def uneventful_step(x: np.ndarray, xn: np.ndarray, R: float, floor_z: float) -> bool:
     """No table-plane, net-plane or floor crossing from state x to xn (each (9,)) [m].
 
@@ -100,7 +97,7 @@ def uneventful_step(x: np.ndarray, xn: np.ndarray, R: float, floor_z: float) -> 
     return not (table or (net and y0 != 0.0) or zn < floor_z + R)
 
 
-@numba.njit(cache=True, nogil=True)
+@inner(f"float64({ROW}, float64, float64, int64, float64, int64, {_F}, {ROW})")
 def newton_row(x: np.ndarray, tau: float, step: float, axis: int, offset: float,
                iterations: int, coefficients: tuple, work: np.ndarray
                ) -> float:
@@ -119,7 +116,7 @@ def newton_row(x: np.ndarray, tau: float, step: float, axis: int, offset: float,
     return tau
 
 
-@numba.njit(cache=True, nogil=True)
+@inner(f"float64({ROW}, {ROW}, float64, int64, {_F}, {ROW})")
 def _net_height(x: np.ndarray, xn: np.ndarray, step: float, iterations: int,
                 coefficients: tuple, work: np.ndarray) -> float:
     """Height [m] where the flight crosses y = 0 in the step from x to xn (each (1, 9))."""
@@ -131,7 +128,7 @@ def _net_height(x: np.ndarray, xn: np.ndarray, step: float, iterations: int,
     return work[0, 2] + (-work[0, 1] / work[0, 4]) * work[0, 5]
 
 
-@numba.njit(cache=True, nogil=True)
+@inner(f"float64({ROW}, {ROW}, float64, float64, int64, {_F}, {ROW}, float64[::1])")
 def _landing(x: np.ndarray, xn: np.ndarray, step: float, radius: float, iterations: int,
              coefficients: tuple, work: np.ndarray,
              p_land: np.ndarray) -> float:
@@ -151,7 +148,8 @@ def _landing(x: np.ndarray, xn: np.ndarray, step: float, radius: float, iteratio
     return tau + dt
 
 
-@numba.njit(cache=True, nogil=True)
+@inner(f"int64({ROW}, int64, int64, float64, float64, int64, {_F}, boolean, float64[::1], "
+       f"{ROW}, float64[::1], int64)")
 def _fly_row(x: np.ndarray, first: int, last: int, step: float, radius: float,
              iterations: int, coefficients: tuple, land: bool,
              t_land: np.ndarray, p_land: np.ndarray, z_net: np.ndarray, row: int) -> int:
@@ -177,7 +175,7 @@ def _fly_row(x: np.ndarray, first: int, last: int, step: float, radius: float,
     return last
 
 
-@numba.njit(cache=True, nogil=True)
+@inner(f"void({ROW}, int64, int64, float64, int64, float64, int64, {_F}, {EVENTS})")
 def events_rows(X: np.ndarray, first: int, end: int, step: float, n_steps: int, radius: float,
                 newton_iterations: int, coefficients: tuple,
                 events: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]) -> None:
@@ -193,7 +191,7 @@ def events_rows(X: np.ndarray, first: int, end: int, step: float, n_steps: int, 
                                coefficients, True, t_land, p_land, z_net, row)
 
 
-@numba.njit(cache=True, nogil=True)
+@inner(f"void({ROW}, float64, float64, int64, {_F}, {EVENTS})")
 def events_finish(X: np.ndarray, step: float, radius: float, newton_iterations: int,
                   coefficients: tuple,
                   events: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]) -> None:
@@ -210,7 +208,7 @@ def events_finish(X: np.ndarray, step: float, radius: float, newton_iterations: 
                      coefficients, False, t_land, p_land, z_net, row)
 
 
-@numba.njit(cache=True, nogil=True)
+@inner(f"{EVENTS}(int64)")
 def new_events(n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """`events_rows`' record of n flights: no event yet (NaN), landed at step 0."""
     return (np.full(n, np.nan), np.full((n, 3), np.nan), np.full(n, np.nan),
@@ -240,13 +238,13 @@ def fly_events_kernel(X0: np.ndarray, step: float, n_steps: int, radius: float,
     return events[0], events[1], events[2]
 
 
-@numba.njit(cache=True, nogil=True)
+@inner("float64(float64[::1], float64[::1])")
 def _dot(a: np.ndarray, b: np.ndarray) -> float:
     """The dot product of (3,) vectors, summed as (x + z) + y (numpy einsum's order)."""
     return (a[0] * b[0] + a[2] * b[2]) + a[1] * b[1]
 
 
-@numba.njit(cache=True, nogil=True)
+@inner("float64[::1](float64[::1], float64[::1])")
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """The cross product a x b of (3,) vectors."""
     return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],

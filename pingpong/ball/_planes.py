@@ -13,7 +13,9 @@ import math
 import numba
 import numpy as np
 
-from ._kernels import newton_row, rk4_row
+from pingpong._compilation import inner
+
+from ._kernels import FLIGHT, ROW, newton_row, rk4_row
 from ._step_kernel import sign as _sign
 from ._step_kernel import step_row
 
@@ -23,9 +25,10 @@ __all__ = ["planes_kernel", "planes_rows_kernel"]
 # require_bounce, phys); the flights are one state (9,) or one per plane (N, 9).
 _CROSSINGS = "Tuple((boolean[::1], float64[::1], float64[:, ::1], boolean[::1], int64[::1]))"
 _ARGS = "float64[::1], float64, int64, boolean, UniTuple(float64, 16))"
+_SCRATCH = f"Tuple((boolean[::1], {ROW}, {ROW}, {ROW}, {ROW}))"  # pending (n,), four (1, 9) rows
 
 
-@numba.njit(cache=True, nogil=True)
+@inner(f"float64({ROW}, {ROW}, float64, float64, float64, boolean, {FLIGHT}, {ROW})")
 def _locate(x: np.ndarray, xn: np.ndarray, y: float, t: float, step: float, forward: bool,
             coefficients: tuple, out: np.ndarray) -> float:
     """The crossing of y = y in the step from t [s]: its time [s]; row 0 of out its state.
@@ -38,26 +41,22 @@ def _locate(x: np.ndarray, xn: np.ndarray, y: float, t: float, step: float, forw
         tau = newton_row(x, step * g0 / (g0 - g1), step, 1, y, 1, coefficients, out)
         return t + tau
     back = 0.0
-    out[0, :] = xn[0, :]
+    for j in range(9):
+        out[0, j] = xn[0, j]
     for _ in range(3):
         back = back + (out[0, 1] - y) / out[0, 4]
         rk4_row(xn, 0, -back, coefficients, out)
     return t + step - back
 
 
-@numba.njit(cache=True, nogil=True)
-def _no_crossings(n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """The kernels' outputs for n planes before any crossing (none valid, NaN times)."""
-    return (np.zeros(n, dtype=np.bool_), np.full(n, np.nan), np.full((n, 9), np.nan),
-            np.zeros(n, dtype=np.bool_), np.zeros(n, dtype=np.int64))
-
-
-@numba.njit(cache=True, nogil=True)
+@inner(f"void(float64[::1], float64[::1], float64, int64, boolean, UniTuple(float64, 16), "
+       f"{_CROSSINGS}, {_SCRATCH})")
 def _planes_into(x0: np.ndarray, ys: np.ndarray, step: float, n_steps: int,
                  require_bounce: bool, phys: tuple, crossings: tuple, scratch: tuple) -> None:
-    """`planes_kernel` writing into ``crossings``, its five outputs as `_no_crossings` makes them.
+    """`planes_kernel` writing into ``crossings``, its five outputs before any crossing.
 
-    ``scratch`` (`_scratch`: pending (n,) and four (1, 9) rows) is written before it is read.
+    (None valid, NaN times.) ``scratch`` (pending (n,) and four (1, 9) rows) is written
+    before it is read.
     """
     valid, t_cross, X_cross, bounced, n_bounces = crossings
     pending, x, xn, work, out = scratch
@@ -65,7 +64,8 @@ def _planes_into(x0: np.ndarray, ys: np.ndarray, step: float, n_steps: int,
     n = ys.shape[0]
     pending[:] = True
     coefficients = phys[0:7]
-    x[0, :] = x0
+    for j in range(9):
+        x[0, j] = x0[j]
     alive, any_bounce, t = True, False, 0.0
     for _ in range(n_steps):
         was_alive = alive
@@ -80,12 +80,14 @@ def _planes_into(x0: np.ndarray, ys: np.ndarray, step: float, n_steps: int,
             if pending[k] and _sign(g0) != _sign(g1) and g0 != 0.0:
                 forward = not bounce_now or (was_alive and not alive)
                 t_cross[k] = _locate(x, xn, ys[k], t, step, forward, coefficients, out)
-                X_cross[k] = out[0]
+                for j in range(9):
+                    X_cross[k, j] = out[0, j]
                 pending[k] = False
                 valid[k] = any_bounce or not require_bounce
         if any_bounce:
             bounced[:] = True
-        x[0, :] = xn[0, :]
+        for j in range(9):
+            x[0, j] = xn[0, j]
         t += step
         if not alive:
             pending[:] = False
@@ -97,43 +99,47 @@ def _planes_into(x0: np.ndarray, ys: np.ndarray, step: float, n_steps: int,
             X_cross[k] = np.nan
 
 
-@numba.njit(cache=True, nogil=True)
-def _scratch(n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """`_planes_into`'s scratch for n planes."""
-    return (np.ones(n, dtype=np.bool_), np.empty((1, 9)), np.empty((1, 9)), np.empty((1, 9)),
-            np.empty((1, 9)))
+@numba.njit(f"{_CROSSINGS}(float64[:, ::1], {_ARGS}", cache=True, nogil=True)
+def _crossings_kernel(X0: np.ndarray, ys: np.ndarray, step: float, n_steps: int,
+                      require_bounce: bool, phys: tuple
+                      ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """`planes_kernel` (X0 of one row (1, 9)) or `planes_rows_kernel` (X0 (N, 9), N planes)."""
+    n = ys.shape[0]
+    crossings = (np.zeros(n, dtype=np.bool_), np.full(n, np.nan), np.full((n, 9), np.nan),
+                 np.zeros(n, dtype=np.bool_), np.zeros(n, dtype=np.int64))
+    one_flight = X0.shape[0] == 1
+    scratch = (np.ones(n if one_flight else 1, dtype=np.bool_), np.empty((1, 9)),
+               np.empty((1, 9)), np.empty((1, 9)), np.empty((1, 9)))
+    if one_flight:
+        _planes_into(X0[0], ys, step, n_steps, require_bounce, phys, crossings, scratch)
+        return crossings
+    valid, t_cross, X_cross, bounced, n_bounces = crossings
+    for k in range(n):
+        _planes_into(X0[k], ys[k:k + 1], step, n_steps, require_bounce, phys,
+                     (valid[k:k + 1], t_cross[k:k + 1], X_cross[k:k + 1], bounced[k:k + 1],
+                      n_bounces[k:k + 1]), scratch)
+    return crossings
 
 
-@numba.njit(f"{_CROSSINGS}(float64[::1], {_ARGS}", cache=True, nogil=True)
 def planes_kernel(x0: np.ndarray, ys: np.ndarray, step: float, n_steps: int,
                   require_bounce: bool, phys: tuple
                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """One flight from x0 (9,) through the planes y = ys (n,) (`cross_plane`'s outputs).
 
-    ``phys``: `pingpong.ball.ball_phys`. Returns (valid (n,), t (n,) [s], X (n, 9) at the
-    crossings, bounced (n,): a table bounce before the crossing, n_bounces (n,): bounces on
-    the robot's half (y < 0) before it); t and X NaN where not valid.
+    ``phys``: `pingpong.ball.ball_phys`; x0 and ys float64 C-contiguous. Returns (valid (n,),
+    t (n,) [s], X (n, 9) at the crossings, bounced (n,): a table bounce before the crossing,
+    n_bounces (n,): bounces on the robot's half (y < 0) before it); t and X NaN where not
+    valid.
     """
-    crossings = _no_crossings(ys.shape[0])
-    _planes_into(x0, ys, step, n_steps, require_bounce, phys, crossings,
-                 _scratch(ys.shape[0]))
-    return crossings
+    return _crossings_kernel(x0.reshape(1, 9), ys, step, n_steps, require_bounce, phys)
 
 
-@numba.njit(f"{_CROSSINGS}(float64[:, ::1], {_ARGS}", cache=True, nogil=True)
 def planes_rows_kernel(X0: np.ndarray, ys: np.ndarray, step: float, n_steps: int,
                        require_bounce: bool, phys: tuple
                        ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """`planes_kernel` of each flight X0[k] (N, 9) through its own plane y = ys[k] (N,).
 
     The outputs are `planes_kernel`'s, one row per flight (each flight written in place, one
-    scratch for all).
+    scratch for all). N = 1 is `planes_kernel`'s flight (the same steps).
     """
-    n = X0.shape[0]
-    valid, t_cross, X_cross, bounced, n_bounces = _no_crossings(n)
-    scratch = _scratch(1)
-    for k in range(n):
-        _planes_into(X0[k], ys[k:k + 1], step, n_steps, require_bounce, phys,
-                     (valid[k:k + 1], t_cross[k:k + 1], X_cross[k:k + 1], bounced[k:k + 1],
-                      n_bounces[k:k + 1]), scratch)
-    return valid, t_cross, X_cross, bounced, n_bounces
+    return _crossings_kernel(X0, ys, step, n_steps, require_bounce, phys)

@@ -5,11 +5,12 @@ is the landing point's x and y on z = radius and the height where the flight cro
 (the net plane), minus their aims, of the free flights of `pingpong.ball.fly_to_events` (no
 Newton steps of the event location, `fly_events_kernel`). `shoot_position_kernel` shoots a
 flight of a fixed duration (with or without the table, net and floor: `step_row`) to a
-position. Both run `_newton`: the flights of the iterate and its three forward-difference
+position. Both run `shoot_kernel`: the flights of the iterate and its three forward-difference
 perturbations, the retries on a non-finite residual (the last step halved), the tolerance,
 the Jacobian, its 3x3 solve and the damping of the step. The iterate is flown first: where
-its residual is below the tolerance the loop ends and the perturbations are not flown. The
-signatures are given, so the kernels are compiled (or loaded from numba's cache) at import.
+its residual is below the tolerance the loop ends and the perturbations are not flown. Every
+kernel's signature is given, so each is compiled once, with the residuals of both (or loaded
+from numba's cache), at import.
 """
 
 from __future__ import annotations
@@ -19,11 +20,13 @@ import math
 import numba
 import numpy as np
 
-from ._kernels import events_finish, events_rows, new_events, rk4_row
+from pingpong._compilation import inner
+
+from ._kernels import FLIGHT, ROW, events_finish, events_rows, new_events, rk4_row
 from ._step_kernel import step_row
 
 __all__ = ["CONVERGED", "NONFINITE_JACOBIAN", "NOT_CONVERGED", "NO_EVENT", "SINGULAR",
-           "newton_step_kernel", "shoot_events_kernel", "shoot_position_kernel"]
+           "newton_step_kernel", "shoot_events_kernel", "shoot_kernel", "shoot_position_kernel"]
 
 CONVERGED = 0  # the residual's norm fell below the tolerance
 NOT_CONVERGED = 1  # max_iterations Newton steps did not reach the tolerance
@@ -31,8 +34,19 @@ NO_EVENT = 2  # a non-finite residual after the retries (a flight without its ev
 SINGULAR = 3  # LAPACK found the Jacobian singular
 NONFINITE_JACOBIAN = 4  # the Jacobian overflowed (numba's solve refuses what numpy's accepts)
 
+_PHYS = "UniTuple(float64, 16)"  # `pingpong.ball.ball_phys`
+_MODE = f"Tuple((int64, {_PHYS}, boolean))"  # `_residuals`' flight: (mode, phys, with_table)
+_RESULT = "Tuple((int64, float64[::1], float64[::1], int64, float64[::1]))"
 
-@numba.njit(cache=True, nogil=True)
+
+@inner("float64(float64[::1], boolean)")
+def _norm(r0: np.ndarray, norm_inf: bool) -> float:
+    """The residual's norm: the max norm, else the 2-norm (numpy's ``norm``, sqrt(r . r))."""
+    return np.max(np.abs(r0)) if norm_inf else math.sqrt(np.dot(r0, r0))
+
+
+@inner(f"boolean({ROW}, float64[::1], float64, float64[::1], float64, int64, {FLIGHT}, {ROW}, "
+       "float64, boolean, float64[::1])")
 def _event_residuals(X0: np.ndarray, v: np.ndarray, h: float, aim: np.ndarray, step: float,
                n_steps: int, coefficients: tuple,
                r: np.ndarray, tolerance: float, norm_inf: bool, landing: np.ndarray) -> bool:
@@ -58,7 +72,8 @@ def _event_residuals(X0: np.ndarray, v: np.ndarray, h: float, aim: np.ndarray, s
     events_rows(X, 0, 1, *fly)
     r0 = np.array([p_land[0, 0] - aim[0], p_land[0, 1] - aim[1], z_net[0] - aim[2]])
     if np.all(np.isfinite(r0)) and _norm(r0, norm_inf) < tolerance:
-        r[0] = r0
+        for j in range(3):
+            r[0, j] = r0[j]
         landing[0], landing[1], landing[2], landing[3] = (p_land[0, 0], p_land[0, 1],
                                                           p_land[0, 2], z_net[0])
         return True
@@ -71,7 +86,8 @@ def _event_residuals(X0: np.ndarray, v: np.ndarray, h: float, aim: np.ndarray, s
     return False
 
 
-@numba.njit(cache=True, nogil=True)
+@inner(f"boolean({ROW}, float64[::1], float64, float64[::1], float64, int64, {_PHYS}, boolean, "
+       f"{ROW}, float64, boolean)")
 def _position_residuals(X0: np.ndarray, v: np.ndarray, h: float, goal: np.ndarray,
                         step: float, n_steps: int, phys: tuple, with_table: bool,
                         r: np.ndarray, tolerance: float, norm_inf: bool) -> bool:
@@ -94,7 +110,8 @@ def _position_residuals(X0: np.ndarray, v: np.ndarray, h: float, goal: np.ndarra
                 alive = step_row(x, step, phys, xn, work, ev)
             else:
                 rk4_row(x, 0, step, flight, xn)
-            x[0, :] = xn[0, :]
+            for j in range(9):
+                x[0, j] = xn[0, j]
             if not alive:
                 break
         for j in range(3):
@@ -104,11 +121,12 @@ def _position_residuals(X0: np.ndarray, v: np.ndarray, h: float, goal: np.ndarra
     return False
 
 
-@numba.njit(cache=True, nogil=True)
+@inner(f"boolean({ROW}, float64[::1], float64, float64[::1], float64, int64, {_MODE}, {ROW}, "
+       "float64, boolean, float64[::1])")
 def _residuals(X0: np.ndarray, v: np.ndarray, h: float, aim: np.ndarray, step: float,
                n_steps: int, flight: tuple, r: np.ndarray, tolerance: float, norm_inf: bool,
                landing: np.ndarray) -> bool:
-    """The residuals of `_newton`: ``flight`` is (mode, phys, with_table).
+    """The residuals of `shoot_kernel`: ``flight`` is (mode, phys, with_table).
 
     Mode 0: `_event_residuals` (phys[0:7]: `pingpong.ball.flight_tuple`); mode 1:
     `_position_residuals` (phys: `pingpong.ball.ball_phys`).
@@ -122,14 +140,7 @@ def _residuals(X0: np.ndarray, v: np.ndarray, h: float, aim: np.ndarray, step: f
                                norm_inf)
 
 
-@numba.njit(cache=True, nogil=True)
-def _norm(r0: np.ndarray, norm_inf: bool) -> float:
-    """The residual's norm: the max norm, else the 2-norm (numpy's ``norm``, sqrt(r . r))."""
-    return np.max(np.abs(r0)) if norm_inf else math.sqrt(np.dot(r0, r0))
-
-
-@numba.njit("Tuple((int64, float64[::1]))(float64[:, ::1], float64, float64)", cache=True,
-            nogil=True)
+@inner("Tuple((int64, float64[::1]))(float64[:, ::1], float64, float64)")
 def newton_step_kernel(r: np.ndarray, h: float, max_step: float) -> tuple[int, np.ndarray]:
     """(status, dv): `shoot`'s Newton step (3,) [m/s] from the residuals r (4, 3).
 
@@ -154,15 +165,22 @@ def newton_step_kernel(r: np.ndarray, h: float, max_step: float) -> tuple[int, n
     return CONVERGED, dv
 
 
-@numba.njit(cache=True, nogil=True)
-def _newton(X0: np.ndarray, v_guess: np.ndarray, aim: np.ndarray, step: float, n_steps: int,
-            flight: tuple, fd_step: float, max_iterations: int, tolerance: float,
-            norm_inf: bool, retries: int, max_step: float
-            ) -> tuple[int, np.ndarray, np.ndarray, int, np.ndarray]:
+@numba.njit(f"{_RESULT}(float64[::1], float64[::1], float64[::1], float64[::1], float64, int64, "
+            f"{_MODE}, float64, int64, float64, boolean, int64, float64)", cache=True, nogil=True)
+def shoot_kernel(p0: np.ndarray, w: np.ndarray, v_guess: np.ndarray, aim: np.ndarray,
+                 step: float, n_steps: int, flight: tuple, fd_step: float, max_iterations: int,
+                 tolerance: float, norm_inf: bool, retries: int, max_step: float
+                 ) -> tuple[int, np.ndarray, np.ndarray, int, np.ndarray]:
     """The Newton loop on `_residuals` (``flight``) from v_guess (3,) [m/s] (module docstring).
 
-    X0 (4, 9) holds the flights' start point and spin. Returns the kernels' tuple.
+    The flights start at p0 (3,) [m] with the spin w (3,) [rad/s]; the arguments and the
+    result are `shoot_events_kernel`'s, ``flight`` `_residuals`' (mode, phys, with_table).
     """
+    X0 = np.zeros((4, 9))  # the four flights' start states (their velocities set per flight)
+    for row in range(4):
+        for j in range(3):
+            X0[row, j] = p0[j]
+            X0[row, 6 + j] = w[j]
     h = fd_step
     v = v_guess.copy()
     dv = np.zeros(3)
@@ -191,23 +209,6 @@ def _newton(X0: np.ndarray, v_guess: np.ndarray, aim: np.ndarray, step: float, n
     return NOT_CONVERGED, v, r[0].copy(), max_iterations, landing
 
 
-@numba.njit(cache=True, nogil=True)
-def _starts(p0: np.ndarray, w: np.ndarray) -> np.ndarray:
-    """The four flights' start states (4, 9): p0 (3,) [m], w (3,) [rad/s], velocities 0."""
-    X0 = np.zeros((4, 9))
-    for row in range(4):
-        for j in range(3):
-            X0[row, j] = p0[j]
-            X0[row, 6 + j] = w[j]
-    return X0
-
-
-_RESULT = "Tuple((int64, float64[::1], float64[::1], int64, float64[::1]))"
-
-
-@numba.njit(f"{_RESULT}(float64[::1], float64[::1], float64[::1], float64[::1], float64, int64, "
-            "UniTuple(float64, 7), float64, int64, float64, boolean, int64, float64)",
-            cache=True, nogil=True)
 def shoot_events_kernel(p0: np.ndarray, w: np.ndarray, v_guess: np.ndarray, aim: np.ndarray,
                         step: float, n_steps: int,
                         coefficients: tuple, fd_step: float,
@@ -238,14 +239,11 @@ def shoot_events_kernel(p0: np.ndarray, w: np.ndarray, v_guess: np.ndarray, aim:
         converged alone (`_event_residuals`), else NaN.
 
     """
-    phys = (*coefficients, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
-    return _newton(_starts(p0, w), v_guess, aim, step, n_steps, (0, phys, False), fd_step,
-                   max_iterations, tolerance, norm_inf, retries, max_step)
+    phys = (*(float(c) for c in coefficients), 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    return shoot_kernel(p0, w, v_guess, aim, step, n_steps, (0, phys, False), fd_step,
+                        max_iterations, tolerance, norm_inf, retries, max_step)
 
 
-@numba.njit(f"{_RESULT}(float64[::1], float64[::1], float64[::1], float64[::1], float64, int64, "
-            "UniTuple(float64, 16), boolean, float64, int64, float64, boolean, int64, float64)",
-            cache=True, nogil=True)
 def shoot_position_kernel(p0: np.ndarray, w: np.ndarray, v_guess: np.ndarray,
                           goal: np.ndarray, step: float, n_steps: int, phys: tuple,
                           with_table: bool, fd_step: float, max_iterations: int,
@@ -257,5 +255,5 @@ def shoot_position_kernel(p0: np.ndarray, w: np.ndarray, v_guess: np.ndarray,
     coefficients of `pingpong.ball.ball_phys` and ``with_table`` the table, net and floor
     events in the flights; ``landing`` is NaN.
     """
-    return _newton(_starts(p0, w), v_guess, goal, step, n_steps, (1, phys, with_table),
-                   fd_step, max_iterations, tolerance, norm_inf, retries, max_step)
+    return shoot_kernel(p0, w, v_guess, goal, step, n_steps, (1, phys, with_table), fd_step,
+                        max_iterations, tolerance, norm_inf, retries, max_step)

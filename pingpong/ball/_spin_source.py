@@ -78,13 +78,15 @@ def _fly_kernel(X0: np.ndarray, n: int, phys: tuple) -> tuple[np.ndarray, np.nda
     landing = np.empty((rows, 2))
     x, xn, work, ev = np.empty((1, 9)), np.empty((1, 9)), np.empty((1, 9)), np.empty(6)
     for i in range(rows):
-        x[0] = X0[i]
+        for j in range(9):
+            x[0, j] = X0[i, j]
         found, moving = False, True
         for k in range(1, n + _LANDING_STEPS + 1):
             if moving:
                 moving = step_row(x, _STEP, phys, xn, work, ev)
             else:
-                xn[0] = x[0]
+                for j in range(9):
+                    xn[0, j] = x[0, j]
                 ev[0] = math.nan
             if not found and not math.isnan(ev[0]) and ev[2] < 0.0:
                 landing[i, 0], landing[i, 1], found = ev[1], ev[2], True
@@ -94,9 +96,11 @@ def _fly_kernel(X0: np.ndarray, n: int, phys: tuple) -> tuple[np.ndarray, np.nda
                 landing[i, 0] = x[0, 0] + frac * (xn[0, 0] - x[0, 0])
                 landing[i, 1] = x[0, 1] + frac * (xn[0, 1] - x[0, 1])
                 found = True
-            x[0] = xn[0]
+            for j in range(9):
+                x[0, j] = xn[0, j]
             if k <= n - n % _SAMPLE and k % _SAMPLE == 0:
-                out[i, k // _SAMPLE - 1] = x[0, 0:3]
+                for j in range(3):
+                    out[i, k // _SAMPLE - 1, j] = x[0, j]
             if k >= n and found:
                 break
         if not found:

@@ -22,7 +22,9 @@ import math
 import numba
 import numpy as np
 
-from ._kernels import newton_row, rebound_kernel, rk4_row, uneventful_step
+from pingpong._compilation import inner
+
+from ._kernels import ROW, newton_row, rebound_kernel, rk4_row, uneventful_step
 from ._table import FLOOR_Z, NET_HALF_LENGTH, NET_HEIGHT, TABLE_HALF_LENGTH, TABLE_HALF_WIDTH
 
 __all__ = ["NET", "FLOOR", "free_flight_kernel", "paddle_contact_row", "sign", "step_row",
@@ -36,13 +38,13 @@ _MAT = "Array(float64, 2, 'A', readonly=True)"  # any layout: Drake's matrices a
 _PHYS = "UniTuple(float64, 16)"
 
 
-@numba.njit(cache=True, nogil=True)
+@inner("float64(float64)")
 def sign(a: float) -> float:
     """Numpy's sign of a float (0 at 0)."""
     return 1.0 if a > 0.0 else (-1.0 if a < 0.0 else 0.0)
 
 
-@numba.njit(cache=True, nogil=True)
+@inner(f"boolean({ROW}, float64, {_PHYS}, {ROW}, {ROW}, float64[::1])")
 def step_row(x: np.ndarray, h: float, phys: tuple, xn: np.ndarray, work: np.ndarray,
              ev: np.ndarray) -> bool:
     """One moving ball x (1, 9) advanced by h [s] into xn (1, 9), with its events.
@@ -63,8 +65,8 @@ def step_row(x: np.ndarray, h: float, phys: tuple, xn: np.ndarray, work: np.ndar
         if abs(work[0, 0]) <= TABLE_HALF_WIDTH and abs(work[0, 1]) <= TABLE_HALF_LENGTH:
             v, w = rebound_kernel(work[0, 3:6].copy(), work[0, 6:9].copy(),
                                   np.array([0.0, 0.0, 1.0]), np.zeros(3), phys[7:11], R)
-            work[0, 3:6] = v
-            work[0, 6:9] = w
+            for k in range(3):
+                work[0, 3 + k], work[0, 6 + k] = v[k], w[k]
             ev[0], ev[1], ev[2], ev[3] = tau, work[0, 0], work[0, 1], work[0, 2]
             rk4_row(work, 0, h - tau, coefficients, xn)
     if sign(x[0, 1]) != sign(xn[0, 1]) and x[0, 1] != 0.0:
@@ -74,7 +76,8 @@ def step_row(x: np.ndarray, h: float, phys: tuple, xn: np.ndarray, work: np.ndar
             frac = newton_row(x, h * frac, h, 1, 0.0, 2, coefficients, work) / h
             pc = work[0, 0:3].copy()
         if abs(pc[0]) <= NET_HALF_LENGTH and pc[2] < NET_HEIGHT + R and pc[2] > -R:
-            xn[0, 0:3] = pc
+            for k in range(3):
+                xn[0, k] = pc[k]
             xn[0, 3:9] = 0.0
             ev[4], ev[5] = NET, frac * h
             return False
@@ -104,17 +107,20 @@ def step_rows_kernel(X: np.ndarray, h: float, alive: np.ndarray, phys: tuple
         events[i, 4] = 0.0
         if alive[i]:
             alive[i] = step_row(X[i:i + 1], h, phys, xn, work, events[i])
-            out[i] = xn[0]
+            for k in range(9):
+                out[i, k] = xn[0, k]
     return out, events
 
 
-@numba.njit(cache=True, nogil=True)
+@inner(f"float64[:, ::1]({_MAT}, {_VEC}, float64)")
 def _rotate(R_WP: np.ndarray, w: np.ndarray, s: float) -> np.ndarray:
     """R_WP (3, 3) turned for s [s] at the angular velocity w (3,) [rad/s] (Rodrigues)."""
     w_norm = math.sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2])
     angle = w_norm * s
     out = np.empty((3, 3))
-    out[:, :] = R_WP
+    for i in range(3):
+        for j in range(3):
+            out[i, j] = R_WP[i, j]
     if angle < 1e-12:
         return out
     k = np.array([[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]]) / w_norm
@@ -122,7 +128,7 @@ def _rotate(R_WP: np.ndarray, w: np.ndarray, s: float) -> np.ndarray:
     return rot @ out
 
 
-@numba.njit(cache=True, nogil=True)
+@inner(f"float64(float64[::1], {_VEC}, {_VEC}, {_MAT}, {_VEC}, float64)")
 def _distance(x: np.ndarray, p_WP: np.ndarray, v_WP_W: np.ndarray, R_WP: np.ndarray,
               w_WP_W: np.ndarray, s: float) -> float:
     """Signed distance [m] of the centre of x (9,) from the blade plane s [s] after the sample."""
@@ -133,7 +139,7 @@ def _distance(x: np.ndarray, p_WP: np.ndarray, v_WP_W: np.ndarray, R_WP: np.ndar
     return d
 
 
-@numba.njit(cache=True, nogil=True)
+@inner(f"boolean(float64[::1], {_VEC}, {_VEC}, float64, float64, float64)")
 def _far(x: np.ndarray, p_WP: np.ndarray, v_WP_W: np.ndarray, dt0: float, h: float,
          reach: float) -> bool:
     """Whether ball x (9,) stays farther than ``reach`` [m] from the blade centre over h [s].
@@ -151,7 +157,8 @@ def _far(x: np.ndarray, p_WP: np.ndarray, v_WP_W: np.ndarray, dt0: float, h: flo
     return math.sqrt(gap2) - speed * h - 500.0 * h * h > reach + 1e-3
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(f"boolean({ROW}, {ROW}, float64, float64, {_VEC}, {_VEC}, {_MAT}, {_VEC}, {_PHYS}, "
+            "float64[::1])", cache=True, nogil=True)
 def paddle_contact_row(x: np.ndarray, xn: np.ndarray, h: float, dt0: float, p_WP: np.ndarray,
                        v_WP_W: np.ndarray, R_WP: np.ndarray, w_WP_W: np.ndarray, phys: tuple,
                        contact: np.ndarray) -> bool:
@@ -205,8 +212,8 @@ def paddle_contact_row(x: np.ndarray, xn: np.ndarray, h: float, dt0: float, p_WP
                           R)
     contact[0], contact[1], contact[2], contact[3] = tau, q_P[0], q_P[1], side
     contact[4], contact[5], contact[6] = xc[0, 0], xc[0, 1], xc[0, 2]
-    xc[0, 3:6] = v
-    xc[0, 6:9] = w
+    for k in range(3):
+        xc[0, 3 + k], xc[0, 6 + k] = v[k], w[k]
     rk4_row(xc, 0, h - tau, flight, xn)
     return True
 

@@ -26,11 +26,14 @@ import numba
 import numpy as np
 from scipy.optimize import least_squares
 
+from pingpong._compilation import inner
 from pingpong.ball import BallParams, contact_tuple, paddle_rebound, rebound_kernel
 
-__all__ = ["COS_MAX_FACE_TURN", "FACE_RULES", "along_kernel", "check_face_rule", "face_kernel",
-           "kernel_ball", "kernel_vector", "mirror_kernel", "paddle_motion", "paddle_motion_lm",
-           "racket_law", "spin_update_kernel"]
+__all__ = ["COS_MAX_FACE_TURN", "FACE_RULES", "check_face_rule", "kernel_ball", "kernel_vector",
+           "paddle_motion", "paddle_motion_lm", "racket_law", "spin_update_kernel"]
+
+_BALL = "UniTuple(float64, 5)"  # `kernel_ball`'s
+_V = "float64[::1]"
 
 FACE_RULES = ("mirror", "along_normal")
 _MAX_FACE_TURN = math.radians(35.0)  # rad, largest turn of along_normal's face from the mirror
@@ -49,7 +52,8 @@ def racket_law(v_in: np.ndarray, v_out: np.ndarray, eps: float) -> tuple[np.ndar
     return n, _speed_along(v_in, v_out, n, eps)
 
 
-@numba.njit(cache=True, nogil=True)
+@inner(f"UniTuple(float64, 3)({_V}, {_V}, float64, float64, float64, float64, float64, float64, "
+       f"{_BALL})")
 def _rebound_scalar(v: np.ndarray, w: np.ndarray, n0: float, n1: float, n2: float, p0: float,
                     p1: float, p2: float, ball: tuple) -> tuple[float, float, float]:
     """`pingpong.ball.rebound_kernel`'s v' [m/s] for the face n and the paddle velocity p.
@@ -61,8 +65,7 @@ def _rebound_scalar(v: np.ndarray, w: np.ndarray, n0: float, n1: float, n2: floa
     return v_new[0], v_new[1], v_new[2]
 
 
-@numba.njit("float64[::1](float64[::1], float64[::1], float64[::1], float64[::1], float64[::1], "
-            "UniTuple(float64, 5), float64)", cache=True, nogil=True)
+@inner(f"{_V}({_V}, {_V}, {_V}, {_V}, {_V}, {_BALL}, float64)")
 def mirror_kernel(v_in: np.ndarray, w_in: np.ndarray, n: np.ndarray, v_out: np.ndarray,
                   v_P: np.ndarray, ball: tuple, h: float) -> np.ndarray:
     """The mirror face's paddle velocity (3,) [m/s]: Gauss-Newton from v_P (`paddle_motion`).
@@ -93,8 +96,7 @@ def mirror_kernel(v_in: np.ndarray, w_in: np.ndarray, n: np.ndarray, v_out: np.n
     return v_P
 
 
-@numba.njit("void(float64, float64, float64, float64, float64[::1], float64[::1], float64[::1], "
-            "UniTuple(float64, 5), float64[::1])", cache=True, nogil=True)
+@inner(f"void(float64, float64, float64, float64, {_V}, {_V}, {_V}, {_BALL}, {_V})")
 def _along_residual(x0: float, x1: float, x2: float, x3: float, v_in: np.ndarray,
                     w_in: np.ndarray, v_out: np.ndarray, ball: tuple,
                     f: np.ndarray) -> None:
@@ -110,9 +112,8 @@ def _along_residual(x0: float, x1: float, x2: float, x3: float, v_in: np.ndarray
     f[3] = x0 ** 2 + x1 ** 2 + x2 ** 2 - 1.0
 
 
-@numba.njit("Tuple((boolean, float64[::1], float64[::1]))(float64[::1], float64[::1], "
-            "float64[::1], float64[::1], float64, UniTuple(float64, 5), float64, float64)",
-            cache=True, nogil=True)
+@inner(f"Tuple((boolean, {_V}, {_V}))({_V}, {_V}, {_V}, {_V}, float64, {_BALL}, float64, "
+       "float64)")
 def along_kernel(v_in: np.ndarray, w_in: np.ndarray, v_out: np.ndarray, n0: np.ndarray,
                  s0: float, ball: tuple, h: float, cos_max: float
                  ) -> tuple[bool, np.ndarray, np.ndarray]:
@@ -141,33 +142,6 @@ def along_kernel(v_in: np.ndarray, w_in: np.ndarray, v_out: np.ndarray, n0: np.n
     return False, n0, s0 * n0
 
 
-@numba.njit("UniTuple(float64[::1], 2)(float64[::1], float64[::1], float64[::1], "
-            "UniTuple(float64, 5), boolean, float64, float64)", cache=True, nogil=True)
-def face_kernel(v_in: np.ndarray, w_in: np.ndarray, v_out: np.ndarray,
-                ball: tuple, along: bool, h: float, cos_max: float
-                ) -> tuple[np.ndarray, np.ndarray]:
-    """`paddle_motion` compiled: (n (3,) unit, v_P (3,) [m/s]) whose rebound gives v_out.
-
-    The racket law (numpy's norm and dot: BLAS ddot), then without friction its v_P, else
-    `along_kernel` (``along``) and, where it finds none, `mirror_kernel`. v_in, w_in, v_out
-    (3,) [m/s, rad/s, m/s]; ball = `kernel_ball`'s; h the Jacobians' step [m/s];
-    cos_max the cosine of along_normal's largest face turn.
-    """
-    dv = v_out - v_in
-    n = dv / math.sqrt(np.dot(dv, dv))
-    speed = 0.0
-    for _ in range(4):  # the restitution at the normal impact speed |v_in . n - speed|
-        eps = min(max(ball[0] - ball[1] * abs(np.dot(v_in, n) - speed), 0.0), 1.0)
-        speed = (np.dot(v_out, n) + eps * np.dot(v_in, n)) / (1.0 + eps)
-    if ball[2] <= 0.0:
-        return n, speed * n
-    if along:
-        found, n_along, v_P = along_kernel(v_in, w_in, v_out, n, speed, ball, h, cos_max)
-        if found:
-            return n_along, v_P
-    return n, mirror_kernel(v_in, w_in, n, v_out, speed * n, ball, h)
-
-
 @numba.njit("Tuple((float64[::1], float64[::1], float64[::1], boolean))(float64[::1], "
             "float64[::1], float64[::1], float64[::1], UniTuple(float64, 5), boolean, float64, "
             "float64)", cache=True, nogil=True)
@@ -176,11 +150,30 @@ def spin_update_kernel(v_in: np.ndarray, w_in: np.ndarray, v_out: np.ndarray, w_
                        ) -> tuple[np.ndarray, np.ndarray, np.ndarray, bool]:
     """One spin update of the fast requirement: the face, its rebound's spin, and settled?
 
-    `face_kernel`'s (n (3,), v_P (3,) [m/s]) for v_out (3,) [m/s], the spin w_new (3,)
-    [rad/s] that `pingpong.ball.rebound_kernel` gives with them, and whether w_new is within
-    ``np.allclose(w_new, w_out, atol=0.5)`` of the spin w_out (3,) [rad/s] shot with.
+    The face n (3,) unit and the paddle velocity v_P (3,) [m/s] whose rebound gives v_out (3,)
+    [m/s] (`paddle_motion`'s): the racket law (numpy's norm and dot: BLAS ddot), then without
+    friction its v_P, else `along_kernel` (``along``) and, where it finds none,
+    `mirror_kernel`; the spin w_new (3,) [rad/s] that `pingpong.ball.rebound_kernel` gives
+    with them, and whether w_new is within ``np.allclose(w_new, w_out, atol=0.5)`` of the
+    spin w_out (3,) [rad/s] shot with. v_in, w_in (3,) [m/s, rad/s]; ball = `kernel_ball`'s;
+    h the Jacobians' step [m/s]; cos_max the cosine of along_normal's largest face turn.
+    Returns (n, v_P, w_new, settled).
     """
-    n, v_P = face_kernel(v_in, w_in, v_out, ball, along, h, cos_max)
+    dv = v_out - v_in
+    n = dv / math.sqrt(np.dot(dv, dv))
+    speed = 0.0
+    for _ in range(4):  # the restitution at the normal impact speed |v_in . n - speed|
+        eps = min(max(ball[0] - ball[1] * abs(np.dot(v_in, n) - speed), 0.0), 1.0)
+        speed = (np.dot(v_out, n) + eps * np.dot(v_in, n)) / (1.0 + eps)
+    v_P = speed * n
+    if ball[2] > 0.0:
+        found = False
+        if along:
+            found, n_along, v_along = along_kernel(v_in, w_in, v_out, n, speed, ball, h, cos_max)
+            if found:
+                n, v_P = n_along, v_along
+        if not found:
+            v_P = mirror_kernel(v_in, w_in, n, v_out, speed * n, ball, h)
     w_new = rebound_kernel(v_in, w_in, n, v_P, (ball[0], ball[1], ball[2], ball[3]), ball[4])[1]
     settled = True
     for i in range(3):
@@ -230,9 +223,10 @@ def paddle_motion(v_in: np.ndarray, w_in: np.ndarray, v_out: np.ndarray,
 
     """
     check_face_rule(rule)
-    return face_kernel(kernel_vector(v_in), kernel_vector(w_in), kernel_vector(v_out),
-                       kernel_ball(ball_params),
-                       rule == "along_normal", float(h), COS_MAX_FACE_TURN)
+    n, v_P, _, _ = spin_update_kernel(kernel_vector(v_in), kernel_vector(w_in),
+                                      kernel_vector(v_out), np.zeros(3), kernel_ball(ball_params),
+                                      rule == "along_normal", float(h), COS_MAX_FACE_TURN)
+    return n, v_P
 
 
 def paddle_motion_lm(v_in: np.ndarray, w_in: np.ndarray, v_out: np.ndarray,
