@@ -32,6 +32,8 @@ import math
 import numba
 import numpy as np
 
+from pingpong._compilation import inner
+
 from ._chain import ArmChain
 from ._clearance import ClearanceBound
 
@@ -46,7 +48,7 @@ BLADE_SLACK = 1e-3
 _ON_AXIS = 1e-12  # m and -, a paddle geometry this close to P's z axis counts as on it
 
 
-@numba.njit(cache=True, nogil=True)
+@inner("void(int64, float64[:, ::1], float64[::1], float64[::1], float64[::1], float64[::1])")
 def _nearest(kind: int, R: np.ndarray, p: np.ndarray, dims: np.ndarray, x: np.ndarray,
              out: np.ndarray) -> None:
     """Into out (3,): the point of the shape nearest to x (3,).

@@ -22,6 +22,7 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import Frame, JacobianWrtVariable, Joint
 from pydrake.systems.framework import Context
 
+from pingpong._compilation import inner
 from pingpong.exceptions import ModelError
 
 __all__ = ["ArmChain", "chain_kinematics", "chain_positions", "joint_frames"]
@@ -29,7 +30,8 @@ __all__ = ["ArmChain", "chain_kinematics", "chain_positions", "joint_frames"]
 _CHECK_TOLERANCE = 1e-9  # m and -, FK and Jacobian against Drake's
 
 
-@numba.njit(cache=True, nogil=True)
+@inner("void(float64[:, ::1], float64[::1], float64[:, ::1], float64[::1], float64, "
+       "float64[:, ::1], float64[::1])")
 def _advance(R: np.ndarray, p: np.ndarray, M: np.ndarray, axis: np.ndarray, angle: float,
              link_R: np.ndarray, link_p: np.ndarray) -> None:
     """One joint in place: M := R R(axis, angle), p := p + M X_MF.p, R := M X_MF.R.

@@ -36,6 +36,7 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import Body, Joint
 from pydrake.systems.framework import Context
 
+from pingpong._compilation import inner
 from pingpong.exceptions import ModelError
 
 from ._assembly import RobotHandles
@@ -53,7 +54,7 @@ _CHECK_TOLERANCE = 1e-9  # m, the bound may exceed Drake's distance by no more t
 CLEAR_SLACK = 1e-9
 
 
-@numba.njit(cache=True, nogil=True)
+@inner("float64(int64, float64[:, ::1], float64[::1], float64[::1], float64, float64, float64)")
 def _support(kind: int, R: np.ndarray, p: np.ndarray, dims: np.ndarray, ux: float, uy: float,
              uz: float) -> float:
     """The support of the shape along the unit vector (ux, uy, uz): max of u.x over it [m]."""
@@ -70,7 +71,8 @@ def _support(kind: int, R: np.ndarray, p: np.ndarray, dims: np.ndarray, ux: floa
     return c + dims[1] * a + dims[0]  # capsule
 
 
-@numba.njit(cache=True, nogil=True)
+@inner("float64(int64[::1], float64[:, :, ::1], float64[:, ::1], float64[:, ::1], int64, int64, "
+       "float64, float64, float64)")
 def _gap(kinds: np.ndarray, Rs: np.ndarray, ps: np.ndarray, dims: np.ndarray, a: int, b: int,
          ux: float, uy: float, uz: float) -> float:
     """The larger gap between shapes a and b along +u and -u (u unit) [m]."""
@@ -81,7 +83,7 @@ def _gap(kinds: np.ndarray, Rs: np.ndarray, ps: np.ndarray, dims: np.ndarray, a:
     return max(-hb_minus - ha, -ha_minus - hb)
 
 
-@numba.njit(cache=True, nogil=True)
+@inner("float64(int64[::1], float64[:, :, ::1], float64[:, ::1], float64[:, ::1], int64, int64)")
 def _pair_bound(kinds: np.ndarray, Rs: np.ndarray, ps: np.ndarray, dims: np.ndarray, a: int,
                 b: int) -> float:
     """A lower bound on the distance of shapes a and b [m] (module docstring)."""

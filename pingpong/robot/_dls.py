@@ -22,13 +22,15 @@ import math
 import numba
 import numpy as np
 
+from pingpong._compilation import inner
+
 from ._chain import chain_kinematics
 from ._clearance import CLEAR_SLACK, clearance_bound
 
 __all__ = ["dls_loop", "knots_kernel", "unit_rows"]
 
 
-@numba.njit(cache=True, nogil=True)
+@inner("float64[::1](float64[:, ::1], float64[::1], float64[::1], float64)")
 def _dls_solve(A: np.ndarray, e: np.ndarray, z: np.ndarray, damping: float) -> np.ndarray:
     """A^T M^-1 (e - A z) + z for A (m, n), M = A A^T + damping I (m, m), in plain loops.
 
@@ -73,7 +75,8 @@ def _dls_solve(A: np.ndarray, e: np.ndarray, z: np.ndarray, damping: float) -> n
     return out
 
 
-@numba.njit(cache=True, nogil=True)
+@inner("float64[::1](float64[:, ::1], float64[::1], float64, float64[::1], float64[::1], float64, "
+       "UniTuple(float64[::1], 3), boolean)")
 def _joint_step(J: np.ndarray, n_now: np.ndarray, rotation_length: float, e: np.ndarray,
                 null: np.ndarray, damping: float, bounds: tuple, clamp: bool) -> np.ndarray:
     """One damped-least-squares joint step (n,) [rad]; with ``clamp``, joints at a limit held.
@@ -112,7 +115,7 @@ def _joint_step(J: np.ndarray, n_now: np.ndarray, rotation_length: float, e: np.
     return dq
 
 
-@numba.njit(cache=True, nogil=True)
+@inner("float64(float64, float64)")
 def _np_max(a: float, b: float) -> float:
     """``np.maximum`` of two floats (a NaN wins, the first one first)."""
     if a != a:
@@ -122,7 +125,7 @@ def _np_max(a: float, b: float) -> float:
     return a if a >= b else b
 
 
-@numba.njit(cache=True, nogil=True)
+@inner("float64(float64, float64, float64)")
 def _np_clip(x: float, lo: float, hi: float) -> float:
     """``np.minimum(np.maximum(x, lo), hi)`` of floats (a NaN wins: x's, then lo's, then hi's).
 
@@ -132,7 +135,8 @@ def _np_clip(x: float, lo: float, hi: float) -> float:
     return -_np_max(-_np_max(x, lo), -hi)
 
 
-@numba.njit(cache=True, nogil=True)
+@inner("void(float64[::1], float64[::1], float64[::1], float64[::1], float64[::1], float64, "
+       "float64)")
 def _null_motion(null: np.ndarray, q: np.ndarray, target: np.ndarray, lo_zone: np.ndarray,
                  hi_zone: np.ndarray, posture_gain: float, limit_gain: float) -> None:
     """Fill null (n,) with the posture pull plus (limit_gain > 0) the limit push [rad]."""

@@ -22,6 +22,8 @@ import numba
 import numpy as np
 from pydrake.trajectories import PiecewisePolynomial
 
+from pingpong._compilation import inner
+
 __all__ = ["HermiteSpline"]
 
 
@@ -51,7 +53,7 @@ def _increasing(t: np.ndarray) -> bool:
     return True
 
 
-@numba.njit("int64(float64[::1], float64)", cache=True, nogil=True)
+@inner("int64(float64[::1], float64)")
 def _segment(t: np.ndarray, x: float) -> int:
     """The segment of time x: k with t_k <= x < t_k+1, clamped to the first and last one."""
     last = t.shape[0] - 2

@@ -17,6 +17,7 @@ import math
 import numba
 import numpy as np
 
+from pingpong._compilation import inner
 from pingpong.robot import Face, RobotDescription, SteppingParams, lean_offset
 
 from ._footwork import lean_interval, lean_slack, lean_within, move_duration, reach_bound
@@ -56,8 +57,7 @@ def choice_arrays(robot: RobotDescription, faces: tuple[Face, ...]
     return comfort, box, limits
 
 
-@numba.njit(f"{_F}({_F}, {_F}, {_F}, {_F}, {_F}, {_F}, {_F}, {_F}[::1], int64)", cache=True,
-            nogil=True)
+@inner(f"{_F}({_F}, {_F}, {_F}, {_F}, {_F}, {_F}, {_F}, {_F}[::1], int64)")
 def _bound(x0: float, v0: float, T: float, v_max: float, a_max: float, stop: float, end: float,
            sides: np.ndarray, side: int) -> float:
     """``reach_bound(x0, v0, T, v_max, a_max, stop, end)``, kept in sides[side] once computed.
@@ -71,8 +71,7 @@ def _bound(x0: float, v0: float, T: float, v_max: float, a_max: float, stop: flo
     return sides[side]
 
 
-@numba.njit(f"{_F}({_F}, {_F}, {_F}, {_F}, {_F}, {_F}, {_F}, {_F}, {_F}[::1])", cache=True,
-            nogil=True)
+@inner(f"{_F}({_F}, {_F}, {_F}, {_F}, {_F}, {_F}, {_F}, {_F}, {_F}[::1])")
 def _stance_axis(d: float, x0: float, v0: float, T: float, v_max: float, a_max: float,
                  lo: float, hi: float, sides: np.ndarray) -> float:
     """One axis of `stance_kernel`: d [m] clipped to what the axis reaches at rest in T [s].
@@ -104,8 +103,7 @@ def _stance_axis(d: float, x0: float, v0: float, T: float, v_max: float, a_max: 
     return bound if bound < d else d  # min(d, bound)
 
 
-@numba.njit(f"UniTuple({_F}, 2)({_F}[:, ::1], {_F}[::1], {_F}, {_F}, {_F}, {_F}[:, ::1])",
-            cache=True, nogil=True)
+@inner(f"UniTuple({_F}, 2)({_F}[:, ::1], {_F}[::1], {_F}, {_F}, {_F}, {_F}[:, ::1])")
 def _stance(limits: np.ndarray, base: np.ndarray, T: float, d_x: float, d_y: float,
             sides: np.ndarray) -> tuple[float, float]:
     """`stance_kernel`, each axis's bounds kept in its row of ``sides`` (2, 4) (`_stance_axis`)."""
@@ -139,7 +137,7 @@ def stance_kernel(limits: np.ndarray, base: np.ndarray, T: float, d_x: float, d_
     return _stance(limits, base, T, d_x, d_y, np.zeros((2, 4)))
 
 
-@numba.njit(f"{_F}({_F}[::1], {_F}[:, ::1])", cache=True, nogil=True)
+@inner(f"{_F}({_F}[::1], {_F}[:, ::1])")
 def _margin(r: np.ndarray, box: np.ndarray) -> float:
     """`StrikingWorkspace.margin` of r (3,) [m]: ``np.minimum(r - lo, hi - r).min()``."""
     out = 0.0
@@ -151,7 +149,7 @@ def _margin(r: np.ndarray, box: np.ndarray) -> float:
     return out
 
 
-@numba.njit(f"int64({_F}[::1], {_F}[:, ::1])", cache=True, nogil=True)
+@inner(f"int64({_F}[::1], {_F}[:, ::1])")
 def _reason(r: np.ndarray, box: np.ndarray) -> int:
     """Code (`REASONS`) of what puts r (3,) outside the box: wide, deep, high or low."""
     k, worst = 0, -math.inf
@@ -168,7 +166,7 @@ def _reason(r: np.ndarray, box: np.ndarray) -> int:
     return 4 + k
 
 
-@numba.njit(f"{_F}({_F}[::1], {_F}[::1], {_F}, {_F}[::1])", cache=True, nogil=True)
+@inner(f"{_F}({_F}[::1], {_F}[::1], {_F}, {_F}[::1])")
 def _score(r: np.ndarray, c: np.ndarray, margin: float, d: np.ndarray) -> float:
     """``min(margin, MARGIN_CAP) - COMFORT_WEIGHT * np.linalg.norm(r - c)`` (d: scratch, (3,))."""
     for i in range(3):

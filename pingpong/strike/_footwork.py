@@ -34,6 +34,7 @@ import math
 import numba
 import numpy as np
 
+from pingpong._compilation import inner
 from pingpong.robot import SteppingParams, lean_offset
 
 __all__ = ["LEAN_MARGIN", "AxisMotion", "BaseMotion", "axis_motion", "axis_profile",
@@ -135,8 +136,7 @@ def move_duration(x0: float, v0: float, x1: float, v_max: float, a_max: float) -
     return (v_peak - sigma * v0) / a_max + coast + v_peak / a_max
 
 
-@numba.njit("float64(float64, float64, float64, float64, float64, float64, float64)",
-           cache=True, nogil=True)
+@inner("float64(float64, float64, float64, float64, float64, float64, float64)")
 def reach_bound(x0: float, v0: float, T: float, v_max: float, a_max: float, stop: float,
                 end: float) -> float:
     """One side of `reach_interval` [m].
@@ -182,8 +182,7 @@ def reach_interval(x0: float, v0: float, T: float, v_max: float, a_max: float,
                                  float(lo), float(hi))
 
 
-@numba.njit("UniTuple(float64, 2)(float64[::1], float64, float64, float64)", cache=True,
-           nogil=True)
+@inner("UniTuple(float64, 2)(float64[::1], float64, float64, float64)")
 def lean_interval(lean: np.ndarray, theta0: float, theta_dot0: float, T: float
                   ) -> tuple[float, float]:
     """The leans [rad] `lean_angle` may take: what the lean reaches at rest in T [s].
@@ -195,7 +194,7 @@ def lean_interval(lean: np.ndarray, theta0: float, theta_dot0: float, T: float
                                  lean[8])
 
 
-@numba.njit("float64(float64[::1], float64, float64, float64, float64)", cache=True, nogil=True)
+@inner("float64(float64[::1], float64, float64, float64, float64)")
 def lean_within(lean: np.ndarray, d_x: float, d_y: float, lo: float, hi: float) -> float:
     """`lean_angle` of the rest (d_x, d_y) [m], its `lean_interval` [lo, hi] [rad] given."""
     h = lean[0]

@@ -13,6 +13,8 @@ import math
 import numba
 import numpy as np
 
+from pingpong._compilation import inner
+
 __all__ = ["approach_kernel", "clip_concat", "follow_through_kernel", "interp_rows",
            "replan_kernel", "slerp_args", "slerp_fill"]
 
@@ -21,7 +23,7 @@ _IN2 = "Array(float64, 2, 'A', readonly=True)"
 _POW = "float64, float64, float64, float64, float64"  # T, T**2, ..., T**5
 
 
-@numba.njit("float64[::1](float64, float64, int64)", cache=True, nogil=True)
+@inner("float64[::1](float64, float64, int64)")
 def _linspace(start: float, stop: float, num: int) -> np.ndarray:
     """``np.linspace(start, stop, num)`` for num >= 2, shape (num,)."""
     div = num - 1
@@ -38,7 +40,7 @@ def _linspace(start: float, stop: float, num: int) -> np.ndarray:
     return y
 
 
-@numba.njit(f"void(float64, {_IN1}, {_IN2}, float64[::1])", cache=True, nogil=True)
+@inner(f"void(float64, {_IN1}, {_IN2}, float64[::1])")
 def _interp_into(x: float, xp: np.ndarray, fp: np.ndarray, out: np.ndarray) -> None:
     """``np.interp(x, xp, fp[:, k])`` for every column k into out (D,) (numpy's C loop)."""
     n = xp.shape[0]
@@ -99,8 +101,7 @@ def approach_kernel(t_first: float, t_S: float, num: int, t: np.ndarray, x: np.n
     return times, interp_rows(times, t, x)
 
 
-@numba.njit(f"void(float64[:, ::1], {_IN1}, {_IN1}, {_IN1}, {_POW})",
-            cache=True, nogil=True)
+@inner(f"void(float64[:, ::1], {_IN1}, {_IN1}, {_IN1}, {_POW})")
 def _quintic_rows(c: np.ndarray, p0: np.ndarray, v0: np.ndarray, p1: np.ndarray, T: float,
                   T2: float, T3: float, T4: float, T5: float) -> None:
     """`sadmp.quintic` (p0, v0, 0) -> (p1, 0, 0) over T [s] into c (6, D); T2.. = T**2.. ."""
@@ -115,8 +116,7 @@ def _quintic_rows(c: np.ndarray, p0: np.ndarray, v0: np.ndarray, p1: np.ndarray,
         c[5, k] = ((6.0 * dp - (3.0 * dv) * T) + (0.5 * da) * T2) / T5
 
 
-@numba.njit(f"float64[:, ::1](float64[:, ::1], {_IN1}, {_IN1}, float64)",
-            cache=True, nogil=True)
+@inner(f"float64[:, ::1](float64[:, ::1], {_IN1}, {_IN1}, float64)")
 def _evaluate(c: np.ndarray, t: np.ndarray, p1: np.ndarray, T: float) -> np.ndarray:
     """``QuinticCoefficients.evaluate(t)[0]`` with end velocity 0: positions (K, D)."""
     p = np.empty((t.shape[0], c.shape[1]))

@@ -18,6 +18,7 @@ import numba
 import numpy as np
 
 import sadmp
+from pingpong._compilation import inner
 from pingpong.robot import Face
 from sadmp import DMPSystem, StyleAdaptiveDMP
 from sadmp.transformation import discretize, filter_start
@@ -159,8 +160,8 @@ def _all_finite(w: np.ndarray, a: np.ndarray, b: np.ndarray, c: np.ndarray) -> b
     return True
 
 
-@numba.njit("UniTuple(float64, 2)(float64, float64, float64, float64, float64, float64, "
-            "float64, float64)", cache=True, nogil=True)
+@inner("UniTuple(float64, 2)(float64, float64, float64, float64, float64, float64, "
+       "float64, float64)")
 def _target_at(t: float, tau: float, p0: float, dp: float, v0T: float, v1T: float, p1: float,
                v1: float) -> tuple[float, float]:
     """The moving target g_m and its velocity at t [s] (`sadmp.transformation.quintic_mt`).

@@ -15,6 +15,7 @@ import math
 import numba
 import numpy as np
 
+from pingpong._compilation import inner
 from pingpong.robot import LeanGeometry, SteppingParams
 
 from ._choice_kernel import stepping_limits
@@ -33,7 +34,7 @@ _F = "float64"
 _PIECES = f"Tuple(({_F}, int64, UniTuple({_F}, 3), UniTuple({_F}, 3)))"
 
 
-@numba.njit(f"{_F}({_F}, {_F}, {_F})", cache=True, nogil=True)
+@inner(f"{_F}({_F}, {_F}, {_F})")
 def _clip(x: float, lo: float, hi: float) -> float:
     """``np.clip`` of a scalar: a NaN anywhere gives NaN; max is a > b ? a : b, min a < b ? a : b.
 
@@ -47,7 +48,7 @@ def _clip(x: float, lo: float, hi: float) -> float:
     return m if m < hi else hi
 
 
-@numba.njit(f"{_PIECES}({_F}, {_F}, {_F}, {_F}, {_F})", cache=True, nogil=True)
+@inner(f"{_PIECES}({_F}, {_F}, {_F}, {_F}, {_F})")
 def _axis_pieces(x0: float, v0: float, x1: float, v_max: float, a_max: float
                  ) -> tuple[float, int, tuple[float, float, float], tuple[float, float, float]]:
     """`axis_motion`'s numbers: (v0 clipped, pieces k, durations, accelerations), padded."""
@@ -58,7 +59,7 @@ def _axis_pieces(x0: float, v0: float, x1: float, v_max: float, a_max: float
             (sigma * a_max, 0.0, -sigma * a_max))
 
 
-@numba.njit(f"{_PIECES}({_F}, {_F}, {_F}, {_F}, {_F}, {_F})", cache=True, nogil=True)
+@inner(f"{_PIECES}({_F}, {_F}, {_F}, {_F}, {_F}, {_F})")
 def _gentlest_pieces(x0: float, v0: float, x1: float, v_max: float, a_max: float, T: float
                      ) -> tuple[float, int, tuple[float, float, float], tuple[float, float, float]]:
     """`gentlest_motion`'s numbers (`_axis_pieces`); its duration ``sum`` as Python sums it."""
@@ -71,7 +72,7 @@ def _gentlest_pieces(x0: float, v0: float, x1: float, v_max: float, a_max: float
     return _axis_pieces(x0, v0, x1, v_max, gentlest_acceleration(x0, v0, x1, v_max, a_max, T))
 
 
-@numba.njit(cache=True, nogil=True)
+@inner("void(float64[::1], Tuple((float64, int64, UniTuple(float64, 3), UniTuple(float64, 3))))")
 def _fill(row: np.ndarray, pieces: tuple[float, int, tuple[float, float, float],
                                          tuple[float, float, float]]) -> None:
     """Write `_axis_pieces`' numbers into a row (8,) of `stance_kernel`."""
