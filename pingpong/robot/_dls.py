@@ -236,18 +236,11 @@ def dls_loop(chain: tuple[np.ndarray, ...], q: np.ndarray, p_WP: np.ndarray, n_W
     return q, bool(done), e_p, float(angle)
 
 
-@numba.njit("float64[:, ::1](float64[:, ::1])", cache=True, nogil=True)
 def unit_rows(n: np.ndarray) -> np.ndarray:
-    """Each row of n (K, 3) over its norm, as numpy's ``v / np.linalg.norm(v)`` computes it.
-
-    (numpy's norm of a vector is ``sqrt(v.dot(v))``; numba's ``np.dot`` calls the same BLAS
-    ``ddot``.)
-    """
+    """Each row of n (K, 3) over its norm (``v / np.linalg.norm(v)``), shape (K, 3), C order."""
     out = np.empty_like(n)
-    for k in range(n.shape[0]):
-        norm = math.sqrt(np.dot(n[k], n[k]))
-        for c in range(n.shape[1]):  # (elementwise: an array assigned to a row compiles
-            out[k, c] = n[k, c] / norm  # numba's shape-mismatch message, strings and all)
+    for k, row in enumerate(n):
+        out[k] = row / np.linalg.norm(row)
     return out
 
 

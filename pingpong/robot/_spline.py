@@ -44,13 +44,9 @@ def _coefficients(t: np.ndarray, Y: np.ndarray, M: np.ndarray) -> np.ndarray:
     return c
 
 
-@numba.njit("boolean(float64[::1])", cache=True, nogil=True)
 def _increasing(t: np.ndarray) -> bool:
-    """Whether t (K,) strictly increases (``np.all(np.diff(t) > 0.0)``: a NaN fails)."""
-    for k in range(t.shape[0] - 1):
-        if not t[k + 1] - t[k] > 0.0:
-            return False
-    return True
+    """Whether t (K,) strictly increases (a NaN fails)."""
+    return bool(np.all(np.diff(t) > 0.0))
 
 
 @inner("int64(float64[::1], float64)")

@@ -144,20 +144,9 @@ def _kernel_rows(system: DMPSystem, w: np.ndarray, x0: np.ndarray, goal: np.ndar
     return rows
 
 
-@numba.njit("boolean(Array(float64, 2, 'A', readonly=True), Array(float64, 1, 'C', "
-            "readonly=True), Array(float64, 1, 'C', readonly=True), Array(float64, 1, 'C', "
-            "readonly=True))", cache=True, nogil=True)
 def _all_finite(w: np.ndarray, a: np.ndarray, b: np.ndarray, c: np.ndarray) -> bool:
     """Whether every entry of w (D, N) and of a, b, c (D,) is finite."""
-    for i in range(w.shape[0]):
-        for j in range(w.shape[1]):
-            if not math.isfinite(w[i, j]):
-                return False
-    for v in (a, b, c):
-        for x in v:
-            if not math.isfinite(x):
-                return False
-    return True
+    return bool(np.isfinite(w).all() and all(np.isfinite(v).all() for v in (a, b, c)))
 
 
 @inner("UniTuple(float64, 2)(float64, float64, float64, float64, float64, float64, "
