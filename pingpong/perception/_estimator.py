@@ -213,9 +213,9 @@ class BallEstimator:
         X = X.reshape(k, _POINTS, 9)
         bounced = rows_bounced.reshape(k, _POINTS)[:, 0]  # each component's estimate
         D = X[:, 1:] - X[:, :1]  # the sigma points about the propagated estimate
-        P_new = np.einsum("kni,knj->kij", D, D) / (2 * _SPREAD**2)
-        for i in range(k):
-            P_new[i] += self._process_noise(dt, bool(bounced[i]))
+        P_new = np.swapaxes(D, 1, 2) @ D / (2 * _SPREAD**2)
+        P_new += np.where(bounced[:, None, None], self._process_noise(dt, True),
+                          self._process_noise(dt, False))
         return X[:, 0], P_new, bounced
 
     def _process_noise(self, dt: float, bounced: bool) -> np.ndarray:

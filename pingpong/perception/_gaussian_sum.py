@@ -6,7 +6,8 @@ import numpy as np
 
 from pingpong.ball import BallModelError
 
-__all__ = ["as_components", "measure_components", "moments", "split_spin"]
+__all__ = ["as_components", "measure_components", "moments", "reduce_components",
+           "split_spin"]
 
 # The split of N(0, 1) into seven N(mu_i, 0.4^2), mu_i = 0.7464 (i - 3), weights proportional
 # to exp(-mu_i^2 / (2 0.935^2)): the sum's variance 0.9998, its integrated squared difference
@@ -58,37 +59,75 @@ def measure_components(xs: np.ndarray, Ps: np.ndarray, w: np.ndarray, z: np.ndar
     """Each component's position update (Joseph form) and the weights times the likelihoods.
 
     Returns (means (K', 9), covariances (K', 9, 9), weights (K',)) without the components
-    below `_PRUNE` of the total weight, the near ones merged (`_merge`).
+    below `_PRUNE` of the total weight, the near ones merged (`_merge`: within a squared
+    Mahalanobis distance `_MERGE` of a heavier one).
     """
     y = z - xs[:, 0:3]  # (K, 3)
     S = Ps[:, 0:3, 0:3] + R  # (K, 3, 3)
     S_inv = np.linalg.inv(S)
     gain = Ps[:, :, 0:3] @ S_inv  # (K, 9, 3)
-    xs = xs + np.einsum("kij,kj->ki", gain, y)
+    xs = xs + (gain @ y[:, :, None])[:, :, 0]
     i_kh = np.repeat(np.eye(9)[None], len(xs), axis=0)
     i_kh[:, :, 0:3] -= gain
-    Ps = i_kh @ Ps @ np.swapaxes(i_kh, 1, 2) + gain @ R @ np.swapaxes(gain, 1, 2)
-    log_like = -0.5 * (np.einsum("ki,kij,kj->k", y, S_inv, y) + np.log(np.linalg.det(S)))
+    gain_t = np.swapaxes(gain, 1, 2)
+    Ps = i_kh @ Ps @ np.swapaxes(i_kh, 1, 2) + gain @ R @ gain_t
+    log_like = -0.5 * (np.sum((S_inv @ y[:, :, None])[:, :, 0] * y, axis=1)
+                       + np.log(np.linalg.det(S)))
     log_w = np.log(w) + log_like
     w = np.exp(log_w - log_w.max())
     w /= w.sum()
     keep = w >= _PRUNE
-    return _merge(xs[keep], Ps[keep], w[keep] / w[keep].sum())
+    xs, Ps, w = xs[keep], Ps[keep], w[keep] / w[keep].sum()
+    if len(w) == 1:
+        return xs, Ps, w
+    order = np.argsort(-w)
+    xs, Ps, w = xs[order], Ps[order], w[order]
+    return _merge(xs, Ps, w, _distances(xs, Ps) < _MERGE)
 
 
-def _merge(xs: np.ndarray, Ps: np.ndarray, w: np.ndarray
-           ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Components merged into the heaviest one left while within `_MERGE` of it.
+def reduce_components(xs: np.ndarray, Ps: np.ndarray, w: np.ndarray, max_cost: float
+                      ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The sum with the components whose merging costs less than ``max_cost`` merged.
 
-    Each merge keeps the merged components' weight, mean and covariance (Salmond's joining).
-    Returns (means (K', 9), covariances (K', 9, 9), weights (K',)), heaviest first.
+    The cost of merging component k into a heavier one i is 0.5 w_i w_k / (w_i + w_k) d^2,
+    d^2 the squared Mahalanobis distance of k's mean under P_i: for near components of
+    equal covariances, Runnalls' (2007) bound on the Kullback-Leibler divergence of the sum
+    merged from the sum, to first order. Light components far out thus merge, heavy ones
+    only when close; each merge keeps the merged components' weight, mean and covariance.
+
+    Args:
+        xs: Means (K, n).
+        Ps: Covariances (K, n, n).
+        w: Weights (K,), summing to 1.
+        max_cost: The largest cost merged, nats (>= 0).
+
+    Returns:
+        (means (K', n), covariances (K', n, n), weights (K',)), heaviest first.
     """
     if len(w) == 1:
         return xs, Ps, w
     order = np.argsort(-w)
     xs, Ps, w = xs[order], Ps[order], w[order]
+    harmonic = w[:, None] * w[None, :] / (w[:, None] + w[None, :])
+    return _merge(xs, Ps, w, 0.5 * harmonic * _distances(xs, Ps) < max_cost)
+
+
+def _distances(xs: np.ndarray, Ps: np.ndarray) -> np.ndarray:
+    """Squared Mahalanobis distances d2[i, k] of the mean k under component i, (K, K)."""
     d = xs[None, :] - xs[:, None]  # d[i, k] = x_k - x_i
-    near = np.einsum("ikj,ijl,ikl->ik", d, np.linalg.inv(Ps), d) < _MERGE
+    return np.sum((d @ np.linalg.inv(Ps)) * d, axis=-1)
+
+
+def _merge(xs: np.ndarray, Ps: np.ndarray, w: np.ndarray, near: np.ndarray
+           ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Components (heaviest first) merged into the heaviest one left where ``near`` (K, K).
+
+    Each merge keeps the merged components' weight, mean and covariance (Salmond's joining).
+    Returns (means (K', n), covariances (K', n, n), weights (K',)), heaviest first.
+    """
+    np.fill_diagonal(near, True)
+    if near.sum() == len(w):
+        return xs, Ps, w  # none near another
     left = np.ones(len(w), dtype=bool)
     out_x, out_P, out_w = [], [], []
     for i in range(len(w)):

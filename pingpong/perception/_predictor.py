@@ -14,8 +14,6 @@ from dataclasses import dataclass
 
 import numpy as np
 from filterpy.kalman import MerweScaledSigmaPoints
-from scipy.linalg import LinAlgError
-from scipy.linalg.lapack import dpotrf
 
 from pingpong._validation import Checked, param
 from pingpong.ball import (
@@ -27,7 +25,7 @@ from pingpong.ball import (
 )
 from pingpong.exceptions import ScenarioError
 
-from ._gaussian_sum import as_components, moments
+from ._gaussian_sum import as_components, moments, reduce_components
 
 __all__ = ["PlaneCrossing", "PredictorParams", "StrikePrediction", "cross_plane", "fly_to_planes",
            "predict_strike"]
@@ -54,6 +52,9 @@ class PredictorParams(Checked):
     flight_dy: float = param(0.05, gt=0.0, le=0.5, unit="m")
     # -, Merwe sigma-point spread alpha (with beta 2, kappa 0)
     sigma_alpha: float = param(1.0, gt=0.0, le=1.0)
+    # nats, a Gaussian sum's components that merge for less are flown merged
+    # (`reduce_components`, moments kept; 0: each component flown)
+    merge_cost: float = param(0.03, ge=0.0, le=1.0)
 
 
 @dataclass(frozen=True)
@@ -199,37 +200,35 @@ def sigma_weights(dim: int, alpha: float) -> SigmaWeights:
 def merwe_sigma_points(x: np.ndarray, P: np.ndarray, scale: float, width: int) -> np.ndarray:
     """Filterpy's `MerweScaledSigmaPoints.sigma_points` with its default scipy Cholesky.
 
-    The same operations (scipy's finiteness check, LAPACK ``dpotrf`` of scale P, upper,
-    cleaned; x - (-U[k]) and x - U[k]), hence the same bits, without the per-call checks.
+    The same operations (scipy's finiteness check, LAPACK ``potrf`` of scale P, upper,
+    cleaned, as numpy's batched ``cholesky(upper=True)`` calls it; x - (-U[k]) and x - U[k]),
+    hence the same bits, for K means at once.
 
     Args:
-        x: Mean, shape (n,), float.
-        P: Covariance, shape (n, n), float, exactly symmetric.
+        x: Mean, shape (n,), float; or K means, shape (K, n).
+        P: Covariance, shape (n, n), float, exactly symmetric; or K of them, (K, n, n).
         scale: `SigmaWeights.scale`.
         width: Columns of the result (>= n); columns n: are zero.
 
     Returns:
-        The sigma points, shape (2n + 1, width): the mean, then x + U[k], then x - U[k].
+        The sigma points, shape (2n + 1, width) (or (K, 2n + 1, width)): the mean, then
+        x + U[k], then x - U[k].
 
     Raises:
         ValueError: P contains infs or NaNs (as scipy raises).
-        LinAlgError: scale P is not positive definite.
+        LinAlgError: scale P (one of them) is not positive definite.
 
     """
-    n = x.shape[0]
+    n = x.shape[-1]
     A = scale * P
     if not np.isfinite(A).all():
         raise ValueError("array must not contain infs or NaNs")
-    U, info = dpotrf(A, lower=False, overwrite_a=False, clean=True)
-    if info > 0:
-        raise LinAlgError(f"{info}-th leading minor of the array is not positive definite")
-    if info < 0:
-        raise ValueError(f'LAPACK reported an illegal value in {-info}-th argument '
-                         'on entry to "POTRF".')
-    sigmas = np.zeros((2 * n + 1, width))
-    sigmas[0, :n] = x
-    np.subtract(x, -U, out=sigmas[1:n + 1, :n])
-    np.subtract(x, U, out=sigmas[n + 1:, :n])
+    U = np.linalg.cholesky(A, upper=True)  # raises LinAlgError if not positive definite
+    xc = x[..., None, :]
+    sigmas = np.zeros((*x.shape[:-1], 2 * n + 1, width))
+    sigmas[..., 0, :n] = x
+    np.subtract(xc, -U, out=sigmas[..., 1:n + 1, :n])
+    np.subtract(xc, U, out=sigmas[..., n + 1:, :n])
     return sigmas
 
 
@@ -283,9 +282,11 @@ def predict_strike(
     """Roll an estimate forward through the bounce to the virtual hitting plane.
 
     The estimate is one Gaussian, or a weighted sum of K (the `BallEstimator`'s
-    ``components``): each component's sigma points are flown (all in one call), and the
-    prediction is the sum's mean and covariance (the components' spread included) over the
-    components whose mean reaches the plane, their weights renormalised.
+    ``components``): the components that merge for less than ``params.merge_cost`` are
+    merged (`reduce_components`, the sum's moments kept), each component's sigma points are
+    flown (all in one call), and the prediction is the sum's mean and covariance (the
+    components' spread included) over the components whose mean reaches the plane, their
+    weights renormalised.
 
     Args:
         x: Estimated state [p, v, w] at ``t_now``, shape (9,) (or (6,): spin taken as zero),
@@ -312,78 +313,90 @@ def predict_strike(
     ball_params = ball_params or BallParams()
     params = params or PredictorParams()
     xs, Ps, w = as_components(x, P, weights)
+    if len(w) > 1 and params.merge_cost > 0.0:
+        xs, Ps, w = reduce_components(xs, Ps, w, params.merge_cost)
     k, dim = xs.shape
     sw = sigma_weights(dim, params.sigma_alpha)
     width = 2 * dim + 1
-    sigmas = np.zeros((k * width, 9))
-    single = np.zeros(k, dtype=bool)  # components flown as their mean alone
-    for i in range(k):
-        try:
-            P_sym = Ps[i] + Ps[i].T
-            P_sym *= 0.5  # 0.5 (P + P^T), in place
-            sigmas[i * width:(i + 1) * width] = merwe_sigma_points(xs[i], P_sym, sw.scale, 9)
-        except np.linalg.LinAlgError:
-            _LOG.warning("predict_strike: covariance is not positive definite; using the mean "
-                         "only")
-            sigmas[i * width:(i + 1) * width, :dim] = xs[i]
-            single[i] = True
+    sigmas, single = _sigma_points(xs, Ps, sw.scale)
     y = params.y_strike if y_strike is None else y_strike
     rows = np.flatnonzero(np.repeat(~single, width) | (np.arange(k * width) % width == 0))
-    crossing = _fly(np.ascontiguousarray(sigmas[rows]), np.full(len(rows), y, dtype=float),
+    crossing = _fly(sigmas.reshape(k * width, 9)[rows], np.full(len(rows), y, dtype=float),
                     ball_params, params.horizon, params.step,
                     params.require_bounce and not bounced_before)
-    Y = np.full((k * width, 7), np.nan)
+    Y = np.full((k * width, 10), np.nan)  # [p, v, t, w] at the plane
     Y[rows, 0:6] = crossing.X[:, 0:6]
     Y[rows, 6] = crossing.t
+    Y[rows, 7:10] = crossing.X[:, 6:9]
     valid = np.zeros(k * width, dtype=bool)
     valid[rows] = crossing.valid
-    W_in = np.full((k * width, 3), np.nan)
-    W_in[rows] = crossing.X[:, 6:9]
-    means, covs, w_ins, ok, n_failed = [], [], [], [], 0
-    for i in range(k):
-        block = slice(i * width, (i + 1) * width)
-        reached = valid[block] if not single[i] else valid[block][:1]
-        if not reached[0]:
-            continue
-        n_failed += len(reached) - int(np.count_nonzero(reached))
-        mean, cov = _transform(Y[block] if not single[i] else Y[block][:1], reached, sw, dim)
-        means.append(mean)
-        covs.append(cov)
-        w_ins.append(W_in[i * width])
-        ok.append(i)
-    if not ok or w[ok].sum() < 0.5:
+    Y, valid = Y.reshape(k, width, 10), valid.reshape(k, width)
+    ok = valid[:, 0]  # the components whose mean reaches the plane
+    if not ok.any() or w[ok].sum() < 0.5:
         return None
+    means, covs = _transform(Y[..., 0:7], valid, single, sw, dim)
     w_ok = w[ok] / w[ok].sum()
-    mean, cov = moments(np.array(means), np.array(covs), w_ok)
+    mean, cov = moments(means[ok], covs[ok], w_ok)
     cov_sym = cov + cov.T
     cov_sym *= 0.5  # 0.5 (cov + cov^T), in place
     return StrikePrediction(
         t_S=t_now + float(mean[6]),
         p_WS=mean[0:3].copy(),
         v_in=mean[3:6].copy(),
-        w_in=w_ok @ np.array(w_ins),
+        w_in=w_ok @ Y[ok, 0, 7:10],
         cov=cov_sym,
-        n_sigma_failed=n_failed,
+        n_sigma_failed=int(width * np.count_nonzero(ok & ~single)
+                           - np.count_nonzero(valid[ok & ~single])),
     )
 
 
-def _transform(Y: np.ndarray, reached: np.ndarray, sw: SigmaWeights, dim: int
-               ) -> tuple[np.ndarray, np.ndarray]:
-    """The unscented mean (7,) and covariance (7, 7) of one component's flown points Y.
+def _sigma_points(xs: np.ndarray, Ps: np.ndarray, scale: float
+                  ) -> tuple[np.ndarray, np.ndarray]:
+    """The components' sigma points (K, 2 n + 1, 9) and which are their mean alone (K,) bool.
 
-    Y is (2 dim + 1, 7) (or (1, 7): the mean alone, no spread); with points that did not
-    reach the plane, the mean is the flown mean and only the pairs that both reached spread.
+    A component whose covariance is not positive definite is flown as its mean alone (every
+    row of its block is the mean; a warning is logged).
     """
-    m = Y.shape[0]
-    wc = sw.Wc if m > 1 else np.ones(1)
-    if reached.all():
-        mean = (sw.Wm if m > 1 else np.ones(1)) @ Y
-        dev = Y - mean
-        return mean, (wc[:, None] * dev).T @ dev
-    mean = Y[0]
-    ok = reached.copy()
-    pair = ok[1:1 + dim] & ok[1 + dim:]
-    ok[1:1 + dim] = pair
-    ok[1 + dim:] = pair
-    dev = Y[ok] - mean
-    return mean, (wc[ok][:, None] * dev).T @ dev
+    k, dim = xs.shape
+    P_sym = Ps + np.swapaxes(Ps, 1, 2)
+    P_sym *= 0.5  # 0.5 (P + P^T), in place
+    single = np.zeros(k, dtype=bool)
+    try:
+        return merwe_sigma_points(xs, P_sym, scale, 9), single
+    except np.linalg.LinAlgError:
+        sigmas = np.zeros((k, 2 * dim + 1, 9))
+        for i in range(k):  # find the components that are not positive definite
+            try:
+                sigmas[i] = merwe_sigma_points(xs[i], P_sym[i], scale, 9)
+            except np.linalg.LinAlgError:
+                _LOG.warning("predict_strike: covariance is not positive definite; using the "
+                             "mean only")
+                sigmas[i, :, :dim] = xs[i]
+                single[i] = True
+        return sigmas, single
+
+
+def _transform(Y: np.ndarray, valid: np.ndarray, single: np.ndarray, sw: SigmaWeights,
+               dim: int) -> tuple[np.ndarray, np.ndarray]:
+    """The unscented means (K, 7) and covariances (K, 7, 7) of the components' flown points.
+
+    Y is (K, 2 dim + 1, 7), valid (K, 2 dim + 1) the points that reached the plane. A
+    component flown as its mean alone (``single``) has no spread; with points that did not
+    reach the plane, the mean is the flown mean and only the pairs that both reached spread.
+    Rows of components whose mean did not reach the plane are NaN.
+    """
+    means = Y[:, 0].copy()
+    covs = np.zeros((Y.shape[0], 7, 7))
+    full = valid.all(axis=1) & ~single
+    if full.any():
+        means[full] = np.matmul(sw.Wm, Y[full])
+        dev = Y[full] - means[full][:, None]
+        covs[full] = np.matmul(np.swapaxes(sw.Wc[:, None] * dev, 1, 2), dev)
+    for i in np.flatnonzero(valid[:, 0] & ~full & ~single):
+        ok = valid[i].copy()
+        pair = ok[1:1 + dim] & ok[1 + dim:]
+        ok[1:1 + dim] = pair
+        ok[1 + dim:] = pair
+        dev = Y[i, ok] - means[i]
+        covs[i] = (sw.Wc[ok][:, None] * dev).T @ dev
+    return means, covs
