@@ -56,7 +56,7 @@ def moments(xs: np.ndarray, Ps: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, 
 
 def measure_components(xs: np.ndarray, Ps: np.ndarray, w: np.ndarray, z: np.ndarray, R: np.ndarray
              ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Each component's position update (Joseph form) and the weights times the likelihoods.
+    """Each component's position update (Kalman) and the weights times the likelihoods.
 
     Returns (means (K', 9), covariances (K', 9, 9), weights (K',)) without the components
     below `_PRUNE` of the total weight, the near ones merged (`_merge`: within a squared
@@ -67,10 +67,9 @@ def measure_components(xs: np.ndarray, Ps: np.ndarray, w: np.ndarray, z: np.ndar
     S_inv = np.linalg.inv(S)
     gain = Ps[:, :, 0:3] @ S_inv  # (K, 9, 3)
     xs = xs + (gain @ y[:, :, None])[:, :, 0]
-    i_kh = np.repeat(np.eye(9)[None], len(xs), axis=0)
-    i_kh[:, :, 0:3] -= gain
-    gain_t = np.swapaxes(gain, 1, 2)
-    Ps = i_kh @ Ps @ np.swapaxes(i_kh, 1, 2) + gain @ R @ gain_t
+    Ps = Ps - gain @ Ps[:, 0:3, :]  # (I - K H) P, H = [I 0]
+    Ps += np.swapaxes(Ps, 1, 2)
+    Ps *= 0.5  # made exactly symmetric
     log_like = -0.5 * (np.sum((S_inv @ y[:, :, None])[:, :, 0] * y, axis=1)
                        + np.log(np.linalg.det(S)))
     log_w = np.log(w) + log_like
@@ -82,7 +81,7 @@ def measure_components(xs: np.ndarray, Ps: np.ndarray, w: np.ndarray, z: np.ndar
         return xs, Ps, w
     order = np.argsort(-w)
     xs, Ps, w = xs[order], Ps[order], w[order]
-    return _merge(xs, Ps, w, _distances(xs, Ps) < _MERGE)
+    return _merge(xs, Ps, w, _near(xs, Ps, _MERGE))
 
 
 def reduce_components(xs: np.ndarray, Ps: np.ndarray, w: np.ndarray, max_cost: float
@@ -109,13 +108,26 @@ def reduce_components(xs: np.ndarray, Ps: np.ndarray, w: np.ndarray, max_cost: f
     order = np.argsort(-w)
     xs, Ps, w = xs[order], Ps[order], w[order]
     harmonic = w[:, None] * w[None, :] / (w[:, None] + w[None, :])
-    return _merge(xs, Ps, w, 0.5 * harmonic * _distances(xs, Ps) < max_cost)
+    return _merge(xs, Ps, w, _near(xs, Ps, 2.0 * max_cost / harmonic))
 
 
-def _distances(xs: np.ndarray, Ps: np.ndarray) -> np.ndarray:
-    """Squared Mahalanobis distances d2[i, k] of the mean k under component i, (K, K)."""
+def _near(xs: np.ndarray, Ps: np.ndarray, limit: float | np.ndarray) -> np.ndarray:
+    """Whether d2[i, k] < limit (K, K): d2 the squared Mahalanobis distance of mean k under P_i.
+
+    ``limit`` is a number or (K, K). d2 is at least the largest squared distance in one
+    coordinate over its variance (a marginal's), so d2 is solved only for the pairs that this
+    bound leaves below the limit.
+    """
     d = xs[None, :] - xs[:, None]  # d[i, k] = x_k - x_i
-    return np.sum((d @ np.linalg.inv(Ps)) * d, axis=-1)
+    limit = np.broadcast_to(limit, d.shape[:2])
+    near = np.max(d * d / np.diagonal(Ps, axis1=1, axis2=2)[:, None, :], axis=-1) < limit
+    np.fill_diagonal(near, False)
+    rows = np.flatnonzero(near.any(axis=1))
+    if rows.size:
+        d2 = np.sum((d[rows] @ np.linalg.inv(Ps[rows])) * d[rows], axis=-1)
+        near[rows] &= d2 < limit[rows]
+    np.fill_diagonal(near, True)
+    return near
 
 
 def _merge(xs: np.ndarray, Ps: np.ndarray, w: np.ndarray, near: np.ndarray
@@ -125,7 +137,6 @@ def _merge(xs: np.ndarray, Ps: np.ndarray, w: np.ndarray, near: np.ndarray
     Each merge keeps the merged components' weight, mean and covariance (Salmond's joining).
     Returns (means (K', n), covariances (K', n, n), weights (K',)), heaviest first.
     """
-    np.fill_diagonal(near, True)
     if near.sum() == len(w):
         return xs, Ps, w  # none near another
     left = np.ones(len(w), dtype=bool)

@@ -325,9 +325,7 @@ def predict_strike(
                     ball_params, params.horizon, params.step,
                     params.require_bounce and not bounced_before)
     Y = np.full((k * width, 10), np.nan)  # [p, v, t, w] at the plane
-    Y[rows, 0:6] = crossing.X[:, 0:6]
-    Y[rows, 6] = crossing.t
-    Y[rows, 7:10] = crossing.X[:, 6:9]
+    Y[rows] = np.column_stack([crossing.X[:, 0:6], crossing.t, crossing.X[:, 6:9]])
     valid = np.zeros(k * width, dtype=bool)
     valid[rows] = crossing.valid
     Y, valid = Y.reshape(k, width, 10), valid.reshape(k, width)
@@ -339,15 +337,11 @@ def predict_strike(
     mean, cov = moments(means[ok], covs[ok], w_ok)
     cov_sym = cov + cov.T
     cov_sym *= 0.5  # 0.5 (cov + cov^T), in place
+    spread = ok & ~single
     return StrikePrediction(
-        t_S=t_now + float(mean[6]),
-        p_WS=mean[0:3].copy(),
-        v_in=mean[3:6].copy(),
-        w_in=w_ok @ Y[ok, 0, 7:10],
-        cov=cov_sym,
-        n_sigma_failed=int(width * np.count_nonzero(ok & ~single)
-                           - np.count_nonzero(valid[ok & ~single])),
-    )
+        t_S=t_now + float(mean[6]), p_WS=mean[0:3].copy(), v_in=mean[3:6].copy(),
+        w_in=w_ok @ Y[ok, 0, 7:10], cov=cov_sym,
+        n_sigma_failed=int(width * np.count_nonzero(spread) - np.count_nonzero(valid[spread])))
 
 
 def _sigma_points(xs: np.ndarray, Ps: np.ndarray, scale: float
