@@ -134,28 +134,31 @@ def _merge(xs: np.ndarray, Ps: np.ndarray, w: np.ndarray, near: np.ndarray
            ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Components (heaviest first) merged into the heaviest one left where ``near`` (K, K).
 
-    Each merge keeps the merged components' weight, mean and covariance (Salmond's joining).
+    Each merge keeps the merged components' weight, mean and covariance (Salmond's joining);
+    a component merged with none is kept as it is.
     Returns (means (K', n), covariances (K', n, n), weights (K',)), heaviest first.
     """
-    if near.sum() == len(w):
+    k = len(w)
+    if near.sum() == k:
         return xs, Ps, w  # none near another
-    left = np.ones(len(w), dtype=bool)
-    out_x, out_P, out_w = [], [], []
-    for i in range(len(w)):
-        if not left[i]:
-            continue
-        group = np.flatnonzero(left & near[i])
-        left[group] = False
-        if len(group) == 1:
-            out_x.append(xs[i])
-            out_P.append(Ps[i])
-            out_w.append(w[i])
-            continue
-        mean, cov = moments(xs[group], Ps[group], w[group] / w[group].sum())
-        out_x.append(mean)
-        out_P.append(cov)
-        out_w.append(w[group].sum())
-    return np.array(out_x), np.array(out_P), np.array(out_w)
+    label = np.empty(k, dtype=int)
+    left = np.ones(k, dtype=bool)
+    n = 0
+    for i in range(k):
+        if left[i]:
+            group = left & near[i]
+            label[group] = n
+            left &= ~group
+            n += 1
+    member = np.zeros((n, k))
+    member[label, np.arange(k)] = w  # each group's members' weights
+    out_w = member.sum(axis=1)
+    out_x = member @ xs / out_w[:, None]
+    d = xs - out_x[label]
+    out_P = np.tensordot(member, Ps + d[:, :, None] * d[:, None, :], axes=1) / out_w[:, None, None]
+    alone = np.flatnonzero(np.bincount(label, minlength=n)[label] == 1)
+    out_x[label[alone]], out_P[label[alone]], out_w[label[alone]] = xs[alone], Ps[alone], w[alone]
+    return out_x, out_P, out_w
 
 
 def as_components(x: np.ndarray, P: np.ndarray, weights: np.ndarray | None
