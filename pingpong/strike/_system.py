@@ -53,11 +53,11 @@ from sadmp import SADMPError
 
 from ._footwork import base_state
 from ._latency import LatencyParams
-from ._params import PlannerParams
 from ._plan import StrikePlan
 from ._planner import StrikePlanner
 from ._record import PlannerRecord
 from ._reference import PlanReference
+from ._replan import keeps
 from ._strike_point import predict_on_estimate
 from ._system_state import (
     CameraState,
@@ -301,7 +301,7 @@ class StrikeSystem(LeafSystem):
         if pred is None:
             return
         record = record.predicted(t, pred, float(est.t), est.x)
-        if plan is not None and _keeps(plan, pred, t_plan, p):
+        if plan is not None and keeps(plan, pred, t_plan, p):
             self._set_record(state, record)
             return
         choice = planning.choice
@@ -368,14 +368,3 @@ class StrikeSystem(LeafSystem):
     def _fail(self, state: State, record: PlannerRecord, reason: str | None) -> None:
         _LOG.debug("no plan: %s", reason)
         self._set_record(state, record.failed(reason))
-
-
-def _keeps(plan: StrikePlan, pred: StrikePrediction, t_plan: float, p: PlannerParams) -> bool:
-    """Whether the swing in force stays for a new prediction.
-
-    It stays when the prediction is within the re-plan tolerance of it, or puts the impact
-    inside the lock window (less than ``lock_time`` after t_plan).
-    """
-    return bool(pred.t_S - t_plan < p.lock_time or (
-        np.linalg.norm(pred.p_WS - plan.p_WS) < p.replan_tolerance
-        and abs(pred.t_S - plan.t_hit) < p.replan_tolerance))
