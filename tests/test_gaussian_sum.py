@@ -57,14 +57,14 @@ def test_reduction_keeps_the_moments_and_merges_light_far_components_first() -> 
 
 
 def test_a_sum_merged_into_one_predicts_as_its_moments() -> None:
-    """With a merge cost that joins every component, the sum's prediction is the prediction
-    of the one Gaussian of its mean and covariance."""
+    """With a merge cost that joins every component of a sum of 12, the sum's prediction is
+    the prediction of the one Gaussian of its mean and covariance; with none it is not."""
     rng = np.random.default_rng(2)
     x = np.array([0.1, 1.2, 0.3, -0.2, -5.0, 0.8, 0.0, 0.0, 0.0])
     P = np.diag([1e-6] * 3 + [1e-4] * 3 + [50.0**2] * 3)
-    xs = x + rng.normal(0.0, 1.0, (5, 9)) * np.sqrt(np.diag(P)) * 0.3
-    Ps = np.stack([P] * 5)
-    w = rng.uniform(0.5, 1.0, 5)
+    xs = x + rng.normal(0.0, 1.0, (12, 9)) * np.sqrt(np.diag(P)) * 0.3
+    Ps = np.stack([P] * 12)
+    w = rng.uniform(0.5, 1.0, 12)
     w /= w.sum()
     joined = predict_strike(xs, Ps, 0.0, _FAST, PredictorParams(merge_cost=1.0), weights=w)
     mean, cov = moments(xs, Ps, w)

@@ -28,7 +28,7 @@ from pingpong.perception import (
     measure,
     predict_strike,
 )
-from pingpong.perception._predictor import merwe_sigma_points, sigma_weights
+from pingpong.perception._unscented import merwe_sigma_points, sigma_weights
 
 _FAST = BallParams(max_substep=0.002)
 

@@ -107,6 +107,8 @@ def reduce_components(xs: np.ndarray, Ps: np.ndarray, w: np.ndarray, max_cost: f
         return xs, Ps, w
     order = np.argsort(-w)
     xs, Ps, w = xs[order], Ps[order], w[order]
+    if max_cost <= 0.0:
+        return xs, Ps, w
     harmonic = w[:, None] * w[None, :] / (w[:, None] + w[None, :])
     return _merge(xs, Ps, w, _near(xs, Ps, 2.0 * max_cost / harmonic))
 
@@ -114,19 +116,16 @@ def reduce_components(xs: np.ndarray, Ps: np.ndarray, w: np.ndarray, max_cost: f
 def _near(xs: np.ndarray, Ps: np.ndarray, limit: float | np.ndarray) -> np.ndarray:
     """Whether d2[i, k] < limit (K, K): d2 the squared Mahalanobis distance of mean k under P_i.
 
-    ``limit`` is a number or (K, K). d2 is at least the largest squared distance in one
-    coordinate over its variance (a marginal's), so d2 is solved only for the pairs that this
-    bound leaves below the limit.
+    ``limit`` is a positive number or (K, K) of them. d2 is at least the largest squared
+    distance in one coordinate over its variance (a marginal's), so d2 is solved only for the
+    pairs that this bound leaves below the limit.
     """
     d = xs[None, :] - xs[:, None]  # d[i, k] = x_k - x_i
-    limit = np.broadcast_to(limit, d.shape[:2])
     near = np.max(d * d / np.diagonal(Ps, axis1=1, axis2=2)[:, None, :], axis=-1) < limit
-    np.fill_diagonal(near, False)
-    rows = np.flatnonzero(near.any(axis=1))
+    rows = np.flatnonzero(near.sum(axis=1) > 1)  # (the diagonal is near)
     if rows.size:
         d2 = np.sum((d[rows] @ np.linalg.inv(Ps[rows])) * d[rows], axis=-1)
-        near[rows] &= d2 < limit[rows]
-    np.fill_diagonal(near, True)
+        near[rows] &= d2 < (limit if np.ndim(limit) == 0 else limit[rows])
     return near
 
 
@@ -141,6 +140,9 @@ def _merge(xs: np.ndarray, Ps: np.ndarray, w: np.ndarray, near: np.ndarray
     k = len(w)
     if near.sum() == k:
         return xs, Ps, w  # none near another
+    if near[0].all():  # all into the heaviest
+        mean, cov = moments(xs, Ps, w / w.sum())
+        return mean[None], cov[None], np.array([w.sum()])
     label = np.empty(k, dtype=int)
     left = np.ones(k, dtype=bool)
     n = 0

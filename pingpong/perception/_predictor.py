@@ -7,13 +7,10 @@ for every unscented sigma point, giving p_WS, t_S and v_in with their covariance
 
 from __future__ import annotations
 
-import functools
-import logging
 import math
 from dataclasses import dataclass
 
 import numpy as np
-from filterpy.kalman import MerweScaledSigmaPoints
 
 from pingpong._validation import Checked, param
 from pingpong.ball import (
@@ -26,11 +23,14 @@ from pingpong.ball import (
 from pingpong.exceptions import ScenarioError
 
 from ._gaussian_sum import as_components, moments, reduce_components
+from ._unscented import sigma_points, sigma_weights, unscented_moments
 
 __all__ = ["PlaneCrossing", "PredictorParams", "StrikePrediction", "cross_plane", "fly_to_planes",
            "predict_strike"]
 
-_LOG = logging.getLogger(__name__)
+# Sums of fewer components are flown as they are: merging them cost about what it saved (CPU
+# time per prediction on 295 logged rally predictions, docs/physics.md).
+_MERGE_FROM = 10
 
 
 @dataclass
@@ -163,76 +163,6 @@ def _fly(X: np.ndarray, ys: np.ndarray, params: BallParams, horizon: float, step
 
 
 @dataclass(frozen=True)
-class SigmaWeights:
-    """Merwe scaled sigma points' constants for one (dim, alpha), beta 2 and kappa 0.
-
-    Attributes:
-        scale: lambda + n, the factor of P whose Cholesky factor spreads the points.
-        Wm: Weights of the mean, shape (2 dim + 1,).
-        Wc: Weights of the covariance, shape (2 dim + 1,).
-
-    """
-
-    scale: float
-    Wm: np.ndarray
-    Wc: np.ndarray
-
-
-@functools.lru_cache(maxsize=8)
-def sigma_weights(dim: int, alpha: float) -> SigmaWeights:
-    """Filterpy's `MerweScaledSigmaPoints` (beta 2, kappa 0) constants, cached.
-
-    Args:
-        dim: State dimension n.
-        alpha: Spread alpha.
-
-    Returns:
-        The `SigmaWeights`; scale is computed as filterpy computes it (the same bits).
-
-    """
-    points = MerweScaledSigmaPoints(dim, alpha=alpha, beta=2.0, kappa=0.0)
-    lambda_ = points.alpha**2 * (points.n + points.kappa) - points.n
-    points.Wm.setflags(write=False)  # shared by every call
-    points.Wc.setflags(write=False)
-    return SigmaWeights(lambda_ + points.n, points.Wm, points.Wc)
-
-
-def merwe_sigma_points(x: np.ndarray, P: np.ndarray, scale: float, width: int) -> np.ndarray:
-    """Filterpy's `MerweScaledSigmaPoints.sigma_points` with its default scipy Cholesky.
-
-    The same operations (scipy's finiteness check, LAPACK ``potrf`` of scale P, upper,
-    cleaned, as numpy's batched ``cholesky(upper=True)`` calls it; x - (-U[k]) and x - U[k]),
-    hence the same bits, for K means at once.
-
-    Args:
-        x: Mean, shape (n,), float; or K means, shape (K, n).
-        P: Covariance, shape (n, n), float, exactly symmetric; or K of them, (K, n, n).
-        scale: `SigmaWeights.scale`.
-        width: Columns of the result (>= n); columns n: are zero.
-
-    Returns:
-        The sigma points, shape (2n + 1, width) (or (K, 2n + 1, width)): the mean, then
-        x + U[k], then x - U[k].
-
-    Raises:
-        ValueError: P contains infs or NaNs (as scipy raises).
-        LinAlgError: scale P (one of them) is not positive definite.
-
-    """
-    n = x.shape[-1]
-    A = scale * P
-    if not np.isfinite(A).all():
-        raise ValueError("array must not contain infs or NaNs")
-    U = np.linalg.cholesky(A, upper=True)  # raises LinAlgError if not positive definite
-    xc = x[..., None, :]
-    sigmas = np.zeros((*x.shape[:-1], 2 * n + 1, width))
-    sigmas[..., 0, :n] = x
-    np.subtract(xc, -U, out=sigmas[..., 1:n + 1, :n])
-    np.subtract(xc, U, out=sigmas[..., n + 1:, :n])
-    return sigmas
-
-
-@dataclass(frozen=True)
 class StrikePrediction:
     """Predicted virtual striking point.
 
@@ -282,11 +212,11 @@ def predict_strike(
     """Roll an estimate forward through the bounce to the virtual hitting plane.
 
     The estimate is one Gaussian, or a weighted sum of K (the `BallEstimator`'s
-    ``components``): the components that merge for less than ``params.merge_cost`` are
-    merged (`reduce_components`, the sum's moments kept), each component's sigma points are
-    flown (all in one call), and the prediction is the sum's mean and covariance (the
-    components' spread included) over the components whose mean reaches the plane, their
-    weights renormalised.
+    ``components``): in a sum of 10 or more, the components that merge for less than
+    ``params.merge_cost`` are merged (`reduce_components`, the moments kept), each one's
+    sigma points are flown (all in one call), and the prediction is the sum's mean and
+    covariance (the components' spread included) over the components whose mean reaches the
+    plane, their weights renormalised.
 
     Args:
         x: Estimated state [p, v, w] at ``t_now``, shape (9,) (or (6,): spin taken as zero),
@@ -313,28 +243,33 @@ def predict_strike(
     ball_params = ball_params or BallParams()
     params = params or PredictorParams()
     xs, Ps, w = as_components(x, P, weights)
-    if len(w) > 1 and params.merge_cost > 0.0:
+    if len(w) >= _MERGE_FROM and params.merge_cost > 0.0:
         xs, Ps, w = reduce_components(xs, Ps, w, params.merge_cost)
     k, dim = xs.shape
     sw = sigma_weights(dim, params.sigma_alpha)
     width = 2 * dim + 1
-    sigmas, single = _sigma_points(xs, Ps, sw.scale)
+    sigmas, single = sigma_points(xs, Ps, sw.scale)
     y = params.y_strike if y_strike is None else y_strike
-    rows = np.flatnonzero(np.repeat(~single, width) | (np.arange(k * width) % width == 0))
-    crossing = _fly(sigmas.reshape(k * width, 9)[rows], np.full(len(rows), y, dtype=float),
-                    ball_params, params.horizon, params.step,
-                    params.require_bounce and not bounced_before)
-    Y = np.full((k * width, 10), np.nan)  # [p, v, t, w] at the plane
-    Y[rows] = np.column_stack([crossing.X[:, 0:6], crossing.t, crossing.X[:, 6:9]])
-    valid = np.zeros(k * width, dtype=bool)
-    valid[rows] = crossing.valid
+    flown = sigmas.reshape(k * width, 9)
+    if single.any():  # their means alone
+        rows = np.flatnonzero(np.repeat(~single, width) | (np.arange(k * width) % width == 0))
+        flown = flown[rows]
+    crossing = _fly(flown, np.full(len(flown), y, dtype=float), ball_params, params.horizon,
+                    params.step, params.require_bounce and not bounced_before)
+    Y_flown = np.empty((len(flown), 10))  # [p, v, t, w] at the plane (NaN if not reached)
+    Y_flown[:, 0:6], Y_flown[:, 6], Y_flown[:, 7:10] = (crossing.X[:, 0:6], crossing.t,
+                                                        crossing.X[:, 6:9])
+    Y, valid = Y_flown, crossing.valid
+    if single.any():
+        Y, valid = np.full((k * width, 10), np.nan), np.zeros(k * width, dtype=bool)
+        Y[rows], valid[rows] = Y_flown, crossing.valid
     Y, valid = Y.reshape(k, width, 10), valid.reshape(k, width)
     ok = valid[:, 0]  # the components whose mean reaches the plane
     if not ok.any() or w[ok].sum() < 0.5:
         return None
-    means, covs = _transform(Y[..., 0:7], valid, single, sw, dim)
+    means, covs = unscented_moments(Y[..., 0:7], valid, single, sw, dim)
     w_ok = w[ok] / w[ok].sum()
-    mean, cov = moments(means[ok], covs[ok], w_ok)
+    mean, cov = (means[0], covs[0]) if k == 1 else moments(means[ok], covs[ok], w_ok)
     cov_sym = cov + cov.T
     cov_sym *= 0.5  # 0.5 (cov + cov^T), in place
     spread = ok & ~single
@@ -342,55 +277,3 @@ def predict_strike(
         t_S=t_now + float(mean[6]), p_WS=mean[0:3].copy(), v_in=mean[3:6].copy(),
         w_in=w_ok @ Y[ok, 0, 7:10], cov=cov_sym,
         n_sigma_failed=int(width * np.count_nonzero(spread) - np.count_nonzero(valid[spread])))
-
-
-def _sigma_points(xs: np.ndarray, Ps: np.ndarray, scale: float
-                  ) -> tuple[np.ndarray, np.ndarray]:
-    """The components' sigma points (K, 2 n + 1, 9) and which are their mean alone (K,) bool.
-
-    A component whose covariance is not positive definite is flown as its mean alone (every
-    row of its block is the mean; a warning is logged).
-    """
-    k, dim = xs.shape
-    P_sym = Ps + np.swapaxes(Ps, 1, 2)
-    P_sym *= 0.5  # 0.5 (P + P^T), in place
-    single = np.zeros(k, dtype=bool)
-    try:
-        return merwe_sigma_points(xs, P_sym, scale, 9), single
-    except np.linalg.LinAlgError:
-        sigmas = np.zeros((k, 2 * dim + 1, 9))
-        for i in range(k):  # find the components that are not positive definite
-            try:
-                sigmas[i] = merwe_sigma_points(xs[i], P_sym[i], scale, 9)
-            except np.linalg.LinAlgError:
-                _LOG.warning("predict_strike: covariance is not positive definite; using the "
-                             "mean only")
-                sigmas[i, :, :dim] = xs[i]
-                single[i] = True
-        return sigmas, single
-
-
-def _transform(Y: np.ndarray, valid: np.ndarray, single: np.ndarray, sw: SigmaWeights,
-               dim: int) -> tuple[np.ndarray, np.ndarray]:
-    """The unscented means (K, 7) and covariances (K, 7, 7) of the components' flown points.
-
-    Y is (K, 2 dim + 1, 7), valid (K, 2 dim + 1) the points that reached the plane. A
-    component flown as its mean alone (``single``) has no spread; with points that did not
-    reach the plane, the mean is the flown mean and only the pairs that both reached spread.
-    Rows of components whose mean did not reach the plane are NaN.
-    """
-    means = Y[:, 0].copy()
-    covs = np.zeros((Y.shape[0], 7, 7))
-    full = valid.all(axis=1) & ~single
-    if full.any():
-        means[full] = np.matmul(sw.Wm, Y[full])
-        dev = Y[full] - means[full][:, None]
-        covs[full] = np.matmul(np.swapaxes(sw.Wc[:, None] * dev, 1, 2), dev)
-    for i in np.flatnonzero(valid[:, 0] & ~full & ~single):
-        ok = valid[i].copy()
-        pair = ok[1:1 + dim] & ok[1 + dim:]
-        ok[1:1 + dim] = pair
-        ok[1 + dim:] = pair
-        dev = Y[i, ok] - means[i]
-        covs[i] = (sw.Wc[ok][:, None] * dev).T @ dev
-    return means, covs
