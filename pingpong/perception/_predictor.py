@@ -52,9 +52,9 @@ class PredictorParams(Checked):
     flight_dy: float = param(0.05, gt=0.0, le=0.5, unit="m")
     # -, Merwe sigma-point spread alpha (with beta 2, kappa 0)
     sigma_alpha: float = param(1.0, gt=0.0, le=1.0)
-    # nats, a Gaussian sum's components that merge for less are flown merged
+    # nats, in a sum of 10 or more, the components that merge for less are flown merged
     # (`reduce_components`, moments kept; 0: each component flown)
-    merge_cost: float = param(0.03, ge=0.0, le=1.0)
+    merge_cost: float = param(0.03, ge=0.0, le=1.0, unit="nats")
 
 
 @dataclass(frozen=True)
