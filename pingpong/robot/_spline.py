@@ -22,6 +22,8 @@ import numba
 import numpy as np
 from pydrake.trajectories import PiecewisePolynomial
 
+from pingpong._compilation import inner
+
 __all__ = ["HermiteSpline"]
 
 
@@ -42,16 +44,12 @@ def _coefficients(t: np.ndarray, Y: np.ndarray, M: np.ndarray) -> np.ndarray:
     return c
 
 
-@numba.njit("boolean(float64[::1])", cache=True, nogil=True)
 def _increasing(t: np.ndarray) -> bool:
-    """Whether t (K,) strictly increases (``np.all(np.diff(t) > 0.0)``: a NaN fails)."""
-    for k in range(t.shape[0] - 1):
-        if not t[k + 1] - t[k] > 0.0:
-            return False
-    return True
+    """Whether t (K,) strictly increases (a NaN fails)."""
+    return bool(np.all(np.diff(t) > 0.0))
 
 
-@numba.njit("int64(float64[::1], float64)", cache=True, nogil=True)
+@inner("int64(float64[::1], float64)")
 def _segment(t: np.ndarray, x: float) -> int:
     """The segment of time x: k with t_k <= x < t_k+1, clamped to the first and last one."""
     last = t.shape[0] - 2
