@@ -6,7 +6,8 @@ import numpy as np
 
 from pingpong.ball import BallModelError
 
-__all__ = ["as_components", "measure_components", "moments", "split_spin"]
+__all__ = ["as_components", "measure_components", "moments", "reduce_components",
+           "split_spin"]
 
 # The split of N(0, 1) into seven N(mu_i, 0.4^2), mu_i = 0.7464 (i - 3), weights proportional
 # to exp(-mu_i^2 / (2 0.935^2)): the sum's variance 0.9998, its integrated squared difference
@@ -55,57 +56,111 @@ def moments(xs: np.ndarray, Ps: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, 
 
 def measure_components(xs: np.ndarray, Ps: np.ndarray, w: np.ndarray, z: np.ndarray, R: np.ndarray
              ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Each component's position update (Joseph form) and the weights times the likelihoods.
+    """Each component's position update (Kalman) and the weights times the likelihoods.
 
     Returns (means (K', 9), covariances (K', 9, 9), weights (K',)) without the components
-    below `_PRUNE` of the total weight, the near ones merged (`_merge`).
+    below `_PRUNE` of the total weight, the near ones merged (`_merge`: within a squared
+    Mahalanobis distance `_MERGE` of a heavier one).
     """
     y = z - xs[:, 0:3]  # (K, 3)
     S = Ps[:, 0:3, 0:3] + R  # (K, 3, 3)
     S_inv = np.linalg.inv(S)
     gain = Ps[:, :, 0:3] @ S_inv  # (K, 9, 3)
-    xs = xs + np.einsum("kij,kj->ki", gain, y)
-    i_kh = np.repeat(np.eye(9)[None], len(xs), axis=0)
-    i_kh[:, :, 0:3] -= gain
-    Ps = i_kh @ Ps @ np.swapaxes(i_kh, 1, 2) + gain @ R @ np.swapaxes(gain, 1, 2)
-    log_like = -0.5 * (np.einsum("ki,kij,kj->k", y, S_inv, y) + np.log(np.linalg.det(S)))
+    xs = xs + (gain @ y[:, :, None])[:, :, 0]
+    Ps = Ps - gain @ Ps[:, 0:3, :]  # (I - K H) P, H = [I 0]
+    Ps += np.swapaxes(Ps, 1, 2)
+    Ps *= 0.5  # made exactly symmetric
+    log_like = -0.5 * (np.sum((S_inv @ y[:, :, None])[:, :, 0] * y, axis=1)
+                       + np.log(np.linalg.det(S)))
     log_w = np.log(w) + log_like
     w = np.exp(log_w - log_w.max())
     w /= w.sum()
     keep = w >= _PRUNE
-    return _merge(xs[keep], Ps[keep], w[keep] / w[keep].sum())
+    xs, Ps, w = xs[keep], Ps[keep], w[keep] / w[keep].sum()
+    if len(w) == 1:
+        return xs, Ps, w
+    order = np.argsort(-w)
+    xs, Ps, w = xs[order], Ps[order], w[order]
+    return _merge(xs, Ps, w, _near(xs, Ps, _MERGE))
 
 
-def _merge(xs: np.ndarray, Ps: np.ndarray, w: np.ndarray
-           ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Components merged into the heaviest one left while within `_MERGE` of it.
+def reduce_components(xs: np.ndarray, Ps: np.ndarray, w: np.ndarray, max_cost: float
+                      ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The sum with the components whose merging costs less than ``max_cost`` merged.
 
-    Each merge keeps the merged components' weight, mean and covariance (Salmond's joining).
-    Returns (means (K', 9), covariances (K', 9, 9), weights (K',)), heaviest first.
+    The cost of merging component k into a heavier one i is 0.5 w_i w_k / (w_i + w_k) d^2,
+    d^2 the squared Mahalanobis distance of k's mean under P_i: for near components of
+    equal covariances, Runnalls' (2007) bound on the Kullback-Leibler divergence of the sum
+    merged from the sum, to first order. Light components far out thus merge, heavy ones
+    only when close; each merge keeps the merged components' weight, mean and covariance.
+
+    Args:
+        xs: Means (K, n).
+        Ps: Covariances (K, n, n).
+        w: Weights (K,), summing to 1.
+        max_cost: The largest cost merged, nats (>= 0).
+
+    Returns:
+        (means (K', n), covariances (K', n, n), weights (K',)), heaviest first.
     """
     if len(w) == 1:
         return xs, Ps, w
     order = np.argsort(-w)
     xs, Ps, w = xs[order], Ps[order], w[order]
+    if max_cost <= 0.0:
+        return xs, Ps, w
+    harmonic = w[:, None] * w[None, :] / (w[:, None] + w[None, :])
+    return _merge(xs, Ps, w, _near(xs, Ps, 2.0 * max_cost / harmonic))
+
+
+def _near(xs: np.ndarray, Ps: np.ndarray, limit: float | np.ndarray) -> np.ndarray:
+    """Whether d2[i, k] < limit (K, K): d2 the squared Mahalanobis distance of mean k under P_i.
+
+    ``limit`` is a positive number or (K, K) of them. d2 is at least the largest squared
+    distance in one coordinate over its variance (a marginal's), so d2 is solved only for the
+    pairs that this bound leaves below the limit.
+    """
     d = xs[None, :] - xs[:, None]  # d[i, k] = x_k - x_i
-    near = np.einsum("ikj,ijl,ikl->ik", d, np.linalg.inv(Ps), d) < _MERGE
-    left = np.ones(len(w), dtype=bool)
-    out_x, out_P, out_w = [], [], []
-    for i in range(len(w)):
-        if not left[i]:
-            continue
-        group = np.flatnonzero(left & near[i])
-        left[group] = False
-        if len(group) == 1:
-            out_x.append(xs[i])
-            out_P.append(Ps[i])
-            out_w.append(w[i])
-            continue
-        mean, cov = moments(xs[group], Ps[group], w[group] / w[group].sum())
-        out_x.append(mean)
-        out_P.append(cov)
-        out_w.append(w[group].sum())
-    return np.array(out_x), np.array(out_P), np.array(out_w)
+    near = np.max(d * d / np.diagonal(Ps, axis1=1, axis2=2)[:, None, :], axis=-1) < limit
+    rows = np.flatnonzero(near.sum(axis=1) > 1)  # (the diagonal is near)
+    if rows.size:
+        d2 = np.sum((d[rows] @ np.linalg.inv(Ps[rows])) * d[rows], axis=-1)
+        near[rows] &= d2 < (limit if np.ndim(limit) == 0 else limit[rows])
+    return near
+
+
+def _merge(xs: np.ndarray, Ps: np.ndarray, w: np.ndarray, near: np.ndarray
+           ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Components (heaviest first) merged into the heaviest one left where ``near`` (K, K).
+
+    Each merge keeps the merged components' weight, mean and covariance (Salmond's joining);
+    a component merged with none is kept as it is.
+    Returns (means (K', n), covariances (K', n, n), weights (K',)), heaviest first.
+    """
+    k = len(w)
+    if near.sum() == k:
+        return xs, Ps, w  # none near another
+    if near[0].all():  # all into the heaviest
+        mean, cov = moments(xs, Ps, w / w.sum())
+        return mean[None], cov[None], np.array([w.sum()])
+    label = np.empty(k, dtype=int)
+    left = np.ones(k, dtype=bool)
+    n = 0
+    for i in range(k):
+        if left[i]:
+            group = left & near[i]
+            label[group] = n
+            left &= ~group
+            n += 1
+    member = np.zeros((n, k))
+    member[label, np.arange(k)] = w  # each group's members' weights
+    out_w = member.sum(axis=1)
+    out_x = member @ xs / out_w[:, None]
+    d = xs - out_x[label]
+    out_P = np.tensordot(member, Ps + d[:, :, None] * d[:, None, :], axes=1) / out_w[:, None, None]
+    alone = np.flatnonzero(np.bincount(label, minlength=n)[label] == 1)
+    out_x[label[alone]], out_P[label[alone]], out_w[label[alone]] = xs[alone], Ps[alone], w[alone]
+    return out_x, out_P, out_w
 
 
 def as_components(x: np.ndarray, P: np.ndarray, weights: np.ndarray | None

@@ -7,15 +7,10 @@ for every unscented sigma point, giving p_WS, t_S and v_in with their covariance
 
 from __future__ import annotations
 
-import functools
-import logging
 import math
 from dataclasses import dataclass
 
 import numpy as np
-from filterpy.kalman import MerweScaledSigmaPoints
-from scipy.linalg import LinAlgError
-from scipy.linalg.lapack import dpotrf
 
 from pingpong._validation import Checked, param
 from pingpong.ball import (
@@ -27,12 +22,15 @@ from pingpong.ball import (
 )
 from pingpong.exceptions import ScenarioError
 
-from ._gaussian_sum import as_components, moments
+from ._gaussian_sum import as_components, moments, reduce_components
+from ._unscented import sigma_points, sigma_weights, unscented_moments
 
 __all__ = ["PlaneCrossing", "PredictorParams", "StrikePrediction", "cross_plane", "fly_to_planes",
            "predict_strike"]
 
-_LOG = logging.getLogger(__name__)
+# Sums of fewer components are flown as they are: merging them cost about what it saved (CPU
+# time per prediction on 295 logged rally predictions, docs/physics.md).
+_MERGE_FROM = 10
 
 
 @dataclass
@@ -54,6 +52,9 @@ class PredictorParams(Checked):
     flight_dy: float = param(0.05, gt=0.0, le=0.5, unit="m")
     # -, Merwe sigma-point spread alpha (with beta 2, kappa 0)
     sigma_alpha: float = param(1.0, gt=0.0, le=1.0)
+    # nats, in a sum of 10 or more, the components that merge for less are flown merged
+    # (`reduce_components`, moments kept; 0: each component flown)
+    merge_cost: float = param(0.03, ge=0.0, le=1.0, unit="nats")
 
 
 @dataclass(frozen=True)
@@ -162,78 +163,6 @@ def _fly(X: np.ndarray, ys: np.ndarray, params: BallParams, horizon: float, step
 
 
 @dataclass(frozen=True)
-class SigmaWeights:
-    """Merwe scaled sigma points' constants for one (dim, alpha), beta 2 and kappa 0.
-
-    Attributes:
-        scale: lambda + n, the factor of P whose Cholesky factor spreads the points.
-        Wm: Weights of the mean, shape (2 dim + 1,).
-        Wc: Weights of the covariance, shape (2 dim + 1,).
-
-    """
-
-    scale: float
-    Wm: np.ndarray
-    Wc: np.ndarray
-
-
-@functools.lru_cache(maxsize=8)
-def sigma_weights(dim: int, alpha: float) -> SigmaWeights:
-    """Filterpy's `MerweScaledSigmaPoints` (beta 2, kappa 0) constants, cached.
-
-    Args:
-        dim: State dimension n.
-        alpha: Spread alpha.
-
-    Returns:
-        The `SigmaWeights`; scale is computed as filterpy computes it (the same bits).
-
-    """
-    points = MerweScaledSigmaPoints(dim, alpha=alpha, beta=2.0, kappa=0.0)
-    lambda_ = points.alpha**2 * (points.n + points.kappa) - points.n
-    points.Wm.setflags(write=False)  # shared by every call
-    points.Wc.setflags(write=False)
-    return SigmaWeights(lambda_ + points.n, points.Wm, points.Wc)
-
-
-def merwe_sigma_points(x: np.ndarray, P: np.ndarray, scale: float, width: int) -> np.ndarray:
-    """Filterpy's `MerweScaledSigmaPoints.sigma_points` with its default scipy Cholesky.
-
-    The same operations (scipy's finiteness check, LAPACK ``dpotrf`` of scale P, upper,
-    cleaned; x - (-U[k]) and x - U[k]), hence the same bits, without the per-call checks.
-
-    Args:
-        x: Mean, shape (n,), float.
-        P: Covariance, shape (n, n), float, exactly symmetric.
-        scale: `SigmaWeights.scale`.
-        width: Columns of the result (>= n); columns n: are zero.
-
-    Returns:
-        The sigma points, shape (2n + 1, width): the mean, then x + U[k], then x - U[k].
-
-    Raises:
-        ValueError: P contains infs or NaNs (as scipy raises).
-        LinAlgError: scale P is not positive definite.
-
-    """
-    n = x.shape[0]
-    A = scale * P
-    if not np.isfinite(A).all():
-        raise ValueError("array must not contain infs or NaNs")
-    U, info = dpotrf(A, lower=False, overwrite_a=False, clean=True)
-    if info > 0:
-        raise LinAlgError(f"{info}-th leading minor of the array is not positive definite")
-    if info < 0:
-        raise ValueError(f'LAPACK reported an illegal value in {-info}-th argument '
-                         'on entry to "POTRF".')
-    sigmas = np.zeros((2 * n + 1, width))
-    sigmas[0, :n] = x
-    np.subtract(x, -U, out=sigmas[1:n + 1, :n])
-    np.subtract(x, U, out=sigmas[n + 1:, :n])
-    return sigmas
-
-
-@dataclass(frozen=True)
 class StrikePrediction:
     """Predicted virtual striking point.
 
@@ -283,9 +212,11 @@ def predict_strike(
     """Roll an estimate forward through the bounce to the virtual hitting plane.
 
     The estimate is one Gaussian, or a weighted sum of K (the `BallEstimator`'s
-    ``components``): each component's sigma points are flown (all in one call), and the
-    prediction is the sum's mean and covariance (the components' spread included) over the
-    components whose mean reaches the plane, their weights renormalised.
+    ``components``): in a sum of 10 or more, the components that merge for less than
+    ``params.merge_cost`` are merged (`reduce_components`, the moments kept), each one's
+    sigma points are flown (all in one call), and the prediction is the sum's mean and
+    covariance (the components' spread included) over the components whose mean reaches the
+    plane, their weights renormalised.
 
     Args:
         x: Estimated state [p, v, w] at ``t_now``, shape (9,) (or (6,): spin taken as zero),
@@ -312,78 +243,37 @@ def predict_strike(
     ball_params = ball_params or BallParams()
     params = params or PredictorParams()
     xs, Ps, w = as_components(x, P, weights)
+    if len(w) >= _MERGE_FROM and params.merge_cost > 0.0:
+        xs, Ps, w = reduce_components(xs, Ps, w, params.merge_cost)
     k, dim = xs.shape
     sw = sigma_weights(dim, params.sigma_alpha)
     width = 2 * dim + 1
-    sigmas = np.zeros((k * width, 9))
-    single = np.zeros(k, dtype=bool)  # components flown as their mean alone
-    for i in range(k):
-        try:
-            P_sym = Ps[i] + Ps[i].T
-            P_sym *= 0.5  # 0.5 (P + P^T), in place
-            sigmas[i * width:(i + 1) * width] = merwe_sigma_points(xs[i], P_sym, sw.scale, 9)
-        except np.linalg.LinAlgError:
-            _LOG.warning("predict_strike: covariance is not positive definite; using the mean "
-                         "only")
-            sigmas[i * width:(i + 1) * width, :dim] = xs[i]
-            single[i] = True
+    sigmas, single = sigma_points(xs, Ps, sw.scale)
     y = params.y_strike if y_strike is None else y_strike
-    rows = np.flatnonzero(np.repeat(~single, width) | (np.arange(k * width) % width == 0))
-    crossing = _fly(np.ascontiguousarray(sigmas[rows]), np.full(len(rows), y, dtype=float),
-                    ball_params, params.horizon, params.step,
-                    params.require_bounce and not bounced_before)
-    Y = np.full((k * width, 7), np.nan)
-    Y[rows, 0:6] = crossing.X[:, 0:6]
-    Y[rows, 6] = crossing.t
-    valid = np.zeros(k * width, dtype=bool)
-    valid[rows] = crossing.valid
-    W_in = np.full((k * width, 3), np.nan)
-    W_in[rows] = crossing.X[:, 6:9]
-    means, covs, w_ins, ok, n_failed = [], [], [], [], 0
-    for i in range(k):
-        block = slice(i * width, (i + 1) * width)
-        reached = valid[block] if not single[i] else valid[block][:1]
-        if not reached[0]:
-            continue
-        n_failed += len(reached) - int(np.count_nonzero(reached))
-        mean, cov = _transform(Y[block] if not single[i] else Y[block][:1], reached, sw, dim)
-        means.append(mean)
-        covs.append(cov)
-        w_ins.append(W_in[i * width])
-        ok.append(i)
-    if not ok or w[ok].sum() < 0.5:
+    flown = sigmas.reshape(k * width, 9)
+    if single.any():  # their means alone
+        rows = np.flatnonzero(np.repeat(~single, width) | (np.arange(k * width) % width == 0))
+        flown = flown[rows]
+    crossing = _fly(flown, np.full(len(flown), y, dtype=float), ball_params, params.horizon,
+                    params.step, params.require_bounce and not bounced_before)
+    Y_flown = np.empty((len(flown), 10))  # [p, v, t, w] at the plane (NaN if not reached)
+    Y_flown[:, 0:6], Y_flown[:, 6], Y_flown[:, 7:10] = (crossing.X[:, 0:6], crossing.t,
+                                                        crossing.X[:, 6:9])
+    Y, valid = Y_flown, crossing.valid
+    if single.any():
+        Y, valid = np.full((k * width, 10), np.nan), np.zeros(k * width, dtype=bool)
+        Y[rows], valid[rows] = Y_flown, crossing.valid
+    Y, valid = Y.reshape(k, width, 10), valid.reshape(k, width)
+    ok = valid[:, 0]  # the components whose mean reaches the plane
+    if not ok.any() or w[ok].sum() < 0.5:
         return None
+    means, covs = unscented_moments(Y[..., 0:7], valid, single, sw, dim)
     w_ok = w[ok] / w[ok].sum()
-    mean, cov = moments(np.array(means), np.array(covs), w_ok)
+    mean, cov = (means[0], covs[0]) if k == 1 else moments(means[ok], covs[ok], w_ok)
     cov_sym = cov + cov.T
     cov_sym *= 0.5  # 0.5 (cov + cov^T), in place
+    spread = ok & ~single
     return StrikePrediction(
-        t_S=t_now + float(mean[6]),
-        p_WS=mean[0:3].copy(),
-        v_in=mean[3:6].copy(),
-        w_in=w_ok @ np.array(w_ins),
-        cov=cov_sym,
-        n_sigma_failed=n_failed,
-    )
-
-
-def _transform(Y: np.ndarray, reached: np.ndarray, sw: SigmaWeights, dim: int
-               ) -> tuple[np.ndarray, np.ndarray]:
-    """The unscented mean (7,) and covariance (7, 7) of one component's flown points Y.
-
-    Y is (2 dim + 1, 7) (or (1, 7): the mean alone, no spread); with points that did not
-    reach the plane, the mean is the flown mean and only the pairs that both reached spread.
-    """
-    m = Y.shape[0]
-    wc = sw.Wc if m > 1 else np.ones(1)
-    if reached.all():
-        mean = (sw.Wm if m > 1 else np.ones(1)) @ Y
-        dev = Y - mean
-        return mean, (wc[:, None] * dev).T @ dev
-    mean = Y[0]
-    ok = reached.copy()
-    pair = ok[1:1 + dim] & ok[1 + dim:]
-    ok[1:1 + dim] = pair
-    ok[1 + dim:] = pair
-    dev = Y[ok] - mean
-    return mean, (wc[ok][:, None] * dev).T @ dev
+        t_S=t_now + float(mean[6]), p_WS=mean[0:3].copy(), v_in=mean[3:6].copy(),
+        w_in=w_ok @ Y[ok, 0, 7:10], cov=cov_sym,
+        n_sigma_failed=int(width * np.count_nonzero(spread) - np.count_nonzero(valid[spread])))
