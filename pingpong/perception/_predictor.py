@@ -53,8 +53,9 @@ class PredictorParams(Checked):
     # -, Merwe sigma-point spread alpha (with beta 2, kappa 0)
     sigma_alpha: float = param(1.0, gt=0.0, le=1.0)
     # nats, in a sum of 10 or more, the components that merge for less are flown merged
-    # (`reduce_components`, moments kept; 0: each component flown)
-    merge_cost: float = param(0.03, ge=0.0, le=1.0, unit="nats")
+    # (`reduce_components`, moments kept; 0: each component flown). 0.03 cut the prediction's
+    # p95 time to 0.44x but lost a rally return and the short serve 5509 (docs/benchmarks.md)
+    merge_cost: float = param(0.0, ge=0.0, le=1.0, unit="nats")
 
 
 @dataclass(frozen=True)
