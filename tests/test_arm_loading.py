@@ -196,3 +196,70 @@ def test_sdformat_model_with_stl_mesh_loads(tmp_path: Path, _cache: Path) -> Non
     assert scene.robot.effort["j1"] == 40.0
     text = resolve_model(Parser(MultibodyPlant(0.0)), RobotSpec(model=str(model))).read_text()
     assert ".stl" not in text and text.count(str(_cache / "meshes")) == 8
+
+
+def test_missing_velocity_limits_are_refused_naming_the_field(tmp_path: Path) -> None:
+    """An arm joint without a velocity limit (a MuJoCo file: the Kinova Gen3's) is refused
+    naming robot.velocity_limits and every joint that lacks one; the catalogue's section,
+    which gives the manufacturer's speeds, loads with them; a named joint that is not an arm
+    joint, or a speed that is not a positive number, is refused naming it."""
+    spec = load_scenario("kinova_gen3", CATALOGUE, describe=False).robot
+    given = dict(spec.velocity_limits)
+    scene = _build(spec)
+    assert [j.velocity_upper_limits()[0] for j in scene.robot.arm_joints] == list(given.values())
+    spec.velocity_limits = {k: v for k, v in given.items() if k != "Actuator6"}
+    with pytest.raises(ModelError, match=r"robot.velocity_limits: .* Actuator6; give each"):
+        _build(spec)
+    spec.velocity_limits = {}
+    with pytest.raises(ModelError, match=r"Actuator1, Actuator2, .*, Actuator7;"):
+        _build(spec)
+    spec.velocity_limits = {**given, "Actuator9": 1.0}
+    with pytest.raises(ModelError, match=r"'Actuator9' is not an arm joint"):
+        _build(spec)
+    spec.velocity_limits = {**given, "Actuator1": -1.0}
+    with pytest.raises(ModelError, match=r"velocity_limits.Actuator1: needs a finite speed"):
+        _build(spec)
+    model = tmp_path / "chain.urdf"
+    model.write_text(_chain_urdf(7))
+    faster = RobotSpec(model=str(model), base_frame="l0", paddle_frame="l7",
+                       velocity_limits={"j7": 5.0})
+    limits = [j.velocity_upper_limits()[0] for j in _build(faster).robot.arm_joints]
+    assert limits == [3.0] * 6 + [5.0]
+
+
+def _box_link_urdf(obj: Path, izz: float) -> str:
+    """A 7-joint chain whose tip link l7 (1 kg, centre of mass at its origin) is a 0.1 m box
+    mesh with principal moments (izz, izz, izz)."""
+    text = _chain_urdf(7)
+    tip = (f'<link name="l7"><inertial><mass value="1"/><inertia ixx="{izz}" iyy="{izz}" '
+           f'izz="{izz}" ixy="0" ixz="0" iyz="0"/></inertial><collision><geometry><mesh '
+           f'filename="{obj}"/></geometry></collision></link>')
+    start = text.index('<link name="l7">')
+    return text[:start] + tip + text[text.index("</link>", start) + len("</link>"):]
+
+
+def test_placeholder_inertia_is_warned_or_replaced_by_the_meshes(
+        tmp_path: Path, caplog: pytest.LogCaptureFixture) -> None:
+    """A link whose principal moment exceeds what any body of its mass inside its meshes can
+    have (m R^2, R the farthest vertex from the centre of mass) is warned about naming the
+    link; with robot.fix_inertia it gets its mesh's uniform inertia at the same mass (a 0.1 m
+    cube of 1 kg: m a^2 / 6 about every axis); a plausible inertia is kept as written."""
+    import trimesh
+
+    obj = tmp_path / "cube.obj"
+    trimesh.creation.box(extents=(0.1, 0.1, 0.1)).export(obj)
+    model = tmp_path / "chain.urdf"
+    model.write_text(_box_link_urdf(obj, 0.1))  # bound: 1 kg x (0.0866 m)^2 = 0.0075
+    spec = RobotSpec(model=str(model), base_frame="l0", paddle_frame="l7")
+
+    def tip_moment(scene) -> float:
+        body = scene.plant.GetBodyByName("l7")
+        return float(body.default_rotational_inertia().CalcPrincipalMomentsOfInertia()[2])
+
+    with caplog.at_level(logging.WARNING, logger="pingpong"):
+        assert tip_moment(_build(spec)) == pytest.approx(0.1)
+    assert "link 'l7'" in caplog.text and "robot.fix_inertia: true" in caplog.text
+    spec.fix_inertia = True
+    assert tip_moment(_build(spec)) == pytest.approx(1.0 * 0.1**2 / 6.0, rel=1e-6)
+    model.write_text(_box_link_urdf(obj, 0.002))
+    assert tip_moment(_build(spec)) == pytest.approx(0.002)

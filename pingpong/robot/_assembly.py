@@ -37,8 +37,8 @@ from pydrake.multibody.tree import (
 from pingpong._validation import renamed
 from pingpong.exceptions import ModelError
 
+from . import _joints
 from ._import import model_kind, prepare_model
-from ._joints import choose_arm_joints, free_from_world, limit_continuous, lock_joints
 from ._meshes import resolve_uri
 from ._spec import PADDLE_URL, RobotSpec
 
@@ -335,13 +335,14 @@ def add_robot(plant: MultibodyPlant, parser: Parser, spec: RobotSpec, *,
     base_frame = _frame(plant, arm, "base_frame", spec.base_frame)
     paddle_frame = _frame(plant, arm, "paddle_frame", spec.paddle_frame)
     stepping = spec.base == "stepping" if stepping is None else stepping
-    free_from_world(plant, arm)
+    _joints.free_from_world(plant, arm)
     lean_joints = _lean_joints(plant, arm, spec, stepping and spec.stepping.leans)
-    arm_joints = choose_arm_joints(plant, arm, spec, lean_joints, base_frame.body(),
+    arm_joints = _joints.choose_arm_joints(plant, arm, spec, lean_joints, base_frame.body(),
                                    paddle_frame.body())
     _check_lean_chain(lean_joints, arm_joints)
-    lock_joints(plant, arm, arm_joints + lean_joints, spec.model)
-    limit_continuous(arm_joints, spec.model)
+    _joints.lock_joints(plant, arm, arm_joints + lean_joints, spec.model)
+    _joints.limit_continuous(arm_joints, spec.model)
+    _joints.set_velocity_limits(arm_joints, spec)
     X_WB = spec.X_WB.GetDeterministicValue()
     effort = _arm_actuators(plant, arm, arm_joints + lean_joints, model_effort_limits(path),
                             spec.model)

@@ -12,7 +12,10 @@ would refuse it, writes a copy into the cache folder (``models/<hash>/``) with:
   or break the triangle inequality) refused naming its link, or, with
   ``robot.fix_inertia: true``, replaced (logged): moments clamped to >= 1e-9 kg m^2 and raised
   to half the largest, so that any two sum to at least the third, about the same principal
-  axes; a non-finite or negative mass becomes 0 (a massless link).
+  axes; a non-finite or negative mass becomes 0 (a massless link);
+- a URDF link's inertia that no body of its mass within its meshes can have (a placeholder)
+  warned about, or with ``robot.fix_inertia: true`` replaced by its meshes' convex hull's
+  (`pingpong.robot._mesh_inertia`).
 
 The user's file is never changed; a model that needs none of this is parsed where it is.
 """
@@ -31,6 +34,7 @@ import numpy as np
 
 from pingpong.exceptions import ModelError
 
+from ._mesh_inertia import geometry_inertias
 from ._meshes import drake_mesh, resolve_uri
 
 __all__ = ["MODEL_SUFFIXES", "cache_dir", "prepare_model", "model_kind"]
@@ -263,6 +267,8 @@ def prepare_model(path: Path, model: str, packages: Mapping[str, str],
             el.text = str(target)
         else:
             el.set(attr, str(target))
+    if kind == "urdf":
+        changed = geometry_inertias(root, fix_inertia) or changed
     if not changed:
         return path
     if kind == "mjcf":

@@ -8,7 +8,10 @@ other branches) is locked: replaced by a weld at its default position clamped in
 and logged. The model's own joints to the world (a URDF's ``world`` link, a MuJoCo body
 without a joint) are removed: the robot's base is placed by ``robot.X_WB``. An arm joint with
 no position limit (a continuous joint) is limited to +-2 pi, which reaches every angle, so that
-the pipeline's seeds and splines stay finite (logged).
+the pipeline's seeds and splines stay finite (logged). ``robot.velocity_limits`` replaces an arm
+joint's velocity limit (logged); an arm joint left without one is refused naming the joints:
+the planner keeps every swing within 1.5 times the limits, so an arm without them is planned
+at speeds its torques cannot track (docs/arms.md: the Kinova Gen3's MuJoCo file).
 """
 
 from __future__ import annotations
@@ -32,7 +35,8 @@ from pingpong.exceptions import ModelError
 
 from ._spec import RobotSpec
 
-__all__ = ["choose_arm_joints", "free_from_world", "limit_continuous", "lock_joints"]
+__all__ = ["choose_arm_joints", "free_from_world", "limit_continuous", "lock_joints",
+           "set_velocity_limits"]
 
 _LOG = logging.getLogger(__name__)
 
@@ -149,9 +153,6 @@ def lock_joints(plant: MultibodyPlant, arm: ModelInstanceIndex, keep: list[Joint
 def limit_continuous(joints: list[Joint], model: str) -> None:
     """Give arm joints without a position limit the range +-2 pi (module docstring)."""
     for joint in joints:
-        if not np.isfinite(joint.velocity_upper_limits()[0]):
-            _LOG.warning("robot.model %s: joint %r has no velocity limit (strokes are not "
-                         "limited in speed)", model, joint.name())
         lo, hi = joint.position_lower_limits()[0], joint.position_upper_limits()[0]
         if np.isfinite(lo) and np.isfinite(hi):
             continue
@@ -159,3 +160,31 @@ def limit_continuous(joints: list[Joint], model: str) -> None:
         joint.set_position_limits([lo], [hi])
         _LOG.info("robot.model %s: joint %r has no position limit; limited to [%.3f, %.3f] rad",
                   model, joint.name(), lo, hi)
+
+
+def set_velocity_limits(joints: list[Joint], spec: RobotSpec) -> None:
+    """Apply ``robot.velocity_limits`` to the arm joints; refuse an arm joint without a limit.
+
+    Raises:
+        ModelError: A named joint is not an arm joint, or an arm joint has no finite velocity
+            limit in the model and none in ``robot.velocity_limits`` (names them all).
+
+    """
+    by_name = {j.name(): j for j in joints}
+    for name, limit in spec.velocity_limits.items():
+        if name not in by_name:
+            raise ModelError(f"robot.velocity_limits: {name!r} is not an arm joint of "
+                             f"{spec.model!r} (arm joints: {', '.join(by_name)})")
+        old = float(by_name[name].velocity_upper_limits()[0])
+        by_name[name].set_velocity_limits([-float(limit)], [float(limit)])
+        _LOG.info("robot.model %s: joint %r velocity limit %g rad/s (robot.velocity_limits; "
+                  "the model's: %g)", spec.model, name, limit, old)
+    missing = [j.name() for j in joints
+               if not 0.0 < j.velocity_upper_limits()[0] < np.inf
+               or not -np.inf < j.velocity_lower_limits()[0] < 0.0]
+    if missing:
+        raise ModelError(
+            f"robot.velocity_limits: {spec.model!r} gives no velocity limit for the arm "
+            f"joint(s) {', '.join(missing)}; give each its maximum speed in rad/s from the "
+            f"arm's data sheet, e.g. velocity_limits: {{{missing[0]}: 1.4}} (strokes are "
+            "planned within these limits)")

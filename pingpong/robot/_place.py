@@ -7,19 +7,22 @@ paddle so that the arm covers the most rally balls:
    uniformly within the joint limits (continuous joints within +-pi), each kept if the static
    gravity torque of the arm with its paddle is within the effort limits. For each paddle
    mount (the handle along the flange's z, or the face's normal along it) and each kept
-   sample: the blade centre and face normal in B. For each base yaw, a sample serves a face
-   where the least-norm joint velocities (the blade's translational Jacobian) that give the
-   blade ``STROKE_SPEED`` along that face's designed stroke direction
-   (`pingpong.robot.STROKE_STYLES`, in W) are within ``QD_FACTOR`` times the joint velocity
-   limits, the demonstrations' own check.
+   sample: the blade centre, the face normal in B, and the fastest blade speed along the
+   normal whose least-norm joint velocities (the blade's translational Jacobian) are within
+   ``QD_FACTOR`` times the joint velocity limits (the demonstrations' own check).
 2. The balls: each legal ball's true flight after its bounce on the robot's half, sampled every
    20 ms where the ball is 1.1-2.1 m behind the table centre and above the table's height,
    each sample with the face normal that returns it (the racket law with a ballistic flight
-   of ``_FLIGHT_TIME`` to the centre of the opponent's half).
+   of ``_FLIGHT_TIME`` to the centre of the opponent's half) and the paddle speed along that
+   normal the return needs (the racket law's, with the paddle's restitution at the ball's
+   normal speed). A rally ball mostly needs a block: 0.1-1 m/s.
 3. A ball is covered when one of its samples lies within ``_RADIUS`` of a sample's blade
    centre with the normal within ``_ANGLE_DEG`` (a k-d tree on position and weighted normal,
-   either face). A grid over the base's position and yaw about z (the base stays behind the
-   table's end), both mounts, then a finer grid around the best, maximise the covered balls.
+   either face), and that sample's fastest speed is at least the one needed (one tree per
+   speed class of ``_SPEED_CLASSES``: a ball sample queries the samples of the first class at
+   or above its need). A grid over the base's position and yaw about z (the base stays behind
+   the table's end), both mounts, then a finer grid around the best, maximise the covered
+   balls.
 
 The result is seeded and reproducible. It is a kinematic proxy (no table clearance of the
 links, no stroke timing): `pingpong evaluate` with the printed section gives the figures.
@@ -42,12 +45,13 @@ from pingpong.ball import BallParams, simulate, state_from_record
 from ._advice import joint_samples
 from ._model import add_arm_and_table, joint_limits
 from ._spec import RobotSpec
-from ._strokes import QD_FACTOR, STROKE_STYLES
+from ._strokes import QD_FACTOR
 
-__all__ = ["MOUNTS", "Placement", "STROKE_SPEED", "ball_targets", "place_robot"]
+__all__ = ["MOUNTS", "Placement", "ball_targets", "place_robot"]
 
 _LOG = logging.getLogger(__name__)
-STROKE_SPEED = 3.0  # m/s of the blade at impact (the designed strokes' speeds: 2.2-3.2 m/s)
+#: m/s, the blade speeds along the normal the reach map is split at (module docstring, 3)
+_SPEED_CLASSES = (0.25, 0.5, 1.0, 1.5, 2.0, 3.0, 4.0, 6.0)
 #: Paddle mounts X_FH (rpy in deg): the handle along the flange's z (the face's normal along
 #: the flange's -y), or the face's normal along the flange's z (the handle along its x).
 MOUNTS = {"handle_along_z": [90.0, -90.0, 0.0], "face_along_z": [0.0, 0.0, 0.0]}
@@ -120,7 +124,11 @@ def _transform(p: np.ndarray, rpy_deg: list[float]) -> Transform:
 
 def ball_targets(states: list[dict], params: BallParams | None = None
                  ) -> tuple[list[np.ndarray], int]:
-    """Per legal ball, its samples [p_WS (3), n_W (3)] (K, 6); and the number of legal balls."""
+    """Per legal ball, its samples [p_WS (3), n_W (3), speed m/s] (K, 7); the legal count.
+
+    The speed is the paddle's along n_W that returns the ball (module docstring, step 2).
+    """
+    params = params or BallParams()
     out, legal = [], 0
     for state in states:
         t, X, events = simulate(state_from_record(state), 1.5, 0.02, params)
@@ -133,15 +141,19 @@ def ball_targets(states: list[dict], params: BallParams | None = None
         v_out = (_TARGET_W - p) / _FLIGHT_TIME + np.array([0.0, 0.0, 4.905 * _FLIGHT_TIME])
         n = v_out - v_in
         n /= np.linalg.norm(n, axis=1, keepdims=True)
-        out.append(np.hstack([p, n]))
+        v_in_n, v_out_n = np.sum(v_in * n, axis=1), np.sum(v_out * n, axis=1)
+        e = np.clip(params.paddle_restitution
+                    - params.paddle_restitution_slope * np.abs(v_in_n), 0.0, 1.0)
+        speed = np.abs(v_out_n + e * v_in_n) / (1.0 + e)
+        out.append(np.hstack([p, n, speed[:, None]]))
     return out, legal
 
 
 def _samples(spec: RobotSpec, n_samples: int, seed: int) -> dict[str, tuple]:
     """The reach map per mount (module docstring).
 
-    Of the samples within the torque limits: p_BP (K, 3), the forehand normal n_B (K, 3), the
-    blade's pinv(J_v) (K, 7, 3), and the joint velocity limits (7,).
+    Of the samples within the torque limits: p_BP (K, 3), the forehand normal n_B (K, 3), and
+    the fastest blade speed along it within ``QD_FACTOR`` times the velocity limits (K,) [m/s].
     """
     probe = dataclasses.replace(spec, X_WB=_transform(np.zeros(3), [0.0, 0.0, 0.0]),
                                 X_FH=_transform(np.zeros(3), [0.0, 0.0, 0.0]), base="fixed")
@@ -174,7 +186,9 @@ def _samples(spec: RobotSpec, n_samples: int, seed: int) -> dict[str, tuple]:
         r = p - X_BF[:, 0:3, 3]  # from F's origin to the blade centre, in B
         J_v = J_F[:, 3:6] + np.cross(J_F[:, 0:3].transpose(0, 2, 1), r[:, None, :]
                                      ).transpose(0, 2, 1)
-        out[name] = (p[ok], n[ok], np.linalg.pinv(J_v[ok]), limits.velocity)
+        qd_per_speed = np.abs(np.einsum("kij,kj->ki", np.linalg.pinv(J_v[ok]), n[ok]))
+        fastest = np.min(QD_FACTOR * limits.velocity / np.maximum(qd_per_speed, 1e-12), axis=1)
+        out[name] = (p[ok], n[ok], fastest)
         _LOG.info("placement reach map, mount %s: %d of %d samples within the torque limits",
                   name, int(ok.sum()), n_samples)
     return out
@@ -190,44 +204,45 @@ class _Scorer:
     def __init__(self, maps: dict[str, tuple], targets: list[np.ndarray]):
         self._w = _RADIUS / (2.0 * np.sin(np.deg2rad(_ANGLE_DEG) / 2.0))
         self._maps = maps
-        self._trees: dict[tuple[str, float], cKDTree | None] = {}
-        self._points = np.vstack(targets) if targets else np.zeros((0, 6))
+        self._trees: dict[tuple[str, int], cKDTree | None] = {}
+        self._points = np.vstack(targets) if targets else np.zeros((0, 7))
         self._ball = np.concatenate([np.full(len(t), i) for i, t in enumerate(targets)]
                                     ) if targets else np.zeros(0, dtype=int)
+        # each ball sample's speed class: the first at or above its need (past the last: none)
+        self._class = np.searchsorted(np.asarray(_SPEED_CLASSES), self._points[:, 6])
         self._n_balls = len(targets)
 
-    def _tree(self, mount: str, yaw_deg: float) -> cKDTree | None:
-        """The k-d tree of the samples' blade centres and (weighted) face normals, in B.
+    def _tree(self, mount: str, k: int) -> cKDTree | None:
+        """The k-d tree of the blade centres and (weighted) face normals in B, both faces.
 
-        Only samples that can swing the face at STROKE_SPEED along its designed stroke's
-        direction (in W: it depends on the yaw) are in it.
+        Only the samples whose fastest speed is at least ``_SPEED_CLASSES[k]`` are in it.
         """
-        key = (mount, round(yaw_deg, 6))
+        key = (mount, k)
         if key not in self._trees:
-            p, n, pinv, v_max = self._maps[mount]
-            R = _rotation(yaw_deg)
-            rows = []
-            for style, sign in (("forehand", 1.0), ("backhand", -1.0)):
-                d = np.asarray(STROKE_STYLES[style]["direction"], dtype=float)
-                v_B = STROKE_SPEED * (d / np.linalg.norm(d)) @ R
-                fast = np.all(np.abs(pinv @ v_B) <= QD_FACTOR * v_max, axis=1)
-                rows.append(np.hstack([p[fast], self._w * sign * n[fast]]))
-            rows = np.vstack(rows)
+            p, n, fastest = self._maps[mount]
+            fast = fastest >= _SPEED_CLASSES[k]
+            rows = np.vstack([np.hstack([p[fast], self._w * sign * n[fast]])
+                              for sign in (1.0, -1.0)])
             self._trees[key] = cKDTree(rows) if len(rows) else None
         return self._trees[key]
 
     def __call__(self, mount: str, p_WB: np.ndarray, yaw_deg: float) -> np.ndarray:
         """Per base position p_WB (P, 3): [balls covered, samples covered], (P, 2) int."""
-        tree = self._tree(mount, yaw_deg) if mount in self._maps else None
         P = len(p_WB)
-        if tree is None or not self._n_balls:
+        if mount not in self._maps or not self._n_balls:
             return np.zeros((P, 2), dtype=int)
         R = _rotation(yaw_deg)
-        s_B = (self._points[None, :, 0:3] - p_WB[:, None, :]) @ R  # (P, K, 3)
-        n_B = np.broadcast_to(self._w * self._points[:, 3:6] @ R, s_B.shape)
-        d, _ = tree.query(np.concatenate([s_B, n_B], axis=2).reshape(-1, 6), k=1,
-                          distance_upper_bound=_RADIUS)
-        hit = np.isfinite(d).reshape(P, -1)
+        hit = np.zeros((P, len(self._points)), dtype=bool)
+        for k in range(len(_SPEED_CLASSES)):
+            cols = np.nonzero(self._class == k)[0]
+            tree = self._tree(mount, k) if len(cols) else None
+            if tree is None:
+                continue
+            s_B = (self._points[None, cols, 0:3] - p_WB[:, None, :]) @ R  # (P, C, 3)
+            n_B = np.broadcast_to(self._w * self._points[cols, 3:6] @ R, s_B.shape)
+            d, _ = tree.query(np.concatenate([s_B, n_B], axis=2).reshape(-1, 6), k=1,
+                              distance_upper_bound=_RADIUS)
+            hit[:, cols] = np.isfinite(d).reshape(P, -1)
         balls = np.zeros((P, self._n_balls), dtype=bool)
         rows, cols = np.nonzero(hit)
         balls[rows, self._ball[cols]] = True

@@ -149,13 +149,22 @@ class RobotSpec(Checked):
     packages: dict[str, str] = field(default_factory=dict)
     # Replace the model's non-physical inertias (logged) instead of refusing them.
     fix_inertia: bool = param(False)
+    # arm joint name -> velocity limit [rad/s], replacing the model's (logged); required for
+    # an arm joint whose model gives none (a MuJoCo XML never does): the manufacturer's
+    # published joint speeds (docs/arms.md).
+    velocity_limits: dict[str, float] = field(default_factory=dict)
 
     def _check_more(self) -> None:
-        """X_WB and X_FH are finite, fixed poses (naming the translation or the rotation)."""
+        """Packages and velocity limits well-formed; X_WB and X_FH finite, fixed poses."""
         for name, folder in self.packages.items():
             if not (isinstance(name, str) and isinstance(folder, str) and name and folder):
                 raise ScenarioError(f"RobotSpec.packages: needs a package name and a folder, "
                                     f"got {name!r}: {folder!r}")
+        for name, limit in self.velocity_limits.items():
+            if not (isinstance(name, str) and name and isinstance(limit, int | float)
+                    and not isinstance(limit, bool) and np.isfinite(limit) and limit > 0.0):
+                raise ScenarioError(f"RobotSpec.velocity_limits.{name}: needs a finite speed "
+                                    f"> 0 rad/s, got {limit!r}")
         for name in ("X_WB", "X_FH"):
             X = getattr(self, name)
             if not np.all(np.isfinite(np.asarray(X.translation, dtype=float))):

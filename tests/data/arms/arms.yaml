@@ -14,8 +14,8 @@ kuka_iiwa:
     model: kuka_iiwa/model.urdf
     base_frame: lbr_iiwa_link_0
     X_WB:
-      translation: [0.2, -1.5, -0.28]
-      rotation: !Rpy { deg: [0.0, 0.0, -45.0] }
+      translation: [0.2, -1.5, -0.4]
+      rotation: !Rpy { deg: [0.0, 0.0, 90.0] }
     paddle_frame: lbr_iiwa_link_7
     X_FH:
       translation: [0.0, 0.0, 0.0]
@@ -34,13 +34,16 @@ franka_panda:
     model: franka_panda/panda.urdf
     base_frame: panda_link0
     X_WB:
-      translation: [-0.25, -1.55, -0.36]
-      rotation: !Rpy { deg: [0.0, 0.0, -45.0] }
+      translation: [-0.1, -1.6, -0.24]
+      rotation: !Rpy { deg: [0.0, 0.0, -55.0] }
     paddle_frame: panda_hand
     X_FH:
       translation: [0.0, 0.0, 0.0]
       rotation: !Rpy { deg: [90.0, -90.0, 0.0] }
     base: fixed
+    # Its links' inertias are placeholders (0.1 kg m^2 each, beyond what their meshes can
+    # hold): replaced by their meshes' (docs/arms.md).
+    fix_inertia: true
 
 xarm7:
   random_seed: 0
@@ -54,8 +57,8 @@ xarm7:
     model: xarm7/example-robot-data/robots/xarm_description/urdf/xarm7.urdf
     base_frame: link_base
     X_WB:
-      translation: [-0.1, -1.55, -0.36]
-      rotation: !Rpy { deg: [0.0, 0.0, -10.0] }
+      translation: [0.15, -1.5, -0.08]
+      rotation: !Rpy { deg: [0.0, 0.0, -170.0] }
     paddle_frame: link7
     X_FH:
       translation: [0.0, 0.0, 0.0]
@@ -75,10 +78,15 @@ kinova_gen3:
     model: kinova3/robot.xml
     base_frame: base
     X_WB:
-      translation: [0.0, -1.5, 0.08]
-      rotation: !Rpy { deg: [0.0, 0.0, 45.0] }
+      translation: [0.0, -1.5, -0.28]
+      rotation: !Rpy { deg: [0.0, 0.0, 65.0] }
     paddle_frame: Bracelet_Link
     X_FH:
       translation: [0.0, 0.0, 0.0]
-      rotation: !Rpy { deg: [90.0, -90.0, 0.0] }
+      rotation: !Rpy { deg: [0.0, 0.0, 0.0] }
     base: fixed
+    # The file has none: Kinova's own Gen3 7-DoF description (ros_kortex) gives joints 1-4
+    # 1.3963 rad/s and 5-7 1.2218 rad/s (docs/arms.md).
+    velocity_limits: {Actuator1: 1.3963, Actuator2: 1.3963, Actuator3: 1.3963,
+                      Actuator4: 1.3963, Actuator5: 1.2218, Actuator6: 1.2218,
+                      Actuator7: 1.2218}
