@@ -59,8 +59,11 @@ def _key(spec: RobotSpec, model_file: Path) -> str:
     h = hashlib.sha256(model_file.read_bytes())
     X_WB = spec.X_WB.GetDeterministicValue().GetAsMatrix34()
     X_FH = spec.X_FH.GetDeterministicValue().GetAsMatrix34()
-    h.update(json.dumps([_VERSION, spec.base_frame, spec.arm_joints, spec.paddle_frame,
-                         np.round(X_WB, 9).tolist(), np.round(X_FH, 9).tolist()]).encode())
+    fields = [_VERSION, spec.base_frame, spec.arm_joints, spec.paddle_frame,
+              np.round(X_WB, 9).tolist(), np.round(X_FH, 9).tolist()]
+    if spec.velocity_limits:  # (a section without them keeps its key)
+        fields.append(sorted(spec.velocity_limits.items()))
+    h.update(json.dumps(fields).encode())
     return h.hexdigest()[:20]
 
 
