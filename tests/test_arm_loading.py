@@ -263,3 +263,32 @@ def test_placeholder_inertia_is_warned_or_replaced_by_the_meshes(
     assert tip_moment(_build(spec)) == pytest.approx(1.0 * 0.1**2 / 6.0, rel=1e-6)
     model.write_text(_box_link_urdf(obj, 0.002))
     assert tip_moment(_build(spec)) == pytest.approx(0.002)
+
+
+def test_near_arm_links_do_not_collide_farther_ones_do() -> None:
+    """The Panda's panda_link5 and panda_hand (two joints apart) overlap at 0.47 rad of joint
+    6, inside its limits: no contact is reported between them there; links three or more
+    joints apart (panda_link0 and panda_link4) keep their collisions, adjacent ones stay
+    filtered."""
+    spec = load_scenario("franka_panda", CATALOGUE, describe=False).robot
+    builder = DiagramBuilder()
+    scene = add_arm_and_table(builder, time_step=0.001, robot=spec)
+    diagram = builder.Build()
+    context = scene.plant.GetMyContextFromRoot(diagram.CreateDefaultContext())
+    scene.plant.SetPositions(context, [0.96, -0.92, 0.1, -1.51, 0.09, 0.47, -0.06])
+    query = scene.plant.get_geometry_query_input_port().Eval(context)
+    inspector = query.inspector()
+
+    def body(geometry_id) -> str:
+        return scene.plant.GetBodyFromFrameId(inspector.GetFrameId(geometry_id)).name()
+
+    assert not [(body(p.id_A), body(p.id_B)) for p in query.ComputePointPairPenetration()]
+
+    def filtered(a: str, b: str) -> bool:
+        ga = scene.plant.GetCollisionGeometriesForBody(scene.plant.GetBodyByName(a))
+        gb = scene.plant.GetCollisionGeometriesForBody(scene.plant.GetBodyByName(b))
+        return inspector.CollisionFiltered(ga[0], gb[0])
+
+    assert filtered("panda_link5", "panda_hand") and filtered("panda_link3", "panda_link4")
+    assert not filtered("panda_link0", "panda_link4")
+    assert not filtered("panda_link2", "panda_hand")

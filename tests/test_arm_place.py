@@ -117,3 +117,37 @@ def test_place_command_prints_a_robot_section(tmp_path: Path) -> None:
     section = yaml.safe_load(rest.replace("!Rpy", ""))["robot"]
     assert set(section) >= {"model", "base_frame", "X_WB", "paddle_frame", "X_FH"}
     assert len(section["X_WB"]["translation"]) == 3
+
+
+def test_placement_covers_a_ball_only_where_the_arm_is_fast_enough() -> None:
+    """A reach sample at a ball's striking point with its returning normal covers the ball
+    when the blade's fastest speed along that normal there is at least the paddle speed the
+    return needs (the racket law's, column 6 of `ball_targets`: rally balls need a block,
+    well under the designed strokes' 3 m/s), and not when it is slower; either face."""
+    from pingpong.robot._place import _Scorer
+
+    targets, legal = ball_targets(load_ball_states(RALLIES)[:6])
+    assert legal == len(targets) and legal >= 4
+    need = np.concatenate([t[:, 6] for t in targets])
+    assert np.all(need >= 0.0) and np.median(need) < 1.5
+    row = targets[0][len(targets[0]) // 2]
+    for sign in (1.0, -1.0):
+        p, n = row[None, 0:3], sign * row[None, 3:6]
+        fast = _Scorer({"m": (p, n, np.array([row[6] * 2.0 + 0.3]))}, targets)
+        slow = _Scorer({"m": (p, n, np.array([row[6] * 0.5]))}, targets)
+        assert fast("m", np.zeros((1, 3)), 0.0)[0, 0] >= 1
+        assert slow("m", np.zeros((1, 3)), 0.0)[0, 0] == 0
+
+
+def test_placement_yaml_keeps_the_sections_own_fields() -> None:
+    """The printed robot: section carries the fields the user wrote beside the placement
+    (the Kinova's velocity_limits, the Panda's fix_inertia), so that it loads as it was."""
+    from pingpong.robot import Placement
+
+    for name, text in (("kinova_gen3", "  velocity_limits: {Actuator1: 1.3963, "),
+                       ("franka_panda", "  fix_inertia: true")):
+        spec = load_scenario(name, CATALOGUE, describe=False).robot
+        out = Placement(spec, 1, 2, 3, [0.0, 0.0, 0.0]).yaml()
+        assert text in out
+        section = yaml.safe_load(out.replace("!Rpy", ""))["robot"]
+        assert section.get("velocity_limits", {}) == spec.velocity_limits

@@ -40,6 +40,7 @@ from pingpong.exceptions import ModelError
 from . import _joints
 from ._import import model_kind, prepare_model
 from ._meshes import resolve_uri
+from ._self_collision import filter_near_links
 from ._spec import PADDLE_URL, RobotSpec
 
 __all__ = ["RobotHandles", "RobotLayout", "add_robot", "filter_paddle_collisions",
@@ -386,7 +387,7 @@ def _arm_actuators(plant: MultibodyPlant, arm: ModelInstanceIndex, joints: list[
 
 def filter_paddle_collisions(plant: MultibodyPlant, scene_graph: SceneGraph,
                              handles: RobotHandles) -> None:
-    """The paddle does not collide with the arm's moving links (it does with the rest)."""
+    """No paddle collisions with the arm's moving links, none between near arm links."""
     moving = [handles.paddle] + [j.child_body() for j in handles.arm_joints]
     bodies = set()
     for body in moving:  # the moving links and what is welded to them
@@ -395,3 +396,4 @@ def filter_paddle_collisions(plant: MultibodyPlant, scene_graph: SceneGraph,
     paddle_set = plant.CollectRegisteredGeometries([handles.paddle])
     scene_graph.collision_filter_manager().Apply(
         CollisionFilterDeclaration().ExcludeBetween(paddle_set, arm_set))
+    filter_near_links(plant, scene_graph, handles.arm_joints)

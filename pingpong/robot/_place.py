@@ -103,6 +103,9 @@ class Placement:
                                                     s.packages.items()) + "}")
         if s.fix_inertia:
             lines.append("  fix_inertia: true")
+        if s.velocity_limits:
+            lines.append("  velocity_limits: {" + ", ".join(f"{k}: {v:g}" for k, v in
+                                                           s.velocity_limits.items()) + "}")
         return "\n".join(lines) + "\n"
 
 
