@@ -69,3 +69,24 @@ def test_a_slow_arm_gets_a_slower_stroke_within_its_limits(arm) -> None:
         assert np.all(np.abs(qd) <= QD_FACTOR * kin.limits.velocity)
     finally:
         kin.limits = fast_limits
+
+
+def test_an_arm_too_slow_for_any_stroke_is_told_so(arm) -> None:
+    """With velocity limits a thirtieth of the humanoid's, even the strokes slowed the most
+    (``MAX_TIME_SCALE``) are beyond ``QD_FACTOR`` times them: the error says how far, and that
+    the arm is too slow if those limits are its real ones (not only where to move it)."""
+    from pingpong.robot import UnreachableStrokeError, feasible_stroke
+    from pingpong.robot._strokes import MAX_TIME_SCALE
+
+    robot, kin, q_ready = arm
+    slow = dataclasses.replace(robot, key="very slow humanoid")
+    fast_limits = kin.limits
+    kin.limits = dataclasses.replace(fast_limits, velocity=fast_limits.velocity / 30.0)
+    try:
+        with pytest.raises(UnreachableStrokeError) as err:
+            feasible_stroke(kin, "forehand", Face.FOREHAND, q_ready, np.random.default_rng(0),
+                            slow, max_draws=3)
+    finally:
+        kin.limits = fast_limits
+    text = str(err.value)
+    assert f"slowed {MAX_TIME_SCALE:.2f} x" in text and "too slow for the designed strokes" in text

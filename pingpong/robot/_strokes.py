@@ -176,16 +176,23 @@ def feasible_stroke(kin: ArmKinematics, style: str, face: Face, q_ready: np.ndar
     """
     if time_scale is None:
         time_scale = stroke_time_scale(kin, style, face, q_ready, robot)
+    slowest = np.inf  # the least peak speed ratio of the draws the IK reached
     for _ in range(max_draws):
         times, p, n, t_impact = designed_stroke(style, rng, robot, time_scale)
         try:
             traj = trajectory_ik(kin, times, p, n, face, q_seed=q_ready)
         except UnreachablePoseError:
             continue
-        if _peak_speed_ratio(kin, traj) <= QD_FACTOR:
+        slowest = min(slowest, _peak_speed_ratio(kin, traj))
+        if slowest <= QD_FACTOR:
             return traj, t_impact
     k = int(np.argmin(np.abs(times - t_impact)))
     advice = placement_advice(kin, p[k], n[k], face) if advise else "no advice asked"
+    if np.isfinite(slowest):
+        advice += (f"; the draws the arm reaches need at least {slowest:.1f} x a joint's "
+                   f"velocity limit, {QD_FACTOR:g} allowed, with the strokes slowed "
+                   f"{time_scale:.2f} x (at most {MAX_TIME_SCALE:g}): if robot.velocity_limits "
+                   "are the arm's real ones, it is too slow for the designed strokes")
     raise UnreachableStrokeError(style, max_draws, advice)
 
 
