@@ -59,8 +59,10 @@ def _blend_to_dict(blend: LocalBlend | LocalMixture) -> dict:
     def h(b: LocalBlend) -> float | None:
         return None if np.isinf(b.bandwidth) else b.bandwidth
     if isinstance(blend, LocalMixture):
+        spaces = {} if blend.spaces is None else {"local_member_spaces": list(blend.spaces)}
         return {"local_members": [[h(b), b.ridge, float(p)]
-                                  for b, p in zip(blend.members, blend.weights, strict=True)]}
+                                  for b, p in zip(blend.members, blend.weights, strict=True)],
+                **spaces}
     return {"local_bandwidth": h(blend), "local_ridge": blend.ridge}
 
 
@@ -71,8 +73,10 @@ def _blend_from_dict(data: dict, goals: np.ndarray, scale: np.ndarray
         return LocalBlend(goals, scale, np.inf if h is None else float(h), float(ridge))
     if "local_members" in data:
         members = data["local_members"]
+        spaces = data.get("local_member_spaces")
         return LocalMixture([blend(h, r) for h, r, _ in members],
-                            np.array([p for _, _, p in members], dtype=float))
+                            np.array([p for _, _, p in members], dtype=float),
+                            None if spaces is None else tuple(spaces))
     return blend(data["local_bandwidth"], data["local_ridge"])
 
 

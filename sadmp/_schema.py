@@ -294,6 +294,12 @@ def check_sadmp(value: object) -> None:
     check_pdm(_get(data, "pdm", ""), "pdm", n_dims=d, n_styles=m, n_points=p)
     if "local_members" in data:
         _check_members(data["local_members"])
+    if "local_member_spaces" in data:  # local_space="both": each member's space
+        spaces = data["local_member_spaces"]
+        if not (isinstance(spaces, list) and len(spaces) == len(data.get("local_members", []))
+                and all(v in ("trajectory", "weights") for v in spaces)):
+            raise ModelFileError("local_member_spaces: expected 'trajectory' or 'weights' for "
+                                 f"each of local_members, got {spaces!r}")
     if "demo_trajectories" in data:  # (n, n_points, D) on normalised time
         _array(data["demo_trajectories"], "demo_trajectories",
                [(None, "demonstrations", ""), (p, "points", "n_points"), _dofs(d)])

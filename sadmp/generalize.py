@@ -247,10 +247,22 @@ class LocalMixture:
     Attributes:
         members: The candidates, same goals and scale.
         weights: π_c, shape (len(members),), summing to 1 (:func:`average_weights`).
+        spaces: Where each member blends (``local_space="both"``: ``"trajectory"`` or
+            ``"weights"``, :func:`sadmp.stretch.fit_spaces`), or None (one space).
     """
 
     members: list[LocalBlend]
     weights: np.ndarray
+    spaces: tuple[str, ...] | None = None
+
+    def part(self, space: str) -> tuple[float, LocalMixture | None]:
+        """The share Σ π_c of the members of ``space`` and their mixture, renormalised."""
+        keep = [i for i, s in enumerate(self.spaces or ()) if s == space]
+        share = float(sum(self.weights[i] for i in keep))
+        if share <= 0.0:
+            return 0.0, None
+        return share, LocalMixture([self.members[i] for i in keep],
+                                   np.array([self.weights[i] for i in keep]) / share)
 
     @property
     def goals(self) -> np.ndarray:

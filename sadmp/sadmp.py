@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
-from functools import partial
 from typing import Unpack
 
 import numpy as np
@@ -11,6 +10,7 @@ import numpy as np
 from . import stretch
 from ._checks import as_demo, as_vector, candidates, finite_vector, goal_velocity_like, positive
 from ._learner import Learner, LearnerOptions
+from ._local import both_rollout, fit_local
 from ._sadmp_dict import sadmp_from_dict, sadmp_to_dict
 from .canonical import DEFAULT_ALPHA
 from .derivatives import derivatives
@@ -26,7 +26,6 @@ from .generalize import (
     choose_n_styles,
     goal_scale,
     line_weights,
-    loo_rollout_error,
     scaled_coefficients,
 )
 from .pdm import PointDistributionModel, crop_to_onset
@@ -43,7 +42,7 @@ METHODS = ("sadmp", "nearest", "scaled", "local")
 #: The options of :meth:`StyleAdaptiveDMP.generalizing`: the ones that generalized best to
 #: held-out demonstrations in ``tests/benchmarks/bench_generalize.py`` (docs/generalization.md).
 GENERALIZING = {"default_method": "local", "onset_fraction": 0.0, "local_frame": "line",
-                "local_average": True, "local_space": "trajectory"}
+                "local_average": True, "local_space": "both"}
 
 
 class StyleAdaptiveDMP(Learner):
@@ -81,7 +80,8 @@ class StyleAdaptiveDMP(Learner):
         local_average: ``"local"`` averages the (h, ρ) candidates by their leave-one-out
             errors (:class:`sadmp.generalize.LocalMixture`), not the best alone (default False).
         local_space: Where ``"local"`` blends (:data:`sadmp.stretch.SPACES`): DMP weights
-            (``"weights"``, default) or stretched demonstrations (``"trajectory"``).
+            (``"weights"``, default), stretched demonstrations (``"trajectory"``) or both,
+            averaged by their leave-one-out errors (``"both"``).
 
     Attributes (after :meth:`fit`):
         pdm_: The fitted :class:`~sadmp.pdm.PointDistributionModel`.
@@ -193,18 +193,7 @@ class StyleAdaptiveDMP(Learner):
     def _local(self) -> LocalBlend | LocalMixture:
         """The ``"local"`` blend (h, ρ by leave-one-out, or their average), found once."""
         if self.local_ is None:
-            data = self.__dict__.get("_local_data")
-            if data is None:
-                raise NotFittedError("this model holds no per-demonstration weights "
-                                     "(method='local' needs a model fitted by this version)")
-            goals, cropped, tau = data
-            blend = partial(blended_weights, weights=self.demo_weights_, goals=goals,
-                            starts=self.demo_starts_, line=self._line())
-            error = (stretch.loo_stretched_error(self.demo_trajectories_)
-                     if self.local_space == "trajectory" else loo_rollout_error(
-                         self.system_, cropped, tau, blend, self.demo_goal_velocities_))
-            self.local_ = LocalBlend.fit(goals, error, self.local_ridges,
-                                         self.local_bandwidths, self.local_average)
+            self.local_ = fit_local(self)
         return self.local_
 
     def _line(self) -> np.ndarray | None:
@@ -363,12 +352,14 @@ class StyleAdaptiveDMP(Learner):
         tau = (float(self.principal_durations_.mean()) if duration is None
                else positive(duration, "duration"))
         method = self.default_method if method is None else method
-        if method == "local" and self.local_space == "trajectory":
+        if method == "local" and self.local_space != "weights":
             if v0 is not None or goal_velocity is not None:
                 raise InvalidParameterError("v0 and goal_velocity need local_space='weights'")
-            x = stretch.stretched_blend(self.local_coefficients(g), x0, g,
-                                        self.demo_trajectories_)
-            return stretch.stretched_rollout(x, tau, dt, extra_time)
+            if self.local_space == "trajectory":
+                x = stretch.stretched_blend(self.local_coefficients(g), x0, g,
+                                            self.demo_trajectories_)
+                return stretch.stretched_rollout(x, tau, dt, extra_time)
+            return both_rollout(self, g, x0, tau, dt, extra_time)
         w = self.weights_for(g, method, x0)
         if system.final_velocity:
             gd = (self._coefficient_blend(g, self.principal_goal_velocities_, method)

@@ -11,6 +11,12 @@ these stretched demonstrations themselves instead of their DMP weights:
 so that a bandwidth h → 0 (c one-hot on the nearest goal) *is* the stretched nearest
 demonstration, exactly, and the leave-one-out choice of (h, ρ) is taken on the same formula.
 The result is not a DMP rollout: no kernels, no attractor, no start velocity.
+
+With ``local_space="both"`` (:func:`fit_spaces`) the space is one more dimension of the
+candidates: every (h, ρ) is tried in both spaces, each with its own leave-one-out error (the
+same units: summed squares on 50 points of s, DoFs divided by their ranges), all are averaged
+with the weights of :func:`sadmp.generalize.average_weights`, and the rollout is the
+π-weighted sum of the two spaces' rollouts (:func:`combine`).
 """
 
 from __future__ import annotations
@@ -23,14 +29,16 @@ from scipy.interpolate import CubicSpline
 from ._checks import grid_steps, positive
 from .canonical import time_grid
 from .exceptions import InvalidParameterError
+from .generalize import LocalBlend, LocalMixture, average_weights, goal_scale
 from .system import Rollout
 
-__all__ = ["LOO_STRIDE", "SPACES", "loo_stretched_error", "on_normalised_time",
-           "stretched_blend", "stretched_rollout"]
+__all__ = ["LOO_STRIDE", "SPACES", "combine", "fit_spaces", "loo_stretched_error",
+           "on_normalised_time", "stretched_blend", "stretched_rollout"]
 
-#: Where ``method="local"`` blends: the DMP weights (``"weights"``, a DMP rollout) or the
-#: stretched demonstrations on normalised time (``"trajectory"``, this module).
-SPACES = ("weights", "trajectory")
+#: Where ``method="local"`` blends: the DMP weights (``"weights"``, a DMP rollout), the
+#: stretched demonstrations on normalised time (``"trajectory"``, this module), or both,
+#: averaged by their leave-one-out errors (``"both"``, :func:`fit_spaces`).
+SPACES = ("weights", "trajectory", "both")
 
 #: Every LOO_STRIDE-th point of the grid enters the leave-one-out error.
 LOO_STRIDE = 4
@@ -104,3 +112,48 @@ def stretched_rollout(x: np.ndarray, tau: float, dt: float, extra_time: float = 
     xd = np.where(late, 0.0, spline(s, 1) / tau)
     xdd = np.where(late, 0.0, spline(s, 2) / tau**2)
     return Rollout(t, spline(s), xd, xdd)
+
+
+def fit_spaces(goals: np.ndarray, errors: dict[str, Callable[[np.ndarray], float]],
+               ridges: Sequence[float], bandwidths: Sequence[float], average: bool
+               ) -> LocalMixture:
+    """Every (space, h, ρ) candidate of the ``"local"`` blend, averaged or the best one.
+
+    Args:
+        goals: g_j, shape (n, D), n ≥ 2.
+        errors: Per space (``"trajectory"``, ``"weights"``), the leave-one-out error of the
+            coefficients (n, n) (:func:`loo_stretched_error`,
+            :func:`sadmp.generalize.loo_rollout_error`).
+        ridges: Candidates for ρ.
+        bandwidths: Candidates for h.
+        average: True: π of :func:`sadmp.generalize.average_weights` over all candidates of
+            both spaces; False: π one-hot on the least error (of equal ones the first).
+
+    Returns:
+        The mixture, its ``spaces`` naming each member's space.
+    """
+    goals = np.asarray(goals, dtype=float)
+    scale = goal_scale(goals)
+    blends = [LocalBlend(goals, scale, float(h), float(r)) for h in bandwidths for r in ridges]
+    loo = [b.leave_one_out() for b in blends]
+    members, spaces, errs = [], [], []
+    for space, error in errors.items():
+        members += blends
+        spaces += [space] * len(blends)
+        errs += [float(error(c)) for c in loo]
+    e = np.array(errs)
+    e[~np.isfinite(e)] = np.inf  # a failed candidate never wins nor weighs
+    if average:
+        pi = average_weights(e, goals.shape[0])
+    else:
+        pi = np.zeros(e.size)
+        pi[int(np.argmin(e))] = 1.0
+    return LocalMixture(members, pi, tuple(spaces))
+
+
+def combine(parts: Sequence[tuple[float, Rollout]]) -> Rollout:
+    """Σ share·rollout of rollouts on the same grid (the shares summing to 1)."""
+    t = parts[0][1].t
+    if any(r.t.shape != t.shape for _, r in parts):
+        raise InvalidParameterError("rollouts to combine must share their time grid")
+    return Rollout(t, *(sum(w * getattr(r, k) for w, r in parts) for k in ("x", "xd", "xdd")))

@@ -30,8 +30,8 @@ def test_generalizing_is_unfitted_with_the_documented_options():
     model = sadmp.StyleAdaptiveDMP.generalizing()
     assert model.default_method == sadmp.GENERALIZING["default_method"] == "local"
     assert model.onset_fraction == sadmp.GENERALIZING["onset_fraction"] == 0.0
-    assert model.local_space == sadmp.GENERALIZING["local_space"] == "trajectory"
-    assert "smoothing" not in sadmp.GENERALIZING  # the trajectory space does not use it
+    assert model.local_space == sadmp.GENERALIZING["local_space"] == "both"
+    assert "smoothing" not in sadmp.GENERALIZING  # finite differences for the weights part
     assert model.local_frame == sadmp.GENERALIZING["local_frame"] == "line"
     with pytest.raises(sadmp.NotFittedError):
         model.rollout(np.zeros(2))
@@ -184,10 +184,12 @@ def test_local_options_are_checked_and_used():
     demos, _ = two_style_demos()
     model = sadmp.StyleAdaptiveDMP.generalizing(n_kernels=12, local_bandwidths=(0.3,),
                                                 smoothing=None, local_ridges=(0.05,),
-                                                local_average=False).fit(demos)
+                                                local_average=False,
+                                                local_space="trajectory").fit(demos)
     assert model.local_.bandwidth == 0.3 and model.local_frame == "line"
     mix = sadmp.StyleAdaptiveDMP.generalizing(n_kernels=12, local_bandwidths=(0.3,),
-                                              smoothing=None, local_ridges=(0.05,)).fit(demos)
+                                              smoothing=None, local_ridges=(0.05,),
+                                              local_space="trajectory").fit(demos)
     assert [(m.bandwidth, m.ridge) for m in mix.local_.members] == [(0.3, 0.05)]
     np.testing.assert_array_equal(mix.local_.weights, [1.0])
 
@@ -211,7 +213,7 @@ def test_local_average_is_the_weighted_average_of_the_candidates():
     rollouts (the rollout is linear in the coefficients)."""
     demos, _ = two_style_demos()
     kw = {"n_kernels": 12, "smoothing": None, "local_bandwidths": (0.1, 0.5, np.inf),
-          "local_ridges": (0.05, 0.3)}
+          "local_ridges": (0.05, 0.3), "local_space": "trajectory"}
     model = sadmp.StyleAdaptiveDMP.generalizing(**kw).fit(demos)
     mix = model.local_
     assert isinstance(mix, LocalMixture) and len(mix.members) == 6
@@ -241,8 +243,8 @@ def test_a_bad_mixture_member_in_a_model_file_is_refused_naming_it(general):
     """A saved mixture with a member weight < 0 or a missing ridge is refused, naming it."""
     model, _ = general
     data = model.to_dict()
-    assert len(data["local_members"]) == len(sadmp.generalize.BANDWIDTHS) * len(
-        sadmp.generalize.RIDGES)
+    assert len(data["local_members"]) == 2 * len(sadmp.generalize.BANDWIDTHS) * len(
+        sadmp.generalize.RIDGES)  # every candidate in both spaces
     for bad in ([0.1, 0.05, -0.2], [0.1, 0.05]):
         data["local_members"][1] = bad
         with pytest.raises(sadmp.ModelFileError, match=r"local_members\[1\]"):
