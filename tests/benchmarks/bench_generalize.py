@@ -21,11 +21,16 @@ Methods (the same splits for all):
   training demonstrations together;
 * ``promp``: movement_primitives' ProMP (weights of every demonstration, their mean and
   covariance) conditioned on x0 at s = 0 and on g at s = 1: an oracle-like reference;
-* ``generalizing``: ``StyleAdaptiveDMP.generalizing()``, the best documented options;
+* ``generalizing``: ``StyleAdaptiveDMP.generalizing()``, the best documented options (both
+  local spaces, ``local_space="both"``);
 * with ``--candidates``: one row per candidate explanation of SADMP's losses (see
   docs/generalization.md), each changing one option of the paper's method, and
   ``c5_sadmp_stretched`` and ``c5_nearest_stretched`` (eq. 13 and the nearest principal goal
   blending the principal trajectories themselves, stretched and offset linearly: no DMP),
+  ``c6_sadmp_rescaled_velocity`` and ``c6_nearest_rescaled_velocity`` (strike sets only: the
+  moving-target form's final velocity rescaled to the new duration, Σ c_k ġ_k τ_k/τ),
+  ``generalizing_trajectory`` (``generalizing(local_space="trajectory")``: the stretched
+  demonstrations alone, the previous ``generalizing()``),
   ``generalizing_weights`` (``generalizing(local_space="weights", smoothing="auto")``: the
   DMP weights blended, not the stretched demonstrations: the previous ``generalizing()``),
   and, all blending the DMP weights with these two options (the space they were measured
@@ -70,6 +75,7 @@ N_EVAL = 200  # points of normalised time the errors are taken on
 FINE_BANDWIDTHS = (0.01, 0.02, 0.03)  # the generalizing_fine_h row's extra, smaller h
 WEIGHTS = {"local_space": "weights", "smoothing": "auto"}  # the DMP-weight blend's rows
 Demo = tuple[np.ndarray, np.ndarray]
+STRIKE_ONLY = ("c6_sadmp_rescaled_velocity", "c6_nearest_rescaled_velocity")  # final velocity
 
 
 @dataclass
@@ -177,6 +183,24 @@ def _predictor(model: sadmp.StyleAdaptiveDMP, method: str | None) -> Predictor:
     return predict
 
 
+def rescaled_velocity_method(ds: DemoSet, method: str) -> Callable[[list[Demo]], Predictor]:
+    """Eq. 13 (``"sadmp"``) or the nearest principal goal (``"nearest"``) with the final
+    velocity of the moving-target form rescaled to the new duration: Σ_k c_k ġ_k τ_k / τ
+    (the principal trajectories stretched to τ arrive so), not Σ_k c_k ġ_k."""
+    def fit(train: list[Demo]) -> Predictor:
+        model = sadmp.StyleAdaptiveDMP(n_kernels=ds.n_kernels, final_velocity=True).fit(train)
+        V = model.principal_goal_velocities_ * model.principal_durations_[:, None]
+
+        def predict(x0: np.ndarray, g: np.ndarray, tau: float) -> np.ndarray:
+            gd = (V[model.nearest_style(g)] if method == "nearest" else
+                  np.einsum("dm,md->d", model.style_coefficients(g), V)) / tau
+            r = model.rollout(g, x0=x0, duration=tau, dt=tau / 400, method=method,
+                              goal_velocity=gd)
+            return on_s(r.t, r.x)
+        return predict
+    return fit
+
+
 def stretched_method(ds: DemoSet) -> Callable[[list[Demo]], Predictor]:
     """The training demonstration of the nearest goal, stretched and offset linearly."""
     def fit(train: list[Demo]) -> Predictor:
@@ -265,10 +289,10 @@ def methods_for(ds: DemoSet, candidates: bool | Sequence[str]
     }
     if candidates:
         more = candidate_methods(ds)
-        unknown = set([] if candidates is True else candidates) - set(more)
+        unknown = set([] if candidates is True else candidates) - set(more) - set(STRIKE_ONLY)
         if unknown:
             raise SystemExit(f"unknown rows {sorted(unknown)}; known: {sorted(more)}")
-        out.update(more if candidates is True else {k: more[k] for k in candidates})
+        out.update(more if candidates is True else {k: more[k] for k in candidates if k in more})
     return out
 
 
@@ -284,6 +308,9 @@ def candidate_methods(ds: DemoSet) -> dict[str, Callable[[list[Demo]], Predictor
         "c4_local_all_demos": sadmp_method(ds, "local"),
         "c5_sadmp_stretched": principal_stretched_method(ds, "sadmp"),
         "c5_nearest_stretched": principal_stretched_method(ds, "nearest"),
+        **({row: rescaled_velocity_method(ds, row.split("_")[1]) for row in STRIKE_ONLY}
+           if ds.final_velocity else {}),
+        "generalizing_trajectory": generalizing_method(ds, local_space="trajectory"),
         "generalizing_weights": generalizing_method(ds, **WEIGHTS),
         # The DMP-weight blend's diagnostics (local_space="weights", as they were measured).
         "generalizing_unsmoothed": generalizing_method(ds, **{**WEIGHTS, "smoothing": None}),
