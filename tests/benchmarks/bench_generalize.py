@@ -53,6 +53,7 @@ their goals, as in the paper's setting).
 
 Run:  python tests/benchmarks/bench_generalize.py [--sets strokes,robocup] [--candidates]
       [--rows generalizing_dmp_frame,c2_styles_3] [--folds 5] [--seed 0] [--json OUT.json]
+      [--trials]
 """
 
 from __future__ import annotations
@@ -365,6 +366,7 @@ def run_set(ds: DemoSet, k: int, seed: int, candidates: bool | Sequence[str]) ->
                 pred = predict(x[0], x[-1], float(t[-1] - t[0]))
                 m = metrics(pred, on_s(t, x), ds.scale)
                 m["extrapolating"] = extrapolating(train, x[-1])
+                m["demo"] = int(i)
                 trials[name].append(m)
     summary = {}
     for name, rows in trials.items():
@@ -376,7 +378,8 @@ def run_set(ds: DemoSet, k: int, seed: int, candidates: bool | Sequence[str]) ->
         summary[name]["rmse_inside"] = float(np.median(inside)) if inside else None
         summary[name]["rmse_outside"] = float(np.median(outside)) if outside else None
     return {"demos": len(ds.demos), "dofs": int(ds.demos[0][1].shape[1]), "note": ds.note,
-            "methods": summary}
+            "methods": summary, "trials": {m: {r["demo"]: r["rmse"] for r in rows}
+                                           for m, rows in trials.items()}}
 
 
 def fmt(v: float | None, pct: bool = True) -> str:
@@ -401,6 +404,17 @@ def print_table(results: dict) -> None:
                   f"{fmt(s['peak_t'])} | {s['trials']} |")
 
 
+def print_trials(results: dict) -> None:
+    """Per set, each held-out demonstration's RMSE [%] by every method (``--trials``)."""
+    for name, res in results.items():
+        rows = res["trials"]
+        print(f"\n{name}: RMSE % of each held-out demonstration")
+        print("| demo | " + " | ".join(rows) + " |")
+        print("|---" * (len(rows) + 1) + "|")
+        for i in sorted(next(iter(rows.values()))):
+            print(f"| {i} | " + " | ".join(fmt(r.get(i)) for r in rows.values()) + " |")
+
+
 def main() -> None:
     """Command line."""
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
@@ -410,12 +424,15 @@ def main() -> None:
     ap.add_argument("--candidates", action="store_true", help="also the candidate rows")
     ap.add_argument("--rows", help="comma-separated candidate rows to add (not all)")
     ap.add_argument("--json", type=Path, help="write the results here")
+    ap.add_argument("--trials", action="store_true", help="also each held-out demo's RMSE")
     args = ap.parse_args()
     names = None if args.sets is None else args.sets.split(",")
     t0 = time.perf_counter()
     extra = args.candidates or ([] if args.rows is None else args.rows.split(","))
     results = {ds.name: run_set(ds, args.folds, args.seed, extra) for ds in all_sets(names)}
     print_table(results)
+    if args.trials:
+        print_trials(results)
     print(f"\n({time.perf_counter() - t0:.0f} s)")
     if args.json:
         args.json.write_text(json.dumps({"folds": args.folds, "seed": args.seed,
