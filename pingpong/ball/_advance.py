@@ -16,6 +16,7 @@ import math
 
 import numpy as np
 
+from . import _table as table
 from ._records_check import check_flight_input
 from ._spin_source import DEEPMIND_MUJOCO, convert_deepmind_spin, spin_source
 from ._step_kernel import NET, paddle_contact_row, step_rows_kernel
@@ -26,7 +27,6 @@ from ._table import (
     BallParams,
     PaddleMotion,
     RolloutResult,
-    ball_phys,
 )
 
 
@@ -63,7 +63,7 @@ def advance(
         States after the step, shape (N, 9).
 
     """
-    phys = ball_phys(params)
+    phys = table.ball_phys(params)
     X = np.ascontiguousarray(X, dtype=float)
     moving = np.ascontiguousarray(alive, dtype=bool)
     Xn, ev = step_rows_kernel(X, float(h), moving, phys)

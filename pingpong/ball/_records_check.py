@@ -15,16 +15,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from ._table import (
-    FLOOR_Z,
-    NET_HALF_LENGTH,
-    NET_HEIGHT,
-    STATE_KEYS,
-    TABLE_HALF_LENGTH,
-    TABLE_HALF_WIDTH,
-    BallModelError,
-    BallParams,
-)
+from . import _table as table
+from ._table import STATE_KEYS, BallModelError, BallParams
 
 __all__ = ["MAX_DISTANCE", "MAX_SPEED", "MAX_SPIN", "MAX_STEPS", "RepeatedKeyError",
            "check_flight_input", "object_without_repeats", "record_problem"]
@@ -59,23 +51,24 @@ def _norm(record: dict, keys: Sequence[str]) -> float:
 def _position_problem(r: dict) -> str:
     """What is wrong with the record's position (empty if nothing): field and reason."""
     x, y, z = r["pos_x"], r["pos_y"], r["pos_z"]
-    if z <= FLOOR_Z + _RADIUS:
-        return (f"field 'pos_z': must be above the floor (z > {FLOOR_Z + _RADIUS:.2f} m, the "
+    if z <= table.FLOOR_Z + _RADIUS:
+        return (f"field 'pos_z': must be above the floor (z > {table.FLOOR_Z + _RADIUS:.2f} m, the "
                 f"ball's centre; the table top is z = 0), got {z!r} m")
-    for key, value, edge in (("pos_x", x, TABLE_HALF_WIDTH), ("pos_y", y, TABLE_HALF_LENGTH)):
+    for key, value, edge in (("pos_x", x, table.TABLE_HALF_WIDTH),
+                             ("pos_y", y, table.TABLE_HALF_LENGTH)):
         if abs(value) > edge + MAX_DISTANCE:
             return (f"field {key!r}: must be within {MAX_DISTANCE:g} m of the table "
                     f"(|{key[-1]}| <= {edge + MAX_DISTANCE:g} m), got {value!r} m")
     if z > MAX_DISTANCE:
         return (f"field 'pos_z': must be within {MAX_DISTANCE:g} m above the table "
                 f"(z <= {MAX_DISTANCE:g} m), got {z!r} m")
-    if abs(x) <= TABLE_HALF_WIDTH and abs(y) <= TABLE_HALF_LENGTH and z < 0.0:
+    if abs(x) <= table.TABLE_HALF_WIDTH and abs(y) <= table.TABLE_HALF_LENGTH and z < 0.0:
         return (f"field 'pos_z': the ball is inside or under the table (|x| <= "
-                f"{TABLE_HALF_WIDTH} m, |y| <= {TABLE_HALF_LENGTH} m, z < 0), got "
+                f"{table.TABLE_HALF_WIDTH} m, |y| <= {table.TABLE_HALF_LENGTH} m, z < 0), got "
                 f"pos = [{x!r}, {y!r}, {z!r}] m")
-    if abs(x) <= NET_HALF_LENGTH and abs(y) < _RADIUS and 0.0 <= z <= NET_HEIGHT:
+    if abs(x) <= table.NET_HALF_LENGTH and abs(y) < _RADIUS and 0.0 <= z <= table.NET_HEIGHT:
         return (f"field 'pos_y': the ball is inside the net (|y| < {_RADIUS} m below its "
-                f"top z = {NET_HEIGHT} m), got pos = [{x!r}, {y!r}, {z!r}] m")
+                f"top z = {table.NET_HEIGHT} m), got pos = [{x!r}, {y!r}, {z!r}] m")
     return ""
 
 
