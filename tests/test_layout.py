@@ -63,6 +63,8 @@ def test_function_bodies_fit_on_a_screen(path: Path) -> None:
 def test_no_private_names_across_modules(path: Path) -> None:
     """No module imports a private name (``_x``) or another subpackage's private module.
 
+    A module may import its own subpackage's private modules (``from . import _table``).
+
     pingpong's own top-level private modules (``pingpong._validation``) are the package's
     shared internals: every pingpong module may use them, nothing outside pingpong may.
     """
@@ -71,7 +73,9 @@ def test_no_private_names_across_modules(path: Path) -> None:
     bad = []
     for node in _imports(tree):
         if isinstance(node, ast.ImportFrom):
-            bad += [a.name for a in node.names if a.name.startswith("_")]
+            sibling = node.level == 1 and not node.module  # ``from . import _module``
+            bad += [a.name for a in node.names if a.name.startswith("_")
+                    and not (sibling and (path.parent / f"{a.name}.py").is_file())]
             module = node.module or ""
             if node.level == 0 and any(p.startswith("_") for p in module.split(".")[2:]):
                 bad.append(module)
