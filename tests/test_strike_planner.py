@@ -224,11 +224,34 @@ def test_a_warm_start_off_the_table_falls_back_to_the_cold_shooting(
         raise AssertionError("the slow solver was called")
 
     monkeypatch.setattr(planner_module, "solve_strike", no_slow)
-    req = planner._requirement(pred, previous, None)
+    req = planner._requirement(pred, previous, None, planner.striking)
     cold = fast_requirement(pred.p_WS, pred.v_in, pred.w_in, planner.params.landing_target,
                             planner.ball_params, planner.striking, None, planner.params.shooting)
     np.testing.assert_array_equal(req.v_out, cold.v_out)
     np.testing.assert_array_equal(req.paddle_normal_W, cold.paddle_normal_W)
+
+
+def test_a_return_the_arm_cannot_make_is_planned_again_at_the_low_net_clearance(
+        strike_model, arm_kinematics) -> None:
+    """A 2 m lob that lands after the 1 s shooting horizon has no return (``no_return``); with
+    ``low_net_clearance`` 0.25 m the planner tries again and the plan's return is the one
+    aimed 0.25 m over the net."""
+    p_WS = paper_striking_points_W()["new_1"]
+    pred = _prediction(p_WS, 0.5)
+    outcomes = {}
+    for low in (2.0, 0.25):
+        striking = StrikingParams(net_clearance=2.0, low_net_clearance=low, horizon=1.0)
+        planner = StrikePlanner(strike_model, arm_kinematics, striking=striking)
+        outcomes[low] = planner.plan_from_prediction(0.0, pred, _ready(planner))
+    assert outcomes[2.0].plan is None and outcomes[2.0].reason.startswith("no_return")
+    plan = outcomes[0.25].plan
+    assert plan is not None, outcomes[0.25].reason
+    low_return = fast_requirement(pred.p_WS, pred.v_in, pred.w_in, planner.params.landing_target,
+                                  planner.ball_params,
+                                  StrikingParams(net_clearance=0.25, horizon=1.0))
+    np.testing.assert_allclose(plan.v_out_guess, low_return.v_out, atol=1e-9)
+    assert abs(low_return.net_margin - 0.25) < 0.01
+    _assert_strikes(planner, plan, p_WS)
 
 
 def test_invalid_planner_parameters_are_refused(strike_model, arm_kinematics) -> None:

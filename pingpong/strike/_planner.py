@@ -67,6 +67,9 @@ from ._strike_point import ChoiceGeometry
 
 __all__ = ["StrikePlanner"]
 
+#: The failures `StrikePlanner.plan_from_prediction` tries again at ``low_net_clearance``.
+_RETRIED = ("no_return", "unreachable", "ik_jump")
+
 
 class StrikePlanner:
     """Plans and re-plans strikes for one ball (holds the warm starts between plans).
@@ -85,7 +88,6 @@ class StrikePlanner:
     Raises:
         PingpongError: The model has no style faces, or an unknown method.
         ScenarioError: An invalid planner parameter.
-
     """
 
     def __init__(
@@ -112,6 +114,8 @@ class StrikePlanner:
         self.ball_params = ball_params or BallParams()
         self.predictor = predictor or PredictorParams()
         self.striking = striking or StrikingParams()
+        low = dataclasses.replace(self.striking, net_clearance=self.striking.low_net_clearance)
+        self._tries = (self.striking,) + ((low,) if low != self.striking else ())
         self.kin.set_stance(np.zeros(2))  # (a shared kinematics may hold another plan's stance)
         self.q_ready = self.kin.solve_pose(self.robot.ready_p_WP, self.robot.ready_n_forehand_W,
                                            Face.FOREHAND)
@@ -132,18 +136,19 @@ class StrikePlanner:
         return geometry
 
     def _requirement(self, pred: StrikePrediction, previous: StrikePlan | None,
-                     target: np.ndarray | None) -> FastRequirement:
+                     target: np.ndarray | None, striking: StrikingParams) -> FastRequirement:
         """The fast requirement (warm, then cold), else the slow solver's refined by it.
 
         A warm start from the previous plan's outgoing velocity can lead the shooting off the
         table where its drag-free guess does not (0.3-0.5 ms, against 10-20 ms for the slow
         solver). ``target`` is the landing target (3,) [m] in W (None:
-        ``planner.landing_target``). A slow arm (`is_slow_arm`) takes the return of the
-        slowest paddle among it and shorter ones (`slowest_return`).
+        ``planner.landing_target``), ``striking`` the return's parameters. A slow arm
+        (`is_slow_arm`) takes the return of the slowest paddle among it and shorter ones
+        (`slowest_return`).
         """
         p = self.params
         target = p.landing_target if target is None else target
-        args = (pred.p_WS, pred.v_in, pred.w_in, target, self.ball_params, self.striking)
+        args = (pred.p_WS, pred.v_in, pred.w_in, target, self.ball_params, striking)
         req = None
         for guess in ([] if previous is None else [previous.v_out_guess]) + [None]:
             try:
@@ -153,10 +158,10 @@ class StrikePlanner:
                 pass
         if req is None:
             slow = solve_strike(pred.p_WS, pred.v_in, target, pred.w_in, self.ball_params,
-                                self.striking)
+                                striking)
             req = fast_requirement(*args, slow.v_out, p.shooting)
         if self.slow_arm:
-            req = slowest_return(req, pred, target, self.ball_params, self.striking, p.shooting)
+            req = slowest_return(req, pred, target, self.ball_params, striking, p.shooting)
         return req
 
     def _knots(self, t_now: float, t_S: float, t_start: float, tau: float, goal: np.ndarray,
@@ -191,19 +196,15 @@ class StrikePlanner:
                 q_hit_near: np.ndarray | None) -> tuple[np.ndarray, JointTrajectory] | str:
         """The impact posture and the swing's joint knots, or why there are none.
 
-        ``knots`` are the swing's times (K,) [s], blade centres (K, 3) [m] and normals (K, 3);
-        ``goal`` (3,) [m] is the blade centre at t_S, ``req`` the face normal and the paddle
-        velocity there: the swing passes the impact knot at that velocity
-        (`pingpong.robot.with_paddle_velocity`).
-        ``reference`` is the arm reference (21,) a started swing continues from (None: from
-        the ready posture, at rest). A swing whose knots jump between IK branches is tried
-        again on another impact posture and, with ``last_resort``, with the approach's knots
-        at their own tolerances (`strike_swing`). A knot the refinement misses is refined once
-        more from the previous plan's posture at its time (the same face), before the full IK.
-        ``improving`` (the plan in force meets the ball) keeps to the cheap tries: the full
-        IK from its warm start only, no other branch (`strike_swing`). ``q_hit_near`` is an
-        impact posture of this face from an earlier attempt (None: the previous plan's, if
-        of this face).
+        ``knots``: the swing's times (K,) [s], blade centres (K, 3) [m] and normals (K, 3);
+        ``goal`` (3,) [m]: the blade centre at t_S, passed at ``req``'s paddle velocity
+        (`pingpong.robot.with_paddle_velocity`); ``reference`` (21,): the arm reference a
+        started swing continues from (None: the ready posture, at rest). Knots that jump
+        between IK branches are tried on another impact posture and, with ``last_resort``, at
+        their own tolerances (`strike_swing`); a knot the refinement misses is refined again
+        from the previous plan's posture at its time (same face) before the full IK.
+        ``improving`` (the plan in force meets the ball): the cheap tries only. ``q_hit_near``:
+        an impact posture of this face from an earlier attempt (None: the previous plan's).
         """
         p = self.params
         q_first = self.q_ready if reference is None else reference[:7]
@@ -234,10 +235,9 @@ class StrikePlanner:
     def _stance_goal(self, t_now: float, pred: StrikePrediction, base: np.ndarray | None,
                      face: Face | None, req: FastRequirement
                      ) -> tuple[BaseMotion | None, np.ndarray]:
-        """The stance's move and the blade centre's goal.
+        """The stance's move (None: no stepping base) and the blade centre's goal (3,) [m].
 
-        Returns the move (None: no stepping base) and the goal (3,) [m] in the nominal-stance
-        frame; the IK scene is set to the stance (and the trunk's lean).
+        The goal is in the nominal-stance frame; the IK scene is set to the stance and lean.
         """
         motion = None
         if self.robot.stepping is not None and base is not None:
@@ -249,11 +249,7 @@ class StrikePlanner:
 
     def _cold_posture(self, goal: np.ndarray, req: FastRequirement, face: Face
                       ) -> dict[str, object]:
-        """The fields of an outcome that solves only a cold impact posture.
-
-        The posture is `solve_hit`'s from the ready posture: the ``posture`` field, or the
-        ``reason`` it is unreachable.
-        """
+        """An outcome's ``posture`` (`solve_hit`'s from the ready posture) or its ``reason``."""
         try:
             q_hit = solve_hit(self.kin, self.q_ready, goal, req.paddle_normal_W, face, None,
                               self.params.ik)
@@ -316,30 +312,44 @@ class StrikePlanner:
                 next on the plan.
 
         Returns:
-            The outcome (a plan, or the reason there is none: ``too_late``, ``no_return``,
+            The outcome (a plan, or why there is none: ``too_late``, ``no_return``,
             ``dmp_failed``, ``unreachable``, ``ik_jump``, ``torque``: a slow arm's joint-space
-            swing beyond its effort limits); its latency covers this call. A
-            swing not yet started whose knots jump or do not reach, while the plan in force
-            misses the predicted ball (`misses_ball`), is tried last with its knots at their own
-            tolerances (`strike_swing`). While the plan in force meets the ball, an attempt
-            only improves it and keeps to the cheap tries (a knot's full IK from its warm
-            start alone, no retry on another IK branch): a real loop's planner must not spend
-            camera periods on an improvement.
-
+            swing beyond its effort limits); its latency covers this call. ``no_return``,
+            ``unreachable`` and ``ik_jump`` are tried again at ``low_net_clearance``. A swing
+            not yet started whose knots jump or do not reach, while the plan in force misses
+            the ball (`misses_ball`), is tried last with its knots at their own tolerances
+            (`strike_swing`); while it meets the ball, an attempt only improves it with the
+            cheap tries (a knot's full IK from its warm start, no other IK branch): a real
+            loop's planner must not spend camera periods on an improvement.
         """
         t0 = time.perf_counter()
+        remaining = pred.t_S - t_now
+        started = previous is not None and previous.swing_start[0] < t_now
+        if remaining < self.params.min_swing_time and not started:
+            return PlanOutcome(None, f"too_late: {remaining:.3f} s to impact < min_swing_time "
+                                     f"{self.params.min_swing_time} s",
+                               time.perf_counter() - t0, pred)
+        for striking in self._tries:  # (the second: at low_net_clearance)
+            outcome = self._plan_for(striking, t0, t_now, pred, reference, previous, base,
+                                     face, target, postures, defer_cold)
+            if outcome.plan is not None or not (outcome.reason or "").startswith(_RETRIED):
+                break
+        return outcome
+
+    def _plan_for(self, striking: StrikingParams, t0: float, t_now: float,
+                  pred: StrikePrediction, reference: np.ndarray, previous: StrikePlan | None,
+                  base: np.ndarray | None, face: Face | None, target: np.ndarray | None,
+                  postures: tuple[tuple[Face, np.ndarray], ...], defer_cold: bool
+                  ) -> PlanOutcome:
+        """`plan_from_prediction` with the return's parameters ``striking``, from time t0 [s]."""
 
         def done(plan: StrikePlan | None, reason: str | None = None) -> PlanOutcome:
             return PlanOutcome(plan, reason, time.perf_counter() - t0, pred)
 
         p = self.params
-        remaining = pred.t_S - t_now
         started = previous is not None and previous.swing_start[0] < t_now
-        if remaining < p.min_swing_time and not started:
-            return done(None, f"too_late: {remaining:.3f} s to impact < min_swing_time "
-                              f"{p.min_swing_time} s")
         try:
-            req = self._requirement(pred, previous, target)
+            req = self._requirement(pred, previous, target, striking)
         except StrikeError as err:
             return done(None, f"no_return: {err}")
         motion, goal = self._stance_goal(t_now, pred, base, face, req)
