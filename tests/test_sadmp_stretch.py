@@ -139,8 +139,9 @@ def test_both_spaces_share_the_candidates_by_their_errors():
 
 def test_both_spaces_roll_out_the_shares_of_their_parts():
     """generalizing() (local_space="both") rolls out share_T × the trajectory part's rollout
-    + share_W × the weights part's DMP rollout, each as its single-space model would; the
-    saved model rolls out the same, and a bad local_member_spaces is refused naming it."""
+    + share_W × the weights part's DMP rollout, each as its single-space model would (a batch
+    of goals too); the saved model rolls out the same, and a bad local_member_spaces is
+    refused naming it."""
     demos, _ = two_style_demos()
     model = sadmp.StyleAdaptiveDMP.generalizing(n_kernels=12, smoothing=None,
                                                 local_ridges=(0.05,)).fit(demos)
@@ -155,6 +156,8 @@ def test_both_spaces_roll_out_the_shares_of_their_parts():
         single.local_ = part
         total = total + share * single.rollout(g, x0=x0, duration=0.8, dt=1e-3).x
     np.testing.assert_allclose(r.x, total, rtol=0, atol=1e-12)
+    batch = model.rollout(np.stack([g, g + 0.1]), x0=x0, duration=0.8, dt=1e-3)
+    np.testing.assert_allclose(batch.x[0], r.x, rtol=0, atol=1e-12)  # a batch: each goal alone
     data = model.to_dict()
     np.testing.assert_array_equal(sadmp.StyleAdaptiveDMP.from_dict(data).rollout(
         g, x0=x0, duration=0.8, dt=1e-3).x, r.x)
