@@ -21,11 +21,16 @@ Methods (the same splits for all):
   training demonstrations together;
 * ``promp``: movement_primitives' ProMP (weights of every demonstration, their mean and
   covariance) conditioned on x0 at s = 0 and on g at s = 1: an oracle-like reference;
-* ``generalizing``: ``StyleAdaptiveDMP.generalizing()``, the best documented options;
+* ``generalizing``: ``StyleAdaptiveDMP.generalizing()``, the best documented options (both
+  local spaces, ``local_space="both"``);
 * with ``--candidates``: one row per candidate explanation of SADMP's losses (see
   docs/generalization.md), each changing one option of the paper's method, and
   ``c5_sadmp_stretched`` and ``c5_nearest_stretched`` (eq. 13 and the nearest principal goal
   blending the principal trajectories themselves, stretched and offset linearly: no DMP),
+  ``c6_sadmp_rescaled_velocity`` and ``c6_nearest_rescaled_velocity`` (strike sets only: the
+  moving-target form's final velocity rescaled to the new duration, Σ c_k ġ_k τ_k/τ),
+  ``generalizing_trajectory`` (``generalizing(local_space="trajectory")``: the stretched
+  demonstrations alone, the previous ``generalizing()``),
   ``generalizing_weights`` (``generalizing(local_space="weights", smoothing="auto")``: the
   DMP weights blended, not the stretched demonstrations: the previous ``generalizing()``),
   and, all blending the DMP weights with these two options (the space they were measured
@@ -48,6 +53,7 @@ their goals, as in the paper's setting).
 
 Run:  python tests/benchmarks/bench_generalize.py [--sets strokes,robocup] [--candidates]
       [--rows generalizing_dmp_frame,c2_styles_3] [--folds 5] [--seed 0] [--json OUT.json]
+      [--trials]
 """
 
 from __future__ import annotations
@@ -70,6 +76,7 @@ N_EVAL = 200  # points of normalised time the errors are taken on
 FINE_BANDWIDTHS = (0.01, 0.02, 0.03)  # the generalizing_fine_h row's extra, smaller h
 WEIGHTS = {"local_space": "weights", "smoothing": "auto"}  # the DMP-weight blend's rows
 Demo = tuple[np.ndarray, np.ndarray]
+STRIKE_ONLY = ("c6_sadmp_rescaled_velocity", "c6_nearest_rescaled_velocity")  # final velocity
 
 
 @dataclass
@@ -177,6 +184,24 @@ def _predictor(model: sadmp.StyleAdaptiveDMP, method: str | None) -> Predictor:
     return predict
 
 
+def rescaled_velocity_method(ds: DemoSet, method: str) -> Callable[[list[Demo]], Predictor]:
+    """Eq. 13 (``"sadmp"``) or the nearest principal goal (``"nearest"``) with the final
+    velocity of the moving-target form rescaled to the new duration: Σ_k c_k ġ_k τ_k / τ
+    (the principal trajectories stretched to τ arrive so), not Σ_k c_k ġ_k."""
+    def fit(train: list[Demo]) -> Predictor:
+        model = sadmp.StyleAdaptiveDMP(n_kernels=ds.n_kernels, final_velocity=True).fit(train)
+        V = model.principal_goal_velocities_ * model.principal_durations_[:, None]
+
+        def predict(x0: np.ndarray, g: np.ndarray, tau: float) -> np.ndarray:
+            gd = (V[model.nearest_style(g)] if method == "nearest" else
+                  np.einsum("dm,md->d", model.style_coefficients(g), V)) / tau
+            r = model.rollout(g, x0=x0, duration=tau, dt=tau / 400, method=method,
+                              goal_velocity=gd)
+            return on_s(r.t, r.x)
+        return predict
+    return fit
+
+
 def stretched_method(ds: DemoSet) -> Callable[[list[Demo]], Predictor]:
     """The training demonstration of the nearest goal, stretched and offset linearly."""
     def fit(train: list[Demo]) -> Predictor:
@@ -265,10 +290,10 @@ def methods_for(ds: DemoSet, candidates: bool | Sequence[str]
     }
     if candidates:
         more = candidate_methods(ds)
-        unknown = set([] if candidates is True else candidates) - set(more)
+        unknown = set([] if candidates is True else candidates) - set(more) - set(STRIKE_ONLY)
         if unknown:
             raise SystemExit(f"unknown rows {sorted(unknown)}; known: {sorted(more)}")
-        out.update(more if candidates is True else {k: more[k] for k in candidates})
+        out.update(more if candidates is True else {k: more[k] for k in candidates if k in more})
     return out
 
 
@@ -284,6 +309,9 @@ def candidate_methods(ds: DemoSet) -> dict[str, Callable[[list[Demo]], Predictor
         "c4_local_all_demos": sadmp_method(ds, "local"),
         "c5_sadmp_stretched": principal_stretched_method(ds, "sadmp"),
         "c5_nearest_stretched": principal_stretched_method(ds, "nearest"),
+        **({row: rescaled_velocity_method(ds, row.split("_")[1]) for row in STRIKE_ONLY}
+           if ds.final_velocity else {}),
+        "generalizing_trajectory": generalizing_method(ds, local_space="trajectory"),
         "generalizing_weights": generalizing_method(ds, **WEIGHTS),
         # The DMP-weight blend's diagnostics (local_space="weights", as they were measured).
         "generalizing_unsmoothed": generalizing_method(ds, **{**WEIGHTS, "smoothing": None}),
@@ -338,6 +366,7 @@ def run_set(ds: DemoSet, k: int, seed: int, candidates: bool | Sequence[str]) ->
                 pred = predict(x[0], x[-1], float(t[-1] - t[0]))
                 m = metrics(pred, on_s(t, x), ds.scale)
                 m["extrapolating"] = extrapolating(train, x[-1])
+                m["demo"] = int(i)
                 trials[name].append(m)
     summary = {}
     for name, rows in trials.items():
@@ -349,7 +378,8 @@ def run_set(ds: DemoSet, k: int, seed: int, candidates: bool | Sequence[str]) ->
         summary[name]["rmse_inside"] = float(np.median(inside)) if inside else None
         summary[name]["rmse_outside"] = float(np.median(outside)) if outside else None
     return {"demos": len(ds.demos), "dofs": int(ds.demos[0][1].shape[1]), "note": ds.note,
-            "methods": summary}
+            "methods": summary, "trials": {m: {r["demo"]: r["rmse"] for r in rows}
+                                           for m, rows in trials.items()}}
 
 
 def fmt(v: float | None, pct: bool = True) -> str:
@@ -374,6 +404,17 @@ def print_table(results: dict) -> None:
                   f"{fmt(s['peak_t'])} | {s['trials']} |")
 
 
+def print_trials(results: dict) -> None:
+    """Per set, each held-out demonstration's RMSE [%] by every method (``--trials``)."""
+    for name, res in results.items():
+        rows = res["trials"]
+        print(f"\n{name}: RMSE % of each held-out demonstration")
+        print("| demo | " + " | ".join(rows) + " |")
+        print("|---" * (len(rows) + 1) + "|")
+        for i in sorted(next(iter(rows.values()))):
+            print(f"| {i} | " + " | ".join(fmt(r.get(i)) for r in rows.values()) + " |")
+
+
 def main() -> None:
     """Command line."""
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
@@ -383,12 +424,15 @@ def main() -> None:
     ap.add_argument("--candidates", action="store_true", help="also the candidate rows")
     ap.add_argument("--rows", help="comma-separated candidate rows to add (not all)")
     ap.add_argument("--json", type=Path, help="write the results here")
+    ap.add_argument("--trials", action="store_true", help="also each held-out demo's RMSE")
     args = ap.parse_args()
     names = None if args.sets is None else args.sets.split(",")
     t0 = time.perf_counter()
     extra = args.candidates or ([] if args.rows is None else args.rows.split(","))
     results = {ds.name: run_set(ds, args.folds, args.seed, extra) for ds in all_sets(names)}
     print_table(results)
+    if args.trials:
+        print_trials(results)
     print(f"\n({time.perf_counter() - t0:.0f} s)")
     if args.json:
         args.json.write_text(json.dumps({"folds": args.folds, "seed": args.seed,
