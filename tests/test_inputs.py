@@ -67,7 +67,7 @@ CASES: list[tuple[str, Callable[[], object], type[Exception], str]] = [
     ("striking order", lambda: StrikingParams(min_net_margin=0.3), ValueError,
      "StrikingParams.min_net_margin: must be <= StrikingParams.low_net_clearance (0.25 m)"),
     ("striking tries", lambda: StrikingParams(low_net_clearance=0.5), ValueError,
-     "StrikingParams.low_net_clearance: must be <= StrikingParams.net_clearance (0.35 m)"),
+     "StrikingParams.low_net_clearance: must be <= StrikingParams.net_clearance (0.25 m)"),
     ("aim choice", lambda: AimParams(kind="lob"), ScenarioError,
      "AimParams.kind: must be one of fixed, random, forehand, away, got 'lob'"),
     ("latency range", lambda: LatencyParams(actuation=1.0), ScenarioError,

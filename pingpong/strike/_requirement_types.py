@@ -28,10 +28,10 @@ class StrikingParams(Checked):
     _error = StrikeError
 
     # m, aimed height of the ball's bottom above the net top
-    net_clearance: float = param(0.35, ge=0.0, le=2.0, unit="m")
+    net_clearance: float = param(0.25, ge=0.0, le=2.0, unit="m")
     # m, the aimed height of a second try when the arm cannot make net_clearance's return
     # (no such return, or its knots unreachable or jumping): a flatter return, e.g. of a ball
-    # taken over the table; equal to net_clearance: no second try
+    # taken over the table; equal to net_clearance (the default): no second try
     low_net_clearance: float = param(0.25, ge=0.0, le=2.0, at_most="net_clearance", unit="m")
     # m, required clearance of the ball's bottom over the net top
     min_net_margin: float = param(0.05, ge=0.0, le=1.0, at_most="low_net_clearance", unit="m")
