@@ -16,13 +16,14 @@ accepted within the IK tolerances.
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Callable
 from typing import TYPE_CHECKING
 
 import numpy as np
 
 from pingpong.exceptions import UnreachablePoseError
 
-from ._dls import knots_kernel, unit_rows
+from ._dls import knots_kernel
 from ._model import Face, face_normal_sign
 
 if TYPE_CHECKING:
@@ -75,6 +76,10 @@ class GuideArrays:
         accepts: A refinement that stops short of ``tolerances`` (its iterations spent) is
             still accepted within these (position [m], angle [rad]), shape (K, 2) (None:
             ``tolerances``).
+        before_full: Called with the knots settled so far, shape (k, 7) [rad], before knot k
+            goes to Drake's full IK; it may raise to abandon the knots there (e.g. the caller
+            rejects knots that already jump between IK branches, and the full IK of the rest
+            would be spent for nothing). None: no check.
 
     """
 
@@ -84,6 +89,7 @@ class GuideArrays:
     tolerances: np.ndarray
     retries: np.ndarray | None = None
     accepts: np.ndarray | None = None
+    before_full: Callable[[np.ndarray], None] | None = None
 
     def __post_init__(self) -> None:
         for name, dtype in (("modes", np.int64), ("bases", float), ("pulls", float),
@@ -127,8 +133,10 @@ def guided_knots(kin: ArmKinematics, p_WP: np.ndarray, n_W: np.ndarray, face: Fa
         raise ValueError(f"GuideArrays: {guide.modes.shape[0]} knots for {K} targets")
     q_knots = np.zeros((K, 7))
     q_knots[0] = q_first
-    # (Copies: the kernels take writable arrays, and the targets may be read-only views.)
-    n_unit = unit_rows(np.array(n_W, dtype=float, order="C").reshape(K, 3))
+    # (Copies: the kernels take writable arrays, and the targets may be read-only views. The
+    # norms along rows round as each row's ``np.linalg.norm`` does.)
+    n_rows = np.array(n_W, dtype=float, order="C").reshape(K, 3)
+    n_unit = n_rows / np.linalg.norm(n_rows, axis=1, keepdims=True)
     bound = kin.clearance
     clearance = (bound is not None,
                  *(_NO_BOUND if bound is None else (*kin.placements, bound.kinds, bound.carriers,
@@ -159,6 +167,8 @@ def guided_knots(kin: ArmKinematics, p_WP: np.ndarray, n_W: np.ndarray, face: Fa
             raise UnreachablePoseError(k, *kin.residuals(q, p_WP[k], n_W[k], face),
                                        "the refinement misses it; no full IK in this try")
         else:
+            if guide.before_full is not None:
+                guide.before_full(q_knots[:k])
             q_prev = q_knots[k - 1]
             tolerances = (tuple(guide.tolerances[k]) if refinement.full_at_knot_tolerances
                           else None)

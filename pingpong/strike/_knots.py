@@ -6,10 +6,16 @@ of the first knot's q to the impact's q_hit plus the previous knot's offset from
 is pulled toward the blend in the null space), so the joint path stays on one IK branch; after
 the impact it starts from the extrapolated previous knots (pulled toward q_hit). Knots within
 ``impact_window`` of the impact use the tight tolerances; a knot the refinement cannot reach is
-solved by Drake's full IK.
+solved by Drake's full IK. A candidate swing that serves only if its knots do not jump (another
+impact posture's, or the last resort at the knots' own tolerances: `strike_swing`) is abandoned
+at the first full IK after its knots already jump (`solve_swing`'s ``abandon_jumps``): the full
+IK of its remaining knots cannot make it serve.
 """
 
 from __future__ import annotations
+
+import dataclasses
+from collections.abc import Callable
 
 import numba
 import numpy as np
@@ -168,7 +174,7 @@ def solve_swing(kin: ArmKinematics, times: np.ndarray, p_knots: np.ndarray, n_kn
                 face: Face, q_first: np.ndarray, qd_first: np.ndarray, q_hit: np.ndarray,
                 t_hit: float, ik: KnotIkParams, at_knot_tolerances: bool = False,
                 retries: np.ndarray | None = None, improving: bool = False,
-                clamp: bool = False) -> JointTrajectory:
+                clamp: bool = False, abandon_jumps: bool = False) -> JointTrajectory:
     """IK of the swing's knots (the first fixed to q_first) and the C2 spline through them.
 
     Args:
@@ -188,15 +194,21 @@ def solve_swing(kin: ArmKinematics, times: np.ndarray, p_knots: np.ndarray, n_kn
         improving: A knot's full IK tries its warm start only (`_refinement`).
         clamp: The cheap try: a stalled refinement goes on with the joints at a limit held
             (``ik.clamp_first`` iterations), and no knot goes to the full IK (`_refinement`).
+        abandon_jumps: Before a knot goes to the full IK, the knots so far are checked for a
+            jump (`knot_speed_violation`); one that jumps raises `KnotJumpError` (the swing would
+            jump whatever the rest of its knots).
 
     Returns:
         The knots and spline.
 
     Raises:
         UnreachablePoseError: A knot no solver reaches.
+        KnotJumpError: With ``abandon_jumps``, the knots jump before a knot of the full IK.
 
     """
     guide = swing_guide(times, q_first, q_hit, t_hit, ik, retries)
+    if abandon_jumps:
+        guide = dataclasses.replace(guide, before_full=_jump_check(times, kin, ik))
     return trajectory_ik(kin, times, p_knots, n_knots, face, qd_start=qd_first,
                          q_first=q_first, guide=guide,
                          refinement=_refinement(kin, ik, at_knot_tolerances, improving, clamp))
@@ -236,6 +248,33 @@ def _jump(trajectory: JointTrajectory, velocity_limits: np.ndarray, factor: floa
     return None if k < 0 else (int(k), int(j), float(speed))
 
 
+class KnotJumpError(Exception):
+    """A candidate swing's knots jump between IK branches before all are solved (`solve_swing`).
+
+    Args:
+        reason: ``"ik_jump: ..."`` of the knots so far (`knot_speed_violation`).
+    """
+
+
+def _jump_check(times: np.ndarray, kin: ArmKinematics, ik: KnotIkParams
+                ) -> Callable[[np.ndarray], None]:
+    """`GuideArrays.before_full` raising `KnotJumpError` where the knots so far (k, 7) jump.
+
+    The first k knot times of ``times`` (K,) [s] with them; `knot_speed_violation`'s test.
+    """
+    times = np.ascontiguousarray(times, dtype=float)
+
+    def check(q_knots: np.ndarray) -> None:
+        k = q_knots.shape[0]
+        jump = _jump_kernel(times[:k], np.ascontiguousarray(q_knots, dtype=float),
+                            np.ascontiguousarray(kin.limits.velocity, dtype=float),
+                            float(ik.knot_speed_factor))
+        if jump[0] >= 0:
+            raise KnotJumpError(_jump_reason(jump, ik.knot_speed_factor))
+
+    return check
+
+
 def knot_speed_violation(trajectory: JointTrajectory, velocity_limits: np.ndarray,
                          factor: float) -> str | None:
     """Why a knot sequence jumps between IK branches, or None if it does not.
@@ -250,8 +289,11 @@ def knot_speed_violation(trajectory: JointTrajectory, velocity_limits: np.ndarra
 
     """
     jump = _jump(trajectory, velocity_limits, factor)
-    if jump is None:
-        return None
+    return None if jump is None else _jump_reason(jump, factor)
+
+
+def _jump_reason(jump: tuple[int, int, float], factor: float) -> str:
+    """``"ik_jump: ..."`` of a jump (knot k, joint j, speed [rad/s]) over ``factor``."""
     k, j, speed = jump
     return (f"ik_jump: joint {j} moves {speed:.1f} rad/s between knots {k} and {k + 1} "
             f"(> {factor} x its velocity limit)")
@@ -279,8 +321,9 @@ def swing_on_branch(kin: ArmKinematics, trajectory: JointTrajectory,
     branch than the impact posture chosen alone (`solve_hit`), or into a joint limit where
     only the other branch goes on. The impact posture is solved again near knot k (the
     approach's branch), then near knot k + 1 (the branch the knots jumped to), and the knots
-    with it (`solve_swing`); the first swing without a jump is returned. None when the jump
-    lies after the impact, or every candidate still jumps or has no posture.
+    with it (`solve_swing`, abandoned once they jump); the first swing without a jump is
+    returned. None when the jump lies after the impact, or every candidate still jumps or
+    has no posture.
 
     Args:
         kin: The arm's kinematics.
@@ -308,8 +351,11 @@ def swing_on_branch(kin: ArmKinematics, trajectory: JointTrajectory,
         q_hit = _hit_near(kin, q_seed, p_knots[i_hit], n_knots[i_hit], face, ik)
         if q_hit is None:
             continue
-        swing = solve_swing(kin, times, p_knots, n_knots, face, trajectory.q_knots[0],
-                            qd_first, q_hit, t_hit, ik)
+        try:
+            swing = solve_swing(kin, times, p_knots, n_knots, face, trajectory.q_knots[0],
+                                qd_first, q_hit, t_hit, ik, abandon_jumps=True)
+        except KnotJumpError:
+            continue
         if _jump(swing, kin.limits.velocity, ik.knot_speed_factor) is None:
             return q_hit, swing
     return None
@@ -379,8 +425,8 @@ def strike_swing(kin: ArmKinematics, knots: tuple[np.ndarray, np.ndarray, np.nda
         return reason
     try:
         traj = solve_swing(kin, *knots, face, q_first, qd_first, q_hit, t_hit, ik,
-                           at_knot_tolerances=True)
-    except UnreachablePoseError:
+                           at_knot_tolerances=True, abandon_jumps=True)
+    except (UnreachablePoseError, KnotJumpError):
         return reason
     if knot_speed_violation(traj, limits, ik.knot_speed_factor) is None:
         return q_hit, traj
