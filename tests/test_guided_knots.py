@@ -10,6 +10,8 @@ those): every knot meets its position and normal tolerances and keeps the cleara
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -25,7 +27,12 @@ from pingpong.robot import (
 from pingpong.robot._trajectory import KnotRefinement
 from pingpong.scenario import load_scenario
 from pingpong.strike import KnotIkParams
-from pingpong.strike._knots import swing_guide
+from pingpong.strike._knots import (
+    KnotJumpError,
+    knot_speed_violation,
+    solve_swing,
+    swing_guide,
+)
 
 
 @pytest.fixture(scope="module", params=[0.01, 0.15], ids=lambda c: f"clearance{c}")
@@ -180,3 +187,79 @@ def test_guide_arrays_refuse_wrong_shapes() -> None:
     with pytest.raises(ValueError, match="GuideArrays: accepts must be"):
         GuideArrays(np.zeros(K), np.zeros((K, 7)), np.zeros((K, 7)), np.zeros((K, 2)),
                     accepts=np.zeros((K, 3)))
+
+
+
+class _AbandonedError(Exception):
+    """Raised by a `GuideArrays.before_full` of the tests."""
+
+
+def _abandon(_: np.ndarray) -> None:
+    raise _AbandonedError
+
+
+def test_before_full_sees_the_settled_knots_and_may_abandon(arm_kinematics: ArmKinematics,
+                                                            monkeypatch: pytest.MonkeyPatch
+                                                            ) -> None:
+    """`GuideArrays.before_full` is called before each knot the full IK solves, with the
+    knots settled before it (the knots are those of no check); what it raises abandons the
+    knots there, before the full IK is called."""
+    kin, ik = arm_kinematics, KnotIkParams()
+    rng = np.random.default_rng(3)
+    refinement = KnotRefinement(limit_zone=ik.limit_zone, limit_gain=ik.limit_gain,
+                                max_iterations=kin.options.dls_max_iterations,
+                                check_limit_margin=False)
+    seen: list[np.ndarray] = []
+    for _ in range(8):
+        times, p, n, q_hit, t_hit = _swing(kin, rng, (0.1, 0.4), 0.06)
+        guide = swing_guide(times, kin.posture, q_hit, t_hit, ik)
+        seen.clear()
+        checked = dataclasses.replace(guide, before_full=lambda q: seen.append(q.copy()))
+        try:
+            q, full = solve_knots(kin, p, n, Face.FOREHAND, kin.posture, checked, refinement)
+        except UnreachablePoseError:
+            continue
+        if full > 0:
+            break
+    else:
+        pytest.fail("no swing of 8 needed the full IK")
+    plain, _ = solve_knots(kin, p, n, Face.FOREHAND, kin.posture, guide, refinement)
+    assert q.tobytes() == plain.tobytes() and len(seen) == full
+    for before in seen:
+        np.testing.assert_array_equal(before, q[:len(before)])
+    full_calls = []
+    solve_pose = kin.solve_pose
+    monkeypatch.setattr(kin, "solve_pose",
+                        lambda *a, **k: full_calls.append(1) or solve_pose(*a, **k))
+    with pytest.raises(_AbandonedError):
+        solve_knots(kin, p, n, Face.FOREHAND, kin.posture,
+                    dataclasses.replace(guide, before_full=_abandon), refinement)
+    assert not full_calls
+
+
+def test_a_candidate_swing_is_abandoned_once_its_knots_jump(arm_kinematics: ArmKinematics
+                                                            ) -> None:
+    """`solve_swing` with ``abandon_jumps`` gives the knots of the plain solve, or raises
+    `KnotJumpError` (before a full IK) where the plain swing's knots jump anyway; on swings
+    whose knots jump aside (the full IK solves some) both happen."""
+    kin, ik = arm_kinematics, KnotIkParams()
+    outcomes = set()
+    for seed in (1, 3):
+        rng = np.random.default_rng(seed)
+        for _ in range(8):
+            times, p, n, q_hit, t_hit = _swing(kin, rng, (0.1, 0.4), 0.06)
+            args = (kin, times, p, n, Face.FOREHAND, kin.posture, np.zeros(7), q_hit, t_hit, ik)
+            try:
+                plain = solve_swing(*args)
+            except UnreachablePoseError:
+                continue
+            jumps = knot_speed_violation(plain, kin.limits.velocity, ik.knot_speed_factor)
+            try:
+                checked = solve_swing(*args, abandon_jumps=True)
+            except KnotJumpError as err:
+                assert jumps is not None and str(err).startswith("ik_jump: joint")
+                outcomes.add("abandoned")
+                continue
+            assert checked.q_knots.tobytes() == plain.q_knots.tobytes()
+            outcomes.add("solved")
+    assert outcomes == {"abandoned", "solved"}

@@ -12,6 +12,7 @@ import pingpong.strike._knots as knots_module
 from pingpong.exceptions import UnreachablePoseError
 from pingpong.robot import ArmKinematics, Face, JointTrajectory, face_normal_sign, humanoid
 from pingpong.strike import PlannerParams
+from pingpong.strike._knot_jumps import largest_jump
 from pingpong.strike._knots import (
     knot_speed_violation,
     solve_hit,
@@ -274,6 +275,6 @@ def test_the_compiled_jump_is_numpys() -> None:
             q[-1, 2] = np.nan
         traj = JointTrajectory(times, q, None)
         expected = _numpy_jump(times, q, lim, 2.0)
-        assert knots_module._jump(traj, lim, 2.0) == expected, i
+        assert largest_jump(traj, lim, 2.0) == expected, i
         found += expected is not None
     assert 500 < found < 2000
