@@ -7,7 +7,8 @@ clearance bound. The kernel returns to Python only at a knot it cannot settle: D
 query then decides a knot the bound does not show clear, and Drake's full IK solves a knot whose
 refinement failed (or that is not clear), to the IK's tolerances or to the knot's own
 (`KnotRefinement.full_at_knot_tolerances`) — unless the guide gives the knot a second start
-(``retries``, e.g. the plan in force at that time) from which the refinement settles it.
+(``retries``, e.g. the plan in force at that time) from which the refinement settles it, and
+after the guide's check of the knots settled so far (``before_full``), which may abandon them.
 `extrapolating_guide` is the default guide: the linear extrapolation of the previous two knots,
 pulled toward the arm's posture, polished to ``IkOptions.dls_polish`` x the IK tolerances and
 accepted within the IK tolerances.
