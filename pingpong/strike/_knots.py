@@ -254,7 +254,8 @@ def swing_on_branch(kin: ArmKinematics, trajectory: JointTrajectory,
         (q_hit (7,) [rad], the swing) or None.
 
     Raises:
-        UnreachablePoseError: A knot of a candidate swing no solver reaches.
+        UnreachablePoseError: A knot of a candidate swing no solver reaches (before the
+            candidate's knots jump: one that jumps first is abandoned and the next tried).
 
     """
     jump = largest_jump(trajectory, kin.limits.velocity, ik.knot_speed_factor)
