@@ -46,7 +46,7 @@ def _jump_kernel(times: np.ndarray, q: np.ndarray, limits: np.ndarray, factor: f
 
 
 def largest_jump(trajectory: JointTrajectory, velocity_limits: np.ndarray, factor: float
-          ) -> tuple[int, int, float] | None:
+                 ) -> tuple[int, int, float] | None:
     """The fastest joint move between knots over ``factor`` x its limit: (knot k, joint, speed)."""
     k, j, speed = _jump_kernel(np.ascontiguousarray(trajectory.times, dtype=float),
                                np.ascontiguousarray(trajectory.q_knots, dtype=float),
@@ -63,7 +63,7 @@ class KnotJumpError(Exception):
 
 
 def jump_check(times: np.ndarray, kin: ArmKinematics, ik: KnotIkParams
-                ) -> Callable[[np.ndarray], None]:
+               ) -> Callable[[np.ndarray], None]:
     """`GuideArrays.before_full` raising `KnotJumpError` where the knots so far (k, 7) jump.
 
     The first k knot times of ``times`` (K,) [s] with them; `knot_speed_violation`'s test.
