@@ -232,3 +232,22 @@ def test_states_of_the_wrong_size_are_refused_by_name() -> None:
         cross_plane(np.zeros((2, 6)), -1.0, params)
     # Planes given as a list are taken as an array.
     assert fly_to_planes(np.zeros(9), [-1.0, -1.2], params).valid.shape == (2,)
+
+
+def test_a_crossing_in_the_step_of_a_bounce_lies_on_its_plane_within_the_flight() -> None:
+    """A ball that bounces and crosses its plane in one 80 ms step, slow along y after the
+    bounce (a sigma point of a rally ball's filter, 500 rad/s of spin): the crossing is on the
+    plane, within the flight, and where a 2 ms step puts it (the backward search from the
+    step's end once went 3.4 s out, to a state of 1e2 m/s)."""
+    from pingpong.perception import cross_plane
+
+    x0 = np.array([-0.269648835778782, 0.7884751617070909, 0.7229677614926858,
+                   -0.016070044818326676, -3.5518751103148487, -0.35005547631961714,
+                   -202.73034748566047, 158.52728090424796, 439.9531811490146])
+    coarse, fine = (cross_plane(x0[None], -1.15, BallParams(), 2.0, step, True)
+                    for step in (0.08, 0.002))
+    assert coarse.valid[0] and fine.valid[0]
+    assert 0.0 < coarse.t[0] < 2.0
+    assert abs(coarse.X[0, 1] + 1.15) < 1e-4
+    assert abs(coarse.t[0] - fine.t[0]) < 1e-4
+    np.testing.assert_allclose(coarse.X[0, :6], fine.X[0, :6], atol=1e-3)

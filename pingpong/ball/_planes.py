@@ -28,23 +28,35 @@ _ARGS = "float64[::1], float64, int64, boolean, UniTuple(float64, 16))"
 _SCRATCH = f"Tuple((boolean[::1], {ROW}, {ROW}, {ROW}, {ROW}))"  # pending (n,), four (1, 9) rows
 
 
-@inner(f"float64({ROW}, {ROW}, float64, float64, float64, boolean, {FLIGHT}, {ROW})")
-def _locate(x: np.ndarray, xn: np.ndarray, y: float, t: float, step: float, forward: bool,
-            coefficients: tuple, out: np.ndarray) -> float:
+@inner(f"float64({ROW}, {ROW}, float64, float64, float64, float64, float64, boolean, {FLIGHT}, "
+       f"{ROW})")
+def _locate(x: np.ndarray, xn: np.ndarray, y: float, t: float, step: float, tau_bounce: float,
+            y_bounce: float, forward: bool, coefficients: tuple, out: np.ndarray) -> float:
     """The crossing of y = y in the step from t [s]: its time [s]; row 0 of out its state.
 
-    ``forward``: one Newton step from the step start; else (a bounce in the step) a backward
-    search of three steps from the step end.
+    ``forward``: one Newton step from the step start. Else the ball bounced ``tau_bounce`` [s]
+    into the step, at y = ``y_bounce`` [m]: a crossing before the bounce is one Newton step
+    from the step start within [0, tau_bounce]; one after it a backward search of three steps
+    from the step end, each clipped to the part after the bounce (a ball slow along y after
+    the bounce was otherwise searched seconds outside the step).
     """
+    g0 = x[0, 1] - y
     if forward:
-        g0, g1 = x[0, 1] - y, xn[0, 1] - y
+        g1 = xn[0, 1] - y
         tau = newton_row(x, step * g0 / (g0 - g1), step, 1, y, 1, coefficients, out)
         return t + tau
+    gb = y_bounce - y
+    if _sign(g0) != _sign(gb):
+        tau = newton_row(x, tau_bounce * g0 / (g0 - gb), tau_bounce, 1, y, 1, coefficients, out)
+        return t + tau
+    span = step - tau_bounce
     back = 0.0
     for j in range(9):
         out[0, j] = xn[0, j]
     for _ in range(3):
-        back = back + (out[0, 1] - y) / out[0, 4]
+        slope = out[0, 4]
+        delta = (out[0, 1] - y) / slope if abs(slope) > 1e-9 else 0.0
+        back = min(max(back + delta, 0.0), span)
         rk4_row(xn, 0, -back, coefficients, out)
     return t + step - back
 
@@ -79,7 +91,8 @@ def _planes_into(x0: np.ndarray, ys: np.ndarray, step: float, n_steps: int,
             g0, g1 = x[0, 1] - ys[k], xn[0, 1] - ys[k]
             if pending[k] and _sign(g0) != _sign(g1) and g0 != 0.0:
                 forward = not bounce_now or (was_alive and not alive)
-                t_cross[k] = _locate(x, xn, ys[k], t, step, forward, coefficients, out)
+                t_cross[k] = _locate(x, xn, ys[k], t, step, ev[0], ev[2], forward,
+                                     coefficients, out)
                 for j in range(9):
                     X_cross[k, j] = out[0, j]
                 pending[k] = False
