@@ -83,20 +83,24 @@ def _planes_into(x0: np.ndarray, ys: np.ndarray, step: float, n_steps: int,
         was_alive = alive
         alive = step_row(x, step, phys, xn, work, ev)
         bounce_now, y_bounce = not math.isnan(ev[0]), ev[2]
+        bounced_before = any_bounce
         if bounce_now:
             any_bounce = True
+        forward = not bounce_now or (was_alive and not alive)
         for k in range(n):
-            if bounce_now and pending[k] and y_bounce < 0.0:
-                n_bounces[k] += 1
             g0, g1 = x[0, 1] - ys[k], xn[0, 1] - ys[k]
-            if pending[k] and _sign(g0) != _sign(g1) and g0 != 0.0:
-                forward = not bounce_now or (was_alive and not alive)
+            crosses = pending[k] and _sign(g0) != _sign(g1) and g0 != 0.0
+            # (crossed in this step before its bounce: the bounce comes after the crossing)
+            early = crosses and not forward and _sign(g0) != _sign(y_bounce - ys[k])
+            if bounce_now and pending[k] and y_bounce < 0.0 and not early:
+                n_bounces[k] += 1
+            if crosses:
                 t_cross[k] = _locate(x, xn, ys[k], t, step, ev[0], ev[2], forward,
                                      coefficients, out)
                 for j in range(9):
                     X_cross[k, j] = out[0, j]
                 pending[k] = False
-                valid[k] = any_bounce or not require_bounce
+                valid[k] = bounced_before or (bounce_now and not early) or not require_bounce
         if any_bounce:
             bounced[:] = True
         for j in range(9):
