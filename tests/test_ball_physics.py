@@ -251,3 +251,22 @@ def test_a_crossing_in_the_step_of_a_bounce_lies_on_its_plane_within_the_flight(
     assert abs(coarse.X[0, 1] + 1.15) < 1e-4
     assert abs(coarse.t[0] - fine.t[0]) < 1e-4
     np.testing.assert_allclose(coarse.X[0, :6], fine.X[0, :6], atol=1e-3)
+
+
+def test_a_plane_crossed_just_before_the_bounce_is_not_crossed_after_it() -> None:
+    """A ball that crosses its plane 15 ms before bouncing behind it, both in one 80 ms step:
+    with a bounce required the crossing is not valid, as with 2 ms steps, and without it the
+    crossing is before the bounce (the bounce's step once counted it as after)."""
+    from pingpong.ball import simulate
+    from pingpong.perception import cross_plane
+
+    x0 = np.array([-0.1639, 0.8181, 0.5426, -0.3201, -6.5282, -0.0632, -272.2843, 76.8796,
+                   -373.1207])
+    y = -1.2196
+    _, _, events = simulate(x0, 1.0, 0.001, BallParams())
+    t_bounce = next(e.t for e in events if e.kind == "table")
+    for step in (0.08, 0.002):
+        assert not cross_plane(x0[None], y, BallParams(), 2.0, step, True).valid[0]
+        free = cross_plane(x0[None], y, BallParams(), 2.0, step, False)
+        assert free.valid[0] and free.t[0] < t_bounce
+        assert not free.bounced[0]

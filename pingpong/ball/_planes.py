@@ -100,9 +100,10 @@ def _planes_into(x0: np.ndarray, ys: np.ndarray, step: float, n_steps: int,
                 for j in range(9):
                     X_cross[k, j] = out[0, j]
                 pending[k] = False
-                valid[k] = bounced_before or (bounce_now and not early) or not require_bounce
-        if any_bounce:
-            bounced[:] = True
+                bounced[k] = bounced_before or (bounce_now and not early)
+                valid[k] = bounced[k] or not require_bounce
+            elif pending[k] and any_bounce:
+                bounced[k] = True
         for j in range(9):
             x[0, j] = xn[0, j]
         t += step
