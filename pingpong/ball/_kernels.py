@@ -238,19 +238,6 @@ def fly_events_kernel(X0: np.ndarray, step: float, n_steps: int, radius: float,
     return events[0], events[1], events[2]
 
 
-@inner("float64(float64[::1], float64[::1])")
-def _dot(a: np.ndarray, b: np.ndarray) -> float:
-    """The dot product of (3,) vectors, summed as (x + z) + y (numpy einsum's order)."""
-    return (a[0] * b[0] + a[2] * b[2]) + a[1] * b[1]
-
-
-@inner("float64[::1](float64[::1], float64[::1])")
-def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """The cross product a x b of (3,) vectors."""
-    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
-                     a[0] * b[1] - a[1] * b[0]])
-
-
 @numba.njit("UniTuple(float64[::1], 2)(float64[::1], float64[::1], float64[::1], float64[::1], "
             "UniTuple(float64, 4), float64)", cache=True, nogil=True)
 def rebound_kernel(v: np.ndarray, w: np.ndarray, n: np.ndarray, v_surface: np.ndarray,
@@ -263,18 +250,34 @@ def rebound_kernel(v: np.ndarray, w: np.ndarray, n: np.ndarray, v_surface: np.nd
     impulse opposes the contact point's slip s and would leave -grip s (grip 0: rolling;
     > 0: the elastic tangential rebound of grippy rubber, which reverses and adds spin),
     capped by Coulomb sliding mu J_n. A thin shell (I = 2/3 m r^2): an impulse j per unit mass
-    changes the slip by 2.5 j and the spin by 1.5 r x j / r^2.
+    changes the slip by 2.5 j and the spin by 1.5 r x j / r^2. Written per component (dot
+    products summed as (x + z) + y, numpy einsum's order): no array expression to compile.
     """
     e0, e1, friction, grip = contact
-    v_rel = v - v_surface
-    r = -radius * n
-    v_n = min(_dot(v_rel, n), 0.0)
+    vx, vy, vz = v[0] - v_surface[0], v[1] - v_surface[1], v[2] - v_surface[2]
+    rx, ry, rz = -radius * n[0], -radius * n[1], -radius * n[2]
+    v_n = min((vx * n[0] + vz * n[2]) + vy * n[1], 0.0)
     e = min(max(e0 + e1 * v_n, 0.0), 1.0)  # (v_n <= 0: e0 - e1 |v_n|)
     j_n = -(1.0 + e) * v_n
-    slip = v_rel + _cross(w, r)
-    slip_t = slip - _dot(slip, n) * n
-    slip_speed = math.sqrt(_dot(slip_t, slip_t))
+    sx = vx + (w[1] * rz - w[2] * ry)  # the slip v_rel + w x r
+    sy = vy + (w[2] * rx - w[0] * rz)
+    sz = vz + (w[0] * ry - w[1] * rx)
+    s_n = (sx * n[0] + sz * n[2]) + sy * n[1]
+    sx, sy, sz = sx - s_n * n[0], sy - s_n * n[1], sz - s_n * n[2]
+    slip_speed = math.sqrt((sx * sx + sz * sz) + sy * sy)
     j_t_mag = min(friction * j_n, (1.0 + grip) * slip_speed / 2.5)
-    direction = slip_t / slip_speed if slip_speed > 1e-12 else np.zeros(3)
-    j_t = -j_t_mag * direction
-    return v + j_n * n + j_t, w + (1.5 / radius**2) * _cross(r, j_t)
+    if slip_speed > 1e-12:
+        jx = -j_t_mag * (sx / slip_speed)
+        jy = -j_t_mag * (sy / slip_speed)
+        jz = -j_t_mag * (sz / slip_speed)
+    else:
+        jx, jy, jz = -j_t_mag * 0.0, -j_t_mag * 0.0, -j_t_mag * 0.0
+    k = 1.5 / radius**2
+    v_new, w_new = np.empty(3), np.empty(3)
+    v_new[0] = v[0] + j_n * n[0] + jx
+    v_new[1] = v[1] + j_n * n[1] + jy
+    v_new[2] = v[2] + j_n * n[2] + jz
+    w_new[0] = w[0] + k * (ry * jz - rz * jy)
+    w_new[1] = w[1] + k * (rz * jx - rx * jz)
+    w_new[2] = w[2] + k * (rx * jy - ry * jx)
+    return v_new, w_new

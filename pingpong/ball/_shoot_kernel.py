@@ -31,18 +31,36 @@ __all__ = ["CONVERGED", "NONFINITE_JACOBIAN", "NOT_CONVERGED", "NO_EVENT", "SING
 CONVERGED = 0  # the residual's norm fell below the tolerance
 NOT_CONVERGED = 1  # max_iterations Newton steps did not reach the tolerance
 NO_EVENT = 2  # a non-finite residual after the retries (a flight without its event)
-SINGULAR = 3  # LAPACK found the Jacobian singular
-NONFINITE_JACOBIAN = 4  # the Jacobian overflowed (numba's solve refuses what numpy's accepts)
+SINGULAR = 3  # the Jacobian is singular (a zero pivot of its elimination)
+NONFINITE_JACOBIAN = 4  # the Jacobian overflowed (inf or NaN)
 
 _PHYS = "UniTuple(float64, 16)"  # `pingpong.ball.ball_phys`
 _MODE = f"Tuple((int64, {_PHYS}, boolean))"  # `_residuals`' flight: (mode, phys, with_table)
 _RESULT = "Tuple((int64, float64[::1], float64[::1], int64, float64[::1]))"
 
 
-@inner("float64(float64[::1], boolean)")
-def _norm(r0: np.ndarray, norm_inf: bool) -> float:
-    """The residual's norm: the max norm, else the 2-norm (numpy's ``norm``, sqrt(r . r))."""
-    return np.max(np.abs(r0)) if norm_inf else math.sqrt(np.dot(r0, r0))
+@inner("boolean(float64[:, ::1], int64, boolean, float64)")
+def _converged(r: np.ndarray, row: int, norm_inf: bool, tolerance: float) -> bool:
+    """Whether r[row] (3,) is finite with a norm below ``tolerance``.
+
+    The max norm, else the 2-norm (sqrt(r . r), summed in order).
+    """
+    a, b, c = r[row, 0], r[row, 1], r[row, 2]
+    if not (math.isfinite(a) and math.isfinite(b) and math.isfinite(c)):
+        return False
+    if norm_inf:
+        return max(abs(a), abs(b), abs(c)) < tolerance
+    return math.sqrt(a * a + b * b + c * c) < tolerance
+
+
+@inner("boolean(float64[:, ::1])")
+def _finite(r: np.ndarray) -> bool:
+    """Whether every element of r (4, 3) is finite."""
+    for i in range(r.shape[0]):
+        for j in range(r.shape[1]):
+            if not math.isfinite(r[i, j]):
+                return False
+    return True
 
 
 @inner(f"boolean({ROW}, float64[::1], float64, float64[::1], float64, int64, {FLIGHT}, {ROW}, "
@@ -70,10 +88,8 @@ def _event_residuals(X0: np.ndarray, v: np.ndarray, h: float, aim: np.ndarray, s
     _, p_land, z_net, _ = events
     fly = (step, n_steps, radius, 0, coefficients, events)
     events_rows(X, 0, 1, *fly)
-    r0 = np.array([p_land[0, 0] - aim[0], p_land[0, 1] - aim[1], z_net[0] - aim[2]])
-    if np.all(np.isfinite(r0)) and _norm(r0, norm_inf) < tolerance:
-        for j in range(3):
-            r[0, j] = r0[j]
+    r[0, 0], r[0, 1], r[0, 2] = p_land[0, 0] - aim[0], p_land[0, 1] - aim[1], z_net[0] - aim[2]
+    if _converged(r, 0, norm_inf, tolerance):
         landing[0], landing[1], landing[2], landing[3] = (p_land[0, 0], p_land[0, 1],
                                                           p_land[0, 2], z_net[0])
         return True
@@ -116,7 +132,7 @@ def _position_residuals(X0: np.ndarray, v: np.ndarray, h: float, goal: np.ndarra
                 break
         for j in range(3):
             r[row, j] = x[0, j] - goal[j]
-        if row == 0 and np.all(np.isfinite(r[0])) and _norm(r[0].copy(), norm_inf) < tolerance:
+        if row == 0 and _converged(r, 0, norm_inf, tolerance):
             return True
     return False
 
@@ -145,23 +161,41 @@ def newton_step_kernel(r: np.ndarray, h: float, max_step: float) -> tuple[int, n
     """(status, dv): `shoot`'s Newton step (3,) [m/s] from the residuals r (4, 3).
 
     dv = -J^-1 r[0] with J[i, k] = (r[k + 1, i] - r[0, i]) / h (the forward differences of
-    the perturbations by h [m/s]), shortened to max_step [m/s] if longer (its length as
-    ``np.linalg.norm``'s, sqrt(dv . dv)). The status is CONVERGED (here: "solved"), SINGULAR
-    or NONFINITE_JACOBIAN (dv zero then).
+    the perturbations by h [m/s]), shortened to max_step [m/s] if longer (its length
+    sqrt(dv . dv)). J is solved by Gaussian elimination with partial pivoting (LAPACK's
+    ``gesv`` method, written out for 3 x 3: no LAPACK call to compile). The status is
+    CONVERGED (here: "solved"), SINGULAR (a zero pivot) or NONFINITE_JACOBIAN (dv zero then).
     """
-    J = np.empty((3, 3))
+    A = np.empty((3, 4))  # [J | -r0]
     for i in range(3):
         for k in range(3):
-            J[i, k] = (r[k + 1, i] - r[0, i]) / h
-    if not np.all(np.isfinite(J)):
-        return NONFINITE_JACOBIAN, np.zeros(3)
-    try:
-        dv = -np.linalg.solve(J, r[0].copy())
-    except Exception:  # numba raises LinAlgError on a singular matrix
-        return SINGULAR, np.zeros(3)
-    length = math.sqrt(np.dot(dv, dv))
+            A[i, k] = (r[k + 1, i] - r[0, i]) / h
+            if not math.isfinite(A[i, k]):
+                return NONFINITE_JACOBIAN, np.zeros(3)
+        A[i, 3] = -r[0, i]
+    for c in range(3):
+        p = c
+        for i in range(c + 1, 3):
+            if abs(A[i, c]) > abs(A[p, c]):
+                p = i
+        if A[p, c] == 0.0:
+            return SINGULAR, np.zeros(3)
+        for k in range(c, 4):
+            A[c, k], A[p, k] = A[p, k], A[c, k]
+        for i in range(c + 1, 3):
+            f = A[i, c] / A[c, c]
+            for k in range(c, 4):
+                A[i, k] -= f * A[c, k]
+    dv = np.empty(3)
+    for i in range(2, -1, -1):
+        v = A[i, 3]
+        for k in range(i + 1, 3):
+            v -= A[i, k] * dv[k]
+        dv[i] = v / A[i, i]
+    length = math.sqrt(dv[0] * dv[0] + dv[1] * dv[1] + dv[2] * dv[2])
     if length > max_step:
-        dv = dv * (max_step / length)
+        for i in range(3):
+            dv[i] = dv[i] * (max_step / length)
     return CONVERGED, dv
 
 
@@ -191,21 +225,25 @@ def shoot_kernel(p0: np.ndarray, w: np.ndarray, v_guess: np.ndarray, aim: np.nda
         if _residuals(X0, v, *residual):
             return CONVERGED, v, r[0].copy(), iteration + 1, landing
         for _ in range(retries):
-            if np.all(np.isfinite(r)):
+            if _finite(r):
                 break
-            dv = 0.5 * dv
-            v = v + dv
+            v = v.copy()
+            for j in range(3):
+                dv[j] = 0.5 * dv[j]
+                v[j] = v[j] + dv[j]
             if _residuals(X0, v, *residual):
                 return CONVERGED, v, r[0].copy(), iteration + 1, landing
-        if not np.all(np.isfinite(r)):
+        if not _finite(r):
             return NO_EVENT, v, r[0].copy(), iteration + 1, landing
         r0 = r[0].copy()
-        if _norm(r0, norm_inf) < tolerance:  # (the batch's r[0]: _residuals checked the iterate's)
+        if _converged(r, 0, norm_inf, tolerance):  # (the batch's r[0]: _residuals checked v's)
             return CONVERGED, v, r0, iteration + 1, landing
         status, dv = newton_step_kernel(r, h, max_step)
         if status != CONVERGED:
             return status, v, r0, iteration + 1, landing
-        v = v + dv
+        v = v.copy()
+        for j in range(3):
+            v[j] = v[j] + dv[j]
     return NOT_CONVERGED, v, r[0].copy(), max_iterations, landing
 
 

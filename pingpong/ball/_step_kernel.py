@@ -63,27 +63,31 @@ def step_row(x: np.ndarray, h: float, phys: tuple, xn: np.ndarray, work: np.ndar
         g0, g1 = x[0, 2] - R, xn[0, 2] - R
         tau = newton_row(x, h * g0 / (g0 - g1), h, 2, R, 2, coefficients, work)
         if abs(work[0, 0]) <= TABLE_HALF_WIDTH and abs(work[0, 1]) <= TABLE_HALF_LENGTH:
-            v, w = rebound_kernel(work[0, 3:6].copy(), work[0, 6:9].copy(),
-                                  np.array([0.0, 0.0, 1.0]), np.zeros(3), phys[7:11], R)
+            up, still = np.zeros(3), np.zeros(3)
+            up[2] = 1.0
+            v, w = rebound_kernel(work[0, 3:6].copy(), work[0, 6:9].copy(), up, still,
+                                  phys[7:11], R)
             for k in range(3):
                 work[0, 3 + k], work[0, 6 + k] = v[k], w[k]
             ev[0], ev[1], ev[2], ev[3] = tau, work[0, 0], work[0, 1], work[0, 2]
             rk4_row(work, 0, h - tau, coefficients, xn)
     if sign(x[0, 1]) != sign(xn[0, 1]) and x[0, 1] != 0.0:
         frac = x[0, 1] / (x[0, 1] - xn[0, 1])
-        pc = x[0, 0:3] + frac * (xn[0, 0:3] - x[0, 0:3])
-        if abs(pc[2] - (NET_HEIGHT + R)) < 0.2 * g * h * h + 1e-3:
+        pc0, pc2 = x[0, 0] + frac * (xn[0, 0] - x[0, 0]), x[0, 2] + frac * (xn[0, 2] - x[0, 2])
+        pc1 = x[0, 1] + frac * (xn[0, 1] - x[0, 1])
+        if abs(pc2 - (NET_HEIGHT + R)) < 0.2 * g * h * h + 1e-3:
             frac = newton_row(x, h * frac, h, 1, 0.0, 2, coefficients, work) / h
-            pc = work[0, 0:3].copy()
-        if abs(pc[0]) <= NET_HALF_LENGTH and pc[2] < NET_HEIGHT + R and pc[2] > -R:
-            for k in range(3):
-                xn[0, k] = pc[k]
-            xn[0, 3:9] = 0.0
+            pc0, pc1, pc2 = work[0, 0], work[0, 1], work[0, 2]
+        if abs(pc0) <= NET_HALF_LENGTH and pc2 < NET_HEIGHT + R and pc2 > -R:
+            xn[0, 0], xn[0, 1], xn[0, 2] = pc0, pc1, pc2
+            for k in range(3, 9):
+                xn[0, k] = 0.0
             ev[4], ev[5] = NET, frac * h
             return False
     if xn[0, 2] < FLOOR_Z + R:
         xn[0, 2] = FLOOR_Z + R
-        xn[0, 3:9] = 0.0
+        for k in range(3, 9):
+            xn[0, k] = 0.0
         ev[4], ev[5] = FLOOR, h
         return False
     return True
@@ -114,18 +118,33 @@ def step_rows_kernel(X: np.ndarray, h: float, alive: np.ndarray, phys: tuple
 
 @inner(f"float64[:, ::1]({_MAT}, {_VEC}, float64)")
 def _rotate(R_WP: np.ndarray, w: np.ndarray, s: float) -> np.ndarray:
-    """R_WP (3, 3) turned for s [s] at the angular velocity w (3,) [rad/s] (Rodrigues)."""
+    """R_WP (3, 3) turned for s [s] at the angular velocity w (3,) [rad/s] (Rodrigues).
+
+    (I + sin(a) K + (1 - cos(a)) K K) R_WP for K the skew matrix of w / |w| and a = |w| s,
+    written per element: no array expression or BLAS call to compile.
+    """
     w_norm = math.sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2])
     angle = w_norm * s
     out = np.empty((3, 3))
+    if angle < 1e-12:
+        for i in range(3):
+            for j in range(3):
+                out[i, j] = R_WP[i, j]
+        return out
+    k = np.empty((3, 3))
+    k[0, 0], k[0, 1], k[0, 2] = 0.0, -w[2] / w_norm, w[1] / w_norm
+    k[1, 0], k[1, 1], k[1, 2] = w[2] / w_norm, 0.0, -w[0] / w_norm
+    k[2, 0], k[2, 1], k[2, 2] = -w[1] / w_norm, w[0] / w_norm, 0.0
+    sin_a, cos_1 = math.sin(angle), 1.0 - math.cos(angle)
+    rot = np.empty((3, 3))
     for i in range(3):
         for j in range(3):
-            out[i, j] = R_WP[i, j]
-    if angle < 1e-12:
-        return out
-    k = np.array([[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]]) / w_norm
-    rot = np.eye(3) + math.sin(angle) * k + (1.0 - math.cos(angle)) * (k @ k)
-    return rot @ out
+            kk = k[i, 0] * k[0, j] + k[i, 1] * k[1, j] + k[i, 2] * k[2, j]
+            rot[i, j] = (1.0 if i == j else 0.0) + sin_a * k[i, j] + cos_1 * kk
+    for i in range(3):
+        for j in range(3):
+            out[i, j] = rot[i, 0] * R_WP[0, j] + rot[i, 1] * R_WP[1, j] + rot[i, 2] * R_WP[2, j]
+    return out
 
 
 @inner(f"float64(float64[::1], {_VEC}, {_VEC}, {_MAT}, {_VEC}, float64)")
@@ -199,18 +218,22 @@ def paddle_contact_row(x: np.ndarray, xn: np.ndarray, h: float, dt0: float, p_WP
     rk4_row(x, 0, tau, flight, xc)
     s = dt0 + tau
     R_now = _rotate(R_WP, w_WP_W, s)
-    p_now = p_WP + v_WP_W * s
-    q_P = R_now.T @ (xc[0, 0:3] - p_now)
-    if math.hypot(q_P[0], q_P[1]) > blade:
+    d_W, n_W, arm, v_surface = np.empty(3), np.empty(3), np.empty(3), np.empty(3)
+    for k in range(3):
+        p_now = p_WP[k] + v_WP_W[k] * s
+        d_W[k] = xc[0, k] - p_now
+        n_W[k] = side * R_now[k, 2]
+        arm[k] = xc[0, k] - R * n_W[k] - p_now
+    q_P0 = R_now[0, 0] * d_W[0] + R_now[1, 0] * d_W[1] + R_now[2, 0] * d_W[2]  # R_now^T d_W
+    q_P1 = R_now[0, 1] * d_W[0] + R_now[1, 1] * d_W[1] + R_now[2, 1] * d_W[2]
+    if math.hypot(q_P0, q_P1) > blade:
         return False
-    n_W = side * R_now[:, 2].copy()
-    arm = xc[0, 0:3] - R * n_W - p_now
-    v_surface = v_WP_W + np.array([w_WP_W[1] * arm[2] - w_WP_W[2] * arm[1],
-                                   w_WP_W[2] * arm[0] - w_WP_W[0] * arm[2],
-                                   w_WP_W[0] * arm[1] - w_WP_W[1] * arm[0]])
+    v_surface[0] = v_WP_W[0] + (w_WP_W[1] * arm[2] - w_WP_W[2] * arm[1])
+    v_surface[1] = v_WP_W[1] + (w_WP_W[2] * arm[0] - w_WP_W[0] * arm[2])
+    v_surface[2] = v_WP_W[2] + (w_WP_W[0] * arm[1] - w_WP_W[1] * arm[0])
     v, w = rebound_kernel(xc[0, 3:6].copy(), xc[0, 6:9].copy(), n_W, v_surface, phys[11:15],
                           R)
-    contact[0], contact[1], contact[2], contact[3] = tau, q_P[0], q_P[1], side
+    contact[0], contact[1], contact[2], contact[3] = tau, q_P0, q_P1, side
     contact[4], contact[5], contact[6] = xc[0, 0], xc[0, 1], xc[0, 2]
     for k in range(3):
         xc[0, 3 + k], xc[0, 6 + k] = v[k], w[k]
