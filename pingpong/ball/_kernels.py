@@ -201,7 +201,9 @@ def events_finish(X: np.ndarray, step: float, radius: float, newton_iterations: 
     """
     t_land, p_land, z_net, landed = events
     n = X.shape[0]
-    last = landed.max() if n > 0 else 0
+    last = 0
+    for row in range(n):  # (landed.max(): a loop compiles less)
+        last = max(last, landed[row])
     for row in range(n):
         if landed[row] < last and math.isnan(z_net[row]):
             _fly_row(X[row:row + 1], landed[row] + 1, last, step, radius, newton_iterations,

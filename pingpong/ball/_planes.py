@@ -62,7 +62,8 @@ def _planes_into(x0: np.ndarray, ys: np.ndarray, step: float, n_steps: int,
     pending, x, xn, work, out = scratch
     ev = np.empty(6)
     n = ys.shape[0]
-    pending[:] = True
+    for k in range(n):
+        pending[k] = True
     coefficients = phys[0:7]
     for j in range(9):
         x[0, j] = x0[j]
@@ -85,18 +86,22 @@ def _planes_into(x0: np.ndarray, ys: np.ndarray, step: float, n_steps: int,
                 pending[k] = False
                 valid[k] = any_bounce or not require_bounce
         if any_bounce:
-            bounced[:] = True
+            for k in range(n):
+                bounced[k] = True
         for j in range(9):
             x[0, j] = xn[0, j]
         t += step
-        if not alive:
-            pending[:] = False
-        if not pending.any():
+        left = False
+        for k in range(n):
+            pending[k] = pending[k] and alive
+            left = left or pending[k]
+        if not left:
             break
     for k in range(n):
         if not valid[k]:
             t_cross[k] = np.nan
-            X_cross[k] = np.nan
+            for j in range(9):
+                X_cross[k, j] = np.nan
 
 
 @numba.njit(f"{_CROSSINGS}(float64[:, ::1], {_ARGS}", cache=True, nogil=True)

@@ -163,33 +163,25 @@ def clearance_bound(R0: np.ndarray, p0: np.ndarray, axes: np.ndarray, link_R: np
 _UPRIGHT = (np.array([1.0, 0.0, 0.0]), np.zeros(3), np.zeros(11))  # (no lean: never read)
 
 
-@numba.njit("Tuple((float64[:, :, ::1], float64[:, ::1]))(float64[::1], float64, float64[::1], "
-            "float64[::1], float64[::1])", cache=True, nogil=True)
-def placements_kernel(stance: np.ndarray, lean_angle: float, axis: np.ndarray,
-                      origin: np.ndarray, lean: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """`ClearanceBound.placements` (its arguments, and the bound's ``lean`` fields), compiled.
+def _placements(stance: np.ndarray, lean_angle: float, axis: np.ndarray, origin: np.ndarray,
+                lean: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """`ClearanceBound.placements` (its arguments, and the bound's ``lean`` fields).
 
-    The trunk's rotation is Rodrigues' about the waist's unit axis.
+    The trunk's rotation is Rodrigues' about the waist's unit axis. (numpy: a few calls a
+    plan, not worth a compiled kernel.)
     """
-    R = np.zeros((4, 3, 3))
+    R = np.tile(np.eye(3), (4, 1, 1))
     p = np.zeros((4, 3))
-    for row in range(4):
-        for i in range(3):
-            R[row, i, i] = 1.0
     offset = np.zeros(3)
     if lean_angle != 0.0:
         offset = lean_offset(lean, lean_angle)
         s, c = math.sin(lean_angle), math.cos(lean_angle)
         K = np.array([[0.0, -axis[2], axis[1]], [axis[2], 0.0, -axis[0]],
                       [-axis[1], axis[0], 0.0]])
-        R_T = np.eye(3) + s * K + (1.0 - c) * (K @ K)
-        p_T = origin - R_T @ origin - offset
-        for i in range(3):  # (elementwise: a slice assignment compiles numba's error message)
-            p[2, i], p[3, i] = p_T[i], -offset[i]
-            for j in range(3):
-                R[2, i, j] = R_T[i, j]
-    for i in range(3):
-        p[1, i] = -offset[i]
+        R[2] = np.eye(3) + s * K + (1.0 - c) * (K @ K)
+        p[2] = origin - R[2] @ origin - offset
+        p[3] = -offset
+    p[1] = -offset
     p[1, 0] -= stance[0]
     p[1, 1] -= stance[1]
     return R, p
@@ -322,8 +314,7 @@ class ClearanceBound:
         if b.shape != (2,):
             raise ValueError(f"stance: must have shape (2,) (x, y of W), got {b.shape}")
         axis, origin, arrays = _UPRIGHT if self.lean is None else self.lean
-        return placements_kernel(np.ascontiguousarray(b), float(lean_angle), axis, origin,
-                                 arrays)
+        return _placements(b, float(lean_angle), axis, origin, arrays)
 
     def bound(self, chain: ArmChain, q: np.ndarray,
               placements: tuple[np.ndarray, np.ndarray]) -> float:

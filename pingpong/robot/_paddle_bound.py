@@ -20,6 +20,7 @@ the paddle to touch it within a period: `pingpong.evaluation`'s ball then needs 
 from __future__ import annotations
 
 import dataclasses
+import math
 
 import numba
 import numpy as np
@@ -142,13 +143,14 @@ def clear_kernel(p_WB: np.ndarray, v_WB: np.ndarray, x: np.ndarray, center0: np.
 
     ``x_ref`` of shape (0,): no reference state (``p_ref`` is not read).
     """
-    c = center0.copy()
+    c0, c1, c2 = center0[0], center0[1], center0[2]
     speed = 0.0
     moved = 0.0  # the most P moved from p_ref [m]
     referenced = x_ref.shape[0] > 0
-    for i in range(prismatic_q.shape[0]):
-        c += axes_W[i] * x[prismatic_q[i]]
-        length = np.sqrt(np.sum(axes_W[i] ** 2))
+    for i in range(prismatic_q.shape[0]):  # (per component: no array expression to compile)
+        a0, a1, a2, q = axes_W[i, 0], axes_W[i, 1], axes_W[i, 2], x[prismatic_q[i]]
+        c0, c1, c2 = c0 + a0 * q, c1 + a1 * q, c2 + a2 * q
+        length = math.sqrt(a0 * a0 + a1 * a1 + a2 * a2)
         speed += abs(x[prismatic_v[i]]) * length
         if referenced:
             moved += abs(x[prismatic_q[i]] - x_ref[prismatic_q[i]]) * length
@@ -156,10 +158,12 @@ def clear_kernel(p_WB: np.ndarray, v_WB: np.ndarray, x: np.ndarray, center0: np.
         speed += abs(x[revolute_v[i]]) * revolute_r[i]
         if referenced:
             moved += abs(x[revolute_q[i]] - x_ref[revolute_q[i]]) * revolute_r[i]
-    speed += np.sqrt(np.sum(v_WB ** 2))
-    gap = np.sqrt(np.sum((p_WB - c) ** 2)) - radius
+    speed += math.sqrt(v_WB[0] * v_WB[0] + v_WB[1] * v_WB[1] + v_WB[2] * v_WB[2])
+    d0, d1, d2 = p_WB[0] - c0, p_WB[1] - c1, p_WB[2] - c2
+    gap = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2) - radius
     if referenced:
-        gap_ref = np.sqrt(np.sum((p_WB - p_ref) ** 2)) - moved
+        d0, d1, d2 = p_WB[0] - p_ref[0], p_WB[1] - p_ref[1], p_WB[2] - p_ref[2]
+        gap_ref = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2) - moved
         if gap_ref > gap:  # (False for NaN: a NaN there leaves the first bound)
             gap = gap_ref
     # (> is False for NaN: a NaN anywhere else is not clear)
