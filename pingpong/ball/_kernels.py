@@ -18,7 +18,7 @@ import numpy as np
 from pingpong._compilation import inner
 
 __all__ = ["EVENTS", "FLIGHT", "ROW", "derivative", "events_finish", "events_rows",
-           "fly_events_kernel", "new_events", "rebound_kernel", "rk4_kernel"]
+           "fly_events_kernel", "new_events", "rebound_kernel", "rk4_kernel", "solve_kernel"]
 
 
 FLIGHT = "UniTuple(float64, 7)"  # the flight coefficients (`pingpong.ball.flight_tuple`)
@@ -283,3 +283,41 @@ def rebound_kernel(v: np.ndarray, w: np.ndarray, n: np.ndarray, v_surface: np.nd
     w_new[1] = w[1] + k * (rz * jx - rx * jz)
     w_new[2] = w[2] + k * (rx * jy - ry * jx)
     return v_new, w_new
+
+
+@inner("float64[::1](float64[:, ::1], float64[::1])")
+def solve_kernel(A: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """The solution x (n,) of A x = b, A (n, n): Gaussian elimination with partial pivoting.
+
+    LAPACK ``gesv``'s method, written out for the small systems of the kernels (a Newton
+    step): numba's ``np.linalg.solve`` and ``lstsq`` compile LAPACK's bindings and their error
+    messages, several seconds. A zero pivot (A singular) gives NaN everywhere.
+    """
+    n = b.shape[0]
+    M = np.empty((n, n + 1))  # [A | b]
+    for i in range(n):
+        for k in range(n):
+            M[i, k] = A[i, k]
+        M[i, n] = b[i]
+    x = np.empty(n)
+    for c in range(n):
+        p = c
+        for i in range(c + 1, n):
+            if abs(M[i, c]) > abs(M[p, c]):
+                p = i
+        if M[p, c] == 0.0:
+            for i in range(n):
+                x[i] = math.nan
+            return x
+        for k in range(c, n + 1):
+            M[c, k], M[p, k] = M[p, k], M[c, k]
+        for i in range(c + 1, n):
+            f = M[i, c] / M[c, c]
+            for k in range(c, n + 1):
+                M[i, k] -= f * M[c, k]
+    for i in range(n - 1, -1, -1):
+        v = M[i, n]
+        for k in range(i + 1, n):
+            v -= M[i, k] * x[k]
+        x[i] = v / M[i, i]
+    return x

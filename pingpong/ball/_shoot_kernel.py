@@ -22,7 +22,15 @@ import numpy as np
 
 from pingpong._compilation import inner
 
-from ._kernels import FLIGHT, ROW, events_finish, events_rows, new_events, rk4_row
+from ._kernels import (
+    FLIGHT,
+    ROW,
+    events_finish,
+    events_rows,
+    new_events,
+    rk4_row,
+    solve_kernel,
+)
 from ._step_kernel import step_row
 
 __all__ = ["CONVERGED", "NONFINITE_JACOBIAN", "NOT_CONVERGED", "NO_EVENT", "SINGULAR",
@@ -162,36 +170,20 @@ def newton_step_kernel(r: np.ndarray, h: float, max_step: float) -> tuple[int, n
 
     dv = -J^-1 r[0] with J[i, k] = (r[k + 1, i] - r[0, i]) / h (the forward differences of
     the perturbations by h [m/s]), shortened to max_step [m/s] if longer (its length
-    sqrt(dv . dv)). J is solved by Gaussian elimination with partial pivoting (LAPACK's
-    ``gesv`` method, written out for 3 x 3: no LAPACK call to compile). The status is
-    CONVERGED (here: "solved"), SINGULAR (a zero pivot) or NONFINITE_JACOBIAN (dv zero then).
+    sqrt(dv . dv)); J solved by `pingpong.ball._kernels.solve_kernel`. The status is
+    CONVERGED (here: "solved"), SINGULAR (a zero pivot, or a solution beyond the floats) or
+    NONFINITE_JACOBIAN (dv zero then).
     """
-    A = np.empty((3, 4))  # [J | -r0]
+    J, r0 = np.empty((3, 3)), np.empty(3)
     for i in range(3):
         for k in range(3):
-            A[i, k] = (r[k + 1, i] - r[0, i]) / h
-            if not math.isfinite(A[i, k]):
+            J[i, k] = (r[k + 1, i] - r[0, i]) / h
+            if not math.isfinite(J[i, k]):
                 return NONFINITE_JACOBIAN, np.zeros(3)
-        A[i, 3] = -r[0, i]
-    for c in range(3):
-        p = c
-        for i in range(c + 1, 3):
-            if abs(A[i, c]) > abs(A[p, c]):
-                p = i
-        if A[p, c] == 0.0:
-            return SINGULAR, np.zeros(3)
-        for k in range(c, 4):
-            A[c, k], A[p, k] = A[p, k], A[c, k]
-        for i in range(c + 1, 3):
-            f = A[i, c] / A[c, c]
-            for k in range(c, 4):
-                A[i, k] -= f * A[c, k]
-    dv = np.empty(3)
-    for i in range(2, -1, -1):
-        v = A[i, 3]
-        for k in range(i + 1, 3):
-            v -= A[i, k] * dv[k]
-        dv[i] = v / A[i, i]
+        r0[i] = -r[0, i]
+    dv = solve_kernel(J, r0)
+    if not (math.isfinite(dv[0]) and math.isfinite(dv[1]) and math.isfinite(dv[2])):
+        return SINGULAR, np.zeros(3)
     length = math.sqrt(dv[0] * dv[0] + dv[1] * dv[1] + dv[2] * dv[2])
     if length > max_step:
         for i in range(3):
