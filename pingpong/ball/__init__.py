@@ -17,7 +17,7 @@ from ._data import (
 from ._flight import (
     rk4_step,
 )
-from ._kernels import rebound_kernel
+from ._kernels import rebound_kernel, solve_kernel
 from ._period import BallPeriod, PaddleReader, free_flight
 from ._planes import planes_kernel, planes_rows_kernel
 from ._rebound import (
@@ -155,6 +155,7 @@ __all__ = [
     "shoot_position",
     "shoot_velocity",
     "simulate",
+    "solve_kernel",
     "stroke_balls",
     "state_from_record",
     "table_rebound",
