@@ -6,10 +6,15 @@ of the first knot's q to the impact's q_hit plus the previous knot's offset from
 is pulled toward the blend in the null space), so the joint path stays on one IK branch; after
 the impact it starts from the extrapolated previous knots (pulled toward q_hit). Knots within
 ``impact_window`` of the impact use the tight tolerances; a knot the refinement cannot reach is
-solved by Drake's full IK.
+solved by Drake's full IK. A candidate swing that serves only if its knots do not jump (another
+impact posture's, or the last resort at the knots' own tolerances: `strike_swing`) is abandoned
+at the first full IK after its knots already jump (`solve_swing`'s ``abandon_jumps``): the full
+IK of its remaining knots cannot make it serve.
 """
 
 from __future__ import annotations
+
+import dataclasses
 
 import numba
 import numpy as np
@@ -25,6 +30,7 @@ from pingpong.robot import (
     trajectory_ik,
 )
 
+from ._knot_jumps import KnotJumpError, jump_check, knot_speed_violation, largest_jump
 from ._params import KnotIkParams
 
 __all__ = ["knot_speed_violation", "solve_hit", "solve_swing", "strike_swing", "swing_guide",
@@ -168,7 +174,7 @@ def solve_swing(kin: ArmKinematics, times: np.ndarray, p_knots: np.ndarray, n_kn
                 face: Face, q_first: np.ndarray, qd_first: np.ndarray, q_hit: np.ndarray,
                 t_hit: float, ik: KnotIkParams, at_knot_tolerances: bool = False,
                 retries: np.ndarray | None = None, improving: bool = False,
-                clamp: bool = False) -> JointTrajectory:
+                clamp: bool = False, abandon_jumps: bool = False) -> JointTrajectory:
     """IK of the swing's knots (the first fixed to q_first) and the C2 spline through them.
 
     Args:
@@ -188,73 +194,24 @@ def solve_swing(kin: ArmKinematics, times: np.ndarray, p_knots: np.ndarray, n_kn
         improving: A knot's full IK tries its warm start only (`_refinement`).
         clamp: The cheap try: a stalled refinement goes on with the joints at a limit held
             (``ik.clamp_first`` iterations), and no knot goes to the full IK (`_refinement`).
+        abandon_jumps: Before a knot goes to the full IK, the knots so far are checked for a
+            jump (`knot_speed_violation`); one that jumps raises `KnotJumpError` (the swing would
+            jump whatever the rest of its knots).
 
     Returns:
         The knots and spline.
 
     Raises:
         UnreachablePoseError: A knot no solver reaches.
+        KnotJumpError: With ``abandon_jumps``, the knots jump before a knot of the full IK.
 
     """
     guide = swing_guide(times, q_first, q_hit, t_hit, ik, retries)
+    if abandon_jumps:
+        guide = dataclasses.replace(guide, before_full=jump_check(times, kin, ik))
     return trajectory_ik(kin, times, p_knots, n_knots, face, qd_start=qd_first,
                          q_first=q_first, guide=guide,
                          refinement=_refinement(kin, ik, at_knot_tolerances, improving, clamp))
-
-
-@numba.njit("Tuple((int64, int64, float64))(float64[::1], float64[:, ::1], float64[::1], "
-            "float64)", cache=True, nogil=True)
-def _jump_kernel(times: np.ndarray, q: np.ndarray, limits: np.ndarray, factor: float
-                 ) -> tuple[int, int, float]:
-    """`_jump` compiled: (k, j, speed) of the first largest speed / limit, k = -1 if none.
-
-    Speed |q[k+1, j] - q[k, j]| / (t[k+1] - t[k]) and its ratio to limits[j], as numpy's
-    elementwise ops round them; none when the largest ratio is not over ``factor`` (a NaN
-    ratio included, like ``np.max``).
-    """
-    best, bk, bj, bspeed = -np.inf, -1, -1, 0.0
-    for k in range(q.shape[0] - 1):
-        dt = times[k + 1] - times[k]
-        for j in range(q.shape[1]):
-            speed = abs(q[k + 1, j] - q[k, j]) / dt
-            ratio = speed / limits[j]
-            if np.isnan(ratio):
-                return -1, -1, 0.0
-            if ratio > best:
-                best, bk, bj, bspeed = ratio, k, j, speed
-    if not best > factor:
-        return -1, -1, 0.0
-    return bk, bj, bspeed
-
-
-def _jump(trajectory: JointTrajectory, velocity_limits: np.ndarray, factor: float
-          ) -> tuple[int, int, float] | None:
-    """The fastest joint move between knots over ``factor`` x its limit: (knot k, joint, speed)."""
-    k, j, speed = _jump_kernel(np.ascontiguousarray(trajectory.times, dtype=float),
-                               np.ascontiguousarray(trajectory.q_knots, dtype=float),
-                               np.ascontiguousarray(velocity_limits, dtype=float), float(factor))
-    return None if k < 0 else (int(k), int(j), float(speed))
-
-
-def knot_speed_violation(trajectory: JointTrajectory, velocity_limits: np.ndarray,
-                         factor: float) -> str | None:
-    """Why a knot sequence jumps between IK branches, or None if it does not.
-
-    Args:
-        trajectory: The knots.
-        velocity_limits: Joint velocity limits, shape (7,) [rad/s].
-        factor: The largest accepted joint speed between knots over its limit [-].
-
-    Returns:
-        ``"ik_jump: ..."`` naming the joint and knots, or None.
-
-    """
-    jump = _jump(trajectory, velocity_limits, factor)
-    if jump is None:
-        return None
-    k, j, speed = jump
-    return (f"ik_jump: joint {j} moves {speed:.1f} rad/s between knots {k} and {k + 1} "
-            f"(> {factor} x its velocity limit)")
 
 
 def _hit_near(kin: ArmKinematics, q_seed: np.ndarray, p_goal_W: np.ndarray, n_W: np.ndarray,
@@ -279,8 +236,9 @@ def swing_on_branch(kin: ArmKinematics, trajectory: JointTrajectory,
     branch than the impact posture chosen alone (`solve_hit`), or into a joint limit where
     only the other branch goes on. The impact posture is solved again near knot k (the
     approach's branch), then near knot k + 1 (the branch the knots jumped to), and the knots
-    with it (`solve_swing`); the first swing without a jump is returned. None when the jump
-    lies after the impact, or every candidate still jumps or has no posture.
+    with it (`solve_swing`, abandoned once they jump); the first swing without a jump is
+    returned. None when the jump lies after the impact, or every candidate still jumps or
+    has no posture.
 
     Args:
         kin: The arm's kinematics.
@@ -296,10 +254,11 @@ def swing_on_branch(kin: ArmKinematics, trajectory: JointTrajectory,
         (q_hit (7,) [rad], the swing) or None.
 
     Raises:
-        UnreachablePoseError: A knot of a candidate swing no solver reaches.
+        UnreachablePoseError: A knot of a candidate swing no solver reaches (before the
+            candidate's knots jump: one that jumps first is abandoned and the next tried).
 
     """
-    jump = _jump(trajectory, kin.limits.velocity, ik.knot_speed_factor)
+    jump = largest_jump(trajectory, kin.limits.velocity, ik.knot_speed_factor)
     if jump is None or trajectory.times[jump[0] + 1] > t_hit + 1e-9:
         return None
     times, p_knots, n_knots = knots
@@ -308,9 +267,12 @@ def swing_on_branch(kin: ArmKinematics, trajectory: JointTrajectory,
         q_hit = _hit_near(kin, q_seed, p_knots[i_hit], n_knots[i_hit], face, ik)
         if q_hit is None:
             continue
-        swing = solve_swing(kin, times, p_knots, n_knots, face, trajectory.q_knots[0],
-                            qd_first, q_hit, t_hit, ik)
-        if _jump(swing, kin.limits.velocity, ik.knot_speed_factor) is None:
+        try:
+            swing = solve_swing(kin, times, p_knots, n_knots, face, trajectory.q_knots[0],
+                                qd_first, q_hit, t_hit, ik, abandon_jumps=True)
+        except KnotJumpError:
+            continue
+        if largest_jump(swing, kin.limits.velocity, ik.knot_speed_factor) is None:
             return q_hit, swing
     return None
 
@@ -379,8 +341,8 @@ def strike_swing(kin: ArmKinematics, knots: tuple[np.ndarray, np.ndarray, np.nda
         return reason
     try:
         traj = solve_swing(kin, *knots, face, q_first, qd_first, q_hit, t_hit, ik,
-                           at_knot_tolerances=True)
-    except UnreachablePoseError:
+                           at_knot_tolerances=True, abandon_jumps=True)
+    except (UnreachablePoseError, KnotJumpError):
         return reason
     if knot_speed_violation(traj, limits, ik.knot_speed_factor) is None:
         return q_hit, traj
