@@ -89,15 +89,17 @@ def test_the_lean_takes_what_the_step_leaves_forward() -> None:
 
 
 def test_a_short_serve_is_out_of_reach_upright_and_in_reach_leaning(leaning: RobotSpec) -> None:
-    """Between its two bounces on the robot's half the short serve stays outside the box the
-    upright robot reaches along y (reason "deep"); leaning, the chosen point lies over the
-    table, after the first bounce and before the second."""
+    """Between its two bounces on the robot's half the short serve reaches the box the upright
+    robot reaches along y only at its end: the last plane before the second bounce (y = -1.1
+    m, the ball under 0.1 m above the table, at the box's edge); leaning, the chosen point
+    lies over the table, after the first bounce and before the second."""
     args = ((Face.FOREHAND, Face.BACKHAND), np.zeros(6), BallParams(),
             PredictorParams(strike_point="flight"), 0.12)
     x = _serve(SHORT_SERVE)
     upright = choose_strike_point(x, 0.0, False, humanoid(RobotSpec(base="stepping")), *args,
                                   t_base_free=0.1)
-    assert upright == "deep"
+    assert not isinstance(upright, str)
+    assert upright.y == pytest.approx(-1.1) and upright.p_WS[2] < 0.1 and upright.margin < 0.02
     choice = choose_strike_point(x, 0.0, False, humanoid(leaning), *args, t_base_free=0.1)
     assert not isinstance(choice, str)
     assert choice.lean > np.deg2rad(10.0) and choice.stance[1] == pytest.approx(0.3)
