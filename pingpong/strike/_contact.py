@@ -27,7 +27,7 @@ import numpy as np
 from scipy.optimize import least_squares
 
 from pingpong._compilation import inner
-from pingpong.ball import BallParams, contact_tuple, paddle_rebound, rebound_kernel
+from pingpong.ball import BallParams, contact_tuple, paddle_rebound, rebound_kernel, solve_kernel
 
 __all__ = ["COS_MAX_FACE_TURN", "FACE_RULES", "check_face_rule", "kernel_ball", "kernel_vector",
            "paddle_motion", "paddle_motion_lm", "racket_law", "spin_update_kernel"]
@@ -50,6 +50,15 @@ def racket_law(v_in: np.ndarray, v_out: np.ndarray, eps: float) -> tuple[np.ndar
     dv = v_out - v_in
     n = dv / np.linalg.norm(dv)
     return n, _speed_along(v_in, v_out, n, eps)
+
+
+@inner(f"boolean({_V})")
+def _finite(x: np.ndarray) -> bool:
+    """Whether every entry of x is finite."""
+    for v in x:
+        if not math.isfinite(v):
+            return False
+    return True
 
 
 @inner(f"UniTuple(float64, 3)({_V}, {_V}, float64, float64, float64, float64, float64, float64, "
@@ -92,7 +101,10 @@ def mirror_kernel(v_in: np.ndarray, w_in: np.ndarray, n: np.ndarray, v_out: np.n
             r = _rebound_scalar(v_in, w_in, n[0], n[1], n[2], p0, p1, p2, ball)
             for i in range(3):
                 Jp[i, k] = (r[i] - v_out[i] - f0[i]) / h
-        v_P = v_P - np.linalg.lstsq(Jp, f0)[0]  # (SVD: never singular)
+        step = solve_kernel(Jp, f0)
+        if not _finite(step):  # (a singular Jacobian: the last iterate stays)
+            break
+        v_P = v_P - step
     return v_P
 
 
@@ -138,7 +150,10 @@ def along_kernel(v_in: np.ndarray, w_in: np.ndarray, v_out: np.ndarray, n0: np.n
             _along_residual(xk[0], xk[1], xk[2], xk[3], v_in, w_in, v_out, ball, fk)
             for i in range(4):
                 J[i, k] = (fk[i] - f0[i]) / h
-        x = x - np.linalg.lstsq(J, f0)[0]
+        step = solve_kernel(J, f0)
+        if not _finite(step):  # (a singular Jacobian: not found)
+            break
+        x = x - step
     return False, n0, s0 * n0
 
 
