@@ -27,7 +27,7 @@ from pingpong._compilation import inner
 from ._chain import chain_kinematics
 from ._clearance import CLEAR_SLACK, clearance_bound
 
-__all__ = ["dls_loop", "knots_kernel", "unit_rows"]
+__all__ = ["dls_loop", "knots_kernel"]
 
 
 @inner("float64[::1](float64[:, ::1], float64[::1], float64[::1], float64)")
@@ -234,14 +234,6 @@ def dls_loop(chain: tuple[np.ndarray, ...], q: np.ndarray, p_WP: np.ndarray, n_W
         f64(target), (f64(limits[0]), f64(limits[1]), float(limits[2])),
         tuple(float(g) for g in gains), (int(n_iter), int(n_clamp)))
     return q, bool(done), e_p, float(angle)
-
-
-def unit_rows(n: np.ndarray) -> np.ndarray:
-    """Each row of n (K, 3) over its norm (``v / np.linalg.norm(v)``), shape (K, 3), C order."""
-    out = np.empty_like(n)
-    for k, row in enumerate(n):
-        out[k] = row / np.linalg.norm(row)
-    return out
 
 
 _CHAIN = ("Tuple((float64[:, ::1], float64[::1], float64[:, ::1], float64[:, :, ::1], "
