@@ -94,6 +94,18 @@ def test_another_arm_gets_a_derived_description_cached_per_model(industrial) -> 
     assert robot.posture.shape == (7,) and np.all(np.isfinite(robot.posture))
 
 
+def test_the_cached_description_is_keyed_on_the_stroke_design(industrial, monkeypatch) -> None:
+    """A change of the designed strokes (here their most slowing) gives the robot another key,
+    so its description and demonstrations are derived again, not read from the cache."""
+    from pingpong.robot import _derive, _strokes
+
+    scenario, robot, _ = industrial
+    model_file = _derive.resolve_model(_derive._package_parser(), scenario.robot)
+    assert _derive._key(scenario.robot, model_file) == robot.key
+    monkeypatch.setattr(_strokes, "MAX_TIME_SCALE", _strokes.MAX_TIME_SCALE / 2)
+    assert _derive._key(scenario.robot, model_file) != robot.key
+
+
 def test_another_arm_strikes_with_its_own_demonstrations(industrial) -> None:
     """Its strokes are generated from its kinematics; a ball of the rally set is returned."""
     scenario, robot, _ = industrial

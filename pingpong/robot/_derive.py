@@ -40,7 +40,7 @@ from ._kinematics import ArmKinematics
 from ._lean import lean_geometry
 from ._model import READY_N_FOREHAND_W, Face, add_arm_and_table, make_parser
 from ._spec import RobotSpec
-from ._strokes import feasible_stroke
+from ._strokes import feasible_stroke, stroke_design
 from ._sweep import SWEEP_NORMAL_W, sweep_workspace
 
 __all__ = ["cache_dir", "check_placement", "describe_robot"]
@@ -60,7 +60,7 @@ def _key(spec: RobotSpec, model_file: Path) -> str:
     X_WB = spec.X_WB.GetDeterministicValue().GetAsMatrix34()
     X_FH = spec.X_FH.GetDeterministicValue().GetAsMatrix34()
     fields = [_VERSION, spec.base_frame, spec.arm_joints, spec.paddle_frame,
-              np.round(X_WB, 9).tolist(), np.round(X_FH, 9).tolist()]
+              np.round(X_WB, 9).tolist(), np.round(X_FH, 9).tolist(), stroke_design()]
     if spec.velocity_limits:  # (a section without them keeps its key)
         fields.append(sorted(spec.velocity_limits.items()))
     h.update(json.dumps(fields).encode())

@@ -36,12 +36,12 @@ from ._model import Face
 from ._trajectory import JointTrajectory, trajectory_ik
 
 __all__ = ["KNOT_DT", "MAX_TIME_SCALE", "QD_FACTOR", "STROKE_STYLES", "designed_stroke",
-           "feasible_stroke", "stroke_time_scale"]
+           "feasible_stroke", "stroke_design", "stroke_time_scale"]
 
 KNOT_DT = 0.02  # s between IK knots of a demonstration
 QD_FACTOR = 2.0  # -, a draw faster than this times a joint's velocity limit is an IK jump
 TIME_SCALE_MARGIN = 1.3  # -, a slowed nominal stroke stays this far below QD_FACTOR (the draws)
-MAX_TIME_SCALE = 4.0  # -, the most a designed stroke is slowed
+MAX_TIME_SCALE = 8.0  # -, the most a designed stroke is slowed (the Panda at its placement: > 4)
 _SCALE_STEPS = 3  # nominal strokes solved to find the time scale, at most
 _SCALES: dict[tuple, float] = {}  # time scales found, by style, robot and ready pose
 _LOG = logging.getLogger(__name__)
@@ -54,6 +54,16 @@ STROKE_STYLES = {
     "backhand": dict(backswing=[-0.22, -0.18, -0.05], direction=[0.70, 0.55, 0.35],
                      speed=(2.2, 3.0), normal=[0.15, 0.95, 0.25], durations=(0.25, 0.22, 0.15)),
 }
+
+
+def stroke_design() -> list:
+    """The constants the designed strokes are drawn and slowed with, as JSON values.
+
+    A robot's cached description and demonstrations are keyed on them, so a change of the
+    stroke design re-derives them instead of reading strokes made by the former one.
+    """
+    return [KNOT_DT, QD_FACTOR, TIME_SCALE_MARGIN, MAX_TIME_SCALE, _SCALE_STEPS,
+            {k: {f: list(np.ravel(v)) for f, v in d.items()} for k, d in STROKE_STYLES.items()}]
 
 
 def _unit(v: Sequence[float] | np.ndarray) -> np.ndarray:
