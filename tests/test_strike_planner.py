@@ -288,6 +288,30 @@ def test_fast_requirement_matches_solve_strike() -> None:
 
 
 def test_the_humanoid_keeps_the_paddle_path_swing(planner: StrikePlanner) -> None:
-    """The humanoid follows its designed strokes at their own timing (stroke_time_scale 1), so
-    its planner never falls back on the slow arm's joint-space swing."""
+    """The humanoid follows its designed strokes at their own timing (stroke_time_scale 1):
+    it is not a slow arm, so it keeps its return and its strokes."""
     assert planner.slow_arm is False
+
+
+def test_a_fast_arm_swings_in_joint_space_only_where_no_plan_in_force_meets_the_ball(
+        planner: StrikePlanner) -> None:
+    """Where the path's knots jump (``ik_jump``), the humanoid keeps the refusal while a plan in
+    force meets the ball (``improving``) and otherwise swings in joint space: the swing reaches
+    the impact at the blade's goal, with the return's paddle velocity."""
+    p_WS, t_S = paper_striking_points_W()["new_1"], 0.5
+    pred = _prediction(p_WS, t_S)
+    req = planner._requirement(pred, None, None, planner.striking)
+    face = PAPER_STRIKING_FACES["new_1"]
+    _, goal = planner._stance_goal(0.0, pred, None, face, req)
+    jump = "ik_jump: joint 0 moves 30 rad/s between knots 2 and 3"
+    args = ((0.0, t_S), _ready(planner), goal, req, face, None)
+    assert planner._slow_retry(jump, *args, improving=True) == jump
+    out = planner._slow_retry(jump, *args, improving=False)
+    assert not isinstance(out, str), out
+    q_hit, swing = out
+    kin = planner.kin
+    q, qd = swing.spline.value(t_S).ravel(), swing.spline.EvalDerivative(t_S, 1).ravel()
+    np.testing.assert_allclose(q, q_hit, atol=1e-9)
+    assert np.linalg.norm(kin.forward_kinematics(q).translation() - goal) < POSITION_TOL
+    v_WP = (kin.paddle_jacobian(q) @ qd)[3:]
+    assert np.linalg.norm(v_WP - req.v_WP_W) < 0.01

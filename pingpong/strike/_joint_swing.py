@@ -19,6 +19,9 @@ swing here asks the least of its joints:
   that velocity; the follow-through brakes each joint to rest, in joint space, over the
   planner's ``follow_through`` time.
 
+Any other arm falls back on this swing too where its path's knots jump and no plan in force
+meets the ball (the slowest return and the slowed strokes stay a slow arm's).
+
 The C2 spline through its knots is the plan; it is refused, like the path's, when a joint
 between two knots is faster than ``knot_speed_factor`` times its limit. A re-plan that would
 replace a plan in force that meets the ball is also refused when the arm's inverse dynamics

@@ -226,8 +226,14 @@ class StrikePlanner:
                     timing: tuple[float, float], reference: np.ndarray, goal: np.ndarray,
                     req: FastRequirement, face: Face, q_hit_near: np.ndarray | None,
                     improving: bool) -> tuple[np.ndarray, JointTrajectory] | str:
-        """The path's swing, or a slow arm's in joint space where it jumps (`slow_arm_swing`)."""
-        if not (isinstance(swing, str) and swing.startswith("ik_jump") and self.slow_arm):
+        """The path's swing, or one in joint space where it jumps (`slow_arm_swing`).
+
+        A slow arm (`is_slow_arm`) always falls back to joint space; another arm only where
+        no plan in force meets the ball (not ``improving``): there a joint-space swing that
+        hits is better than none, while a plan in force that meets the ball is kept.
+        """
+        if not (isinstance(swing, str) and swing.startswith("ik_jump")
+                and (self.slow_arm or not improving)):
             return swing
         return slow_arm_swing(self.kin, self.q_ready, timing, reference, goal, req, face,
                               q_hit_near, self.params, improving) or swing
@@ -353,8 +359,8 @@ class StrikePlanner:
         except StrikeError as err:
             return done(None, f"no_return: {err}")
         motion, goal = self._stance_goal(t_now, pred, base, face, req)
-        # (A slow arm's joint-space swing keeps its face: it cannot turn the paddle over now.)
-        rejoin = self.slow_arm and started and previous.joint_space
+        # (A joint-space swing in force keeps its face: it cannot turn the paddle over now.)
+        rejoin = started and previous.joint_space
         face = previous.face if rejoin else self.method.face(self.model, goal)
         q_hit_near = (previous.q_hit if previous is not None and previous.face is face
                       else next((q for f, q in postures if f is face), None))
