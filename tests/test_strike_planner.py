@@ -293,20 +293,17 @@ def test_the_humanoid_keeps_the_paddle_path_swing(planner: StrikePlanner) -> Non
     assert planner.slow_arm is False
 
 
-def test_a_fast_arm_swings_in_joint_space_only_where_no_plan_in_force_meets_the_ball(
-        planner: StrikePlanner) -> None:
-    """Where the path's knots jump (``ik_jump``), the humanoid keeps the refusal while a plan in
-    force meets the ball (``improving``) and otherwise swings in joint space: the swing reaches
-    the impact at the blade's goal, with the return's paddle velocity."""
+def test_a_fast_arm_swings_in_joint_space_where_its_knots_jump(planner: StrikePlanner) -> None:
+    """Where the path's knots jump (``ik_jump``), the humanoid swings in joint space (the
+    planner tries it where no path plan in force meets the ball): the swing reaches the impact
+    at the blade's goal, with the return's paddle velocity."""
     p_WS, t_S = paper_striking_points_W()["new_1"], 0.5
     pred = _prediction(p_WS, t_S)
     req = planner._requirement(pred, None, None, planner.striking)
     face = PAPER_STRIKING_FACES["new_1"]
     _, goal = planner._stance_goal(0.0, pred, None, face, req)
     jump = "ik_jump: joint 0 moves 30 rad/s between knots 2 and 3"
-    args = ((0.0, t_S), _ready(planner), goal, req, face, None)
-    assert planner._slow_retry(jump, *args, improving=True) == jump
-    out = planner._slow_retry(jump, *args, improving=False)
+    out = planner._slow_retry(jump, (0.0, t_S), _ready(planner), goal, req, face, None, False)
     assert not isinstance(out, str), out
     q_hit, swing = out
     kin = planner.kin

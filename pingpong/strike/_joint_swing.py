@@ -20,7 +20,8 @@ swing here asks the least of its joints:
   planner's ``follow_through`` time.
 
 Any other arm falls back on this swing too where its path's knots jump and no plan in force
-meets the ball (the slowest return and the slowed strokes stay a slow arm's).
+meets the ball, and refines a joint-space swing in force in joint space (the slowest return
+and the slowed strokes stay a slow arm's).
 
 The C2 spline through its knots is the plan; it is refused, like the path's, when a joint
 between two knots is faster than ``knot_speed_factor`` times its limit. A re-plan that would

@@ -12,10 +12,9 @@ prediction: the striking point p_WS, the time t_S, the incoming velocity and spi
    swing's start and phase and stays continuous in position and velocity.
 4. The joint angles at the impact and at the knots (the first knot is the current reference q
    itself), a C2 cubic joint spline through the impact at v_WP_W, and a joint-space quintic
-   back to the ready posture. An arm too slow for its designed strokes whose knots need a
-   joint beyond ``knot_speed_factor`` times its limit swings in joint space, from now.
-
-Before the swing starts (``swing_time`` before t_S) the arm holds the ready posture.
+   back to the ready posture. Knots that need a joint beyond ``knot_speed_factor`` times
+   its limit give a swing in joint space, from now (`_slow_retry`). Before the swing starts
+   (``swing_time`` before t_S) the arm holds the ready posture.
 """
 
 from __future__ import annotations
@@ -141,10 +140,9 @@ class StrikePlanner:
 
         A warm start from the previous plan's outgoing velocity can lead the shooting off the
         table where its drag-free guess does not (0.3-0.5 ms, against 10-20 ms for the slow
-        solver). ``target`` is the landing target (3,) [m] in W (None:
-        ``planner.landing_target``), ``striking`` the return's parameters. A slow arm
-        (`is_slow_arm`) takes the return of the slowest paddle among it and shorter ones
-        (`slowest_return`).
+        solver). ``target``: the landing target (3,) [m] in W (None: ``planner.landing_target``);
+        ``striking``: the return's parameters. A slow arm (`is_slow_arm`) takes the return of
+        the slowest paddle among it and shorter ones (`slowest_return`).
         """
         p = self.params
         target = p.landing_target if target is None else target
@@ -226,14 +224,8 @@ class StrikePlanner:
                     timing: tuple[float, float], reference: np.ndarray, goal: np.ndarray,
                     req: FastRequirement, face: Face, q_hit_near: np.ndarray | None,
                     improving: bool) -> tuple[np.ndarray, JointTrajectory] | str:
-        """The path's swing, or one in joint space where it jumps (`slow_arm_swing`).
-
-        A slow arm (`is_slow_arm`) always falls back to joint space; another arm only where
-        no plan in force meets the ball (not ``improving``): there a joint-space swing that
-        hits is better than none, while a plan in force that meets the ball is kept.
-        """
-        if not (isinstance(swing, str) and swing.startswith("ik_jump")
-                and (self.slow_arm or not improving)):
+        """The path's swing, or one in joint space where it jumps (`slow_arm_swing`)."""
+        if not (isinstance(swing, str) and swing.startswith("ik_jump")):
             return swing
         return slow_arm_swing(self.kin, self.q_ready, timing, reference, goal, req, face,
                               q_hit_near, self.params, improving) or swing
@@ -385,12 +377,13 @@ class StrikePlanner:
                  self._joints((times, p_knots, n_knots), pred.t_S, goal, req, face, previous,
                               reference if started else None, not started and misses,
                               not misses, q_hit_near))
-        swing = self._slow_retry(swing, (t_now, pred.t_S), reference, goal, req, face,
-                                 q_hit_near, not misses)
+        if self.slow_arm or rejoin or misses:  # (else the path's plan in force meets the ball)
+            swing = self._slow_retry(swing, (t_now, pred.t_S), reference, goal, req, face,
+                                     q_hit_near, not misses)
         if isinstance(swing, str):
             return done(None, swing)
         q_hit, traj = swing
-        if joint_space := traj.times is not times:  # (a slow arm's joint-space swing: from now)
+        if joint_space := traj.times is not times:  # (a joint-space swing: from now)
             times, p_knots, (t_start, x_start) = from_now(self.kin, traj)
         qdd_end, zero = traj.spline.EvalDerivative(times[-1], 2).ravel(), np.zeros(7)
         return done(StrikePlan(
