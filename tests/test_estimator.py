@@ -61,14 +61,16 @@ def test_nees_before_bounce_is_within_chi_square_band() -> None:
     assert lo < np.mean(nees) < hi
 
 
-def test_nan_is_rejected_with_warning(caplog) -> None:
-    """A NaN sample is not used, is counted and logs a warning."""
+def test_nan_is_rejected_and_counted_without_a_warning(caplog) -> None:
+    """A NaN sample (a camera dropout, an expected event) is not used and is counted; it is
+    logged at debug level only, so a run's log holds no warning per dropout."""
     est = BallEstimator()
     est.update(0.0, np.array([0.0, 1.0, 0.3]))
-    with caplog.at_level(logging.WARNING, logger="pingpong.perception._estimator"):
+    with caplog.at_level(logging.DEBUG, logger="pingpong.perception._estimator"):
         assert est.update(0.01, np.array([np.nan, 1.0, 0.3])) is False
     assert est.n_nan == 1
-    assert "non-finite" in caplog.text
+    assert [r.levelno for r in caplog.records if "non-finite" in r.getMessage()] == [
+        logging.DEBUG]
 
 
 def test_outlier_is_gated_and_filter_tracks_through_bounce() -> None:

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -62,6 +64,22 @@ def test_same_seed_same_result(scenario: Scenario, model, balls: list[dict],
                  "t_hit_planned", "p_WS_planned", "style_coefficients", "peak_torque_ratio"):
         assert getattr(again, name) == getattr(first, name), name
     np.testing.assert_array_equal(again.p_WP_log, first.p_WP_log)
+
+
+def test_camera_dropouts_are_counted_in_the_result(scenario: Scenario, model,
+                                                   balls: list[dict],
+                                                   results: list[BallResult]) -> None:
+    """The filter's rejected samples reach the result: no dropouts without the camera's
+    dropouts, more of them at a higher dropout probability."""
+    clean = dataclasses.replace(scenario, camera=dataclasses.replace(
+        scenario.camera, dropout_prob=0.0, outlier_prob=0.0))
+    lossy = dataclasses.replace(scenario, camera=dataclasses.replace(
+        scenario.camera, dropout_prob=0.3))
+    ball, seed = balls[0], scenario.random_seed
+    none = simulate_ball(clean, ball, model, ball_id=str(ball["id"]), ball_seed=seed)
+    many = simulate_ball(lossy, ball, model, ball_id=str(ball["id"]), ball_seed=seed)
+    assert none.camera_dropouts == 0
+    assert many.camera_dropouts > max(5, results[0].camera_dropouts)
 
 
 def test_ball_going_away_is_skipped_with_a_reason(scenario: Scenario, model) -> None:

@@ -242,6 +242,8 @@ def ball_metrics(result: BallResult, reach: Reachability, wall_time_s: float) ->
         "base_travel_m": _num(result.base_travel_m),
         "peak_base_speed": _num(result.peak_base_speed),
         "lean_deg": _num(result.lean_deg, 2),
+        "camera_dropouts": int(result.camera_dropouts),
+        "samples_gated": int(result.samples_gated),
         "wall_time_s": _num(wall_time_s, 4),
     }
 
@@ -327,6 +329,8 @@ def summarize(
         "torque_over_limit_rate": _num(_rate([r["torque_over_limit"] for r in records])),
         "peak_torque_ratio_max": _num(max((r["peak_torque_ratio"] or 0.0 for r in records),
                                           default=None), 4),
+        "camera_dropouts": sum(r.get("camera_dropouts", 0) for r in records),
+        "samples_gated": sum(r.get("samples_gated", 0) for r in records),
         "time_per_ball_s": _num(_median([r["wall_time_s"] for r in records]), 4),
         "wall_time_s": _num(wall_time_s, 3),
         "method": method,

@@ -248,7 +248,10 @@ class StrikeSimulation:
         res = result_from_record(record, scenario.method, ball_id)
         events, x_end, blog, t_end = self._ball_now()
         contact = next((e for e in events if e.kind == "paddle"), None)
-        res.landing_target = self.strike.target(self.player.strike_context(context)).tolist()
+        strike_context = self.player.strike_context(context)
+        res.landing_target = self.strike.target(strike_context).tolist()
+        estimator = self.strike.estimator(strike_context)
+        res.camera_dropouts, res.samples_gated = estimator.n_nan, estimator.n_rejected
         if contact is not None:
             fill_contact(res, scenario, contact, events, x_end, t_end)
         # (The samples up to the end: the robot alone may have run on to the next capture.)

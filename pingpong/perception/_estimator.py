@@ -14,8 +14,10 @@ predicted mean is its estimate flown, the covariance the points' spread about it
 measurement update is linear (positions), its weight is multiplied by its measurement
 likelihood; components below 1e-4 of the total weight are dropped and near ones merged
 (`._gaussian_sum.measure_components`). The estimate `x`, `P` is the sum's mean and
-covariance (the components' spread included). NaN samples are rejected with a logged warning
-and outliers are gated by their Mahalanobis distance under the sum's predicted position.
+covariance (the components' spread included). NaN samples (camera dropouts, an expected event)
+are rejected and counted (`n_nan`; logged at debug level) and outliers are gated by their
+Mahalanobis distance under the sum's predicted position (`n_rejected`); an evaluation's
+ball record reports both (``camera_dropouts``, ``samples_gated``).
 """
 
 from __future__ import annotations
@@ -259,7 +261,7 @@ class BallEstimator:
         z = np.asarray(z, float).reshape(3)
         if not np.all(np.isfinite(z)):
             self.n_nan += 1
-            _LOG.warning("BallEstimator: rejected non-finite measurement z=%s at t=%.4f s", z, t)
+            _LOG.debug("BallEstimator: rejected non-finite measurement z=%s at t=%.4f s", z, t)
             return False
         if not self.initialized:
             self._start(t, z)
