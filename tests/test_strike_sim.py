@@ -69,8 +69,9 @@ def test_same_seed_same_result(scenario: Scenario, model, balls: list[dict],
 def test_camera_dropouts_are_counted_in_the_result(scenario: Scenario, model,
                                                    balls: list[dict],
                                                    results: list[BallResult]) -> None:
-    """The filter's rejected samples reach the result: no dropouts without the camera's
-    dropouts, more of them at a higher dropout probability."""
+    """The samples the filter did not use up to the contact reach the result: none from a
+    camera without dropouts and outliers (after the contact the struck ball is gated, and not
+    counted), more dropouts at a higher dropout probability."""
     clean = dataclasses.replace(scenario, camera=dataclasses.replace(
         scenario.camera, dropout_prob=0.0, outlier_prob=0.0))
     lossy = dataclasses.replace(scenario, camera=dataclasses.replace(
@@ -78,7 +79,7 @@ def test_camera_dropouts_are_counted_in_the_result(scenario: Scenario, model,
     ball, seed = balls[0], scenario.random_seed
     none = simulate_ball(clean, ball, model, ball_id=str(ball["id"]), ball_seed=seed)
     many = simulate_ball(lossy, ball, model, ball_id=str(ball["id"]), ball_seed=seed)
-    assert none.camera_dropouts == 0
+    assert none.hit and none.camera_dropouts == 0 and none.samples_gated == 0
     assert many.camera_dropouts > max(5, results[0].camera_dropouts)
 
 

@@ -42,9 +42,9 @@ class BallResult:
     base_travel_m: float | None = None  # m, path length of the stepping base during the ball
     peak_base_speed: float | None = None  # m/s, largest speed of the stepping base
     lean_deg: float | None = None  # deg, the lean of the final plan's stance (with a lean)
-    camera_dropouts: int = 0  # camera samples lost (non-finite) and so not used by the filter
-    # camera samples the filter's gate rejected: outliers, or samples far from the estimate
-    samples_gated: int = 0
+    # Camera samples up to the paddle's contact (all, without one) that the filter did not use:
+    camera_dropouts: int = 0  # lost (non-finite)
+    samples_gated: int = 0  # rejected by its gate (outliers, or far from the estimate)
     # Logs for plots and recordings (not written to the JSON summary).
     t_log: np.ndarray | None = None  # (T,) s
     p_WB_log: np.ndarray | None = None  # (T, 3) m, true ball

@@ -250,10 +250,13 @@ class StrikeSimulation:
         contact = next((e for e in events if e.kind == "paddle"), None)
         strike_context = self.player.strike_context(context)
         res.landing_target = self.strike.target(strike_context).tolist()
-        estimator = self.strike.estimator(strike_context)
-        res.camera_dropouts, res.samples_gated = estimator.n_nan, estimator.n_rejected
         if contact is not None:
             fill_contact(res, scenario, contact, events, x_end, t_end)
+        # (Up to the contact: the filter, which knows no paddle, gates the struck ball.)
+        estimator, t_cut = self.strike.estimator(strike_context), float(
+            contact.t if contact is not None else np.inf)
+        res.camera_dropouts = sum(t < t_cut for t in estimator.t_nan)
+        res.samples_gated = sum(t < t_cut for t in estimator.t_rejected)
         # (The samples up to the end: the robot alone may have run on to the next capture.)
         slog = self._logs.state.FindLog(context)
         t_log = slog.sample_times()

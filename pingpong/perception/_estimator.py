@@ -17,7 +17,8 @@ likelihood; components below 1e-4 of the total weight are dropped and near ones 
 covariance (the components' spread included). NaN samples (camera dropouts, an expected event)
 are rejected and counted (`n_nan`; logged at debug level) and outliers are gated by their
 Mahalanobis distance under the sum's predicted position (`n_rejected`); an evaluation's
-ball record reports both (``camera_dropouts``, ``samples_gated``).
+ball record reports both up to the paddle's contact (``camera_dropouts``, ``samples_gated``:
+after it the filter, which knows no paddle, gates the struck ball's samples).
 """
 
 from __future__ import annotations
@@ -131,6 +132,8 @@ class BallEstimator:
         self.initialized = False
         self.n_rejected = 0
         self.n_nan = 0
+        self.t_rejected: list[float] = []  # s, the capture times of the gated samples
+        self.t_nan: list[float] = []  # s, the capture times of the non-finite samples
         self.n_bounces = 0  # table bounces propagated since the filter started
         self.n_bounces_near = 0  # of them, bounces on the robot's half (y < 0 of W)
         self._consecutive_rejections = 0
@@ -261,6 +264,7 @@ class BallEstimator:
         z = np.asarray(z, float).reshape(3)
         if not np.all(np.isfinite(z)):
             self.n_nan += 1
+            self.t_nan.append(float(t))
             _LOG.debug("BallEstimator: rejected non-finite measurement z=%s at t=%.4f s", z, t)
             return False
         if not self.initialized:
@@ -282,6 +286,7 @@ class BallEstimator:
         d2 = float(y @ np.linalg.solve(cov + self.R, y))
         if d2 > self.params.gate_chi2:
             self.n_rejected += 1
+            self.t_rejected.append(float(t))
             self._consecutive_rejections += 1
             _LOG.debug("BallEstimator: gated sample at t=%.4f s (d2=%.1f)", t, d2)
             if self._consecutive_rejections >= self.params.max_rejections:
