@@ -139,8 +139,8 @@ def summary_lines(summary: dict) -> list[str]:
         f"planning latency median {_milli(s['planning_latency_median_s'], 'ms')} (p95 "
         f"{_milli(s['planning_latency_p95_s'], 'ms')})  time per ball {s['time_per_ball_s']} s"
         f"  wall time {s['wall_time_s']} s",
-        f"camera samples lost {s.get('camera_dropouts', 0)}, gated by the filter "
-        f"{s.get('samples_gated', 0)}",
+        f"camera samples lost {s['camera_dropouts']}, gated by the filter "
+        f"{s['samples_gated']}",
     ]
 
 

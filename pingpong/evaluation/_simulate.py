@@ -253,8 +253,8 @@ class StrikeSimulation:
         if contact is not None:
             fill_contact(res, scenario, contact, events, x_end, t_end)
         # (Up to the contact: the filter, which knows no paddle, gates the struck ball.)
-        estimator, t_cut = self.strike.estimator(strike_context), float(
-            contact.t if contact is not None else np.inf)
+        estimator = self.strike.estimator(strike_context)
+        t_cut = np.inf if contact is None else float(contact.t)
         res.camera_dropouts = sum(t < t_cut for t in estimator.t_nan)
         res.samples_gated = sum(t < t_cut for t in estimator.t_rejected)
         # (The samples up to the end: the robot alone may have run on to the next capture.)

@@ -130,8 +130,6 @@ class BallEstimator:
         self.R = np.eye(3) * self.params.meas_sigma**2
         self.t: float | None = None
         self.initialized = False
-        self.n_rejected = 0
-        self.n_nan = 0
         self.t_rejected: list[float] = []  # s, the capture times of the gated samples
         self.t_nan: list[float] = []  # s, the capture times of the non-finite samples
         self.n_bounces = 0  # table bounces propagated since the filter started
@@ -161,6 +159,16 @@ class BallEstimator:
     def n_components(self) -> int:
         """Number of Gaussian components carried."""
         return len(self._w)
+
+    @property
+    def n_nan(self) -> int:
+        """Non-finite samples rejected since the filter was made."""
+        return len(self.t_nan)
+
+    @property
+    def n_rejected(self) -> int:
+        """Samples the gate rejected since the filter was made."""
+        return len(self.t_rejected)
 
     def reset(self) -> None:
         """Forget the estimate; the next two valid samples start the filter again."""
@@ -263,7 +271,6 @@ class BallEstimator:
         """
         z = np.asarray(z, float).reshape(3)
         if not np.all(np.isfinite(z)):
-            self.n_nan += 1
             self.t_nan.append(float(t))
             _LOG.debug("BallEstimator: rejected non-finite measurement z=%s at t=%.4f s", z, t)
             return False
@@ -285,7 +292,6 @@ class BallEstimator:
         y = z - mean
         d2 = float(y @ np.linalg.solve(cov + self.R, y))
         if d2 > self.params.gate_chi2:
-            self.n_rejected += 1
             self.t_rejected.append(float(t))
             self._consecutive_rejections += 1
             _LOG.debug("BallEstimator: gated sample at t=%.4f s (d2=%.1f)", t, d2)
