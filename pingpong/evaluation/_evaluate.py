@@ -260,9 +260,9 @@ def evaluate(
     try:
         with runner, bar:
             for i, evaluated in runner.run(todo):
-                done[i] = evaluated
-                if log is not None:
+                if log is not None:  # (logged first, as `pingpong.robocup` does)
                     log.append(i, evaluated.record, evaluated.result)
+                done[i] = evaluated
                 if after_ball is not None:
                     after_ball(i, evaluated)
                 bar.update()

@@ -291,9 +291,9 @@ def run_sweep(cells: list[SweepCell], jobs: int = 1, executor: str = "local",
     try:
         with runner, bar:
             for c, i, evaluated in runner.run(tasks):
-                done[c][i] = evaluated
-                if log is not None:
+                if log is not None:  # (logged first, as `pingpong.robocup` does)
                     log.write({"ball": [c, i], **ball_line_of(evaluated.record, evaluated.result)})
+                done[c][i] = evaluated
                 walls[c] = time.perf_counter() - t0
                 bar.update()
     except (KeyboardInterrupt, SystemError) as err:  # Ctrl-C, or SIGTERM (Terminated)

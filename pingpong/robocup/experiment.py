@@ -103,9 +103,12 @@ def _run_method(model: StyleAdaptiveDMP, method: str, points: list[GridPoint],
             rng = np.random.default_rng([params.seed, i])
             trials = run_trials(t, pose, vel, tau, p.position, rng, params.shots, out.reason,
                                 ex, f)
-            per_point[p.name] = point_record(out, trials)
+            record = point_record(out, trials)
+            # (Logged first: a signal during the log's write must not leave the point in the
+            # partial result but not in the log; the store after it is one step.)
             if on_point is not None:
-                on_point(method, p.name, per_point[p.name])
+                on_point(method, p.name, record)
+            per_point[p.name] = record
         if progress is not None:
             progress(1)
     info = method_summary({p.name: per_point[p.name] for p in points}, params.shots)
