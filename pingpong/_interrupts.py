@@ -5,6 +5,8 @@
   (130 for SIGINT, 143 for SIGTERM).
 - :class:`Interrupted` carries what finished from the run to the command.
 - :func:`held_signals` holds both signals back while the partial result is being written.
+- :func:`deferred_signals` delays them to the end of a block: a finished item is logged and
+  counted in the partial result as one step.
 - :class:`JsonLinesLog` streams finished work, one flushed JSON line per item, and reads it back
   for ``--resume``.
 """
@@ -23,8 +25,8 @@ from typing import Any
 from pingpong._outputs import OutputError, os_error
 from pingpong.exceptions import PingpongError
 
-__all__ = ["Interrupted", "JsonLinesLog", "Terminated", "exit_code", "held_signals",
-           "interrupts", "resume_help", "signal_of"]
+__all__ = ["Interrupted", "JsonLinesLog", "Terminated", "deferred_signals", "exit_code",
+           "held_signals", "interrupts", "resume_help", "signal_of"]
 
 
 class Terminated(KeyboardInterrupt):
@@ -126,6 +128,31 @@ def held_signals() -> Iterator[None]:
         for signum in pending:  # delivered after the files are complete: drop them, we exit
             signal.sigwait([signum])
         signal.pthread_sigmask(signal.SIG_SETMASK, previous)
+
+
+@contextlib.contextmanager
+def deferred_signals() -> Iterator[None]:
+    """Ctrl-C and SIGTERM that arrive within the block are raised as it ends, not inside it.
+
+    Used where a finished item is logged and stored in the partial result: both happen or
+    neither does. Within the block the Python handlers only note a signal (they run in the
+    main thread whichever thread the signal reaches); at its end the previous handlers are
+    back (a handler installed outside Python comes back as the default) and the first noted
+    signal is raised again, so it takes its usual path.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    noted: list[int] = []
+    previous = {s: signal.signal(s, lambda signum, _frame: noted.append(signum))
+                for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield
+    finally:
+        for s, handler in previous.items():
+            signal.signal(s, signal.SIG_DFL if handler is None else handler)
+        if noted:
+            signal.raise_signal(noted[0])
 
 
 class JsonLinesLog:

@@ -1,6 +1,12 @@
-"""pingpong._interrupts without subprocesses: what counts as an interruption."""
+"""pingpong._interrupts: what counts as an interruption, and where a signal is raised."""
 
 from __future__ import annotations
+
+import subprocess
+import sys
+import textwrap
+
+import pytest
 
 from pingpong._interrupts import Terminated, interrupt_of
 
@@ -24,3 +30,39 @@ def test_a_signal_as_a_compiled_call_returns_is_the_interruption() -> None:
         assert interrupt_of(stop) is stop
     assert interrupt_of(SystemError("other")) is None
     assert interrupt_of(ValueError("x")) is None
+
+
+#: A child that signals itself inside deferred_signals, from a second thread (a queue's feeder
+#: thread may be the one a process-wide signal reaches) and then from the main thread.
+_DEFERRED = textwrap.dedent("""
+    import os, signal, sys, threading, time
+    from pingpong._interrupts import Terminated, deferred_signals, interrupts
+    signum = getattr(signal, sys.argv[1])
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+    steps = []
+    with interrupts():
+        for sender in ("thread", "main"):
+            try:
+                with deferred_signals():
+                    if sender == "thread":
+                        threading.Thread(target=os.kill, args=(os.getpid(), signum)).start()
+                    else:
+                        os.kill(os.getpid(), signum)
+                    time.sleep(0.2)
+                    steps.append("inside")
+                steps.append("not raised")
+            except KeyboardInterrupt as stop:
+                steps.append(type(stop).__name__)
+    print(" ".join(steps))
+""")
+
+
+@pytest.mark.parametrize(("signame", "raised"), [("SIGINT", "KeyboardInterrupt"),
+                                                   ("SIGTERM", "Terminated")])
+def test_a_signal_within_deferred_signals_is_raised_as_the_block_ends(signame: str,
+                                                                      raised: str) -> None:
+    """The block runs to its end; then the signal takes its usual path (Ctrl-C's
+    KeyboardInterrupt, SIGTERM's Terminated under interrupts()), whichever thread it reached."""
+    out = subprocess.run([sys.executable, "-c", _DEFERRED, signame], capture_output=True,
+                         text=True, timeout=120, check=True).stdout.split()
+    assert out == ["inside", raised, "inside", raised]

@@ -19,7 +19,7 @@ import numpy as np
 from tqdm import tqdm
 
 import sadmp
-from pingpong._interrupts import interrupt_of, signal_of
+from pingpong._interrupts import deferred_signals, interrupt_of, signal_of
 from pingpong.ball import STRIKE_PLANE_KEY
 from pingpong.robot import describe_robot
 from pingpong.scenario import METHODS, Scenario, ScenarioError, resolve_path
@@ -260,9 +260,10 @@ def evaluate(
     try:
         with runner, bar:
             for i, evaluated in runner.run(todo):
-                if log is not None:  # (logged first, as `pingpong.robocup` does)
-                    log.append(i, evaluated.record, evaluated.result)
-                done[i] = evaluated
+                with deferred_signals():  # logged and counted as one step
+                    if log is not None:
+                        log.append(i, evaluated.record, evaluated.result)
+                    done[i] = evaluated
                 if after_ball is not None:
                     after_ball(i, evaluated)
                 bar.update()

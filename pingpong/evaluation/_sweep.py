@@ -23,7 +23,13 @@ from typing import TYPE_CHECKING
 
 from tqdm import tqdm
 
-from pingpong._interrupts import Interrupted, JsonLinesLog, interrupt_of, signal_of
+from pingpong._interrupts import (
+    Interrupted,
+    JsonLinesLog,
+    deferred_signals,
+    interrupt_of,
+    signal_of,
+)
 from pingpong._validation import renamed
 from pingpong.exceptions import PingpongError
 from pingpong.robot import describe_robot
@@ -291,9 +297,11 @@ def run_sweep(cells: list[SweepCell], jobs: int = 1, executor: str = "local",
     try:
         with runner, bar:
             for c, i, evaluated in runner.run(tasks):
-                if log is not None:  # (logged first, as `pingpong.robocup` does)
-                    log.write({"ball": [c, i], **ball_line_of(evaluated.record, evaluated.result)})
-                done[c][i] = evaluated
+                with deferred_signals():  # logged and counted as one step
+                    if log is not None:
+                        log.write({"ball": [c, i],
+                                   **ball_line_of(evaluated.record, evaluated.result)})
+                    done[c][i] = evaluated
                 walls[c] = time.perf_counter() - t0
                 bar.update()
     except (KeyboardInterrupt, SystemError) as err:  # Ctrl-C, or SIGTERM (Terminated)

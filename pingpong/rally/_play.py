@@ -152,9 +152,10 @@ def _run_all(runner: object, tasks: list[tuple], records: dict[int, dict],
     with runner, tqdm(total=total, initial=len(records), desc=desc, unit="rally",
                       disable=not progress) as bar:
         for i, record in runner.run(tasks):
-            if log is not None:  # (logged first, as `pingpong.robocup` does)
-                log.write({"index": i, "record": record})
-            records[i] = record
+            with interrupts.deferred_signals():  # logged and counted as one step
+                if log is not None:
+                    log.write({"index": i, "record": record})
+                records[i] = record
             bar.set_postfix(returns=record["hits"])
             bar.update()
 

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pingpong._interrupts import Interrupted, signal_of
+from pingpong._interrupts import Interrupted, deferred_signals, signal_of
 from sadmp import StyleAdaptiveDMP
 
 from .config import ExperimentParams
@@ -104,11 +104,10 @@ def _run_method(model: StyleAdaptiveDMP, method: str, points: list[GridPoint],
             trials = run_trials(t, pose, vel, tau, p.position, rng, params.shots, out.reason,
                                 ex, f)
             record = point_record(out, trials)
-            # (Logged first: a signal during the log's write must not leave the point in the
-            # partial result but not in the log; the store after it is one step.)
-            if on_point is not None:
-                on_point(method, p.name, record)
-            per_point[p.name] = record
+            with deferred_signals():  # logged and counted as one step
+                if on_point is not None:
+                    on_point(method, p.name, record)
+                per_point[p.name] = record
         if progress is not None:
             progress(1)
     info = method_summary({p.name: per_point[p.name] for p in points}, params.shots)
