@@ -19,8 +19,9 @@ before and after the balls; the median of the samples):
     start-up included; and without it, from the per-ball wall times);
 (d) the sadmp rollout margin over movement_primitives (``bench_sadmp.main``, reused).
 
-Targets (issue 12): plan latency median <= 2 ms and p99 <= 6.7 ms over the 100-ball rally
-evaluation; per-ball wall time <= 4x the arm-only simulation; sadmp >= 100x.
+Targets: plan latency median <= 2 ms, p95 <= 6.7 ms (issue 29) and p99 <= 6.7 ms (issue 12)
+over the 100-ball rally evaluation; per-ball wall time <= 4x the arm-only simulation; sadmp
+>= 100x.
 
 Run:  python tests/benchmarks/bench_speed.py [--count 10] [--json OUT.json]
           [--skip-throughput] [--skip-ray] [--clamp N]
@@ -66,6 +67,7 @@ from pingpong.strike import StrikePlanner  # noqa: E402
 
 LATENCY_TARGET_MEDIAN_S = 2e-3
 LATENCY_TARGET_P99_S = 6.7e-3
+LATENCY_TARGET_P95_S = 6.7e-3  # (issue 29 states its tail as the p95, issue 12 as the p99)
 COST_TARGET = 4.0
 SADMP_TARGET = 100.0
 
@@ -317,7 +319,7 @@ def latency_rows(done: list, t_ik: float) -> tuple[list[tuple[str, str, str, str
              "max_s": float(lat.max()), "first_plan_median_s": float(np.median(first)),
              "full_ik_solve_s": t_ik}
     rows = [("full SNOPT IK solve, warm start (baseline)", f"{t_ik * 1e3:.2f} ms", "1.00x", "")]
-    for key, target in (("median_s", LATENCY_TARGET_MEDIAN_S), ("p95_s", None),
+    for key, target in (("median_s", LATENCY_TARGET_MEDIAN_S), ("p95_s", LATENCY_TARGET_P95_S),
                         ("p99_s", LATENCY_TARGET_P99_S), ("max_s", None),
                         ("first_plan_median_s", None)):
         goal = "" if target is None else (
