@@ -150,3 +150,26 @@ def test_slowest_return_takes_the_slowest_paddle_of_the_depths() -> None:
     out = slowest_return(req, pred, target, ball, striking, shooting)
     speeds = [np.linalg.norm(to(y).v_WP_W) for y in (0.8, *SLOW_ARM_TARGET_Y)]
     assert np.linalg.norm(out.v_WP_W) == min(speeds)
+
+
+def test_joint_torques_are_the_arms_equations_of_motion(arm_kinematics) -> None:
+    """At rest the torques hold the arm against gravity; an acceleration adds the arm's block
+    of the mass matrix times it; a velocity adds the Coriolis terms, quadratic in it."""
+    kin = arm_kinematics
+    q, _, _, _ = _impact(kin)
+    plant, arm = kin.plant, kin.layout.arm
+    context = plant.CreateDefaultContext()
+    full = np.zeros(plant.num_positions())
+    full[arm] = q
+    plant.SetPositions(context, full)
+    gravity = plant.CalcGravityGeneralizedForces(context)[arm]
+    M = plant.CalcMassMatrix(context)[np.ix_(arm, arm)]
+    zero, a = np.zeros(7), np.linspace(-2.0, 3.0, 7)
+    rest = kin.joint_torques(q, zero, zero)
+    np.testing.assert_allclose(rest, -gravity, atol=1e-9)
+    np.testing.assert_allclose(kin.joint_torques(q, zero, a) - rest, M @ a, atol=1e-9)
+    v = np.linspace(1.0, -1.0, 7)
+    coriolis = kin.joint_torques(q, v, zero) - rest
+    np.testing.assert_allclose(kin.joint_torques(q, 2.0 * v, zero) - rest, 4.0 * coriolis,
+                               atol=1e-9)
+    assert np.linalg.norm(coriolis) > 1e-3

@@ -37,7 +37,6 @@ import math
 from collections.abc import Sequence
 
 import numpy as np
-from pydrake.multibody.tree import MultibodyForces
 
 from pingpong.ball import BallParams
 from pingpong.exceptions import UnreachablePoseError
@@ -70,7 +69,6 @@ _POSTURE_STEPS = 8  # null-space steps of `slow_posture`, at most
 _POSTURE_STEP = 0.08  # rad, the largest joint move of one null-space step
 TORQUE_DT = 0.01  # s between the inverse-dynamics samples of `planned_torque_ratio`
 TORQUE_MARGIN = 1.0  # -, a torque-limited swing keeps its joint torques within this x their limits
-_CONTEXTS: dict[int, object] = {}  # a plant context of each kinematics' plant, by id
 
 
 def _task_rows(kin: ArmKinematics, q: np.ndarray) -> np.ndarray:
@@ -224,19 +222,12 @@ def planned_torque_ratio(kin: ArmKinematics, swing: JointTrajectory) -> float:
     Sampled every ``TORQUE_DT`` from the swing's start to its end (q, q-dot, q-double-dot of
     its spline; gravity included, no external force); the base axes at zero.
     """
-    plant = kin.plant
-    context = _CONTEXTS.setdefault(id(plant), plant.CreateDefaultContext())
-    arm, forces = kin.layout.arm, MultibodyForces(plant)
-    q, v, a = (np.zeros(plant.num_positions()), np.zeros(plant.num_velocities()),
-               np.zeros(plant.num_velocities()))
-    worst = 0.0
+    effort, worst = kin.limits.effort, 0.0
+    n = swing.spline.rows()
     for t in np.arange(swing.times[0], swing.times[-1] + 1e-9, TORQUE_DT):
-        q[arm], v[arm] = swing.spline.value(t).ravel(), swing.spline.EvalDerivative(t, 1).ravel()
-        a[arm] = swing.spline.EvalDerivative(t, 2).ravel()
-        plant.SetPositions(context, q)
-        plant.SetVelocities(context, v)
-        tau = plant.CalcInverseDynamics(context, a, forces)[arm]
-        worst = max(worst, float(np.max(np.abs(tau) / kin.limits.effort)))
+        x = swing.spline.reference(t)  # [q, q-dot, q-double-dot]
+        tau = kin.joint_torques(x[:n], x[n:2 * n], x[2 * n:])
+        worst = max(worst, float(np.max(np.abs(tau) / effort)))
     return worst
 
 
