@@ -53,27 +53,36 @@ def derivative(vx: float, vy: float, vz: float, wx: float, wy: float, wz: float,
             -ds * wx, -ds * wy, -ds * wz)
 
 
+_SIX = "UniTuple(float64, 6)"
+
+
+@inner(f"{_SIX}({_SIX}, {_SIX}, float64)")
+def _ahead(s: tuple, k: tuple, c: float) -> tuple:
+    """The velocity and spin s (6,) moved by c [s] along their rates k (6,)."""
+    return (s[0] + c * k[0], s[1] + c * k[1], s[2] + c * k[2], s[3] + c * k[3],
+            s[4] + c * k[4], s[5] + c * k[5])
+
+
 @inner(f"void({ROW}, int64, float64, {_F}, {ROW})")
 def rk4_row(X: np.ndarray, i: int, h: float, flight: tuple, out: np.ndarray) -> None:
-    """Row i of out: row i of X (N, 9) [p, v, w] after one RK4 step of h [s] (`derivative`)."""
-    x0 = X[i]
-    k = np.empty((4, 9))
-    y = np.empty(9)
-    for j in range(9):
-        y[j] = x0[j]
-    for stage in range(4):
-        d = derivative(y[3], y[4], y[5], y[6], y[7], y[8], flight)
-        for j in range(3):
-            k[stage, j] = y[3 + j]
-            k[stage, 3 + j] = d[j]
-            k[stage, 6 + j] = d[3 + j]
-        if stage < 3:
-            c = 0.5 * h if stage < 2 else h
-            for j in range(9):
-                y[j] = x0[j] + c * k[stage, j]
+    """Row i of out: row i of X (N, 9) [p, v, w] after one RK4 step of h [s] (`derivative`).
+
+    (The position's rate is the velocity, which no rate depends on: the stages carry the
+    velocity and spin only, in registers.)
+    """
+    s1 = (X[i, 3], X[i, 4], X[i, 5], X[i, 6], X[i, 7], X[i, 8])
+    k1 = derivative(s1[0], s1[1], s1[2], s1[3], s1[4], s1[5], flight)
+    s2 = _ahead(s1, k1, 0.5 * h)
+    k2 = derivative(s2[0], s2[1], s2[2], s2[3], s2[4], s2[5], flight)
+    s3 = _ahead(s1, k2, 0.5 * h)
+    k3 = derivative(s3[0], s3[1], s3[2], s3[3], s3[4], s3[5], flight)
+    s4 = _ahead(s1, k3, h)
+    k4 = derivative(s4[0], s4[1], s4[2], s4[3], s4[4], s4[5], flight)
     sixth = h / 6.0
-    for j in range(9):
-        out[i, j] = x0[j] + sixth * (k[0, j] + 2.0 * (k[1, j] + k[2, j]) + k[3, j])
+    for j in range(3):
+        out[i, j] = X[i, j] + sixth * (s1[j] + 2.0 * (s2[j] + s3[j]) + s4[j])
+    for j in range(6):
+        out[i, 3 + j] = s1[j] + sixth * (k1[j] + 2.0 * (k2[j] + k3[j]) + k4[j])
 
 
 @numba.njit(f"float64[:, ::1](float64[:, ::1], float64[::1], {_F})", cache=True, nogil=True)
