@@ -361,22 +361,25 @@ class StrikePlanner:
             return dataclasses.replace(done(None), **fields)
         t_start, x_start = (previous.swing_start if started else
                             (max(t_now, pred.t_S - p.swing_time), self._X_ready.translation()))
-        tau = pred.t_S - t_start
-        try:
-            path = dmp_path(self.model, self.method, goal, req.v_WP_W, x_start, tau, face,
-                            p.dmp_dt, t_start)
-        except (SADMPError, ValueError) as err:  # a degenerate request
-            return done(None, f"dmp_failed: {err}")
-        times, p_knots, n_knots = self._knots(t_now, pred.t_S, t_start, tau, goal, req, path,
-                                              face, reference if started else None)
         q_first = reference[:7] if started else self.q_ready
         # The last resort only from the ready posture for a plan missing the ball (or none).
         misses = misses_ball(previous, pred, self.ball_params.paddle_radius)
-        # (... and is re-planned in joint space: a switch to the path would brake it mid-swing.)
-        swing = ("ik_jump: the plan in force swings in joint space" if rejoin else
-                 self._joints((times, p_knots, n_knots), pred.t_S, goal, req, face, previous,
-                              reference if started else None, not started and misses,
-                              not misses, q_hit_near))
+        times = None  # (the path's knot times; none for a swing re-planned in joint space)
+        if rejoin:  # (... it is re-planned in joint space: the path would brake it mid-swing)
+            swing: tuple[np.ndarray, JointTrajectory] | str = (
+                "ik_jump: the plan in force swings in joint space")
+        else:
+            tau = pred.t_S - t_start
+            try:
+                path = dmp_path(self.model, self.method, goal, req.v_WP_W, x_start, tau, face,
+                                p.dmp_dt, t_start)
+            except (SADMPError, ValueError) as err:  # a degenerate request
+                return done(None, f"dmp_failed: {err}")
+            times, p_knots, n_knots = self._knots(t_now, pred.t_S, t_start, tau, goal, req,
+                                                  path, face, reference if started else None)
+            swing = self._joints((times, p_knots, n_knots), pred.t_S, goal, req, face, previous,
+                                 reference if started else None, not started and misses,
+                                 not misses, q_hit_near)
         if self.slow_arm or rejoin or misses:  # (else the path's plan in force meets the ball)
             swing = self._slow_retry(swing, (t_now, pred.t_S), reference, goal, req, face,
                                      q_hit_near, not misses)
