@@ -6,7 +6,7 @@ import numpy as np
 
 from pingpong.ball import BallParams
 from pingpong.perception import StrikePrediction
-from pingpong.robot import Face, face_normal_sign, humanoid
+from pingpong.robot import Face, face_normal_sign, humanoid, joint_torques
 from pingpong.strike import KnotIkParams, ReturnShootingParams, StrikingParams, fast_requirement
 from pingpong.strike._joint_swing import (
     SLOW_ARM_TARGET_Y,
@@ -165,11 +165,11 @@ def test_joint_torques_are_the_arms_equations_of_motion(arm_kinematics) -> None:
     gravity = plant.CalcGravityGeneralizedForces(context)[arm]
     M = plant.CalcMassMatrix(context)[np.ix_(arm, arm)]
     zero, a = np.zeros(7), np.linspace(-2.0, 3.0, 7)
-    rest = kin.joint_torques(q, zero, zero)
+    rest = joint_torques(kin, q, zero, zero)
     np.testing.assert_allclose(rest, -gravity, atol=1e-9)
-    np.testing.assert_allclose(kin.joint_torques(q, zero, a) - rest, M @ a, atol=1e-9)
+    np.testing.assert_allclose(joint_torques(kin, q, zero, a) - rest, M @ a, atol=1e-9)
     v = np.linspace(1.0, -1.0, 7)
-    coriolis = kin.joint_torques(q, v, zero) - rest
-    np.testing.assert_allclose(kin.joint_torques(q, 2.0 * v, zero) - rest, 4.0 * coriolis,
+    coriolis = joint_torques(kin, q, v, zero) - rest
+    np.testing.assert_allclose(joint_torques(kin, q, 2.0 * v, zero) - rest, 4.0 * coriolis,
                                atol=1e-9)
     assert np.linalg.norm(coriolis) > 1e-3

@@ -27,6 +27,7 @@ from ._description import (
     StrikingWorkspace,
     humanoid,
 )
+from ._dynamics import joint_torques
 from ._guided_knots import GuideArrays
 from ._ik_options import (
     IkOptions,
@@ -104,6 +105,7 @@ from ._trajectory import (
 )
 
 __all__ = [
+    "joint_torques",
     "MOUNTS",
     "ball_targets",
     "drake_mesh",

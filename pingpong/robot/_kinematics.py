@@ -23,7 +23,7 @@ import logging
 
 import numpy as np
 from pydrake.math import RigidTransform
-from pydrake.multibody.tree import JacobianWrtVariable, MultibodyForces
+from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.framework import DiagramBuilder
 
 from pingpong.exceptions import UnreachablePoseError
@@ -111,7 +111,6 @@ class ArmKinematics:
             self.scene, self._context, self.chain, (self.limits.lower, self.limits.upper),
             self.posture, self.lean, self._at)
         self._placements: tuple[np.ndarray, np.ndarray] | None = None  # (at first use)
-        self._dynamics: tuple | None = None  # (context, forces, q, v, a) of `joint_torques`
         # Compile (or load) the refinement's kernels now, not inside the first plan.
         self.refine_dls(self.posture, self.chain.p0, np.array([0.0, 0.0, 1.0]), Face.FOREHAND,
                         max_iterations=1)
@@ -175,24 +174,6 @@ class ArmKinematics:
         if q.shape != (7,):
             raise ValueError(f"q must have shape (7,), got {q.shape}")
         self.plant.SetPositions(self._plant_context, self._full(q, at_stance))
-
-    def joint_torques(self, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray) -> np.ndarray:
-        """The arm's inverse dynamics: its joint torques (7,) [N m] at q, q-dot, q-double-dot.
-
-        Each (7,) [rad, rad/s, rad/s^2]; gravity included, no external force, the base axes
-        at zero and at rest. (A plant context of its own, made at the first call.)
-        """
-        if self._dynamics is None:
-            n_q, n_v = self.plant.num_positions(), self.plant.num_velocities()
-            self._dynamics = (self.plant.CreateDefaultContext(), MultibodyForces(self.plant),
-                              np.zeros(n_q + n_v), np.zeros(n_v))
-        context, forces, x, a = self._dynamics
-        arm, n_q = self.layout.arm, self.plant.num_positions()
-        x[arm], x[n_q + arm], a[arm] = q, qd, qdd
-        self.plant.SetPositionsAndVelocities(context, x)
-        # (Drake's inverse dynamics leaves out the force elements, gravity among them.)
-        return (self.plant.CalcInverseDynamics(context, a, forces)
-                - self.plant.CalcGravityGeneralizedForces(context))[arm]
 
     def forward_kinematics(self, q: np.ndarray) -> RigidTransform:
         """Paddle pose X_WP for joint angles q.

@@ -47,6 +47,7 @@ from pingpong.robot import (
     JointTrajectory,
     RobotDescription,
     joint_spline,
+    joint_torques,
     stroke_time_scale,
 )
 
@@ -226,7 +227,7 @@ def planned_torque_ratio(kin: ArmKinematics, swing: JointTrajectory) -> float:
     n = swing.spline.rows()
     for t in np.arange(swing.times[0], swing.times[-1] + 1e-9, TORQUE_DT):
         x = swing.spline.reference(t)  # [q, q-dot, q-double-dot]
-        tau = kin.joint_torques(x[:n], x[n:2 * n], x[2 * n:])
+        tau = joint_torques(kin, x[:n], x[n:2 * n], x[2 * n:])
         worst = max(worst, float(np.max(np.abs(tau) / effort)))
     return worst
 
