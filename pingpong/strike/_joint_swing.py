@@ -63,7 +63,6 @@ __all__ = ["from_now", "impact_joint_velocity", "is_slow_arm", "joint_space_swin
 #: m, the shorter landing depths (y in W) a slow arm's return may take (`slowest_return`)
 SLOW_ARM_TARGET_Y = (0.5,)  # m, the shorter depths of `slowest_return`
 _DAMPING = 1e-6  # -, damping of the weighted least-norm solves (of J W J^T)
-_BISECTIONS = 60  # bisection steps of `_bang_bang_peak`
 #: -, a cruise is capped at this fraction of the knots' speed bound (knot_speed_factor x limit)
 SPEED_CAP = 0.95
 _POSTURE_STEPS = 8  # null-space steps of `slow_posture`, at most
@@ -160,17 +159,14 @@ def _bang_bang_peak(d: np.ndarray, v0: np.ndarray, v1: np.ndarray, T: float) -> 
     """The turning speed c of each joint's two-phase profile of equal |acceleration|.
 
     The speed goes linearly from v0 to c and from c to v1 in T at one |acceleration| A =
-    (|c - v0| + |v1 - c|) / T; the displacement c T + `_ramp_area` / (2 A) grows with c
-    (flat where c lies between v0 and v1: a single acceleration), so c is bisected to d.
+    (|c - v0| + |v1 - c|) / T, covering d. Beyond both ends (c >= v0, v1 for d above the
+    single acceleration's (v0 + v1) T / 2, c <= both below it) the displacement
+    c T + `_ramp_area` / (2 A) = d is the quadratic c^2 - 2 m c + (v0 + v1) m - (v0^2 + v1^2) / 2
+    = 0 with m = d / T: c = m +- sqrt((m - v0)^2 / 2 + (m - v1)^2 / 2), the root on d's side.
     """
-    span = np.abs(d) / T + np.abs(v0) + np.abs(v1) + 1.0
-    lo, hi = np.minimum(v0, v1) - 2.0 * span, np.maximum(v0, v1) + 2.0 * span
-    for _ in range(_BISECTIONS):
-        c = 0.5 * (lo + hi)
-        A = np.maximum((np.abs(c - v0) + np.abs(v1 - c)) / T, 1e-12)
-        low = c * T + _ramp_area(c, v0, v1) / (2.0 * A) < d
-        lo, hi = np.where(low, c, lo), np.where(low, hi, c)
-    return 0.5 * (lo + hi)
+    m = d / T
+    root = np.sqrt(0.5 * (m - v0) ** 2 + 0.5 * (m - v1) ** 2)
+    return np.where(d > 0.5 * (v0 + v1) * T, m + root, m - root)
 
 
 def least_acceleration(q0: np.ndarray, v0: np.ndarray, q1: np.ndarray, v1: np.ndarray,
