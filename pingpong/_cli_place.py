@@ -31,6 +31,10 @@ def add_place_parser(sub: argparse._SubParsersAction) -> None:
                     help="seed of the reach map's joint samples (default 0)")
     pp.add_argument("--samples", type=integer(100), default=20000, metavar="N",
                     help="joint samples of the reach map (default 20000)")
+    pp.add_argument("--no-stroke-check", action="store_true",
+                    help="print the best placement of the coverage proxy without checking "
+                         "that the arm's designed strokes are feasible there (by default "
+                         "the best placements are checked in turn, about 30 s each)")
 
 
 def cmd_place(args: argparse.Namespace) -> int:
@@ -43,6 +47,7 @@ def cmd_place(args: argparse.Namespace) -> int:
         args: The parsed command line.
     """
     from pingpong.evaluation import balls_for
+    from pingpong.learning import strokes_refusal
     from pingpong.robot import place_robot
     from pingpong.scenario import load_scenario, scenario_names
 
@@ -58,7 +63,8 @@ def cmd_place(args: argparse.Namespace) -> int:
     balls = Path(args.balls).absolute() if args.balls else DEFAULT_BALLS
     states = [s for _, s in balls_for(scenario, override_file=balls, count=args.count or 100)]
     placement = place_robot(scenario.robot, states, scenario.ball, seed=args.seed,
-                            n_samples=args.samples)
+                            n_samples=args.samples,
+                            accept=None if args.no_stroke_check else strokes_refusal)
     print(f"# covers {placement.covered} of {placement.legal} legal balls "
           f"({100 * placement.coverage:.0f} %) of {placement.balls} in {balls.name}")
     print(placement.yaml(), end="")

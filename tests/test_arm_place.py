@@ -17,7 +17,7 @@ import yaml
 from pydrake.common.schema import Transform
 
 from pingpong.ball import load_ball_states
-from pingpong.exceptions import UnreachablePoseError
+from pingpong.exceptions import ModelError, UnreachablePoseError
 from pingpong.robot import (
     SWEEP_NORMAL_W,
     ArmKinematics,
@@ -59,6 +59,29 @@ def test_place_is_seeded_and_covers_most_balls(iiwa) -> None:
     assert a.yaml() == b.yaml() and a.covered == b.covered
     assert a.legal > 6 and a.covered >= a.legal / 2
     assert a.spec.X_WB.GetDeterministicValue().translation()[1] < -1.37  # behind the table
+
+
+def test_place_checks_its_best_placements_in_turn(iiwa) -> None:
+    """A placement the check refuses is passed over for the next best of the fine grid (no
+    more balls covered than the first); when the check refuses them all, the error names
+    how many were tried and the last reason."""
+    states = load_ball_states(RALLIES)[:12]
+    spec = _moved(iiwa, [0.0, -4.0, 0.0])
+    best = place_robot(spec, states, seed=3, n_samples=3000)
+    checked = []
+
+    def refuse_the_first(placed) -> str | None:
+        checked.append(placed.X_WB.GetDeterministicValue().GetAsMatrix34())
+        return "refused by the test" if len(checked) == 1 else None
+
+    second = place_robot(spec, states, seed=3, n_samples=3000, accept=refuse_the_first)
+    assert len(checked) == 2
+    np.testing.assert_array_equal(checked[0], best.spec.X_WB.GetDeterministicValue()
+                                  .GetAsMatrix34())
+    assert second.yaml() != best.yaml() and second.covered <= best.covered
+    with pytest.raises(ModelError, match="none of the 3 placements .* refused by the test"):
+        place_robot(spec, states, seed=3, n_samples=3000, accept=lambda _: "refused by the test",
+                    tries=3)
 
 
 @pytest.mark.parametrize("name", ["kuka_iiwa", "franka_panda", "xarm7", "kinova_gen3"])

@@ -8,6 +8,7 @@ from ._demonstrations import (
     robot_demonstrations,
     save_demonstrations,
     save_joint_demonstrations,
+    strokes_refusal,
 )
 from ._strike_model import (
     approach,
@@ -33,5 +34,6 @@ __all__ = [
     "robot_demonstrations",
     "save_demonstrations",
     "save_joint_demonstrations",
+    "strokes_refusal",
     "style_faces",
 ]

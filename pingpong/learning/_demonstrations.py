@@ -38,12 +38,14 @@ from pathlib import Path
 import numpy as np
 
 from pingpong import data_path
-from pingpong.exceptions import PingpongError, UnreachablePoseError
+from pingpong.exceptions import ModelError, PingpongError, UnreachablePoseError
 from pingpong.robot import (
     ArmKinematics,
     Face,
     RobotDescription,
+    RobotSpec,
     cache_dir,
+    describe_robot,
     feasible_stroke,
     humanoid,
 )
@@ -58,6 +60,7 @@ __all__ = [
     "robot_demonstrations",
     "save_demonstrations",
     "save_joint_demonstrations",
+    "strokes_refusal",
 ]
 
 _LOG = logging.getLogger(__name__)
@@ -184,6 +187,20 @@ def robot_demonstrations(robot: RobotDescription, seed: int = 0, n_per_style: in
         save_demonstrations(generate_demonstrations(seed, n_per_style, robot), tmp, seed)
         tmp.replace(path)
     return path
+
+
+def strokes_refusal(spec: RobotSpec) -> str | None:
+    """Why a robot placed as ``spec`` cannot make the designed strokes, or None if it can.
+
+    Its description (`pingpong.robot.describe_robot`) and its demonstrations
+    (`robot_demonstrations`, default seed and count) are derived, and cached as a run of
+    the scenario would cache them; a refusal of either is the reason.
+    """
+    try:
+        robot_demonstrations(describe_robot(spec))
+    except (DemonstrationError, UnreachablePoseError, ModelError) as err:
+        return str(err)
+    return None
 
 
 def save_demonstrations(demos: Sequence[Demonstration], path: str | Path, seed: int) -> Path:

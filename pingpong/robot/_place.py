@@ -23,6 +23,9 @@ paddle so that the arm covers the most rally balls:
    or above its need). A grid over the base's position and yaw about z (the base stays behind
    the table's end), both mounts, then a finer grid around the best, maximise the covered
    balls.
+4. The fine grid's best placements are checked in turn by ``accept`` (`pingpong place`: the
+   arm's designed strokes are feasible there, `pingpong.learning.strokes_refusal`); the
+   first accepted is returned.
 
 The result is seeded and reproducible. It is a kinematic proxy (no table clearance of the
 links, no stroke timing): `pingpong evaluate` with the printed section gives the figures.
@@ -32,6 +35,7 @@ from __future__ import annotations
 
 import dataclasses
 import logging
+from collections.abc import Callable
 
 import numpy as np
 from pydrake.common.schema import Rotation, Transform
@@ -41,6 +45,7 @@ from pydrake.systems.framework import DiagramBuilder
 from scipy.spatial import cKDTree
 
 from pingpong.ball import BallParams, simulate, state_from_record
+from pingpong.exceptions import ModelError
 
 from ._advice import joint_samples
 from ._model import add_arm_and_table, joint_limits
@@ -252,27 +257,30 @@ class _Scorer:
         return np.stack([balls.sum(axis=1), hit.sum(axis=1)], axis=1)
 
 
-def _search(score: _Scorer, grid: dict[str, np.ndarray], mounts=tuple(MOUNTS)
-            ) -> tuple[tuple, tuple[int, int]]:
-    """The best (mount, p_WB, yaw) over a grid, by covered balls then covered samples.
+def _search(score: _Scorer, grid: dict[str, np.ndarray], mounts=tuple(MOUNTS), keep: int = 1
+            ) -> list[tuple[tuple, tuple[int, int]]]:
+    """The ``keep`` best (mount, p_WB, yaw) over a grid, by covered balls then covered samples.
 
-    Base positions less than 0.1 m behind the table's end are left out.
+    Best first, each with its (balls, samples). Base positions less than 0.1 m behind the
+    table's end are left out.
     """
     X, Y, Z = np.meshgrid(grid["x"], grid["y"], grid["z"], indexing="ij")
     p = np.stack([X.ravel(), Y.ravel(), Z.ravel()], axis=1)
     p = p[p[:, 1] <= _TABLE_END_Y - 0.1]
-    best, best_score = None, (-1, -1)
+    found = []
     for mount in mounts:
         for yaw in grid["yaw"]:
             scores = score(mount, p, float(yaw))
-            k = int(np.lexsort((-scores[:, 1], -scores[:, 0]))[0])  # most balls, then samples
-            if tuple(scores[k]) > best_score:
-                best, best_score = (mount, p[k], float(yaw)), tuple(int(v) for v in scores[k])
-    return best, best_score
+            for k in np.lexsort((-scores[:, 1], -scores[:, 0]))[:keep]:  # most balls, samples
+                found.append(((mount, p[k], float(yaw)), tuple(int(v) for v in scores[k])))
+    found.sort(key=lambda item: item[1], reverse=True)  # (stable: the grid's order on ties)
+    return found[:keep]
 
 
 def place_robot(spec: RobotSpec, states: list[dict], params: BallParams | None = None,
-                seed: int = 0, n_samples: int = 20000) -> Placement:
+                seed: int = 0, n_samples: int = 20000,
+                accept: Callable[[RobotSpec], str | None] | None = None,
+                tries: int = 8) -> Placement:
     """Search the base pose and paddle mount that cover the most balls (module docstring).
 
     Args:
@@ -281,20 +289,35 @@ def place_robot(spec: RobotSpec, states: list[dict], params: BallParams | None =
         params: The ball's physics (defaults if None).
         seed: Seed of the reach map's joint samples.
         n_samples: Joint samples of the reach map.
+        accept: A check of a placed section beyond the proxy (e.g. that the designed strokes
+            are feasible there): None to accept it, else the reason it is refused. The
+            fine grid's placements are checked best first.
+        tries: Placements checked at most.
 
     Returns:
-        The best placement found (base fixed).
+        The best placement found (base fixed) that ``accept`` accepts.
+
+    Raises:
+        ModelError: None of the ``tries`` best placements is accepted (the last reason).
 
     """
     maps = _samples(spec, n_samples, seed)
     targets, legal = ball_targets(states, params)
     score = _Scorer(maps, targets)
-    (mount, p, yaw), _ = _search(score, _GRID)
+    (((coarse_mount, p, yaw), _),) = _search(score, _GRID)
     fine = dict(x=p[0] + np.arange(-0.1, 0.11, 0.05), y=p[1] + np.arange(-0.1, 0.11, 0.05),
                 z=p[2] + np.arange(-0.08, 0.09, 0.04), yaw=yaw + np.arange(-20.0, 21.0, 10.0))
-    best, (covered, _) = _search(score, fine, (mount,))
-    mount, p, yaw = best
-    _LOG.info("placement: %d of %d legal balls covered (mount %s)", covered, legal, mount)
-    placed = dataclasses.replace(spec, X_WB=_transform(np.round(p, 3), [0.0, 0.0, yaw % 360.0]),
-                                 X_FH=_transform(np.zeros(3), MOUNTS[mount]), base="fixed")
-    return Placement(placed, covered, legal, len(states), MOUNTS[mount])
+    reason = ""
+    for (mount, p, yaw), (covered, _) in _search(score, fine, (coarse_mount,), keep=tries):
+        placed = dataclasses.replace(spec, X_WB=_transform(np.round(p, 3),
+                                                           [0.0, 0.0, yaw % 360.0]),
+                                     X_FH=_transform(np.zeros(3), MOUNTS[mount]), base="fixed")
+        reason = None if accept is None else accept(placed)
+        if reason is None:
+            _LOG.info("placement: %d of %d legal balls covered (mount %s)", covered, legal,
+                      mount)
+            return Placement(placed, covered, legal, len(states), MOUNTS[mount])
+        _LOG.info("placement at %s, yaw %.0f deg (%d balls covered) refused: %s",
+                  np.round(p, 3).tolist(), yaw % 360.0, covered, reason)
+    raise ModelError(f"pingpong place: none of the {tries} placements covering the most balls "
+                     f"is accepted; the last: {reason}")

@@ -79,7 +79,7 @@ kinova_gen3:
     base_frame: base
     X_WB:
       translation: [0.0, -1.5, -0.28]
-      rotation: !Rpy { deg: [0.0, 0.0, 65.0] }
+      rotation: !Rpy { deg: [0.0, 0.0, 45.0] }
     paddle_frame: Bracelet_Link
     X_FH:
       translation: [0.0, 0.0, 0.0]
