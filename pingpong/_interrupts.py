@@ -4,9 +4,9 @@
   and SIGTERM take one path: the command writes its partial result and exits ``128 + signal``
   (130 for SIGINT, 143 for SIGTERM).
 - :class:`Interrupted` carries what finished from the run to the command.
-- :func:`held_signals` holds both signals back while the partial result is being written.
-- :func:`deferred_signals` delays them to the end of a block: a finished item is logged and
-  counted in the partial result as one step.
+- :func:`held_signals` drops both signals while the partial result is being written;
+  :func:`deferred_signals` delays them to the end of a block, so that a finished item is
+  logged and counted in the partial result as one step (one mechanism, `_noting_signals`).
 - :class:`JsonLinesLog` streams finished work, one flushed JSON line per item, and reads it back
   for ``--resume``.
 """
@@ -113,32 +113,33 @@ def interrupts() -> Iterator[None]:
         signal.signal(signal.SIGTERM, previous)
 
 
-@contextlib.contextmanager
-def held_signals() -> Iterator[None]:
-    """Ctrl-C and SIGTERM wait until the block ends (the partial results are being written)."""
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-    blocked = {signal.SIGINT, signal.SIGTERM}
-    previous = signal.pthread_sigmask(signal.SIG_BLOCK, blocked)
-    try:
-        yield
-    finally:
-        pending = signal.sigpending() & blocked
-        for signum in pending:  # delivered after the files are complete: drop them, we exit
-            signal.sigwait([signum])
-        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
+def held_signals() -> contextlib.AbstractContextManager[None]:
+    """Ctrl-C and SIGTERM within the block are dropped (the partial results are being written).
+
+    The command exits after them: `_noting_signals` without raising them again.
+    """
+    return _noting_signals(raise_after=False)
 
 
-@contextlib.contextmanager
-def deferred_signals() -> Iterator[None]:
+def deferred_signals() -> contextlib.AbstractContextManager[None]:
     """Ctrl-C and SIGTERM that arrive within the block are raised as it ends, not inside it.
 
     Used where a finished item is logged and stored in the partial result: both happen or
-    neither does. Within the block the Python handlers only note a signal (they run in the
-    main thread whichever thread the signal reaches); at its end the previous handlers are
-    back (a handler installed outside Python comes back as the default) and the first noted
-    signal is raised again, so it takes its usual path.
+    neither does (`_noting_signals`, the first noted signal raised again after the block, so
+    it takes its usual path).
+    """
+    return _noting_signals(raise_after=True)
+
+
+@contextlib.contextmanager
+def _noting_signals(raise_after: bool) -> Iterator[None]:
+    """Within the block the Python handlers of SIGINT and SIGTERM only note a signal.
+
+    They run in the main thread whichever thread the signal reaches (a blocked signal mask
+    would hold it back only in the thread that blocks it). At the block's end the previous
+    handlers are back (a handler installed outside Python comes back as the default) and,
+    with ``raise_after``, the first noted signal is raised again. Outside the main thread
+    (where no handler can be set) the block runs as it is.
     """
     if threading.current_thread() is not threading.main_thread():
         yield
@@ -151,7 +152,7 @@ def deferred_signals() -> Iterator[None]:
     finally:
         for s, handler in previous.items():
             signal.signal(s, signal.SIG_DFL if handler is None else handler)
-        if noted:
+        if noted and raise_after:
             signal.raise_signal(noted[0])
 
 
