@@ -61,7 +61,7 @@ __all__ = ["from_now", "impact_joint_velocity", "is_slow_arm", "joint_space_swin
            "slow_posture", "slowest_return"]
 
 #: m, the shorter landing depths (y in W) a slow arm's return may take (`slowest_return`)
-SLOW_ARM_TARGET_Y = (0.5,)  # m, the shorter depths of `slowest_return`
+SLOW_ARM_TARGET_Y = (0.5,)
 _DAMPING = 1e-6  # -, damping of the weighted least-norm solves (of J W J^T)
 #: -, a cruise is capped at this fraction of the knots' speed bound (knot_speed_factor x limit)
 SPEED_CAP = 0.95

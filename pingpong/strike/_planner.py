@@ -364,8 +364,8 @@ class StrikePlanner:
         q_first = reference[:7] if started else self.q_ready
         # The last resort only from the ready posture for a plan missing the ball (or none).
         misses = misses_ball(previous, pred, self.ball_params.paddle_radius)
-        times = None  # (the path's knot times; none for a swing re-planned in joint space:)
-        if rejoin:  # (the path would brake it mid-swing)
+        times = None  # (the path's knot times: none for a swing re-planned in joint space)
+        if rejoin:  # (... as it is in force: a switch to the path would brake it mid-swing)
             swing: tuple | str = "ik_jump: the plan in force swings in joint space"
         else:
             tau = pred.t_S - t_start
